@@ -1,0 +1,406 @@
+//! Scenario files for agripath: TOML in, [`agripath::Scenario`] out, with errors that name
+//! the file, line and key; printing a scenario back as TOML; and the built-in scenarios.
+//!
+//! ```
+//! let scenario = agripath_scenario::builtin("paper").expect("built in");
+//! let text = agripath_scenario::to_toml(&scenario).expect("printable");
+//! let again = agripath_scenario::parse(&text, "paper.toml").expect("loads back");
+//! assert_eq!(scenario, again);
+//! ```
+
+#![warn(missing_docs)]
+
+use std::fmt;
+use std::ops::Range;
+use std::path::Path;
+
+use agripath::Scenario;
+use toml_edit::{ImDocument, Item, Table, Value};
+
+/// One problem found in a scenario file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Diagnostic {
+    /// 1-based line, when known.
+    pub line: Option<usize>,
+    /// 1-based column, when known.
+    pub column: Option<usize>,
+    /// Dotted key path, when known.
+    pub key: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    /// The file could not be read.
+    #[error("{path}: cannot read the scenario file: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file was read but is not a valid scenario.
+    #[error("{}", render(.source_name, .diagnostics))]
+    Invalid {
+        /// The file name as given.
+        source_name: String,
+        /// Every problem found.
+        diagnostics: Vec<Diagnostic>,
+    },
+    /// Neither a readable file nor a built-in scenario.
+    #[error("`{0}` is neither a scenario file nor a built-in scenario (built-ins: {names})", names = builtin_names().join(", "))]
+    NotFound(String),
+}
+
+fn render(source: &str, diags: &[Diagnostic]) -> String {
+    diags
+        .iter()
+        .map(|d| {
+            let mut s = source.to_string();
+            if let Some(l) = d.line {
+                s.push_str(&format!(":{l}"));
+                if let Some(c) = d.column {
+                    s.push_str(&format!(":{c}"));
+                }
+            }
+            s.push_str(": ");
+            if let Some(k) = &d.key {
+                s.push_str(&format!("key `{k}`: "));
+            }
+            s.push_str(&d.message);
+            s
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&render("", std::slice::from_ref(self)))
+    }
+}
+
+const BUILTINS: &[(&str, &str)] = &[("paper", include_str!("../scenarios/paper.toml"))];
+
+/// Names of the built-in scenarios.
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTINS.iter().map(|(n, _)| *n).collect()
+}
+
+/// The TOML text of a built-in scenario, comments included.
+pub fn builtin_text(name: &str) -> Option<&'static str> {
+    BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// A built-in scenario by name.
+pub fn builtin(name: &str) -> Option<Scenario> {
+    builtin_text(name).and_then(|t| parse(t, &format!("<built-in {name}>")).ok())
+}
+
+/// Reads and validates a scenario file.
+pub fn load(path: &Path) -> Result<Scenario, LoadError> {
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
+        path: path.display().to_string(),
+        source,
+    })?;
+    parse(&text, &path.display().to_string())
+}
+
+/// A scenario file path if one exists there, else a built-in scenario of that name.
+pub fn resolve(arg: &str) -> Result<Scenario, LoadError> {
+    let path = Path::new(arg);
+    if path.exists() {
+        return load(path);
+    }
+    builtin(arg).ok_or_else(|| LoadError::NotFound(arg.to_string()))
+}
+
+/// Prints a scenario as TOML that [`parse`] reads back to the same scenario.
+pub fn to_toml(scenario: &Scenario) -> Result<String, toml::ser::Error> {
+    toml::to_string(scenario)
+}
+
+/// Parses and validates scenario TOML; `source_name` names it in errors.
+pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
+    let invalid = |diagnostics| LoadError::Invalid {
+        source_name: source_name.to_string(),
+        diagnostics,
+    };
+    let doc = match ImDocument::parse(text) {
+        Ok(d) => d,
+        Err(e) => {
+            let (line, column) = e
+                .span()
+                .map(|s| line_col(text, s.start))
+                .map_or((None, None), |(l, c)| (Some(l), Some(c)));
+            return Err(invalid(vec![Diagnostic {
+                line,
+                column,
+                key: None,
+                message: format!("not valid TOML: {}", e.message()),
+            }]));
+        }
+    };
+    let mut entries = Vec::new();
+    walk_table(doc.as_table(), "", &mut entries);
+    let scenario: Scenario = match toml::from_str(text) {
+        Ok(s) => s,
+        Err(e) => {
+            let (mut line, mut column, mut key) = (None, None, None);
+            if let Some(span) = e.span() {
+                let (l, c) = line_col(text, span.start);
+                line = Some(l);
+                column = Some(c);
+                key = innermost(&entries, span.start).map(|en| en.path.clone());
+            }
+            return Err(invalid(vec![Diagnostic {
+                line,
+                column,
+                key,
+                message: e.message().trim().to_string(),
+            }]));
+        }
+    };
+    scenario.validate().map_err(|inv| {
+        invalid(
+            inv.errors
+                .into_iter()
+                .map(|err| {
+                    let (line, column) = locate(&entries, &err.key)
+                        .map(|s| line_col(text, s.start))
+                        .map_or((None, None), |(l, c)| (Some(l), Some(c)));
+                    Diagnostic {
+                        line,
+                        column,
+                        key: Some(err.key),
+                        message: err.reason,
+                    }
+                })
+                .collect(),
+        )
+    })?;
+    Ok(scenario)
+}
+
+/// A key of the document: its path, the span of the key and the span of key plus value.
+#[derive(Debug)]
+struct Entry {
+    path: String,
+    key: Range<usize>,
+    whole: Range<usize>,
+}
+
+fn join(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() {
+        name.to_string()
+    } else {
+        format!("{prefix}.{name}")
+    }
+}
+
+fn push(out: &mut Vec<Entry>, path: String, key: Option<Range<usize>>, val: Option<Range<usize>>) {
+    let Some(key) = key.or_else(|| val.clone()) else {
+        return;
+    };
+    let end = val.as_ref().map_or(key.end, |v| v.end.max(key.end));
+    out.push(Entry {
+        path,
+        whole: key.start..end,
+        key,
+    });
+}
+
+fn walk_table(t: &Table, prefix: &str, out: &mut Vec<Entry>) {
+    for (name, _) in t.iter() {
+        let Some((key, item)) = t.get_key_value(name) else {
+            continue;
+        };
+        walk_item(item, join(prefix, name), key.span(), out);
+    }
+}
+
+fn walk_item(item: &Item, path: String, key: Option<Range<usize>>, out: &mut Vec<Entry>) {
+    match item {
+        Item::Value(v) => walk_value(v, path, key, out),
+        Item::Table(t) => {
+            push(out, path.clone(), key.or_else(|| t.span()), t.span());
+            walk_table(t, &path, out);
+        }
+        Item::ArrayOfTables(a) => {
+            for (i, t) in a.iter().enumerate() {
+                let p = format!("{path}[{i}]");
+                push(out, p.clone(), t.span(), t.span());
+                walk_table(t, &p, out);
+            }
+        }
+        Item::None => {}
+    }
+}
+
+fn walk_value(v: &Value, path: String, key: Option<Range<usize>>, out: &mut Vec<Entry>) {
+    push(out, path.clone(), key, v.span());
+    match v {
+        Value::InlineTable(it) => {
+            for (name, _) in it.iter() {
+                if let Some((k, item)) = it.get_key_value(name) {
+                    walk_item(item, join(&path, name), k.span(), out);
+                }
+            }
+        }
+        Value::Array(arr) => {
+            for (i, el) in arr.iter().enumerate() {
+                walk_value(el, format!("{path}[{i}]"), None, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The smallest entry containing `offset`.
+fn innermost(entries: &[Entry], offset: usize) -> Option<&Entry> {
+    entries
+        .iter()
+        .filter(|e| e.whole.contains(&offset) || e.key.start == offset)
+        .min_by_key(|e| e.whole.len())
+}
+
+/// The span of a key path, or of its nearest ancestor present in the file.
+fn locate(entries: &[Entry], path: &str) -> Option<Range<usize>> {
+    let mut p = path;
+    loop {
+        if let Some(e) = entries.iter().find(|e| e.path == p) {
+            return Some(e.key.clone());
+        }
+        let cut = p.rfind(['.', '['])?;
+        p = &p[..cut];
+    }
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = &text.as_bytes()[..offset];
+    let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+    let col = offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1) + 1;
+    (line, col)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn diags(text: &str) -> Vec<Diagnostic> {
+        match parse(text, "t.toml") {
+            Err(LoadError::Invalid { diagnostics, .. }) => diagnostics,
+            other => panic!("expected invalid, got {other:?}"),
+        }
+    }
+
+    fn paper() -> &'static str {
+        builtin_text("paper").unwrap()
+    }
+
+    /// The paper scenario with one line replaced.
+    fn with(old: &str, new: &str) -> String {
+        assert!(paper().contains(old), "{old}");
+        paper().replacen(old, new, 1)
+    }
+
+    fn line_of(text: &str, needle: &str) -> usize {
+        text.lines().position(|l| l.contains(needle)).unwrap() + 1
+    }
+
+    #[test]
+    fn builtin_round_trips() {
+        let s = builtin("paper").unwrap();
+        let again = parse(&to_toml(&s).unwrap(), "x").unwrap();
+        assert_eq!(s, again);
+    }
+
+    #[test]
+    fn unknown_key_named_with_line() {
+        let t = with("max_pitch_deg = 30.0", "max_pitch_deg = 30.0\nmax_speed = 3.0");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("uav.max_speed"));
+        assert_eq!(d[0].line, Some(line_of(&t, "max_speed")));
+        assert!(d[0].message.contains("unknown field"), "{}", d[0].message);
+    }
+
+    #[test]
+    fn wrong_type_named() {
+        let t = with("particles = 100", "particles = \"many\"");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("planner.particles"));
+        assert_eq!(d[0].line, Some(line_of(&t, "\"many\"")));
+    }
+
+    #[test]
+    fn nan_and_infinity_refused() {
+        let t = with("max_pitch_deg = 30.0", "max_pitch_deg = nan");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("uav.max_pitch_deg"));
+        assert_eq!(d[0].line, Some(line_of(&t, "= nan")));
+        let t = with("height_m = 600.0", "height_m = inf");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("terrain.mountains[9].height_m"));
+        assert_eq!(d[0].line, Some(line_of(&t, "= inf")));
+    }
+
+    #[test]
+    fn inverted_range_and_negative_spread() {
+        let t = with("y = [0.0, 20000.0]", "y = [20000.0, 0.0]");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("space.y"));
+        assert_eq!(d[0].line, Some(line_of(&t, "y = [20000.0, 0.0]")));
+        let t = with("spread_m = [900.0, 1600.0]", "spread_m = [-900.0, 1600.0]");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("terrain.mountains[0].spread_m"));
+    }
+
+    #[test]
+    fn endpoints_outside_or_under_terrain() {
+        let t = with("[6000.0, 15000.0, 200.0]", "[26000.0, 15000.0, 200.0]");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("start.position"));
+        assert!(d[0].message.contains("outside the space"));
+        // Under the horseshoe's back wall.
+        let t = with("[20000.0, 10000.0, 1000.0]", "[14600.0, 12300.0, 1000.0]");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("goal.position"));
+        assert!(d[0].message.contains("under the terrain"), "{}", d[0].message);
+        assert_eq!(d[0].line, Some(line_of(&t, "[14600.0, 12300.0, 1000.0]")));
+    }
+
+    #[test]
+    fn cargo_over_the_limit() {
+        let t = with("cargo_kg = 5.0", "cargo_kg = 12.5");
+        let d = diags(&t);
+        assert_eq!(d[0].key.as_deref(), Some("uav.cargo_kg"));
+        assert!(d[0].message.contains("maximum cargo"), "{}", d[0].message);
+    }
+
+    #[test]
+    fn syntax_error_has_a_line() {
+        let t = with("[uav]", "[uav");
+        let d = diags(&t);
+        assert_eq!(d[0].line, Some(line_of(&t, "[uav")));
+        assert!(d[0].message.contains("not valid TOML"));
+    }
+
+    #[test]
+    fn missing_key_named() {
+        let t = with("min_agl_m = 50.0\n", "");
+        let d = diags(&t);
+        assert!(d[0].message.contains("min_agl_m"), "{:?}", d[0]);
+    }
+
+    #[test]
+    fn rendered_error_names_file_line_and_key() {
+        let t = with("max_pitch_deg = 30.0", "max_pitch_deg = 95.0");
+        let e = parse(&t, "field.toml").unwrap_err().to_string();
+        let l = line_of(&t, "95.0");
+        assert!(e.starts_with(&format!("field.toml:{l}:")), "{e}");
+        assert!(e.contains("key `uav.max_pitch_deg`"), "{e}");
+    }
+}

@@ -1,0 +1,424 @@
+//! The cost model: a weighted sum of track length, collision, radar threat, elevation and
+//! constraint penalties, evaluated on the segments of the sampled path.
+//!
+//! `docs/cost.md` gives every formula. The one pass over the segments serves both the hot path
+//! (a no-op [`ViolationSink`]) and the report of a finished plan (a [`ViolationLog`]), so what
+//! the optimizer minimised and what the plan reports can never disagree.
+
+use serde::Serialize;
+
+use crate::path::Point;
+use crate::uav::Uav;
+use crate::world::World;
+
+/// Depth-like integrals (metres times metres of path) are divided by the straight-line
+/// distance and by this reference depth to make them unit-free.
+pub const REF_DEPTH_M: f64 = 100.0;
+
+/// Weighted cost terms; `total` is their sum.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Breakdown {
+    /// Sum of the other five.
+    pub total: f64,
+    /// `w_length * length / straight-line distance`.
+    pub length: f64,
+    /// `w_collision *` terrain and cylinder penetration integral.
+    pub collision: f64,
+    /// `w_threat *` radar exposure integral.
+    pub threat: f64,
+    /// `w_elevation *` mean height above the minimum clearance.
+    pub elevation: f64,
+    /// `w_penalty *` constraint-violation magnitudes `+ w_infeasible` if infeasible.
+    pub penalty: f64,
+}
+
+/// The unweighted terms behind a [`Breakdown`], each unit-free.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct RawTerms {
+    /// Path length over the straight start-goal distance (>= 1 for any path).
+    pub length_ratio: f64,
+    /// Integral of penetration depth into terrain and cylinders along the path,
+    /// over (straight distance x 100 m).
+    pub collision: f64,
+    /// Integral of radar exposure density (0..1) along the path over the straight distance.
+    pub threat: f64,
+    /// Integral of the height above the minimum clearance, over (straight distance x
+    /// vertical extent of the space).
+    pub elevation: f64,
+    /// Sum of the normalised constraint-violation magnitudes (clearance, height band,
+    /// ceiling, space, pitch, length).
+    pub violation: f64,
+    /// Whether any hard rule is broken.
+    pub infeasible: bool,
+}
+
+/// What kind of rule a violation breaks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViolationKind {
+    /// Below the terrain surface.
+    TerrainCollision,
+    /// Inside a keep-out cylinder.
+    CylinderCollision,
+    /// Above the terrain but closer than the minimum clearance.
+    Clearance,
+    /// Higher above the terrain than the optional maximum.
+    MaxAgl,
+    /// Above the absolute ceiling.
+    Ceiling,
+    /// Outside the planning space.
+    OutsideSpace,
+    /// Steeper than the pitch limit.
+    Pitch,
+    /// Longer than the longest path.
+    Length,
+}
+
+impl ViolationKind {
+    /// Unit of the violation's amount.
+    pub fn unit(self) -> &'static str {
+        match self {
+            ViolationKind::Pitch => "deg",
+            _ => "m",
+        }
+    }
+}
+
+/// Receives violations as the cost pass finds them.
+pub trait ViolationSink {
+    /// Segment `segment` (from sample `segment` to `segment + 1`, starting `along_m` metres
+    /// into the path, at point `at`) breaks `kind` by `amount`; `object` names the cylinder.
+    fn record(
+        &mut self,
+        kind: ViolationKind,
+        segment: usize,
+        along_m: f64,
+        at: Point,
+        amount: f64,
+        object: Option<usize>,
+    );
+}
+
+/// The hot path: violations are not recorded.
+impl ViolationSink for () {
+    #[inline(always)]
+    fn record(&mut self, _: ViolationKind, _: usize, _: f64, _: Point, _: f64, _: Option<usize>) {}
+}
+
+/// One broken rule over a run of consecutive segments, with where it was worst.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Violation {
+    /// The rule.
+    pub kind: ViolationKind,
+    /// Index of the cylinder, for cylinder collisions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub object: Option<usize>,
+    /// Distance along the path where the run starts, metres.
+    pub from_m: f64,
+    /// Distance along the path where the run ends, metres.
+    pub to_m: f64,
+    /// Where the violation is worst.
+    pub at: Point,
+    /// By how much, at its worst (metres or degrees, see `unit`).
+    pub amount: f64,
+    /// `m` or `deg`.
+    pub unit: &'static str,
+    /// Sentence for a person.
+    pub message: String,
+}
+
+/// Collects violations and merges consecutive segments of the same kind into runs.
+#[derive(Debug, Default)]
+pub struct ViolationLog {
+    runs: Vec<(Violation, usize)>,
+}
+
+impl ViolationSink for ViolationLog {
+    fn record(
+        &mut self,
+        kind: ViolationKind,
+        segment: usize,
+        along_m: f64,
+        at: Point,
+        amount: f64,
+        object: Option<usize>,
+    ) {
+        if let Some((v, last)) = self
+            .runs
+            .iter_mut()
+            .rev()
+            .find(|(v, _)| v.kind == kind && v.object == object)
+        {
+            if *last + 1 == segment || *last == segment {
+                *last = segment;
+                v.to_m = along_m;
+                if amount > v.amount {
+                    v.amount = amount;
+                    v.at = at;
+                }
+                return;
+            }
+        }
+        self.runs.push((
+            Violation {
+                kind,
+                object,
+                from_m: along_m,
+                to_m: along_m,
+                at,
+                amount,
+                unit: kind.unit(),
+                message: String::new(),
+            },
+            segment,
+        ));
+    }
+}
+
+impl ViolationLog {
+    /// The merged violations, with messages.
+    pub fn finish(self) -> Vec<Violation> {
+        let mut out: Vec<Violation> = self.runs.into_iter().map(|(v, _)| v).collect();
+        for v in &mut out {
+            let what = match v.kind {
+                ViolationKind::TerrainCollision => "below the terrain by".to_string(),
+                ViolationKind::CylinderCollision => format!(
+                    "inside keep-out cylinder {} by",
+                    v.object.unwrap_or_default()
+                ),
+                ViolationKind::Clearance => "short of the minimum clearance by".to_string(),
+                ViolationKind::MaxAgl => "above the maximum height above ground by".to_string(),
+                ViolationKind::Ceiling => "above the ceiling by".to_string(),
+                ViolationKind::OutsideSpace => "outside the planning space by".to_string(),
+                ViolationKind::Pitch => "steeper than the pitch limit by".to_string(),
+                ViolationKind::Length => "longer than the longest path by".to_string(),
+            };
+            v.message = format!(
+                "{what} {:.2} {} at ({:.0}, {:.0}, {:.0}), {:.0}-{:.0} m along the path",
+                v.amount, v.unit, v.at[0], v.at[1], v.at[2], v.from_m, v.to_m
+            );
+        }
+        out
+    }
+}
+
+/// Per-path measurements gathered in the same pass.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct PathStats {
+    /// 3D length, metres (eq. 1).
+    pub length_m: f64,
+    /// Guaranteed lower bound of the clearance above the exact terrain along every
+    /// segment, metres.
+    pub min_clearance_bound_m: f64,
+    /// Steepest segment, degrees (eq. 6).
+    pub max_pitch_deg: f64,
+    /// Highest sample, metres.
+    pub max_altitude_m: f64,
+}
+
+/// Weights, limits and the world: everything needed to score a sampled path.
+#[derive(Debug, Clone)]
+pub struct CostModel {
+    /// The environment.
+    pub world: World,
+    /// The vehicle's limits.
+    pub uav: Uav,
+    /// Term weights.
+    pub weights: crate::scenario::Weights,
+    /// The planning box.
+    pub space: crate::scenario::Space,
+    /// Straight-line start-goal distance L0, metres.
+    pub straight_m: f64,
+    curvature: f64,
+}
+
+impl CostModel {
+    /// A cost model for paths from `start` to `goal`.
+    pub fn new(
+        world: World,
+        uav: Uav,
+        weights: crate::scenario::Weights,
+        space: crate::scenario::Space,
+        start: Point,
+        goal: Point,
+    ) -> Self {
+        let straight_m = ((goal[0] - start[0]).powi(2)
+            + (goal[1] - start[1]).powi(2)
+            + (goal[2] - start[2]).powi(2))
+        .sqrt()
+        .max(1.0);
+        let curvature = world.terrain.curvature_bound();
+        Self {
+            world,
+            uav,
+            weights,
+            space,
+            straight_m,
+            curvature,
+        }
+    }
+
+    /// Scores the polyline `path`, reporting each violation to `sink`.
+    pub fn evaluate<S: ViolationSink>(
+        &self,
+        path: &[Point],
+        sink: &mut S,
+    ) -> (Breakdown, RawTerms, PathStats) {
+        let field = &self.world.field;
+        let grid_err = field.error_bound();
+        let min_agl = self.uav.min_agl_m;
+        let tan_b = self.uav.max_pitch_rad.tan();
+        let ceiling = self.uav.max_alt_m;
+        let sp = &self.space;
+        let z_extent = (sp.z[1] - sp.z[0]).max(1.0);
+
+        let mut length = 0.0;
+        let mut collision = 0.0;
+        let mut threat = 0.0;
+        let mut elevation = 0.0;
+        // Normalised violation integrals.
+        let mut clearance_def = 0.0;
+        let mut agl_excess = 0.0;
+        let mut ceiling_excess = 0.0;
+        let mut outside = 0.0;
+        let mut pitch_excess = 0.0;
+        let mut min_clr = f64::INFINITY;
+        let mut max_slope: f64 = 0.0;
+        let mut max_alt = f64::NEG_INFINITY;
+
+        let first = path[0];
+        let mut agl_prev = first[2] - field.height(first[0], first[1]);
+        let mut thr_prev = self.world.radar_exposure(first);
+        let mut out_prev = outside_distance(sp, first);
+        max_alt = max_alt.max(first[2]);
+        for (j, w) in path.windows(2).enumerate() {
+            let (a, b) = (w[0], w[1]);
+            let agl_cur = b[2] - field.height(b[0], b[1]);
+            let thr_cur = self.world.radar_exposure(b);
+            let out_cur = outside_distance(sp, b);
+            max_alt = max_alt.max(b[2]);
+            let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+            let h2 = dx * dx + dy * dy;
+            let l = (h2 + dz * dz).sqrt();
+            let along = length;
+            length += l;
+
+            // Terrain: the clearance along the whole segment is at least `clr`.
+            let bend = self.curvature * h2 / 8.0 + grid_err;
+            let clr = agl_prev.min(agl_cur) - bend;
+            min_clr = min_clr.min(clr);
+            if clr < min_agl {
+                let at = if agl_prev < agl_cur { a } else { b };
+                if clr < 0.0 {
+                    collision += l * -clr;
+                    sink.record(ViolationKind::TerrainCollision, j, along, at, -clr, None);
+                }
+                let def = min_agl - clr.max(0.0);
+                clearance_def += l * def;
+                sink.record(ViolationKind::Clearance, j, along, at, def, None);
+            }
+            if let Some(max_agl) = self.uav.max_agl_m {
+                let hi = agl_prev.max(agl_cur) + bend;
+                if hi > max_agl {
+                    let at = if agl_prev > agl_cur { a } else { b };
+                    agl_excess += l * (hi - max_agl);
+                    sink.record(ViolationKind::MaxAgl, j, along, at, hi - max_agl, None);
+                }
+            }
+            let top = a[2].max(b[2]);
+            if top > ceiling {
+                ceiling_excess += l * (top - ceiling);
+                let at = if a[2] > b[2] { a } else { b };
+                sink.record(ViolationKind::Ceiling, j, along, at, top - ceiling, None);
+            }
+            let out = out_prev.max(out_cur);
+            if out > 0.0 {
+                outside += l * out;
+                let at = if out_prev > out_cur { a } else { b };
+                sink.record(ViolationKind::OutsideSpace, j, along, at, out, None);
+            }
+            // Pitch, eq. 6, without an arctangent unless the limit is broken.
+            let h = h2.sqrt();
+            if dz.abs() > tan_b * h {
+                let excess = dz.abs().atan2(h) - self.uav.max_pitch_rad;
+                pitch_excess += l * excess / self.uav.max_pitch_rad;
+                sink.record(ViolationKind::Pitch, j, along, a, excess.to_degrees(), None);
+            }
+            if h > 0.0 {
+                max_slope = max_slope.max(dz.abs() / h);
+            } else if dz != 0.0 {
+                max_slope = f64::INFINITY;
+            }
+            for (ci, c) in self.world.cylinders.iter().enumerate() {
+                let d = c.segment_penetration(a, b);
+                if d > 0.0 {
+                    collision += l * d;
+                    sink.record(ViolationKind::CylinderCollision, j, along, a, d, Some(ci));
+                }
+            }
+            threat += l * 0.5 * (thr_prev + thr_cur);
+            elevation += l * 0.5 * ((agl_prev - min_agl).max(0.0) + (agl_cur - min_agl).max(0.0));
+            agl_prev = agl_cur;
+            thr_prev = thr_cur;
+            out_prev = out_cur;
+        }
+        let mut length_excess = 0.0;
+        if length > self.uav.max_path_m {
+            length_excess = (length - self.uav.max_path_m) / self.uav.max_path_m;
+            let last = *path.last().unwrap_or(&first);
+            sink.record(
+                ViolationKind::Length,
+                path.len(),
+                length,
+                last,
+                length - self.uav.max_path_m,
+                None,
+            );
+        }
+
+        let l0 = self.straight_m;
+        let depth_norm = l0 * REF_DEPTH_M;
+        let raw_collision = collision / depth_norm;
+        let violation = clearance_def / depth_norm
+            + agl_excess / depth_norm
+            + ceiling_excess / depth_norm
+            + outside / depth_norm
+            + pitch_excess / l0
+            + length_excess;
+        let infeasible = raw_collision > 0.0 || violation > 0.0;
+        let raw = RawTerms {
+            length_ratio: length / l0,
+            collision: raw_collision,
+            threat: threat / l0,
+            elevation: elevation / (l0 * z_extent),
+            violation,
+            infeasible,
+        };
+        let w = &self.weights;
+        let mut bd = Breakdown {
+            total: 0.0,
+            length: w.length * raw.length_ratio,
+            collision: w.collision * raw.collision,
+            threat: w.threat * raw.threat,
+            elevation: w.elevation * raw.elevation,
+            penalty: w.penalty * raw.violation + if infeasible { w.infeasible } else { 0.0 },
+        };
+        bd.total = bd.length + bd.collision + bd.threat + bd.elevation + bd.penalty;
+        let stats = PathStats {
+            length_m: length,
+            min_clearance_bound_m: min_clr,
+            max_pitch_deg: max_slope.atan().to_degrees(),
+            max_altitude_m: max_alt,
+        };
+        (bd, raw, stats)
+    }
+}
+
+/// Horizontal or vertical distance of a point outside the planning box, 0 inside.
+#[inline]
+fn outside_distance(sp: &crate::scenario::Space, p: Point) -> f64 {
+    let ox = (sp.x[0] - p[0]).max(p[0] - sp.x[1]).max(0.0);
+    let oy = (sp.y[0] - p[1]).max(p[1] - sp.y[1]).max(0.0);
+    let oz = (sp.z[0] - p[2]).max(p[2] - sp.z[1]).max(0.0);
+    ox.max(oy).max(oz)
+}

@@ -1,0 +1,68 @@
+//! # agripath
+//!
+//! Plans safe, short, flyable 3D inspection paths for agricultural UAVs with the
+//! Cauchy-Gaussian PSO (CGPSO) of the paper this project reproduces, and the standard PSO it
+//! improves on.
+//!
+//! The data flow: a [`Scenario`] (plain data) is validated into a [`Problem`] (world, UAV
+//! limits, cost model, decision-vector bounds); an [`optim::Optimizer`] minimises it; the
+//! [`Planner`] turns the best decision vector into a [`Plan`] with the sampled path, the cost
+//! breakdown, every violation and the convergence history.
+//!
+//! This crate does no I/O and knows no file format: the `agripath-scenario` crate reads
+//! scenario files and holds the built-in scenarios.
+//!
+//! ```
+//! use agripath::{Planner, Scenario, Space, Endpoint, UavSpec, Algorithm};
+//! use agripath::world::Mountain;
+//!
+//! let mut scenario = Scenario {
+//!     name: "hill".into(),
+//!     description: None,
+//!     space: Space { x: [0.0, 4000.0], y: [0.0, 4000.0], z: [0.0, 1000.0] },
+//!     start: Endpoint { position: [200.0, 2000.0, 100.0] },
+//!     goal: Endpoint { position: [3800.0, 2000.0, 100.0] },
+//!     uav: UavSpec {
+//!         mass_kg: 20.0, cargo_kg: 5.0, max_cargo_kg: 10.0, max_path_m: 10_000.0,
+//!         min_agl_m: 30.0, max_alt_m: 1000.0, max_agl_m: None, max_pitch_deg: 35.0,
+//!     },
+//!     terrain: Default::default(),
+//!     threats: Default::default(),
+//!     planner: Default::default(),
+//!     weights: Default::default(),
+//! };
+//! // A 600 m hill right on the straight line.
+//! scenario.terrain.mountains.push(Mountain {
+//!     center: [2000.0, 2000.0], height_m: 600.0, spread_m: [500.0, 500.0],
+//! });
+//! scenario.planner.particles = 30;
+//! scenario.planner.iterations = 40;
+//!
+//! let planner = Planner::new(scenario).expect("valid scenario");
+//! let plan = planner.plan_with(Algorithm::Cgpso, 7, &mut ());
+//! assert!(plan.feasible, "{:?}", plan.violations);
+//! assert!(plan.min_clearance_m >= 30.0);
+//! println!("{:.0} m, cost {:.3}", plan.length_m, plan.cost.total);
+//! ```
+
+#![warn(missing_docs)]
+
+pub mod cost;
+pub mod error;
+pub mod optim;
+pub mod path;
+pub mod plan;
+pub mod problem;
+pub mod scenario;
+pub mod stats;
+pub mod uav;
+pub mod world;
+
+pub use cost::{Breakdown, RawTerms, Violation, ViolationKind};
+pub use error::{Invalid, InvalidScenario};
+pub use plan::{Plan, Planner};
+pub use problem::{Evaluation, Problem};
+pub use scenario::{
+    Algorithm, Endpoint, MutationMode, PlannerSpec, Scenario, Space, TerrainSpec, ThreatSpec,
+    UavSpec, Weights,
+};

@@ -1,0 +1,165 @@
+//! CGPSO: PSO with adaptive inertia (eq. 13), Cauchy-Gaussian mutation of the best
+//! (eq. 14-16) and stagnation detection with Gaussian local search (eq. 17).
+//!
+//! `docs/algorithms.md` records every reading of the paper made here.
+
+use rand::Rng as _;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::{Evaluator, Optimizer, Rng, Swarm};
+use crate::scenario::{MutationMode, PlannerSpec};
+
+/// The improved PSO of the paper.
+#[derive(Debug, Clone)]
+pub struct Cgpso {
+    spec: PlannerSpec,
+    swarm: Swarm,
+    /// Personal-best cost of each particle over the last `stagnation_window + 1` iterations,
+    /// oldest first; cleared when the particle takes a local-search step.
+    history: Vec<Vec<f64>>,
+    /// Scratch for the mutant.
+    mutant: Vec<f64>,
+    /// Particles that took a local-search step in the last iteration.
+    local_steps: u64,
+    /// Mutations accepted so far.
+    accepted_mutations: u64,
+}
+
+impl Cgpso {
+    /// A CGPSO with the settings of `spec`.
+    pub fn new(spec: &PlannerSpec) -> Self {
+        Self {
+            spec: *spec,
+            swarm: Swarm::default(),
+            history: Vec::new(),
+            mutant: Vec::new(),
+            local_steps: 0,
+            accepted_mutations: 0,
+        }
+    }
+
+    /// Mutations of the best accepted so far.
+    pub fn accepted_mutations(&self) -> u64 {
+        self.accepted_mutations
+    }
+
+    /// Eq. 13 as intended for minimisation: `w_min + (w_max - w_min)(f - f_min)/(f_avg -
+    /// f_min)` for `f <= f_avg`, else `w_max`; `w0` when all costs are equal.
+    fn inertia(&self, f: f64, f_min: f64, f_avg: f64) -> f64 {
+        let s = &self.spec;
+        if f > f_avg {
+            return s.w_max;
+        }
+        let spread = f_avg - f_min;
+        if spread <= f64::EPSILON * f_avg.abs().max(1.0) {
+            return s.w0;
+        }
+        s.w_min + (s.w_max - s.w_min) * (f - f_min) / spread
+    }
+
+    /// Eq. 17 on particle `p`'s personal-best history.
+    fn stagnant(&self, p: usize) -> bool {
+        let h = &self.history[p];
+        let n = self.spec.stagnation_window;
+        if h.len() <= n {
+            return false;
+        }
+        let now = h[h.len() - 1];
+        let then = h[h.len() - 1 - n];
+        let scale = now.abs().max(f64::MIN_POSITIVE);
+        ((now - then) / scale).abs() <= self.spec.alpha
+    }
+}
+
+impl Optimizer for Cgpso {
+    fn name(&self) -> &'static str {
+        "cgpso"
+    }
+
+    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng) {
+        self.swarm = Swarm::init(self.spec.particles, self.spec.velocity_limit, eval, rng);
+        self.history = self.swarm.pbest_cost.iter().map(|&c| vec![c]).collect();
+        self.mutant = vec![0.0; self.swarm.dim];
+    }
+
+    fn step(&mut self, k: usize, k_max: usize, eval: &mut Evaluator<'_>, rng: &mut Rng) {
+        let b = eval.bounds().clone();
+        let d = self.swarm.dim;
+        let s = self.spec;
+        // Eq. 13: per-particle inertia from the current costs (w0 on the first move).
+        let f_min = self.swarm.cost.iter().copied().fold(f64::INFINITY, f64::min);
+        let f_avg = self.swarm.mean_cost();
+        self.local_steps = 0;
+        for p in 0..self.swarm.n {
+            if self.stagnant(p) {
+                // Eq. 17 fired: a Gaussian local-search step around the personal best
+                // replaces this particle's velocity move for this iteration.
+                for i in 0..d {
+                    let j = p * d + i;
+                    let z: f64 = StandardNormal.sample(rng);
+                    let step = s.local_search_sigma * z * b.range(i);
+                    self.swarm.x[j] = b.clamp(i, self.swarm.pbest[j] + step);
+                    self.swarm.v[j] = 0.0;
+                }
+                self.history[p].clear();
+                self.local_steps += 1;
+            } else {
+                let w = if k == 1 {
+                    s.w0
+                } else {
+                    self.inertia(self.swarm.cost[p], f_min, f_avg)
+                };
+                self.swarm.move_particle(p, w, s.c1, s.c2, &b, rng);
+            }
+        }
+        self.swarm.evaluate(eval);
+        for p in 0..self.swarm.n {
+            let h = &mut self.history[p];
+            h.push(self.swarm.pbest_cost[p]);
+            if h.len() > s.stagnation_window + 1 {
+                h.remove(0);
+            }
+        }
+
+        // Eq. 14-16: Cauchy-Gaussian mutation of the global best, greedy acceptance.
+        let kk = (k as f64 / k_max as f64).powi(2);
+        let (l1, l2) = (1.0 - kk, kk);
+        for i in 0..d {
+            let range = b.range(i);
+            let u = if range > 0.0 {
+                (self.swarm.gbest[i] - b.lo()[i]) / range
+            } else {
+                0.0
+            };
+            let cauchy = s.mutation_sigma * standard_cauchy(rng);
+            let gauss: f64 = StandardNormal.sample(rng);
+            let noise = l1 * cauchy + l2 * s.mutation_sigma * gauss;
+            let u2 = match s.mutation {
+                MutationMode::Additive => u + noise,
+                MutationMode::Multiplicative => u * (1.0 + noise),
+            };
+            self.mutant[i] = b.clamp(i, b.lo()[i] + u2.clamp(0.0, 1.0) * range);
+        }
+        let c = eval.one(&self.mutant);
+        if c < self.swarm.gbest_cost {
+            self.swarm.gbest_cost = c;
+            self.swarm.gbest.copy_from_slice(&self.mutant);
+            self.accepted_mutations += 1;
+        }
+    }
+
+    fn best(&self) -> (&[f64], f64) {
+        (&self.swarm.gbest, self.swarm.gbest_cost)
+    }
+
+    fn mean_cost(&self) -> f64 {
+        self.swarm.mean_cost()
+    }
+}
+
+/// A draw from the standard Cauchy distribution by inversion: `tan(pi (u - 1/2))`.
+fn standard_cauchy(rng: &mut Rng) -> f64 {
+    // u in (0, 1): never exactly 0, where the tangent would be infinite.
+    let u: f64 = rng.gen_range(f64::EPSILON..1.0);
+    (std::f64::consts::PI * (u - 0.5)).tan()
+}

@@ -1,0 +1,458 @@
+//! Optimizers and the loop that runs them.
+//!
+//! Optimizers see a box of decision variables and a cost function ([`Objective`]); they know
+//! nothing about UAVs. Every evaluation goes through an [`Evaluator`], which counts them and
+//! spreads a batch over threads with rayon. Randomness comes only from the [`Rng`] the
+//! executor passes in, drawn in a fixed order on the calling thread, so a seed gives the
+//! same run on one thread or many.
+
+mod cgpso;
+mod pso;
+
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::Serialize;
+
+pub use cgpso::Cgpso;
+pub use pso::Pso;
+
+use crate::scenario::{Algorithm, PlannerSpec};
+
+/// The random number generator of every run.
+pub type Rng = rand_chacha::ChaCha8Rng;
+
+/// Lower and upper bounds of each decision variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bounds {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+}
+
+impl Bounds {
+    /// Bounds from parallel vectors; `lo[i] <= hi[i]`.
+    pub fn new(lo: Vec<f64>, hi: Vec<f64>) -> Self {
+        debug_assert_eq!(lo.len(), hi.len(), "bounds of unequal length");
+        Self { lo, hi }
+    }
+    /// Number of variables.
+    pub fn dim(&self) -> usize {
+        self.lo.len()
+    }
+    /// Lower bounds.
+    pub fn lo(&self) -> &[f64] {
+        &self.lo
+    }
+    /// Upper bounds.
+    pub fn hi(&self) -> &[f64] {
+        &self.hi
+    }
+    /// `hi - lo` of variable `i`.
+    pub fn range(&self, i: usize) -> f64 {
+        self.hi[i] - self.lo[i]
+    }
+    /// Clamps `v` into the bounds of variable `i`.
+    pub fn clamp(&self, i: usize, v: f64) -> f64 {
+        v.clamp(self.lo[i], self.hi[i])
+    }
+}
+
+/// A cost function over a box: what every optimizer minimises.
+pub trait Objective: Sync {
+    /// The box.
+    fn bounds(&self) -> &Bounds;
+    /// The cost of `x` (length `bounds().dim()`); lower is better, always finite.
+    fn cost(&self, x: &[f64]) -> f64;
+}
+
+/// Counts evaluations and runs batches in parallel.
+pub struct Evaluator<'a> {
+    objective: &'a dyn Objective,
+    evaluations: u64,
+}
+
+impl<'a> Evaluator<'a> {
+    /// Wraps an objective.
+    pub fn new(objective: &'a dyn Objective) -> Self {
+        Self {
+            objective,
+            evaluations: 0,
+        }
+    }
+    /// The objective's bounds.
+    pub fn bounds(&self) -> &Bounds {
+        self.objective.bounds()
+    }
+    /// Evaluations so far.
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+    /// Cost of one point.
+    pub fn one(&mut self, x: &[f64]) -> f64 {
+        self.evaluations += 1;
+        self.objective.cost(x)
+    }
+    /// Costs of the points stored one after another in `flat` (each `dim` long), written to
+    /// `out`. Runs on the current rayon pool; the results do not depend on its size.
+    pub fn batch(&mut self, flat: &[f64], out: &mut [f64]) {
+        let d = self.bounds().dim();
+        debug_assert_eq!(flat.len(), d * out.len());
+        let obj = self.objective;
+        flat.par_chunks_exact(d)
+            .zip(out.par_iter_mut())
+            .with_min_len(4)
+            .for_each(|(x, o)| *o = obj.cost(x));
+        self.evaluations += out.len() as u64;
+    }
+}
+
+/// One optimizer: set up once, then stepped once per iteration.
+pub trait Optimizer {
+    /// Name as on the command line.
+    fn name(&self) -> &'static str;
+    /// Creates and evaluates the initial population.
+    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng);
+    /// Runs iteration `k` of `k_max` (1-based).
+    fn step(&mut self, k: usize, k_max: usize, eval: &mut Evaluator<'_>, rng: &mut Rng);
+    /// Best point found so far and its cost.
+    fn best(&self) -> (&[f64], f64);
+    /// Mean cost of the current population (for observers).
+    fn mean_cost(&self) -> f64;
+}
+
+/// Builds the optimizer named by `algorithm` with the given settings.
+pub fn build(algorithm: Algorithm, spec: &PlannerSpec) -> Box<dyn Optimizer + Send> {
+    match algorithm {
+        Algorithm::Pso => Box::new(Pso::new(spec)),
+        Algorithm::Cgpso => Box::new(Cgpso::new(spec)),
+    }
+}
+
+/// What an observer sees after each iteration.
+#[derive(Debug, Clone, Copy)]
+pub struct IterationState {
+    /// Iteration just finished (1-based).
+    pub iteration: usize,
+    /// Iterations planned.
+    pub max_iterations: usize,
+    /// Evaluations so far.
+    pub evaluations: u64,
+    /// Best cost so far.
+    pub best_cost: f64,
+    /// Mean cost of the population.
+    pub mean_cost: f64,
+    /// Seconds since the run started.
+    pub elapsed_s: f64,
+}
+
+/// Called after every iteration (progress bars, logs, live plots).
+pub trait Observer {
+    /// One iteration finished.
+    fn observe(&mut self, state: &IterationState);
+}
+
+impl Observer for () {
+    fn observe(&mut self, _: &IterationState) {}
+}
+
+impl<F: FnMut(&IterationState)> Observer for F {
+    fn observe(&mut self, state: &IterationState) {
+        self(state)
+    }
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// All iterations ran.
+    MaxIterations,
+    /// The evaluation budget was spent.
+    MaxEvaluations,
+}
+
+/// Limits of one run.
+#[derive(Debug, Clone, Copy)]
+pub struct RunLimits {
+    /// Iterations k_max.
+    pub iterations: usize,
+    /// Optional evaluation budget, checked after each iteration.
+    pub max_evaluations: Option<u64>,
+    /// Relative tolerance of convergence.
+    pub convergence_tol: f64,
+}
+
+/// The outcome of one run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    /// Best decision vector.
+    pub best_x: Vec<f64>,
+    /// Its cost.
+    pub best_cost: f64,
+    /// Best cost after each iteration (index 0 is iteration 1).
+    pub history: Vec<f64>,
+    /// Evaluations used by the end of each iteration.
+    pub evaluations_at: Vec<u64>,
+    /// Seconds elapsed at the end of each iteration.
+    pub elapsed_at: Vec<f64>,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Evaluations used in all (the initial population included).
+    pub evaluations: u64,
+    /// Why it stopped.
+    pub termination: Termination,
+    /// First iteration after which the best cost stays within `convergence_tol` (relative)
+    /// of the final best cost.
+    pub converged_iteration: usize,
+    /// Evaluations used up to the converged iteration.
+    pub converge_evaluations: u64,
+    /// Seconds up to the converged iteration.
+    pub converge_time_s: f64,
+    /// Seconds for the whole run.
+    pub time_s: f64,
+}
+
+/// Runs `optimizer` on `objective` from `seed` until the limits, calling `observer` after
+/// every iteration.
+pub fn run(
+    optimizer: &mut dyn Optimizer,
+    objective: &dyn Objective,
+    limits: RunLimits,
+    seed: u64,
+    observer: &mut dyn Observer,
+) -> RunResult {
+    let t0 = Instant::now();
+    let mut rng = Rng::seed_from_u64(seed);
+    let mut eval = Evaluator::new(objective);
+    optimizer.init(&mut eval, &mut rng);
+    let mut history = Vec::with_capacity(limits.iterations);
+    let mut evaluations_at = Vec::with_capacity(limits.iterations);
+    let mut elapsed_at = Vec::with_capacity(limits.iterations);
+    let mut termination = Termination::MaxIterations;
+    for k in 1..=limits.iterations {
+        optimizer.step(k, limits.iterations, &mut eval, &mut rng);
+        let best = optimizer.best().1;
+        let elapsed = t0.elapsed().as_secs_f64();
+        history.push(best);
+        evaluations_at.push(eval.evaluations());
+        elapsed_at.push(elapsed);
+        observer.observe(&IterationState {
+            iteration: k,
+            max_iterations: limits.iterations,
+            evaluations: eval.evaluations(),
+            best_cost: best,
+            mean_cost: optimizer.mean_cost(),
+            elapsed_s: elapsed,
+        });
+        if limits.max_evaluations.is_some_and(|m| eval.evaluations() >= m) {
+            termination = Termination::MaxEvaluations;
+            break;
+        }
+    }
+    let (best_x, best_cost) = optimizer.best();
+    let converged = converged_index(&history, limits.convergence_tol);
+    RunResult {
+        best_x: best_x.to_vec(),
+        best_cost,
+        iterations: history.len(),
+        converged_iteration: converged + 1,
+        converge_evaluations: evaluations_at[converged],
+        converge_time_s: elapsed_at[converged],
+        time_s: t0.elapsed().as_secs_f64(),
+        history,
+        evaluations_at,
+        elapsed_at,
+        evaluations: eval.evaluations(),
+        termination,
+    }
+}
+
+/// Index of the first entry of a non-increasing history after which every entry is within
+/// `tol` (relative to the final value's magnitude) of the final value.
+pub fn converged_index(history: &[f64], tol: f64) -> usize {
+    let Some(&last) = history.last() else {
+        return 0;
+    };
+    let slack = tol * last.abs().max(f64::MIN_POSITIVE);
+    let mut idx = history.len() - 1;
+    while idx > 0 && history[idx - 1] - last <= slack {
+        idx -= 1;
+    }
+    idx
+}
+
+/// State shared by the PSO variants: positions, velocities, personal and global bests.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Swarm {
+    pub dim: usize,
+    pub n: usize,
+    pub x: Vec<f64>,
+    pub v: Vec<f64>,
+    pub cost: Vec<f64>,
+    pub pbest: Vec<f64>,
+    pub pbest_cost: Vec<f64>,
+    pub gbest: Vec<f64>,
+    pub gbest_cost: f64,
+    /// Velocity limit of each variable.
+    pub vmax: Vec<f64>,
+}
+
+impl Swarm {
+    /// Uniform random positions in the box, velocities uniform in `[-vmax, vmax]`.
+    pub fn init(n: usize, velocity_limit: f64, eval: &mut Evaluator<'_>, rng: &mut Rng) -> Self {
+        use rand::Rng as _;
+        let b = eval.bounds().clone();
+        let dim = b.dim();
+        let vmax: Vec<f64> = (0..dim).map(|i| velocity_limit * b.range(i)).collect();
+        let mut x = vec![0.0; n * dim];
+        let mut v = vec![0.0; n * dim];
+        for p in 0..n {
+            for i in 0..dim {
+                x[p * dim + i] = b.lo()[i] + rng.gen::<f64>() * b.range(i);
+                v[p * dim + i] = (2.0 * rng.gen::<f64>() - 1.0) * vmax[i];
+            }
+        }
+        let mut cost = vec![0.0; n];
+        eval.batch(&x, &mut cost);
+        let mut s = Self {
+            dim,
+            n,
+            pbest: x.clone(),
+            pbest_cost: cost.clone(),
+            x,
+            v,
+            cost,
+            gbest: vec![0.0; dim],
+            gbest_cost: f64::INFINITY,
+            vmax,
+        };
+        s.update_global();
+        s
+    }
+
+    /// Eq. 10-11 for particle `p` with inertia `w`, velocity clamping, and positions kept in
+    /// the box (a variable that hits a bound stops there and loses its velocity).
+    pub fn move_particle(&mut self, p: usize, w: f64, c1: f64, c2: f64, b: &Bounds, rng: &mut Rng) {
+        use rand::Rng as _;
+        let d = self.dim;
+        for i in 0..d {
+            let j = p * d + i;
+            let r1: f64 = rng.gen();
+            let r2: f64 = rng.gen();
+            let mut v = w * self.v[j]
+                + c1 * r1 * (self.pbest[j] - self.x[j])
+                + c2 * r2 * (self.gbest[i] - self.x[j]);
+            v = v.clamp(-self.vmax[i], self.vmax[i]);
+            let mut x = self.x[j] + v;
+            if x < b.lo()[i] || x > b.hi()[i] {
+                x = b.clamp(i, x);
+                v = 0.0;
+            }
+            self.v[j] = v;
+            self.x[j] = x;
+        }
+    }
+
+    /// Evaluates all current positions and updates personal bests. Returns whether any
+    /// personal best improved.
+    pub fn evaluate(&mut self, eval: &mut Evaluator<'_>) {
+        eval.batch(&self.x, &mut self.cost);
+        let d = self.dim;
+        for p in 0..self.n {
+            if self.cost[p] < self.pbest_cost[p] {
+                self.pbest_cost[p] = self.cost[p];
+                self.pbest[p * d..(p + 1) * d].copy_from_slice(&self.x[p * d..(p + 1) * d]);
+            }
+        }
+        self.update_global();
+    }
+
+    /// Takes the best personal best as global best if it improves on it.
+    pub fn update_global(&mut self) {
+        let d = self.dim;
+        for p in 0..self.n {
+            if self.pbest_cost[p] < self.gbest_cost {
+                self.gbest_cost = self.pbest_cost[p];
+                self.gbest.copy_from_slice(&self.pbest[p * d..(p + 1) * d]);
+            }
+        }
+    }
+
+    pub fn mean_cost(&self) -> f64 {
+        self.cost.iter().sum::<f64>() / self.n as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A shifted sphere: minimum 0 at (0.3, -0.2, 0.7, ...).
+    struct Sphere {
+        b: Bounds,
+    }
+    impl Objective for Sphere {
+        fn bounds(&self) -> &Bounds {
+            &self.b
+        }
+        fn cost(&self, x: &[f64]) -> f64 {
+            let c = [0.3, -0.2, 0.7];
+            x.iter()
+                .enumerate()
+                .map(|(i, v)| (v - c[i % 3]).powi(2))
+                .sum()
+        }
+    }
+
+    fn sphere(d: usize) -> Sphere {
+        Sphere {
+            b: Bounds::new(vec![-5.0; d], vec![5.0; d]),
+        }
+    }
+
+    #[test]
+    fn both_optimizers_solve_a_sphere() {
+        let obj = sphere(6);
+        let spec = PlannerSpec::default();
+        for alg in Algorithm::ALL {
+            let mut opt = build(alg, &spec);
+            let limits = RunLimits {
+                iterations: 200,
+                max_evaluations: None,
+                convergence_tol: 1e-3,
+            };
+            let r = run(opt.as_mut(), &obj, limits, 7, &mut ());
+            assert!(r.best_cost < 1e-3, "{}: {}", alg.name(), r.best_cost);
+            assert!(r.history.windows(2).all(|w| w[1] <= w[0]));
+            assert!(r.best_x.iter().all(|v| (-5.0..=5.0).contains(v)));
+        }
+    }
+
+    #[test]
+    fn evaluation_counts_and_budget() {
+        let obj = sphere(3);
+        let spec = PlannerSpec {
+            particles: 10,
+            ..PlannerSpec::default()
+        };
+        let mut opt = build(Algorithm::Pso, &spec);
+        let limits = RunLimits {
+            iterations: 50,
+            max_evaluations: Some(105),
+            convergence_tol: 1e-3,
+        };
+        let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
+        assert_eq!(r.termination, Termination::MaxEvaluations);
+        assert_eq!(r.evaluations, 110);
+        assert_eq!(r.iterations, 10);
+    }
+
+    #[test]
+    fn convergence_index() {
+        let h = [10.0, 5.0, 2.0, 1.0005, 1.0002, 1.0];
+        assert_eq!(converged_index(&h, 1e-3), 3);
+        assert_eq!(converged_index(&h, 1e-5), 5);
+        assert_eq!(converged_index(&[3.0, 3.0, 3.0], 1e-3), 0);
+    }
+}

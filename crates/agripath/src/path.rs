@@ -1,0 +1,195 @@
+//! The path model: a chord-length natural cubic spline through start, control points and
+//! goal, sampled so that no two consecutive samples are more than a given distance apart.
+//!
+//! The *flown path* is the polyline of the samples: constraints are checked on its segments,
+//! exports thin it, and the spline itself is never flown between samples.
+
+/// A point in the local frame: x east, y north, z altitude, metres.
+pub type Point = [f64; 3];
+
+/// Reusable buffers for building and sampling a spline without allocating per call.
+#[derive(Debug, Default, Clone)]
+pub struct Sampler {
+    t: Vec<f64>,
+    m: Vec<Point>,
+    c: Vec<f64>,
+    d: Vec<Point>,
+    samples: Vec<Point>,
+}
+
+/// Smallest knot spacing in the spline parameter; coincident knots are pulled this far apart.
+const MIN_CHORD: f64 = 1e-3;
+
+impl Sampler {
+    /// A sampler with empty buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Samples the spline through `knots` (at least 2) so that consecutive samples are at
+    /// most `spacing` apart. The knots themselves are samples; the first sample is
+    /// `knots[0]` and the last is the last knot.
+    pub fn sample(&mut self, knots: &[Point], spacing: f64) -> &[Point] {
+        self.fit(knots);
+        self.samples.clear();
+        self.samples.push(knots[0]);
+        for i in 0..knots.len() - 1 {
+            let h = self.t[i + 1] - self.t[i];
+            // The chord is a lower bound of the arc: start from it, refine if a gap is long.
+            let mut n = ((h / spacing).ceil() as usize).max(1);
+            let start = self.samples.len();
+            loop {
+                self.samples.truncate(start);
+                let mut prev = *self.samples.last().unwrap_or(&knots[i]);
+                let mut longest: f64 = 0.0;
+                for k in 1..=n {
+                    let p = if k == n {
+                        knots[i + 1]
+                    } else {
+                        self.eval_piece(knots, i, self.t[i] + h * k as f64 / n as f64)
+                    };
+                    longest = longest.max(dist2(prev, p));
+                    self.samples.push(p);
+                    prev = p;
+                }
+                if longest <= spacing * spacing || n > 1_000_000 {
+                    break;
+                }
+                n = n + n / 2 + 1;
+            }
+        }
+        &self.samples
+    }
+
+    /// Solves for the second derivatives of the natural spline (Thomas algorithm).
+    fn fit(&mut self, knots: &[Point]) {
+        let n = knots.len();
+        self.t.clear();
+        self.t.push(0.0);
+        for i in 1..n {
+            let chord = dist2(knots[i - 1], knots[i]).sqrt().max(MIN_CHORD);
+            let last = self.t[i - 1];
+            self.t.push(last + chord);
+        }
+        self.m.clear();
+        self.m.resize(n, [0.0; 3]);
+        if n < 3 {
+            return;
+        }
+        // Interior equations i = 1..n-2:
+        // h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = 6 (s_i - s_{i-1}).
+        self.c.clear();
+        self.c.resize(n, 0.0);
+        self.d.clear();
+        self.d.resize(n, [0.0; 3]);
+        for i in 1..n - 1 {
+            let h0 = self.t[i] - self.t[i - 1];
+            let h1 = self.t[i + 1] - self.t[i];
+            let diag = 2.0 * (h0 + h1);
+            let denom = diag - h0 * self.c[i - 1];
+            self.c[i] = h1 / denom;
+            for k in 0..3 {
+                let rhs = 6.0
+                    * ((knots[i + 1][k] - knots[i][k]) / h1 - (knots[i][k] - knots[i - 1][k]) / h0);
+                self.d[i][k] = (rhs - h0 * self.d[i - 1][k]) / denom;
+            }
+        }
+        for i in (1..n - 1).rev() {
+            for k in 0..3 {
+                self.m[i][k] = self.d[i][k] - self.c[i] * self.m[i + 1][k];
+            }
+        }
+    }
+
+    /// The spline on piece `i` at parameter `t` in `[t_i, t_{i+1}]`.
+    #[inline]
+    fn eval_piece(&self, knots: &[Point], i: usize, t: f64) -> Point {
+        let h = self.t[i + 1] - self.t[i];
+        let b = (t - self.t[i]) / h;
+        let a = 1.0 - b;
+        let ca = (a * a * a - a) * h * h / 6.0;
+        let cb = (b * b * b - b) * h * h / 6.0;
+        let (p0, p1, m0, m1) = (knots[i], knots[i + 1], self.m[i], self.m[i + 1]);
+        [
+            a * p0[0] + b * p1[0] + ca * m0[0] + cb * m1[0],
+            a * p0[1] + b * p1[1] + ca * m0[1] + cb * m1[1],
+            a * p0[2] + b * p1[2] + ca * m0[2] + cb * m1[2],
+        ]
+    }
+}
+
+#[inline]
+fn dist2(a: Point, b: Point) -> f64 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+}
+
+/// Total 3D length of a polyline, eq. 1.
+pub fn length(path: &[Point]) -> f64 {
+    path.windows(2).map(|w| dist2(w[0], w[1]).sqrt()).sum()
+}
+
+/// Pitch angle of the segment `a`-`b` in degrees, eq. 6: `atan(|dz| / horizontal step)`.
+/// A vertical segment has pitch 90.
+pub fn pitch_deg(a: Point, b: Point) -> f64 {
+    let h = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+    (b[2] - a[2]).abs().atan2(h).to_degrees()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn passes_through_knots_and_respects_spacing() {
+        let knots = [
+            [0.0, 0.0, 100.0],
+            [3000.0, 1000.0, 400.0],
+            [5000.0, -2000.0, 250.0],
+            [9000.0, 0.0, 800.0],
+        ];
+        let mut s = Sampler::new();
+        let path = s.sample(&knots, 50.0).to_vec();
+        for k in &knots {
+            assert!(path.iter().any(|p| p == k), "knot {k:?} missing");
+        }
+        assert_eq!(path[0], knots[0]);
+        assert_eq!(*path.last().unwrap(), knots[3]);
+        for w in path.windows(2) {
+            assert!(dist2(w[0], w[1]).sqrt() <= 50.0 + 1e-9);
+        }
+        // Smooth: consecutive segment directions turn gently at this density.
+        for w in path.windows(3) {
+            let u = [w[1][0] - w[0][0], w[1][1] - w[0][1], w[1][2] - w[0][2]];
+            let v = [w[2][0] - w[1][0], w[2][1] - w[1][1], w[2][2] - w[1][2]];
+            let dot = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+            let cos = dot / (dist2(w[0], w[1]).sqrt() * dist2(w[1], w[2]).sqrt());
+            assert!(cos > 0.95, "sharp turn: cos {cos}");
+        }
+    }
+
+    #[test]
+    fn straight_knots_give_a_straight_line() {
+        let knots = [[0.0, 0.0, 0.0], [100.0, 0.0, 0.0], [300.0, 0.0, 0.0]];
+        let mut s = Sampler::new();
+        let path = s.sample(&knots, 10.0);
+        assert!((length(path) - 300.0).abs() < 1e-9);
+        assert!(path.iter().all(|p| p[1].abs() < 1e-12 && p[2].abs() < 1e-12));
+    }
+
+    #[test]
+    fn pitch_and_length_of_known_segments() {
+        assert!((pitch_deg([0.0, 0.0, 0.0], [100.0, 0.0, 100.0]) - 45.0).abs() < 1e-12);
+        assert!((pitch_deg([0.0, 0.0, 50.0], [30.0, 40.0, 50.0])).abs() < 1e-12);
+        assert!((pitch_deg([0.0, 0.0, 0.0], [0.0, 0.0, 10.0]) - 90.0).abs() < 1e-12);
+        let sq = [[0.0, 0.0, 0.0], [3.0, 4.0, 0.0], [3.0, 4.0, 12.0]];
+        assert!((length(&sq) - 17.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn coincident_knots_do_not_break_it() {
+        let knots = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [100.0, 0.0, 0.0]];
+        let mut s = Sampler::new();
+        let path = s.sample(&knots, 10.0);
+        assert!(path.iter().all(|p| p.iter().all(|v| v.is_finite())));
+    }
+}

@@ -1,0 +1,595 @@
+//! The scenario: plain data describing a planning problem (space, start, goal, UAV, terrain,
+//! threats, planner settings, cost weights), and its validation.
+//!
+//! This module knows no file format. The field names are those of the scenario file described
+//! in `DESIGN.md`; the `agripath-scenario` crate reads and writes them as TOML and maps the key
+//! paths of [`Invalid`] errors to file lines.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Invalid, InvalidScenario};
+use crate::world::{Cylinder, Mountain, Radar};
+
+/// A complete planning problem as a user describes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name, reported in every plan.
+    pub name: String,
+    /// Free text shown by `scenario check`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    /// The planning box in the local frame (metres).
+    pub space: Space,
+    /// Where the flight starts.
+    pub start: Endpoint,
+    /// Where the flight ends.
+    pub goal: Endpoint,
+    /// The vehicle and its limits.
+    pub uav: UavSpec,
+    /// Ground model.
+    #[serde(default)]
+    pub terrain: TerrainSpec,
+    /// Radar domes and keep-out cylinders.
+    #[serde(default)]
+    pub threats: ThreatSpec,
+    /// Optimizer settings (defaults: the paper's Table 1).
+    #[serde(default)]
+    pub planner: PlannerSpec,
+    /// Cost weights (defaults documented in `docs/cost.md`).
+    #[serde(default)]
+    pub weights: Weights,
+}
+
+/// The planning box: x east, y north, z altitude, metres.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Space {
+    /// `[x_min, x_max]`.
+    pub x: [f64; 2],
+    /// `[y_min, y_max]`.
+    pub y: [f64; 2],
+    /// `[z_min, z_max]`, absolute altitude.
+    pub z: [f64; 2],
+}
+
+/// A start or goal point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Endpoint {
+    /// `[x, y, z]`, z is absolute altitude.
+    pub position: [f64; 3],
+}
+
+/// The UAV's mass, cargo and flight limits (paper section 3.1, eq. 1-6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UavSpec {
+    /// Empty mass m (eq. 3), kg.
+    pub mass_kg: f64,
+    /// Cargo carried n (eq. 3), kg.
+    pub cargo_kg: f64,
+    /// Largest cargo n_max (eq. 4), kg.
+    pub max_cargo_kg: f64,
+    /// Longest path d_max (eq. 2), metres.
+    pub max_path_m: f64,
+    /// Minimum clearance above the terrain (h_min of eq. 5, above ground), metres.
+    pub min_agl_m: f64,
+    /// Absolute ceiling (h_max of eq. 5), metres.
+    pub max_alt_m: f64,
+    /// Optional largest height above the terrain, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_agl_m: Option<f64>,
+    /// Largest pitch angle b (eq. 6), degrees.
+    pub max_pitch_deg: f64,
+}
+
+/// Ground model: a base elevation plus Gaussian mountains (eq. 8).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainSpec {
+    /// Base elevation, metres.
+    #[serde(default)]
+    pub base_m: f64,
+    /// Spacing of the precomputed height field the cost model samples, metres.
+    #[serde(default = "default_grid_m")]
+    pub grid_m: f64,
+    /// The mountains.
+    #[serde(default)]
+    pub mountains: Vec<Mountain>,
+}
+
+fn default_grid_m() -> f64 {
+    20.0
+}
+
+impl Default for TerrainSpec {
+    fn default() -> Self {
+        Self {
+            base_m: 0.0,
+            grid_m: default_grid_m(),
+            mountains: Vec::new(),
+        }
+    }
+}
+
+/// Radar domes (eq. 9) and keep-out cylinders.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThreatSpec {
+    /// Radar detection domes.
+    #[serde(default)]
+    pub radars: Vec<Radar>,
+    /// Keep-out cylinders (towers, shelterbelts, buildings).
+    #[serde(default)]
+    pub cylinders: Vec<Cylinder>,
+}
+
+/// Which optimizer runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// Standard PSO (eq. 10-12).
+    Pso,
+    /// Cauchy-Gaussian PSO (eq. 13-17).
+    Cgpso,
+}
+
+impl Algorithm {
+    /// Every algorithm, in a stable order.
+    pub const ALL: [Algorithm; 2] = [Algorithm::Pso, Algorithm::Cgpso];
+
+    /// The name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Pso => "pso",
+            Algorithm::Cgpso => "cgpso",
+        }
+    }
+
+    /// Parses a name as written by [`Algorithm::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|a| a.name() == name)
+    }
+}
+
+/// How the Cauchy-Gaussian mutation (eq. 14) perturbs the best position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MutationMode {
+    /// `u' = u + lambda1 C + lambda2 G` in the normalised box: the step does not depend on
+    /// where the origin lies.
+    Additive,
+    /// `u' = u (1 + lambda1 C + lambda2 G)` in the normalised box, eq. 14 as printed.
+    Multiplicative,
+}
+
+/// Optimizer settings. Defaults are the paper's Table 1 where it gives a value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlannerSpec {
+    /// Default algorithm for `plan`.
+    pub algorithm: Algorithm,
+    /// Swarm size m.
+    pub particles: usize,
+    /// Iterations k_max.
+    pub iterations: usize,
+    /// Free 3D control points between start and goal (pointNum).
+    pub control_points: usize,
+    /// Seed of all randomness.
+    pub seed: u64,
+    /// Largest inertia weight.
+    pub w_max: f64,
+    /// Smallest inertia weight.
+    pub w_min: f64,
+    /// Initial inertia weight (CGPSO's first iteration).
+    pub w0: f64,
+    /// Velocity limit as a fraction of each variable's range.
+    pub velocity_limit: f64,
+    /// Cognitive weight c1.
+    pub c1: f64,
+    /// Social weight c2.
+    pub c2: f64,
+    /// Stagnation threshold alpha (eq. 17).
+    pub alpha: f64,
+    /// Generations n of eq. 17.
+    pub stagnation_window: usize,
+    /// Scale sigma of the Cauchy and Gaussian mutation draws, in normalised units.
+    pub mutation_sigma: f64,
+    /// How the mutation is applied.
+    pub mutation: MutationMode,
+    /// Scale of the Gaussian local-search step of stagnant particles, normalised units.
+    pub local_search_sigma: f64,
+    /// Largest spacing between samples of the flown path, metres.
+    pub sample_spacing_m: f64,
+    /// Relative tolerance that defines convergence.
+    pub convergence_tol: f64,
+}
+
+impl Default for PlannerSpec {
+    fn default() -> Self {
+        Self {
+            algorithm: Algorithm::Cgpso,
+            particles: 100,
+            iterations: 100,
+            control_points: 3,
+            seed: 1,
+            w_max: 1.1,
+            w_min: 0.4,
+            w0: 1.0,
+            velocity_limit: 0.2,
+            c1: 2.2,
+            c2: 1.8,
+            alpha: 1e-4,
+            stagnation_window: 5,
+            mutation_sigma: 0.1,
+            mutation: MutationMode::Additive,
+            local_search_sigma: 0.02,
+            sample_spacing_m: 50.0,
+            convergence_tol: 1e-3,
+        }
+    }
+}
+
+/// Weights of the cost terms (see `docs/cost.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Weights {
+    /// Weight of the track length ratio.
+    pub length: f64,
+    /// Weight of the collision integral (terrain and cylinders).
+    pub collision: f64,
+    /// Weight of the radar exposure integral.
+    pub threat: f64,
+    /// Weight of the elevation term (mean height above the minimum clearance).
+    pub elevation: f64,
+    /// Weight of the constraint-violation magnitudes.
+    pub penalty: f64,
+    /// Fixed cost added to any infeasible path.
+    pub infeasible: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Self {
+            length: 1.0,
+            collision: 100.0,
+            threat: 10.0,
+            elevation: 1.0,
+            penalty: 100.0,
+            infeasible: 100.0,
+        }
+    }
+}
+
+/// Largest swarm, iteration count and control-point count accepted.
+pub const MAX_PARTICLES: usize = 100_000;
+/// See [`MAX_PARTICLES`].
+pub const MAX_ITERATIONS: usize = 1_000_000;
+/// See [`MAX_PARTICLES`].
+pub const MAX_CONTROL_POINTS: usize = 64;
+/// Largest number of height-field cells the terrain grid may need.
+pub const MAX_GRID_CELLS: f64 = 64.0e6;
+
+/// Collects validation failures, each with its key path.
+struct Checker {
+    errors: Vec<Invalid>,
+}
+
+impl Checker {
+    fn fail(&mut self, key: impl Into<String>, reason: impl Into<String>) {
+        self.errors.push(Invalid {
+            key: key.into(),
+            reason: reason.into(),
+        });
+    }
+
+    /// A finite number; returns whether it was.
+    fn finite(&mut self, key: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(key, format!("must be a finite number, got {v}"));
+            false
+        }
+    }
+
+    fn all_finite(&mut self, key: &str, vs: &[f64]) -> bool {
+        for (i, v) in vs.iter().enumerate() {
+            if !v.is_finite() {
+                self.fail(key, format!("element {i} must be a finite number, got {v}"));
+                return false;
+            }
+        }
+        true
+    }
+
+    fn positive(&mut self, key: &str, v: f64) {
+        if self.finite(key, v) && v <= 0.0 {
+            self.fail(key, format!("must be greater than 0, got {v}"));
+        }
+    }
+
+    fn non_negative(&mut self, key: &str, v: f64) {
+        if self.finite(key, v) && v < 0.0 {
+            self.fail(key, format!("must be 0 or more, got {v}"));
+        }
+    }
+
+    fn range(&mut self, key: &str, r: [f64; 2]) -> bool {
+        if !self.all_finite(key, &r) {
+            return false;
+        }
+        if r[0] >= r[1] {
+            self.fail(
+                key,
+                format!("is an inverted or empty range: {} is not below {}", r[0], r[1]),
+            );
+            return false;
+        }
+        true
+    }
+
+    fn count(&mut self, key: &str, v: usize, lo: usize, hi: usize) {
+        if v < lo || v > hi {
+            self.fail(key, format!("must be between {lo} and {hi}, got {v}"));
+        }
+    }
+}
+
+impl Scenario {
+    /// Checks every value. On failure returns all problems found, each naming its key path
+    /// (`uav.max_pitch_deg`, `terrain.mountains[2].spread_m`).
+    pub fn validate(&self) -> Result<(), InvalidScenario> {
+        let mut c = Checker { errors: Vec::new() };
+        if self.name.trim().is_empty() {
+            c.fail("name", "must not be empty");
+        }
+        let sx = c.range("space.x", self.space.x);
+        let sy = c.range("space.y", self.space.y);
+        let sz = c.range("space.z", self.space.z);
+        let space_ok = sx && sy && sz;
+
+        let u = &self.uav;
+        c.positive("uav.mass_kg", u.mass_kg);
+        c.non_negative("uav.cargo_kg", u.cargo_kg);
+        c.non_negative("uav.max_cargo_kg", u.max_cargo_kg);
+        if u.cargo_kg.is_finite() && u.max_cargo_kg.is_finite() && u.cargo_kg > u.max_cargo_kg {
+            c.fail(
+                "uav.cargo_kg",
+                format!(
+                    "cargo of {} kg exceeds the UAV's maximum cargo of {} kg (eq. 4: n <= n_max)",
+                    u.cargo_kg, u.max_cargo_kg
+                ),
+            );
+        }
+        c.positive("uav.max_path_m", u.max_path_m);
+        c.non_negative("uav.min_agl_m", u.min_agl_m);
+        if c.finite("uav.max_alt_m", u.max_alt_m) && space_ok && u.max_alt_m <= self.space.z[0] {
+            c.fail(
+                "uav.max_alt_m",
+                format!(
+                    "ceiling {} m is not above the bottom of the space ({} m)",
+                    u.max_alt_m, self.space.z[0]
+                ),
+            );
+        }
+        if let Some(m) = u.max_agl_m {
+            if c.finite("uav.max_agl_m", m) && m <= u.min_agl_m {
+                c.fail(
+                    "uav.max_agl_m",
+                    format!("must be above uav.min_agl_m ({} m), got {m}", u.min_agl_m),
+                );
+            }
+        }
+        if c.finite("uav.max_pitch_deg", u.max_pitch_deg)
+            && !(u.max_pitch_deg > 0.0 && u.max_pitch_deg < 90.0)
+        {
+            c.fail(
+                "uav.max_pitch_deg",
+                format!(
+                    "must be between 0 and 90 degrees (exclusive), got {}",
+                    u.max_pitch_deg
+                ),
+            );
+        }
+
+        let t = &self.terrain;
+        c.finite("terrain.base_m", t.base_m);
+        c.positive("terrain.grid_m", t.grid_m);
+        if space_ok && t.grid_m.is_finite() && t.grid_m > 0.0 {
+            let cells = ((self.space.x[1] - self.space.x[0]) / t.grid_m + 2.0)
+                * ((self.space.y[1] - self.space.y[0]) / t.grid_m + 2.0);
+            if cells > MAX_GRID_CELLS {
+                c.fail(
+                    "terrain.grid_m",
+                    format!(
+                        "a {} m grid over this space needs {cells:.3e} cells, more than the limit of {MAX_GRID_CELLS:.0e}",
+                        t.grid_m
+                    ),
+                );
+            }
+        }
+        for (i, m) in t.mountains.iter().enumerate() {
+            let k = format!("terrain.mountains[{i}]");
+            c.all_finite(&format!("{k}.center"), &m.center);
+            c.finite(&format!("{k}.height_m"), m.height_m);
+            for (j, s) in m.spread_m.iter().enumerate() {
+                if !(s.is_finite() && *s > 0.0) {
+                    c.fail(
+                        format!("{k}.spread_m"),
+                        format!("element {j} must be a finite number greater than 0, got {s}"),
+                    );
+                }
+            }
+        }
+        for (i, r) in self.threats.radars.iter().enumerate() {
+            let k = format!("threats.radars[{i}]");
+            c.all_finite(&format!("{k}.center"), &r.center);
+            c.positive(&format!("{k}.range_m"), r.range_m);
+            c.positive(&format!("{k}.k_h"), r.k_h);
+        }
+        for (i, cy) in self.threats.cylinders.iter().enumerate() {
+            let k = format!("threats.cylinders[{i}]");
+            c.all_finite(&format!("{k}.center"), &cy.center);
+            c.positive(&format!("{k}.radius_m"), cy.radius_m);
+            if let Some(top) = cy.top_m {
+                c.finite(&format!("{k}.top_m"), top);
+            }
+        }
+
+        let p = &self.planner;
+        c.count("planner.particles", p.particles, 2, MAX_PARTICLES);
+        c.count("planner.iterations", p.iterations, 1, MAX_ITERATIONS);
+        c.count(
+            "planner.control_points",
+            p.control_points,
+            1,
+            MAX_CONTROL_POINTS,
+        );
+        c.count("planner.stagnation_window", p.stagnation_window, 1, 10_000);
+        let w_ok = c.finite("planner.w_max", p.w_max) & c.finite("planner.w_min", p.w_min);
+        if w_ok && p.w_min > p.w_max {
+            c.fail(
+                "planner.w_min",
+                format!("must not exceed planner.w_max ({}), got {}", p.w_max, p.w_min),
+            );
+        }
+        c.non_negative("planner.w_min", p.w_min);
+        c.finite("planner.w0", p.w0);
+        if c.finite("planner.velocity_limit", p.velocity_limit)
+            && !(p.velocity_limit > 0.0 && p.velocity_limit <= 1.0)
+        {
+            c.fail(
+                "planner.velocity_limit",
+                format!(
+                    "must be a fraction of the range in (0, 1], got {}",
+                    p.velocity_limit
+                ),
+            );
+        }
+        c.non_negative("planner.c1", p.c1);
+        c.non_negative("planner.c2", p.c2);
+        c.non_negative("planner.alpha", p.alpha);
+        c.positive("planner.mutation_sigma", p.mutation_sigma);
+        c.positive("planner.local_search_sigma", p.local_search_sigma);
+        c.positive("planner.sample_spacing_m", p.sample_spacing_m);
+        c.positive("planner.convergence_tol", p.convergence_tol);
+
+        let w = &self.weights;
+        for (k, v) in [
+            ("weights.length", w.length),
+            ("weights.collision", w.collision),
+            ("weights.threat", w.threat),
+            ("weights.elevation", w.elevation),
+            ("weights.penalty", w.penalty),
+            ("weights.infeasible", w.infeasible),
+        ] {
+            c.non_negative(k, v);
+        }
+
+        // Endpoints: inside the space, under the ceiling, clear of terrain and cylinders.
+        // These need a sane space and terrain, so only run them when nothing above failed.
+        if c.errors.is_empty() {
+            self.check_endpoints(&mut c);
+        }
+        if c.errors.is_empty() {
+            let s = self.start.position;
+            let g = self.goal.position;
+            let straight = ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2) + (g[2] - s[2]).powi(2))
+                .sqrt();
+            if straight > u.max_path_m {
+                c.fail(
+                    "uav.max_path_m",
+                    format!(
+                        "goal unreachable: the straight line from start to goal is {straight:.1} m, longer than the maximum path of {} m",
+                        u.max_path_m
+                    ),
+                );
+            }
+            if straight < 1.0 {
+                c.fail("goal.position", "start and goal coincide (less than 1 m apart)");
+            }
+        }
+        if c.errors.is_empty() {
+            Ok(())
+        } else {
+            Err(InvalidScenario { errors: c.errors })
+        }
+    }
+
+    fn check_endpoints(&self, c: &mut Checker) {
+        let terrain = crate::world::AnalyticTerrain::new(
+            self.terrain.base_m,
+            self.terrain.mountains.clone(),
+        );
+        for (key, p) in [
+            ("start.position", self.start.position),
+            ("goal.position", self.goal.position),
+        ] {
+            if !c.all_finite(key, &p) {
+                continue;
+            }
+            let inside = p[0] >= self.space.x[0]
+                && p[0] <= self.space.x[1]
+                && p[1] >= self.space.y[0]
+                && p[1] <= self.space.y[1]
+                && p[2] >= self.space.z[0]
+                && p[2] <= self.space.z[1];
+            if !inside {
+                c.fail(
+                    key,
+                    format!(
+                        "({}, {}, {}) lies outside the space x {:?}, y {:?}, z {:?}",
+                        p[0], p[1], p[2], self.space.x, self.space.y, self.space.z
+                    ),
+                );
+                continue;
+            }
+            if p[2] > self.uav.max_alt_m {
+                c.fail(
+                    key,
+                    format!(
+                        "altitude {} m is above the ceiling uav.max_alt_m = {} m",
+                        p[2], self.uav.max_alt_m
+                    ),
+                );
+            }
+            let ground = terrain.height(p[0], p[1]);
+            if p[2] < ground {
+                c.fail(
+                    key,
+                    format!(
+                        "altitude {} m is under the terrain ({ground:.1} m at this point)",
+                        p[2]
+                    ),
+                );
+            } else if p[2] - ground < self.uav.min_agl_m {
+                c.fail(
+                    key,
+                    format!(
+                        "only {:.1} m above the terrain ({ground:.1} m), less than uav.min_agl_m = {} m",
+                        p[2] - ground,
+                        self.uav.min_agl_m
+                    ),
+                );
+            }
+            if let Some(max_agl) = self.uav.max_agl_m {
+                if p[2] - ground > max_agl {
+                    c.fail(
+                        key,
+                        format!(
+                            "{:.1} m above the terrain, more than uav.max_agl_m = {max_agl} m",
+                            p[2] - ground
+                        ),
+                    );
+                }
+            }
+            for (i, cy) in self.threats.cylinders.iter().enumerate() {
+                if cy.contains(p) {
+                    c.fail(key, format!("lies inside keep-out cylinder threats.cylinders[{i}]"));
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,54 @@
+//! The environment model (paper section 3.2): terrain, radar domes and keep-out cylinders.
+//!
+//! The world knows nothing about optimizers or paths beyond point and segment queries.
+
+mod terrain;
+mod threat;
+
+pub use terrain::{AnalyticTerrain, HeightField, Mountain};
+pub use threat::{Cylinder, Radar};
+
+/// Everything the UAV must stay clear of or is exposed to.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// The exact terrain (eq. 8).
+    pub terrain: AnalyticTerrain,
+    /// A precomputed grid of `terrain` with a proven error bound, for the hot path.
+    pub field: HeightField,
+    /// Radar detection domes (eq. 9).
+    pub radars: Vec<Radar>,
+    /// Keep-out cylinders.
+    pub cylinders: Vec<Cylinder>,
+}
+
+impl World {
+    /// Builds the world and its height field covering `x` by `y` (plus one cell of margin)
+    /// at spacing `grid_m`.
+    pub fn new(
+        terrain: AnalyticTerrain,
+        radars: Vec<Radar>,
+        cylinders: Vec<Cylinder>,
+        x: [f64; 2],
+        y: [f64; 2],
+        grid_m: f64,
+    ) -> Self {
+        let field = HeightField::from_terrain(&terrain, x, y, grid_m);
+        Self {
+            terrain,
+            field,
+            radars,
+            cylinders,
+        }
+    }
+
+    /// Radar exposure density at a point: the depth below the highest dome covering it,
+    /// divided by that dome's peak height, summed over radars. 0 outside every dome.
+    #[inline]
+    pub fn radar_exposure(&self, p: [f64; 3]) -> f64 {
+        let mut e = 0.0;
+        for r in &self.radars {
+            e += r.exposure(p);
+        }
+        e
+    }
+}

@@ -1,0 +1,268 @@
+//! Terrain: Gaussian mountains (eq. 8) and the precomputed height field the cost model reads.
+
+use serde::{Deserialize, Serialize};
+
+/// One Gaussian mountain of eq. 8: `h exp(-((x - x_i)/xs_i)^2 - ((y - y_i)/ys_i)^2)`.
+///
+/// The paper prints `h(i)` outside the sum; it is a per-mountain height.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mountain {
+    /// `[x_i, y_i]`, metres.
+    pub center: [f64; 2],
+    /// Peak height `h_i` above the base, metres.
+    pub height_m: f64,
+    /// `[xs_i, ys_i]`: the spreads ("reduction rates") along x and y, metres.
+    pub spread_m: [f64; 2],
+}
+
+impl Mountain {
+    /// This mountain's contribution at (x, y).
+    #[inline]
+    pub fn height(&self, x: f64, y: f64) -> f64 {
+        let u = (x - self.center[0]) / self.spread_m[0];
+        let v = (y - self.center[1]) / self.spread_m[1];
+        self.height_m * (-(u * u) - v * v).exp()
+    }
+}
+
+/// The exact analytic terrain: `base + sum of mountains` (eq. 8).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnalyticTerrain {
+    base: f64,
+    mountains: Vec<Mountain>,
+}
+
+impl AnalyticTerrain {
+    /// A terrain of base elevation `base` (metres) and the given mountains.
+    pub fn new(base: f64, mountains: Vec<Mountain>) -> Self {
+        Self { base, mountains }
+    }
+
+    /// The base elevation.
+    pub fn base(&self) -> f64 {
+        self.base
+    }
+
+    /// The mountains.
+    pub fn mountains(&self) -> &[Mountain] {
+        &self.mountains
+    }
+
+    /// Exact terrain height at (x, y), eq. 8.
+    pub fn height(&self, x: f64, y: f64) -> f64 {
+        self.base + self.mountains.iter().map(|m| m.height(x, y)).sum::<f64>()
+    }
+
+    /// Upper bounds of `|d2z/dx2|` and `|d2z/dy2|`: `sum of 2 |h_i| / xs_i^2` and likewise
+    /// with `ys_i` (the largest of `|(4u^2 - 2) e^(-u^2)|` is 2, at u = 0).
+    pub fn axis_curvature_bounds(&self) -> (f64, f64) {
+        self.mountains.iter().fold((0.0, 0.0), |(a, b), m| {
+            let h = 2.0 * m.height_m.abs();
+            (a + h / (m.spread_m[0] * m.spread_m[0]), b + h / (m.spread_m[1] * m.spread_m[1]))
+        })
+    }
+
+    /// An upper bound K on the second derivative of the height along any horizontal
+    /// direction: `sum of 2 |h_i| / min(xs_i, ys_i)^2` (derivation in `docs/cost.md`).
+    ///
+    /// Between two points a horizontal distance `d` apart, the terrain differs from the
+    /// straight line between its end heights by at most `K d^2 / 8`.
+    pub fn curvature_bound(&self) -> f64 {
+        self.mountains
+            .iter()
+            .map(|m| {
+                let s = m.spread_m[0].min(m.spread_m[1]);
+                2.0 * m.height_m.abs() / (s * s)
+            })
+            .sum()
+    }
+}
+
+/// Below this contribution (metres) a mountain is left out of a height-field cell; the
+/// amount left out is counted in the field's error bound.
+const CULL_M: f64 = 1e-6;
+
+/// A regular grid of terrain heights read by bilinear interpolation.
+///
+/// Built from an [`AnalyticTerrain`], it carries `error_bound`: for every (x, y) inside the
+/// grid, `|field.height(x, y) - terrain.height(x, y)| <= error_bound`. Outside the grid the
+/// height of the nearest edge is returned and the bound does not hold; the cost model treats
+/// samples outside the planning space as violations, so this never decides feasibility.
+#[derive(Debug, Clone)]
+pub struct HeightField {
+    x0: f64,
+    y0: f64,
+    inv_dx: f64,
+    inv_dy: f64,
+    nx: usize,
+    ny: usize,
+    data: Vec<f32>,
+    error_bound: f64,
+}
+
+impl HeightField {
+    /// Samples `terrain` on a grid with spacing at most `spacing` covering `x` by `y`.
+    pub fn from_terrain(terrain: &AnalyticTerrain, x: [f64; 2], y: [f64; 2], spacing: f64) -> Self {
+        let nx = ((x[1] - x[0]) / spacing).ceil().max(1.0) as usize + 1;
+        let ny = ((y[1] - y[0]) / spacing).ceil().max(1.0) as usize + 1;
+        let dx = (x[1] - x[0]) / (nx - 1) as f64;
+        let dy = (y[1] - y[0]) / (ny - 1) as f64;
+        let mut data = vec![terrain.base() as f32; nx * ny];
+        let mut mixed = vec![0.0f64; nx * ny];
+        for m in terrain.mountains() {
+            // Cells where this mountain contributes at least CULL_M.
+            let ratio = m.height_m.abs() / CULL_M;
+            if ratio <= 1.0 {
+                continue;
+            }
+            let reach = ratio.ln().sqrt();
+            let (ix0, ix1) = index_range(m.center[0], reach * m.spread_m[0], x[0], dx, nx);
+            let (iy0, iy1) = index_range(m.center[1], reach * m.spread_m[1], y[0], dy, ny);
+            for iy in iy0..=iy1 {
+                let py = y[0] + iy as f64 * dy;
+                let row = &mut mixed[iy * nx..(iy + 1) * nx];
+                for (ix, cell) in row.iter_mut().enumerate().take(ix1 + 1).skip(ix0) {
+                    *cell += m.height(x[0] + ix as f64 * dx, py);
+                }
+            }
+        }
+        let mut max_abs: f64 = terrain.base().abs();
+        for (d, m) in data.iter_mut().zip(&mixed) {
+            let h = terrain.base() + m;
+            max_abs = max_abs.max(h.abs());
+            *d = h as f32;
+        }
+        // Bilinear interpolation error of a C2 function: (dx^2 |f_xx| + dy^2 |f_yy|) / 8,
+        // plus culled tails, plus rounding to f32.
+        let (kxx, kyy) = terrain.axis_curvature_bounds();
+        let interp = (dx * dx * kxx + dy * dy * kyy) / 8.0;
+        let culled = CULL_M * terrain.mountains().len() as f64;
+        let rounding = max_abs * f32::EPSILON as f64;
+        Self {
+            x0: x[0],
+            y0: y[0],
+            inv_dx: 1.0 / dx,
+            inv_dy: 1.0 / dy,
+            nx,
+            ny,
+            data,
+            error_bound: interp + culled + rounding,
+        }
+    }
+
+    /// Bound on the difference from the exact terrain inside the grid, metres.
+    pub fn error_bound(&self) -> f64 {
+        self.error_bound
+    }
+
+    /// Grid size (columns, rows).
+    pub fn dims(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    /// Interpolated height at (x, y); clamps to the grid edge outside.
+    #[inline]
+    pub fn height(&self, x: f64, y: f64) -> f64 {
+        let fx = ((x - self.x0) * self.inv_dx).clamp(0.0, (self.nx - 1) as f64);
+        let fy = ((y - self.y0) * self.inv_dy).clamp(0.0, (self.ny - 1) as f64);
+        let ix = (fx as usize).min(self.nx.saturating_sub(2));
+        let iy = (fy as usize).min(self.ny.saturating_sub(2));
+        let tx = fx - ix as f64;
+        let ty = fy - iy as f64;
+        let i = iy * self.nx + ix;
+        let z00 = self.data[i] as f64;
+        let z10 = self.data[i + 1] as f64;
+        let z01 = self.data[i + self.nx] as f64;
+        let z11 = self.data[i + self.nx + 1] as f64;
+        let a = z00 + (z10 - z00) * tx;
+        let b = z01 + (z11 - z01) * tx;
+        a + (b - a) * ty
+    }
+}
+
+/// Inclusive index range of grid nodes within `reach` of `center`.
+fn index_range(center: f64, reach: f64, origin: f64, step: f64, n: usize) -> (usize, usize) {
+    let lo = ((center - reach - origin) / step).floor().max(0.0);
+    let hi = ((center + reach - origin) / step).ceil().min((n - 1) as f64);
+    if hi < lo {
+        return (1, 0);
+    }
+    (lo as usize, hi as usize)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two_peaks() -> AnalyticTerrain {
+        AnalyticTerrain::new(
+            10.0,
+            vec![
+                Mountain {
+                    center: [1000.0, 2000.0],
+                    height_m: 500.0,
+                    spread_m: [300.0, 600.0],
+                },
+                Mountain {
+                    center: [3000.0, 1000.0],
+                    height_m: 800.0,
+                    spread_m: [700.0, 400.0],
+                },
+            ],
+        )
+    }
+
+    #[test]
+    fn eq8_by_hand() {
+        let t = two_peaks();
+        // At the first peak: 10 + 500 + 800 exp(-(2000/700)^2 - (1000/400)^2).
+        let by_hand = 10.0 + 500.0 + 800.0 * (-(2000.0f64 / 700.0).powi(2) - 6.25f64).exp();
+        assert!((t.height(1000.0, 2000.0) - by_hand).abs() < 1e-9);
+        // One spread away along x from the first peak: 500 e^-1, second nearly nothing.
+        let p = t.height(1300.0, 2000.0);
+        let by_hand =
+            10.0 + 500.0 * (-1.0f64).exp() + 800.0 * (-(1700.0f64 / 700.0).powi(2) - 6.25).exp();
+        assert!((p - by_hand).abs() < 1e-9);
+        // Far away: just the base.
+        assert!((t.height(-50_000.0, -50_000.0) - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn height_field_within_its_bound() {
+        let t = two_peaks();
+        let f = HeightField::from_terrain(&t, [0.0, 4000.0], [0.0, 3000.0], 25.0);
+        let mut worst: f64 = 0.0;
+        for i in 0..400 {
+            for j in 0..300 {
+                let x = i as f64 * 10.0 + 3.7;
+                let y = j as f64 * 10.0 + 1.3;
+                worst = worst.max((f.height(x, y) - t.height(x, y)).abs());
+            }
+        }
+        assert!(worst <= f.error_bound(), "{worst} > {}", f.error_bound());
+        // The bound is not vacuous: within a small factor of the real error.
+        assert!(f.error_bound() < 2.5, "{}", f.error_bound());
+        assert!(worst > f.error_bound() / 10.0, "{worst} vs {}", f.error_bound());
+    }
+
+    #[test]
+    fn curvature_bound_holds_along_segments() {
+        let t = two_peaks();
+        let k = t.curvature_bound();
+        // Sample many short segments and compare the terrain with the chord of its ends.
+        for i in 0..2000 {
+            let a = [(i * 37 % 4000) as f64, (i * 91 % 3000) as f64];
+            let ang = i as f64 * 0.7;
+            let d = 80.0;
+            let b = [a[0] + d * ang.cos(), a[1] + d * ang.sin()];
+            let (ha, hb) = (t.height(a[0], a[1]), t.height(b[0], b[1]));
+            for s in 1..20 {
+                let u = s as f64 / 20.0;
+                let h = t.height(a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]));
+                let chord = ha + u * (hb - ha);
+                assert!((h - chord).abs() <= k * d * d / 8.0 + 1e-9);
+            }
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! Radar detection domes (eq. 9) and keep-out cylinders.
+
+use serde::{Deserialize, Serialize};
+
+/// A radar detection dome, eq. 9: `z_R(x, y) = K_h (R_max^2 - (x - x_i)^2 - (y - y_i)^2)`
+/// for horizontal distance below `R_max`. A point is exposed when its altitude is below the
+/// dome.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Radar {
+    /// `[x_i, y_i]`, metres.
+    pub center: [f64; 2],
+    /// `R_max`, metres.
+    pub range_m: f64,
+    /// `K_h`, the detection performance coefficient, 1/metre.
+    pub k_h: f64,
+}
+
+impl Radar {
+    /// Dome altitude at horizontal squared distance `d2` from the centre; `None` beyond range.
+    #[inline]
+    pub fn dome_altitude_sq(&self, d2: f64) -> Option<f64> {
+        let r2 = self.range_m * self.range_m;
+        (d2 < r2).then(|| self.k_h * (r2 - d2))
+    }
+
+    /// Dome altitude above (x, y), eq. 9; `None` outside the detection range.
+    pub fn dome_altitude(&self, x: f64, y: f64) -> Option<f64> {
+        let dx = x - self.center[0];
+        let dy = y - self.center[1];
+        self.dome_altitude_sq(dx * dx + dy * dy)
+    }
+
+    /// Peak altitude of the dome, `K_h R_max^2`.
+    pub fn peak(&self) -> f64 {
+        self.k_h * self.range_m * self.range_m
+    }
+
+    /// How deep a point is inside the dome: `(z_R - z) / peak`, in `[0, 1]` for points at
+    /// or above altitude 0; 0 outside.
+    #[inline]
+    pub fn exposure(&self, p: [f64; 3]) -> f64 {
+        let dx = p[0] - self.center[0];
+        let dy = p[1] - self.center[1];
+        match self.dome_altitude_sq(dx * dx + dy * dy) {
+            Some(z) if p[2] < z => (z - p[2]) / self.peak(),
+            _ => 0.0,
+        }
+    }
+}
+
+/// A vertical keep-out cylinder from the ground up to `top_m` (unbounded if `None`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cylinder {
+    /// `[x, y]` of the axis, metres.
+    pub center: [f64; 2],
+    /// Radius, metres.
+    pub radius_m: f64,
+    /// Top altitude, metres; `None` means no top.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub top_m: Option<f64>,
+}
+
+impl Cylinder {
+    /// Whether a point is inside (or on) the cylinder.
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        let dx = p[0] - self.center[0];
+        let dy = p[1] - self.center[1];
+        dx * dx + dy * dy <= self.radius_m * self.radius_m && self.below_top(p[2])
+    }
+
+    /// Horizontal depth of a point inside the cylinder (radius minus distance to the
+    /// axis), 0 outside or above the top.
+    pub fn penetration(&self, p: [f64; 3]) -> f64 {
+        if !self.below_top(p[2]) {
+            return 0.0;
+        }
+        let dx = p[0] - self.center[0];
+        let dy = p[1] - self.center[1];
+        (self.radius_m - (dx * dx + dy * dy).sqrt()).max(0.0)
+    }
+
+    #[inline]
+    fn below_top(&self, z: f64) -> bool {
+        self.top_m.is_none_or(|t| z <= t)
+    }
+
+    /// Depth to which the straight segment `a`-`b` enters the cylinder: radius minus the
+    /// horizontal distance from the axis to the part of the segment below the top; 0 when
+    /// it stays outside. Exact, not sampled.
+    #[inline]
+    pub fn segment_penetration(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
+        let r = self.radius_m;
+        // Cheap reject on the bounding box.
+        let (cx, cy) = (self.center[0], self.center[1]);
+        if a[0].min(b[0]) > cx + r
+            || a[0].max(b[0]) < cx - r
+            || a[1].min(b[1]) > cy + r
+            || a[1].max(b[1]) < cy - r
+        {
+            return 0.0;
+        }
+        // Restrict the segment to its part at or below the top.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        if let Some(top) = self.top_m {
+            let dz = b[2] - a[2];
+            if dz.abs() < 1e-12 {
+                if a[2] > top {
+                    return 0.0;
+                }
+            } else {
+                let t_top = (top - a[2]) / dz;
+                if dz > 0.0 {
+                    t1 = t1.min(t_top);
+                } else {
+                    t0 = t0.max(t_top);
+                }
+                if t0 > t1 {
+                    return 0.0;
+                }
+            }
+        }
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let (fx, fy) = (cx - a[0], cy - a[1]);
+        let len2 = ex * ex + ey * ey;
+        let t = if len2 > 0.0 {
+            ((fx * ex + fy * ey) / len2).clamp(t0, t1)
+        } else {
+            t0
+        };
+        let (px, py) = (a[0] + t * ex - cx, a[1] + t * ey - cy);
+        (r - (px * px + py * py).sqrt()).max(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq9_by_hand() {
+        let r = Radar {
+            center: [1000.0, 2000.0],
+            range_m: 500.0,
+            k_h: 0.002,
+        };
+        // 300 m east of the centre: 0.002 * (250000 - 90000) = 320 m.
+        assert!((r.dome_altitude(1300.0, 2000.0).unwrap() - 320.0).abs() < 1e-9);
+        assert_eq!(r.dome_altitude(1000.0, 2600.0), None);
+        assert!((r.peak() - 500.0).abs() < 1e-9);
+        // Exposure: at 120 m under a 320 m dome: (320 - 120) / 500.
+        assert!((r.exposure([1300.0, 2000.0, 120.0]) - 0.4).abs() < 1e-12);
+        assert_eq!(r.exposure([1300.0, 2000.0, 321.0]), 0.0);
+        assert_eq!(r.exposure([2000.0, 2000.0, 0.0]), 0.0);
+    }
+
+    #[test]
+    fn cylinder_segments() {
+        let c = Cylinder {
+            center: [0.0, 0.0],
+            radius_m: 10.0,
+            top_m: Some(100.0),
+        };
+        // Passes through the axis below the top: full depth, although both ends are outside.
+        assert!((c.segment_penetration([-50.0, 0.0, 10.0], [50.0, 0.0, 10.0]) - 10.0).abs() < 1e-9);
+        // Passes 4 m from the axis.
+        assert!((c.segment_penetration([-50.0, 4.0, 10.0], [50.0, 4.0, 10.0]) - 6.0).abs() < 1e-9);
+        // Above the top.
+        assert_eq!(c.segment_penetration([-50.0, 0.0, 101.0], [50.0, 0.0, 150.0]), 0.0);
+        // Climbing across the top: only the part below 100 m counts; it ends at x = 0.
+        let d = c.segment_penetration([-50.0, 0.0, 50.0], [50.0, 0.0, 150.0]);
+        assert!((d - 10.0).abs() < 1e-9);
+        let d = c.segment_penetration([-50.0, 0.0, 75.0], [50.0, 0.0, 175.0]);
+        assert!((d - 0.0).abs() < 1e-9, "{d}");
+        assert!(c.contains([3.0, 3.0, 50.0]));
+        assert!(!c.contains([3.0, 3.0, 150.0]));
+        assert!(!c.contains([30.0, 3.0, 50.0]));
+    }
+}
