@@ -282,7 +282,12 @@ fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = &text.as_bytes()[..offset];
     let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
-    let col = offset - before.iter().rposition(|&b| b == b'\n').map_or(0, |p| p + 1) + 1;
+    let col = offset
+        - before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1)
+        + 1;
     (line, col)
 }
 
@@ -320,7 +325,10 @@ mod tests {
 
     #[test]
     fn unknown_key_named_with_line() {
-        let t = with("max_pitch_deg = 30.0", "max_pitch_deg = 30.0\nmax_speed = 3.0");
+        let t = with(
+            "max_pitch_deg = 30.0",
+            "max_pitch_deg = 30.0\nmax_speed = 3.0",
+        );
         let d = diags(&t);
         assert_eq!(d[0].key.as_deref(), Some("uav.max_speed"));
         assert_eq!(d[0].line, Some(line_of(&t, "max_speed")));
@@ -368,7 +376,11 @@ mod tests {
         let t = with("[20000.0, 10000.0, 1000.0]", "[14600.0, 12300.0, 1000.0]");
         let d = diags(&t);
         assert_eq!(d[0].key.as_deref(), Some("goal.position"));
-        assert!(d[0].message.contains("under the terrain"), "{}", d[0].message);
+        assert!(
+            d[0].message.contains("under the terrain"),
+            "{}",
+            d[0].message
+        );
         assert_eq!(d[0].line, Some(line_of(&t, "[14600.0, 12300.0, 1000.0]")));
     }
 

@@ -86,6 +86,10 @@ impl ViolationKind {
 
 /// Receives violations as the cost pass finds them.
 pub trait ViolationSink {
+    /// Whether this sink wants violations and path statistics; the hot path (`()`) does not,
+    /// and skips the work that only reports need.
+    const DETAILED: bool = true;
+
     /// Segment `segment` (from sample `segment` to `segment + 1`, starting `along_m` metres
     /// into the path, at point `at`) breaks `kind` by `amount`; `object` names the cylinder.
     fn record(
@@ -101,6 +105,7 @@ pub trait ViolationSink {
 
 /// The hot path: violations are not recorded.
 impl ViolationSink for () {
+    const DETAILED: bool = false;
     #[inline(always)]
     fn record(&mut self, _: ViolationKind, _: usize, _: f64, _: Point, _: f64, _: Option<usize>) {}
 }
@@ -268,6 +273,7 @@ impl CostModel {
         let grid_err = field.error_bound();
         let min_agl = self.uav.min_agl_m;
         let tan_b = self.uav.max_pitch_rad.tan();
+        let tan2_b = tan_b * tan_b;
         let ceiling = self.uav.max_alt_m;
         let sp = &self.space;
         let z_extent = (sp.z[1] - sp.z[0]).max(1.0);
@@ -286,16 +292,64 @@ impl CostModel {
         let mut max_slope: f64 = 0.0;
         let mut max_alt = f64::NEG_INFINITY;
 
+        // The path's bounding box decides which threats can matter at all, and whether the
+        // per-sample space check is needed.
+        let (lo, hi) = bounding_box(path);
+        let inside_space = lo[0] >= sp.x[0]
+            && hi[0] <= sp.x[1]
+            && lo[1] >= sp.y[0]
+            && hi[1] <= sp.y[1]
+            && lo[2] >= sp.z[0]
+            && hi[2] <= sp.z[1];
+        let mut cyl = Shortlist::default();
+        for (i, c) in self.world.cylinders.iter().enumerate() {
+            let r = c.radius_m;
+            let reach = c.center[0] + r >= lo[0]
+                && c.center[0] - r <= hi[0]
+                && c.center[1] + r >= lo[1]
+                && c.center[1] - r <= hi[1]
+                && c.top_m.is_none_or(|t| t >= lo[2]);
+            if reach {
+                cyl.push(i);
+            }
+        }
+        let mut rad = Shortlist::default();
+        for (i, r) in self.world.radars.iter().enumerate() {
+            let reach = r.center[0] + r.range_m >= lo[0]
+                && r.center[0] - r.range_m <= hi[0]
+                && r.center[1] + r.range_m >= lo[1]
+                && r.center[1] - r.range_m <= hi[1]
+                && r.peak() > lo[2];
+            if reach {
+                rad.push(i);
+            }
+        }
+        let radars = &self.world.radars;
+        let cylinders = &self.world.cylinders;
+        let exposure = |p: Point| -> f64 {
+            match rad.slice() {
+                Some(ids) => ids.iter().map(|&i| radars[i as usize].exposure(p)).sum(),
+                None => radars.iter().map(|r| r.exposure(p)).sum(),
+            }
+        };
+        let outside_of = |p: Point| -> f64 {
+            if inside_space {
+                0.0
+            } else {
+                outside_distance(sp, p)
+            }
+        };
+
         let first = path[0];
         let mut agl_prev = first[2] - field.height(first[0], first[1]);
-        let mut thr_prev = self.world.radar_exposure(first);
-        let mut out_prev = outside_distance(sp, first);
+        let mut thr_prev = exposure(first);
+        let mut out_prev = outside_of(first);
         max_alt = max_alt.max(first[2]);
         for (j, w) in path.windows(2).enumerate() {
             let (a, b) = (w[0], w[1]);
             let agl_cur = b[2] - field.height(b[0], b[1]);
-            let thr_cur = self.world.radar_exposure(b);
-            let out_cur = outside_distance(sp, b);
+            let thr_cur = exposure(b);
+            let out_cur = outside_of(b);
             max_alt = max_alt.max(b[2]);
             let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
             let h2 = dx * dx + dy * dy;
@@ -337,24 +391,29 @@ impl CostModel {
                 let at = if out_prev > out_cur { a } else { b };
                 sink.record(ViolationKind::OutsideSpace, j, along, at, out, None);
             }
-            // Pitch, eq. 6, without an arctangent unless the limit is broken.
-            let h = h2.sqrt();
-            if dz.abs() > tan_b * h {
-                let excess = dz.abs().atan2(h) - self.uav.max_pitch_rad;
+            // Pitch, eq. 6, with neither root nor arctangent unless the limit is broken.
+            if dz * dz > tan2_b * h2 {
+                let excess = dz.abs().atan2(h2.sqrt()) - self.uav.max_pitch_rad;
                 pitch_excess += l * excess / self.uav.max_pitch_rad;
                 sink.record(ViolationKind::Pitch, j, along, a, excess.to_degrees(), None);
             }
-            if h > 0.0 {
-                max_slope = max_slope.max(dz.abs() / h);
-            } else if dz != 0.0 {
-                max_slope = f64::INFINITY;
+            if S::DETAILED {
+                if h2 > 0.0 {
+                    max_slope = max_slope.max(dz.abs() / h2.sqrt());
+                } else if dz != 0.0 {
+                    max_slope = f64::INFINITY;
+                }
             }
-            for (ci, c) in self.world.cylinders.iter().enumerate() {
-                let d = c.segment_penetration(a, b);
+            let mut check = |ci: usize| {
+                let d = cylinders[ci].segment_penetration(a, b);
                 if d > 0.0 {
                     collision += l * d;
                     sink.record(ViolationKind::CylinderCollision, j, along, a, d, Some(ci));
                 }
+            };
+            match cyl.slice() {
+                Some(ids) => ids.iter().for_each(|&ci| check(ci as usize)),
+                None => (0..cylinders.len()).for_each(check),
             }
             threat += l * 0.5 * (thr_prev + thr_cur);
             elevation += l * 0.5 * ((agl_prev - min_agl).max(0.0) + (agl_cur - min_agl).max(0.0));
@@ -412,6 +471,45 @@ impl CostModel {
         };
         (bd, raw, stats)
     }
+}
+
+/// Up to 16 object indices without allocating; more than that falls back to "all".
+#[derive(Default)]
+struct Shortlist {
+    ids: [u32; 16],
+    len: usize,
+    overflow: bool,
+}
+
+impl Shortlist {
+    #[inline]
+    fn push(&mut self, i: usize) {
+        if self.len < self.ids.len() {
+            self.ids[self.len] = i as u32;
+            self.len += 1;
+        } else {
+            self.overflow = true;
+        }
+    }
+
+    /// The listed indices, or `None` when there were too many to list.
+    #[inline]
+    fn slice(&self) -> Option<&[u32]> {
+        (!self.overflow).then(|| &self.ids[..self.len])
+    }
+}
+
+/// Smallest box holding every point.
+fn bounding_box(path: &[Point]) -> (Point, Point) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in path {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
 }
 
 /// Horizontal or vertical distance of a point outside the planning box, 0 inside.

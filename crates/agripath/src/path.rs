@@ -35,18 +35,34 @@ impl Sampler {
         self.samples.push(knots[0]);
         for i in 0..knots.len() - 1 {
             let h = self.t[i + 1] - self.t[i];
-            // The chord is a lower bound of the arc: start from it, refine if a gap is long.
-            let mut n = ((h / spacing).ceil() as usize).max(1);
+            // Arc length of the piece, estimated from a 4-chord polyline (a slight
+            // underestimate): pick the sample count from it, refine if a gap is still long.
+            let mut arc = 0.0;
+            let mut q = knots[i];
+            for k in 1..=4 {
+                let p = self.eval_piece(knots, i, self.t[i] + h * k as f64 / 4.0);
+                arc += dist2(q, p).sqrt();
+                q = p;
+            }
+            let mut n = ((arc * 1.02 / spacing).ceil() as usize).max(1);
             let start = self.samples.len();
+            let first = knots[i];
+            let poly = self.power_basis(knots, i);
             loop {
                 self.samples.truncate(start);
-                let mut prev = *self.samples.last().unwrap_or(&knots[i]);
+                let mut prev = first;
                 let mut longest: f64 = 0.0;
+                let step = 1.0 / n as f64;
                 for k in 1..=n {
                     let p = if k == n {
                         knots[i + 1]
                     } else {
-                        self.eval_piece(knots, i, self.t[i] + h * k as f64 / n as f64)
+                        let b = step * k as f64;
+                        let mut p = [0.0; 3];
+                        for (c, q) in poly.iter().zip(p.iter_mut()) {
+                            *q = c[0] + b * (c[1] + b * (c[2] + b * c[3]));
+                        }
+                        p
                     };
                     longest = longest.max(dist2(prev, p));
                     self.samples.push(p);
@@ -55,7 +71,9 @@ impl Sampler {
                 if longest <= spacing * spacing || n > 1_000_000 {
                     break;
                 }
-                n = n + n / 2 + 1;
+                // Grow by the overshoot of the longest gap, and at least by one.
+                let grow = (n as f64 * (longest.sqrt() / spacing) * 1.01).ceil() as usize;
+                n = grow.max(n + 1);
             }
         }
         &self.samples
@@ -99,6 +117,22 @@ impl Sampler {
                 self.m[i][k] = self.d[i][k] - self.c[i] * self.m[i + 1][k];
             }
         }
+    }
+
+    /// Piece `i` as a cubic in `b` in `[0, 1]` per coordinate: `c0 + c1 b + c2 b^2 + c3 b^3`.
+    ///
+    /// With `a = 1 - b`: `S = a p0 + b p1 + (a^3 - a) m0 h^2/6 + (b^3 - b) m1 h^2/6`, and
+    /// `a^3 - a = -2b + 3b^2 - b^3`.
+    fn power_basis(&self, knots: &[Point], i: usize) -> [[f64; 4]; 3] {
+        let h = self.t[i + 1] - self.t[i];
+        let k = h * h / 6.0;
+        let mut out = [[0.0; 4]; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let (p0, p1) = (knots[i][c], knots[i + 1][c]);
+            let (m0, m1) = (self.m[i][c] * k, self.m[i + 1][c] * k);
+            *o = [p0, p1 - p0 - 2.0 * m0 - m1, 3.0 * m0, -m0 + m1];
+        }
+        out
     }
 
     /// The spline on piece `i` at parameter `t` in `[t_i, t_{i+1}]`.
@@ -173,7 +207,9 @@ mod tests {
         let mut s = Sampler::new();
         let path = s.sample(&knots, 10.0);
         assert!((length(path) - 300.0).abs() < 1e-9);
-        assert!(path.iter().all(|p| p[1].abs() < 1e-12 && p[2].abs() < 1e-12));
+        assert!(path
+            .iter()
+            .all(|p| p[1].abs() < 1e-12 && p[2].abs() < 1e-12));
     }
 
     #[test]

@@ -55,7 +55,8 @@ impl Problem {
     /// Validates `scenario` and builds its world, height field and cost model.
     pub fn new(scenario: &Scenario) -> Result<Self, InvalidScenario> {
         scenario.validate()?;
-        let terrain = AnalyticTerrain::new(scenario.terrain.base_m, scenario.terrain.mountains.clone());
+        let terrain =
+            AnalyticTerrain::new(scenario.terrain.base_m, scenario.terrain.mountains.clone());
         let world = World::new(
             terrain,
             scenario.threats.radars.clone(),

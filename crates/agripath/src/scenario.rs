@@ -153,6 +153,12 @@ impl Algorithm {
     }
 }
 
+impl std::fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How the Cauchy-Gaussian mutation (eq. 14) perturbs the best position.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -323,7 +329,10 @@ impl Checker {
         if r[0] >= r[1] {
             self.fail(
                 key,
-                format!("is an inverted or empty range: {} is not below {}", r[0], r[1]),
+                format!(
+                    "is an inverted or empty range: {} is not below {}",
+                    r[0], r[1]
+                ),
             );
             return false;
         }
@@ -452,7 +461,10 @@ impl Scenario {
         if w_ok && p.w_min > p.w_max {
             c.fail(
                 "planner.w_min",
-                format!("must not exceed planner.w_max ({}), got {}", p.w_max, p.w_min),
+                format!(
+                    "must not exceed planner.w_max ({}), got {}",
+                    p.w_max, p.w_min
+                ),
             );
         }
         c.non_negative("planner.w_min", p.w_min);
@@ -496,8 +508,8 @@ impl Scenario {
         if c.errors.is_empty() {
             let s = self.start.position;
             let g = self.goal.position;
-            let straight = ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2) + (g[2] - s[2]).powi(2))
-                .sqrt();
+            let straight =
+                ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2) + (g[2] - s[2]).powi(2)).sqrt();
             if straight > u.max_path_m {
                 c.fail(
                     "uav.max_path_m",
@@ -508,7 +520,10 @@ impl Scenario {
                 );
             }
             if straight < 1.0 {
-                c.fail("goal.position", "start and goal coincide (less than 1 m apart)");
+                c.fail(
+                    "goal.position",
+                    "start and goal coincide (less than 1 m apart)",
+                );
             }
         }
         if c.errors.is_empty() {
@@ -519,10 +534,8 @@ impl Scenario {
     }
 
     fn check_endpoints(&self, c: &mut Checker) {
-        let terrain = crate::world::AnalyticTerrain::new(
-            self.terrain.base_m,
-            self.terrain.mountains.clone(),
-        );
+        let terrain =
+            crate::world::AnalyticTerrain::new(self.terrain.base_m, self.terrain.mountains.clone());
         for (key, p) in [
             ("start.position", self.start.position),
             ("goal.position", self.goal.position),
@@ -587,7 +600,10 @@ impl Scenario {
             }
             for (i, cy) in self.threats.cylinders.iter().enumerate() {
                 if cy.contains(p) {
-                    c.fail(key, format!("lies inside keep-out cylinder threats.cylinders[{i}]"));
+                    c.fail(
+                        key,
+                        format!("lies inside keep-out cylinder threats.cylinders[{i}]"),
+                    );
                 }
             }
         }

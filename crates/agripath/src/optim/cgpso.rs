@@ -87,7 +87,12 @@ impl Optimizer for Cgpso {
         let d = self.swarm.dim;
         let s = self.spec;
         // Eq. 13: per-particle inertia from the current costs (w0 on the first move).
-        let f_min = self.swarm.cost.iter().copied().fold(f64::INFINITY, f64::min);
+        let f_min = self
+            .swarm
+            .cost
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
         let f_avg = self.swarm.mean_cost();
         self.local_steps = 0;
         for p in 0..self.swarm.n {

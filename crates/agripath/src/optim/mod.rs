@@ -245,7 +245,10 @@ pub fn run(
             mean_cost: optimizer.mean_cost(),
             elapsed_s: elapsed,
         });
-        if limits.max_evaluations.is_some_and(|m| eval.evaluations() >= m) {
+        if limits
+            .max_evaluations
+            .is_some_and(|m| eval.evaluations() >= m)
+        {
             termination = Termination::MaxEvaluations;
             break;
         }

@@ -59,7 +59,10 @@ impl AnalyticTerrain {
     pub fn axis_curvature_bounds(&self) -> (f64, f64) {
         self.mountains.iter().fold((0.0, 0.0), |(a, b), m| {
             let h = 2.0 * m.height_m.abs();
-            (a + h / (m.spread_m[0] * m.spread_m[0]), b + h / (m.spread_m[1] * m.spread_m[1]))
+            (
+                a + h / (m.spread_m[0] * m.spread_m[0]),
+                b + h / (m.spread_m[1] * m.spread_m[1]),
+            )
         })
     }
 
@@ -83,7 +86,16 @@ impl AnalyticTerrain {
 /// amount left out is counted in the field's error bound.
 const CULL_M: f64 = 1e-6;
 
+/// Cells per tile side of the [`HeightField`] layout.
+const TILE: usize = 32;
+/// Nodes per tile side: a tile stores its cells' far edges too, so the four corners of any
+/// cell lie in one tile.
+const TILE_NODES: usize = TILE + 1;
+
 /// A regular grid of terrain heights read by bilinear interpolation.
+///
+/// Heights are stored in tiles of 32 x 32 cells (about one memory page each) rather than
+/// row by row: a path crosses few tiles, so evaluating it touches few pages.
 ///
 /// Built from an [`AnalyticTerrain`], it carries `error_bound`: for every (x, y) inside the
 /// grid, `|field.height(x, y) - terrain.height(x, y)| <= error_bound`. Outside the grid the
@@ -97,6 +109,11 @@ pub struct HeightField {
     inv_dy: f64,
     nx: usize,
     ny: usize,
+    /// Largest fractional index where a full cell still lies to the right / above:
+    /// `n - 1 - tiny`, so that `floor` never lands on the last node.
+    max_fx: f64,
+    max_fy: f64,
+    tiles_x: usize,
     data: Vec<f32>,
     error_bound: f64,
 }
@@ -108,7 +125,7 @@ impl HeightField {
         let ny = ((y[1] - y[0]) / spacing).ceil().max(1.0) as usize + 1;
         let dx = (x[1] - x[0]) / (nx - 1) as f64;
         let dy = (y[1] - y[0]) / (ny - 1) as f64;
-        let mut data = vec![terrain.base() as f32; nx * ny];
+        let mut data = vec![0.0f32; nx * ny];
         let mut mixed = vec![0.0f64; nx * ny];
         for m in terrain.mountains() {
             // Cells where this mountain contributes at least CULL_M.
@@ -133,6 +150,7 @@ impl HeightField {
             max_abs = max_abs.max(h.abs());
             *d = h as f32;
         }
+        let (tiles_x, tiled) = tile(&data, nx, ny);
         // Bilinear interpolation error of a C2 function: (dx^2 |f_xx| + dy^2 |f_yy|) / 8,
         // plus culled tails, plus rounding to f32.
         let (kxx, kyy) = terrain.axis_curvature_bounds();
@@ -146,7 +164,10 @@ impl HeightField {
             inv_dy: 1.0 / dy,
             nx,
             ny,
-            data,
+            max_fx: (nx - 1) as f64 * (1.0 - f64::EPSILON) - 1e-9,
+            max_fy: (ny - 1) as f64 * (1.0 - f64::EPSILON) - 1e-9,
+            tiles_x,
+            data: tiled,
             error_bound: interp + culled + rounding,
         }
     }
@@ -162,29 +183,62 @@ impl HeightField {
     }
 
     /// Interpolated height at (x, y); clamps to the grid edge outside.
-    #[inline]
+    #[inline(always)]
     pub fn height(&self, x: f64, y: f64) -> f64 {
-        let fx = ((x - self.x0) * self.inv_dx).clamp(0.0, (self.nx - 1) as f64);
-        let fy = ((y - self.y0) * self.inv_dy).clamp(0.0, (self.ny - 1) as f64);
-        let ix = (fx as usize).min(self.nx.saturating_sub(2));
-        let iy = (fy as usize).min(self.ny.saturating_sub(2));
+        // max/min rather than clamp: no bounds assertion, and NaN maps to 0.
+        let fx = ((x - self.x0) * self.inv_dx).max(0.0).min(self.max_fx);
+        let fy = ((y - self.y0) * self.inv_dy).max(0.0).min(self.max_fy);
+        // In range after the clamp, so the conversion is exact truncation.
+        let ix = fx as usize;
+        let iy = fy as usize;
         let tx = fx - ix as f64;
         let ty = fy - iy as f64;
-        let i = iy * self.nx + ix;
-        let z00 = self.data[i] as f64;
-        let z10 = self.data[i + 1] as f64;
-        let z01 = self.data[i + self.nx] as f64;
-        let z11 = self.data[i + self.nx + 1] as f64;
+        let (cx, cy) = (ix % TILE, iy % TILE);
+        let base = ((iy / TILE) * self.tiles_x + ix / TILE) * TILE_NODES * TILE_NODES;
+        let i = base + cy * TILE_NODES + cx;
+        let Some(row0) = self.data.get(i..i + 2) else {
+            return 0.0;
+        };
+        let Some(row1) = self.data.get(i + TILE_NODES..i + TILE_NODES + 2) else {
+            return 0.0;
+        };
+        let (z00, z10) = (row0[0] as f64, row0[1] as f64);
+        let (z01, z11) = (row1[0] as f64, row1[1] as f64);
         let a = z00 + (z10 - z00) * tx;
         let b = z01 + (z11 - z01) * tx;
         a + (b - a) * ty
     }
 }
 
+/// Copies a row-major `nx` x `ny` node grid into overlapping tiles of
+/// `TILE_NODES` x `TILE_NODES` nodes (missing nodes past the edge repeat the edge).
+fn tile(rows: &[f32], nx: usize, ny: usize) -> (usize, Vec<f32>) {
+    let cells_x = nx - 1;
+    let cells_y = ny - 1;
+    let tiles_x = cells_x.div_ceil(TILE);
+    let tiles_y = cells_y.div_ceil(TILE);
+    let mut out = vec![0.0f32; tiles_x * tiles_y * TILE_NODES * TILE_NODES];
+    for ty in 0..tiles_y {
+        for tx in 0..tiles_x {
+            let base = (ty * tiles_x + tx) * TILE_NODES * TILE_NODES;
+            for j in 0..TILE_NODES {
+                let gy = (ty * TILE + j).min(ny - 1);
+                for i in 0..TILE_NODES {
+                    let gx = (tx * TILE + i).min(nx - 1);
+                    out[base + j * TILE_NODES + i] = rows[gy * nx + gx];
+                }
+            }
+        }
+    }
+    (tiles_x, out)
+}
+
 /// Inclusive index range of grid nodes within `reach` of `center`.
 fn index_range(center: f64, reach: f64, origin: f64, step: f64, n: usize) -> (usize, usize) {
     let lo = ((center - reach - origin) / step).floor().max(0.0);
-    let hi = ((center + reach - origin) / step).ceil().min((n - 1) as f64);
+    let hi = ((center + reach - origin) / step)
+        .ceil()
+        .min((n - 1) as f64);
     if hi < lo {
         return (1, 0);
     }
@@ -243,7 +297,11 @@ mod tests {
         assert!(worst <= f.error_bound(), "{worst} > {}", f.error_bound());
         // The bound is not vacuous: within a small factor of the real error.
         assert!(f.error_bound() < 2.5, "{}", f.error_bound());
-        assert!(worst > f.error_bound() / 10.0, "{worst} vs {}", f.error_bound());
+        assert!(
+            worst > f.error_bound() / 10.0,
+            "{worst} vs {}",
+            f.error_bound()
+        );
     }
 
     #[test]

@@ -42,6 +42,10 @@ impl Radar {
     pub fn exposure(&self, p: [f64; 3]) -> f64 {
         let dx = p[0] - self.center[0];
         let dy = p[1] - self.center[1];
+        // Above the peak or outside the bounding square: nothing to compute.
+        if p[2] >= self.peak() || dx.abs() >= self.range_m || dy.abs() >= self.range_m {
+            return 0.0;
+        }
         match self.dome_altitude_sq(dx * dx + dy * dy) {
             Some(z) if p[2] < z => (z - p[2]) / self.peak(),
             _ => 0.0,
@@ -167,7 +171,10 @@ mod tests {
         // Passes 4 m from the axis.
         assert!((c.segment_penetration([-50.0, 4.0, 10.0], [50.0, 4.0, 10.0]) - 6.0).abs() < 1e-9);
         // Above the top.
-        assert_eq!(c.segment_penetration([-50.0, 0.0, 101.0], [50.0, 0.0, 150.0]), 0.0);
+        assert_eq!(
+            c.segment_penetration([-50.0, 0.0, 101.0], [50.0, 0.0, 150.0]),
+            0.0
+        );
         // Climbing across the top: only the part below 100 m counts; it ends at x = 0.
         let d = c.segment_penetration([-50.0, 0.0, 50.0], [50.0, 0.0, 150.0]);
         assert!((d - 10.0).abs() < 1e-9);
