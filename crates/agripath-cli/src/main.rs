@@ -1,1 +1,229 @@
-fn main() {}
+//! The `agripath` command line: plan paths, inspect scenarios.
+//!
+//! Standard output carries the result (a table, or one JSON object with `--format json`);
+//! messages and the progress bar go to standard error. Files are written whole or not at all.
+
+mod output;
+mod table;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use agripath::{Algorithm, Planner, Scenario};
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Plans safe, short, flyable 3D inspection paths for agricultural UAVs (PSO and CGPSO).
+#[derive(Parser)]
+#[command(name = "agripath", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plan a path for a scenario and report it.
+    Plan(PlanArgs),
+    /// Inspect scenarios.
+    #[command(subcommand)]
+    Scenario(ScenarioCommand),
+}
+
+#[derive(Subcommand)]
+enum ScenarioCommand {
+    /// List the built-in scenarios.
+    List,
+    /// Print a built-in scenario as a TOML file that loads back to the same scenario.
+    Show {
+        /// Built-in scenario name.
+        #[arg(default_value = "paper")]
+        name: String,
+    },
+    /// Validate a scenario file (or built-in name) and summarise it.
+    Check {
+        /// Scenario file or built-in name.
+        scenario: String,
+    },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    Table,
+    Json,
+}
+
+#[derive(clap::Args)]
+struct PlanArgs {
+    /// Scenario file or built-in name; the built-in `paper` scenario if omitted.
+    scenario: Option<String>,
+    /// Optimizer: pso or cgpso (default: the scenario's, cgpso in the built-ins).
+    #[arg(long)]
+    algo: Option<String>,
+    /// Seed of all randomness (default: the scenario's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Swarm size.
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Iterations.
+    #[arg(long)]
+    iterations: Option<usize>,
+    /// Free control points between start and goal.
+    #[arg(long)]
+    control_points: Option<usize>,
+    /// Largest spacing of path samples, metres.
+    #[arg(long)]
+    sample_spacing: Option<f64>,
+    /// Worker threads for evaluation (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output on standard output.
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+    /// Also write plan.json and path.csv into this folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Plan(args) => plan(args),
+        Command::Scenario(c) => scenario(c),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Loads a scenario file or built-in, with the file's errors rendered for people.
+fn load(arg: &str) -> Result<Scenario> {
+    Ok(agripath_scenario::resolve(arg)?)
+}
+
+fn plan(args: PlanArgs) -> Result<()> {
+    let name = args.scenario.as_deref().unwrap_or("paper");
+    let mut scenario = load(name)?;
+    let p = &mut scenario.planner;
+    if let Some(a) = &args.algo {
+        p.algorithm = Algorithm::from_name(a).with_context(|| {
+            format!(
+                "--algo: unknown algorithm `{a}` (known: {})",
+                Algorithm::ALL.map(Algorithm::name).join(", ")
+            )
+        })?;
+    }
+    if let Some(s) = args.seed {
+        p.seed = s;
+    }
+    if let Some(n) = args.particles {
+        p.particles = n;
+    }
+    if let Some(n) = args.iterations {
+        p.iterations = n;
+    }
+    if let Some(n) = args.control_points {
+        p.control_points = n;
+    }
+    if let Some(s) = args.sample_spacing {
+        p.sample_spacing_m = s;
+    }
+    if args.threads == Some(0) {
+        bail!("--threads: must be at least 1");
+    }
+    let planner = Planner::new(scenario).map_err(|e| {
+        // Values given on the command line are checked with the scenario's; name them.
+        anyhow::anyhow!(
+            "{name}: {}",
+            e.errors
+                .iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join("\n")
+        )
+    })?;
+    if let Some(dir) = &args.out {
+        output::prepare_dir(dir)?;
+    }
+
+    let iterations = planner.scenario().planner.iterations as u64;
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(iterations);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} {prefix} [{bar:30}] {pos}/{len} it  best {msg}  {elapsed}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        b.set_prefix(planner.scenario().planner.algorithm.name());
+        b
+    };
+    let mut observer = |s: &agripath::optim::IterationState| {
+        bar.set_position(s.iteration as u64);
+        bar.set_message(format!("{:.5}", s.best_cost));
+    };
+    let mut run = || planner.plan(&mut observer);
+    let plan = match args.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .context("cannot start the worker threads")?
+            .install(run),
+        None => run(),
+    };
+    bar.finish_and_clear();
+
+    let json = serde_json::to_string_pretty(&plan).context("cannot encode the plan as JSON")?;
+    if let Some(dir) = &args.out {
+        let files = [
+            ("plan.json", format!("{json}\n")),
+            ("path.csv", output::path_csv(&plan)),
+            ("history.csv", output::history_csv(&plan)),
+        ];
+        output::write_all(dir, &files)?;
+        eprintln!("wrote {}", dir.display());
+    }
+    match args.format {
+        Format::Json => println!("{json}"),
+        Format::Table => print!("{}", table::plan(&plan, planner.scenario())),
+    }
+    Ok(())
+}
+
+fn scenario(cmd: ScenarioCommand) -> Result<()> {
+    match cmd {
+        ScenarioCommand::List => {
+            for name in agripath_scenario::builtin_names() {
+                let desc = agripath_scenario::builtin(name)
+                    .and_then(|s| s.description)
+                    .unwrap_or_default();
+                println!("{name:<16} {desc}");
+            }
+        }
+        ScenarioCommand::Show { name } => match agripath_scenario::builtin_text(&name) {
+            Some(text) => print!("{text}"),
+            None => bail!(
+                "no built-in scenario `{name}` (built-ins: {})",
+                agripath_scenario::builtin_names().join(", ")
+            ),
+        },
+        ScenarioCommand::Check { scenario } => {
+            let s = load(&scenario)?;
+            let planner = Planner::new(s).map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
+            print!("{}", table::check(&planner));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,67 @@
+//! Files written whole or not at all: each goes to a temporary name in the target folder
+//! and is renamed into place only after every file was written.
+
+use std::fmt::Write as _;
+use std::fs;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use agripath::Plan;
+use anyhow::{Context, Result};
+
+/// Creates the output folder (and parents) if needed.
+pub fn prepare_dir(dir: &Path) -> Result<()> {
+    fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))
+}
+
+/// Writes every `(name, contents)` into `dir`; on any failure none of them is left.
+pub fn write_all(dir: &Path, files: &[(&str, String)]) -> Result<()> {
+    let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
+    let result = (|| -> Result<()> {
+        for (name, contents) in files {
+            let target = dir.join(name);
+            let temp = dir.join(format!(".{name}.partial"));
+            temps.push((temp.clone(), target));
+            let mut f = fs::File::create(&temp)
+                .with_context(|| format!("{}: cannot create", temp.display()))?;
+            f.write_all(contents.as_bytes())
+                .and_then(|_| f.sync_all())
+                .with_context(|| format!("{}: cannot write", temp.display()))?;
+        }
+        for (temp, target) in &temps {
+            fs::rename(temp, target)
+                .with_context(|| format!("{}: cannot move into place", target.display()))?;
+        }
+        Ok(())
+    })();
+    if result.is_err() {
+        for (temp, _) in &temps {
+            let _ = fs::remove_file(temp);
+        }
+    }
+    result
+}
+
+/// The sampled path as CSV: index, distance along, x, y, z.
+pub fn path_csv(plan: &Plan) -> String {
+    let mut s = String::from("index,along_m,x_m,y_m,z_m\n");
+    let mut along = 0.0;
+    let mut prev = plan.path.first().copied();
+    for (i, p) in plan.path.iter().enumerate() {
+        if let Some(q) = prev {
+            along += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+        }
+        prev = Some(*p);
+        let _ = writeln!(s, "{i},{along:.3},{:.3},{:.3},{:.3}", p[0], p[1], p[2]);
+    }
+    s
+}
+
+/// Best cost after each iteration as CSV.
+pub fn history_csv(plan: &Plan) -> String {
+    let mut s = String::from("iteration,best_cost\n");
+    for (i, c) in plan.history.iter().enumerate() {
+        let _ = writeln!(s, "{},{c}", i + 1);
+    }
+    s
+}

@@ -1,0 +1,184 @@
+//! Human-readable reports.
+
+use std::fmt::Write as _;
+
+use agripath::optim::Objective;
+use agripath::{Plan, Planner, Scenario};
+
+/// The plan report: breakdown, path figures, convergence, violations.
+pub fn plan(p: &Plan, scenario: &Scenario) -> String {
+    let mut s = String::new();
+    let u = &scenario.uav;
+    let _ = writeln!(
+        s,
+        "agripath plan: scenario {}, algorithm {}, seed {}",
+        p.scenario, p.algorithm, p.seed
+    );
+    let _ = writeln!(s, "feasible: {}", if p.feasible { "yes" } else { "NO" });
+    let _ = writeln!(s);
+    let _ = writeln!(s, "cost term     weighted   unweighted  meaning");
+    let t = &p.cost_terms;
+    let rows = [
+        (
+            "length",
+            p.cost.length,
+            t.length_ratio,
+            "path length / straight line",
+        ),
+        (
+            "collision",
+            p.cost.collision,
+            t.collision,
+            "terrain + cylinder penetration",
+        ),
+        ("threat", p.cost.threat, t.threat, "radar exposure"),
+        (
+            "elevation",
+            p.cost.elevation,
+            t.elevation,
+            "height above min clearance",
+        ),
+        (
+            "penalty",
+            p.cost.penalty,
+            t.violation,
+            "constraint violations",
+        ),
+    ];
+    for (name, w, raw, meaning) in rows {
+        let _ = writeln!(s, "  {name:<11} {w:>9.4}   {raw:>9.4}   {meaning}");
+    }
+    let _ = writeln!(s, "  {:<11} {:>9.4}", "total", p.cost.total);
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "length        {:.1} m (straight line {:.1} m, limit {:.0} m)",
+        p.length_m, p.straight_line_m, u.max_path_m
+    );
+    let _ = writeln!(
+        s,
+        "clearance     min {:.1} m at the samples, at least {:.1} m along every segment (limit {:.0} m)",
+        p.min_clearance_m, p.min_clearance_bound_m, u.min_agl_m
+    );
+    let agl_limit = u
+        .max_agl_m
+        .map_or("no limit".to_string(), |m| format!("limit {m:.0} m"));
+    let _ = writeln!(s, "height AGL    max {:.1} m ({agl_limit})", p.max_agl_m);
+    let _ = writeln!(
+        s,
+        "altitude      max {:.1} m (ceiling {:.0} m)",
+        p.max_altitude_m, u.max_alt_m
+    );
+    let _ = writeln!(
+        s,
+        "pitch         max {:.2} deg (limit {:.1} deg)",
+        p.max_pitch_deg, u.max_pitch_deg
+    );
+    let _ = writeln!(
+        s,
+        "samples       {} (spacing at most {:.0} m; terrain grid error at most {:.2} m)",
+        p.path.len(),
+        p.sample_spacing_m,
+        p.terrain_error_bound_m
+    );
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "convergence   iteration {} of {} ({} evaluations, {:.3} s); total {} evaluations, {:.3} s",
+        p.converged_iteration,
+        p.iterations,
+        p.converge_evaluations,
+        p.converge_time_s,
+        p.evaluations,
+        p.time_s
+    );
+    let _ = writeln!(s);
+    if p.violations.is_empty() {
+        let _ = writeln!(s, "violations    none");
+    } else {
+        let _ = writeln!(s, "violations    {}", p.violations.len());
+        for v in &p.violations {
+            let _ = writeln!(s, "  - {}", v.message);
+        }
+    }
+    s
+}
+
+/// The `scenario check` summary.
+pub fn check(planner: &Planner) -> String {
+    let sc = planner.scenario();
+    let pr = planner.problem();
+    let world = &pr.cost.world;
+    let mut s = String::new();
+    let _ = writeln!(s, "scenario {}: valid", sc.name);
+    if let Some(d) = &sc.description {
+        let _ = writeln!(s, "  {d}");
+    }
+    let sp = &sc.space;
+    let _ = writeln!(
+        s,
+        "space         x {:?} m, y {:?} m, z {:?} m",
+        sp.x, sp.y, sp.z
+    );
+    for (name, p) in [("start", sc.start.position), ("goal", sc.goal.position)] {
+        let ground = world.terrain.height(p[0], p[1]);
+        let _ = writeln!(
+            s,
+            "{name:<13} ({:.0}, {:.0}, {:.0}), {:.1} m above the terrain",
+            p[0],
+            p[1],
+            p[2],
+            p[2] - ground
+        );
+    }
+    let u = &sc.uav;
+    let _ = writeln!(
+        s,
+        "uav           M = m + n = {} + {} = {} kg (cargo limit {} kg); path <= {} m; {} m AGL .. {} m altitude; pitch <= {} deg",
+        u.mass_kg,
+        u.cargo_kg,
+        u.mass_kg + u.cargo_kg,
+        u.max_cargo_kg,
+        u.max_path_m,
+        u.min_agl_m,
+        u.max_alt_m,
+        u.max_pitch_deg
+    );
+    let (nx, ny) = world.field.dims();
+    let _ = writeln!(
+        s,
+        "terrain       {} mountains, base {} m; height field {nx} x {ny} nodes, error at most {:.3} m",
+        sc.terrain.mountains.len(),
+        sc.terrain.base_m,
+        world.field.error_bound()
+    );
+    let _ = writeln!(
+        s,
+        "threats       {} radars, {} keep-out cylinders",
+        world.radars.len(),
+        world.cylinders.len()
+    );
+    let p = &sc.planner;
+    let _ = writeln!(
+        s,
+        "planner       {} with {} particles x {} iterations, {} control points, seed {}",
+        p.algorithm.name(),
+        p.particles,
+        p.iterations,
+        p.control_points,
+        p.seed
+    );
+    let straight = pr.evaluate_full(&pr.straight_line());
+    let _ = writeln!(
+        s,
+        "straight line {} (cost {:.3}, {} violations)",
+        if straight.raw.infeasible {
+            "infeasible"
+        } else {
+            "feasible"
+        },
+        pr.cost(&pr.straight_line()),
+        straight.violations.len()
+    );
+    s
+}

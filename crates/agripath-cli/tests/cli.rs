@@ -1,0 +1,261 @@
+//! End-to-end tests through the real `agripath` binary.
+
+use std::path::Path;
+use std::process::Output;
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn agripath(args: &[&str]) -> Output {
+    Command::cargo_bin("agripath")
+        .expect("binary built")
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn plan_json(args: &[&str]) -> Value {
+    let mut all = vec!["plan", "--format", "json"];
+    all.extend_from_slice(args);
+    let o = agripath(&all);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).expect("stdout is one JSON object")
+}
+
+/// The plan JSON without its wall-clock fields.
+fn without_timings(mut v: Value) -> String {
+    let obj = v.as_object_mut().expect("object");
+    obj.remove("time_s");
+    obj.remove("converge_time_s");
+    serde_json::to_string(&v).expect("encodes")
+}
+
+#[test]
+fn plan_json_follows_the_contract() {
+    let v = plan_json(&[]);
+    assert_eq!(v["scenario"], "paper");
+    assert_eq!(v["algorithm"], "cgpso");
+    assert_eq!(v["seed"], 1);
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
+    let cost = &v["cost"];
+    let mut sum = 0.0;
+    for k in ["length", "collision", "threat", "elevation", "penalty"] {
+        sum += cost[k].as_f64().unwrap_or_else(|| panic!("cost.{k}"));
+    }
+    let total = cost["total"].as_f64().expect("cost.total");
+    assert!((total - sum).abs() < 1e-9 * total.abs().max(1.0));
+    for k in [
+        "length_m",
+        "min_clearance_m",
+        "max_pitch_deg",
+        "time_s",
+        "converge_time_s",
+    ] {
+        assert!(v[k].as_f64().is_some(), "{k} missing");
+    }
+    assert_eq!(v["iterations"], 100);
+    let evals = v["evaluations"].as_u64().expect("evaluations");
+    assert!(evals >= 10_100, "{evals}");
+    let conv = v["converged_iteration"]
+        .as_u64()
+        .expect("converged_iteration");
+    assert!((1..=100).contains(&conv));
+    let history = v["history"].as_array().expect("history");
+    assert_eq!(history.len(), 100);
+    let h: Vec<f64> = history
+        .iter()
+        .map(|x| x.as_f64().expect("number"))
+        .collect();
+    assert!(
+        h.windows(2).all(|w| w[1] <= w[0]),
+        "history must not increase"
+    );
+    assert!((h[99] - total).abs() < 1e-9 * total.max(1.0));
+    assert_eq!(v["control_points"].as_array().map(Vec::len), Some(3));
+    let path = v["path"].as_array().expect("path");
+    let first: Vec<f64> = serde_json::from_value(path[0].clone()).expect("point");
+    let last: Vec<f64> = serde_json::from_value(path[path.len() - 1].clone()).expect("point");
+    assert_eq!(first, vec![6000.0, 15000.0, 200.0]);
+    assert_eq!(last, vec![20000.0, 10000.0, 1000.0]);
+    assert!(v["min_clearance_m"].as_f64().unwrap_or(0.0) >= 50.0);
+    assert!(v["max_pitch_deg"].as_f64().unwrap_or(90.0) <= 30.0);
+}
+
+#[test]
+fn same_seed_same_plan_on_one_thread_or_many() {
+    let args = ["--particles", "40", "--iterations", "30", "--seed", "11"];
+    let one = without_timings(plan_json(&[&args[..], &["--threads", "1"]].concat()));
+    let two = without_timings(plan_json(&[&args[..], &["--threads", "2"]].concat()));
+    let four = without_timings(plan_json(&[&args[..], &["--threads", "4"]].concat()));
+    let again = without_timings(plan_json(&[&args[..], &["--threads", "1"]].concat()));
+    assert_eq!(one, two);
+    assert_eq!(one, four);
+    assert_eq!(one, again);
+    let other = without_timings(plan_json(&[
+        "--particles",
+        "40",
+        "--iterations",
+        "30",
+        "--seed",
+        "12",
+    ]));
+    assert_ne!(one, other, "a different seed should give a different run");
+    for algo in ["pso", "cgpso"] {
+        let a = without_timings(plan_json(
+            &[&args[..], &["--algo", algo, "--threads", "1"]].concat(),
+        ));
+        let b = without_timings(plan_json(
+            &[&args[..], &["--algo", algo, "--threads", "2"]].concat(),
+        ));
+        assert_eq!(a, b, "{algo}");
+    }
+}
+
+#[test]
+fn table_report_by_default() {
+    let o = agripath(&["plan", "--particles", "30", "--iterations", "20"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for needle in [
+        "scenario paper",
+        "cost term",
+        "total",
+        "clearance",
+        "pitch",
+        "convergence",
+    ] {
+        assert!(out.contains(needle), "{needle} missing from\n{out}");
+    }
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write");
+    p.display().to_string()
+}
+
+fn paper_text() -> String {
+    let o = agripath(&["scenario", "show", "paper"]);
+    assert!(o.status.success());
+    stdout(&o)
+}
+
+#[test]
+fn shown_scenario_loads_back_and_plans_the_same() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = write(dir.path(), "paper.toml", &paper_text());
+    let o = agripath(&["scenario", "check", &file]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("valid"));
+    let args = ["--particles", "20", "--iterations", "10"];
+    let from_file = without_timings(plan_json(&[&[file.as_str()][..], &args[..]].concat()));
+    let built_in = without_timings(plan_json(&args));
+    assert_eq!(from_file, built_in);
+}
+
+#[test]
+fn broken_scenario_names_the_key_and_writes_nothing() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cases = [
+        (
+            "max_pitch_deg = 30.0",
+            "max_pitch_deg = 95.0",
+            "uav.max_pitch_deg",
+        ),
+        (
+            "max_pitch_deg = 30.0",
+            "max_pitch_deg = 30.0\nturbo = true",
+            "uav.turbo",
+        ),
+        ("cargo_kg = 5.0", "cargo_kg = 50.0", "uav.cargo_kg"),
+        ("particles = 100", "particles = 0", "planner.particles"),
+        ("k_h = 0.00015", "k_h = -1.0", "threats.radars[0].k_h"),
+        (
+            "radius_m = 450.0",
+            "radius_m = nan",
+            "threats.cylinders[0].radius_m",
+        ),
+    ];
+    for (i, (old, new, key)) in cases.iter().enumerate() {
+        let text = paper_text().replacen(old, new, 1);
+        let line = text
+            .lines()
+            .position(|l| l.contains(new.lines().last().unwrap_or(new)))
+            .expect("line")
+            + 1;
+        let file = write(dir.path(), &format!("bad{i}.toml"), &text);
+        let out = dir.path().join(format!("out{i}"));
+        let o = agripath(&["plan", &file, "--out", &out.display().to_string()]);
+        assert!(!o.status.success(), "{key}: accepted");
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("bad{i}.toml:{line}")),
+            "{key}: no file:line in {err}"
+        );
+        assert!(err.contains(key), "{key} not named in {err}");
+        assert!(stdout(&o).is_empty(), "{key}: wrote to stdout");
+        assert!(!out.exists(), "{key}: created the output folder");
+        let o = agripath(&["scenario", "check", &file]);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains(key));
+    }
+}
+
+#[test]
+fn out_dir_gets_whole_files() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let o = agripath(&[
+        "plan",
+        "--particles",
+        "20",
+        "--iterations",
+        "10",
+        "--out",
+        &out.display().to_string(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let printed: Value = serde_json::from_slice(&o.stdout).expect("json");
+    let saved: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("plan.json")).expect("plan.json"))
+            .expect("json");
+    assert_eq!(without_timings(printed), without_timings(saved.clone()));
+    let csv = std::fs::read_to_string(out.join("path.csv")).expect("path.csv");
+    assert_eq!(
+        csv.lines().count(),
+        saved["path"].as_array().map_or(0, Vec::len) + 1
+    );
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
+}
+
+#[test]
+fn bad_arguments_are_refused() {
+    let o = agripath(&["plan", "--algo", "sgd"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("unknown algorithm `sgd`"));
+    let o = agripath(&["plan", "no-such-scenario"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("neither a scenario file nor a built-in"));
+    let o = agripath(&["plan", "--particles", "1"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("planner.particles"));
+    let o = agripath(&["plan", "--threads", "0"]);
+    assert!(!o.status.success());
+    let o = agripath(&["scenario", "list"]);
+    assert!(stdout(&o).starts_with("paper"));
+}
