@@ -46,3 +46,15 @@ fn build_problem(bencher: Bencher) {
     let s = agripath_scenario::builtin("paper").expect("built-in scenario");
     bencher.bench(|| Planner::new(s.clone()).expect("valid"));
 }
+
+/// Sampling the spline of the planned path alone (no cost).
+#[divan::bench]
+fn sample_planned_path(bencher: Bencher) {
+    let planner = planner();
+    let plan = planner.plan_with(Algorithm::Cgpso, 1, &mut ());
+    let x: Vec<f64> = plan.control_points.iter().flatten().copied().collect();
+    let knots = planner.problem().knots(&x);
+    let spacing = planner.problem().sample_spacing();
+    let mut sampler = agripath::path::Sampler::new();
+    bencher.bench_local(|| sampler.sample(divan::black_box(&knots), spacing).len());
+}

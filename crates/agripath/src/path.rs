@@ -17,6 +17,9 @@ pub struct Sampler {
     samples: Vec<Point>,
 }
 
+/// Chords per spline piece used to estimate and even out arc length.
+const ARC_CHORDS: usize = 8;
+
 /// Smallest knot spacing in the spline parameter; coincident knots are pulled this far apart.
 const MIN_CHORD: f64 = 1e-3;
 
@@ -34,35 +37,51 @@ impl Sampler {
         self.samples.clear();
         self.samples.push(knots[0]);
         for i in 0..knots.len() - 1 {
-            let h = self.t[i + 1] - self.t[i];
-            // Arc length of the piece, estimated from a 4-chord polyline (a slight
-            // underestimate): pick the sample count from it, refine if a gap is still long.
-            let mut arc = 0.0;
+            let poly = self.power_basis(knots, i);
+            let at = |b: f64| -> Point {
+                let mut p = [0.0; 3];
+                for (c, q) in poly.iter().zip(p.iter_mut()) {
+                    *q = c[0] + b * (c[1] + b * (c[2] + b * c[3]));
+                }
+                p
+            };
+            // Arc length along the piece from an 8-chord polyline: `cum[k]` is the length up
+            // to b = k / 8. Samples are placed at even steps of this length, mapped back to
+            // the parameter piecewise linearly, so their spacing is nearly uniform.
+            let mut cum = [0.0f64; ARC_CHORDS + 1];
+            // Parameter per unit length on each chord.
+            let mut slope = [0.0f64; ARC_CHORDS + 1];
             let mut q = knots[i];
-            for k in 1..=4 {
-                let p = self.eval_piece(knots, i, self.t[i] + h * k as f64 / 4.0);
-                arc += dist2(q, p).sqrt();
+            for k in 1..=ARC_CHORDS {
+                let p = at(k as f64 / ARC_CHORDS as f64);
+                let len = dist2(q, p).sqrt();
+                cum[k] = cum[k - 1] + len;
+                slope[k] = if len > 0.0 {
+                    1.0 / (len * ARC_CHORDS as f64)
+                } else {
+                    0.0
+                };
                 q = p;
             }
-            let mut n = ((arc * 1.02 / spacing).ceil() as usize).max(1);
+            let arc = cum[ARC_CHORDS];
+            let mut n = ((arc * 1.04 / spacing).ceil() as usize).max(1);
             let start = self.samples.len();
             let first = knots[i];
-            let poly = self.power_basis(knots, i);
             loop {
                 self.samples.truncate(start);
                 let mut prev = first;
                 let mut longest: f64 = 0.0;
-                let step = 1.0 / n as f64;
-                for k in 1..=n {
-                    let p = if k == n {
+                let mut seg = 1;
+                for j in 1..=n {
+                    let p = if j == n {
                         knots[i + 1]
                     } else {
-                        let b = step * k as f64;
-                        let mut p = [0.0; 3];
-                        for (c, q) in poly.iter().zip(p.iter_mut()) {
-                            *q = c[0] + b * (c[1] + b * (c[2] + b * c[3]));
+                        let target = arc * j as f64 / n as f64;
+                        while seg < ARC_CHORDS && cum[seg] < target {
+                            seg += 1;
                         }
-                        p
+                        let b0 = (seg - 1) as f64 / ARC_CHORDS as f64;
+                        at(b0 + (target - cum[seg - 1]) * slope[seg])
                     };
                     longest = longest.max(dist2(prev, p));
                     self.samples.push(p);
@@ -106,10 +125,11 @@ impl Sampler {
             let diag = 2.0 * (h0 + h1);
             let denom = diag - h0 * self.c[i - 1];
             self.c[i] = h1 / denom;
-            for k in 0..3 {
-                let rhs = 6.0
-                    * ((knots[i + 1][k] - knots[i][k]) / h1 - (knots[i][k] - knots[i - 1][k]) / h0);
-                self.d[i][k] = (rhs - h0 * self.d[i - 1][k]) / denom;
+            let (prev, here, next) = (knots[i - 1], knots[i], knots[i + 1]);
+            let d_prev = self.d[i - 1];
+            for (k, d) in self.d[i].iter_mut().enumerate() {
+                let rhs = 6.0 * ((next[k] - here[k]) / h1 - (here[k] - prev[k]) / h0);
+                *d = (rhs - h0 * d_prev[k]) / denom;
             }
         }
         for i in (1..n - 1).rev() {
@@ -133,22 +153,6 @@ impl Sampler {
             *o = [p0, p1 - p0 - 2.0 * m0 - m1, 3.0 * m0, -m0 + m1];
         }
         out
-    }
-
-    /// The spline on piece `i` at parameter `t` in `[t_i, t_{i+1}]`.
-    #[inline]
-    fn eval_piece(&self, knots: &[Point], i: usize, t: f64) -> Point {
-        let h = self.t[i + 1] - self.t[i];
-        let b = (t - self.t[i]) / h;
-        let a = 1.0 - b;
-        let ca = (a * a * a - a) * h * h / 6.0;
-        let cb = (b * b * b - b) * h * h / 6.0;
-        let (p0, p1, m0, m1) = (knots[i], knots[i + 1], self.m[i], self.m[i + 1]);
-        [
-            a * p0[0] + b * p1[0] + ca * m0[0] + cb * m1[0],
-            a * p0[1] + b * p1[1] + ca * m0[1] + cb * m1[1],
-            a * p0[2] + b * p1[2] + ca * m0[2] + cb * m1[2],
-        ]
     }
 }
 

@@ -21,7 +21,7 @@ impl Radar {
     #[inline]
     pub fn dome_altitude_sq(&self, d2: f64) -> Option<f64> {
         let r2 = self.range_m * self.range_m;
-        (d2 < r2).then(|| self.k_h * (r2 - d2))
+        (d2 < r2).then_some(self.k_h * (r2 - d2))
     }
 
     /// Dome altitude above (x, y), eq. 9; `None` outside the detection range.

@@ -1,0 +1,43 @@
+//! The paper's experiment at its Table 1 settings on the built-in `paper` scenario, over 10
+//! seeds: what holds for this implementation (see docs/results.md for 30 seeds).
+
+use agripath::stats::Summary;
+use agripath::{Algorithm, Planner};
+
+#[test]
+fn both_find_feasible_paths_and_cgpso_converges_sooner() {
+    let scenario = agripath_scenario::builtin("paper").expect("built-in");
+    let planner = Planner::new(scenario).expect("valid");
+    let straight = planner
+        .problem()
+        .evaluate_full(&planner.problem().straight_line());
+    assert!(
+        straight.raw.infeasible,
+        "the straight line must be infeasible"
+    );
+    let mut conv = [Vec::new(), Vec::new()];
+    for (i, alg) in [Algorithm::Pso, Algorithm::Cgpso].into_iter().enumerate() {
+        for seed in 1..=10 {
+            let plan = planner.plan_with(alg, seed, &mut ());
+            assert!(
+                plan.feasible,
+                "{} seed {seed}: {:?}",
+                alg.name(),
+                plan.violations
+            );
+            // Much better than any infeasible path, and longer than the blocked straight line.
+            assert!(plan.cost.total < 5.0);
+            assert!(plan.length_m > plan.straight_line_m * 1.1);
+            conv[i].push(plan.converged_iteration as f64);
+        }
+    }
+    let pso = Summary::of(&conv[0]).expect("runs");
+    let cgpso = Summary::of(&conv[1]).expect("runs");
+    // The paper's claim of faster convergence (38 against 45 iterations) holds here too.
+    assert!(
+        cgpso.mean < pso.mean,
+        "cgpso converged at {:.1} on average, pso at {:.1}",
+        cgpso.mean,
+        pso.mean
+    );
+}
