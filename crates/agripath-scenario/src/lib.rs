@@ -351,7 +351,7 @@ mod tests {
         assert_eq!(d[0].line, Some(line_of(&t, "= nan")));
         let t = with("height_m = 600.0", "height_m = inf");
         let d = diags(&t);
-        assert_eq!(d[0].key.as_deref(), Some("terrain.mountains[9].height_m"));
+        assert_eq!(d[0].key.as_deref(), Some("terrain.mountains[10].height_m"));
         assert_eq!(d[0].line, Some(line_of(&t, "= inf")));
     }
 
@@ -361,9 +361,9 @@ mod tests {
         let d = diags(&t);
         assert_eq!(d[0].key.as_deref(), Some("space.y"));
         assert_eq!(d[0].line, Some(line_of(&t, "y = [20000.0, 0.0]")));
-        let t = with("spread_m = [900.0, 1600.0]", "spread_m = [-900.0, 1600.0]");
+        let t = with("spread_m = [1100.0, 900.0]", "spread_m = [-1100.0, 900.0]");
         let d = diags(&t);
-        assert_eq!(d[0].key.as_deref(), Some("terrain.mountains[0].spread_m"));
+        assert_eq!(d[0].key.as_deref(), Some("terrain.mountains[7].spread_m"));
     }
 
     #[test]
