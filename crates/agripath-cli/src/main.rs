@@ -76,6 +76,11 @@ struct PlanArgs {
     /// Largest spacing of path samples, metres.
     #[arg(long)]
     sample_spacing: Option<f64>,
+    /// Set any scenario key, e.g. `--set planner.c1=2.0 --set uav.min_agl_m=60`
+    /// (repeatable; values are TOML). The Table 1 parameters are `planner.w_max`, `w_min`,
+    /// `w0`, `velocity_limit`, `c1`, `c2`, `alpha`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Worker threads for evaluation (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -112,7 +117,7 @@ fn load(arg: &str) -> Result<Scenario> {
 
 fn plan(args: PlanArgs) -> Result<()> {
     let name = args.scenario.as_deref().unwrap_or("paper");
-    let mut scenario = load(name)?;
+    let mut scenario = agripath_scenario::apply_overrides(&load(name)?, &args.set)?;
     let p = &mut scenario.planner;
     if let Some(a) = &args.algo {
         p.algorithm = Algorithm::from_name(a).with_context(|| {

@@ -244,6 +244,26 @@ fn out_dir_gets_whole_files() {
 }
 
 #[test]
+fn set_overrides_any_key() {
+    let v = plan_json(&[
+        "--set",
+        "planner.particles=12",
+        "--set",
+        "planner.iterations=5",
+        "--set",
+        "uav.min_agl_m=80",
+    ]);
+    assert_eq!(v["particles"], 12);
+    assert_eq!(v["iterations"], 5);
+    let o = agripath(&["plan", "--set", "planner.c2=-3"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("planner.c2"), "{}", stderr(&o));
+    let o = agripath(&["plan", "--set", "uav.cargo_kg=11"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("maximum cargo"), "{}", stderr(&o));
+}
+
+#[test]
 fn bad_arguments_are_refused() {
     let o = agripath(&["plan", "--algo", "sgd"]);
     assert!(!o.status.success());

@@ -122,6 +122,75 @@ pub fn to_toml(scenario: &Scenario) -> Result<String, toml::ser::Error> {
     toml::to_string(scenario)
 }
 
+/// Applies `KEY=VALUE` overrides (`planner.c1=2.0`, `uav.min_agl_m=60`,
+/// `planner.mutation="multiplicative"`) to a scenario and validates the result. `VALUE` is a
+/// TOML value; a bare word that is not one is taken as a string. Errors name the override.
+pub fn apply_overrides(scenario: &Scenario, overrides: &[String]) -> Result<Scenario, LoadError> {
+    if overrides.is_empty() {
+        return Ok(scenario.clone());
+    }
+    let fail = |i: usize, key: Option<String>, message: String| LoadError::Invalid {
+        source_name: format!("--set {}", overrides[i]),
+        diagnostics: vec![Diagnostic {
+            line: None,
+            column: None,
+            key,
+            message,
+        }],
+    };
+    let text = to_toml(scenario).map_err(|e| fail(0, None, e.to_string()))?;
+    let mut doc: toml_edit::DocumentMut = text
+        .parse()
+        .map_err(|e: toml_edit::TomlError| fail(0, None, e.to_string()))?;
+    for (i, o) in overrides.iter().enumerate() {
+        let Some((key, raw)) = o.split_once('=') else {
+            return Err(fail(i, None, "expected KEY=VALUE".into()));
+        };
+        let key = key.trim();
+        let raw = raw.trim();
+        let value: Value = match raw.parse::<Value>() {
+            Ok(v) => v,
+            Err(_) => Value::from(raw),
+        };
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(fail(i, Some(key.into()), "is not a dotted key path".into()));
+        }
+        let mut table = doc.as_table_mut();
+        for part in &parts[..parts.len() - 1] {
+            let entry = table
+                .entry(part)
+                .or_insert(toml_edit::Item::Table(toml_edit::Table::new()));
+            table = match entry.as_table_mut() {
+                Some(t) => t,
+                None => {
+                    return Err(fail(
+                        i,
+                        Some(key.into()),
+                        format!("`{part}` is not a table (arrays of tables cannot be set here)"),
+                    ))
+                }
+            };
+        }
+        table.insert(parts[parts.len() - 1], toml_edit::value(value));
+    }
+    let text = doc.to_string();
+    parse(&text, "--set").map_err(|e| match e {
+        LoadError::Invalid { diagnostics, .. } => LoadError::Invalid {
+            source_name: "--set".into(),
+            diagnostics: diagnostics
+                .into_iter()
+                .map(|d| Diagnostic {
+                    line: None,
+                    column: None,
+                    ..d
+                })
+                .collect(),
+        },
+        other => other,
+    })
+}
+
 /// Parses and validates scenario TOML; `source_name` names it in errors.
 pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
     let invalid = |diagnostics| LoadError::Invalid {
@@ -314,6 +383,41 @@ mod tests {
 
     fn line_of(text: &str, needle: &str) -> usize {
         text.lines().position(|l| l.contains(needle)).unwrap() + 1
+    }
+
+    #[test]
+    fn overrides_apply_and_are_checked() {
+        let s = builtin("paper").unwrap();
+        let o = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        let t = apply_overrides(
+            &s,
+            &o(&[
+                "planner.c1=2.0",
+                "planner.mutation=multiplicative",
+                "uav.max_agl_m=900",
+            ]),
+        )
+        .unwrap();
+        assert_eq!(t.planner.c1, 2.0);
+        assert_eq!(t.planner.mutation, agripath::MutationMode::Multiplicative);
+        assert_eq!(t.uav.max_agl_m, Some(900.0));
+        assert_eq!(t.terrain, s.terrain);
+        let e = apply_overrides(&s, &o(&["planner.w_min=3.0"]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("planner.w_min"), "{e}");
+        let e = apply_overrides(&s, &o(&["planner.warp=9"]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field"), "{e}");
+        let e = apply_overrides(&s, &o(&["planner.c1"]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("KEY=VALUE"), "{e}");
+        let e = apply_overrides(&s, &o(&["planner.c1=fast"]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("planner.c1"), "{e}");
     }
 
     #[test]
