@@ -14,12 +14,18 @@ fn planner() -> Planner {
     Planner::new(s).expect("valid")
 }
 
-/// One evaluation of a feasible path found by CGPSO (seed 1), the typical late-run case.
+/// Control points of a feasible path round the southern end of the wall, like those the
+/// planners find (about 23 km, 490 samples); fixed so that the benchmark measures the same
+/// work whatever the optimizers do.
+const DETOUR: [f64; 9] = [
+    9869.2, 7565.0, 793.6, 11658.3, 3569.0, 1207.2, 15894.7, 5416.8, 1290.3,
+];
+
+/// One evaluation of a feasible detour, the typical late-run case.
 #[divan::bench]
-fn evaluate_planned_path(bencher: Bencher) {
+fn evaluate_detour(bencher: Bencher) {
     let planner = planner();
-    let plan = planner.plan_with(Algorithm::Cgpso, 1, &mut ());
-    let x: Vec<f64> = plan.control_points.iter().flatten().copied().collect();
+    let x = DETOUR.to_vec();
     let problem = planner.problem();
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }
@@ -37,6 +43,12 @@ fn evaluate_straight_line(bencher: Bencher) {
 #[divan::bench(args = [Algorithm::Cgpso, Algorithm::Pso], sample_count = 10)]
 fn full_run(bencher: Bencher, algorithm: Algorithm) {
     let planner = planner();
+    let e = planner.problem().evaluate_full(&DETOUR);
+    assert!(
+        !e.raw.infeasible,
+        "the benchmark detour must be feasible: {:?}",
+        e.violations
+    );
     bencher.bench(|| planner.plan_with(algorithm, 1, &mut ()).cost.total);
 }
 
@@ -47,13 +59,11 @@ fn build_problem(bencher: Bencher) {
     bencher.bench(|| Planner::new(s.clone()).expect("valid"));
 }
 
-/// Sampling the spline of the planned path alone (no cost).
+/// Sampling the spline of the detour alone (no cost).
 #[divan::bench]
-fn sample_planned_path(bencher: Bencher) {
+fn sample_detour(bencher: Bencher) {
     let planner = planner();
-    let plan = planner.plan_with(Algorithm::Cgpso, 1, &mut ());
-    let x: Vec<f64> = plan.control_points.iter().flatten().copied().collect();
-    let knots = planner.problem().knots(&x);
+    let knots = planner.problem().knots(&DETOUR);
     let spacing = planner.problem().sample_spacing();
     let mut sampler = agripath::path::Sampler::new();
     bencher.bench_local(|| sampler.sample(divan::black_box(&knots), spacing).len());

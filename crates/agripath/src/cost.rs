@@ -235,6 +235,8 @@ pub struct CostModel {
     /// Straight-line start-goal distance L0, metres.
     pub straight_m: f64,
     curvature: f64,
+    tan_pitch: f64,
+    tan2_pitch: f64,
 }
 
 impl CostModel {
@@ -253,7 +255,10 @@ impl CostModel {
         .sqrt()
         .max(1.0);
         let curvature = world.terrain.curvature_bound();
+        let tan_pitch = uav.max_pitch_rad.tan();
         Self {
+            tan_pitch,
+            tan2_pitch: tan_pitch * tan_pitch,
             world,
             uav,
             weights,
@@ -269,28 +274,17 @@ impl CostModel {
         path: &[Point],
         sink: &mut S,
     ) -> (Breakdown, RawTerms, PathStats) {
+        let t = self.totals(path, sink);
+        self.finish(path, t, sink)
+    }
+
+    /// The passes over the path; see `docs/cost.md` for each term.
+    fn totals<S: ViolationSink>(&self, path: &[Point], sink: &mut S) -> Totals {
         let field = &self.world.field;
-        let grid_err = field.error_bound();
         let min_agl = self.uav.min_agl_m;
-        let tan_b = self.uav.max_pitch_rad.tan();
-        let tan2_b = tan_b * tan_b;
+        let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
         let ceiling = self.uav.max_alt_m;
         let sp = &self.space;
-        let z_extent = (sp.z[1] - sp.z[0]).max(1.0);
-
-        let mut length = 0.0;
-        let mut collision = 0.0;
-        let mut threat = 0.0;
-        let mut elevation = 0.0;
-        // Normalised violation integrals.
-        let mut clearance_def = 0.0;
-        let mut agl_excess = 0.0;
-        let mut ceiling_excess = 0.0;
-        let mut outside = 0.0;
-        let mut pitch_excess = 0.0;
-        let mut min_clr = f64::INFINITY;
-        let mut max_slope: f64 = 0.0;
-        let mut max_alt = f64::NEG_INFINITY;
 
         // The path's bounding box decides which threats can matter at all, and whether the
         // per-sample space check is needed.
@@ -324,103 +318,268 @@ impl CostModel {
                 rad.push(i);
             }
         }
-        let radars = &self.world.radars;
-        let cylinders = &self.world.cylinders;
-        let exposure = |p: Point| -> f64 {
-            match rad.slice() {
-                Some(ids) => ids.iter().map(|&i| radars[i as usize].exposure(p)).sum(),
-                None => radars.iter().map(|r| r.exposure(p)).sum(),
-            }
-        };
-        let outside_of = |p: Point| -> f64 {
-            if inside_space {
-                0.0
-            } else {
-                outside_distance(sp, p)
-            }
-        };
 
-        let first = path[0];
-        let mut agl_prev = first[2] - field.height(first[0], first[1]);
-        let mut thr_prev = exposure(first);
-        let mut out_prev = outside_of(first);
-        max_alt = max_alt.max(first[2]);
-        for (j, w) in path.windows(2).enumerate() {
-            let (a, b) = (w[0], w[1]);
-            let agl_cur = b[2] - field.height(b[0], b[1]);
-            let thr_cur = exposure(b);
-            let out_cur = outside_of(b);
-            max_alt = max_alt.max(b[2]);
-            let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
-            let h2 = dx * dx + dy * dy;
-            let l = (h2 + dz * dz).sqrt();
-            let along = length;
-            length += l;
+        SCRATCH.with(|cell| {
+            let mut scratch = cell.borrow_mut();
+            let Scratch {
+                agl,
+                exposure,
+                seg_len,
+            } = &mut *scratch;
+            // Pass 1, per sample: height above the terrain, and radar exposure if any radar
+            // can see the path.
+            agl.clear();
+            agl.extend(path.iter().map(|p| p[2] - field.height(p[0], p[1])));
+            let radars = &self.world.radars;
+            let any_radar = rad.len > 0 || rad.overflow;
+            if any_radar {
+                exposure.clear();
+                exposure.extend(path.iter().map(|&p| match rad.slice() {
+                    Some(ids) => ids.iter().map(|&i| radars[i as usize].exposure(p)).sum(),
+                    None => radars.iter().map(|r| r.exposure(p)).sum::<f64>(),
+                }));
+            }
 
-            // Terrain: the clearance along the whole segment is at least `clr`.
-            let bend = self.curvature * h2 / 8.0 + grid_err;
-            let clr = agl_prev.min(agl_cur) - bend;
-            min_clr = min_clr.min(clr);
-            if clr < min_agl {
-                let at = if agl_prev < agl_cur { a } else { b };
-                if clr < 0.0 {
-                    collision += l * -clr;
-                    sink.record(ViolationKind::TerrainCollision, j, along, at, -clr, None);
+            // Pass 2, per segment, without branches: every term that needs only the two ends.
+            let mut t = Totals::default();
+            seg_len.clear();
+            seg_len.resize(path.len().saturating_sub(1), 0.0);
+            // Local accumulators: kept in registers, written back once.
+            let (mut length, mut min_clr, mut collision, mut clearance_def) =
+                (0.0, f64::INFINITY, 0.0, 0.0);
+            let (mut agl_excess, mut ceiling_excess, mut pitch_excess, mut elevation) =
+                (0.0, 0.0, 0.0, 0.0);
+            for (j, (w, len)) in path.windows(2).zip(seg_len.iter_mut()).enumerate() {
+                let (agl_a, agl_b) = (agl[j], agl[j + 1]);
+                let seg = self.segment(w[0], w[1], agl_a, agl_b);
+                *len = seg.l;
+                length += seg.l;
+                min_clr = min_clr.min(seg.clr);
+                collision += seg.l * (-seg.clr).max(0.0);
+                clearance_def += seg.l * (min_agl - seg.clr.max(0.0)).max(0.0);
+                agl_excess += seg.l * (seg.agl_hi - max_agl).max(0.0);
+                ceiling_excess += seg.l * (seg.top - ceiling).max(0.0);
+                pitch_excess += seg.climb_excess;
+                elevation +=
+                    seg.l * 0.5 * ((agl_a - min_agl).max(0.0) + (agl_b - min_agl).max(0.0));
+            }
+            t.length = length;
+            t.min_clr = min_clr;
+            t.collision = collision;
+            t.clearance_def = clearance_def;
+            t.agl_excess = agl_excess;
+            t.ceiling_excess = ceiling_excess;
+            t.pitch_excess = pitch_excess;
+            t.elevation = elevation;
+            if any_radar {
+                t.threat = seg_len
+                    .iter()
+                    .zip(exposure.windows(2))
+                    .map(|(l, e)| l * 0.5 * (e[0] + e[1]))
+                    .sum();
+            }
+            // Objects and the space boundary, only where the bounding box says they can matter.
+            let cylinders = &self.world.cylinders;
+            if cyl.len > 0 || cyl.overflow {
+                let mut along = 0.0;
+                for (j, w) in path.windows(2).enumerate() {
+                    let (a, b) = (w[0], w[1]);
+                    let l = seg_len[j];
+                    let mut check = |ci: usize| {
+                        let d = cylinders[ci].segment_penetration(a, b);
+                        if d > 0.0 {
+                            t.collision += l * d;
+                            sink.record(ViolationKind::CylinderCollision, j, along, a, d, Some(ci));
+                        }
+                    };
+                    match cyl.slice() {
+                        Some(ids) => ids.iter().for_each(|&ci| check(ci as usize)),
+                        None => (0..cylinders.len()).for_each(check),
+                    }
+                    along += l;
                 }
-                let def = min_agl - clr.max(0.0);
-                clearance_def += l * def;
-                sink.record(ViolationKind::Clearance, j, along, at, def, None);
             }
-            if let Some(max_agl) = self.uav.max_agl_m {
-                let hi = agl_prev.max(agl_cur) + bend;
-                if hi > max_agl {
-                    let at = if agl_prev > agl_cur { a } else { b };
-                    agl_excess += l * (hi - max_agl);
-                    sink.record(ViolationKind::MaxAgl, j, along, at, hi - max_agl, None);
+            if !inside_space {
+                for (w, l) in path.windows(2).zip(seg_len.iter()) {
+                    let out = outside_distance(sp, w[0]).max(outside_distance(sp, w[1]));
+                    t.outside += l * out;
                 }
-            }
-            let top = a[2].max(b[2]);
-            if top > ceiling {
-                ceiling_excess += l * (top - ceiling);
-                let at = if a[2] > b[2] { a } else { b };
-                sink.record(ViolationKind::Ceiling, j, along, at, top - ceiling, None);
-            }
-            let out = out_prev.max(out_cur);
-            if out > 0.0 {
-                outside += l * out;
-                let at = if out_prev > out_cur { a } else { b };
-                sink.record(ViolationKind::OutsideSpace, j, along, at, out, None);
-            }
-            // Pitch, eq. 6, with neither root nor arctangent unless the limit is broken.
-            if dz * dz > tan2_b * h2 {
-                let excess = dz.abs().atan2(h2.sqrt()) - self.uav.max_pitch_rad;
-                pitch_excess += l * excess / self.uav.max_pitch_rad;
-                sink.record(ViolationKind::Pitch, j, along, a, excess.to_degrees(), None);
             }
             if S::DETAILED {
-                if h2 > 0.0 {
-                    max_slope = max_slope.max(dz.abs() / h2.sqrt());
-                } else if dz != 0.0 {
-                    max_slope = f64::INFINITY;
-                }
+                self.record(path, agl, sink, &mut t);
             }
-            let mut check = |ci: usize| {
-                let d = cylinders[ci].segment_penetration(a, b);
-                if d > 0.0 {
-                    collision += l * d;
-                    sink.record(ViolationKind::CylinderCollision, j, along, a, d, Some(ci));
-                }
-            };
-            match cyl.slice() {
-                Some(ids) => ids.iter().for_each(|&ci| check(ci as usize)),
-                None => (0..cylinders.len()).for_each(check),
-            }
-            threat += l * 0.5 * (thr_prev + thr_cur);
-            elevation += l * 0.5 * ((agl_prev - min_agl).max(0.0) + (agl_cur - min_agl).max(0.0));
-            agl_prev = agl_cur;
-            thr_prev = thr_cur;
-            out_prev = out_cur;
+            t
+        })
+    }
+
+    /// The end-to-end quantities of one segment, shared by the hot pass and the report.
+    #[inline(always)]
+    fn segment(&self, a: Point, b: Point, agl_a: f64, agl_b: f64) -> Segment {
+        let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+        let h2 = dx * dx + dy * dy;
+        let l = (h2 + dz * dz).sqrt();
+        // Terrain may depart from the chord between the ends by the curvature bound, and the
+        // height field from the terrain by its error bound (docs/cost.md).
+        let bend = self.curvature * h2 / 8.0 + self.world.field.error_bound();
+        Segment {
+            l,
+            h2,
+            dz,
+            clr: agl_a.min(agl_b) - bend,
+            agl_hi: agl_a.max(agl_b) + bend,
+            top: a[2].max(b[2]),
+            // Eq. 6 without an arctangent: metres climbed beyond what the limit allows (the
+            // root only where the limit is broken).
+            climb_excess: if dz * dz > self.tan2_pitch * h2 {
+                dz.abs() - self.tan_pitch * h2.sqrt()
+            } else {
+                0.0
+            },
         }
+    }
+
+    /// The report pass: every violation with where and by how much, and the statistics
+    /// only reports need. Reads the same [`Segment`] values as the hot pass.
+    fn record<S: ViolationSink>(&self, path: &[Point], agl: &[f64], sink: &mut S, t: &mut Totals) {
+        let min_agl = self.uav.min_agl_m;
+        let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
+        let ceiling = self.uav.max_alt_m;
+        let mut along = 0.0;
+        for (j, w) in path.windows(2).enumerate() {
+            let (a, b) = (w[0], w[1]);
+            let seg = self.segment(a, b, agl[j], agl[j + 1]);
+            let low = if agl[j] < agl[j + 1] { a } else { b };
+            if seg.clr < 0.0 {
+                sink.record(
+                    ViolationKind::TerrainCollision,
+                    j,
+                    along,
+                    low,
+                    -seg.clr,
+                    None,
+                );
+            }
+            if seg.clr < min_agl {
+                let def = min_agl - seg.clr.max(0.0);
+                sink.record(ViolationKind::Clearance, j, along, low, def, None);
+            }
+            if seg.agl_hi > max_agl {
+                let high = if agl[j] > agl[j + 1] { a } else { b };
+                sink.record(
+                    ViolationKind::MaxAgl,
+                    j,
+                    along,
+                    high,
+                    seg.agl_hi - max_agl,
+                    None,
+                );
+            }
+            if seg.top > ceiling {
+                let at = if a[2] > b[2] { a } else { b };
+                sink.record(
+                    ViolationKind::Ceiling,
+                    j,
+                    along,
+                    at,
+                    seg.top - ceiling,
+                    None,
+                );
+            }
+            let out = outside_distance(&self.space, a).max(outside_distance(&self.space, b));
+            if out > 0.0 {
+                sink.record(ViolationKind::OutsideSpace, j, along, a, out, None);
+            }
+            let pitch = seg.dz.abs().atan2(seg.h2.sqrt());
+            if seg.climb_excess > 0.0 {
+                let excess = (pitch - self.uav.max_pitch_rad).to_degrees().max(0.0);
+                sink.record(ViolationKind::Pitch, j, along, a, excess, None);
+            }
+            t.max_pitch = t.max_pitch.max(pitch);
+            along += seg.l;
+        }
+        t.max_alt = path.iter().map(|p| p[2]).fold(f64::NEG_INFINITY, f64::max);
+    }
+}
+
+/// See [`CostModel::segment`].
+struct Segment {
+    l: f64,
+    h2: f64,
+    dz: f64,
+    /// Guaranteed clearance along the segment.
+    clr: f64,
+    /// Largest possible height above the terrain along the segment.
+    agl_hi: f64,
+    top: f64,
+    climb_excess: f64,
+}
+
+/// Running sums of one evaluation.
+struct Totals {
+    length: f64,
+    collision: f64,
+    threat: f64,
+    elevation: f64,
+    clearance_def: f64,
+    agl_excess: f64,
+    ceiling_excess: f64,
+    outside: f64,
+    pitch_excess: f64,
+    min_clr: f64,
+    max_pitch: f64,
+    max_alt: f64,
+}
+
+impl Default for Totals {
+    fn default() -> Self {
+        Self {
+            length: 0.0,
+            collision: 0.0,
+            threat: 0.0,
+            elevation: 0.0,
+            clearance_def: 0.0,
+            agl_excess: 0.0,
+            ceiling_excess: 0.0,
+            outside: 0.0,
+            pitch_excess: 0.0,
+            min_clr: f64::INFINITY,
+            max_pitch: 0.0,
+            max_alt: f64::NEG_INFINITY,
+        }
+    }
+}
+
+/// Per-thread buffers of the per-sample pass.
+#[derive(Default)]
+struct Scratch {
+    agl: Vec<f64>,
+    exposure: Vec<f64>,
+    seg_len: Vec<f64>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+impl CostModel {
+    /// Combines the sums of one evaluation into the breakdown.
+    fn finish<S: ViolationSink>(
+        &self,
+        path: &[Point],
+        t: Totals,
+        sink: &mut S,
+    ) -> (Breakdown, RawTerms, PathStats) {
+        let (length, collision, threat, elevation) = (t.length, t.collision, t.threat, t.elevation);
+        let (clearance_def, agl_excess, ceiling_excess, outside, pitch_excess) = (
+            t.clearance_def,
+            t.agl_excess,
+            t.ceiling_excess,
+            t.outside,
+            t.pitch_excess,
+        );
+        let first = path[0];
+        let sp = &self.space;
+        let z_extent = (sp.z[1] - sp.z[0]).max(1.0);
         let mut length_excess = 0.0;
         if length > self.uav.max_path_m {
             length_excess = (length - self.uav.max_path_m) / self.uav.max_path_m;
@@ -442,7 +601,7 @@ impl CostModel {
             + agl_excess / depth_norm
             + ceiling_excess / depth_norm
             + outside / depth_norm
-            + pitch_excess / l0
+            + pitch_excess / REF_DEPTH_M
             + length_excess;
         let infeasible = raw_collision > 0.0 || violation > 0.0;
         let raw = RawTerms {
@@ -465,9 +624,9 @@ impl CostModel {
         bd.total = bd.length + bd.collision + bd.threat + bd.elevation + bd.penalty;
         let stats = PathStats {
             length_m: length,
-            min_clearance_bound_m: min_clr,
-            max_pitch_deg: max_slope.atan().to_degrees(),
-            max_altitude_m: max_alt,
+            min_clearance_bound_m: t.min_clr,
+            max_pitch_deg: t.max_pitch.to_degrees(),
+            max_altitude_m: t.max_alt,
         };
         (bd, raw, stats)
     }

@@ -72,11 +72,13 @@ impl Sampler {
                 let mut prev = first;
                 let mut longest: f64 = 0.0;
                 let mut seg = 1;
+                let step = arc / n as f64;
+                self.samples.reserve(n);
                 for j in 1..=n {
                     let p = if j == n {
                         knots[i + 1]
                     } else {
-                        let target = arc * j as f64 / n as f64;
+                        let target = step * j as f64;
                         while seg < ARC_CHORDS && cum[seg] < target {
                             seg += 1;
                         }
