@@ -274,6 +274,8 @@ pub const MAX_PARTICLES: usize = 100_000;
 pub const MAX_ITERATIONS: usize = 1_000_000;
 /// See [`MAX_PARTICLES`].
 pub const MAX_CONTROL_POINTS: usize = 64;
+/// Smallest sample spacing accepted, metres (finer would only multiply the work).
+pub const MIN_SAMPLE_SPACING_M: f64 = 1.0;
 /// Largest number of height-field cells the terrain grid may need.
 pub const MAX_GRID_CELLS: f64 = 64.0e6;
 
@@ -485,7 +487,17 @@ impl Scenario {
         c.non_negative("planner.alpha", p.alpha);
         c.positive("planner.mutation_sigma", p.mutation_sigma);
         c.positive("planner.local_search_sigma", p.local_search_sigma);
-        c.positive("planner.sample_spacing_m", p.sample_spacing_m);
+        if c.finite("planner.sample_spacing_m", p.sample_spacing_m)
+            && !(p.sample_spacing_m >= MIN_SAMPLE_SPACING_M)
+        {
+            c.fail(
+                "planner.sample_spacing_m",
+                format!(
+                    "must be at least {MIN_SAMPLE_SPACING_M} m, got {}",
+                    p.sample_spacing_m
+                ),
+            );
+        }
         c.positive("planner.convergence_tol", p.convergence_tol);
 
         let w = &self.weights;

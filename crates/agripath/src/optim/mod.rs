@@ -255,13 +255,19 @@ pub fn run(
     }
     let (best_x, best_cost) = optimizer.best();
     let converged = converged_index(&history, limits.convergence_tol);
+    // With zero iterations the initial population is the result: converged at 0.
+    let (converged_iteration, converge_evaluations, converge_time_s) = if history.is_empty() {
+        (0, eval.evaluations(), t0.elapsed().as_secs_f64())
+    } else {
+        (converged + 1, evaluations_at[converged], elapsed_at[converged])
+    };
     RunResult {
         best_x: best_x.to_vec(),
         best_cost,
         iterations: history.len(),
-        converged_iteration: converged + 1,
-        converge_evaluations: evaluations_at[converged],
-        converge_time_s: elapsed_at[converged],
+        converged_iteration,
+        converge_evaluations,
+        converge_time_s,
         time_s: t0.elapsed().as_secs_f64(),
         history,
         evaluations_at,
@@ -449,6 +455,22 @@ mod tests {
         assert_eq!(r.termination, Termination::MaxEvaluations);
         assert_eq!(r.evaluations, 110);
         assert_eq!(r.iterations, 10);
+    }
+
+    #[test]
+    fn zero_iterations_return_the_initial_best() {
+        let obj = sphere(3);
+        let mut opt = build(Algorithm::Cgpso, &PlannerSpec::default());
+        let limits = RunLimits {
+            iterations: 0,
+            max_evaluations: None,
+            convergence_tol: 1e-3,
+        };
+        let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
+        assert_eq!(r.iterations, 0);
+        assert_eq!(r.converged_iteration, 0);
+        assert_eq!(r.evaluations, 100);
+        assert!(r.best_cost.is_finite());
     }
 
     #[test]
