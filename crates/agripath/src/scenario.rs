@@ -488,7 +488,7 @@ impl Scenario {
         c.positive("planner.mutation_sigma", p.mutation_sigma);
         c.positive("planner.local_search_sigma", p.local_search_sigma);
         if c.finite("planner.sample_spacing_m", p.sample_spacing_m)
-            && !(p.sample_spacing_m >= MIN_SAMPLE_SPACING_M)
+            && p.sample_spacing_m < MIN_SAMPLE_SPACING_M
         {
             c.fail(
                 "planner.sample_spacing_m",
