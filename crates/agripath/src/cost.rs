@@ -274,12 +274,29 @@ impl CostModel {
         path: &[Point],
         sink: &mut S,
     ) -> (Breakdown, RawTerms, PathStats) {
-        let t = self.totals(path, sink);
+        self.evaluate_in(path, &mut Scratch::default(), sink)
+    }
+
+    /// [`CostModel::evaluate`] with caller-owned buffers, for the hot path.
+    #[inline(always)]
+    pub fn evaluate_in<S: ViolationSink>(
+        &self,
+        path: &[Point],
+        scratch: &mut Scratch,
+        sink: &mut S,
+    ) -> (Breakdown, RawTerms, PathStats) {
+        let t = self.totals(path, scratch, sink);
         self.finish(path, t, sink)
     }
 
     /// The passes over the path; see `docs/cost.md` for each term.
-    fn totals<S: ViolationSink>(&self, path: &[Point], sink: &mut S) -> Totals {
+    #[inline(always)]
+    fn totals<S: ViolationSink>(
+        &self,
+        path: &[Point],
+        scratch: &mut Scratch,
+        sink: &mut S,
+    ) -> Totals {
         let field = &self.world.field;
         let min_agl = self.uav.min_agl_m;
         let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
@@ -319,25 +336,41 @@ impl CostModel {
             }
         }
 
-        SCRATCH.with(|cell| {
-            let mut scratch = cell.borrow_mut();
+        {
             let Scratch {
                 agl,
                 exposure,
                 seg_len,
-            } = &mut *scratch;
+            } = scratch;
             // Pass 1, per sample: height above the terrain, and radar exposure if any radar
-            // can see the path.
+            // can see the path. Plain loops, so that they inline into the hot path's
+            // CPU-specific clone.
             agl.clear();
-            agl.extend(path.iter().map(|p| p[2] - field.height(p[0], p[1])));
+            agl.resize(path.len(), 0.0);
+            for (a, p) in agl.iter_mut().zip(path) {
+                *a = p[2] - field.height(p[0], p[1]);
+            }
             let radars = &self.world.radars;
             let any_radar = rad.len > 0 || rad.overflow;
             if any_radar {
                 exposure.clear();
-                exposure.extend(path.iter().map(|&p| match rad.slice() {
-                    Some(ids) => ids.iter().map(|&i| radars[i as usize].exposure(p)).sum(),
-                    None => radars.iter().map(|r| r.exposure(p)).sum::<f64>(),
-                }));
+                exposure.resize(path.len(), 0.0);
+                for (e, &p) in exposure.iter_mut().zip(path) {
+                    let mut sum = 0.0;
+                    match rad.slice() {
+                        Some(ids) => {
+                            for &i in ids {
+                                sum += radars[i as usize].exposure(p);
+                            }
+                        }
+                        None => {
+                            for r in radars {
+                                sum += r.exposure(p);
+                            }
+                        }
+                    }
+                    *e = sum;
+                }
             }
 
             // Pass 2, per segment, without branches: every term that needs only the two ends.
@@ -372,11 +405,11 @@ impl CostModel {
             t.pitch_excess = pitch_excess;
             t.elevation = elevation;
             if any_radar {
-                t.threat = seg_len
-                    .iter()
-                    .zip(exposure.windows(2))
-                    .map(|(l, e)| l * 0.5 * (e[0] + e[1]))
-                    .sum();
+                let mut threat = 0.0;
+                for (l, e) in seg_len.iter().zip(exposure.windows(2)) {
+                    threat += l * 0.5 * (e[0] + e[1]);
+                }
+                t.threat = threat;
             }
             // Objects and the space boundary, only where the bounding box says they can matter.
             let cylinders = &self.world.cylinders;
@@ -409,7 +442,7 @@ impl CostModel {
                 self.record(path, agl, sink, &mut t);
             }
             t
-        })
+        }
     }
 
     /// The end-to-end quantities of one segment, shared by the hot pass and the report.
@@ -549,20 +582,17 @@ impl Default for Totals {
     }
 }
 
-/// Per-thread buffers of the per-sample pass.
-#[derive(Default)]
-struct Scratch {
+/// Buffers of the per-sample passes, reused across evaluations on one thread.
+#[derive(Debug, Default, Clone)]
+pub struct Scratch {
     agl: Vec<f64>,
     exposure: Vec<f64>,
     seg_len: Vec<f64>,
 }
 
-thread_local! {
-    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
-}
-
 impl CostModel {
     /// Combines the sums of one evaluation into the breakdown.
+    #[inline(always)]
     fn finish<S: ViolationSink>(
         &self,
         path: &[Point],
@@ -659,6 +689,7 @@ impl Shortlist {
 }
 
 /// Smallest box holding every point.
+#[inline(always)]
 fn bounding_box(path: &[Point]) -> (Point, Point) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
@@ -672,7 +703,7 @@ fn bounding_box(path: &[Point]) -> (Point, Point) {
 }
 
 /// Horizontal or vertical distance of a point outside the planning box, 0 inside.
-#[inline]
+#[inline(always)]
 fn outside_distance(sp: &crate::scenario::Space, p: Point) -> f64 {
     let ox = (sp.x[0] - p[0]).max(p[0] - sp.x[1]).max(0.0);
     let oy = (sp.y[0] - p[1]).max(p[1] - sp.y[1]).max(0.0);

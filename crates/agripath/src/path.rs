@@ -32,6 +32,7 @@ impl Sampler {
     /// Samples the spline through `knots` (at least 2) so that consecutive samples are at
     /// most `spacing` apart. The knots themselves are samples; the first sample is
     /// `knots[0]` and the last is the last knot.
+    #[inline(always)]
     pub fn sample(&mut self, knots: &[Point], spacing: f64) -> &[Point] {
         self.fit(knots);
         self.samples.clear();
@@ -101,6 +102,7 @@ impl Sampler {
     }
 
     /// Solves for the second derivatives of the natural spline (Thomas algorithm).
+    #[inline(always)]
     fn fit(&mut self, knots: &[Point]) {
         let n = knots.len();
         self.t.clear();
@@ -145,6 +147,7 @@ impl Sampler {
     ///
     /// With `a = 1 - b`: `S = a p0 + b p1 + (a^3 - a) m0 h^2/6 + (b^3 - b) m1 h^2/6`, and
     /// `a^3 - a = -2b + 3b^2 - b^3`.
+    #[inline(always)]
     fn power_basis(&self, knots: &[Point], i: usize) -> [[f64; 4]; 3] {
         let h = self.t[i + 1] - self.t[i];
         let k = h * h / 6.0;

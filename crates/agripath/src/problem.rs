@@ -6,7 +6,7 @@
 
 use std::cell::RefCell;
 
-use crate::cost::{Breakdown, CostModel, PathStats, RawTerms, Violation, ViolationLog};
+use crate::cost::{Breakdown, CostModel, PathStats, RawTerms, Scratch, Violation, ViolationLog};
 use crate::error::InvalidScenario;
 use crate::optim::{Bounds, Objective};
 use crate::path::{Point, Sampler};
@@ -47,8 +47,15 @@ pub struct Evaluation {
     pub path: Vec<Point>,
 }
 
+/// Per-thread buffers of the hot path.
+#[derive(Default)]
+struct Workspace {
+    sampler: Sampler,
+    scratch: Scratch,
+}
+
 thread_local! {
-    static SAMPLER: RefCell<Sampler> = RefCell::new(Sampler::new());
+    static WORKSPACE: RefCell<Workspace> = RefCell::new(Workspace::default());
 }
 
 impl Problem {
@@ -156,18 +163,29 @@ impl Objective for Problem {
     }
 
     fn cost(&self, x: &[f64]) -> f64 {
-        SAMPLER.with(|s| {
-            let mut s = s.borrow_mut();
-            let mut knots: [Point; crate::scenario::MAX_CONTROL_POINTS + 2] =
-                [[0.0; 3]; crate::scenario::MAX_CONTROL_POINTS + 2];
-            let n = self.control_points + 2;
-            knots[0] = self.start;
-            for (k, c) in knots[1..].iter_mut().zip(x.chunks_exact(3)) {
-                *k = [c[0], c[1], c[2]];
-            }
-            knots[n - 1] = self.goal;
-            let path = s.sample(&knots[..n], self.spacing);
-            self.cost.evaluate(path, &mut ()).0.total
+        WORKSPACE.with(|w| {
+            let w = &mut *w.borrow_mut();
+            hot_cost(self, &mut w.sampler, &mut w.scratch, x)
         })
     }
+}
+
+/// The hot path: sample the spline of `x` and score it. Compiled twice, for the baseline
+/// CPU and for x86-64 with AVX2 and FMA, and dispatched at run time, so one portable binary
+/// uses the wider instruction set where the CPU has it. The results are bit-identical:
+/// Rust never contracts `a * b + c` into a fused multiply-add on its own, so both clones
+/// perform the same IEEE operations (plans from a baseline-only build and from this one were
+/// compared byte for byte).
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn hot_cost(problem: &Problem, sampler: &mut Sampler, scratch: &mut Scratch, x: &[f64]) -> f64 {
+    let mut knots: [Point; crate::scenario::MAX_CONTROL_POINTS + 2] =
+        [[0.0; 3]; crate::scenario::MAX_CONTROL_POINTS + 2];
+    let n = problem.control_points + 2;
+    knots[0] = problem.start;
+    for (k, c) in knots[1..].iter_mut().zip(x.chunks_exact(3)) {
+        *k = [c[0], c[1], c[2]];
+    }
+    knots[n - 1] = problem.goal;
+    let path = sampler.sample(&knots[..n], problem.spacing);
+    problem.cost.evaluate_in(path, scratch, &mut ()).0.total
 }

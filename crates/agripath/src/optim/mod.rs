@@ -259,7 +259,11 @@ pub fn run(
     let (converged_iteration, converge_evaluations, converge_time_s) = if history.is_empty() {
         (0, eval.evaluations(), t0.elapsed().as_secs_f64())
     } else {
-        (converged + 1, evaluations_at[converged], elapsed_at[converged])
+        (
+            converged + 1,
+            evaluations_at[converged],
+            elapsed_at[converged],
+        )
     };
     RunResult {
         best_x: best_x.to_vec(),

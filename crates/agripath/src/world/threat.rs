@@ -38,7 +38,7 @@ impl Radar {
 
     /// How deep a point is inside the dome: `(z_R - z) / peak`, in `[0, 1]` for points at
     /// or above altitude 0; 0 outside.
-    #[inline]
+    #[inline(always)]
     pub fn exposure(&self, p: [f64; 3]) -> f64 {
         let dx = p[0] - self.center[0];
         let dy = p[1] - self.center[1];
@@ -93,7 +93,7 @@ impl Cylinder {
     /// Depth to which the straight segment `a`-`b` enters the cylinder: radius minus the
     /// horizontal distance from the axis to the part of the segment below the top; 0 when
     /// it stays outside. Exact, not sampled.
-    #[inline]
+    #[inline(always)]
     pub fn segment_penetration(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
         let r = self.radius_m;
         // Cheap reject on the bounding box.
