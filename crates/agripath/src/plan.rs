@@ -6,7 +6,7 @@ use crate::cost::{Breakdown, RawTerms, Violation};
 use crate::error::InvalidScenario;
 use crate::optim::{self, Observer, RunLimits, Termination};
 use crate::path::Point;
-use crate::problem::Problem;
+use crate::problem::{Encoding, Problem};
 use crate::scenario::{Algorithm, Scenario};
 
 /// Builds plans for one scenario; the world and its height field are built once and shared
@@ -15,6 +15,7 @@ use crate::scenario::{Algorithm, Scenario};
 pub struct Planner {
     scenario: Scenario,
     problem: Problem,
+    spherical: Problem,
 }
 
 /// The result of planning, in the shape of the `plan --format json` contract.
@@ -83,7 +84,12 @@ impl Planner {
     /// Validates the scenario and builds its problem.
     pub fn new(scenario: Scenario) -> Result<Self, InvalidScenario> {
         let problem = Problem::new(&scenario)?;
-        Ok(Self { scenario, problem })
+        let spherical = problem.with_encoding(Encoding::Spherical);
+        Ok(Self {
+            scenario,
+            problem,
+            spherical,
+        })
     }
 
     /// The scenario planned for.
@@ -91,9 +97,17 @@ impl Planner {
         &self.scenario
     }
 
-    /// The optimisation problem.
+    /// The optimisation problem (Cartesian control points).
     pub fn problem(&self) -> &Problem {
         &self.problem
+    }
+
+    /// The problem in the encoding `algorithm` optimises.
+    pub fn problem_for(&self, algorithm: Algorithm) -> &Problem {
+        match algorithm.encoding() {
+            Encoding::Cartesian => &self.problem,
+            Encoding::Spherical => &self.spherical,
+        }
     }
 
     /// Plans with the scenario's algorithm and seed.
@@ -111,8 +125,9 @@ impl Planner {
             max_evaluations: None,
             convergence_tol: spec.convergence_tol,
         };
-        let run = optim::run(opt.as_mut(), &self.problem, limits, seed, observer);
-        let e = self.problem.evaluate_full(&run.best_x);
+        let problem = self.problem_for(algorithm);
+        let run = optim::run(opt.as_mut(), problem, limits, seed, observer);
+        let e = problem.evaluate_full(&run.best_x);
         Plan {
             scenario: self.scenario.name.clone(),
             algorithm: algorithm.name(),

@@ -5,6 +5,8 @@
 //! points and goal.
 
 use std::cell::RefCell;
+use std::f64::consts::FRAC_PI_4;
+use std::sync::Arc;
 
 use crate::cost::{Breakdown, CostModel, PathStats, RawTerms, Scratch, Violation, ViolationLog};
 use crate::error::InvalidScenario;
@@ -14,15 +16,31 @@ use crate::scenario::Scenario;
 use crate::uav::Uav;
 use crate::world::{AnalyticTerrain, World};
 
+/// How a decision vector describes the control points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Encoding {
+    /// `[x, y, z]` of each control point, bounded by the space (and the ceiling).
+    Cartesian,
+    /// SPSO's encoding (Phung and Ha 2021): each control point as `[r, elevation, azimuth]`
+    /// relative to the previous point, `r` in `[0, 2 |SG| / n]`, elevation within 45 degrees
+    /// of horizontal, azimuth within 45 degrees of the start-goal direction; each decoded
+    /// point is clamped to the space, as the reference code does.
+    Spherical,
+}
+
 /// A scenario turned into something an optimizer can minimise.
 #[derive(Debug, Clone)]
 pub struct Problem {
-    /// The cost model (world, limits, weights).
-    pub cost: CostModel,
+    /// The cost model (world, limits, weights), shared by the problem's encodings.
+    pub cost: Arc<CostModel>,
     start: Point,
     goal: Point,
     control_points: usize,
     spacing: f64,
+    encoding: Encoding,
+    /// Box of the Cartesian points, for clamping decoded spherical points.
+    point_lo: Point,
+    point_hi: Point,
     bounds: Bounds,
 }
 
@@ -79,33 +97,99 @@ impl Problem {
         let n = scenario.planner.control_points;
         let sp = scenario.space;
         let z_hi = sp.z[1].min(scenario.uav.max_alt_m);
-        let mut lo = Vec::with_capacity(3 * n);
-        let mut hi = Vec::with_capacity(3 * n);
-        for _ in 0..n {
-            lo.extend_from_slice(&[sp.x[0], sp.y[0], sp.z[0]]);
-            hi.extend_from_slice(&[sp.x[1], sp.y[1], z_hi]);
-        }
-        Ok(Self {
-            cost,
+        let point_lo = [sp.x[0], sp.y[0], sp.z[0]];
+        let point_hi = [sp.x[1], sp.y[1], z_hi];
+        let mut p = Self {
+            cost: Arc::new(cost),
             start,
             goal,
             control_points: n,
             spacing: scenario.planner.sample_spacing_m,
-            bounds: Bounds::new(lo, hi),
-        })
+            encoding: Encoding::Cartesian,
+            point_lo,
+            point_hi,
+            bounds: Bounds::new(Vec::new(), Vec::new()),
+        };
+        p.bounds = p.bounds_for(Encoding::Cartesian);
+        Ok(p)
+    }
+
+    /// The same problem with control points encoded as `encoding`; shares the world.
+    pub fn with_encoding(&self, encoding: Encoding) -> Self {
+        let mut p = self.clone();
+        p.encoding = encoding;
+        p.bounds = p.bounds_for(encoding);
+        p
+    }
+
+    /// How decision vectors encode control points.
+    pub fn encoding(&self) -> Encoding {
+        self.encoding
+    }
+
+    fn bounds_for(&self, encoding: Encoding) -> Bounds {
+        let n = self.control_points;
+        let mut lo = Vec::with_capacity(3 * n);
+        let mut hi = Vec::with_capacity(3 * n);
+        match encoding {
+            Encoding::Cartesian => {
+                for _ in 0..n {
+                    lo.extend_from_slice(&self.point_lo);
+                    hi.extend_from_slice(&self.point_hi);
+                }
+            }
+            Encoding::Spherical => {
+                let (s, g) = (self.start, self.goal);
+                let sg = ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2) + (g[2] - s[2]).powi(2))
+                    .sqrt();
+                let azimuth = (g[1] - s[1]).atan2(g[0] - s[0]);
+                for _ in 0..n {
+                    lo.extend_from_slice(&[0.0, -FRAC_PI_4, azimuth - FRAC_PI_4]);
+                    hi.extend_from_slice(&[2.0 * sg / n as f64, FRAC_PI_4, azimuth + FRAC_PI_4]);
+                }
+            }
+        }
+        Bounds::new(lo, hi)
+    }
+
+    /// Writes start, the decoded control points and goal into `knots` (length
+    /// `control_points + 2`).
+    #[inline(always)]
+    fn decode_into(&self, x: &[f64], knots: &mut [Point]) {
+        let n = knots.len();
+        knots[0] = self.start;
+        match self.encoding {
+            Encoding::Cartesian => {
+                for (k, c) in knots[1..].iter_mut().zip(x.chunks_exact(3)) {
+                    *k = [c[0], c[1], c[2]];
+                }
+            }
+            Encoding::Spherical => {
+                let mut prev = self.start;
+                for (k, c) in knots[1..n - 1].iter_mut().zip(x.chunks_exact(3)) {
+                    let (r, elev, az) = (c[0], c[1], c[2]);
+                    let h = r * elev.cos();
+                    let mut p = [
+                        prev[0] + h * az.cos(),
+                        prev[1] + h * az.sin(),
+                        prev[2] + r * elev.sin(),
+                    ];
+                    for ((v, lo), hi) in p.iter_mut().zip(self.point_lo).zip(self.point_hi) {
+                        *v = v.max(lo).min(hi);
+                    }
+                    *k = p;
+                    prev = p;
+                }
+            }
+        }
+        knots[n - 1] = self.goal;
     }
 
     /// Start, control points, goal.
     pub fn knots(&self, x: &[f64]) -> Vec<Point> {
-        let mut k = Vec::with_capacity(self.control_points + 2);
-        self.push_knots(x, &mut k);
+        let mut k = vec![[0.0; 3]; self.control_points + 2];
+        self.decode_into(x, &mut k);
         k
-    }
-
-    fn push_knots(&self, x: &[f64], k: &mut Vec<Point>) {
-        k.push(self.start);
-        k.extend(x.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
-        k.push(self.goal);
     }
 
     /// The sampled flown path of a decision vector.
@@ -138,7 +222,7 @@ impl Problem {
             min_clearance_m,
             max_agl_m,
             violations: log.finish(),
-            control_points: x.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            control_points: self.knots(x)[1..=self.control_points].to_vec(),
             path,
         }
     }
@@ -146,11 +230,24 @@ impl Problem {
     /// The straight start-goal line as a decision vector (control points evenly spaced on it).
     pub fn straight_line(&self) -> Vec<f64> {
         let n = self.control_points;
+        let (s, g) = (self.start, self.goal);
         let mut x = Vec::with_capacity(3 * n);
-        for i in 1..=n {
-            let t = i as f64 / (n + 1) as f64;
-            for k in 0..3 {
-                x.push(self.start[k] + t * (self.goal[k] - self.start[k]));
+        match self.encoding {
+            Encoding::Cartesian => {
+                for i in 1..=n {
+                    let t = i as f64 / (n + 1) as f64;
+                    for k in 0..3 {
+                        x.push(s[k] + t * (g[k] - s[k]));
+                    }
+                }
+            }
+            Encoding::Spherical => {
+                let d = [g[0] - s[0], g[1] - s[1], g[2] - s[2]];
+                let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                let elev = d[2].atan2((d[0] * d[0] + d[1] * d[1]).sqrt());
+                for _ in 0..n {
+                    x.extend_from_slice(&[len / (n + 1) as f64, elev, d[1].atan2(d[0])]);
+                }
             }
         }
         x
@@ -181,11 +278,7 @@ fn hot_cost(problem: &Problem, sampler: &mut Sampler, scratch: &mut Scratch, x: 
     let mut knots: [Point; crate::scenario::MAX_CONTROL_POINTS + 2] =
         [[0.0; 3]; crate::scenario::MAX_CONTROL_POINTS + 2];
     let n = problem.control_points + 2;
-    knots[0] = problem.start;
-    for (k, c) in knots[1..].iter_mut().zip(x.chunks_exact(3)) {
-        *k = [c[0], c[1], c[2]];
-    }
-    knots[n - 1] = problem.goal;
+    problem.decode_into(x, &mut knots[..n]);
     let path = sampler.sample(&knots[..n], problem.spacing);
     problem.cost.evaluate_in(path, scratch, &mut ()).0.total
 }

@@ -133,17 +133,36 @@ pub enum Algorithm {
     Pso,
     /// Cauchy-Gaussian PSO (eq. 13-17).
     Cgpso,
+    /// Spherical-vector PSO (Phung and Ha 2021): PSO on nodes encoded as spherical vectors.
+    Spso,
+    /// Differential evolution, DE/rand/1/bin.
+    De,
 }
 
 impl Algorithm {
     /// Every algorithm, in a stable order.
-    pub const ALL: [Algorithm; 2] = [Algorithm::Pso, Algorithm::Cgpso];
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::Pso,
+        Algorithm::Cgpso,
+        Algorithm::Spso,
+        Algorithm::De,
+    ];
 
     /// The name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::Pso => "pso",
             Algorithm::Cgpso => "cgpso",
+            Algorithm::Spso => "spso",
+            Algorithm::De => "de",
+        }
+    }
+
+    /// How this algorithm's decision vector encodes the control points.
+    pub fn encoding(self) -> crate::problem::Encoding {
+        match self {
+            Algorithm::Spso => crate::problem::Encoding::Spherical,
+            _ => crate::problem::Encoding::Cartesian,
         }
     }
 

@@ -7,7 +7,9 @@
 //! same run on one thread or many.
 
 mod cgpso;
+mod de;
 mod pso;
+mod spso;
 
 use std::time::Instant;
 
@@ -16,7 +18,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use cgpso::Cgpso;
+pub use de::{De, DE_CR, DE_F};
 pub use pso::Pso;
+pub use spso::{Spso, SPSO_C, SPSO_VELOCITY_LIMIT, SPSO_W0, SPSO_W_DAMP};
 
 use crate::scenario::{Algorithm, PlannerSpec};
 
@@ -126,6 +130,8 @@ pub fn build(algorithm: Algorithm, spec: &PlannerSpec) -> Box<dyn Optimizer + Se
     match algorithm {
         Algorithm::Pso => Box::new(Pso::new(spec)),
         Algorithm::Cgpso => Box::new(Cgpso::new(spec)),
+        Algorithm::Spso => Box::new(Spso::new(spec)),
+        Algorithm::De => Box::new(De::new(spec)),
     }
 }
 
