@@ -26,6 +26,8 @@ struct Cli {
 enum Command {
     /// Plan a path for a scenario and report it.
     Plan(PlanArgs),
+    /// Run several algorithms many times at equal budgets and compare them statistically.
+    Compare(CompareArgs),
     /// Inspect scenarios.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
@@ -54,17 +56,12 @@ enum Format {
     Json,
 }
 
+/// Which scenario, and the overrides shared by `plan` and `compare`.
 #[derive(clap::Args)]
-struct PlanArgs {
+struct ScenarioArgs {
     /// Scenario file or built-in name; the built-in `paper` scenario if omitted.
     scenario: Option<String>,
-    /// Optimizer: pso or cgpso (default: the scenario's, cgpso in the built-ins).
-    #[arg(long)]
-    algo: Option<String>,
-    /// Seed of all randomness (default: the scenario's).
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Swarm size.
+    /// Swarm (or population) size.
     #[arg(long)]
     particles: Option<usize>,
     /// Iterations.
@@ -81,24 +78,63 @@ struct PlanArgs {
     /// `w0`, `velocity_limit`, `c1`, `c2`, `alpha`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Worker threads for evaluation (default: all cores). Results do not depend on it.
+    /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
     /// Output on standard output.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
-    /// Also write plan.json and path.csv into this folder.
-    #[arg(long)]
-    out: Option<PathBuf>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+#[derive(clap::Args)]
+struct PlanArgs {
+    #[command(flatten)]
+    common: ScenarioArgs,
+    /// Optimizer: pso, cgpso, spso or de (default: the scenario's, cgpso in the built-ins).
+    #[arg(long)]
+    algo: Option<String>,
+    /// Seed of all randomness (default: the scenario's).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Also write plan.json, path.csv and history.csv into this folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct CompareArgs {
+    #[command(flatten)]
+    common: ScenarioArgs,
+    /// Algorithms to compare, comma-separated.
+    #[arg(long, default_value = "pso,cgpso", value_delimiter = ',')]
+    algos: Vec<String>,
+    /// Runs per algorithm.
+    #[arg(long, default_value_t = 30)]
+    runs: usize,
+    /// Seed of run 0; run i uses seed + i, the same for every algorithm (default: the
+    /// scenario's seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Evaluations per run, the same for every algorithm (default: particles x (iterations
+    /// + 1), what PSO uses at the scenario's settings).
+    #[arg(long)]
+    budget: Option<u64>,
+    /// The algorithm the others are tested against.
+    #[arg(long, default_value = "pso")]
+    baseline: String,
+    /// Also write summary.json, runs.csv and histories.csv into this folder.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Plan(args) => plan(args),
+        Command::Compare(args) => compare(args),
         Command::Scenario(c) => scenario(c),
     };
     match result {
@@ -115,21 +151,23 @@ fn load(arg: &str) -> Result<Scenario> {
     Ok(agripath_scenario::resolve(arg)?)
 }
 
-fn plan(args: PlanArgs) -> Result<()> {
+fn parse_algorithm(flag: &str, name: &str) -> Result<Algorithm> {
+    Algorithm::from_name(name.trim()).with_context(|| {
+        format!(
+            "{flag}: unknown algorithm `{name}` (known: {})",
+            Algorithm::ALL.map(Algorithm::name).join(", ")
+        )
+    })
+}
+
+/// Loads the scenario, applies the overrides and validates it into a planner.
+fn planner_from(
+    args: &ScenarioArgs,
+    edit: impl FnOnce(&mut Scenario) -> Result<()>,
+) -> Result<Planner> {
     let name = args.scenario.as_deref().unwrap_or("paper");
     let mut scenario = agripath_scenario::apply_overrides(&load(name)?, &args.set)?;
     let p = &mut scenario.planner;
-    if let Some(a) = &args.algo {
-        p.algorithm = Algorithm::from_name(a).with_context(|| {
-            format!(
-                "--algo: unknown algorithm `{a}` (known: {})",
-                Algorithm::ALL.map(Algorithm::name).join(", ")
-            )
-        })?;
-    }
-    if let Some(s) = args.seed {
-        p.seed = s;
-    }
     if let Some(n) = args.particles {
         p.particles = n;
     }
@@ -142,10 +180,11 @@ fn plan(args: PlanArgs) -> Result<()> {
     if let Some(s) = args.sample_spacing {
         p.sample_spacing_m = s;
     }
+    edit(&mut scenario)?;
     if args.threads == Some(0) {
         bail!("--threads: must be at least 1");
     }
-    let planner = Planner::new(scenario).map_err(|e| {
+    Planner::new(scenario).map_err(|e| {
         // Values given on the command line are checked with the scenario's; name them.
         anyhow::anyhow!(
             "{name}: {}",
@@ -155,13 +194,37 @@ fn plan(args: PlanArgs) -> Result<()> {
                 .collect::<Vec<_>>()
                 .join("\n")
         )
+    })
+}
+
+/// Runs `f` on a pool of `threads` workers, or on the default pool.
+fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
+    Ok(match threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .context("cannot start the worker threads")?
+            .install(f),
+        None => f(),
+    })
+}
+
+fn plan(args: PlanArgs) -> Result<()> {
+    let planner = planner_from(&args.common, |s| {
+        if let Some(a) = &args.algo {
+            s.planner.algorithm = parse_algorithm("--algo", a)?;
+        }
+        if let Some(seed) = args.seed {
+            s.planner.seed = seed;
+        }
+        Ok(())
     })?;
     if let Some(dir) = &args.out {
         output::prepare_dir(dir)?;
     }
 
     let iterations = planner.scenario().planner.iterations as u64;
-    let bar = if args.quiet {
+    let bar = if args.common.quiet {
         ProgressBar::hidden()
     } else {
         let b = ProgressBar::new(iterations);
@@ -179,15 +242,7 @@ fn plan(args: PlanArgs) -> Result<()> {
         bar.set_position(s.iteration as u64);
         bar.set_message(format!("{:.5}", s.best_cost));
     };
-    let mut run = || planner.plan(&mut observer);
-    let plan = match args.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .context("cannot start the worker threads")?
-            .install(run),
-        None => run(),
-    };
+    let plan = with_threads(args.common.threads, || planner.plan(&mut observer))?;
     bar.finish_and_clear();
 
     let json = serde_json::to_string_pretty(&plan).context("cannot encode the plan as JSON")?;
@@ -200,9 +255,93 @@ fn plan(args: PlanArgs) -> Result<()> {
         output::write_all(dir, &files)?;
         eprintln!("wrote {}", dir.display());
     }
-    match args.format {
+    match args.common.format {
         Format::Json => println!("{json}"),
         Format::Table => print!("{}", table::plan(&plan, planner.scenario())),
+    }
+    Ok(())
+}
+
+fn compare(args: CompareArgs) -> Result<()> {
+    let mut algorithms = Vec::new();
+    for a in &args.algos {
+        let alg = parse_algorithm("--algos", a)?;
+        if algorithms.contains(&alg) {
+            bail!("--algos: `{a}` is listed twice");
+        }
+        algorithms.push(alg);
+    }
+    if algorithms.is_empty() {
+        bail!("--algos: name at least one algorithm");
+    }
+    let baseline = parse_algorithm("--baseline", &args.baseline)?;
+    if !algorithms.contains(&baseline) {
+        algorithms.insert(0, baseline);
+    }
+    if args.runs == 0 || args.runs > 100_000 {
+        bail!("--runs: must be between 1 and 100000, got {}", args.runs);
+    }
+    let planner = planner_from(&args.common, |s| {
+        if let Some(seed) = args.seed {
+            s.planner.seed = seed;
+        }
+        Ok(())
+    })?;
+    let settings = planner.scenario().planner;
+    let budget = args
+        .budget
+        .unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
+    let smallest = algorithms
+        .iter()
+        .map(|&a| agripath::optim::evaluation_plan(a, settings.particles))
+        .map(|(init, per)| init + per)
+        .max()
+        .unwrap_or(0);
+    if budget < smallest {
+        bail!("--budget: {budget} evaluations do not cover one iteration of every algorithm (at least {smallest} at {} particles)", settings.particles);
+    }
+    if let Some(dir) = &args.out {
+        output::prepare_dir(dir)?;
+    }
+    let spec = agripath::compare::CompareSpec {
+        algorithms,
+        runs: args.runs,
+        base_seed: settings.seed,
+        budget,
+        baseline,
+    };
+    let total = (spec.algorithms.len() * spec.runs) as u64;
+    let bar = if args.common.quiet {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::new(total);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} compare [{bar:30}] {pos}/{len} runs  {elapsed} (eta {eta})",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        b
+    };
+    let progress = || bar.inc(1);
+    let result = with_threads(args.common.threads, || {
+        agripath::compare::compare(&planner, &spec, &progress)
+    })?;
+    bar.finish_and_clear();
+    let json = serde_json::to_string_pretty(&result).context("cannot encode the comparison")?;
+    if let Some(dir) = &args.out {
+        let files = [
+            ("summary.json", format!("{json}\n")),
+            ("runs.csv", output::runs_csv(&result)),
+            ("histories.csv", output::histories_csv(&result)),
+        ];
+        output::write_all(dir, &files)?;
+        eprintln!("wrote {}", dir.display());
+    }
+    match args.common.format {
+        Format::Json => println!("{json}"),
+        Format::Table => print!("{}", table::comparison(&result)),
     }
     Ok(())
 }

@@ -6,6 +6,7 @@ use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+use agripath::compare::Comparison;
 use agripath::Plan;
 use anyhow::{Context, Result};
 
@@ -62,6 +63,50 @@ pub fn history_csv(plan: &Plan) -> String {
     let mut s = String::from("iteration,best_cost\n");
     for (i, c) in plan.history.iter().enumerate() {
         let _ = writeln!(s, "{},{c}", i + 1);
+    }
+    s
+}
+
+/// One line per run: the run's figures.
+pub fn runs_csv(c: &Comparison) -> String {
+    let mut s = String::from(
+        "algorithm,run,seed,best_cost,length_m,feasible,converged_iteration,converge_evaluations,converge_time_s,time_s,evaluations,iterations\n",
+    );
+    for r in &c.records {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{:.3},{},{},{},{:.6},{:.6},{},{}",
+            r.algorithm,
+            r.run,
+            r.seed,
+            r.best_cost,
+            r.length_m,
+            r.feasible,
+            r.converged_iteration,
+            r.converge_evaluations,
+            r.converge_time_s,
+            r.time_s,
+            r.evaluations,
+            r.iterations
+        );
+    }
+    s
+}
+
+/// One line per iteration of every run: the convergence histories.
+pub fn histories_csv(c: &Comparison) -> String {
+    let mut s = String::from("algorithm,run,seed,iteration,evaluations,best_cost\n");
+    for r in &c.records {
+        for (i, (cost, evals)) in r.history.iter().zip(&r.evaluations_at).enumerate() {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{evals},{cost}",
+                r.algorithm,
+                r.run,
+                r.seed,
+                i + 1
+            );
+        }
     }
     s
 }

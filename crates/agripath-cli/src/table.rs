@@ -2,7 +2,9 @@
 
 use std::fmt::Write as _;
 
+use agripath::compare::Comparison;
 use agripath::optim::Objective;
+use agripath::stats::Summary;
 use agripath::{Plan, Planner, Scenario};
 
 /// The plan report: breakdown, path figures, convergence, violations.
@@ -179,6 +181,87 @@ pub fn check(planner: &Planner) -> String {
         },
         pr.cost(&pr.straight_line()),
         straight.violations.len()
+    );
+    s
+}
+
+fn pm(s: &Summary, digits: usize) -> String {
+    format!("{:.d$} ± {:.d$}", s.mean, s.std, d = digits)
+}
+
+/// The `compare` report: the paper's Table 2 columns as mean ± std over the runs, then the
+/// cost distribution, feasibility and the test against the baseline.
+pub fn comparison(c: &Comparison) -> String {
+    let mut s = String::new();
+    let last_seed = c.base_seed + c.runs as u64 - 1;
+    let _ = writeln!(
+        s,
+        "agripath compare: scenario {}, {} runs per algorithm (seeds {}..={last_seed}), budget {} evaluations per run, baseline {}",
+        c.scenario, c.runs, c.base_seed, c.budget, c.baseline
+    );
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "{:<8} {:>22} {:>18} {:>22} {:>14} {:>16}",
+        "",
+        "convergence time (s)",
+        "path length (km)",
+        "fitness (best cost)",
+        "converged it.",
+        "time per run (s)"
+    );
+    for name in &c.order {
+        let Some(a) = c.algorithms.get(name) else {
+            continue;
+        };
+        let km = Summary {
+            mean: a.length_m.mean / 1000.0,
+            std: a.length_m.std / 1000.0,
+            ..a.length_m
+        };
+        let _ = writeln!(
+            s,
+            "{name:<8} {:>22} {:>18} {:>22} {:>14} {:>16}",
+            pm(&a.converge_time_s, 3),
+            pm(&km, 2),
+            pm(&a.cost, 4),
+            pm(&a.converged_iteration, 1),
+            pm(&a.time_s, 3)
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "{:<8} {:>10} {:>10} {:>10} {:>9} {:>12} {:>11}  vs {}",
+        "", "best", "median", "worst", "feasible", "evaluations", "iterations", c.baseline
+    );
+    for name in &c.order {
+        let Some(a) = c.algorithms.get(name) else {
+            continue;
+        };
+        let versus = a.versus_baseline.map_or("baseline".to_string(), |v| {
+            format!("{} (p = {:.3})", v.verdict, v.p)
+        });
+        let _ = writeln!(
+            s,
+            "{name:<8} {:>10.4} {:>10.4} {:>10.4} {:>8.0}% {:>12.0} {:>11}  {versus}",
+            a.cost.best,
+            a.cost.median,
+            a.cost.worst,
+            a.feasible_rate * 100.0,
+            a.evaluations.mean,
+            a.iterations
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "vs {}: two-sided Wilcoxon rank-sum test of best costs; + lower, - higher, = no significant difference at 0.05.",
+        c.baseline
+    );
+    let _ = writeln!(
+        s,
+        "Times are wall-clock with runs in parallel on the worker threads; use --threads 1 for unshared timings."
     );
     s
 }

@@ -47,6 +47,7 @@
 
 #![warn(missing_docs)]
 
+pub mod compare;
 pub mod cost;
 pub mod error;
 pub mod optim;

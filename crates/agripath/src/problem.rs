@@ -140,8 +140,8 @@ impl Problem {
             }
             Encoding::Spherical => {
                 let (s, g) = (self.start, self.goal);
-                let sg = ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2) + (g[2] - s[2]).powi(2))
-                    .sqrt();
+                let sg =
+                    ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2) + (g[2] - s[2]).powi(2)).sqrt();
                 let azimuth = (g[1] - s[1]).atan2(g[0] - s[0]);
                 for _ in 0..n {
                     lo.extend_from_slice(&[0.0, -FRAC_PI_4, azimuth - FRAC_PI_4]);

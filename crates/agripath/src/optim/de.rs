@@ -120,7 +120,10 @@ impl Optimizer for De {
 
     fn best(&self) -> (&[f64], f64) {
         let d = self.dim;
-        (&self.pop[self.best * d..(self.best + 1) * d], self.cost[self.best])
+        (
+            &self.pop[self.best * d..(self.best + 1) * d],
+            self.cost[self.best],
+        )
     }
 
     fn mean_cost(&self) -> f64 {

@@ -125,6 +125,23 @@ pub trait Optimizer {
     fn mean_cost(&self) -> f64;
 }
 
+/// Evaluations `algorithm` spends on its initial population and on each iteration, with a
+/// swarm or population of `particles`.
+pub fn evaluation_plan(algorithm: Algorithm, particles: usize) -> (u64, u64) {
+    let m = particles as u64;
+    match algorithm {
+        Algorithm::Cgpso => (m, m + 1),
+        Algorithm::Pso | Algorithm::Spso => (m, m),
+        Algorithm::De => (m.max(4), m.max(4)),
+    }
+}
+
+/// The number of iterations `algorithm` can run within `budget` evaluations.
+pub fn iterations_for_budget(algorithm: Algorithm, particles: usize, budget: u64) -> usize {
+    let (init, per) = evaluation_plan(algorithm, particles);
+    (budget.saturating_sub(init) / per.max(1)) as usize
+}
+
 /// Builds the optimizer named by `algorithm` with the given settings.
 pub fn build(algorithm: Algorithm, spec: &PlannerSpec) -> Box<dyn Optimizer + Send> {
     match algorithm {
@@ -183,7 +200,7 @@ pub enum Termination {
 pub struct RunLimits {
     /// Iterations k_max.
     pub iterations: usize,
-    /// Optional evaluation budget, checked after each iteration.
+    /// Optional evaluation budget: no iteration starts that would overrun it.
     pub max_evaluations: Option<u64>,
     /// Relative tolerance of convergence.
     pub convergence_tol: f64,
@@ -236,8 +253,20 @@ pub fn run(
     let mut evaluations_at = Vec::with_capacity(limits.iterations);
     let mut elapsed_at = Vec::with_capacity(limits.iterations);
     let mut termination = Termination::MaxIterations;
+    // Evaluations the next step will take, estimated from the last one (the initial
+    // population before the first): a step that would overrun the budget is not started.
+    let mut per_step = eval.evaluations();
     for k in 1..=limits.iterations {
+        if limits
+            .max_evaluations
+            .is_some_and(|m| eval.evaluations() + per_step > m)
+        {
+            termination = Termination::MaxEvaluations;
+            break;
+        }
+        let before = eval.evaluations();
         optimizer.step(k, limits.iterations, &mut eval, &mut rng);
+        per_step = eval.evaluations() - before;
         let best = optimizer.best().1;
         let elapsed = t0.elapsed().as_secs_f64();
         history.push(best);
@@ -462,9 +491,10 @@ mod tests {
             convergence_tol: 1e-3,
         };
         let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
+        // 10 initial + 9 iterations of 10 = 100; a tenth would reach 110 > 105.
         assert_eq!(r.termination, Termination::MaxEvaluations);
-        assert_eq!(r.evaluations, 110);
-        assert_eq!(r.iterations, 10);
+        assert_eq!(r.evaluations, 100);
+        assert_eq!(r.iterations, 9);
     }
 
     #[test]

@@ -1,0 +1,227 @@
+//! Many seeded runs of several algorithms at equal evaluation budgets, with statistics:
+//! the paper's Table 2 done with a distribution instead of one run.
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::optim::{self, RunLimits};
+use crate::plan::Planner;
+use crate::scenario::Algorithm;
+use crate::stats::{rank_sum, Summary};
+
+/// What to compare.
+#[derive(Debug, Clone)]
+pub struct CompareSpec {
+    /// The algorithms, in report order.
+    pub algorithms: Vec<Algorithm>,
+    /// Runs per algorithm.
+    pub runs: usize,
+    /// Run `i` (from 0) of every algorithm uses seed `base_seed + i`: the same seeds for
+    /// all, so runs pair up.
+    pub base_seed: u64,
+    /// Evaluations each run may spend (the initial population included).
+    pub budget: u64,
+    /// The algorithm the others are tested against.
+    pub baseline: Algorithm,
+}
+
+/// One run's outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunRecord {
+    /// Algorithm name.
+    pub algorithm: &'static str,
+    /// Run index from 0.
+    pub run: usize,
+    /// Its seed.
+    pub seed: u64,
+    /// Best total cost.
+    pub best_cost: f64,
+    /// Length of the best path, metres.
+    pub length_m: f64,
+    /// Whether the best path is feasible.
+    pub feasible: bool,
+    /// Converged iteration.
+    pub converged_iteration: usize,
+    /// Evaluations up to it.
+    pub converge_evaluations: u64,
+    /// Seconds up to it.
+    pub converge_time_s: f64,
+    /// Seconds for the run.
+    pub time_s: f64,
+    /// Evaluations used.
+    pub evaluations: u64,
+    /// Iterations run.
+    pub iterations: usize,
+    /// Best cost after each iteration.
+    pub history: Vec<f64>,
+    /// Evaluations used by the end of each iteration.
+    pub evaluations_at: Vec<u64>,
+}
+
+/// The rank-sum test of one algorithm's best costs against the baseline's.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Versus {
+    /// Two-sided p-value.
+    pub p: f64,
+    /// Standardised statistic; negative when this algorithm's costs tend to be lower.
+    pub z: f64,
+    /// `+` significantly lower cost than the baseline at 0.05, `-` higher, `=` neither.
+    pub verdict: &'static str,
+}
+
+/// Statistics of one algorithm over its runs.
+#[derive(Debug, Clone, Serialize)]
+pub struct AlgorithmSummary {
+    /// Best total cost.
+    pub cost: Summary,
+    /// Path length, metres.
+    pub length_m: Summary,
+    /// Seconds to convergence.
+    pub converge_time_s: Summary,
+    /// Converged iteration.
+    pub converged_iteration: Summary,
+    /// Seconds per run.
+    pub time_s: Summary,
+    /// Evaluations per run.
+    pub evaluations: Summary,
+    /// Fraction of runs whose best path is feasible.
+    pub feasible_rate: f64,
+    /// Iterations that fit the budget.
+    pub iterations: usize,
+    /// Against the baseline; `None` for the baseline itself.
+    pub versus_baseline: Option<Versus>,
+}
+
+/// The outcome of a comparison, in the shape of the `compare --format json` contract.
+#[derive(Debug, Clone, Serialize)]
+pub struct Comparison {
+    /// Scenario name.
+    pub scenario: String,
+    /// Runs per algorithm.
+    pub runs: usize,
+    /// Seed of run 0.
+    pub base_seed: u64,
+    /// Evaluation budget of every run.
+    pub budget: u64,
+    /// The baseline's name.
+    pub baseline: &'static str,
+    /// Names in report order.
+    pub order: Vec<&'static str>,
+    /// Statistics per algorithm name.
+    pub algorithms: BTreeMap<&'static str, AlgorithmSummary>,
+    /// Every run, grouped by algorithm in report order, then by run.
+    #[serde(skip)]
+    pub records: Vec<RunRecord>,
+}
+
+/// Runs every algorithm `spec.runs` times, in parallel on the current rayon pool, calling
+/// `progress` after each run. The result does not depend on the number of threads.
+pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Sync)) -> Comparison {
+    let settings = planner.scenario().planner;
+    let jobs: Vec<(Algorithm, usize)> = spec
+        .algorithms
+        .iter()
+        .flat_map(|&a| (0..spec.runs).map(move |r| (a, r)))
+        .collect();
+    let records: Vec<RunRecord> = jobs
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(algorithm, run)| {
+            let seed = spec.base_seed.wrapping_add(run as u64);
+            let problem = planner.problem_for(algorithm);
+            let mut opt = optim::build(algorithm, &settings);
+            let limits = RunLimits {
+                iterations: optim::iterations_for_budget(
+                    algorithm,
+                    settings.particles,
+                    spec.budget,
+                ),
+                max_evaluations: Some(spec.budget),
+                convergence_tol: settings.convergence_tol,
+            };
+            let r = optim::run(opt.as_mut(), problem, limits, seed, &mut ());
+            let e = problem.evaluate_full(&r.best_x);
+            progress();
+            RunRecord {
+                algorithm: algorithm.name(),
+                run,
+                seed,
+                best_cost: r.best_cost,
+                length_m: e.stats.length_m,
+                feasible: !e.raw.infeasible,
+                converged_iteration: r.converged_iteration,
+                converge_evaluations: r.converge_evaluations,
+                converge_time_s: r.converge_time_s,
+                time_s: r.time_s,
+                evaluations: r.evaluations,
+                iterations: r.iterations,
+                history: r.history,
+                evaluations_at: r.evaluations_at,
+            }
+        })
+        .collect();
+
+    let of = |name: &str, f: &dyn Fn(&RunRecord) -> f64| -> Vec<f64> {
+        records
+            .iter()
+            .filter(|r| r.algorithm == name)
+            .map(f)
+            .collect()
+    };
+    let baseline_costs = of(spec.baseline.name(), &|r| r.best_cost);
+    let mut algorithms = BTreeMap::new();
+    for &a in &spec.algorithms {
+        let name = a.name();
+        let costs = of(name, &|r| r.best_cost);
+        let summary = |v: Vec<f64>| Summary::of(&v).unwrap_or(EMPTY);
+        let feasible = of(name, &|r| f64::from(u8::from(r.feasible)));
+        let versus_baseline = (a != spec.baseline)
+            .then(|| rank_sum(&costs, &baseline_costs))
+            .flatten()
+            .map(|t| Versus {
+                p: t.p,
+                z: t.z,
+                verdict: if t.p >= 0.05 {
+                    "="
+                } else if t.z < 0.0 {
+                    "+"
+                } else {
+                    "-"
+                },
+            });
+        algorithms.insert(
+            name,
+            AlgorithmSummary {
+                cost: summary(costs),
+                length_m: summary(of(name, &|r| r.length_m)),
+                converge_time_s: summary(of(name, &|r| r.converge_time_s)),
+                converged_iteration: summary(of(name, &|r| r.converged_iteration as f64)),
+                time_s: summary(of(name, &|r| r.time_s)),
+                evaluations: summary(of(name, &|r| r.evaluations as f64)),
+                feasible_rate: feasible.iter().sum::<f64>() / feasible.len().max(1) as f64,
+                iterations: optim::iterations_for_budget(a, settings.particles, spec.budget),
+                versus_baseline,
+            },
+        );
+    }
+    Comparison {
+        scenario: planner.scenario().name.clone(),
+        runs: spec.runs,
+        base_seed: spec.base_seed,
+        budget: spec.budget,
+        baseline: spec.baseline.name(),
+        order: spec.algorithms.iter().map(|a| a.name()).collect(),
+        algorithms,
+        records,
+    }
+}
+
+const EMPTY: Summary = Summary {
+    mean: f64::NAN,
+    std: f64::NAN,
+    best: f64::NAN,
+    worst: f64::NAN,
+    median: f64::NAN,
+};
