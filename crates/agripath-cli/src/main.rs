@@ -128,6 +128,15 @@ struct CompareArgs {
     /// Also write summary.json, runs.csv and histories.csv into this folder.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Skip the deterministic grid reference plan.
+    #[arg(long)]
+    no_reference: bool,
+    /// Horizontal cell of the grid reference lattice, metres.
+    #[arg(long, default_value_t = 250.0)]
+    reference_cell: f64,
+    /// Vertical level spacing of the grid reference lattice, metres.
+    #[arg(long, default_value_t = 100.0)]
+    reference_level: f64,
 }
 
 fn main() -> ExitCode {
@@ -303,12 +312,24 @@ fn compare(args: CompareArgs) -> Result<()> {
     if let Some(dir) = &args.out {
         output::prepare_dir(dir)?;
     }
+    let lattice_ok = args.reference_cell.is_finite()
+        && args.reference_cell >= 10.0
+        && args.reference_level.is_finite()
+        && args.reference_level >= 5.0;
+    if !lattice_ok {
+        bail!("--reference-cell must be at least 10 m and --reference-level at least 5 m");
+    }
+    let reference = (!args.no_reference).then_some(agripath::grid::GridSpec {
+        cell_m: args.reference_cell,
+        level_m: args.reference_level,
+    });
     let spec = agripath::compare::CompareSpec {
         algorithms,
         runs: args.runs,
         base_seed: settings.seed,
         budget,
         baseline,
+        reference,
     };
     let total = (spec.algorithms.len() * spec.runs) as u64;
     let bar = if args.common.quiet {

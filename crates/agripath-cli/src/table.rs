@@ -254,6 +254,29 @@ pub fn comparison(c: &Comparison) -> String {
         );
     }
     let _ = writeln!(s);
+    if let Some(r) = &c.reference {
+        {
+            let _ = writeln!(
+                s,
+                "grid reference (A* on a {:.0} m x {:.0} m lattice, shortcut): cost {:.4}, length {:.2} km, {:.2} s",
+                r.grid.cell_m,
+                r.grid.level_m,
+                r.cost.total,
+                r.length_m / 1000.0,
+                r.time_s
+            );
+            for name in &c.order {
+                if let Some(gap) = c.algorithms.get(name).and_then(|a| a.gap_to_reference) {
+                    let _ = writeln!(
+                        s,
+                        "  {name:<8} mean cost {:+.1}% from the reference",
+                        gap * 100.0
+                    );
+                }
+            }
+            let _ = writeln!(s);
+        }
+    }
     let _ = writeln!(
         s,
         "vs {}: two-sided Wilcoxon rank-sum test of best costs; + lower, - higher, = no significant difference at 0.05.",

@@ -308,6 +308,8 @@ fn compare_json_follows_the_contract() {
     assert_eq!(v["scenario"], "paper");
     assert_eq!(v["runs"], 4);
     assert_eq!(v["budget"], 20 * 16);
+    let reference = v["reference"]["cost"]["total"].as_f64().expect("grid reference cost");
+    assert!(reference > 1.0 && reference < 5.0, "{reference}");
     for name in ["pso", "cgpso", "spso", "de"] {
         let a = &v["algorithms"][name];
         for stat in ["cost", "length_m", "converge_time_s", "converged_iteration"] {
@@ -317,6 +319,9 @@ fn compare_json_follows_the_contract() {
             assert!(a[stat]["best"].as_f64() <= a[stat]["median"].as_f64());
             assert!(a[stat]["median"].as_f64() <= a[stat]["worst"].as_f64());
         }
+        let gap = a["gap_to_reference"].as_f64().expect("gap");
+        let mean = a["cost"]["mean"].as_f64().expect("mean");
+        assert!((gap - (mean / reference - 1.0)).abs() < 1e-12);
         let rate = a["feasible_rate"].as_f64().expect("feasible_rate");
         assert!((0.0..=1.0).contains(&rate));
         assert!(

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::grid::{GridPlan, GridSpec};
 use crate::optim::{self, RunLimits};
 use crate::plan::Planner;
 use crate::scenario::Algorithm;
@@ -25,6 +26,8 @@ pub struct CompareSpec {
     pub budget: u64,
     /// The algorithm the others are tested against.
     pub baseline: Algorithm,
+    /// Lattice of the grid reference plan; `None` for no reference.
+    pub reference: Option<GridSpec>,
 }
 
 /// One run's outcome.
@@ -92,6 +95,9 @@ pub struct AlgorithmSummary {
     pub iterations: usize,
     /// Against the baseline; `None` for the baseline itself.
     pub versus_baseline: Option<Versus>,
+    /// `mean cost / reference cost - 1`: how far above the grid reference the algorithm
+    /// lands on average (negative where it beats the reference).
+    pub gap_to_reference: Option<f64>,
 }
 
 /// The outcome of a comparison, in the shape of the `compare --format json` contract.
@@ -109,6 +115,8 @@ pub struct Comparison {
     pub baseline: &'static str,
     /// Names in report order.
     pub order: Vec<&'static str>,
+    /// The deterministic grid reference plan, when asked for.
+    pub reference: Option<GridPlan>,
     /// Statistics per algorithm name.
     pub algorithms: BTreeMap<&'static str, AlgorithmSummary>,
     /// Every run, grouped by algorithm in report order, then by run.
@@ -163,6 +171,10 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
         })
         .collect();
 
+    let reference = spec
+        .reference
+        .map(|g| planner.reference(g))
+        .filter(|r| r.found);
     let of = |name: &str, f: &dyn Fn(&RunRecord) -> f64| -> Vec<f64> {
         records
             .iter()
@@ -176,6 +188,8 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
         let name = a.name();
         let costs = of(name, &|r| r.best_cost);
         let summary = |v: Vec<f64>| Summary::of(&v).unwrap_or(EMPTY);
+        let cost = summary(costs.clone());
+        let gap_to_reference = reference.as_ref().map(|r| cost.mean / r.cost.total - 1.0);
         let feasible = of(name, &|r| f64::from(u8::from(r.feasible)));
         let versus_baseline = (a != spec.baseline)
             .then(|| rank_sum(&costs, &baseline_costs))
@@ -194,7 +208,7 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
         algorithms.insert(
             name,
             AlgorithmSummary {
-                cost: summary(costs),
+                cost,
                 length_m: summary(of(name, &|r| r.length_m)),
                 converge_time_s: summary(of(name, &|r| r.converge_time_s)),
                 converged_iteration: summary(of(name, &|r| r.converged_iteration as f64)),
@@ -203,6 +217,7 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
                 feasible_rate: feasible.iter().sum::<f64>() / feasible.len().max(1) as f64,
                 iterations: optim::iterations_for_budget(a, settings.particles, spec.budget),
                 versus_baseline,
+                gap_to_reference,
             },
         );
     }
@@ -213,6 +228,7 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
         budget: spec.budget,
         baseline: spec.baseline.name(),
         order: spec.algorithms.iter().map(|a| a.name()).collect(),
+        reference,
         algorithms,
         records,
     }

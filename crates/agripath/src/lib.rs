@@ -50,6 +50,7 @@
 pub mod compare;
 pub mod cost;
 pub mod error;
+pub mod grid;
 pub mod optim;
 pub mod path;
 pub mod plan;

@@ -110,6 +110,17 @@ impl Planner {
         }
     }
 
+    /// The deterministic lattice reference plan (see [`crate::grid`]).
+    pub fn reference(&self, grid: crate::grid::GridSpec) -> crate::grid::GridPlan {
+        crate::grid::plan(
+            &self.problem.cost,
+            self.scenario.start.position,
+            self.scenario.goal.position,
+            self.scenario.planner.sample_spacing_m,
+            grid,
+        )
+    }
+
     /// Plans with the scenario's algorithm and seed.
     pub fn plan(&self, observer: &mut dyn Observer) -> Plan {
         let p = &self.scenario.planner;

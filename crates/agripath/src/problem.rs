@@ -282,4 +282,3 @@ fn hot_cost(problem: &Problem, sampler: &mut Sampler, scratch: &mut Scratch, x: 
     let path = sampler.sample(&knots[..n], problem.spacing);
     problem.cost.evaluate_in(path, scratch, &mut ()).0.total
 }
-

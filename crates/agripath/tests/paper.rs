@@ -41,3 +41,23 @@ fn both_find_feasible_paths_and_cgpso_converges_sooner() {
         pso.mean
     );
 }
+
+#[test]
+fn grid_reference_is_feasible_and_beats_the_straight_line_detours() {
+    let scenario = agripath_scenario::builtin("paper").expect("built-in");
+    let planner = Planner::new(scenario).expect("valid");
+    let r = planner.reference(agripath::grid::GridSpec::default());
+    assert!(r.found);
+    let mut log = agripath::cost::ViolationLog::default();
+    let (bd, raw, stats) = planner.problem().cost.evaluate(&r.path, &mut log);
+    assert!(!raw.infeasible, "{:?}", log.finish());
+    assert_eq!(bd.total, r.cost.total);
+    assert_eq!(r.path.first(), Some(&[6000.0, 15000.0, 200.0]));
+    assert_eq!(r.path.last(), Some(&[20000.0, 10000.0, 1000.0]));
+    // Shortcutting never makes it worse than the lattice path it came from.
+    assert!(r.cost.total <= r.lattice_cost + 1e-9);
+    // A real detour round the wall, and no worse than what the swarms reach.
+    assert!(stats.length_m > 1.1 * planner.problem().cost.straight_m);
+    let plan = planner.plan_with(Algorithm::Cgpso, 1, &mut ());
+    assert!(r.cost.total < plan.cost.total, "{} vs {}", r.cost.total, plan.cost.total);
+}
