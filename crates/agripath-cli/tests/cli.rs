@@ -308,7 +308,9 @@ fn compare_json_follows_the_contract() {
     assert_eq!(v["scenario"], "paper");
     assert_eq!(v["runs"], 4);
     assert_eq!(v["budget"], 20 * 16);
-    let reference = v["reference"]["cost"]["total"].as_f64().expect("grid reference cost");
+    let reference = v["reference"]["cost"]["total"]
+        .as_f64()
+        .expect("grid reference cost");
     assert!(reference > 1.0 && reference < 5.0, "{reference}");
     for name in ["pso", "cgpso", "spso", "de"] {
         let a = &v["algorithms"][name];

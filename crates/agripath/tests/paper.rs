@@ -59,5 +59,10 @@ fn grid_reference_is_feasible_and_beats_the_straight_line_detours() {
     // A real detour round the wall, and no worse than what the swarms reach.
     assert!(stats.length_m > 1.1 * planner.problem().cost.straight_m);
     let plan = planner.plan_with(Algorithm::Cgpso, 1, &mut ());
-    assert!(r.cost.total < plan.cost.total, "{} vs {}", r.cost.total, plan.cost.total);
+    assert!(
+        r.cost.total < plan.cost.total,
+        "{} vs {}",
+        r.cost.total,
+        plan.cost.total
+    );
 }
