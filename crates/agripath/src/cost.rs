@@ -254,7 +254,7 @@ impl CostModel {
             + (goal[2] - start[2]).powi(2))
         .sqrt()
         .max(1.0);
-        let curvature = world.terrain.curvature_bound();
+        let curvature = world.terrain.analytic().curvature_bound();
         let tan_pitch = uav.max_pitch_rad.tan();
         Self {
             tan_pitch,
@@ -451,15 +451,23 @@ impl CostModel {
         let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
         let h2 = dx * dx + dy * dy;
         let l = (h2 + dz * dz).sqrt();
-        // Terrain may depart from the chord between the ends by the curvature bound, and the
-        // height field from the terrain by its error bound (docs/cost.md).
-        let bend = self.curvature * h2 / 8.0 + self.world.field.error_bound();
+        // Analytic terrain may depart from the chord between the ends by the curvature
+        // bound, and the height field from the terrain by its error bound; DEM terrain stays
+        // within the extremes of the blocks under the segment (docs/cost.md).
+        let err = self.world.field.error_bound();
+        let (clr, agl_hi) = match self.world.field.range_under(a, b) {
+            None => {
+                let bend = self.curvature * h2 / 8.0 + err;
+                (agl_a.min(agl_b) - bend, agl_a.max(agl_b) + bend)
+            }
+            Some((lo, hi)) => (a[2].min(b[2]) - hi - err, a[2].max(b[2]) - lo + err),
+        };
         Segment {
             l,
             h2,
             dz,
-            clr: agl_a.min(agl_b) - bend,
-            agl_hi: agl_a.max(agl_b) + bend,
+            clr,
+            agl_hi,
             top: a[2].max(b[2]),
             // Eq. 6 without an arctangent: metres climbed beyond what the limit allows (the
             // root only where the limit is broken).

@@ -14,7 +14,7 @@ use crate::optim::{Bounds, Objective};
 use crate::path::{Point, Sampler};
 use crate::scenario::Scenario;
 use crate::uav::Uav;
-use crate::world::{AnalyticTerrain, World};
+use crate::world::{AnalyticTerrain, Terrain, World};
 
 /// How a decision vector describes the control points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -80,8 +80,10 @@ impl Problem {
     /// Validates `scenario` and builds its world, height field and cost model.
     pub fn new(scenario: &Scenario) -> Result<Self, InvalidScenario> {
         scenario.validate()?;
-        let terrain =
-            AnalyticTerrain::new(scenario.terrain.base_m, scenario.terrain.mountains.clone());
+        let terrain = Terrain::new(
+            AnalyticTerrain::new(scenario.terrain.base_m, scenario.terrain.mountains.clone()),
+            scenario.terrain.dem.as_ref().and_then(|d| d.grid.clone()),
+        );
         let world = World::new(
             terrain,
             scenario.threats.radars.clone(),
@@ -89,6 +91,7 @@ impl Problem {
             scenario.space.x,
             scenario.space.y,
             scenario.terrain.grid_m,
+            scenario.planner.sample_spacing_m,
         );
         let uav = Uav::from_spec(&scenario.uav);
         let start = scenario.start.position;

@@ -97,6 +97,24 @@ pub struct TerrainSpec {
     /// The mountains.
     #[serde(default)]
     pub mountains: Vec<Mountain>,
+    /// An elevation model under the mountains (the two add up).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dem: Option<DemSpec>,
+}
+
+/// An elevation file and how it maps onto the local frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DemSpec {
+    /// The file, relative to the scenario file.
+    pub path: String,
+    /// Projected coordinates (easting, northing) of the local origin; default: the DEM's
+    /// south-west node, so the DEM spans `x` from 0 east and `y` from 0 north.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<[f64; 2]>,
+    /// The grid as read and placed in the local frame, attached by the loader.
+    #[serde(skip)]
+    pub grid: Option<std::sync::Arc<crate::world::DemGrid>>,
 }
 
 fn default_grid_m() -> f64 {
@@ -109,6 +127,7 @@ impl Default for TerrainSpec {
             base_m: 0.0,
             grid_m: default_grid_m(),
             mountains: Vec::new(),
+            dem: None,
         }
     }
 }
@@ -438,6 +457,39 @@ impl Scenario {
                         t.grid_m
                     ),
                 );
+            }
+        }
+        if let Some(d) = &t.dem {
+            match &d.grid {
+                None => c.fail(
+                    "terrain.dem.path",
+                    format!("`{}` was not read: load scenarios with a DEM through agripath-scenario", d.path),
+                ),
+                Some(g) if !g.is_well_formed() => {
+                    c.fail("terrain.dem.path", "the elevation grid is malformed")
+                }
+                Some(g) if space_ok => {
+                    let eps = 1e-6;
+                    let (sx, sy) = (self.space.x, self.space.y);
+                    if sx[0] < g.x0 - eps || sx[1] > g.x1() + eps || sy[0] < g.y0 - eps || sy[1] > g.y1() + eps {
+                        c.fail(
+                            "space",
+                            format!(
+                                "reaches outside the elevation model `{}`, which covers x [{:.1}, {:.1}], y [{:.1}, {:.1}] in the local frame",
+                                d.path, g.x0, g.x1(), g.y0, g.y1()
+                            ),
+                        );
+                    } else {
+                        let voids = g.voids_in(sx, sy);
+                        if voids > 0 {
+                            c.fail(
+                                "terrain.dem.path",
+                                format!("`{}` has {voids} void (nodata) nodes inside the planning space", d.path),
+                            );
+                        }
+                    }
+                }
+                Some(_) => {}
             }
         }
         for (i, m) in t.mountains.iter().enumerate() {

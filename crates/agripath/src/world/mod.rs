@@ -2,17 +2,19 @@
 //!
 //! The world knows nothing about optimizers or paths beyond point and segment queries.
 
+mod dem;
 mod terrain;
 mod threat;
 
-pub use terrain::{AnalyticTerrain, HeightField, Mountain};
+pub use dem::DemGrid;
+pub use terrain::{AnalyticTerrain, HeightField, Mountain, Terrain};
 pub use threat::{Cylinder, Radar};
 
 /// Everything the UAV must stay clear of or is exposed to.
 #[derive(Debug, Clone)]
 pub struct World {
-    /// The exact terrain (eq. 8).
-    pub terrain: AnalyticTerrain,
+    /// The exact terrain (eq. 8, plus a DEM if any).
+    pub terrain: Terrain,
     /// A precomputed grid of `terrain` with a proven error bound, for the hot path.
     pub field: HeightField,
     /// Radar detection domes (eq. 9).
@@ -22,17 +24,19 @@ pub struct World {
 }
 
 impl World {
-    /// Builds the world and its height field covering `x` by `y` (plus one cell of margin)
-    /// at spacing `grid_m`.
+    /// Builds the world and its height field covering `x` by `y` at spacing `grid_m` (a
+    /// DEM's own spacing if there is one), with segment bounds for segments up to
+    /// `segment_m` long.
     pub fn new(
-        terrain: AnalyticTerrain,
+        terrain: Terrain,
         radars: Vec<Radar>,
         cylinders: Vec<Cylinder>,
         x: [f64; 2],
         y: [f64; 2],
         grid_m: f64,
+        segment_m: f64,
     ) -> Self {
-        let field = HeightField::from_terrain(&terrain, x, y, grid_m);
+        let field = HeightField::from_terrain(&terrain, x, y, grid_m, segment_m);
         Self {
             terrain,
             field,

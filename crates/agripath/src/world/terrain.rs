@@ -82,6 +82,35 @@ impl AnalyticTerrain {
     }
 }
 
+/// The ground: analytic mountains (eq. 8) over an optional elevation model; the two add up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Terrain {
+    analytic: AnalyticTerrain,
+    dem: Option<std::sync::Arc<super::DemGrid>>,
+}
+
+impl Terrain {
+    /// Analytic mountains plus, if given, a DEM.
+    pub fn new(analytic: AnalyticTerrain, dem: Option<std::sync::Arc<super::DemGrid>>) -> Self {
+        Self { analytic, dem }
+    }
+
+    /// The analytic part.
+    pub fn analytic(&self) -> &AnalyticTerrain {
+        &self.analytic
+    }
+
+    /// The elevation model, if any.
+    pub fn dem(&self) -> Option<&super::DemGrid> {
+        self.dem.as_deref()
+    }
+
+    /// Exact terrain height at (x, y): eq. 8 plus the DEM's bilinear height.
+    pub fn height(&self, x: f64, y: f64) -> f64 {
+        self.analytic.height(x, y) + self.dem.as_ref().map_or(0.0, |d| d.height(x, y))
+    }
+}
+
 /// Below this contribution (metres) a mountain is left out of a height-field cell; the
 /// amount left out is counted in the field's error bound.
 const CULL_M: f64 = 1e-6;
@@ -116,50 +145,98 @@ pub struct HeightField {
     tiles_x: usize,
     data: Vec<f32>,
     error_bound: f64,
+    /// For DEM terrain: highest and lowest node of each block, to bound the terrain under a
+    /// segment (bilinear interpolation stays within its cell's corners).
+    blocks: Option<Blocks>,
+}
+
+/// Per-block extremes of the node heights, blocks of `size` x `size` cells.
+#[derive(Debug, Clone)]
+struct Blocks {
+    size: usize,
+    nbx: usize,
+    nby: usize,
+    max: Vec<f32>,
+    min: Vec<f32>,
 }
 
 impl HeightField {
-    /// Samples `terrain` on a grid with spacing at most `spacing` covering `x` by `y`.
-    pub fn from_terrain(terrain: &AnalyticTerrain, x: [f64; 2], y: [f64; 2], spacing: f64) -> Self {
-        let nx = ((x[1] - x[0]) / spacing).ceil().max(1.0) as usize + 1;
-        let ny = ((y[1] - y[0]) / spacing).ceil().max(1.0) as usize + 1;
-        let dx = (x[1] - x[0]) / (nx - 1) as f64;
-        let dy = (y[1] - y[0]) / (ny - 1) as f64;
-        let mut data = vec![0.0f32; nx * ny];
+    /// Samples `terrain` on a grid covering `x` by `y`: the DEM's own nodes when there is a
+    /// DEM, else nodes at most `spacing` apart. `segment_m` is the longest segment the
+    /// block bounds must serve (the path's sample spacing).
+    pub fn from_terrain(
+        terrain: &Terrain,
+        x: [f64; 2],
+        y: [f64; 2],
+        spacing: f64,
+        segment_m: f64,
+    ) -> Self {
+        let analytic = terrain.analytic();
+        let (x0, y0, dx, dy, nx, ny) = match terrain.dem() {
+            Some(d) => (d.x0, d.y0, d.dx, d.dy, d.cols, d.rows),
+            None => {
+                let nx = ((x[1] - x[0]) / spacing).ceil().max(1.0) as usize + 1;
+                let ny = ((y[1] - y[0]) / spacing).ceil().max(1.0) as usize + 1;
+                let dx = (x[1] - x[0]) / (nx - 1) as f64;
+                let dy = (y[1] - y[0]) / (ny - 1) as f64;
+                (x[0], y[0], dx, dy, nx, ny)
+            }
+        };
         let mut mixed = vec![0.0f64; nx * ny];
-        for m in terrain.mountains() {
+        for m in analytic.mountains() {
             // Cells where this mountain contributes at least CULL_M.
             let ratio = m.height_m.abs() / CULL_M;
             if ratio <= 1.0 {
                 continue;
             }
             let reach = ratio.ln().sqrt();
-            let (ix0, ix1) = index_range(m.center[0], reach * m.spread_m[0], x[0], dx, nx);
-            let (iy0, iy1) = index_range(m.center[1], reach * m.spread_m[1], y[0], dy, ny);
+            let (ix0, ix1) = index_range(m.center[0], reach * m.spread_m[0], x0, dx, nx);
+            let (iy0, iy1) = index_range(m.center[1], reach * m.spread_m[1], y0, dy, ny);
             for iy in iy0..=iy1 {
-                let py = y[0] + iy as f64 * dy;
+                let py = y0 + iy as f64 * dy;
                 let row = &mut mixed[iy * nx..(iy + 1) * nx];
                 for (ix, cell) in row.iter_mut().enumerate().take(ix1 + 1).skip(ix0) {
-                    *cell += m.height(x[0] + ix as f64 * dx, py);
+                    *cell += m.height(x0 + ix as f64 * dx, py);
                 }
             }
         }
-        let mut max_abs: f64 = terrain.base().abs();
-        for (d, m) in data.iter_mut().zip(&mixed) {
-            let h = terrain.base() + m;
+        // Voids outside the planning space (validation refuses them inside) count as the
+        // highest ground, so that nothing is ever planned through them.
+        let dem_top = terrain.dem().map_or(0.0, |d| {
+            d.heights
+                .iter()
+                .filter(|h| h.is_finite())
+                .fold(f32::MIN, |a, &b| a.max(b)) as f64
+        });
+        let mut data = vec![0.0f32; nx * ny];
+        let mut max_abs: f64 = analytic.base().abs();
+        for (k, (d, m)) in data.iter_mut().zip(&mixed).enumerate() {
+            let ground = terrain.dem().map_or(0.0, |g| {
+                let h = g.heights[k] as f64;
+                if h.is_finite() {
+                    h
+                } else {
+                    dem_top
+                }
+            });
+            let h = analytic.base() + m + ground;
             max_abs = max_abs.max(h.abs());
             *d = h as f32;
         }
+        let blocks = terrain
+            .dem()
+            .map(|_| Blocks::new(&data, nx, ny, (segment_m / dx.min(dy)).ceil().max(1.0) as usize));
         let (tiles_x, tiled) = tile(&data, nx, ny);
-        // Bilinear interpolation error of a C2 function: (dx^2 |f_xx| + dy^2 |f_yy|) / 8,
-        // plus culled tails, plus rounding to f32.
-        let (kxx, kyy) = terrain.axis_curvature_bounds();
+        // Bilinear interpolation error of the mountains (C2): (dx^2 |f_xx| + dy^2 |f_yy|) / 8,
+        // plus culled tails, plus rounding to f32. The DEM's own bilinear surface is the
+        // terrain itself, so it adds no error.
+        let (kxx, kyy) = analytic.axis_curvature_bounds();
         let interp = (dx * dx * kxx + dy * dy * kyy) / 8.0;
-        let culled = CULL_M * terrain.mountains().len() as f64;
+        let culled = CULL_M * analytic.mountains().len() as f64;
         let rounding = max_abs * f32::EPSILON as f64;
         Self {
-            x0: x[0],
-            y0: y[0],
+            x0,
+            y0,
             inv_dx: 1.0 / dx,
             inv_dy: 1.0 / dy,
             nx,
@@ -169,7 +246,44 @@ impl HeightField {
             tiles_x,
             data: tiled,
             error_bound: interp + culled + rounding,
+            blocks,
         }
+    }
+
+    /// Whether segment bounds come from block extremes (DEM terrain) rather than from the
+    /// analytic curvature bound.
+    pub fn has_blocks(&self) -> bool {
+        self.blocks.is_some()
+    }
+
+    /// Lowest and highest node height of the blocks under the horizontal bounding box of
+    /// `a`-`b`: bounds of the interpolated surface anywhere along the segment. `None`
+    /// without blocks.
+    #[inline(always)]
+    pub fn range_under(&self, a: [f64; 3], b: [f64; 3]) -> Option<(f64, f64)> {
+        let bl = self.blocks.as_ref()?;
+        let cell = |v: f64, o: f64, inv: f64, n: usize| -> usize {
+            (((v - o) * inv).max(0.0) as usize).min(n - 2)
+        };
+        let (ia, ib) = (
+            cell(a[0], self.x0, self.inv_dx, self.nx),
+            cell(b[0], self.x0, self.inv_dx, self.nx),
+        );
+        let (ja, jb) = (
+            cell(a[1], self.y0, self.inv_dy, self.ny),
+            cell(b[1], self.y0, self.inv_dy, self.ny),
+        );
+        let (bi0, bi1) = (ia.min(ib) / bl.size, ia.max(ib) / bl.size);
+        let (bj0, bj1) = (ja.min(jb) / bl.size, ja.max(jb) / bl.size);
+        let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+        for bj in bj0..=bj1.min(bl.nby - 1) {
+            for bi in bi0..=bi1.min(bl.nbx - 1) {
+                let k = bj * bl.nbx + bi;
+                lo = lo.min(bl.min[k]);
+                hi = hi.max(bl.max[k]);
+            }
+        }
+        Some((lo as f64, hi as f64))
     }
 
     /// Bound on the difference from the exact terrain inside the grid, metres.
@@ -207,6 +321,38 @@ impl HeightField {
         let a = z00 + (z10 - z00) * tx;
         let b = z01 + (z11 - z01) * tx;
         a + (b - a) * ty
+    }
+}
+
+impl Blocks {
+    /// Extremes over blocks of `size` x `size` cells; a block includes the nodes on all its
+    /// edges, so the cells it covers lie within its extremes.
+    fn new(nodes: &[f32], nx: usize, ny: usize, size: usize) -> Self {
+        let cells_x = nx - 1;
+        let cells_y = ny - 1;
+        let nbx = cells_x.div_ceil(size);
+        let nby = cells_y.div_ceil(size);
+        let mut max = vec![f32::MIN; nbx * nby];
+        let mut min = vec![f32::MAX; nbx * nby];
+        for bj in 0..nby {
+            for bi in 0..nbx {
+                let k = bj * nbx + bi;
+                for j in bj * size..=((bj + 1) * size).min(ny - 1) {
+                    for i in bi * size..=((bi + 1) * size).min(nx - 1) {
+                        let h = nodes[j * nx + i];
+                        max[k] = max[k].max(h);
+                        min[k] = min[k].min(h);
+                    }
+                }
+            }
+        }
+        Self {
+            size,
+            nbx,
+            nby,
+            max,
+            min,
+        }
     }
 }
 
@@ -285,7 +431,13 @@ mod tests {
     #[test]
     fn height_field_within_its_bound() {
         let t = two_peaks();
-        let f = HeightField::from_terrain(&t, [0.0, 4000.0], [0.0, 3000.0], 25.0);
+        let f = HeightField::from_terrain(
+            &Terrain::new(t.clone(), None),
+            [0.0, 4000.0],
+            [0.0, 3000.0],
+            25.0,
+            50.0,
+        );
         let mut worst: f64 = 0.0;
         for i in 0..400 {
             for j in 0..300 {
