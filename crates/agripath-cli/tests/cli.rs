@@ -413,3 +413,21 @@ fn compare_refuses_bad_arguments() {
         assert!(stdout(&o).is_empty());
     }
 }
+
+#[test]
+fn plans_over_the_real_spso_dem() {
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let v = plan_json(&[
+        file.to_str().expect("utf-8 path"),
+        "--particles",
+        "50",
+        "--iterations",
+        "50",
+    ]);
+    assert_eq!(v["scenario"], "spso-christmas-metres");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let clearance = v["min_clearance_m"].as_f64().expect("clearance");
+    assert!((100.0..=200.0).contains(&clearance), "{clearance}");
+    assert!(v["max_agl_m"].as_f64().unwrap_or(f64::MAX) <= 200.0);
+}

@@ -81,7 +81,10 @@ impl GeoTiffDem {
 
     /// Projected coordinates of the south-west node.
     pub fn south_west(&self) -> [f64; 2] {
-        [self.x_first, self.y_first - (self.rows - 1) as f64 * self.dy]
+        [
+            self.x_first,
+            self.y_first - (self.rows - 1) as f64 * self.dy,
+        ]
     }
 
     /// The grid in the local frame whose origin is the projected point `origin` (default:
@@ -133,7 +136,9 @@ pub fn read_geotiff(path: &Path) -> Result<GeoTiffDem, DemError> {
         )));
     }
     if cols < 2 || rows < 2 {
-        return Err(geo_err(format!("{w} x {h} samples: at least 2 x 2 are needed")));
+        return Err(geo_err(format!(
+            "{w} x {h} samples: at least 2 x 2 are needed"
+        )));
     }
     let samples = dec
         .find_tag_unsigned::<u16>(Tag::SamplesPerPixel)
@@ -179,9 +184,10 @@ pub fn read_geotiff(path: &Path) -> Result<GeoTiffDem, DemError> {
         Some(v) => {
             let text = v.into_string().map_err(tiff_err)?;
             let t = text.trim_matches(|c: char| c == '\0' || c.is_whitespace());
-            Some(t.parse::<f64>().map_err(|_| {
-                geo_err(format!("GDAL_NODATA tag `{t}` is not a number"))
-            })?)
+            Some(
+                t.parse::<f64>()
+                    .map_err(|_| geo_err(format!("GDAL_NODATA tag `{t}` is not a number")))?,
+            )
         }
     };
 
@@ -204,13 +210,18 @@ pub fn read_geotiff(path: &Path) -> Result<GeoTiffDem, DemError> {
             }
             (m[3], m[7], m[0], -m[5])
         }
-        _ => {
-            return Err(geo_err(
-                "no georeferencing: neither ModelPixelScale with ModelTiepoint nor ModelTransformation".into(),
-            ))
-        }
+        _ => return Err(geo_err(
+            "no georeferencing: neither ModelPixelScale with ModelTiepoint nor ModelTransformation"
+                .into(),
+        )),
     };
-    if !(dx.is_finite() && dx > 0.0 && dy.is_finite() && dy > 0.0 && corner_x.is_finite() && corner_y.is_finite()) {
+    if !(dx.is_finite()
+        && dx > 0.0
+        && dy.is_finite()
+        && dy > 0.0
+        && corner_x.is_finite()
+        && corner_y.is_finite())
+    {
         return Err(geo_err(format!(
             "unusable pixel size {dx} x {dy} or origin ({corner_x}, {corner_y})"
         )));

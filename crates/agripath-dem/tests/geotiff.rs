@@ -24,7 +24,10 @@ fn reads_the_spso_christmas_dem() {
     assert!((hi - 296.0).abs() < 0.05, "{hi}");
     let mean = d.heights.iter().map(|&h| h as f64).sum::<f64>() / d.heights.len() as f64;
     assert!((mean - 198.6).abs() < 0.05, "{mean}");
-    assert!(d.heights.iter().all(|h| h.is_finite()), "no nodata pixel in this file");
+    assert!(
+        d.heights.iter().all(|h| h.is_finite()),
+        "no nodata pixel in this file"
+    );
     // PixelIsArea: the first pixel centre is half a pixel inside the tie point.
     assert!((d.x_first - (566_710.0 + 2.5)).abs() < 1e-6);
     assert!((d.y_first - (8_842_640.0 - 2.5)).abs() < 1e-6);
@@ -50,16 +53,23 @@ fn write(
     int16: bool,
 ) {
     let file = std::fs::File::create(path).expect("create");
-    let mut enc = TiffEncoder::new(file).expect("encoder").with_compression(compression);
+    let mut enc = TiffEncoder::new(file)
+        .expect("encoder")
+        .with_compression(compression);
     let keys: [u16; 8] = [1, 1, 0, 1, 1025, 0, 1, if pixel_is_point { 2 } else { 1 }];
     macro_rules! body {
         ($img:expr, $data:expr) => {{
             let mut img = $img;
             let e = img.encoder();
-            e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 20.0, 0.0][..]).expect("tag");
-            e.write_tag(Tag::ModelTiepointTag, &[0.0f64, 0.0, 0.0, 1000.0, 5000.0, 0.0][..])
+            e.write_tag(Tag::ModelPixelScaleTag, &[10.0f64, 20.0, 0.0][..])
                 .expect("tag");
-            e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..]).expect("tag");
+            e.write_tag(
+                Tag::ModelTiepointTag,
+                &[0.0f64, 0.0, 0.0, 1000.0, 5000.0, 0.0][..],
+            )
+            .expect("tag");
+            e.write_tag(Tag::GeoKeyDirectoryTag, &keys[..])
+                .expect("tag");
             if let Some(n) = nodata {
                 e.write_tag(Tag::GdalNodata, n).expect("tag");
             }
@@ -71,13 +81,21 @@ fn write(
             .flat_map(|r| (0..cols).map(move |c| (c, r)))
             .map(|(c, r)| f(c, r) as i16)
             .collect();
-        body!(enc.new_image::<colortype::GrayI16>(cols, rows).expect("image"), &data);
+        body!(
+            enc.new_image::<colortype::GrayI16>(cols, rows)
+                .expect("image"),
+            &data
+        );
     } else {
         let data: Vec<f32> = (0..rows)
             .flat_map(|r| (0..cols).map(move |c| (c, r)))
             .map(|(c, r)| f(c, r) as f32)
             .collect();
-        body!(enc.new_image::<colortype::Gray32Float>(cols, rows).expect("image"), &data);
+        body!(
+            enc.new_image::<colortype::Gray32Float>(cols, rows)
+                .expect("image"),
+            &data
+        );
     }
 }
 
@@ -85,7 +103,16 @@ fn write(
 fn float32_lzw_pixel_is_area() {
     let dir = tempfile::tempdir().expect("dir");
     let p = dir.path().join("a.tif");
-    write(&p, 6, 4, Compression::Lzw, false, None, |c, r| 100.0 + c as f64 + 10.0 * r as f64, false);
+    write(
+        &p,
+        6,
+        4,
+        Compression::Lzw,
+        false,
+        None,
+        |c, r| 100.0 + c as f64 + 10.0 * r as f64,
+        false,
+    );
     let d = read_geotiff(&p).expect("reads");
     assert_eq!((d.cols, d.rows, d.dx, d.dy), (6, 4, 10.0, 20.0));
     assert_eq!((d.x_first, d.y_first), (1005.0, 4990.0));
@@ -110,7 +137,13 @@ fn int16_deflate_pixel_is_point_with_nodata() {
         Compression::Deflate(DeflateLevel::Balanced),
         true,
         Some("-32768"),
-        |c, r| if (c, r) == (4, 0) { -32768.0 } else { (c * 7 + r) as f64 },
+        |c, r| {
+            if (c, r) == (4, 0) {
+                -32768.0
+            } else {
+                (c * 7 + r) as f64
+            }
+        },
         true,
     );
     let d = read_geotiff(&p).expect("reads");
@@ -128,7 +161,16 @@ fn int16_deflate_pixel_is_point_with_nodata() {
 fn broken_files_are_errors() {
     let dir = tempfile::tempdir().expect("dir");
     let p = dir.path().join("c.tif");
-    write(&p, 8, 8, Compression::Uncompressed, false, None, |c, r| (c + r) as f64, false);
+    write(
+        &p,
+        8,
+        8,
+        Compression::Uncompressed,
+        false,
+        None,
+        |c, r| (c + r) as f64,
+        false,
+    );
     let bytes = std::fs::read(&p).expect("read");
     for cut in [0, 4, 8, 40, bytes.len() / 2, bytes.len() - 3] {
         let t = dir.path().join(format!("cut{cut}.tif"));
@@ -146,7 +188,8 @@ fn broken_files_are_errors() {
     let plain = dir.path().join("plain.tif");
     let file = std::fs::File::create(&plain).expect("create");
     let mut enc = TiffEncoder::new(file).expect("encoder");
-    enc.write_image::<colortype::Gray32Float>(3, 3, &[0.0; 9]).expect("image");
+    enc.write_image::<colortype::Gray32Float>(3, 3, &[0.0; 9])
+        .expect("image");
     let e = read_geotiff(&plain).expect_err("no georeferencing");
     assert!(e.to_string().contains("no georeferencing"), "{e}");
 }

@@ -105,7 +105,7 @@ pub fn load(path: &Path) -> Result<Scenario, LoadError> {
         path: path.display().to_string(),
         source,
     })?;
-    parse(&text, &path.display().to_string())
+    parse_in(&text, &path.display().to_string(), path.parent())
 }
 
 /// A scenario file path if one exists there, else a built-in scenario of that name.
@@ -191,8 +191,14 @@ pub fn apply_overrides(scenario: &Scenario, overrides: &[String]) -> Result<Scen
     })
 }
 
-/// Parses and validates scenario TOML; `source_name` names it in errors.
+/// Parses and validates scenario TOML; `source_name` names it in errors. Files it names
+/// (an elevation model) are read relative to the current directory.
 pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
+    parse_in(text, source_name, None)
+}
+
+/// [`parse`], reading the files the scenario names relative to `base`.
+pub fn parse_in(text: &str, source_name: &str, base: Option<&Path>) -> Result<Scenario, LoadError> {
     let invalid = |diagnostics| LoadError::Invalid {
         source_name: source_name.to_string(),
         diagnostics,
@@ -214,7 +220,7 @@ pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
     };
     let mut entries = Vec::new();
     walk_table(doc.as_table(), "", &mut entries);
-    let scenario: Scenario = match toml::from_str(text) {
+    let mut scenario: Scenario = match toml::from_str(text) {
         Ok(s) => s,
         Err(e) => {
             let (mut line, mut column, mut key) = (None, None, None);
@@ -232,6 +238,23 @@ pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
             }]));
         }
     };
+    if let Some(dem) = &mut scenario.terrain.dem {
+        let file = base.map_or_else(|| Path::new(&dem.path).to_path_buf(), |b| b.join(&dem.path));
+        match agripath_dem::read_geotiff(&file) {
+            Ok(d) => dem.grid = Some(std::sync::Arc::new(d.to_local(dem.origin))),
+            Err(e) => {
+                let (line, column) = locate(&entries, "terrain.dem.path")
+                    .map(|s| line_col(text, s.start))
+                    .map_or((None, None), |(l, c)| (Some(l), Some(c)));
+                return Err(invalid(vec![Diagnostic {
+                    line,
+                    column,
+                    key: Some("terrain.dem.path".into()),
+                    message: e.to_string(),
+                }]));
+            }
+        }
+    }
     scenario.validate().map_err(|inv| {
         invalid(
             inv.errors

@@ -65,6 +65,6 @@ pub use error::{Invalid, InvalidScenario};
 pub use plan::{Plan, Planner};
 pub use problem::{Evaluation, Problem};
 pub use scenario::{
-    Algorithm, DemSpec, Endpoint, MutationMode, PlannerSpec, Scenario, Space, TerrainSpec, ThreatSpec,
-    UavSpec, Weights,
+    Algorithm, DemSpec, Endpoint, MutationMode, PlannerSpec, Scenario, Space, TerrainSpec,
+    ThreatSpec, UavSpec, Weights,
 };

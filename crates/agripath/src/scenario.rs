@@ -463,7 +463,10 @@ impl Scenario {
             match &d.grid {
                 None => c.fail(
                     "terrain.dem.path",
-                    format!("`{}` was not read: load scenarios with a DEM through agripath-scenario", d.path),
+                    format!(
+                        "`{}` was not read: load scenarios with a DEM through agripath-scenario",
+                        d.path
+                    ),
                 ),
                 Some(g) if !g.is_well_formed() => {
                     c.fail("terrain.dem.path", "the elevation grid is malformed")
@@ -471,7 +474,11 @@ impl Scenario {
                 Some(g) if space_ok => {
                     let eps = 1e-6;
                     let (sx, sy) = (self.space.x, self.space.y);
-                    if sx[0] < g.x0 - eps || sx[1] > g.x1() + eps || sy[0] < g.y0 - eps || sy[1] > g.y1() + eps {
+                    if sx[0] < g.x0 - eps
+                        || sx[1] > g.x1() + eps
+                        || sy[0] < g.y0 - eps
+                        || sy[1] > g.y1() + eps
+                    {
                         c.fail(
                             "space",
                             format!(
@@ -617,8 +624,10 @@ impl Scenario {
     }
 
     fn check_endpoints(&self, c: &mut Checker) {
-        let terrain =
-            crate::world::AnalyticTerrain::new(self.terrain.base_m, self.terrain.mountains.clone());
+        let terrain = crate::world::Terrain::new(
+            crate::world::AnalyticTerrain::new(self.terrain.base_m, self.terrain.mountains.clone()),
+            self.terrain.dem.as_ref().and_then(|d| d.grid.clone()),
+        );
         for (key, p) in [
             ("start.position", self.start.position),
             ("goal.position", self.goal.position),

@@ -223,9 +223,14 @@ impl HeightField {
             max_abs = max_abs.max(h.abs());
             *d = h as f32;
         }
-        let blocks = terrain
-            .dem()
-            .map(|_| Blocks::new(&data, nx, ny, (segment_m / dx.min(dy)).ceil().max(1.0) as usize));
+        let blocks = terrain.dem().map(|_| {
+            Blocks::new(
+                &data,
+                nx,
+                ny,
+                (segment_m / dx.min(dy)).ceil().max(1.0) as usize,
+            )
+        });
         let (tiles_x, tiled) = tile(&data, nx, ny);
         // Bilinear interpolation error of the mountains (C2): (dx^2 |f_xx| + dy^2 |f_yy|) / 8,
         // plus culled tails, plus rounding to f32. The DEM's own bilinear surface is the
