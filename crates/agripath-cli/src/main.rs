@@ -169,11 +169,11 @@ fn parse_algorithm(flag: &str, name: &str) -> Result<Algorithm> {
     })
 }
 
-/// Loads the scenario, applies the overrides and validates it into a planner.
-fn planner_from(
+/// Loads the scenario and applies the overrides.
+fn scenario_from(
     args: &ScenarioArgs,
     edit: impl FnOnce(&mut Scenario) -> Result<()>,
-) -> Result<Planner> {
+) -> Result<Scenario> {
     let name = args.scenario.as_deref().unwrap_or("paper");
     let mut scenario = agripath_scenario::apply_overrides(&load(name)?, &args.set)?;
     let p = &mut scenario.planner;
@@ -193,17 +193,24 @@ fn planner_from(
     if args.threads == Some(0) {
         bail!("--threads: must be at least 1");
     }
-    Planner::new(scenario).map_err(|e| {
-        // Values given on the command line are checked with the scenario's; name them.
-        anyhow::anyhow!(
-            "{name}: {}",
-            e.errors
-                .iter()
-                .map(|x| x.to_string())
-                .collect::<Vec<_>>()
-                .join("\n")
-        )
-    })
+    Ok(scenario)
+}
+
+/// Renders validation errors of a scenario changed on the command line.
+fn invalid(name: &str, e: agripath::InvalidScenario) -> anyhow::Error {
+    // Values given on the command line are checked with the scenario's; name them.
+    anyhow::anyhow!(
+        "{name}: {}",
+        e.errors
+            .iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
+    )
+}
+
+fn is_reference(s: &Scenario) -> bool {
+    s.cost.model == agripath::CostKind::Spso2021
 }
 
 /// Runs `f` on a pool of `threads` workers, or on the default pool.
@@ -219,7 +226,12 @@ fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -
 }
 
 fn plan(args: PlanArgs) -> Result<()> {
-    let planner = planner_from(&args.common, |s| {
+    let name = args
+        .common
+        .scenario
+        .clone()
+        .unwrap_or_else(|| "paper".into());
+    let scenario = scenario_from(&args.common, |s| {
         if let Some(a) = &args.algo {
             s.planner.algorithm = parse_algorithm("--algo", a)?;
         }
@@ -228,11 +240,28 @@ fn plan(args: PlanArgs) -> Result<()> {
         }
         Ok(())
     })?;
+    enum Target {
+        Own(Box<Planner>),
+        Reference(Box<agripath::spso2021::ReferenceStudy>),
+    }
+    let target = if is_reference(&scenario) {
+        Target::Reference(Box::new(
+            agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(&name, e))?,
+        ))
+    } else {
+        Target::Own(Box::new(
+            Planner::new(scenario).map_err(|e| invalid(&name, e))?,
+        ))
+    };
+    let sc = match &target {
+        Target::Own(p) => p.scenario().clone(),
+        Target::Reference(r) => r.scenario().clone(),
+    };
     if let Some(dir) = &args.out {
         output::prepare_dir(dir)?;
     }
 
-    let iterations = planner.scenario().planner.iterations as u64;
+    let iterations = sc.planner.iterations as u64;
     let bar = if args.common.quiet {
         ProgressBar::hidden()
     } else {
@@ -244,14 +273,18 @@ fn plan(args: PlanArgs) -> Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
         );
-        b.set_prefix(planner.scenario().planner.algorithm.name());
+        b.set_prefix(sc.planner.algorithm.name());
         b
     };
     let mut observer = |s: &agripath::optim::IterationState| {
         bar.set_position(s.iteration as u64);
         bar.set_message(format!("{:.5}", s.best_cost));
     };
-    let plan = with_threads(args.common.threads, || planner.plan(&mut observer))?;
+    let (algorithm, seed) = (sc.planner.algorithm, sc.planner.seed);
+    let plan = with_threads(args.common.threads, || match &target {
+        Target::Own(p) => p.plan(&mut observer),
+        Target::Reference(r) => r.plan_with(algorithm, seed, &mut observer),
+    })?;
     bar.finish_and_clear();
 
     let json = serde_json::to_string_pretty(&plan).context("cannot encode the plan as JSON")?;
@@ -266,7 +299,7 @@ fn plan(args: PlanArgs) -> Result<()> {
     }
     match args.common.format {
         Format::Json => println!("{json}"),
-        Format::Table => print!("{}", table::plan(&plan, planner.scenario())),
+        Format::Table => print!("{}", table::plan(&plan, &sc)),
     }
     Ok(())
 }
@@ -290,13 +323,23 @@ fn compare(args: CompareArgs) -> Result<()> {
     if args.runs == 0 || args.runs > 100_000 {
         bail!("--runs: must be between 1 and 100000, got {}", args.runs);
     }
-    let planner = planner_from(&args.common, |s| {
+    let name = args
+        .common
+        .scenario
+        .clone()
+        .unwrap_or_else(|| "paper".into());
+    let scenario = scenario_from(&args.common, |s| {
         if let Some(seed) = args.seed {
             s.planner.seed = seed;
         }
         Ok(())
     })?;
-    let settings = planner.scenario().planner;
+    let study: Box<dyn agripath::compare::Study> = if is_reference(&scenario) {
+        Box::new(agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(&name, e))?)
+    } else {
+        Box::new(Planner::new(scenario).map_err(|e| invalid(&name, e))?)
+    };
+    let settings = study.scenario().planner;
     let budget = args
         .budget
         .unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
@@ -347,7 +390,7 @@ fn compare(args: CompareArgs) -> Result<()> {
     };
     let progress = || bar.inc(1);
     let result = with_threads(args.common.threads, || {
-        agripath::compare::compare(&planner, &spec, &progress)
+        agripath::compare::compare(study.as_ref(), &spec, &progress)
     })?;
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&result).context("cannot encode the comparison")?;
@@ -386,8 +429,14 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
         },
         ScenarioCommand::Check { scenario } => {
             let s = load(&scenario)?;
-            let planner = Planner::new(s).map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
-            print!("{}", table::check(&planner));
+            if is_reference(&s) {
+                let study = agripath::spso2021::ReferenceStudy::new(s)
+                    .map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
+                print!("{}", table::check_reference(&study));
+            } else {
+                let planner = Planner::new(s).map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
+                print!("{}", table::check(&planner));
+            }
         }
     }
     Ok(())

@@ -20,32 +20,30 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
     let _ = writeln!(s);
     let _ = writeln!(s, "cost term     weighted   unweighted  meaning");
     let t = &p.cost_terms;
-    let rows = [
-        (
-            "length",
-            p.cost.length,
-            t.length_ratio,
+    let reference = scenario.cost.model == agripath::CostKind::Spso2021;
+    let meanings = if reference {
+        [
+            "5 J1 (unweighted: J1 / straight line)",
+            "(not a term of spso2021)",
+            "J2, threat proximity",
+            "10 J3, distance from mid-band",
+            "J4, sharp turns and climbs",
+        ]
+    } else {
+        [
             "path length / straight line",
-        ),
-        (
-            "collision",
-            p.cost.collision,
-            t.collision,
             "terrain + cylinder penetration",
-        ),
-        ("threat", p.cost.threat, t.threat, "radar exposure"),
-        (
-            "elevation",
-            p.cost.elevation,
-            t.elevation,
+            "radar exposure",
             "height above min clearance",
-        ),
-        (
-            "penalty",
-            p.cost.penalty,
-            t.violation,
             "constraint violations",
-        ),
+        ]
+    };
+    let rows = [
+        ("length", p.cost.length, t.length_ratio, meanings[0]),
+        ("collision", p.cost.collision, t.collision, meanings[1]),
+        ("threat", p.cost.threat, t.threat, meanings[2]),
+        ("elevation", p.cost.elevation, t.elevation, meanings[3]),
+        ("penalty", p.cost.penalty, t.violation, meanings[4]),
     ];
     for (name, w, raw, meaning) in rows {
         let _ = writeln!(s, "  {name:<11} {w:>9.4}   {raw:>9.4}   {meaning}");
@@ -76,13 +74,21 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         "pitch         max {:.2} deg (limit {:.1} deg)",
         p.max_pitch_deg, u.max_pitch_deg
     );
-    let _ = writeln!(
-        s,
-        "samples       {} (spacing at most {:.0} m; terrain grid error at most {:.2} m)",
-        p.path.len(),
-        p.sample_spacing_m,
-        p.terrain_error_bound_m
-    );
+    if reference {
+        let _ = writeln!(
+            s,
+            "nodes         {} (straight segments; spso2021 units: columns, rows, metres; terrain checked at nodes only)",
+            p.path.len()
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "samples       {} (spacing at most {:.0} m; terrain grid error at most {:.2} m)",
+            p.path.len(),
+            p.sample_spacing_m,
+            p.terrain_error_bound_m
+        );
+    }
     let _ = writeln!(s);
     let _ = writeln!(
         s,
@@ -285,6 +291,50 @@ pub fn comparison(c: &Comparison) -> String {
     let _ = writeln!(
         s,
         "Times are wall-clock with runs in parallel on the worker threads; use --threads 1 for unshared timings."
+    );
+    s
+}
+
+/// The `scenario check` summary of a `spso2021` scenario.
+pub fn check_reference(study: &agripath::spso2021::ReferenceStudy) -> String {
+    let sc = study.scenario();
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "scenario {}: valid (cost model spso2021, pixel units)",
+        sc.name
+    );
+    if let Some(d) = &sc.description {
+        let _ = writeln!(s, "  {d}");
+    }
+    let p = study.problem_for(agripath::Algorithm::Pso);
+    for (name, q) in [("start", sc.start.position), ("goal", sc.goal.position)] {
+        let _ = writeln!(
+            s,
+            "{name:<13} column {}, row {}, {} m above the ground ({:.1} m there)",
+            q[0],
+            q[1],
+            q[2],
+            p.ground(q[0], q[1])
+        );
+    }
+    let _ = writeln!(
+        s,
+        "threats       {} cylinders; height band {} .. {} m above ground",
+        sc.threats.cylinders.len(),
+        sc.uav.min_agl_m,
+        sc.uav.max_agl_m.unwrap_or(sc.uav.min_agl_m)
+    );
+    let pl = &sc.planner;
+    let _ = writeln!(
+        s,
+        "planner       {} with {} particles x {} iterations ({} evaluations), {} free nodes, seed {}",
+        pl.algorithm.name(),
+        pl.particles,
+        pl.iterations,
+        pl.particles * (pl.iterations + 1),
+        pl.control_points,
+        pl.seed
     );
     s
 }

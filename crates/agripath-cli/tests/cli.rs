@@ -431,3 +431,47 @@ fn plans_over_the_real_spso_dem() {
     assert!((100.0..=200.0).contains(&clearance), "{clearance}");
     assert!(v["max_agl_m"].as_f64().unwrap_or(f64::MAX) <= 200.0);
 }
+
+#[test]
+fn spso_reference_scenario_at_the_reference_budget() {
+    let v = plan_json(&["spso-christmas"]);
+    assert_eq!(v["scenario"], "spso-christmas");
+    assert_eq!(v["algorithm"], "spso");
+    assert_eq!(v["evaluations"], 500 * 201);
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let cost = v["cost"]["total"].as_f64().expect("cost");
+    // The reference code reached 4702 and 4741 in two Octave runs; 5 J1 alone is at least
+    // 5 x 922 = 4610 for any path.
+    assert!((4610.0..4900.0).contains(&cost), "{cost}");
+    let path = v["path"].as_array().expect("path");
+    assert_eq!(path.len(), 12, "start, 10 nodes, goal");
+    let o = agripath(&["scenario", "check", "spso-christmas"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("216.9 m there"));
+    let c = compare_json(&[
+        "spso-christmas",
+        "--algos",
+        "spso,pso",
+        "--baseline",
+        "spso",
+        "--runs",
+        "2",
+        "--particles",
+        "50",
+        "--iterations",
+        "20",
+    ]);
+    assert!(c["reference"].is_null());
+    assert_eq!(c["budget"], 50 * 21);
+    assert!(c["algorithms"]["spso"]["cost"]["best"].as_f64().is_some());
+}
+
+#[test]
+fn spso_cost_model_needs_a_dem() {
+    let text = paper_text() + "\n[cost]\nmodel = \"spso2021\"\n";
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = write(dir.path(), "x.toml", &text);
+    let o = agripath(&["plan", &file]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("cost.model"), "{}", stderr(&o));
+}

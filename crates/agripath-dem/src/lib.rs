@@ -115,6 +115,18 @@ pub fn read_geotiff(path: &Path) -> Result<GeoTiffDem, DemError> {
         path: name.clone(),
         source,
     })?;
+    read_from(BufReader::new(file), name)
+}
+
+/// Reads a GeoTIFF elevation model held in memory; `name` names it in errors.
+pub fn read_geotiff_bytes(bytes: &[u8], name: &str) -> Result<GeoTiffDem, DemError> {
+    read_from(std::io::Cursor::new(bytes), name.to_string())
+}
+
+fn read_from<R: std::io::Read + std::io::Seek>(
+    reader: R,
+    name: String,
+) -> Result<GeoTiffDem, DemError> {
     let tiff_err = |e: tiff::TiffError| DemError::Tiff {
         path: name.clone(),
         reason: e.to_string(),
@@ -125,9 +137,7 @@ pub fn read_geotiff(path: &Path) -> Result<GeoTiffDem, DemError> {
     };
     let mut limits = Limits::default();
     limits.decoding_buffer_size = (MAX_SAMPLES * 8) as usize;
-    let mut dec = Decoder::new(BufReader::new(file))
-        .map_err(tiff_err)?
-        .with_limits(limits);
+    let mut dec = Decoder::new(reader).map_err(tiff_err)?.with_limits(limits);
     let (w, h) = dec.dimensions().map_err(tiff_err)?;
     let (cols, rows) = (w as usize, h as usize);
     if (w as u64) * (h as u64) > MAX_SAMPLES {

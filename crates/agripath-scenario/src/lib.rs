@@ -82,21 +82,42 @@ impl fmt::Display for Diagnostic {
     }
 }
 
-const BUILTINS: &[(&str, &str)] = &[("paper", include_str!("../scenarios/paper.toml"))];
+/// A built-in scenario: its name, its TOML, and the elevation model it names, embedded.
+struct Builtin {
+    name: &'static str,
+    text: &'static str,
+    dem: Option<&'static [u8]>,
+}
+
+const BUILTINS: &[Builtin] = &[
+    Builtin {
+        name: "paper",
+        text: include_str!("../scenarios/paper.toml"),
+        dem: None,
+    },
+    Builtin {
+        name: "spso-christmas",
+        text: include_str!("../scenarios/spso-christmas.toml"),
+        dem: Some(include_bytes!(
+            "../../../data/spso-christmas/ChrismasTerrain.tif"
+        )),
+    },
+];
 
 /// Names of the built-in scenarios.
 pub fn builtin_names() -> Vec<&'static str> {
-    BUILTINS.iter().map(|(n, _)| *n).collect()
+    BUILTINS.iter().map(|b| b.name).collect()
 }
 
 /// The TOML text of a built-in scenario, comments included.
 pub fn builtin_text(name: &str) -> Option<&'static str> {
-    BUILTINS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+    BUILTINS.iter().find(|b| b.name == name).map(|b| b.text)
 }
 
-/// A built-in scenario by name.
+/// A built-in scenario by name (its elevation model, if any, is embedded in the program).
 pub fn builtin(name: &str) -> Option<Scenario> {
-    builtin_text(name).and_then(|t| parse(t, &format!("<built-in {name}>")).ok())
+    let b = BUILTINS.iter().find(|b| b.name == name)?;
+    parse_source(b.text, &format!("<built-in {name}>"), None, b.dem).ok()
 }
 
 /// Reads and validates a scenario file.
@@ -199,6 +220,16 @@ pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
 
 /// [`parse`], reading the files the scenario names relative to `base`.
 pub fn parse_in(text: &str, source_name: &str, base: Option<&Path>) -> Result<Scenario, LoadError> {
+    parse_source(text, source_name, base, None)
+}
+
+/// Parses, reading the DEM from `dem_bytes` when given instead of from its path.
+fn parse_source(
+    text: &str,
+    source_name: &str,
+    base: Option<&Path>,
+    dem_bytes: Option<&[u8]>,
+) -> Result<Scenario, LoadError> {
     let invalid = |diagnostics| LoadError::Invalid {
         source_name: source_name.to_string(),
         diagnostics,
@@ -240,7 +271,11 @@ pub fn parse_in(text: &str, source_name: &str, base: Option<&Path>) -> Result<Sc
     };
     if let Some(dem) = &mut scenario.terrain.dem {
         let file = base.map_or_else(|| Path::new(&dem.path).to_path_buf(), |b| b.join(&dem.path));
-        match agripath_dem::read_geotiff(&file) {
+        let read = match dem_bytes {
+            Some(bytes) => agripath_dem::read_geotiff_bytes(bytes, &dem.path),
+            None => agripath_dem::read_geotiff(&file),
+        };
+        match read {
             Ok(d) => dem.grid = Some(std::sync::Arc::new(d.to_local(dem.origin))),
             Err(e) => {
                 let (line, column) = locate(&entries, "terrain.dem.path")

@@ -68,3 +68,12 @@ fn sample_detour(bencher: Bencher) {
     let mut sampler = agripath::path::Sampler::new();
     bencher.bench_local(|| sampler.sample(divan::black_box(&knots), spacing).len());
 }
+
+/// One SPSO run on the SPSO reference scenario at the reference budget (500 particles x
+/// 200 iterations, 100,500 evaluations of the reference cost).
+#[divan::bench(sample_count = 5)]
+fn spso_christmas_reference_run(bencher: Bencher) {
+    let s = agripath_scenario::builtin("spso-christmas").expect("built-in scenario");
+    let study = agripath::spso2021::ReferenceStudy::new(s).expect("valid");
+    bencher.bench(|| study.plan_with(Algorithm::Spso, 1, &mut ()).cost.total);
+}

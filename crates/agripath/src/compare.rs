@@ -12,6 +12,34 @@ use crate::plan::Planner;
 use crate::scenario::Algorithm;
 use crate::stats::{rank_sum, Summary};
 
+/// Something `compare` can run algorithms on: a scenario with one objective per encoding.
+pub trait Study: Sync {
+    /// The scenario.
+    fn scenario(&self) -> &crate::scenario::Scenario;
+    /// The objective `algorithm` minimises (in its encoding).
+    fn objective(&self, algorithm: Algorithm) -> &dyn optim::Objective;
+    /// Length and feasibility of the path a decision vector of `algorithm` describes.
+    fn outcome(&self, algorithm: Algorithm, x: &[f64]) -> (f64, bool);
+    /// The grid reference plan, where the study has one.
+    fn reference(&self, grid: GridSpec) -> Option<GridPlan>;
+}
+
+impl Study for Planner {
+    fn scenario(&self) -> &crate::scenario::Scenario {
+        Planner::scenario(self)
+    }
+    fn objective(&self, algorithm: Algorithm) -> &dyn optim::Objective {
+        self.problem_for(algorithm)
+    }
+    fn outcome(&self, algorithm: Algorithm, x: &[f64]) -> (f64, bool) {
+        let e = self.problem_for(algorithm).evaluate_full(x);
+        (e.stats.length_m, !e.raw.infeasible)
+    }
+    fn reference(&self, grid: GridSpec) -> Option<GridPlan> {
+        Some(Planner::reference(self, grid)).filter(|r| r.found)
+    }
+}
+
 /// What to compare.
 #[derive(Debug, Clone)]
 pub struct CompareSpec {
@@ -126,7 +154,11 @@ pub struct Comparison {
 
 /// Runs every algorithm `spec.runs` times, in parallel on the current rayon pool, calling
 /// `progress` after each run. The result does not depend on the number of threads.
-pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Sync)) -> Comparison {
+pub fn compare(
+    planner: &dyn Study,
+    spec: &CompareSpec,
+    progress: &(dyn Fn() + Sync),
+) -> Comparison {
     let settings = planner.scenario().planner;
     let jobs: Vec<(Algorithm, usize)> = spec
         .algorithms
@@ -138,7 +170,7 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
         .with_max_len(1)
         .map(|&(algorithm, run)| {
             let seed = spec.base_seed.wrapping_add(run as u64);
-            let problem = planner.problem_for(algorithm);
+            let problem = planner.objective(algorithm);
             let mut opt = optim::build(algorithm, &settings);
             let limits = RunLimits {
                 iterations: optim::iterations_for_budget(
@@ -150,15 +182,15 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
                 convergence_tol: settings.convergence_tol,
             };
             let r = optim::run(opt.as_mut(), problem, limits, seed, &mut ());
-            let e = problem.evaluate_full(&r.best_x);
+            let (length_m, feasible) = planner.outcome(algorithm, &r.best_x);
             progress();
             RunRecord {
                 algorithm: algorithm.name(),
                 run,
                 seed,
                 best_cost: r.best_cost,
-                length_m: e.stats.length_m,
-                feasible: !e.raw.infeasible,
+                length_m,
+                feasible,
                 converged_iteration: r.converged_iteration,
                 converge_evaluations: r.converge_evaluations,
                 converge_time_s: r.converge_time_s,
@@ -171,10 +203,7 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
         })
         .collect();
 
-    let reference = spec
-        .reference
-        .map(|g| planner.reference(g))
-        .filter(|r| r.found);
+    let reference = spec.reference.and_then(|g| planner.reference(g));
     let of = |name: &str, f: &dyn Fn(&RunRecord) -> f64| -> Vec<f64> {
         records
             .iter()

@@ -30,6 +30,7 @@
 //!     threats: Default::default(),
 //!     planner: Default::default(),
 //!     weights: Default::default(),
+//!     cost: Default::default(),
 //! };
 //! // A 600 m hill right on the straight line.
 //! scenario.terrain.mountains.push(Mountain {
@@ -56,6 +57,7 @@ pub mod path;
 pub mod plan;
 pub mod problem;
 pub mod scenario;
+pub mod spso2021;
 pub mod stats;
 pub mod uav;
 pub mod world;
@@ -65,6 +67,6 @@ pub use error::{Invalid, InvalidScenario};
 pub use plan::{Plan, Planner};
 pub use problem::{Evaluation, Problem};
 pub use scenario::{
-    Algorithm, DemSpec, Endpoint, MutationMode, PlannerSpec, Scenario, Space, TerrainSpec,
-    ThreatSpec, UavSpec, Weights,
+    Algorithm, CostKind, CostSpec, DemSpec, Endpoint, MutationMode, PlannerSpec, Scenario, Space,
+    TerrainSpec, ThreatSpec, UavSpec, Weights,
 };

@@ -81,8 +81,17 @@ pub struct Plan {
 }
 
 impl Planner {
-    /// Validates the scenario and builds its problem.
+    /// Validates the scenario and builds its problem. A scenario of the `spso2021` cost
+    /// model is refused: plan it with [`crate::spso2021::ReferenceStudy`].
     pub fn new(scenario: Scenario) -> Result<Self, InvalidScenario> {
+        if scenario.cost.model == crate::scenario::CostKind::Spso2021 {
+            return Err(InvalidScenario {
+                errors: vec![crate::error::Invalid {
+                    key: "cost.model".into(),
+                    reason: "`spso2021` scenarios are planned with spso2021::ReferenceStudy".into(),
+                }],
+            });
+        }
         let problem = Problem::new(&scenario)?;
         let spherical = problem.with_encoding(Encoding::Spherical);
         Ok(Self {

@@ -39,6 +39,30 @@ pub struct Scenario {
     /// Cost weights (defaults documented in `docs/cost.md`).
     #[serde(default)]
     pub weights: Weights,
+    /// Which cost model scores paths.
+    #[serde(default)]
+    pub cost: CostSpec,
+}
+
+/// The cost model of a scenario.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CostSpec {
+    /// `agripath` (this project's, docs/cost.md) or `spso2021` (the SPSO reference code's,
+    /// in its pixel units; see `agripath::spso2021`).
+    #[serde(default)]
+    pub model: CostKind,
+}
+
+/// See [`CostSpec`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CostKind {
+    /// This project's cost model.
+    #[default]
+    Agripath,
+    /// The SPSO reference code's cost, 5 J1 + J2 + 10 J3 + J4, in pixel units.
+    Spso2021,
 }
 
 /// The planning box: x east, y north, z altitude, metres.
@@ -471,7 +495,7 @@ impl Scenario {
                 Some(g) if !g.is_well_formed() => {
                     c.fail("terrain.dem.path", "the elevation grid is malformed")
                 }
-                Some(g) if space_ok => {
+                Some(g) if space_ok && self.cost.model == CostKind::Agripath => {
                     let eps = 1e-6;
                     let (sx, sy) = (self.space.x, self.space.y);
                     if sx[0] < g.x0 - eps
@@ -590,6 +614,14 @@ impl Scenario {
             c.non_negative(k, v);
         }
 
+        if self.cost.model == CostKind::Spso2021 {
+            self.check_reference(&mut c);
+            return if c.errors.is_empty() {
+                Ok(())
+            } else {
+                Err(InvalidScenario { errors: c.errors })
+            };
+        }
         // Endpoints: inside the space, under the ceiling, clear of terrain and cylinders.
         // These need a sane space and terrain, so only run them when nothing above failed.
         if c.errors.is_empty() {
@@ -620,6 +652,61 @@ impl Scenario {
             Ok(())
         } else {
             Err(InvalidScenario { errors: c.errors })
+        }
+    }
+
+    /// The rules of the `spso2021` cost model: pixel coordinates on a DEM, heights above the
+    /// ground within `[uav.min_agl_m, uav.max_agl_m]`, cylinders as its threats.
+    fn check_reference(&self, c: &mut Checker) {
+        let Some(grid) = self.terrain.dem.as_ref().and_then(|d| d.grid.as_ref()) else {
+            if self.terrain.dem.is_none() {
+                c.fail(
+                    "cost.model",
+                    "`spso2021` needs an elevation model: add [terrain] dem",
+                );
+            }
+            return;
+        };
+        if !self.terrain.mountains.is_empty() {
+            c.fail(
+                "terrain.mountains",
+                "`spso2021` reads its terrain from the DEM alone",
+            );
+        }
+        if !self.threats.radars.is_empty() {
+            c.fail("threats.radars", "`spso2021` has no radar term");
+        }
+        let Some(top) = self.uav.max_agl_m else {
+            c.fail("uav.max_agl_m", "`spso2021` needs the height band's top");
+            return;
+        };
+        for (key, p) in [
+            ("start.position", self.start.position),
+            ("goal.position", self.goal.position),
+        ] {
+            if !c.all_finite(key, &p) {
+                continue;
+            }
+            let inside =
+                p[0] >= 1.0 && p[0] <= grid.cols as f64 && p[1] >= 1.0 && p[1] <= grid.rows as f64;
+            if !inside {
+                c.fail(
+                    key,
+                    format!(
+                        "({}, {}) is not a pixel of the {} x {} DEM (spso2021 works in columns and rows from 1)",
+                        p[0], p[1], grid.cols, grid.rows
+                    ),
+                );
+            }
+            if p[2] < self.uav.min_agl_m || p[2] > top {
+                c.fail(
+                    key,
+                    format!(
+                        "height above ground {} m is outside the band {} .. {top} m",
+                        p[2], self.uav.min_agl_m
+                    ),
+                );
+            }
         }
     }
 

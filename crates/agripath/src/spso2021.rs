@@ -1,0 +1,439 @@
+//! The cost model of the SPSO reference code (Phung and Ha 2021), reproduced so that results
+//! on its scenario compare with its published numbers.
+//!
+//! Everything is in the reference's units: x is the DEM column and y the DEM row (both from
+//! 1, rows counted from the top), z of a node is its height above the ground in metres, and
+//! the ground under a node is `H(round(y), round(x))`. The path is start, `n` free nodes and
+//! goal joined by straight segments, and its cost is `5 J1 + J2 + 10 J3 + J4`:
+//!
+//! - J1, length: the sum of 3D segment lengths with absolute heights (height above ground
+//!   plus the ground at the node), pixels and metres mixed as the reference mixes them;
+//! - J2, threats: for each segment and each threat cylinder `(x, y, R)`, with `d` the
+//!   horizontal distance from the axis to the segment: 0 if `d > R + 11`, infinite if
+//!   `d < R + 1`, else `R + 11 - d`;
+//! - J3, height: over the free nodes, `|h - (z_min + z_max) / 2|`, infinite if `h < 0`;
+//! - J4, smoothness: at each interior node, the horizontal turn angle in degrees if it
+//!   exceeds 45, plus the change of climb angle in degrees (absolute heights over pixels) if
+//!   it exceeds 45.
+//!
+//! The reference's infinities become [`INFEASIBLE`], a finite constant, so that optimizers
+//! can compare costs; every infeasible path costs the same, as every infinite one does there.
+//! Decoded nodes are clamped to `[1, cols] x [1, rows] x [z_min, z_max]`, as the reference
+//! clamps its positions. Terrain is checked only at nodes, as in the reference: this model
+//! exists to compare with it, not to fly.
+
+use std::f64::consts::FRAC_PI_4;
+
+use crate::optim::{Bounds, Objective};
+use crate::path::Point;
+use crate::problem::Encoding;
+use crate::world::DemGrid;
+
+/// The cost given to a path the reference would score as infinite.
+pub const INFEASIBLE: f64 = 1e15;
+
+/// A threat cylinder of the reference: horizontal centre and radius, in pixels.
+pub type Threat = [f64; 3];
+
+/// The reference problem on one DEM.
+#[derive(Debug, Clone)]
+pub struct SpsoReference {
+    cols: usize,
+    rows: usize,
+    /// Heights row by row from the top (row 1 first), as the reference indexes them.
+    heights: Vec<f32>,
+    start: Point,
+    goal: Point,
+    threats: Vec<Threat>,
+    z_band: [f64; 2],
+    nodes: usize,
+    encoding: Encoding,
+    bounds: Bounds,
+}
+
+/// The four terms of one path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Terms {
+    /// Length.
+    pub j1: f64,
+    /// Threats.
+    pub j2: f64,
+    /// Height.
+    pub j3: f64,
+    /// Smoothness.
+    pub j4: f64,
+}
+
+impl Terms {
+    /// `5 J1 + J2 + 10 J3 + J4`, or [`INFEASIBLE`] when a term is infinite.
+    pub fn total(&self) -> f64 {
+        let t = 5.0 * self.j1 + self.j2 + 10.0 * self.j3 + self.j4;
+        if t.is_finite() {
+            t
+        } else {
+            INFEASIBLE
+        }
+    }
+}
+
+impl SpsoReference {
+    /// The reference problem over `dem` (any placement: only its samples are used) with
+    /// `nodes` free nodes; `start` and `goal` are `[column, row, height above ground]`.
+    pub fn new(
+        dem: &DemGrid,
+        start: Point,
+        goal: Point,
+        threats: Vec<Threat>,
+        z_band: [f64; 2],
+        nodes: usize,
+        encoding: Encoding,
+    ) -> Self {
+        let mut heights = Vec::with_capacity(dem.heights.len());
+        for j in (0..dem.rows).rev() {
+            heights.extend_from_slice(&dem.heights[j * dem.cols..(j + 1) * dem.cols]);
+        }
+        let mut s = Self {
+            cols: dem.cols,
+            rows: dem.rows,
+            heights,
+            start,
+            goal,
+            threats,
+            z_band,
+            nodes,
+            encoding,
+            bounds: Bounds::new(Vec::new(), Vec::new()),
+        };
+        s.bounds = s.bounds_for(encoding);
+        s
+    }
+
+    /// The same problem in another encoding.
+    pub fn with_encoding(&self, encoding: Encoding) -> Self {
+        let mut s = self.clone();
+        s.encoding = encoding;
+        s.bounds = s.bounds_for(encoding);
+        s
+    }
+
+    fn bounds_for(&self, encoding: Encoding) -> Bounds {
+        let n = self.nodes;
+        let (mut lo, mut hi) = (Vec::with_capacity(3 * n), Vec::with_capacity(3 * n));
+        match encoding {
+            Encoding::Cartesian => {
+                for _ in 0..n {
+                    lo.extend_from_slice(&[1.0, 1.0, self.z_band[0]]);
+                    hi.extend_from_slice(&[self.cols as f64, self.rows as f64, self.z_band[1]]);
+                }
+            }
+            Encoding::Spherical => {
+                let (s, g) = (self.start, self.goal);
+                let sg =
+                    ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2) + (g[2] - s[2]).powi(2)).sqrt();
+                let az = (g[1] - s[1]).atan2(g[0] - s[0]);
+                for _ in 0..n {
+                    lo.extend_from_slice(&[0.0, -FRAC_PI_4, az - FRAC_PI_4]);
+                    hi.extend_from_slice(&[2.0 * sg / n as f64, FRAC_PI_4, az + FRAC_PI_4]);
+                }
+            }
+        }
+        Bounds::new(lo, hi)
+    }
+
+    /// The ground under pixel position (x, y): `H(round(y), round(x))`, clamped to the grid.
+    pub fn ground(&self, x: f64, y: f64) -> f64 {
+        let c = (x.round().max(1.0) as usize).min(self.cols) - 1;
+        let r = (y.round().max(1.0) as usize).min(self.rows) - 1;
+        self.heights[r * self.cols + c] as f64
+    }
+
+    /// Start, the decoded free nodes and goal, as `[column, row, height above ground]`.
+    pub fn nodes(&self, x: &[f64]) -> Vec<Point> {
+        let mut out = Vec::with_capacity(self.nodes + 2);
+        out.push(self.start);
+        let clamp = |p: Point| -> Point {
+            [
+                p[0].clamp(1.0, self.cols as f64),
+                p[1].clamp(1.0, self.rows as f64),
+                p[2].clamp(self.z_band[0], self.z_band[1]),
+            ]
+        };
+        let mut prev = self.start;
+        for c in x.chunks_exact(3) {
+            let p = match self.encoding {
+                Encoding::Cartesian => clamp([c[0], c[1], c[2]]),
+                Encoding::Spherical => {
+                    let (r, elev, az) = (c[0], c[1], c[2]);
+                    let h = r * elev.cos();
+                    clamp([
+                        prev[0] + h * az.cos(),
+                        prev[1] + h * az.sin(),
+                        prev[2] + r * elev.sin(),
+                    ])
+                }
+            };
+            out.push(p);
+            prev = p;
+        }
+        out.push(self.goal);
+        out
+    }
+
+    /// The four terms of the path through `nodes`.
+    pub fn terms(&self, nodes: &[Point]) -> Terms {
+        let abs: Vec<Point> = nodes
+            .iter()
+            .map(|p| [p[0], p[1], p[2] + self.ground(p[0], p[1])])
+            .collect();
+        let mut j1 = 0.0;
+        let mut j2 = 0.0;
+        for w in abs.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            j1 += ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+            for t in &self.threats {
+                let d = segment_distance(a, b, [t[0], t[1]]);
+                let r = t[2];
+                if d < r + 1.0 {
+                    j2 = f64::INFINITY;
+                } else if d <= r + 11.0 {
+                    j2 += r + 11.0 - d;
+                }
+            }
+        }
+        let mid = 0.5 * (self.z_band[0] + self.z_band[1]);
+        let mut j3 = 0.0;
+        for p in &nodes[1..nodes.len() - 1] {
+            j3 += if p[2] < 0.0 {
+                f64::INFINITY
+            } else {
+                (p[2] - mid).abs()
+            };
+        }
+        let mut j4 = 0.0;
+        for w in abs.windows(3) {
+            let (a, b, c) = (w[0], w[1], w[2]);
+            let u = [b[0] - a[0], b[1] - a[1]];
+            let v = [c[0] - b[0], c[1] - b[1]];
+            let turn = (u[0] * v[1] - u[1] * v[0])
+                .abs()
+                .atan2(u[0] * v[0] + u[1] * v[1])
+                .to_degrees();
+            if turn > 45.0 {
+                j4 += turn;
+            }
+            let climb = |p: Point, q: Point| {
+                (q[2] - p[2])
+                    .atan2(((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt())
+                    .to_degrees()
+            };
+            let change = (climb(b, c) - climb(a, b)).abs();
+            if change > 45.0 {
+                j4 += change;
+            }
+        }
+        Terms { j1, j2, j3, j4 }
+    }
+}
+
+/// Horizontal distance from `c` to the segment `a`-`b`.
+fn segment_distance(a: Point, b: Point, c: [f64; 2]) -> f64 {
+    let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = ex * ex + ey * ey;
+    let t = if len2 > 0.0 {
+        (((c[0] - a[0]) * ex + (c[1] - a[1]) * ey) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((a[0] + t * ex - c[0]).powi(2) + (a[1] + t * ey - c[1]).powi(2)).sqrt()
+}
+
+impl Objective for SpsoReference {
+    fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+
+    fn cost(&self, x: &[f64]) -> f64 {
+        self.terms(&self.nodes(x)).total()
+    }
+}
+
+/// A `spso2021` scenario ready to plan and compare: the reference problem in both encodings.
+#[derive(Debug, Clone)]
+pub struct ReferenceStudy {
+    scenario: crate::scenario::Scenario,
+    cartesian: SpsoReference,
+    spherical: SpsoReference,
+}
+
+impl ReferenceStudy {
+    /// Validates a scenario whose `cost.model` is `spso2021` and builds its problems.
+    pub fn new(scenario: crate::scenario::Scenario) -> Result<Self, crate::error::InvalidScenario> {
+        scenario.validate()?;
+        let invalid = |key: &str, reason: &str| crate::error::InvalidScenario {
+            errors: vec![crate::error::Invalid {
+                key: key.into(),
+                reason: reason.into(),
+            }],
+        };
+        if scenario.cost.model != crate::scenario::CostKind::Spso2021 {
+            return Err(invalid("cost.model", "this study needs `spso2021`"));
+        }
+        let grid = scenario
+            .terrain
+            .dem
+            .as_ref()
+            .and_then(|d| d.grid.clone())
+            .ok_or_else(|| invalid("terrain.dem", "`spso2021` needs an elevation model"))?;
+        let threats = scenario
+            .threats
+            .cylinders
+            .iter()
+            .map(|c| [c.center[0], c.center[1], c.radius_m])
+            .collect();
+        let band = [
+            scenario.uav.min_agl_m,
+            scenario.uav.max_agl_m.unwrap_or(scenario.uav.min_agl_m),
+        ];
+        let cartesian = SpsoReference::new(
+            &grid,
+            scenario.start.position,
+            scenario.goal.position,
+            threats,
+            band,
+            scenario.planner.control_points,
+            Encoding::Cartesian,
+        );
+        let spherical = cartesian.with_encoding(Encoding::Spherical);
+        Ok(Self {
+            scenario,
+            cartesian,
+            spherical,
+        })
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &crate::scenario::Scenario {
+        &self.scenario
+    }
+
+    /// The reference problem in the encoding of `algorithm`.
+    pub fn problem_for(&self, algorithm: crate::scenario::Algorithm) -> &SpsoReference {
+        match algorithm.encoding() {
+            Encoding::Cartesian => &self.cartesian,
+            Encoding::Spherical => &self.spherical,
+        }
+    }
+
+    /// Plans with the given algorithm and seed. The plan is in the reference's units:
+    /// `path` and `control_points` are `[column, row, absolute height]`, `length_m` is J1,
+    /// and the cost terms map as length = 5 J1, threat = J2, elevation = 10 J3,
+    /// penalty = J4.
+    pub fn plan_with(
+        &self,
+        algorithm: crate::scenario::Algorithm,
+        seed: u64,
+        observer: &mut dyn crate::optim::Observer,
+    ) -> crate::plan::Plan {
+        use crate::cost::{Breakdown, RawTerms, Violation, ViolationKind};
+        let spec = &self.scenario.planner;
+        let problem = self.problem_for(algorithm);
+        let mut opt = crate::optim::build(algorithm, spec);
+        let limits = crate::optim::RunLimits {
+            iterations: spec.iterations,
+            max_evaluations: None,
+            convergence_tol: spec.convergence_tol,
+        };
+        let run = crate::optim::run(opt.as_mut(), problem, limits, seed, observer);
+        let nodes = problem.nodes(&run.best_x);
+        let t = problem.terms(&nodes);
+        let feasible = t.total() < INFEASIBLE;
+        let abs: Vec<Point> = nodes
+            .iter()
+            .map(|p| [p[0], p[1], p[2] + problem.ground(p[0], p[1])])
+            .collect();
+        let finite = |v: f64| if v.is_finite() { v } else { INFEASIBLE };
+        let cost = Breakdown {
+            total: t.total(),
+            length: 5.0 * t.j1,
+            collision: 0.0,
+            threat: finite(t.j2),
+            elevation: finite(10.0 * t.j3),
+            penalty: t.j4,
+        };
+        let (s, g) = (self.scenario.start.position, self.scenario.goal.position);
+        let straight = ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2)).sqrt();
+        let violations = if feasible {
+            Vec::new()
+        } else {
+            vec![Violation {
+                kind: ViolationKind::CylinderCollision,
+                object: None,
+                from_m: 0.0,
+                to_m: t.j1,
+                at: abs[0],
+                amount: 0.0,
+                unit: "m",
+                message: "a segment passes within R + 1 of a threat, or a node is under the ground (an infinite term in the reference cost)".into(),
+            }]
+        };
+        let max_pitch = abs
+            .windows(2)
+            .map(|w| crate::path::pitch_deg(w[0], w[1]))
+            .fold(0.0, f64::max);
+        let agl: Vec<f64> = nodes.iter().map(|p| p[2]).collect();
+        crate::plan::Plan {
+            scenario: self.scenario.name.clone(),
+            algorithm: algorithm.name(),
+            seed,
+            feasible,
+            violations,
+            cost,
+            cost_terms: RawTerms {
+                length_ratio: t.j1 / straight.max(1.0),
+                collision: 0.0,
+                threat: finite(t.j2),
+                elevation: finite(t.j3),
+                violation: t.j4,
+                infeasible: !feasible,
+            },
+            length_m: t.j1,
+            straight_line_m: straight,
+            min_clearance_m: agl.iter().copied().fold(f64::INFINITY, f64::min),
+            min_clearance_bound_m: agl.iter().copied().fold(f64::INFINITY, f64::min),
+            max_agl_m: agl.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            max_pitch_deg: max_pitch,
+            max_altitude_m: abs.iter().map(|p| p[2]).fold(f64::NEG_INFINITY, f64::max),
+            particles: spec.particles,
+            iterations: run.iterations,
+            evaluations: run.evaluations,
+            termination: run.termination,
+            converged_iteration: run.converged_iteration,
+            converge_evaluations: run.converge_evaluations,
+            convergence_tol: spec.convergence_tol,
+            time_s: run.time_s,
+            converge_time_s: run.converge_time_s,
+            sample_spacing_m: 0.0,
+            terrain_error_bound_m: 0.0,
+            history: run.history,
+            control_points: abs[1..abs.len() - 1].to_vec(),
+            path: abs,
+        }
+    }
+}
+
+impl crate::compare::Study for ReferenceStudy {
+    fn scenario(&self) -> &crate::scenario::Scenario {
+        &self.scenario
+    }
+    fn objective(&self, algorithm: crate::scenario::Algorithm) -> &dyn Objective {
+        self.problem_for(algorithm)
+    }
+    fn outcome(&self, algorithm: crate::scenario::Algorithm, x: &[f64]) -> (f64, bool) {
+        let p = self.problem_for(algorithm);
+        let t = p.terms(&p.nodes(x));
+        (t.j1, t.total() < INFEASIBLE)
+    }
+    fn reference(&self, _grid: crate::grid::GridSpec) -> Option<crate::grid::GridPlan> {
+        None
+    }
+}
