@@ -191,8 +191,22 @@ pub fn check(planner: &Planner) -> String {
     s
 }
 
+/// Costs at or above this are the reference model's infinities (`spso2021::INFEASIBLE`).
+const INFINITE: f64 = agripath::spso2021::INFEASIBLE / 10.0;
+
 fn pm(s: &Summary, digits: usize) -> String {
+    if s.worst >= INFINITE {
+        return "inf (some runs infeasible)".to_string();
+    }
     format!("{:.d$} ± {:.d$}", s.mean, s.std, d = digits)
+}
+
+fn num(v: f64) -> String {
+    if v >= INFINITE {
+        "inf".to_string()
+    } else {
+        format!("{v:.4}")
+    }
 }
 
 /// The `compare` report: the paper's Table 2 columns as mean ± std over the runs, then the
@@ -227,7 +241,7 @@ pub fn comparison(c: &Comparison) -> String {
         };
         let _ = writeln!(
             s,
-            "{name:<8} {:>22} {:>18} {:>22} {:>14} {:>16}",
+            "{name:<8} {:>22} {:>18} {:>26} {:>14} {:>16}",
             pm(&a.converge_time_s, 3),
             pm(&km, 2),
             pm(&a.cost, 4),
@@ -250,10 +264,10 @@ pub fn comparison(c: &Comparison) -> String {
         });
         let _ = writeln!(
             s,
-            "{name:<8} {:>10.4} {:>10.4} {:>10.4} {:>8.0}% {:>12.0} {:>11}  {versus}",
-            a.cost.best,
-            a.cost.median,
-            a.cost.worst,
+            "{name:<8} {:>10} {:>10} {:>10} {:>8.0}% {:>12.0} {:>11}  {versus}",
+            num(a.cost.best),
+            num(a.cost.median),
+            num(a.cost.worst),
             a.feasible_rate * 100.0,
             a.evaluations.mean,
             a.iterations
