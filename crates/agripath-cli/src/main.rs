@@ -288,18 +288,37 @@ fn plan(args: PlanArgs) -> Result<()> {
     bar.finish_and_clear();
 
     let json = serde_json::to_string_pretty(&plan).context("cannot encode the plan as JSON")?;
-    if let Some(dir) = &args.out {
-        let files = [
-            ("plan.json", format!("{json}\n")),
-            ("path.csv", output::path_csv(&plan)),
-            ("history.csv", output::history_csv(&plan)),
-        ];
-        output::write_all(dir, &files)?;
+    emit(
+        args.out.as_deref(),
+        args.common.format,
+        &json,
+        || {
+            vec![
+                ("plan.json", format!("{json}\n")),
+                ("path.csv", output::path_csv(&plan)),
+                ("history.csv", output::history_csv(&plan)),
+            ]
+        },
+        || table::plan(&plan, &sc),
+    )
+}
+
+/// Writes the files into `out` (whole or not at all) if given, then prints the JSON or the
+/// table on standard output.
+fn emit(
+    out: Option<&std::path::Path>,
+    format: Format,
+    json: &str,
+    files: impl FnOnce() -> Vec<(&'static str, String)>,
+    table: impl FnOnce() -> String,
+) -> Result<()> {
+    if let Some(dir) = out {
+        output::write_all(dir, &files())?;
         eprintln!("wrote {}", dir.display());
     }
-    match args.common.format {
+    match format {
         Format::Json => println!("{json}"),
-        Format::Table => print!("{}", table::plan(&plan, &sc)),
+        Format::Table => print!("{}", table()),
     }
     Ok(())
 }
@@ -394,20 +413,19 @@ fn compare(args: CompareArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&result).context("cannot encode the comparison")?;
-    if let Some(dir) = &args.out {
-        let files = [
-            ("summary.json", format!("{json}\n")),
-            ("runs.csv", output::runs_csv(&result)),
-            ("histories.csv", output::histories_csv(&result)),
-        ];
-        output::write_all(dir, &files)?;
-        eprintln!("wrote {}", dir.display());
-    }
-    match args.common.format {
-        Format::Json => println!("{json}"),
-        Format::Table => print!("{}", table::comparison(&result)),
-    }
-    Ok(())
+    emit(
+        args.out.as_deref(),
+        args.common.format,
+        &json,
+        || {
+            vec![
+                ("summary.json", format!("{json}\n")),
+                ("runs.csv", output::runs_csv(&result)),
+                ("histories.csv", output::histories_csv(&result)),
+            ]
+        },
+        || table::comparison(&result),
+    )
 }
 
 fn scenario(cmd: ScenarioCommand) -> Result<()> {
