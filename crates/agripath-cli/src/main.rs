@@ -3,6 +3,7 @@
 //! Standard output carries the result (a table, or one JSON object with `--format json`);
 //! messages and the progress bar go to standard error. Files are written whole or not at all.
 
+mod export;
 mod output;
 mod table;
 
@@ -28,6 +29,9 @@ enum Command {
     Plan(PlanArgs),
     /// Run several algorithms many times at equal budgets and compare them statistically.
     Compare(CompareArgs),
+    /// Write a plan as a mission file for a ground station (QGroundControl, Mission Planner)
+    /// or a map.
+    Export(export::ExportArgs),
     /// Inspect scenarios.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
@@ -102,6 +106,14 @@ struct PlanArgs {
     /// Also write plan.json, path.csv and history.csv into this folder.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also export the plan: qgc-plan, wpl, kml, geojson or csv (needs a [geo] table).
+    #[arg(long, value_enum, requires = "export_file")]
+    export: Option<export::Format>,
+    /// The file the export goes to.
+    #[arg(long)]
+    export_file: Option<PathBuf>,
+    #[command(flatten)]
+    mission: export::MissionArgs,
 }
 
 #[derive(clap::Args)]
@@ -144,6 +156,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan(args) => plan(args),
         Command::Compare(args) => compare(args),
+        Command::Export(args) => export::run(args),
         Command::Scenario(c) => scenario(c),
     };
     match result {
@@ -260,6 +273,15 @@ fn plan(args: PlanArgs) -> Result<()> {
     if let Some(dir) = &args.out {
         output::prepare_dir(dir)?;
     }
+    if args.export.is_some() {
+        // Refuse before planning what cannot be exported.
+        match &target {
+            Target::Reference(_) => {
+                bail!("--export: spso2021 scenarios are in pixel units and cannot be exported")
+            }
+            Target::Own(p) => export::check_exportable(p.scenario())?,
+        }
+    }
 
     let iterations = sc.planner.iterations as u64;
     let bar = if args.common.quiet {
@@ -287,6 +309,9 @@ fn plan(args: PlanArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
 
+    if let (Some(format), Some(file), Target::Own(p)) = (args.export, &args.export_file, &target) {
+        export::write(p, &plan.path, plan.feasible, format, &args.mission, file)?;
+    }
     let json = serde_json::to_string_pretty(&plan).context("cannot encode the plan as JSON")?;
     emit(
         args.out.as_deref(),

@@ -43,6 +43,20 @@ pub fn write_all(dir: &Path, files: &[(&str, String)]) -> Result<()> {
     result
 }
 
+/// Writes one file whole: to a temporary name beside it, then renamed into place.
+pub fn write_file(path: &Path, contents: &str) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .with_context(|| format!("{}: not a file name", path.display()))?;
+    prepare_dir(&dir)?;
+    write_all(&dir, &[(name, contents.to_string())])
+}
+
 /// The sampled path as CSV: index, distance along, x, y, z.
 pub fn path_csv(plan: &Plan) -> String {
     let mut s = String::from("index,along_m,x_m,y_m,z_m\n");

@@ -475,3 +475,133 @@ fn spso_cost_model_needs_a_dem() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("cost.model"), "{}", stderr(&o));
 }
+
+#[test]
+fn export_needs_an_anchor_and_a_feasible_plan() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("m.plan");
+    let o = agripath(&[
+        "plan",
+        "-q",
+        "--particles",
+        "20",
+        "--iterations",
+        "5",
+        "--export",
+        "qgc-plan",
+        "--export-file",
+        &out.display().to_string(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("no [geo] table") && stderr(&o).contains("home ="),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    // An infeasible plan over the real DEM is refused too.
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let f = file.to_str().expect("utf-8");
+    let plan = dir.path().join("plan.json");
+    let o = agripath(&[
+        "plan",
+        f,
+        "-q",
+        "--particles",
+        "4",
+        "--iterations",
+        "1",
+        "--format",
+        "json",
+    ]);
+    std::fs::write(&plan, &o.stdout).expect("write");
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    if v["feasible"] == false {
+        let o = agripath(&[
+            "export",
+            &plan.display().to_string(),
+            "--scenario",
+            f,
+            "--to",
+            "wpl",
+            "-o",
+            &out.display().to_string(),
+        ]);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains("not feasible"), "{}", stderr(&o));
+        assert!(!out.exists());
+    }
+    // A plan file that is not one.
+    std::fs::write(&plan, "{\"scenario\": \"paper\", \"path\": 3}").expect("write");
+    let o = agripath(&[
+        "export",
+        &plan.display().to_string(),
+        "--to",
+        "csv",
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("key `path`"), "{}", stderr(&o));
+    // The terrain frame is ArduPilot's alone.
+    let o = agripath(&[
+        "plan",
+        f,
+        "-q",
+        "--export",
+        "qgc-plan",
+        "--export-file",
+        &out.display().to_string(),
+        "--firmware",
+        "px4",
+        "--altitude",
+        "terrain",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("ArduPilot only"), "{}", stderr(&o));
+    assert!(!out.exists());
+}
+
+#[test]
+fn exported_csv_follows_the_plan() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let out = dir.path().join("m.csv");
+    let o = agripath(
+        &[file.to_str().expect("utf-8"), "-q"]
+            .iter()
+            .fold(vec!["plan"], |mut v, a| {
+                v.push(a);
+                v
+            })
+            .into_iter()
+            .chain([
+                "--format",
+                "json",
+                "--export",
+                "csv",
+                "--export-file",
+                out.to_str().expect("utf-8"),
+            ])
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    let csv = std::fs::read_to_string(&out).expect("csv");
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
+        .collect();
+    assert_eq!(rows.len(), v["path"].as_array().map_or(0, Vec::len));
+    for r in &rows {
+        assert!((100.0..=200.0).contains(&r[7]), "AGL {}", r[7]);
+        assert!(
+            (r[4] + 10.5).abs() < 0.1 && (r[5] - 105.6).abs() < 0.1,
+            "Christmas Island: {r:?}"
+        );
+        assert!((r[6] - r[3]).abs() < 1e-9, "local z is AMSL here");
+    }
+}

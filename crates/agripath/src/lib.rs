@@ -31,6 +31,7 @@
 //!     planner: Default::default(),
 //!     weights: Default::default(),
 //!     cost: Default::default(),
+//!     geo: None,
 //! };
 //! // A 600 m hill right on the straight line.
 //! scenario.terrain.mountains.push(Mountain {
@@ -51,6 +52,7 @@
 pub mod compare;
 pub mod cost;
 pub mod error;
+pub mod geo;
 pub mod grid;
 pub mod optim;
 pub mod path;
@@ -60,6 +62,7 @@ pub mod scenario;
 pub mod spso2021;
 pub mod stats;
 pub mod uav;
+pub mod waypoints;
 pub mod world;
 
 pub use cost::{Breakdown, RawTerms, Violation, ViolationKind};

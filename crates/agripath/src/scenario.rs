@@ -42,6 +42,9 @@ pub struct Scenario {
     /// Which cost model scores paths.
     #[serde(default)]
     pub cost: CostSpec,
+    /// Where the local frame sits on the Earth (needed by geographic exports).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geo: Option<crate::geo::GeoSpec>,
 }
 
 /// The cost model of a scenario.
@@ -551,6 +554,23 @@ impl Scenario {
             }
         }
 
+        if let Some(g) = &self.geo {
+            if c.all_finite("geo.home", &g.home) {
+                if !(-85.0..=85.0).contains(&g.home[0]) {
+                    c.fail(
+                        "geo.home",
+                        format!("latitude {} is outside -85 .. 85 degrees", g.home[0]),
+                    );
+                }
+                if !(-180.0..=180.0).contains(&g.home[1]) {
+                    c.fail(
+                        "geo.home",
+                        format!("longitude {} is outside -180 .. 180 degrees", g.home[1]),
+                    );
+                }
+            }
+            c.finite("geo.datum_amsl_m", g.datum_amsl_m);
+        }
         let p = &self.planner;
         c.count("planner.particles", p.particles, 2, MAX_PARTICLES);
         c.count("planner.iterations", p.iterations, 1, MAX_ITERATIONS);

@@ -1,0 +1,234 @@
+//! `agripath export` and `plan --export`: thinned waypoints checked segment by segment, then
+//! written in a ground station's format.
+
+use std::path::{Path, PathBuf};
+
+use agripath::geo::GeoFrame;
+use agripath::path::Point;
+use agripath::waypoints::{self, ThinSpec};
+use agripath::{Planner, Scenario};
+use agripath_export::{AltitudeFrame, Firmware, Mission, MissionOptions, Vehicle};
+use anyhow::{bail, Context, Result};
+use clap::ValueEnum;
+
+/// Export formats.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// QGroundControl .plan (JSON).
+    QgcPlan,
+    /// QGC WPL 110 text (Mission Planner, MAVProxy).
+    Wpl,
+    /// KML 2.2.
+    Kml,
+    /// GeoJSON (RFC 7946).
+    Geojson,
+    /// CSV of every path sample.
+    Csv,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Altitude {
+    Amsl,
+    Relative,
+    Terrain,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Autopilot {
+    Ardupilot,
+    Px4,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Airframe {
+    Multirotor,
+    FixedWing,
+}
+
+/// How the mission is written.
+#[derive(clap::Args)]
+pub struct MissionArgs {
+    /// Altitude frame of mission items: amsl (frame 0), relative to home (3) or terrain
+    /// (10, ArduPilot only).
+    #[arg(long, value_enum, default_value = "amsl")]
+    altitude: Altitude,
+    /// Autopilot of the mission file.
+    #[arg(long, value_enum, default_value = "ardupilot")]
+    firmware: Autopilot,
+    /// Airframe.
+    #[arg(long, value_enum, default_value = "multirotor")]
+    vehicle: Airframe,
+    /// Cruise speed, m/s.
+    #[arg(long, default_value_t = 10.0)]
+    cruise_speed: f64,
+    /// Hover speed, m/s.
+    #[arg(long, default_value_t = 5.0)]
+    hover_speed: f64,
+    /// Start with a takeoff item.
+    #[arg(long)]
+    takeoff: bool,
+    /// End with return-to-launch.
+    #[arg(long)]
+    rtl: bool,
+    /// Largest distance of a dropped path sample from the waypoint line, metres.
+    #[arg(long, default_value_t = 5.0)]
+    tolerance: f64,
+    /// Most waypoints.
+    #[arg(long, default_value_t = 500)]
+    max_waypoints: usize,
+}
+
+/// `agripath export`.
+#[derive(clap::Args)]
+pub struct ExportArgs {
+    /// A plan written by `agripath plan --format json` or `--out`.
+    plan: PathBuf,
+    /// The format.
+    #[arg(long, value_enum)]
+    to: Format,
+    /// The output file.
+    #[arg(long, short)]
+    output: PathBuf,
+    /// The plan's scenario file or built-in name (default: the name in the plan).
+    #[arg(long)]
+    scenario: Option<String>,
+    #[command(flatten)]
+    mission: MissionArgs,
+}
+
+/// Refuses scenarios without a geographic anchor, saying what to add.
+pub fn check_exportable(s: &Scenario) -> Result<()> {
+    if s.geo.is_none() {
+        bail!(
+            "scenario `{}` has no [geo] table, so its local frame has no place on the Earth; add\n  [geo]\n  home = [latitude, longitude, altitude_amsl_m]\nto export it",
+            s.name
+        );
+    }
+    Ok(())
+}
+
+/// Thins, checks and writes `path` (the plan's samples) as `format` into `file`.
+pub fn write(
+    planner: &Planner,
+    path: &[Point],
+    feasible: bool,
+    format: Format,
+    o: &MissionArgs,
+    file: &Path,
+) -> Result<()> {
+    let sc = planner.scenario();
+    check_exportable(sc)?;
+    if !feasible {
+        bail!("the plan is not feasible; only feasible plans are exported (see its violations)");
+    }
+    if !(o.tolerance.is_finite() && o.tolerance >= 0.0) {
+        bail!("--tolerance: must be 0 or more metres");
+    }
+    if o.max_waypoints < 2 {
+        bail!("--max-waypoints: must be at least 2");
+    }
+    let geo = sc.geo.clone().context("no [geo] table")?;
+    let frame = GeoFrame::new(geo);
+    let cost = &planner.problem().cost;
+    let spacing = sc.planner.sample_spacing_m;
+    let thinned = waypoints::thin(
+        cost,
+        path,
+        spacing,
+        ThinSpec {
+            tolerance_m: o.tolerance,
+            max_waypoints: o.max_waypoints,
+        },
+    )?;
+    let terrain = &cost.world.terrain;
+    let ground = |p: &Point| terrain.height(p[0], p[1]);
+    let waypoint_ground: Vec<f64> = thinned.points.iter().map(ground).collect();
+    let sample_ground: Vec<f64> = path.iter().map(ground).collect();
+    let mission = Mission {
+        name: &sc.name,
+        frame: &frame,
+        waypoints: &thinned.points,
+        waypoint_ground: &waypoint_ground,
+        samples: path,
+        sample_ground: &sample_ground,
+        cylinders: &sc.threats.cylinders,
+    };
+    let options = MissionOptions {
+        firmware: match o.firmware {
+            Autopilot::Ardupilot => Firmware::ArduPilot,
+            Autopilot::Px4 => Firmware::Px4,
+        },
+        vehicle: match o.vehicle {
+            Airframe::Multirotor => Vehicle::Multirotor,
+            Airframe::FixedWing => Vehicle::FixedWing,
+        },
+        altitude: match o.altitude {
+            Altitude::Amsl => AltitudeFrame::Amsl,
+            Altitude::Relative => AltitudeFrame::RelativeHome,
+            Altitude::Terrain => AltitudeFrame::Terrain,
+        },
+        cruise_speed: o.cruise_speed,
+        hover_speed: o.hover_speed,
+        takeoff: o.takeoff,
+        rtl: o.rtl,
+    };
+    let text = match format {
+        Format::QgcPlan => agripath_export::qgc_plan(&mission, &options)?,
+        Format::Wpl => agripath_export::wpl(&mission, &options)?,
+        Format::Kml => agripath_export::kml(&mission),
+        Format::Geojson => agripath_export::geojson(&mission),
+        Format::Csv => agripath_export::csv(&mission),
+    };
+    crate::output::write_file(file, &text)?;
+    eprintln!(
+        "wrote {}: {} waypoints from {} samples ({} added so that every straight segment keeps the clearance and pitch limits)",
+        file.display(),
+        thinned.points.len(),
+        path.len(),
+        thinned.added_for_safety
+    );
+    Ok(())
+}
+
+/// `agripath export PLAN.json --to FORMAT -o FILE`.
+pub fn run(args: ExportArgs) -> Result<()> {
+    let text = std::fs::read_to_string(&args.plan)
+        .with_context(|| format!("{}: cannot read the plan", args.plan.display()))?;
+    let plan: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a plan (JSON)", args.plan.display()))?;
+    let name = match &args.scenario {
+        Some(s) => s.clone(),
+        None => plan["scenario"]
+            .as_str()
+            .map(str::to_string)
+            .with_context(|| {
+                format!(
+                    "{}: no `scenario` key; give --scenario",
+                    args.plan.display()
+                )
+            })?,
+    };
+    let path: Vec<Point> = serde_json::from_value(plan["path"].clone()).with_context(|| {
+        format!(
+            "{}: key `path`: not a list of [x, y, z] points",
+            args.plan.display()
+        )
+    })?;
+    if path.len() < 2 {
+        bail!("{}: key `path`: fewer than two points", args.plan.display());
+    }
+    let feasible = plan["feasible"].as_bool().unwrap_or(false);
+    let scenario = agripath_scenario::resolve(&name)?;
+    if scenario.cost.model == agripath::CostKind::Spso2021 {
+        bail!("{name}: spso2021 scenarios are in pixel units and cannot be exported");
+    }
+    let planner = Planner::new(scenario).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    write(
+        &planner,
+        &path,
+        feasible,
+        args.to,
+        &args.mission,
+        &args.output,
+    )
+}

@@ -1,0 +1,490 @@
+//! Mission files a ground station flies as they are, from thinned agripath waypoints.
+//!
+//! Every writer takes a [`Mission`]: waypoints and samples in the local frame, the terrain
+//! under them, the keep-out cylinders and the [`GeoFrame`] that places the local frame on
+//! WGS84. Altitudes are written in the frame asked for and named in every file.
+
+#![warn(missing_docs)]
+
+use std::fmt::Write as _;
+
+use agripath::geo::GeoFrame;
+use agripath::path::Point;
+use agripath::world::Cylinder;
+use serde_json::{json, Value};
+
+/// A mission ready to write.
+#[derive(Debug, Clone)]
+pub struct Mission<'a> {
+    /// Name, for documents.
+    pub name: &'a str,
+    /// Places the local frame on the Earth.
+    pub frame: &'a GeoFrame,
+    /// Waypoints, local frame, start first.
+    pub waypoints: &'a [Point],
+    /// Terrain height (local z) under each waypoint.
+    pub waypoint_ground: &'a [f64],
+    /// The flown path's samples, local frame.
+    pub samples: &'a [Point],
+    /// Terrain height (local z) under each sample.
+    pub sample_ground: &'a [f64],
+    /// Keep-out cylinders, local frame.
+    pub cylinders: &'a [Cylinder],
+}
+
+/// Which altitude a mission item carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AltitudeFrame {
+    /// Above mean sea level (MAVLink frame 0, global).
+    Amsl,
+    /// Above the home position (MAVLink frame 3, global relative altitude).
+    RelativeHome,
+    /// Above the terrain (MAVLink frame 10, global terrain altitude; ArduPilot only).
+    Terrain,
+}
+
+impl AltitudeFrame {
+    /// The MAVLink frame number.
+    pub fn mav_frame(self) -> u8 {
+        match self {
+            AltitudeFrame::Amsl => 0,
+            AltitudeFrame::RelativeHome => 3,
+            AltitudeFrame::Terrain => 10,
+        }
+    }
+
+    /// A phrase for documents.
+    pub fn describe(self) -> &'static str {
+        match self {
+            AltitudeFrame::Amsl => "metres above mean sea level",
+            AltitudeFrame::RelativeHome => "metres above the home position",
+            AltitudeFrame::Terrain => "metres above the terrain",
+        }
+    }
+}
+
+/// The autopilot the mission is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Firmware {
+    /// ArduPilot (MAV_AUTOPILOT_ARDUPILOTMEGA, 3).
+    ArduPilot,
+    /// PX4 (MAV_AUTOPILOT_PX4, 12).
+    Px4,
+}
+
+/// The airframe.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Vehicle {
+    /// MAV_TYPE_QUADROTOR (2).
+    Multirotor,
+    /// MAV_TYPE_FIXED_WING (1).
+    FixedWing,
+}
+
+/// Options of mission files.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MissionOptions {
+    /// Autopilot.
+    pub firmware: Firmware,
+    /// Airframe.
+    pub vehicle: Vehicle,
+    /// Altitude frame of every item.
+    pub altitude: AltitudeFrame,
+    /// Cruise speed, m/s.
+    pub cruise_speed: f64,
+    /// Hover speed, m/s.
+    pub hover_speed: f64,
+    /// Start with a takeoff to the first waypoint's altitude.
+    pub takeoff: bool,
+    /// End with return-to-launch.
+    pub rtl: bool,
+}
+
+impl Default for MissionOptions {
+    fn default() -> Self {
+        Self {
+            firmware: Firmware::ArduPilot,
+            vehicle: Vehicle::Multirotor,
+            altitude: AltitudeFrame::Amsl,
+            cruise_speed: 10.0,
+            hover_speed: 5.0,
+            takeoff: false,
+            rtl: false,
+        }
+    }
+}
+
+/// Why a file could not be written.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExportError {
+    /// The terrain altitude frame is ArduPilot's alone.
+    #[error("the terrain altitude frame (MAVLink frame 10) is ArduPilot only; PX4 missions use amsl or relative")]
+    TerrainFrameOnPx4,
+    /// Nothing to write.
+    #[error("the mission has no waypoints")]
+    Empty,
+}
+
+const MAV_CMD_NAV_WAYPOINT: u16 = 16;
+const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
+const MAV_CMD_NAV_TAKEOFF: u16 = 22;
+
+/// One mission item: command, frame, the seven parameters (NaN written as null in .plan).
+struct Item {
+    command: u16,
+    frame: u8,
+    params: [f64; 7],
+}
+
+fn items(m: &Mission<'_>, o: &MissionOptions) -> Result<Vec<Item>, ExportError> {
+    if m.waypoints.is_empty() {
+        return Err(ExportError::Empty);
+    }
+    if o.altitude == AltitudeFrame::Terrain && o.firmware == Firmware::Px4 {
+        return Err(ExportError::TerrainFrameOnPx4);
+    }
+    let home_amsl = m.frame.spec().home[2];
+    let alt = |i: usize| -> f64 {
+        let p = m.waypoints[i];
+        match o.altitude {
+            AltitudeFrame::Amsl => m.frame.amsl(p[2]),
+            AltitudeFrame::RelativeHome => m.frame.amsl(p[2]) - home_amsl,
+            AltitudeFrame::Terrain => p[2] - m.waypoint_ground[i],
+        }
+    };
+    let frame = o.altitude.mav_frame();
+    let mut out = Vec::new();
+    if o.takeoff {
+        let g = m.frame.to_wgs84(m.waypoints[0]);
+        out.push(Item {
+            command: MAV_CMD_NAV_TAKEOFF,
+            frame,
+            params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], alt(0)],
+        });
+    }
+    for (i, p) in m.waypoints.iter().enumerate() {
+        let g = m.frame.to_wgs84(*p);
+        out.push(Item {
+            command: MAV_CMD_NAV_WAYPOINT,
+            frame,
+            params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], alt(i)],
+        });
+    }
+    if o.rtl {
+        out.push(Item {
+            command: MAV_CMD_NAV_RETURN_TO_LAUNCH,
+            frame: 2,
+            params: [0.0; 7],
+        });
+    }
+    Ok(out)
+}
+
+fn num(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+/// A QGroundControl `.plan` file (JSON): mission items, keep-out circles as an exclusion
+/// geofence, and (empty) rally points.
+pub fn qgc_plan(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportError> {
+    let items = items(m, o)?;
+    let home = m.frame.spec().home;
+    let qgc_items: Vec<Value> = items
+        .iter()
+        .enumerate()
+        .map(|(i, it)| {
+            json!({
+                "type": "SimpleItem",
+                "command": it.command,
+                "frame": it.frame,
+                "params": it.params.iter().map(|&v| num(v)).collect::<Vec<_>>(),
+                "autoContinue": true,
+                "doJumpId": i + 1,
+            })
+        })
+        .collect();
+    let circles: Vec<Value> = m
+        .cylinders
+        .iter()
+        .map(|c| {
+            let g = m.frame.to_wgs84([c.center[0], c.center[1], 0.0]);
+            json!({"circle": {"center": [g[0], g[1]], "radius": c.radius_m}, "inclusion": false, "version": 1})
+        })
+        .collect();
+    let plan = json!({
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "agripath",
+        "mission": {
+            "version": 2,
+            "firmwareType": match o.firmware { Firmware::ArduPilot => 3, Firmware::Px4 => 12 },
+            "vehicleType": match o.vehicle { Vehicle::Multirotor => 2, Vehicle::FixedWing => 1 },
+            "cruiseSpeed": o.cruise_speed,
+            "hoverSpeed": o.hover_speed,
+            "plannedHomePosition": [home[0], home[1], home[2]],
+            "items": qgc_items,
+        },
+        "geoFence": {"version": 2, "circles": circles, "polygons": []},
+        "rallyPoints": {"version": 2, "points": []},
+    });
+    Ok(serde_json::to_string_pretty(&plan).unwrap_or_default() + "\n")
+}
+
+/// A QGC WPL 110 waypoint file: tab-separated, home as item 0.
+pub fn wpl(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportError> {
+    let items = items(m, o)?;
+    let home = m.frame.spec().home;
+    let mut s = String::from("QGC WPL 110\n");
+    let _ = writeln!(
+        s,
+        "0\t1\t0\t{MAV_CMD_NAV_WAYPOINT}\t0\t0\t0\t0\t{:.8}\t{:.8}\t{:.3}\t1",
+        home[0], home[1], home[2]
+    );
+    for (i, it) in items.iter().enumerate() {
+        let p = it.params.map(|v| if v.is_finite() { v } else { 0.0 });
+        let _ = writeln!(
+            s,
+            "{}\t0\t{}\t{}\t{}\t{}\t{}\t{}\t{:.8}\t{:.8}\t{:.3}\t1",
+            i + 1,
+            it.frame,
+            it.command,
+            p[0],
+            p[1],
+            p[2],
+            p[3],
+            p[4],
+            p[5],
+            p[6]
+        );
+    }
+    Ok(s)
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// Points of a circle of `radius` around `center`, closed, in the local frame.
+fn ring(center: [f64; 2], radius: f64, z: f64) -> Vec<Point> {
+    (0..=64)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 64.0;
+            [
+                center[0] + radius * a.cos(),
+                center[1] + radius * a.sin(),
+                z,
+            ]
+        })
+        .collect()
+}
+
+/// A KML 2.2 document: the waypoint line at absolute altitudes (AMSL) and each keep-out
+/// cylinder as an extruded polygon up to its top.
+pub fn kml(m: &Mission<'_>) -> String {
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n");
+    let _ = writeln!(s, "<name>{}</name>", xml_escape(m.name));
+    let _ = writeln!(
+        s,
+        "<description>Altitudes in {}, {}.</description>",
+        AltitudeFrame::Amsl.describe(),
+        xml_escape(&m.frame.spec().vertical_datum)
+    );
+    s.push_str("<Placemark>\n<name>flight path</name>\n<LineString>\n<altitudeMode>absolute</altitudeMode>\n<coordinates>\n");
+    for p in m.waypoints {
+        let g = m.frame.to_wgs84(*p);
+        let _ = writeln!(s, "{:.8},{:.8},{:.3}", g[1], g[0], g[2]);
+    }
+    s.push_str("</coordinates>\n</LineString>\n</Placemark>\n");
+    for (i, c) in m.cylinders.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "<Placemark>\n<name>keep-out {i}</name>\n<Polygon>\n<extrude>1</extrude>"
+        );
+        let top = c.top_m;
+        match top {
+            Some(_) => s.push_str("<altitudeMode>absolute</altitudeMode>\n"),
+            None => s.push_str("<altitudeMode>clampToGround</altitudeMode>\n"),
+        }
+        s.push_str("<outerBoundaryIs>\n<LinearRing>\n<coordinates>\n");
+        for p in ring(c.center, c.radius_m, top.unwrap_or(0.0)) {
+            let g = m.frame.to_wgs84(p);
+            let _ = writeln!(
+                s,
+                "{:.8},{:.8},{:.3}",
+                g[1],
+                g[0],
+                if top.is_some() { g[2] } else { 0.0 }
+            );
+        }
+        s.push_str("</coordinates>\n</LinearRing>\n</outerBoundaryIs>\n</Polygon>\n</Placemark>\n");
+    }
+    s.push_str("</Document>\n</kml>\n");
+    s
+}
+
+/// A GeoJSON FeatureCollection (RFC 7946): the waypoint line as `[longitude, latitude]`
+/// positions with the AMSL altitudes in a property (RFC 7946's third value is an ellipsoidal
+/// height, which needs a geoid model this file does not assume), and keep-out polygons.
+pub fn geojson(m: &Mission<'_>) -> String {
+    let coords: Vec<Value> = m
+        .waypoints
+        .iter()
+        .map(|p| {
+            let g = m.frame.to_wgs84(*p);
+            json!([g[1], g[0]])
+        })
+        .collect();
+    let amsl: Vec<f64> = m.waypoints.iter().map(|p| m.frame.amsl(p[2])).collect();
+    let agl: Vec<f64> = m
+        .waypoints
+        .iter()
+        .zip(m.waypoint_ground)
+        .map(|(p, g)| p[2] - g)
+        .collect();
+    let mut features = vec![json!({
+        "type": "Feature",
+        "geometry": {"type": "LineString", "coordinates": coords},
+        "properties": {
+            "name": m.name,
+            "altitudes_amsl_m": amsl,
+            "heights_agl_m": agl,
+            "altitude_reference": format!("metres above mean sea level ({}); positions carry no height", m.frame.spec().vertical_datum),
+        }
+    })];
+    for (i, c) in m.cylinders.iter().enumerate() {
+        let ring: Vec<Value> = ring(c.center, c.radius_m, 0.0)
+            .into_iter()
+            .map(|p| {
+                let g = m.frame.to_wgs84(p);
+                json!([g[1], g[0]])
+            })
+            .collect();
+        features.push(json!({
+            "type": "Feature",
+            "geometry": {"type": "Polygon", "coordinates": [ring]},
+            "properties": {
+                "name": format!("keep-out {i}"),
+                "radius_m": c.radius_m,
+                "top_amsl_m": c.top_m.map(|t| m.frame.amsl(t)),
+            }
+        }));
+    }
+    serde_json::to_string_pretty(&json!({"type": "FeatureCollection", "features": features}))
+        .unwrap_or_default()
+        + "\n"
+}
+
+/// Every sample of the flown path: local x, y, z, latitude, longitude, AMSL and AGL.
+pub fn csv(m: &Mission<'_>) -> String {
+    let mut s = String::from("index,x_m,y_m,z_m,lat_deg,lon_deg,amsl_m,agl_m\n");
+    for (i, (p, g)) in m.samples.iter().zip(m.sample_ground).enumerate() {
+        let w = m.frame.to_wgs84(*p);
+        let _ = writeln!(
+            s,
+            "{i},{:.3},{:.3},{:.3},{:.8},{:.8},{:.3},{:.3}",
+            p[0],
+            p[1],
+            p[2],
+            w[0],
+            w[1],
+            w[2],
+            p[2] - g
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use agripath::geo::GeoSpec;
+
+    fn mission<'a>(
+        frame: &'a GeoFrame,
+        wps: &'a [Point],
+        ground: &'a [f64],
+        cyl: &'a [Cylinder],
+    ) -> Mission<'a> {
+        Mission {
+            name: "t & <u>",
+            frame,
+            waypoints: wps,
+            waypoint_ground: ground,
+            samples: wps,
+            sample_ground: ground,
+            cylinders: cyl,
+        }
+    }
+
+    fn frame() -> GeoFrame {
+        GeoFrame::new(GeoSpec {
+            home: [45.0, 7.0, 300.0],
+            datum_amsl_m: 0.0,
+            vertical_datum: "EGM96".into(),
+        })
+    }
+
+    #[test]
+    fn altitude_frames_are_written_on_every_item() {
+        let f = frame();
+        let wps = [[0.0, 0.0, 350.0], [1000.0, 500.0, 420.0]];
+        let ground = [300.0, 310.0];
+        let cyl = [Cylinder {
+            center: [500.0, 0.0],
+            radius_m: 50.0,
+            top_m: Some(400.0),
+        }];
+        let m = mission(&f, &wps, &ground, &cyl);
+        for (alt, frame_no, expect) in [
+            (AltitudeFrame::Amsl, 0, [350.0, 420.0]),
+            (AltitudeFrame::RelativeHome, 3, [50.0, 120.0]),
+            (AltitudeFrame::Terrain, 10, [50.0, 110.0]),
+        ] {
+            let o = MissionOptions {
+                altitude: alt,
+                takeoff: true,
+                rtl: true,
+                ..Default::default()
+            };
+            let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
+            let items = v["mission"]["items"].as_array().unwrap();
+            assert_eq!(items.len(), 4);
+            assert_eq!(items[0]["command"], 22);
+            assert_eq!(items[3]["command"], 20);
+            for (i, it) in items[1..3].iter().enumerate() {
+                assert_eq!(it["frame"], frame_no);
+                assert!((it["params"][6].as_f64().unwrap() - expect[i]).abs() < 1e-9);
+                assert!(it["params"][3].is_null(), "yaw left to the autopilot");
+            }
+            assert_eq!(v["geoFence"]["circles"][0]["inclusion"], false);
+            let w = wpl(&m, &o).unwrap();
+            let line: Vec<&str> = w.lines().nth(2).unwrap().split('\t').collect();
+            assert_eq!(line.len(), 12);
+            assert_eq!(line[2], frame_no.to_string());
+        }
+        let px4 = MissionOptions {
+            firmware: Firmware::Px4,
+            altitude: AltitudeFrame::Terrain,
+            ..Default::default()
+        };
+        assert_eq!(qgc_plan(&m, &px4), Err(ExportError::TerrainFrameOnPx4));
+        let k = kml(&m);
+        assert!(k.contains("<name>t &amp; &lt;u&gt;</name>"));
+        assert!(k.contains("xmlns=\"http://www.opengis.net/kml/2.2\""));
+        let g: Value = serde_json::from_str(&geojson(&m)).unwrap();
+        let first = &g["features"][0]["geometry"]["coordinates"][0];
+        assert!(
+            (first[0].as_f64().unwrap() - 7.0).abs() < 1e-9,
+            "longitude first"
+        );
+        assert!((first[1].as_f64().unwrap() - 45.0).abs() < 1e-9);
+        assert_eq!(csv(&m).lines().count(), 3);
+    }
+}

@@ -1,0 +1,64 @@
+//! Thinned waypoints keep what made the path feasible, along every straight segment.
+
+use agripath::path::pitch_deg;
+use agripath::waypoints::{thin, ThinError, ThinSpec};
+use agripath::{Algorithm, Planner};
+
+#[test]
+fn thinned_segments_stay_clear_and_within_pitch() {
+    let planner =
+        Planner::new(agripath_scenario::builtin("paper").expect("built-in")).expect("valid");
+    let plan = planner.plan_with(Algorithm::Cgpso, 4, &mut ());
+    assert!(plan.feasible);
+    let cost = &planner.problem().cost;
+    let spacing = planner.scenario().planner.sample_spacing_m;
+    let u = &planner.scenario().uav;
+    let terrain = &cost.world.terrain;
+    let mut added_somewhere = false;
+    for tol in [1.0, 10.0, 100.0, 1000.0] {
+        let t = thin(
+            cost,
+            &plan.path,
+            spacing,
+            ThinSpec {
+                tolerance_m: tol,
+                max_waypoints: 1000,
+            },
+        )
+        .expect("thins");
+        added_somewhere |= t.added_for_safety > 0;
+        assert_eq!(t.points.first(), plan.path.first());
+        assert_eq!(t.points.last(), plan.path.last());
+        assert!(t.points.len() < plan.path.len());
+        for w in t.points.windows(2) {
+            assert!(pitch_deg(w[0], w[1]) <= u.max_pitch_deg + 1e-9);
+            for k in 0..=200 {
+                let s = k as f64 / 200.0;
+                let p: Vec<f64> = (0..3).map(|i| w[0][i] + s * (w[1][i] - w[0][i])).collect();
+                let agl = p[2] - terrain.height(p[0], p[1]);
+                assert!(agl >= u.min_agl_m, "tolerance {tol}: {agl} m at {p:?}");
+                for c in &planner.scenario().threats.cylinders {
+                    assert!(!c.contains([p[0], p[1], p[2]]));
+                }
+            }
+        }
+    }
+    assert!(
+        added_somewhere,
+        "a coarse tolerance must need safety waypoints on this terrain"
+    );
+    let few = thin(
+        cost,
+        &plan.path,
+        spacing,
+        ThinSpec {
+            tolerance_m: 1.0,
+            max_waypoints: 3,
+        },
+    );
+    assert!(matches!(few, Err(ThinError::TooMany { .. })));
+    // A path through the wall is refused, not exported.
+    let straight = planner.problem().path(&planner.problem().straight_line());
+    let bad = thin(cost, &straight, spacing, ThinSpec::default());
+    assert!(matches!(bad, Err(ThinError::Infeasible(..))));
+}
