@@ -605,3 +605,106 @@ fn exported_csv_follows_the_plan() {
         assert!((r[6] - r[3]).abs() < 1e-9, "local z is AMSL here");
     }
 }
+
+/// A 3 arc-second SRTM tile N47E008 of rolling hills (500 +- 200 m), with one void.
+fn srtm_tile(dir: &Path) {
+    use std::f64::consts::TAU;
+    let mut bytes = Vec::with_capacity(1201 * 1201 * 2);
+    for j in 0..1201 {
+        let lat = 48.0 - j as f64 / 1200.0;
+        for i in 0..1201 {
+            let lon = 8.0 + i as f64 / 1200.0;
+            let h = 500.0
+                + 200.0 * (TAU * (lat - 47.0) * 37.0).sin() * (TAU * (lon - 8.0) * 25.0).cos();
+            let v = if j == 600 && i == 600 {
+                -32768
+            } else {
+                h.round() as i16
+            };
+            bytes.extend_from_slice(&v.to_be_bytes());
+        }
+    }
+    std::fs::write(dir.join("N47E008.hgt"), bytes).expect("write tile");
+}
+
+fn srtm_scenario(extra: &str) -> String {
+    format!(
+        r#"name = "srtm-hills"
+[space]
+x = [-3000.0, 3000.0]
+y = [-3000.0, 3000.0]
+z = [0.0, 1500.0]
+[start]
+position = [-2500.0, -2500.0, 900.0]
+[goal]
+position = [2500.0, 2500.0, 900.0]
+[uav]
+mass_kg = 5.0
+cargo_kg = 0.0
+max_cargo_kg = 1.0
+max_path_m = 20000.0
+min_agl_m = 60.0
+max_alt_m = 1500.0
+max_pitch_deg = 30.0
+[terrain]
+dem = {{ path = "N47E008.hgt"{extra} }}
+[geo]
+home = [47.5, 8.5, 650.0]
+[planner]
+particles = 40
+iterations = 40
+"#
+    )
+}
+
+#[test]
+fn plans_and_exports_over_an_srtm_tile() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    srtm_tile(dir.path());
+    // The void at the tile's centre (47.5 N, 8.5 E) lies under the planning space.
+    let file = write(dir.path(), "hills.toml", &srtm_scenario(""));
+    let o = agripath(&["scenario", "check", &file]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("void"), "{}", stderr(&o));
+    let file = write(
+        dir.path(),
+        "hills.toml",
+        &srtm_scenario(", fill = \"highest\""),
+    );
+    let out = dir.path().join("hills.plan");
+    let v = plan_json(&[
+        file.as_str(),
+        "--export",
+        "qgc-plan",
+        "--export-file",
+        out.to_str().expect("utf-8"),
+        "--takeoff",
+        "--rtl",
+    ]);
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let plan: Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).expect("plan file")).expect("json");
+    let items = plan["mission"]["items"].as_array().expect("items");
+    assert_eq!(items[0]["command"], 22);
+    assert_eq!(items[items.len() - 1]["command"], 20);
+    let home = plan["mission"]["plannedHomePosition"]
+        .as_array()
+        .expect("home");
+    assert_eq!(home[0], 47.5);
+    for it in &items[1..items.len() - 1] {
+        let lat = it["params"][4].as_f64().expect("lat");
+        let lon = it["params"][5].as_f64().expect("lon");
+        assert!(
+            (lat - 47.5).abs() < 0.03 && (lon - 8.5).abs() < 0.05,
+            "{lat} {lon}"
+        );
+        assert_eq!(it["frame"], 0);
+    }
+    // A tile too small for the space is refused with the reason.
+    let far = srtm_scenario(", fill = \"highest\"")
+        .replace("home = [47.5, 8.5, 650.0]", "home = [47.999, 8.5, 650.0]");
+    let file = write(dir.path(), "far.toml", &far);
+    let o = agripath(&["scenario", "check", &file]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("outside this tile"), "{}", stderr(&o));
+}

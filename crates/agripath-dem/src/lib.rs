@@ -104,6 +104,7 @@ impl GeoTiffDem {
             dx: self.dx,
             dy: self.dy,
             heights,
+            resample_error_m: 0.0,
         }
     }
 }
@@ -288,5 +289,326 @@ fn geo_key(dir: &[u16], key: u16) -> Option<u16> {
     (0..count).find_map(|i| {
         let e = dir.get(4 + 4 * i..8 + 4 * i)?;
         (e[0] == key && e[1] == 0).then_some(e[3])
+    })
+}
+
+/// An ESRI ASCII grid read: samples from the top row, and the projected position of the
+/// centre of the bottom-left cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AsciiGrid {
+    /// Columns.
+    pub cols: usize,
+    /// Rows.
+    pub rows: usize,
+    /// Cell size.
+    pub cell: f64,
+    /// x of the centre of the bottom-left cell.
+    pub x_center: f64,
+    /// y of the centre of the bottom-left cell.
+    pub y_center: f64,
+    /// Heights from the top row, NaN for nodata.
+    pub heights: Vec<f32>,
+}
+
+impl AsciiGrid {
+    /// The grid in the local frame whose origin is the projected point `origin` (default:
+    /// the centre of the bottom-left cell).
+    pub fn to_local(&self, origin: Option<[f64; 2]>) -> DemGrid {
+        let o = origin.unwrap_or([self.x_center, self.y_center]);
+        let mut heights = Vec::with_capacity(self.heights.len());
+        for r in (0..self.rows).rev() {
+            heights.extend_from_slice(&self.heights[r * self.cols..(r + 1) * self.cols]);
+        }
+        DemGrid {
+            cols: self.cols,
+            rows: self.rows,
+            x0: self.x_center - o[0],
+            y0: self.y_center - o[1],
+            dx: self.cell,
+            dy: self.cell,
+            heights,
+            resample_error_m: 0.0,
+        }
+    }
+}
+
+/// Reads an ESRI ASCII grid (`.asc`): `ncols`, `nrows`, `xllcorner` or `xllcenter`,
+/// `yllcorner` or `yllcenter`, `cellsize`, optional `NODATA_value`, then the rows from the
+/// north. Sizes are checked before anything is allocated.
+pub fn read_ascii_grid(path: &Path) -> Result<AsciiGrid, DemError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| DemError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    parse_ascii_grid(&text, &name)
+}
+
+/// [`read_ascii_grid`] on text; `name` names it in errors.
+pub fn parse_ascii_grid(text: &str, name: &str) -> Result<AsciiGrid, DemError> {
+    let fail = |line: usize, reason: String| DemError::Georeference {
+        path: format!("{name}:{line}"),
+        reason,
+    };
+    let mut lines = text.lines().enumerate().peekable();
+    let (mut ncols, mut nrows, mut cell, mut nodata) = (None, None, None, None);
+    let (mut x, mut y, mut x_is_center, mut y_is_center) = (None, None, false, false);
+    while let Some((i, line)) = lines.peek().copied() {
+        let mut parts = line.split_whitespace();
+        let Some(key) = parts.next() else {
+            lines.next();
+            continue;
+        };
+        if key.parse::<f64>().is_ok() {
+            break;
+        }
+        let value = parts
+            .next()
+            .ok_or_else(|| fail(i + 1, format!("header `{key}` has no value")))?;
+        let num: f64 = value
+            .parse()
+            .map_err(|_| fail(i + 1, format!("header `{key}`: `{value}` is not a number")))?;
+        match key.to_ascii_lowercase().as_str() {
+            "ncols" => ncols = Some(num),
+            "nrows" => nrows = Some(num),
+            "cellsize" => cell = Some(num),
+            "nodata_value" => nodata = Some(num),
+            "xllcorner" => x = Some(num),
+            "xllcenter" => {
+                x = Some(num);
+                x_is_center = true;
+            }
+            "yllcorner" => y = Some(num),
+            "yllcenter" => {
+                y = Some(num);
+                y_is_center = true;
+            }
+            other => return Err(fail(i + 1, format!("unknown header `{other}`"))),
+        }
+        lines.next();
+    }
+    let count = |v: Option<f64>, key: &str| -> Result<usize, DemError> {
+        match v {
+            Some(n) if n.fract() == 0.0 && (2.0..=1e6).contains(&n) => Ok(n as usize),
+            Some(n) => Err(fail(
+                0,
+                format!("`{key}` {n} is not a whole number from 2 to 1000000"),
+            )),
+            None => Err(fail(0, format!("header `{key}` is missing"))),
+        }
+    };
+    let (cols, rows) = (count(ncols, "ncols")?, count(nrows, "nrows")?);
+    if (cols as u64) * (rows as u64) > MAX_SAMPLES {
+        return Err(fail(
+            0,
+            format!("{cols} x {rows} cells is more than the limit of {MAX_SAMPLES}"),
+        ));
+    }
+    let cell = match cell {
+        Some(c) if c.is_finite() && c > 0.0 => c,
+        _ => {
+            return Err(fail(
+                0,
+                "header `cellsize` is missing or not positive".into(),
+            ))
+        }
+    };
+    let (x, y) = match (x, y) {
+        (Some(x), Some(y)) if x.is_finite() && y.is_finite() => (x, y),
+        _ => {
+            return Err(fail(
+                0,
+                "headers `xllcorner`/`xllcenter` and `yllcorner`/`yllcenter` are needed".into(),
+            ))
+        }
+    };
+    let mut heights = Vec::with_capacity(cols * rows);
+    let mut last_line = 0;
+    for (i, line) in lines {
+        last_line = i + 1;
+        for tok in line.split_whitespace() {
+            let v: f64 = tok
+                .parse()
+                .map_err(|_| fail(i + 1, format!("`{tok}` is not a number")))?;
+            if heights.len() == cols * rows {
+                return Err(fail(
+                    i + 1,
+                    format!("more than the declared {cols} x {rows} values"),
+                ));
+            }
+            let void = nodata.is_some_and(|n| v == n) || !v.is_finite();
+            heights.push(if void { f32::NAN } else { v as f32 });
+        }
+    }
+    if heights.len() != cols * rows {
+        return Err(fail(
+            last_line,
+            format!("{} values for the declared {cols} x {rows}", heights.len()),
+        ));
+    }
+    Ok(AsciiGrid {
+        cols,
+        rows,
+        cell,
+        x_center: if x_is_center { x } else { x + cell / 2.0 },
+        y_center: if y_is_center { y } else { y + cell / 2.0 },
+        heights,
+    })
+}
+
+/// An SRTM tile (`.hgt`): square, big-endian 16-bit heights from the north-west corner, 1
+/// or 3 arc-seconds apart (known from the file size), void -32768; the name (`N47E008.hgt`)
+/// gives the south-west corner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SrtmTile {
+    /// Samples per row and per column (3601 or 1201).
+    pub size: usize,
+    /// Latitude of the south edge, degrees.
+    pub south: f64,
+    /// Longitude of the west edge, degrees.
+    pub west: f64,
+    /// Heights from the north-west corner, row by row, NaN for voids (EGM96 geoid heights).
+    pub heights: Vec<f32>,
+}
+
+impl SrtmTile {
+    /// Bilinear height at (latitude, longitude); `None` outside the tile, NaN over a void.
+    pub fn height(&self, lat: f64, lon: f64) -> Option<f64> {
+        let n = (self.size - 1) as f64;
+        let fx = (lon - self.west) * n;
+        let fy = (self.south + 1.0 - lat) * n;
+        if !(0.0..=n).contains(&fx) || !(0.0..=n).contains(&fy) {
+            return None;
+        }
+        let i = (fx as usize).min(self.size - 2);
+        let j = (fy as usize).min(self.size - 2);
+        let (tx, ty) = (fx - i as f64, fy - j as f64);
+        let at = |i: usize, j: usize| self.heights[j * self.size + i] as f64;
+        let a = at(i, j) + (at(i + 1, j) - at(i, j)) * tx;
+        let b = at(i, j + 1) + (at(i + 1, j + 1) - at(i, j + 1)) * tx;
+        Some(a + (b - a) * ty)
+    }
+
+    /// Spacing of samples, degrees.
+    pub fn step_deg(&self) -> f64 {
+        1.0 / (self.size - 1) as f64
+    }
+}
+
+impl SrtmTile {
+    /// Resamples the tile onto a grid of the local frame covering `x` by `y`, nodes at most
+    /// `spacing` metres apart, through `to_wgs84` (local point -> latitude, longitude). The
+    /// largest difference between the new grid's bilinear surface and the tile's, measured
+    /// at every cell centre, is recorded as `resample_error_m`. `None` if any node falls
+    /// outside the tile.
+    pub fn resample(
+        &self,
+        x: [f64; 2],
+        y: [f64; 2],
+        spacing: f64,
+        to_wgs84: impl Fn([f64; 3]) -> [f64; 3],
+    ) -> Option<DemGrid> {
+        let cols = ((x[1] - x[0]) / spacing).ceil().max(1.0) as usize + 1;
+        let rows = ((y[1] - y[0]) / spacing).ceil().max(1.0) as usize + 1;
+        let dx = (x[1] - x[0]) / (cols - 1) as f64;
+        let dy = (y[1] - y[0]) / (rows - 1) as f64;
+        let sample = |px: f64, py: f64| -> Option<f64> {
+            let g = to_wgs84([px, py, 0.0]);
+            self.height(g[0], g[1])
+        };
+        let mut heights = Vec::with_capacity(cols * rows);
+        for j in 0..rows {
+            for i in 0..cols {
+                heights.push(sample(x[0] + i as f64 * dx, y[0] + j as f64 * dy)? as f32);
+            }
+        }
+        let mut grid = DemGrid {
+            cols,
+            rows,
+            x0: x[0],
+            y0: y[0],
+            dx,
+            dy,
+            heights,
+            resample_error_m: 0.0,
+        };
+        let mut worst: f64 = 0.0;
+        for j in 0..rows - 1 {
+            for i in 0..cols - 1 {
+                let (px, py) = (x[0] + (i as f64 + 0.5) * dx, y[0] + (j as f64 + 0.5) * dy);
+                if let Some(t) = sample(px, py) {
+                    let d = (grid.height(px, py) - t).abs();
+                    if d.is_finite() {
+                        worst = worst.max(d);
+                    }
+                }
+            }
+        }
+        grid.resample_error_m = worst;
+        Some(grid)
+    }
+}
+
+/// Reads an SRTM `.hgt` tile.
+pub fn read_srtm(path: &Path) -> Result<SrtmTile, DemError> {
+    let name = path.display().to_string();
+    let bad = |reason: String| DemError::Georeference {
+        path: name.clone(),
+        reason,
+    };
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .ok_or_else(|| bad("no tile name".into()))?
+        .to_ascii_uppercase();
+    let parse = |s: &str, pos: char, neg: char, max: f64| -> Option<f64> {
+        let sign = match s.chars().next()? {
+            c if c == pos => 1.0,
+            c if c == neg => -1.0,
+            _ => return None,
+        };
+        let v: f64 = s.get(1..)?.parse().ok()?;
+        (v <= max).then_some(sign * v)
+    };
+    let (south, west) = match (
+        stem.get(0..3).and_then(|s| parse(s, 'N', 'S', 90.0)),
+        stem.get(3..7).and_then(|s| parse(s, 'E', 'W', 180.0)),
+    ) {
+        (Some(s), Some(w)) if stem.len() == 7 => (s, w),
+        _ => {
+            return Err(bad(format!(
+                "`{stem}` is not an SRTM tile name like N47E008 (south-west corner)"
+            )))
+        }
+    };
+    let meta = std::fs::metadata(path).map_err(|source| DemError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let size = match meta.len() {
+        n if n == 3601 * 3601 * 2 => 3601,
+        n if n == 1201 * 1201 * 2 => 1201,
+        n => {
+            return Err(bad(format!(
+                "{n} bytes is neither a 1 arc-second (3601 x 3601) nor a 3 arc-second (1201 x 1201) tile"
+            )))
+        }
+    };
+    let bytes = std::fs::read(path).map_err(|source| DemError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    let heights = bytes
+        .chunks_exact(2)
+        .map(|b| match i16::from_be_bytes([b[0], b[1]]) {
+            -32768 => f32::NAN,
+            v => f32::from(v),
+        })
+        .collect();
+    Ok(SrtmTile {
+        size,
+        south,
+        west,
+        heights,
     })
 }

@@ -271,23 +271,18 @@ fn parse_source(
     };
     if let Some(dem) = &mut scenario.terrain.dem {
         let file = base.map_or_else(|| Path::new(&dem.path).to_path_buf(), |b| b.join(&dem.path));
-        let read = match dem_bytes {
-            Some(bytes) => agripath_dem::read_geotiff_bytes(bytes, &dem.path),
-            None => agripath_dem::read_geotiff(&file),
-        };
-        match read {
-            Ok(d) => dem.grid = Some(std::sync::Arc::new(d.to_local(dem.origin))),
-            Err(e) => {
-                let (line, column) = locate(&entries, "terrain.dem.path")
-                    .map(|s| line_col(text, s.start))
-                    .map_or((None, None), |(l, c)| (Some(l), Some(c)));
-                return Err(invalid(vec![Diagnostic {
-                    line,
-                    column,
-                    key: Some("terrain.dem.path".into()),
-                    message: e.to_string(),
-                }]));
-            }
+        let geo = scenario.geo.clone();
+        let space = scenario.space;
+        if let Err(message) = load_dem(dem, &file, dem_bytes, geo, space) {
+            let (line, column) = locate(&entries, "terrain.dem.path")
+                .map(|s| line_col(text, s.start))
+                .map_or((None, None), |(l, c)| (Some(l), Some(c)));
+            return Err(invalid(vec![Diagnostic {
+                line,
+                column,
+                key: Some("terrain.dem.path".into()),
+                message,
+            }]));
         }
     }
     scenario.validate().map_err(|inv| {
@@ -309,6 +304,71 @@ fn parse_source(
         )
     })?;
     Ok(scenario)
+}
+
+/// Reads the DEM a scenario names (GeoTIFF, ESRI ASCII grid or SRTM tile, by extension),
+/// places it in the local frame, fills voids as asked, and attaches it.
+fn load_dem(
+    dem: &mut agripath::DemSpec,
+    file: &Path,
+    bytes: Option<&[u8]>,
+    geo: Option<agripath::geo::GeoSpec>,
+    space: agripath::Space,
+) -> Result<(), String> {
+    let ext = file
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let mut grid = match (bytes, ext.as_str()) {
+        (Some(b), _) => agripath_dem::read_geotiff_bytes(b, &dem.path)
+            .map_err(|e| e.to_string())?
+            .to_local(dem.origin),
+        (None, "tif" | "tiff") => agripath_dem::read_geotiff(file)
+            .map_err(|e| e.to_string())?
+            .to_local(dem.origin),
+        (None, "asc") => agripath_dem::read_ascii_grid(file)
+            .map_err(|e| e.to_string())?
+            .to_local(dem.origin),
+        (None, "hgt") => {
+            let Some(geo) = geo else {
+                return Err(format!(
+                    "{}: an SRTM tile is in latitude and longitude; add a [geo] table (home = [lat, lon, amsl]) to place it",
+                    file.display()
+                ));
+            };
+            if dem.origin.is_some() {
+                return Err("`origin` does not apply to an SRTM tile: [geo] places it".into());
+            }
+            let tile = agripath_dem::read_srtm(file).map_err(|e| e.to_string())?;
+            let step_m = tile.step_deg().to_radians() * 6_371_000.0;
+            let spacing = dem.resample_m.unwrap_or(step_m / 2.0);
+            if !(spacing.is_finite() && spacing >= 1.0) {
+                return Err(format!("resample_m must be at least 1 m, got {spacing}"));
+            }
+            let frame = agripath::geo::GeoFrame::new(geo);
+            tile.resample(space.x, space.y, spacing, |p| frame.to_wgs84(p))
+                .ok_or_else(|| {
+                    format!(
+                        "{}: the planning space reaches outside this tile (latitude {} to {}, longitude {} to {})",
+                        file.display(),
+                        tile.south,
+                        tile.south + 1.0,
+                        tile.west,
+                        tile.west + 1.0
+                    )
+                })?
+        }
+        _ => return Err(format!(
+            "{}: unknown elevation format `.{ext}` (GeoTIFF .tif, ESRI ASCII grid .asc, SRTM .hgt)",
+            file.display()
+        )),
+    };
+    if dem.fill == agripath::VoidFill::Highest {
+        grid.fill_voids_with_highest();
+    }
+    dem.grid = Some(std::sync::Arc::new(grid));
+    Ok(())
 }
 
 /// A key of the document: its path, the span of the key and the span of key plus value.

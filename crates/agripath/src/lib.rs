@@ -71,5 +71,5 @@ pub use plan::{Plan, Planner};
 pub use problem::{Evaluation, Problem};
 pub use scenario::{
     Algorithm, CostKind, CostSpec, DemSpec, Endpoint, MutationMode, PlannerSpec, Scenario, Space,
-    TerrainSpec, ThreatSpec, UavSpec, Weights,
+    TerrainSpec, ThreatSpec, UavSpec, VoidFill, Weights,
 };

@@ -139,9 +139,32 @@ pub struct DemSpec {
     /// south-west node, so the DEM spans `x` from 0 east and `y` from 0 north.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<[f64; 2]>,
+    /// What to do with voids (nodata): `none` refuses a void under the planning space,
+    /// `highest` fills voids with the DEM's highest height.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub fill: VoidFill,
+    /// Node spacing when a geographic DEM (an SRTM tile) is resampled onto the local frame,
+    /// metres; default half the tile's spacing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resample_m: Option<f64>,
     /// The grid as read and placed in the local frame, attached by the loader.
     #[serde(skip)]
     pub grid: Option<std::sync::Arc<crate::world::DemGrid>>,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
+/// See [`DemSpec::fill`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VoidFill {
+    /// Voids under the planning space are an error.
+    #[default]
+    None,
+    /// Voids take the DEM's highest height.
+    Highest,
 }
 
 fn default_grid_m() -> f64 {

@@ -23,6 +23,7 @@ fn dem() -> DemGrid {
         dx: 1.0,
         dy: 1.0,
         heights,
+        resample_error_m: 0.0,
     }
 }
 

@@ -23,6 +23,9 @@ pub struct DemGrid {
     pub dy: f64,
     /// Heights, row by row from the south, NaN for voids.
     pub heights: Vec<f32>,
+    /// How far this grid's bilinear surface may be from the source it was resampled from,
+    /// metres (0 for a grid read as it is); added to the height field's error bound.
+    pub resample_error_m: f64,
 }
 
 impl DemGrid {
@@ -61,6 +64,25 @@ impl DemGrid {
         let a = at(i, j) + (at(i + 1, j) - at(i, j)) * tx;
         let b = at(i, j + 1) + (at(i + 1, j + 1) - at(i, j + 1)) * tx;
         a + (b - a) * ty
+    }
+
+    /// Replaces every void by the highest height of the grid (a cautious fill: nothing is
+    /// planned through a void); returns how many were filled.
+    pub fn fill_voids_with_highest(&mut self) -> usize {
+        let top = self
+            .heights
+            .iter()
+            .copied()
+            .filter(|h| h.is_finite())
+            .fold(f32::MIN, f32::max);
+        let mut n = 0;
+        for h in &mut self.heights {
+            if !h.is_finite() {
+                *h = top;
+                n += 1;
+            }
+        }
+        n
     }
 
     /// Number of void nodes in the cells that cover `x` by `y`.

@@ -239,6 +239,7 @@ impl HeightField {
         let interp = (dx * dx * kxx + dy * dy * kyy) / 8.0;
         let culled = CULL_M * analytic.mountains().len() as f64;
         let rounding = max_abs * f32::EPSILON as f64;
+        let resampling = terrain.dem().map_or(0.0, |d| d.resample_error_m);
         Self {
             x0,
             y0,
@@ -250,7 +251,7 @@ impl HeightField {
             max_fy: (ny - 1) as f64 * (1.0 - f64::EPSILON) - 1e-9,
             tiles_x,
             data: tiled,
-            error_bound: interp + culled + rounding,
+            error_bound: interp + culled + rounding + resampling,
             blocks,
         }
     }
