@@ -160,6 +160,36 @@ pub fn check(planner: &Planner) -> String {
         sc.terrain.base_m,
         world.field.error_bound()
     );
+    if let Some(d) = &sc.terrain.dem {
+        if let Some(g) = &d.grid {
+            let (lo, hi) = g
+                .heights
+                .iter()
+                .filter(|h| h.is_finite())
+                .fold((f32::MAX, f32::MIN), |(a, b), &h| (a.min(h), b.max(h)));
+            let _ = writeln!(
+                s,
+                "dem           {}: {} x {} nodes {:.1} m apart, heights {lo:.1} .. {hi:.1} m, datum {}{}",
+                d.path,
+                g.cols,
+                g.rows,
+                g.dx,
+                d.vertical_datum.as_deref().unwrap_or("not stated"),
+                if g.resample_error_m > 0.0 {
+                    format!(", resampled (measured error {:.2} m)", g.resample_error_m)
+                } else {
+                    String::new()
+                }
+            );
+        }
+    }
+    if let Some(geo) = &sc.geo {
+        let _ = writeln!(
+            s,
+            "geo           home {:.8}, {:.8}, {:.1} m AMSL ({})",
+            geo.home[0], geo.home[1], geo.home[2], geo.vertical_datum
+        );
+    }
     let _ = writeln!(
         s,
         "threats       {} radars, {} keep-out cylinders",

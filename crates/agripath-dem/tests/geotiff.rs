@@ -193,3 +193,42 @@ fn broken_files_are_errors() {
     let e = read_geotiff(&plain).expect_err("no georeferencing");
     assert!(e.to_string().contains("no georeferencing"), "{e}");
 }
+
+/// Thousands of corrupted copies of a valid file: each is read or refused, never a panic.
+#[test]
+fn mutated_files_never_panic() {
+    let dir = tempfile::tempdir().expect("dir");
+    let p = dir.path().join("m.tif");
+    write(
+        &p,
+        16,
+        12,
+        Compression::Lzw,
+        false,
+        Some("-9999"),
+        |c, r| (c * r) as f64,
+        false,
+    );
+    let original = std::fs::read(&p).expect("read");
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let target = dir.path().join("x.tif");
+    let mut refused = 0;
+    for _ in 0..2000 {
+        let mut bytes = original.clone();
+        for _ in 0..1 + next() % 4 {
+            let at = (next() as usize) % bytes.len();
+            bytes[at] = next() as u8;
+        }
+        std::fs::write(&target, &bytes).expect("write");
+        if read_geotiff(&target).is_err() {
+            refused += 1;
+        }
+    }
+    assert!(refused > 0, "some corruptions must be refused");
+}

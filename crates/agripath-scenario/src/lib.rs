@@ -341,6 +341,9 @@ fn load_dem(
                 return Err("`origin` does not apply to an SRTM tile: [geo] places it".into());
             }
             let tile = agripath_dem::read_srtm(file).map_err(|e| e.to_string())?;
+            if dem.vertical_datum.is_none() {
+                dem.vertical_datum = Some("EGM96 (SRTM)".into());
+            }
             let step_m = tile.step_deg().to_radians() * 6_371_000.0;
             let spacing = dem.resample_m.unwrap_or(step_m / 2.0);
             if !(spacing.is_finite() && spacing >= 1.0) {
@@ -359,10 +362,12 @@ fn load_dem(
                     )
                 })?
         }
-        _ => return Err(format!(
+        _ => {
+            return Err(format!(
             "{}: unknown elevation format `.{ext}` (GeoTIFF .tif, ESRI ASCII grid .asc, SRTM .hgt)",
             file.display()
-        )),
+        ))
+        }
     };
     if dem.fill == agripath::VoidFill::Highest {
         grid.fill_voids_with_highest();

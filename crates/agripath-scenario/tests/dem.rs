@@ -95,3 +95,40 @@ fn dem_problems_are_named() {
     .expect("loads back");
     assert_eq!(s, again);
 }
+
+#[test]
+fn thinned_waypoints_clear_the_dem() {
+    let mut s = agripath_scenario::load(&scenario_file()).expect("loads");
+    s.planner.particles = 60;
+    s.planner.iterations = 60;
+    let planner = Planner::new(s).expect("valid");
+    let plan = planner.plan_with(Algorithm::Pso, 1, &mut ());
+    assert!(plan.feasible);
+    let cost = &planner.problem().cost;
+    let terrain = &cost.world.terrain;
+    let sc = planner.scenario();
+    for tol in [5.0, 50.0, 500.0] {
+        let t = agripath::waypoints::thin(
+            cost,
+            &plan.path,
+            sc.planner.sample_spacing_m,
+            agripath::waypoints::ThinSpec {
+                tolerance_m: tol,
+                max_waypoints: 1000,
+            },
+        )
+        .expect("thins");
+        for w in t.points.windows(2) {
+            assert!(agripath::path::pitch_deg(w[0], w[1]) <= sc.uav.max_pitch_deg + 1e-9);
+            for k in 0..=100 {
+                let u = k as f64 / 100.0;
+                let p: Vec<f64> = (0..3).map(|i| w[0][i] + u * (w[1][i] - w[0][i])).collect();
+                let agl = p[2] - terrain.height(p[0], p[1]);
+                assert!(
+                    (sc.uav.min_agl_m..=200.0).contains(&agl),
+                    "tolerance {tol}: {agl} at {p:?}"
+                );
+            }
+        }
+    }
+}

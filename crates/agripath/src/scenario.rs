@@ -143,6 +143,9 @@ pub struct DemSpec {
     /// `highest` fills voids with the DEM's highest height.
     #[serde(default, skip_serializing_if = "is_default")]
     pub fill: VoidFill,
+    /// The vertical datum of the DEM's heights, for the record (SRTM: EGM96).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertical_datum: Option<String>,
     /// Node spacing when a geographic DEM (an SRTM tile) is resampled onto the local frame,
     /// metres; default half the tile's spacing.
     #[serde(default, skip_serializing_if = "Option::is_none")]
