@@ -232,3 +232,44 @@ fn mutated_files_never_panic() {
     }
     assert!(refused > 0, "some corruptions must be refused");
 }
+
+#[test]
+fn model_transformation_georeferencing() {
+    let dir = tempfile::tempdir().expect("dir");
+    let p = dir.path().join("t.tif");
+    let file = std::fs::File::create(&p).expect("create");
+    let mut enc = TiffEncoder::new(file).expect("encoder");
+    let mut img = enc
+        .new_image::<colortype::Gray32Float>(3, 2)
+        .expect("image");
+    // x = 2000 + 4 i, y = 9000 - 8 j (pixel corners), PixelIsArea by default.
+    let m: [f64; 16] = [
+        4.0, 0.0, 0.0, 2000.0, 0.0, -8.0, 0.0, 9000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+    ];
+    img.encoder()
+        .write_tag(Tag::ModelTransformationTag, &m[..])
+        .expect("tag");
+    img.write_data(&[1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0])
+        .expect("data");
+    let d = read_geotiff(&p).expect("reads");
+    assert_eq!((d.dx, d.dy), (4.0, 8.0));
+    assert_eq!((d.x_first, d.y_first), (2002.0, 8996.0));
+    // A rotated transformation is refused.
+    let q = dir.path().join("r.tif");
+    let file = std::fs::File::create(&q).expect("create");
+    let mut enc = TiffEncoder::new(file).expect("encoder");
+    let mut img = enc
+        .new_image::<colortype::Gray32Float>(3, 2)
+        .expect("image");
+    let r: [f64; 16] = [
+        4.0, 1.0, 0.0, 2000.0, 1.0, -8.0, 0.0, 9000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+    ];
+    img.encoder()
+        .write_tag(Tag::ModelTransformationTag, &r[..])
+        .expect("tag");
+    img.write_data(&[0.0f32; 6]).expect("data");
+    assert!(read_geotiff(&q)
+        .expect_err("rotated")
+        .to_string()
+        .contains("rotation"));
+}

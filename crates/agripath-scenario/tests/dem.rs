@@ -132,3 +132,29 @@ fn thinned_waypoints_clear_the_dem() {
         }
     }
 }
+
+#[test]
+fn dem_and_mountains_add_up() {
+    let text = std::fs::read_to_string(scenario_file()).expect("read");
+    let dir = scenario_file().parent().expect("dir").to_path_buf();
+    let plain = agripath_scenario::parse_in(&text, "a.toml", Some(&dir)).expect("loads");
+    let hill = text.replacen(
+        "[geo]",
+        "[[terrain.mountains]]\ncenter = [2600.0, 2000.0]\nheight_m = 40.0\nspread_m = [300.0, 300.0]\n\n[geo]",
+        1,
+    );
+    let with = agripath_scenario::parse_in(&hill, "b.toml", Some(&dir)).expect("loads");
+    let a = Planner::new(plain).expect("valid");
+    let b = Planner::new(with).expect("valid");
+    let (ta, tb) = (
+        &a.problem().cost.world.terrain,
+        &b.problem().cost.world.terrain,
+    );
+    assert!((tb.height(2600.0, 2000.0) - ta.height(2600.0, 2000.0) - 40.0).abs() < 1e-9);
+    assert!((tb.height(500.0, 500.0) - ta.height(500.0, 500.0)).abs() < 1e-6);
+    // The height field the cost model reads agrees within its bound.
+    let fb = &b.problem().cost.world.field;
+    for (x, y) in [(2600.0, 2000.0), (2612.5, 1987.5), (100.0, 4000.0)] {
+        assert!((fb.height(x, y) - tb.height(x, y)).abs() <= fb.error_bound() + 1e-9);
+    }
+}
