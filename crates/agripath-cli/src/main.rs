@@ -226,6 +226,20 @@ fn is_reference(s: &Scenario) -> bool {
     s.cost.model == agripath::CostKind::Spso2021
 }
 
+/// A progress bar on standard error (drawn only on a terminal), or none with `--quiet`.
+fn progress_bar(quiet: bool, len: u64, template: &str) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(len);
+    b.set_style(
+        ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    b
+}
+
 /// Runs `f` on a pool of `threads` workers, or on the default pool.
 fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
     Ok(match threads {
@@ -283,21 +297,12 @@ fn plan(args: PlanArgs) -> Result<()> {
         }
     }
 
-    let iterations = sc.planner.iterations as u64;
-    let bar = if args.common.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(iterations);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} {prefix} [{bar:30}] {pos}/{len} it  best {msg}  {elapsed}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b.set_prefix(sc.planner.algorithm.name());
-        b
-    };
+    let bar = progress_bar(
+        args.common.quiet,
+        sc.planner.iterations as u64,
+        "{spinner} {prefix} [{bar:30}] {pos}/{len} it  best {msg}  {elapsed}",
+    );
+    bar.set_prefix(sc.planner.algorithm.name());
     let mut observer = |s: &agripath::optim::IterationState| {
         bar.set_position(s.iteration as u64);
         bar.set_message(format!("{:.5}", s.best_cost));
@@ -418,20 +423,11 @@ fn compare(args: CompareArgs) -> Result<()> {
         baseline,
         reference,
     };
-    let total = (spec.algorithms.len() * spec.runs) as u64;
-    let bar = if args.common.quiet {
-        ProgressBar::hidden()
-    } else {
-        let b = ProgressBar::new(total);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} compare [{bar:30}] {pos}/{len} runs  {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b
-    };
+    let bar = progress_bar(
+        args.common.quiet,
+        (spec.algorithms.len() * spec.runs) as u64,
+        "{spinner} compare [{bar:30}] {pos}/{len} runs  {elapsed} (eta {eta})",
+    );
     let progress = || bar.inc(1);
     let result = with_threads(args.common.threads, || {
         agripath::compare::compare(study.as_ref(), &spec, &progress)

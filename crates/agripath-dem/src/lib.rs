@@ -160,24 +160,9 @@ fn read_from<R: std::io::Read + std::io::Seek>(
             "{samples} samples per pixel: an elevation model has one"
         )));
     }
-    let scale = dec
-        .find_tag(Tag::ModelPixelScaleTag)
-        .map_err(tiff_err)?
-        .map(|v| v.into_f64_vec())
-        .transpose()
-        .map_err(tiff_err)?;
-    let tie = dec
-        .find_tag(Tag::ModelTiepointTag)
-        .map_err(tiff_err)?
-        .map(|v| v.into_f64_vec())
-        .transpose()
-        .map_err(tiff_err)?;
-    let transform = dec
-        .find_tag(Tag::ModelTransformationTag)
-        .map_err(tiff_err)?
-        .map(|v| v.into_f64_vec())
-        .transpose()
-        .map_err(tiff_err)?;
+    let scale = f64_tag(&mut dec, Tag::ModelPixelScaleTag).map_err(tiff_err)?;
+    let tie = f64_tag(&mut dec, Tag::ModelTiepointTag).map_err(tiff_err)?;
+    let transform = f64_tag(&mut dec, Tag::ModelTransformationTag).map_err(tiff_err)?;
     let keys = dec
         .find_tag(Tag::GeoKeyDirectoryTag)
         .map_err(tiff_err)?
@@ -281,6 +266,14 @@ fn read_from<R: std::io::Read + std::io::Seek>(
         nodata,
         citation,
     })
+}
+
+/// A tag's values as numbers, `None` when the tag is absent.
+fn f64_tag<R: std::io::Read + std::io::Seek>(
+    dec: &mut Decoder<R>,
+    tag: Tag,
+) -> Result<Option<Vec<f64>>, tiff::TiffError> {
+    dec.find_tag(tag)?.map(|v| v.into_f64_vec()).transpose()
 }
 
 /// The inline value of GeoKey `key` in a GeoKeyDirectory.
