@@ -106,7 +106,7 @@ struct PlanArgs {
     /// Also write plan.json, path.csv and history.csv into this folder.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Also export the plan: qgc-plan, wpl, kml, geojson or csv (needs a [geo] table).
+    /// Also export the plan: qgc-plan, wpl, kml, geojson or csv (needs a `[geo]` table).
     #[arg(long, value_enum, requires = "export_file")]
     export: Option<export::Format>,
     /// The file the export goes to.
