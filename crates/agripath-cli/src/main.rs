@@ -3,6 +3,7 @@
 //! Standard output carries the result (a table, or one JSON object with `--format json`);
 //! messages and the progress bar go to standard error. Files are written whole or not at all.
 
+mod batch;
 mod export;
 mod output;
 mod table;
@@ -29,6 +30,8 @@ enum Command {
     Plan(PlanArgs),
     /// Run several algorithms many times at equal budgets and compare them statistically.
     Compare(CompareArgs),
+    /// Run many plans from a JSON Lines file of jobs (shardable, resumable).
+    Batch(batch::BatchArgs),
     /// Write a plan as a mission file for a ground station (QGroundControl, Mission Planner)
     /// or a map.
     Export(export::ExportArgs),
@@ -157,6 +160,7 @@ fn main() -> ExitCode {
         Command::Plan(args) => plan(args),
         Command::Compare(args) => compare(args),
         Command::Export(args) => export::run(args),
+        Command::Batch(args) => batch::run(args),
         Command::Scenario(c) => scenario(c),
     };
     match result {

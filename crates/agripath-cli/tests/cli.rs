@@ -708,3 +708,100 @@ fn plans_and_exports_over_an_srtm_tile() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("outside this tile"), "{}", stderr(&o));
 }
+
+/// Result lines keyed by job id, timings dropped.
+fn results(path: &Path) -> std::collections::BTreeMap<String, String> {
+    std::fs::read_to_string(path)
+        .expect("results")
+        .lines()
+        .map(|l| {
+            let mut v: Value = serde_json::from_str(l).expect("whole JSON line");
+            let id = v["job"].as_str().expect("job id").to_string();
+            strip_times(&mut v);
+            (id, v.to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn batch_shards_add_up_and_resume_skips_finished_jobs() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let jobs: String = (0..6)
+        .map(|i| {
+            let algo = ["pso", "cgpso", "spso", "de"][i % 4];
+            format!(
+                "{{\"id\": \"j{i}\", \"scenario\": \"paper\", \"algorithm\": \"{algo}\", \"seed\": {i}, \"set\": [\"planner.particles=16\", \"planner.iterations=8\"]}}\n"
+            )
+        })
+        .collect();
+    let jobs_file = write(dir.path(), "jobs.jsonl", &jobs);
+    let out = |name: &str| dir.path().join(name);
+    let run = |extra: &[&str]| {
+        let o = agripath(&[&["batch", jobs_file.as_str()][..], extra].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    run(&["-o", out("all.jsonl").to_str().expect("utf-8")]);
+    let all = results(&out("all.jsonl"));
+    assert_eq!(all.len(), 6);
+    run(&[
+        "-o",
+        out("s0.jsonl").to_str().expect("utf-8"),
+        "--shard",
+        "0/3",
+    ]);
+    run(&[
+        "-o",
+        out("s1.jsonl").to_str().expect("utf-8"),
+        "--shard",
+        "1/3",
+    ]);
+    run(&[
+        "-o",
+        out("s2.jsonl").to_str().expect("utf-8"),
+        "--shard",
+        "2/3",
+    ]);
+    let mut merged = results(&out("s0.jsonl"));
+    assert_eq!(merged.len(), 2);
+    merged.extend(results(&out("s1.jsonl")));
+    merged.extend(results(&out("s2.jsonl")));
+    assert_eq!(merged, all, "shards give the same results as one run");
+    // A killed run: keep two whole lines and half of the third, then resume.
+    let text = std::fs::read_to_string(out("all.jsonl")).expect("read");
+    let lines: Vec<&str> = text.lines().collect();
+    let partial = format!(
+        "{}\n{}\n{}",
+        lines[0],
+        lines[1],
+        &lines[2][..lines[2].len() / 2]
+    );
+    std::fs::write(out("part.jsonl"), partial).expect("write");
+    let o = agripath(&[
+        "batch",
+        &jobs_file,
+        "-o",
+        out("part.jsonl").to_str().expect("utf-8"),
+        "--resume",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("4 jobs run, 2 already done"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(results(&out("part.jsonl")), all);
+    // A broken line: its number in the message, nothing written.
+    let broken = jobs.replacen("\"seed\": 3", "\"seed\": \"three\"", 1);
+    let bad = write(dir.path(), "bad.jsonl", &broken);
+    let o = agripath(&[
+        "batch",
+        &bad,
+        "-o",
+        out("bad-results.jsonl").to_str().expect("utf-8"),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("bad.jsonl:4"), "{}", stderr(&o));
+    assert!(!out("bad-results.jsonl").exists());
+    let o = agripath(&["batch", &jobs_file, "--shard", "3/3"]);
+    assert!(!o.status.success());
+}
