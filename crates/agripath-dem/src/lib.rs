@@ -5,6 +5,7 @@
 //! the local frame.
 
 #![warn(missing_docs)]
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 use std::fs::File;
 use std::io::BufReader;
@@ -339,8 +340,13 @@ pub fn read_ascii_grid(path: &Path) -> Result<AsciiGrid, DemError> {
 
 /// [`read_ascii_grid`] on text; `name` names it in errors.
 pub fn parse_ascii_grid(text: &str, name: &str) -> Result<AsciiGrid, DemError> {
+    // Line 0 stands for "the header as a whole".
     let fail = |line: usize, reason: String| DemError::Georeference {
-        path: format!("{name}:{line}"),
+        path: if line == 0 {
+            name.to_string()
+        } else {
+            format!("{name}:{line}")
+        },
         reason,
     };
     let mut lines = text.lines().enumerate().peekable();
