@@ -5,6 +5,7 @@
 
 mod batch;
 mod export;
+mod figures;
 mod output;
 mod table;
 
@@ -318,6 +319,9 @@ fn plan(args: PlanArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
 
+    if let (Some(dir), Target::Own(p)) = (&args.out, &target) {
+        figures::plan(dir, p, &plan)?;
+    }
     if let (Some(format), Some(file), Target::Own(p)) = (args.export, &args.export_file, &target) {
         export::write(p, &plan.path, plan.feasible, format, &args.mission, file)?;
     }
@@ -387,10 +391,26 @@ fn compare(args: CompareArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    let study: Box<dyn agripath::compare::Study> = if is_reference(&scenario) {
-        Box::new(agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(&name, e))?)
+    enum Study {
+        Own(Box<Planner>),
+        Reference(Box<agripath::spso2021::ReferenceStudy>),
+    }
+    let study = if is_reference(&scenario) {
+        Study::Reference(Box::new(
+            agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(&name, e))?,
+        ))
     } else {
-        Box::new(Planner::new(scenario).map_err(|e| invalid(&name, e))?)
+        Study::Own(Box::new(
+            Planner::new(scenario).map_err(|e| invalid(&name, e))?,
+        ))
+    };
+    let own = match &study {
+        Study::Own(p) => Some(p.as_ref()),
+        Study::Reference(_) => None,
+    };
+    let study: &dyn agripath::compare::Study = match &study {
+        Study::Own(p) => p.as_ref(),
+        Study::Reference(r) => r.as_ref(),
     };
     let settings = study.scenario().planner;
     let budget = args
@@ -434,9 +454,12 @@ fn compare(args: CompareArgs) -> Result<()> {
     );
     let progress = || bar.inc(1);
     let result = with_threads(args.common.threads, || {
-        agripath::compare::compare(study.as_ref(), &spec, &progress)
+        agripath::compare::compare(study, &spec, &progress)
     })?;
     bar.finish_and_clear();
+    if let (Some(dir), Some(p)) = (&args.out, own) {
+        figures::compare(dir, p, &result)?;
+    }
     let json = serde_json::to_string_pretty(&result).context("cannot encode the comparison")?;
     emit(
         args.out.as_deref(),

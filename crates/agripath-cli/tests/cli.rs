@@ -805,3 +805,106 @@ fn batch_shards_add_up_and_resume_skips_finished_jobs() {
     let o = agripath(&["batch", &jobs_file, "--shard", "3/3"]);
     assert!(!o.status.success());
 }
+
+/// Decodes a PNG figure and checks it is the right size and not blank; returns its pixels.
+fn figure(path: &Path) -> image::RgbImage {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8();
+    assert_eq!(img.dimensions(), (1200, 900), "{}", path.display());
+    let mut colours = std::collections::HashSet::new();
+    for p in img.pixels() {
+        colours.insert(p.0);
+    }
+    assert!(
+        colours.len() > 50,
+        "{}: only {} colours",
+        path.display(),
+        colours.len()
+    );
+    let svg = std::fs::read_to_string(path.with_extension("svg")).expect("svg");
+    assert!(
+        svg.contains("<svg") && svg.trim_end().ends_with("</svg>"),
+        "{}",
+        path.display()
+    );
+    img
+}
+
+fn has_colour(img: &image::RgbImage, rgb: [u8; 3]) -> bool {
+    img.pixels().any(|p| p.0 == rgb)
+}
+
+#[test]
+fn plan_and_compare_draw_their_figures() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("plan");
+    let o = agripath(&[
+        "plan",
+        "-q",
+        "--particles",
+        "30",
+        "--iterations",
+        "30",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let track = [220, 20, 60];
+    for name in [
+        "environment",
+        "path-3d",
+        "top-view",
+        "profile",
+        "convergence",
+    ] {
+        let img = figure(&out.join(format!("{name}.png")));
+        if name != "environment" {
+            assert!(
+                has_colour(&img, track) || name == "profile",
+                "{name}: the path's colour is missing"
+            );
+        }
+    }
+    // The environment figure has no path; the profile draws the path in the second colour.
+    assert!(!has_colour(&figure(&out.join("environment.png")), track));
+    assert!(has_colour(&figure(&out.join("profile.png")), [30, 90, 230]));
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains("partial")), "{names:?}");
+
+    let cmp = dir.path().join("cmp");
+    let o = agripath(&[
+        "compare",
+        "-q",
+        "--algos",
+        "pso,cgpso",
+        "--runs",
+        "3",
+        "--particles",
+        "20",
+        "--iterations",
+        "15",
+        "--no-reference",
+        "--out",
+        cmp.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in [
+        "paths-top-view",
+        "paths-3d",
+        "convergence",
+        "cost-boxplot",
+        "length-boxplot",
+    ] {
+        let img = figure(&cmp.join(format!("{name}.png")));
+        // One colour per algorithm: the first two of the palette.
+        assert!(has_colour(&img, track), "{name}: pso's colour missing");
+        assert!(
+            has_colour(&img, [30, 90, 230]),
+            "{name}: cgpso's colour missing"
+        );
+    }
+}

@@ -20,6 +20,8 @@ pub trait Study: Sync {
     fn objective(&self, algorithm: Algorithm) -> &dyn optim::Objective;
     /// Length and feasibility of the path a decision vector of `algorithm` describes.
     fn outcome(&self, algorithm: Algorithm, x: &[f64]) -> (f64, bool);
+    /// The flown path a decision vector of `algorithm` describes.
+    fn path(&self, algorithm: Algorithm, x: &[f64]) -> Vec<crate::path::Point>;
     /// The grid reference plan, where the study has one.
     fn reference(&self, grid: GridSpec) -> Option<GridPlan>;
 }
@@ -37,6 +39,9 @@ impl Study for Planner {
     }
     fn reference(&self, grid: GridSpec) -> Option<GridPlan> {
         Some(Planner::reference(self, grid)).filter(|r| r.found)
+    }
+    fn path(&self, algorithm: Algorithm, x: &[f64]) -> Vec<crate::path::Point> {
+        self.problem_for(algorithm).path(x)
     }
 }
 
@@ -89,6 +94,9 @@ pub struct RunRecord {
     pub history: Vec<f64>,
     /// Evaluations used by the end of each iteration.
     pub evaluations_at: Vec<u64>,
+    /// The best decision vector.
+    #[serde(skip)]
+    pub best_x: Vec<f64>,
 }
 
 /// The rank-sum test of one algorithm's best costs against the baseline's.
@@ -199,6 +207,7 @@ pub fn compare(
                 iterations: r.iterations,
                 history: r.history,
                 evaluations_at: r.evaluations_at,
+                best_x: r.best_x,
             }
         })
         .collect();

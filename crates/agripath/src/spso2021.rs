@@ -436,4 +436,11 @@ impl crate::compare::Study for ReferenceStudy {
     fn reference(&self, _grid: crate::grid::GridSpec) -> Option<crate::grid::GridPlan> {
         None
     }
+    fn path(&self, algorithm: crate::scenario::Algorithm, x: &[f64]) -> Vec<Point> {
+        let p = self.problem_for(algorithm);
+        p.nodes(x)
+            .into_iter()
+            .map(|q| [q[0], q[1], q[2] + p.ground(q[0], q[1])])
+            .collect()
+    }
 }

@@ -1,0 +1,202 @@
+//! Figures for `plan --out` and `compare --out`, written under temporary names and renamed
+//! into place once all are drawn.
+
+use std::path::{Path, PathBuf};
+
+use agripath::compare::{Comparison, Study};
+use agripath::{Plan, Planner};
+use agripath_plot::{Convergence, Track};
+use anyhow::{Context, Result};
+
+/// Draws with `draw(stem)` for each figure name into `dir`, then renames the files.
+fn publish(
+    dir: &Path,
+    names: &[&str],
+    draw: impl Fn(&str, &Path) -> Result<Vec<PathBuf>>,
+) -> Result<Vec<PathBuf>> {
+    let mut drawn = Vec::new();
+    let result = (|| -> Result<()> {
+        for name in names {
+            let stem = dir.join(format!(".partial-{name}"));
+            drawn.extend(draw(name, &stem)?);
+        }
+        Ok(())
+    })();
+    if let Err(e) = result {
+        for f in &drawn {
+            let _ = std::fs::remove_file(f);
+        }
+        return Err(e);
+    }
+    let mut out = Vec::new();
+    for f in drawn {
+        let name = f
+            .file_name()
+            .and_then(|n| n.to_str())
+            .map(|n| n.trim_start_matches(".partial-").to_string())
+            .context("figure name")?;
+        let target = dir.join(name);
+        std::fs::rename(&f, &target)
+            .with_context(|| format!("{}: cannot move into place", target.display()))?;
+        out.push(target);
+    }
+    Ok(out)
+}
+
+/// Figures of one plan: environment, 3D path, top view, profile, convergence.
+pub fn plan(dir: &Path, planner: &Planner, plan: &Plan) -> Result<Vec<PathBuf>> {
+    let sc = planner.scenario();
+    let world = &planner.problem().cost.world;
+    let (start, goal) = (sc.start.position, sc.goal.position);
+    let title = format!("{} — {} (seed {})", sc.name, plan.algorithm, plan.seed);
+    let track = [Track {
+        name: plan.algorithm,
+        path: &plan.path,
+    }];
+    let conv = [Convergence {
+        name: plan.algorithm,
+        points: plan
+            .history
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| ((i + 1) as f64, c, c, c))
+            .collect(),
+    }];
+    publish(
+        dir,
+        &[
+            "environment",
+            "path-3d",
+            "top-view",
+            "profile",
+            "convergence",
+        ],
+        |name, stem| {
+            Ok(match name {
+                "environment" => agripath_plot::view_3d(
+                    stem,
+                    &format!("{}: environment", sc.name),
+                    world,
+                    &sc.space,
+                    start,
+                    goal,
+                    &[],
+                )?,
+                "path-3d" => {
+                    agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &track)?
+                }
+                "top-view" => {
+                    agripath_plot::top_view(stem, &title, world, &sc.space, start, goal, &track)?
+                }
+                "profile" => agripath_plot::profile(
+                    stem,
+                    &format!("{title}: altitude profile"),
+                    world,
+                    &plan.path,
+                    sc.uav.min_agl_m,
+                    sc.uav.max_alt_m,
+                )?,
+                _ => agripath_plot::convergence(stem, &format!("{title}: convergence"), &conv)?,
+            })
+        },
+    )
+}
+
+/// Quantile `q` of sorted values.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let pos = q * (sorted.len() - 1) as f64;
+    let (i, t) = (pos.floor() as usize, pos - pos.floor());
+    let j = (i + 1).min(sorted.len() - 1);
+    sorted[i] + t * (sorted[j] - sorted[i])
+}
+
+/// Figures of a comparison: best path of each algorithm (top view, 3D), convergence
+/// median and interquartile band, box plots of cost and length.
+pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<PathBuf>> {
+    let sc = planner.scenario();
+    let world = &planner.problem().cost.world;
+    let (start, goal) = (sc.start.position, sc.goal.position);
+    let mut best_paths = Vec::new();
+    let mut conv = Vec::new();
+    let mut costs = Vec::new();
+    let mut lengths = Vec::new();
+    for name in &c.order {
+        let Some(alg) = agripath::Algorithm::from_name(name) else {
+            continue;
+        };
+        let runs: Vec<_> = c.records.iter().filter(|r| r.algorithm == *name).collect();
+        if let Some(best) = runs
+            .iter()
+            .min_by(|a, b| a.best_cost.total_cmp(&b.best_cost))
+        {
+            best_paths.push((*name, Study::path(planner, alg, &best.best_x)));
+        }
+        let iters = runs.iter().map(|r| r.history.len()).max().unwrap_or(0);
+        let points = (0..iters)
+            .map(|k| {
+                let mut v: Vec<f64> = runs
+                    .iter()
+                    .filter_map(|r| r.history.get(k).copied())
+                    .collect();
+                v.sort_by(f64::total_cmp);
+                (
+                    (k + 1) as f64,
+                    quantile(&v, 0.25),
+                    quantile(&v, 0.5),
+                    quantile(&v, 0.75),
+                )
+            })
+            .collect();
+        conv.push(Convergence { name, points });
+        costs.push((*name, runs.iter().map(|r| r.best_cost).collect::<Vec<_>>()));
+        lengths.push((
+            *name,
+            runs.iter().map(|r| r.length_m / 1000.0).collect::<Vec<_>>(),
+        ));
+    }
+    let tracks: Vec<Track> = best_paths
+        .iter()
+        .map(|(n, p)| Track { name: n, path: p })
+        .collect();
+    let title = format!("{}: best path of each algorithm ({} runs)", sc.name, c.runs);
+    publish(
+        dir,
+        &[
+            "paths-top-view",
+            "paths-3d",
+            "convergence",
+            "cost-boxplot",
+            "length-boxplot",
+        ],
+        |name, stem| {
+            Ok(match name {
+                "paths-top-view" => {
+                    agripath_plot::top_view(stem, &title, world, &sc.space, start, goal, &tracks)?
+                }
+                "paths-3d" => {
+                    agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &tracks)?
+                }
+                "convergence" => agripath_plot::convergence(
+                    stem,
+                    &format!("{}: median best cost, 25-75 % band", sc.name),
+                    &conv,
+                )?,
+                "cost-boxplot" => agripath_plot::boxplots(
+                    stem,
+                    &format!("{}: best cost over {} runs", sc.name, c.runs),
+                    "best cost",
+                    &costs,
+                )?,
+                _ => agripath_plot::boxplots(
+                    stem,
+                    &format!("{}: path length over {} runs", sc.name, c.runs),
+                    "path length (km)",
+                    &lengths,
+                )?,
+            })
+        },
+    )
+}
