@@ -78,11 +78,7 @@ type Draw<'f> = dyn Fn(&DrawingArea<BitMapBackend, Shift>) -> Result<(), String>
 type DrawSvg<'f> = dyn Fn(&DrawingArea<SVGBackend, Shift>) -> Result<(), String> + 'f;
 
 /// Draws `draw` twice, into `stem.png` and `stem.svg`.
-fn both(
-    stem: &Path,
-    png: &Draw<'_>,
-    svg: &DrawSvg<'_>,
-) -> Result<Vec<PathBuf>, PlotError> {
+fn both(stem: &Path, png: &Draw<'_>, svg: &DrawSvg<'_>) -> Result<Vec<PathBuf>, PlotError> {
     register();
     let png_path = stem.with_extension("png");
     let svg_path = stem.with_extension("svg");
