@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Plans over the real SPSO DEM, exports the plan in every format with `agripath export`,
 # and checks the files with real consumers (pymavlink, an XML parser, a JSON parser).
-# Usage: tests/consumers/run.sh AGRIPATH_BINARY PYTHON
+# Then opens the 3D viewer pages of a plan and a comparison in headless Chromium and checks
+# that they rendered their traces without a script error.
+# Usage: tests/consumers/run.sh AGRIPATH_BINARY PYTHON [CHROMIUM]
 set -euo pipefail
 bin=$1
 python=$2
+chromium=${3:-}
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 scenario=scenarios/spso-christmas-metres.toml
@@ -14,3 +17,27 @@ for f in wpl qgc-plan kml geojson csv; do
 done
 count=$(grep -o '[0-9]* waypoints' "$dir/log.wpl" | cut -d' ' -f1)
 "$python" tests/consumers/check_exports.py "$dir/mission.wpl" "$dir/mission.qgc-plan" "$dir/mission.kml" "$dir/mission.geojson" "$count"
+
+if [ -n "$chromium" ]; then
+  "$bin" plan "$scenario" -q --out "$dir/plan" > /dev/null
+  "$bin" compare -q --algos pso,cgpso,spso --runs 2 --particles 20 --iterations 10 --no-reference --out "$dir/cmp" > /dev/null
+  "$bin" view "$dir/plan/plan.json" --scenario "$scenario" -o "$dir/again.html"
+  pass=0; fail=0
+  # plan: terrain, 6 cylinders, the path, start and goal = 9; compare on paper: terrain,
+  # 2 radars, 3 cylinders, 3 paths, start and goal = 10.
+  for page in "$dir/plan/view.html:9" "$dir/again.html:9" "$dir/cmp/view.html:10"; do
+    file=${page%:*}; want=${page##*:}
+    title=$(timeout 120 "$chromium" --headless --no-sandbox --disable-gpu --use-angle=swiftshader \
+      --enable-unsafe-swiftshader --disable-background-networking --disable-component-update \
+      --disable-sync --no-first-run --disable-quic --user-data-dir="$dir/chromium" \
+      --virtual-time-budget=20000 --dump-dom "file://$file" 2>/dev/null \
+      | grep -o '<title>[^<]*</title>' | head -1)
+    if [ "$title" = "<title>agripath view: $want traces</title>" ]; then
+      pass=$((pass + 1))
+    else
+      fail=$((fail + 1)); echo "FAILED: $file rendered '$title', expected $want traces"
+    fi
+  done
+  echo "viewer: $pass passed, $fail failed"
+  [ "$fail" -eq 0 ]
+fi

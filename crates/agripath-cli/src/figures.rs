@@ -113,27 +113,45 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[i] + t * (sorted[j] - sorted[i])
 }
 
+/// The best run of each algorithm: name, cost, seed and flown path.
+pub fn best_paths(
+    planner: &Planner,
+    c: &Comparison,
+) -> Vec<(&'static str, f64, u64, Vec<agripath::path::Point>)> {
+    c.order
+        .iter()
+        .filter_map(|name| {
+            let alg = agripath::Algorithm::from_name(name)?;
+            let best = c
+                .records
+                .iter()
+                .filter(|r| r.algorithm == *name)
+                .min_by(|a, b| a.best_cost.total_cmp(&b.best_cost))?;
+            Some((
+                *name,
+                best.best_cost,
+                best.seed,
+                Study::path(planner, alg, &best.best_x),
+            ))
+        })
+        .collect()
+}
+
 /// Figures of a comparison: best path of each algorithm (top view, 3D), convergence
 /// median and interquartile band, box plots of cost and length.
 pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<PathBuf>> {
     let sc = planner.scenario();
     let world = &planner.problem().cost.world;
     let (start, goal) = (sc.start.position, sc.goal.position);
-    let mut best_paths = Vec::new();
+    let best_paths: Vec<(&str, Vec<agripath::path::Point>)> = best_paths(planner, c)
+        .into_iter()
+        .map(|(n, _, _, p)| (n, p))
+        .collect();
     let mut conv = Vec::new();
     let mut costs = Vec::new();
     let mut lengths = Vec::new();
     for name in &c.order {
-        let Some(alg) = agripath::Algorithm::from_name(name) else {
-            continue;
-        };
         let runs: Vec<_> = c.records.iter().filter(|r| r.algorithm == *name).collect();
-        if let Some(best) = runs
-            .iter()
-            .min_by(|a, b| a.best_cost.total_cmp(&b.best_cost))
-        {
-            best_paths.push((*name, Study::path(planner, alg, &best.best_x)));
-        }
         let iters = runs.iter().map(|r| r.history.len()).max().unwrap_or(0);
         let points = (0..iters)
             .map(|k| {

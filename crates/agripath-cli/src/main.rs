@@ -8,6 +8,7 @@ mod export;
 mod figures;
 mod output;
 mod table;
+mod view;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -31,6 +32,8 @@ enum Command {
     Plan(PlanArgs),
     /// Run several algorithms many times at equal budgets and compare them statistically.
     Compare(CompareArgs),
+    /// Write an interactive 3D view (one self-contained HTML file) of a plan or a comparison.
+    View(view::ViewArgs),
     /// Run many plans from a JSON Lines file of jobs (shardable, resumable).
     Batch(batch::BatchArgs),
     /// Write a plan as a mission file for a ground station (QGroundControl, Mission Planner)
@@ -162,6 +165,7 @@ fn main() -> ExitCode {
         Command::Compare(args) => compare(args),
         Command::Export(args) => export::run(args),
         Command::Batch(args) => batch::run(args),
+        Command::View(args) => view::run(args),
         Command::Scenario(c) => scenario(c),
     };
     match result {
@@ -321,6 +325,12 @@ fn plan(args: PlanArgs) -> Result<()> {
 
     if let (Some(dir), Target::Own(p)) = (&args.out, &target) {
         figures::plan(dir, p, &plan)?;
+        let shown = [view::Shown {
+            name: plan.algorithm.to_string(),
+            summary: view::summary(&plan),
+            path: plan.path.clone(),
+        }];
+        view::write(&dir.join("view.html"), p, &shown)?;
     }
     if let (Some(format), Some(file), Target::Own(p)) = (args.export, &args.export_file, &target) {
         export::write(p, &plan.path, plan.feasible, format, &args.mission, file)?;
@@ -459,6 +469,29 @@ fn compare(args: CompareArgs) -> Result<()> {
     bar.finish_and_clear();
     if let (Some(dir), Some(p)) = (&args.out, own) {
         figures::compare(dir, p, &result)?;
+        let best = figures::best_paths(p, &result);
+        let json: serde_json::Map<String, serde_json::Value> = best
+            .iter()
+            .map(|(n, c, seed, path)| {
+                (
+                    n.to_string(),
+                    serde_json::json!({"cost": c, "seed": seed, "path": path}),
+                )
+            })
+            .collect();
+        output::write_file(&dir.join("best-paths.json"), &serde_json::to_string(&json)?)?;
+        let shown: Vec<view::Shown> = best
+            .into_iter()
+            .map(|(n, c, seed, path)| view::Shown {
+                name: n.to_string(),
+                summary: format!(
+                    "{n}: best of {} runs, cost {c:.4}, seed {seed}",
+                    result.runs
+                ),
+                path,
+            })
+            .collect();
+        view::write(&dir.join("view.html"), p, &shown)?;
     }
     let json = serde_json::to_string_pretty(&result).context("cannot encode the comparison")?;
     emit(
