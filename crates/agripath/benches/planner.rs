@@ -77,3 +77,67 @@ fn spso_christmas_reference_run(bencher: Bencher) {
     let study = agripath::spso2021::ReferenceStudy::new(s).expect("valid");
     bencher.bench(|| study.plan_with(Algorithm::Spso, 1, &mut ()).cost.total);
 }
+
+/// The paper scenario with `n` extra keep-out cylinders of 20 m spread over the space.
+fn with_cylinders(n: usize) -> Planner {
+    let mut s = agripath_scenario::builtin("paper").expect("built-in scenario");
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    while s.threats.cylinders.len() < 3 + n {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+        let v = ((state >> 3) % 1_000_003) as f64 / 1_000_003.0;
+        let c = agripath::world::Cylinder {
+            center: [20_000.0 * u, 20_000.0 * v],
+            radius_m: 20.0,
+            top_m: None,
+        };
+        if !c.contains(s.start.position) && !c.contains(s.goal.position) {
+            s.threats.cylinders.push(c);
+        }
+    }
+    Planner::new(s).expect("valid")
+}
+
+/// One evaluation of the detour against 1 to 10,000 extra cylinders (spatial index).
+#[divan::bench(args = [1, 10, 100, 1000, 10000])]
+fn scaling_cylinders(bencher: Bencher, n: usize) {
+    let planner = with_cylinders(n);
+    let x = DETOUR.to_vec();
+    let problem = planner.problem();
+    bencher.bench(|| problem.cost(divan::black_box(&x)));
+}
+
+/// One evaluation of the detour sampled from 240 m to 2.4 m apart (about 100 to 10,000
+/// samples).
+#[divan::bench(args = [240.0, 48.0, 24.0, 4.8, 2.4])]
+fn scaling_samples(bencher: Bencher, spacing: f64) {
+    let mut s = agripath_scenario::builtin("paper").expect("built-in scenario");
+    s.planner.sample_spacing_m = spacing;
+    let planner = Planner::new(s).expect("valid");
+    let x = DETOUR.to_vec();
+    let problem = planner.problem();
+    bencher.bench(|| problem.cost(divan::black_box(&x)));
+}
+
+/// One evaluation with 3 to 30 control points (on the straight line).
+#[divan::bench(args = [3, 10, 30])]
+fn scaling_control_points(bencher: Bencher, n: usize) {
+    let mut s = agripath_scenario::builtin("paper").expect("built-in scenario");
+    s.planner.control_points = n;
+    let planner = Planner::new(s).expect("valid");
+    let x = planner.problem().straight_line();
+    let problem = planner.problem();
+    bencher.bench(|| problem.cost(divan::black_box(&x)));
+}
+
+/// A CGPSO run of 20 iterations with 10 to 1,000 particles.
+#[divan::bench(args = [10, 100, 1000], sample_count = 5)]
+fn scaling_particles(bencher: Bencher, n: usize) {
+    let mut s = agripath_scenario::builtin("paper").expect("built-in scenario");
+    s.planner.particles = n;
+    s.planner.iterations = 20;
+    let planner = Planner::new(s).expect("valid");
+    bencher.bench(|| planner.plan_with(Algorithm::Cgpso, 1, &mut ()).cost.total);
+}

@@ -427,7 +427,8 @@ impl CostModel {
                     };
                     match cyl.slice() {
                         Some(ids) => ids.iter().for_each(|&ci| check(ci as usize)),
-                        None => (0..cylinders.len()).for_each(check),
+                        // Many cylinders near the path: only those in the segment's cells.
+                        None => self.world.cylinder_index.near(a, b, check),
                     }
                     along += l;
                 }

@@ -3,10 +3,12 @@
 //! The world knows nothing about optimizers or paths beyond point and segment queries.
 
 mod dem;
+mod index;
 mod terrain;
 mod threat;
 
 pub use dem::DemGrid;
+pub use index::CylinderIndex;
 pub use terrain::{AnalyticTerrain, HeightField, Mountain, Terrain};
 pub use threat::{Cylinder, Radar};
 
@@ -21,6 +23,8 @@ pub struct World {
     pub radars: Vec<Radar>,
     /// Keep-out cylinders.
     pub cylinders: Vec<Cylinder>,
+    /// The cylinders by grid cell, for many-cylinder worlds.
+    pub cylinder_index: CylinderIndex,
 }
 
 impl World {
@@ -37,11 +41,14 @@ impl World {
         segment_m: f64,
     ) -> Self {
         let field = HeightField::from_terrain(&terrain, x, y, grid_m, segment_m);
+        // Cells a few sample spacings wide: a segment touches one or two of them.
+        let cylinder_index = CylinderIndex::new(&cylinders, x, y, (4.0 * segment_m).max(100.0));
         Self {
             terrain,
             field,
             radars,
             cylinders,
+            cylinder_index,
         }
     }
 
