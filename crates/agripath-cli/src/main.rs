@@ -235,6 +235,26 @@ fn is_reference(s: &Scenario) -> bool {
     s.cost.model == agripath::CostKind::Spso2021
 }
 
+/// What a scenario is planned with: agripath's cost model, or the SPSO reference model.
+enum Target {
+    Own(Box<Planner>),
+    Reference(Box<agripath::spso2021::ReferenceStudy>),
+}
+
+impl Target {
+    fn new(name: &str, scenario: Scenario) -> Result<Self> {
+        Ok(if is_reference(&scenario) {
+            Target::Reference(Box::new(
+                agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(name, e))?,
+            ))
+        } else {
+            Target::Own(Box::new(
+                Planner::new(scenario).map_err(|e| invalid(name, e))?,
+            ))
+        })
+    }
+}
+
 /// A progress bar on standard error (drawn only on a terminal), or none with `--quiet`.
 fn progress_bar(quiet: bool, len: u64, template: &str) -> ProgressBar {
     if quiet {
@@ -276,19 +296,7 @@ fn plan(args: PlanArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    enum Target {
-        Own(Box<Planner>),
-        Reference(Box<agripath::spso2021::ReferenceStudy>),
-    }
-    let target = if is_reference(&scenario) {
-        Target::Reference(Box::new(
-            agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(&name, e))?,
-        ))
-    } else {
-        Target::Own(Box::new(
-            Planner::new(scenario).map_err(|e| invalid(&name, e))?,
-        ))
-    };
+    let target = Target::new(&name, scenario)?;
     let sc = match &target {
         Target::Own(p) => p.scenario().clone(),
         Target::Reference(r) => r.scenario().clone(),
@@ -401,26 +409,14 @@ fn compare(args: CompareArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    enum Study {
-        Own(Box<Planner>),
-        Reference(Box<agripath::spso2021::ReferenceStudy>),
-    }
-    let study = if is_reference(&scenario) {
-        Study::Reference(Box::new(
-            agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(&name, e))?,
-        ))
-    } else {
-        Study::Own(Box::new(
-            Planner::new(scenario).map_err(|e| invalid(&name, e))?,
-        ))
+    let target = Target::new(&name, scenario)?;
+    let own = match &target {
+        Target::Own(p) => Some(p.as_ref()),
+        Target::Reference(_) => None,
     };
-    let own = match &study {
-        Study::Own(p) => Some(p.as_ref()),
-        Study::Reference(_) => None,
-    };
-    let study: &dyn agripath::compare::Study = match &study {
-        Study::Own(p) => p.as_ref(),
-        Study::Reference(r) => r.as_ref(),
+    let study: &dyn agripath::compare::Study = match &target {
+        Target::Own(p) => p.as_ref(),
+        Target::Reference(r) => r.as_ref(),
     };
     let settings = study.scenario().planner;
     let budget = args

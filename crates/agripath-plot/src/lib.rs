@@ -154,6 +154,19 @@ fn height_range(world: &World, space: &Space, n: usize) -> (f64, f64) {
     }
 }
 
+/// A closed circle of `n` segments around `center` (metres), in kilometres.
+fn circle_km(center: [f64; 2], radius: f64, n: usize) -> Vec<(f64, f64)> {
+    (0..=n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            (
+                (center[0] + radius * a.cos()) / 1000.0,
+                (center[1] + radius * a.sin()) / 1000.0,
+            )
+        })
+        .collect()
+}
+
 /// Top view: shaded terrain with a height legend, radar ranges, keep-out cylinders, the
 /// tracks, start and goal, in kilometres.
 pub fn top_view(
@@ -209,15 +222,7 @@ pub fn top_view(
             )
             .map_err(e)?;
         for r in &world.radars {
-            let ring: Vec<(f64, f64)> = (0..=96)
-                .map(|k| {
-                    let a = std::f64::consts::TAU * k as f64 / 96.0;
-                    (
-                        km(r.center[0] + r.range_m * a.cos()),
-                        km(r.center[1] + r.range_m * a.sin()),
-                    )
-                })
-                .collect();
+            let ring = circle_km(r.center, r.range_m, 96);
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     ring,
@@ -226,15 +231,7 @@ pub fn top_view(
                 .map_err(e)?;
         }
         for c in &world.cylinders {
-            let ring: Vec<(f64, f64)> = (0..=64)
-                .map(|k| {
-                    let a = std::f64::consts::TAU * k as f64 / 64.0;
-                    (
-                        km(c.center[0] + c.radius_m * a.cos()),
-                        km(c.center[1] + c.radius_m * a.sin()),
-                    )
-                })
-                .collect();
+            let ring = circle_km(c.center, c.radius_m, 64);
             chart
                 .draw_series(std::iter::once(Polygon::new(
                     ring,
