@@ -107,6 +107,21 @@ pub fn check_exportable(s: &Scenario) -> Result<()> {
     Ok(())
 }
 
+/// A mission file rendered in memory, ready to write.
+pub struct Rendered {
+    text: String,
+    summary: String,
+}
+
+impl Rendered {
+    /// Writes the file whole and says what it holds.
+    pub fn write(&self, file: &Path) -> Result<()> {
+        crate::output::write_file(file, &self.text)?;
+        eprintln!("wrote {}: {}", file.display(), self.summary);
+        Ok(())
+    }
+}
+
 /// Thins, checks and writes `path` (the plan's samples) as `format` into `file`.
 pub fn write(
     planner: &Planner,
@@ -116,6 +131,18 @@ pub fn write(
     o: &MissionArgs,
     file: &Path,
 ) -> Result<()> {
+    render(planner, path, feasible, format, o)?.write(file)
+}
+
+/// Thins and checks `path` and renders it as `format`, writing nothing: every way an export
+/// can be refused is met here, before any file of a run is written.
+pub fn render(
+    planner: &Planner,
+    path: &[Point],
+    feasible: bool,
+    format: Format,
+    o: &MissionArgs,
+) -> Result<Rendered> {
     let sc = planner.scenario();
     check_exportable(sc)?;
     if !feasible {
@@ -179,15 +206,15 @@ pub fn write(
         Format::Geojson => agripath_export::geojson(&mission),
         Format::Csv => agripath_export::csv(&mission),
     };
-    crate::output::write_file(file, &text)?;
-    eprintln!(
-        "wrote {}: {} waypoints from {} samples ({} added so that every straight segment keeps the clearance and pitch limits)",
-        file.display(),
-        thinned.points.len(),
-        path.len(),
-        thinned.added_for_safety
-    );
-    Ok(())
+    Ok(Rendered {
+        text,
+        summary: format!(
+            "{} waypoints from {} samples ({} added so that every straight segment keeps the clearance and pitch limits)",
+            thinned.points.len(),
+            path.len(),
+            thinned.added_for_safety
+        ),
+    })
 }
 
 /// `agripath export PLAN.json --to FORMAT -o FILE`.

@@ -331,6 +331,18 @@ fn plan(args: PlanArgs) -> Result<()> {
     })?;
     bar.finish_and_clear();
 
+    // Render the export first: a refused export (infeasible plan, too many waypoints) must
+    // leave no figure, page or file of this run behind.
+    let mission = match (args.export, &target) {
+        (Some(format), Target::Own(p)) => Some(export::render(
+            p,
+            &plan.path,
+            plan.feasible,
+            format,
+            &args.mission,
+        )?),
+        _ => None,
+    };
     if let (Some(dir), Target::Own(p)) = (&args.out, &target) {
         figures::plan(dir, p, &plan)?;
         let shown = [view::Shown {
@@ -340,8 +352,8 @@ fn plan(args: PlanArgs) -> Result<()> {
         }];
         view::write(&dir.join("view.html"), p, &shown)?;
     }
-    if let (Some(format), Some(file), Target::Own(p)) = (args.export, &args.export_file, &target) {
-        export::write(p, &plan.path, plan.feasible, format, &args.mission, file)?;
+    if let (Some(m), Some(file)) = (&mission, &args.export_file) {
+        m.write(file)?;
     }
     let json = serde_json::to_string_pretty(&plan).context("cannot encode the plan as JSON")?;
     emit(

@@ -532,6 +532,30 @@ fn export_needs_an_anchor_and_a_feasible_plan() {
         assert!(stderr(&o).contains("not feasible"), "{}", stderr(&o));
         assert!(!out.exists());
     }
+    // A refused export leaves none of the run's other files behind either.
+    let run_dir = dir.path().join("run");
+    let o = agripath(&[
+        "plan",
+        f,
+        "-q",
+        "--particles",
+        "4",
+        "--iterations",
+        "1",
+        "--out",
+        run_dir.to_str().expect("utf-8"),
+        "--export",
+        "wpl",
+        "--export-file",
+        out.to_str().expect("utf-8"),
+    ]);
+    if !o.status.success() {
+        let left: Vec<_> = std::fs::read_dir(&run_dir)
+            .map(|d| d.collect())
+            .unwrap_or_default();
+        assert!(left.is_empty(), "{left:?}");
+        assert!(!out.exists());
+    }
     // A plan file that is not one.
     std::fs::write(&plan, "{\"scenario\": \"paper\", \"path\": 3}").expect("write");
     let o = agripath(&[
