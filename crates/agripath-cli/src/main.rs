@@ -84,6 +84,10 @@ struct ScenarioArgs {
     /// Largest spacing of path samples, metres.
     #[arg(long)]
     sample_spacing: Option<f64>,
+    /// Wall-clock limit of each run, seconds: no iteration starts after it and the best
+    /// plan found so far is returned, with termination `time_limit`.
+    #[arg(long, value_name = "SECONDS")]
+    time_limit: Option<f64>,
     /// Set any scenario key, e.g. `--set planner.c1=2.0 --set uav.min_agl_m=60`
     /// (repeatable; values are TOML). The Table 1 parameters are `planner.w_max`, `w_min`,
     /// `w0`, `velocity_limit`, `c1`, `c2`, `alpha`.
@@ -210,6 +214,9 @@ fn scenario_from(
     }
     if let Some(s) = args.sample_spacing {
         p.sample_spacing_m = s;
+    }
+    if let Some(t) = args.time_limit {
+        p.time_limit_s = Some(t);
     }
     edit(&mut scenario)?;
     if args.threads == Some(0) {

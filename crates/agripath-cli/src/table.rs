@@ -17,6 +17,13 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         p.scenario, p.algorithm, p.seed
     );
     let _ = writeln!(s, "feasible: {}", if p.feasible { "yes" } else { "NO" });
+    if p.termination == agripath::optim::Termination::TimeLimit {
+        let _ = writeln!(
+            s,
+            "stopped at the time limit after {} of {} iterations: the best plan found so far",
+            p.iterations, scenario.planner.iterations
+        );
+    }
     let _ = writeln!(s);
     let _ = writeln!(s, "cost term     weighted   unweighted  meaning");
     let t = &p.cost_terms;

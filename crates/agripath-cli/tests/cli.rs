@@ -1008,3 +1008,76 @@ fn view_pages_are_self_contained_and_carry_the_scene() {
     ]);
     assert!(!o.status.success());
 }
+
+#[test]
+fn time_limit_returns_the_best_plan_so_far() {
+    let v = plan_json(&["--iterations", "100000", "--time-limit", "0.3", "--quiet"]);
+    assert_eq!(v["termination"], "time_limit");
+    let iterations = v["iterations"].as_u64().expect("iterations");
+    assert!(iterations > 0 && iterations < 100_000, "{iterations}");
+    assert_eq!(
+        v["history"].as_array().map(Vec::len),
+        Some(iterations as usize)
+    );
+    assert!(v["time_s"].as_f64().expect("time_s") < 5.0);
+    let o = agripath(&["plan", "--time-limit=0"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("planner.time_limit_s"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+/// Each file under its final name in `dir` must be whole: it parses as what it claims to be.
+fn assert_whole_files(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries {
+        let path = e.expect("entry").path();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        if name.starts_with('.') {
+            continue; // a temporary name, never a result
+        }
+        let bytes = std::fs::read(&path).expect("readable");
+        match path.extension().and_then(|x| x.to_str()) {
+            Some("json") => {
+                serde_json::from_slice::<Value>(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
+            Some("png") => {
+                image::load_from_memory(&bytes).unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
+            Some("svg") => assert!(bytes.ends_with(b"</svg>\n") || bytes.ends_with(b"</svg>")),
+            Some("html") => assert!(String::from_utf8_lossy(&bytes)
+                .trim_end()
+                .ends_with("</html>")),
+            Some("csv") => assert!(bytes.ends_with(b"\n"), "{name}"),
+            _ => panic!("unexpected file {name}"),
+        }
+    }
+}
+
+#[test]
+fn a_killed_run_leaves_no_partial_file() {
+    let bin = assert_cmd::cargo::cargo_bin("agripath");
+    let tmp = tempfile::tempdir().expect("tempdir");
+    // Kill runs at moments spread over the whole run, the writing of the files included.
+    for (i, delay_ms) in (0..400).step_by(20).enumerate() {
+        let dir = tmp.path().join(format!("run{i}"));
+        let mut child = std::process::Command::new(&bin)
+            .args(["plan", "--iterations", "20", "--quiet", "--out"])
+            .arg(&dir)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("starts");
+        std::thread::sleep(std::time::Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        let _ = child.wait();
+        assert_whole_files(&dir);
+    }
+}

@@ -180,15 +180,11 @@ pub fn compare(
             let seed = spec.base_seed.wrapping_add(run as u64);
             let problem = planner.objective(algorithm);
             let mut opt = optim::build(algorithm, &settings);
-            let limits = RunLimits {
-                iterations: optim::iterations_for_budget(
-                    algorithm,
-                    settings.particles,
-                    spec.budget,
-                ),
-                max_evaluations: Some(spec.budget),
-                convergence_tol: settings.convergence_tol,
-            };
+            let limits = RunLimits::from_spec(
+                &settings,
+                optim::iterations_for_budget(algorithm, settings.particles, spec.budget),
+                Some(spec.budget),
+            );
             let r = optim::run(opt.as_mut(), problem, limits, seed, &mut ());
             let (length_m, feasible) = planner.outcome(algorithm, &r.best_x);
             progress();

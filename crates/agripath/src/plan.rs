@@ -140,11 +140,7 @@ impl Planner {
     pub fn plan_with(&self, algorithm: Algorithm, seed: u64, observer: &mut dyn Observer) -> Plan {
         let spec = &self.scenario.planner;
         let mut opt = optim::build(algorithm, spec);
-        let limits = RunLimits {
-            iterations: spec.iterations,
-            max_evaluations: None,
-            convergence_tol: spec.convergence_tol,
-        };
+        let limits = RunLimits::from_spec(spec, spec.iterations, None);
         let problem = self.problem_for(algorithm);
         let run = optim::run(opt.as_mut(), problem, limits, seed, observer);
         let e = problem.evaluate_full(&run.best_x);

@@ -209,7 +209,12 @@ impl Problem {
     pub fn evaluate_full(&self, x: &[f64]) -> Evaluation {
         let path = self.path(x);
         let mut log = ViolationLog::default();
-        let (breakdown, raw, stats) = self.cost.evaluate(&path, &mut log);
+        let (mut breakdown, mut raw, stats) = self.cost.evaluate(&path, &mut log);
+        if !breakdown.total.is_finite() {
+            // Never reaches an output as NaN: the optimizers saw it as NON_FINITE_COST.
+            breakdown.total = crate::optim::NON_FINITE_COST;
+            raw.infeasible = true;
+        }
         let terrain = &self.cost.world.terrain;
         let mut min_clearance_m = f64::INFINITY;
         let mut max_agl_m = f64::NEG_INFINITY;

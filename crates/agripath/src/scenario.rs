@@ -301,6 +301,10 @@ pub struct PlannerSpec {
     pub sample_spacing_m: f64,
     /// Relative tolerance that defines convergence.
     pub convergence_tol: f64,
+    /// Wall-clock limit of one run, seconds: no iteration starts after it, and the best
+    /// plan found so far is returned with termination `time_limit`. None: no limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_limit_s: Option<f64>,
 }
 
 impl Default for PlannerSpec {
@@ -324,6 +328,7 @@ impl Default for PlannerSpec {
             local_search_sigma: 0.02,
             sample_spacing_m: 50.0,
             convergence_tol: 1e-3,
+            time_limit_s: None,
         }
     }
 }
@@ -647,6 +652,9 @@ impl Scenario {
             );
         }
         c.positive("planner.convergence_tol", p.convergence_tol);
+        if let Some(t) = p.time_limit_s {
+            c.positive("planner.time_limit_s", t);
+        }
 
         let w = &self.weights;
         for (k, v) in [

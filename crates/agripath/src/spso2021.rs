@@ -338,11 +338,7 @@ impl ReferenceStudy {
         let spec = &self.scenario.planner;
         let problem = self.problem_for(algorithm);
         let mut opt = crate::optim::build(algorithm, spec);
-        let limits = crate::optim::RunLimits {
-            iterations: spec.iterations,
-            max_evaluations: None,
-            convergence_tol: spec.convergence_tol,
-        };
+        let limits = crate::optim::RunLimits::from_spec(spec, spec.iterations, None);
         let run = crate::optim::run(opt.as_mut(), problem, limits, seed, observer);
         let nodes = problem.nodes(&run.best_x);
         let t = problem.terms(&nodes);

@@ -70,7 +70,21 @@ pub trait Objective: Sync {
     fn cost(&self, x: &[f64]) -> f64;
 }
 
-/// Counts evaluations and runs batches in parallel.
+/// What a NaN or infinite cost becomes: worse than any infeasible path's cost, and finite,
+/// so that no optimizer ever prefers such a point and no sum or mean overflows.
+pub const NON_FINITE_COST: f64 = 1e300;
+
+/// `cost`, or [`NON_FINITE_COST`] when it is NaN or infinite.
+#[inline(always)]
+pub fn finite_cost(cost: f64) -> f64 {
+    if cost.is_finite() {
+        cost
+    } else {
+        NON_FINITE_COST
+    }
+}
+
+/// Counts evaluations and runs batches in parallel; every cost it hands out is finite.
 pub struct Evaluator<'a> {
     objective: &'a dyn Objective,
     evaluations: u64,
@@ -92,10 +106,10 @@ impl<'a> Evaluator<'a> {
     pub fn evaluations(&self) -> u64 {
         self.evaluations
     }
-    /// Cost of one point.
+    /// Cost of one point; a NaN or infinite cost becomes [`NON_FINITE_COST`].
     pub fn one(&mut self, x: &[f64]) -> f64 {
         self.evaluations += 1;
-        self.objective.cost(x)
+        finite_cost(self.objective.cost(x))
     }
     /// Costs of the points stored one after another in `flat` (each `dim` long), written to
     /// `out`. Runs on the current rayon pool; the results do not depend on its size.
@@ -106,7 +120,7 @@ impl<'a> Evaluator<'a> {
         flat.par_chunks_exact(d)
             .zip(out.par_iter_mut())
             .with_min_len(4)
-            .for_each(|(x, o)| *o = obj.cost(x));
+            .for_each(|(x, o)| *o = finite_cost(obj.cost(x)));
         self.evaluations += out.len() as u64;
     }
 }
@@ -193,6 +207,8 @@ pub enum Termination {
     MaxIterations,
     /// The evaluation budget was spent.
     MaxEvaluations,
+    /// The wall-clock limit passed: the result is the best found so far.
+    TimeLimit,
 }
 
 /// Limits of one run.
@@ -204,6 +220,21 @@ pub struct RunLimits {
     pub max_evaluations: Option<u64>,
     /// Relative tolerance of convergence.
     pub convergence_tol: f64,
+    /// Optional wall-clock limit, seconds: no iteration starts after it.
+    pub time_limit_s: Option<f64>,
+}
+
+impl RunLimits {
+    /// `iterations` iterations under the settings' tolerance and time limit, with an
+    /// optional evaluation budget.
+    pub fn from_spec(spec: &PlannerSpec, iterations: usize, max_evaluations: Option<u64>) -> Self {
+        Self {
+            iterations,
+            max_evaluations,
+            convergence_tol: spec.convergence_tol,
+            time_limit_s: spec.time_limit_s,
+        }
+    }
 }
 
 /// The outcome of one run.
@@ -257,6 +288,13 @@ pub fn run(
     // population before the first): a step that would overrun the budget is not started.
     let mut per_step = eval.evaluations();
     for k in 1..=limits.iterations {
+        if limits
+            .time_limit_s
+            .is_some_and(|t| t0.elapsed().as_secs_f64() >= t)
+        {
+            termination = Termination::TimeLimit;
+            break;
+        }
         if limits
             .max_evaluations
             .is_some_and(|m| eval.evaluations() + per_step > m)
@@ -469,6 +507,7 @@ mod tests {
                 iterations: 200,
                 max_evaluations: None,
                 convergence_tol: 1e-3,
+                time_limit_s: None,
             };
             let r = run(opt.as_mut(), &obj, limits, 7, &mut ());
             assert!(r.best_cost < 1e-3, "{}: {}", alg.name(), r.best_cost);
@@ -489,12 +528,86 @@ mod tests {
             iterations: 50,
             max_evaluations: Some(105),
             convergence_tol: 1e-3,
+            time_limit_s: None,
         };
         let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
         // 10 initial + 9 iterations of 10 = 100; a tenth would reach 110 > 105.
         assert_eq!(r.termination, Termination::MaxEvaluations);
         assert_eq!(r.evaluations, 100);
         assert_eq!(r.iterations, 9);
+    }
+
+    /// A sphere that answers NaN left of 0 and +inf right of 3 in its first coordinate.
+    struct Poisoned(Sphere);
+    impl Objective for Poisoned {
+        fn bounds(&self) -> &Bounds {
+            self.0.bounds()
+        }
+        fn cost(&self, x: &[f64]) -> f64 {
+            if x[0] < 0.0 {
+                f64::NAN
+            } else if x[0] > 3.0 {
+                f64::INFINITY
+            } else {
+                self.0.cost(x)
+            }
+        }
+    }
+
+    #[test]
+    fn non_finite_costs_never_win() {
+        let obj = Poisoned(sphere(4));
+        for alg in Algorithm::ALL {
+            let mut opt = build(alg, &PlannerSpec::default());
+            let limits = RunLimits {
+                iterations: 30,
+                max_evaluations: None,
+                convergence_tol: 1e-3,
+                time_limit_s: None,
+            };
+            let r = run(opt.as_mut(), &obj, limits, 3, &mut ());
+            assert!(r.best_cost.is_finite() && r.best_cost < NON_FINITE_COST);
+            assert!(
+                (0.0..=3.0).contains(&r.best_x[0]),
+                "{}: {:?}",
+                alg.name(),
+                r.best_x
+            );
+            assert!(r.history.iter().all(|c| c.is_finite()));
+        }
+    }
+
+    /// A sphere that takes a millisecond per evaluation.
+    struct Slow(Sphere);
+    impl Objective for Slow {
+        fn bounds(&self) -> &Bounds {
+            self.0.bounds()
+        }
+        fn cost(&self, x: &[f64]) -> f64 {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+            self.0.cost(x)
+        }
+    }
+
+    #[test]
+    fn a_time_limit_returns_the_best_so_far() {
+        let obj = Slow(sphere(3));
+        let spec = PlannerSpec {
+            particles: 10,
+            ..PlannerSpec::default()
+        };
+        let mut opt = build(Algorithm::Pso, &spec);
+        let limits = RunLimits {
+            iterations: 100_000,
+            max_evaluations: None,
+            convergence_tol: 1e-3,
+            time_limit_s: Some(0.05),
+        };
+        let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
+        assert_eq!(r.termination, Termination::TimeLimit);
+        assert!(r.iterations < 100_000);
+        assert_eq!(r.history.len(), r.iterations);
+        assert_eq!(r.best_cost, *r.history.last().unwrap_or(&r.best_cost));
     }
 
     #[test]
@@ -505,6 +618,7 @@ mod tests {
             iterations: 0,
             max_evaluations: None,
             convergence_tol: 1e-3,
+            time_limit_s: None,
         };
         let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
         assert_eq!(r.iterations, 0);
