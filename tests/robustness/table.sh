@@ -50,6 +50,7 @@ bad "absurd particle count" 's/^particles = 100/particles = 1000000000/'
 bad "sample spacing 1 mm" 's/^seed = 1/seed = 1\nsample_spacing_m = 0.001/'
 row "command-line value out of range" plan -q --set planner.c1=-1
 row "unknown algorithm" plan -q --algo warp
+row "negative time limit" plan -q --time-limit=-1
 row "missing scenario file" plan nowhere.toml -q
 head -c 100000 "$dem" > truncated.tif
 printf 'name = "d"\n[space]\nx = [0.0, 100.0]\ny = [0.0, 100.0]\nz = [0.0, 500.0]\n[start]\nposition = [10.0, 10.0, 400.0]\n[goal]\nposition = [90.0, 90.0, 400.0]\n[uav]\nmass_kg = 1.0\ncargo_kg = 0.0\nmax_cargo_kg = 1.0\nmax_path_m = 1000.0\nmin_agl_m = 10.0\nmax_alt_m = 500.0\nmax_pitch_deg = 30.0\n[terrain]\ndem = { path = "DEM" }\n' > dem.template
@@ -69,3 +70,39 @@ printf '| %s | %s | %s | %s |\n' "export of a broken plan file" "$st" "$msg" "$l
 "$bin" plan -q --particles 10 --iterations 3 --format json > p.json 2>/dev/null
 msg=$("$bin" export p.json --to wpl -o m.wpl 2>&1 | head -1); "$bin" export p.json --to wpl -o m.wpl >/dev/null 2>&1; st=$?; left=no; [ -e m.wpl ] && left=yes
 printf '| %s | %s | %s | %s |\n' "export without a [geo] anchor" "$st" "$msg" "$left"
+cat <<'TEXT'
+
+No input above makes the program panic: the library crates deny `unwrap`, `expect` and
+`panic!` outside tests (`clippy::unwrap_used`, `expect_used`, `panic`, checked in CI).
+
+## Random and mutated input (in CI)
+
+Property and mutation tests feed random bytes and random edits of valid files to every
+parser; each input is read into something consistent or refused with the file named,
+never a panic:
+
+| parser | test | what is fed |
+|---|---|---|
+| scenario TOML | `crates/agripath-scenario/tests/hostile.rs` | random text; random edits of the built-in scenario, which must then plan |
+| GeoTIFF | `crates/agripath-dem/tests/geotiff.rs` | 2,000 corrupted copies of a valid LZW file |
+| ESRI ASCII grid | `crates/agripath-dem/tests/hostile.rs` | random text; random edits of a valid grid; headers declaring any size up to 2^64 |
+| SRTM `.hgt` | `crates/agripath-dem/tests/hostile.rs` | random names, random sizes, random samples |
+| batch jobs | `crates/agripath-cli/tests/cli.rs` (`mutated_batch_files_are_run_or_refused`) | 60 random edits of a valid jobs file through the binary: run whole, or exit 1 naming file:line with no results file |
+
+## Fuzzing (longer local runs)
+
+`fuzz/` holds libFuzzer targets for the scenario loader (`scenario_toml`, which also plans
+what it accepts), `geotiff`, `ascii_grid` and `srtm`. `bash fuzz/run.sh TARGET
+SECONDS` builds and runs one on the stable toolchain (coverage instrumentation through stable
+`-C` flags, no sanitizer); with nightly and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run
+TARGET` runs them with AddressSanitizer. Crashes land in `fuzz/artifacts/TARGET/`. CI only
+checks that the targets compile.
+
+## Interrupted runs
+
+Every output is written under a temporary name (`.NAME.partial`) in the target folder and
+renamed into place once whole; a killed run may leave such hidden temporary files, never a
+partial file under a real name. `a_killed_run_leaves_no_partial_file` (CLI tests) kills
+`plan --out` with SIGKILL at 20 moments spread over a run, the writing of its 14 files
+included, and checks that every file under its final name parses.
+TEXT

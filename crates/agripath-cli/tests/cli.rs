@@ -1081,3 +1081,66 @@ fn a_killed_run_leaves_no_partial_file() {
         assert_whole_files(&dir);
     }
 }
+
+/// Random mutations of a valid jobs file: each is run whole or refused with the file and
+/// line named, a non-zero exit and no results file; never a panic.
+#[test]
+fn mutated_batch_files_are_run_or_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let valid = "{\"id\": \"a\", \"scenario\": \"paper\", \"algorithm\": \"pso\", \"seed\": 3, \"set\": [\"planner.particles=6\", \"planner.iterations=2\"]}\n{\"id\": \"b\", \"scenario\": \"paper\", \"seed\": 4, \"set\": [\"planner.particles=6\", \"planner.iterations=2\", \"uav.min_agl_m=40\"]}\n";
+    let alphabet = b"{}[]\":,. 0123456789-abcdefinlprstuxyz=\n\\";
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (mut ran, mut refused) = (0, 0);
+    for case in 0..60 {
+        let mut bytes = valid.as_bytes().to_vec();
+        for _ in 0..1 + next() % 3 {
+            let at = (next() as usize) % bytes.len();
+            let c = alphabet[(next() as usize) % alphabet.len()];
+            match next() % 3 {
+                0 => bytes.insert(at, c),
+                1 => {
+                    bytes.remove(at);
+                }
+                _ => bytes[at] = c,
+            }
+        }
+        let jobs = dir.path().join(format!("jobs{case}.jsonl"));
+        std::fs::write(&jobs, &bytes).expect("write");
+        let out = dir.path().join(format!("out{case}.jsonl"));
+        let o = agripath(&[
+            "batch",
+            jobs.to_str().expect("utf-8"),
+            "-o",
+            out.to_str().expect("utf-8"),
+        ]);
+        let err = stderr(&o);
+        assert!(!err.contains("panicked"), "case {case}: {err}");
+        if o.status.success() {
+            ran += 1;
+            let text = std::fs::read_to_string(&out).expect("results");
+            for line in text.lines() {
+                let v: Value = serde_json::from_str(line).expect("whole result line");
+                assert!(v["job"].is_string(), "result without its job id");
+            }
+        } else {
+            refused += 1;
+            assert_eq!(o.status.code(), Some(1), "case {case}: {err}");
+            assert!(
+                err.contains(&format!("jobs{case}.jsonl:")),
+                "case {case} names the file and line: {err}"
+            );
+            assert!(
+                !out.exists(),
+                "case {case}: refused but wrote {}",
+                out.display()
+            );
+        }
+    }
+    assert!(ran > 0 && refused > 0, "ran {ran}, refused {refused}");
+}

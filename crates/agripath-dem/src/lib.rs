@@ -551,18 +551,50 @@ impl SrtmTile {
     }
 }
 
-/// Reads an SRTM `.hgt` tile.
+/// Reads an SRTM `.hgt` tile; the tile's corner comes from its file name.
 pub fn read_srtm(path: &Path) -> Result<SrtmTile, DemError> {
     let name = path.display().to_string();
-    let bad = |reason: String| DemError::Georeference {
-        path: name.clone(),
-        reason,
-    };
     let stem = path
         .file_stem()
         .and_then(|s| s.to_str())
-        .ok_or_else(|| bad("no tile name".into()))?
-        .to_ascii_uppercase();
+        .ok_or_else(|| DemError::Georeference {
+            path: name.clone(),
+            reason: "no tile name".into(),
+        })?;
+    // The size decides the resolution: refuse a wrong size before reading the file.
+    let meta = std::fs::metadata(path).map_err(|source| DemError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    srtm_size(meta.len(), &name)?;
+    let bytes = std::fs::read(path).map_err(|source| DemError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    parse_srtm(&bytes, stem, &name)
+}
+
+/// Tile side (3601 or 1201) of an `.hgt` file of `len` bytes.
+fn srtm_size(len: u64, name: &str) -> Result<usize, DemError> {
+    match len {
+        n if n == 3601 * 3601 * 2 => Ok(3601),
+        n if n == 1201 * 1201 * 2 => Ok(1201),
+        n => Err(DemError::Georeference {
+            path: name.to_string(),
+            reason: format!(
+                "{n} bytes is neither a 1 arc-second (3601 x 3601) nor a 3 arc-second (1201 x 1201) tile"
+            ),
+        }),
+    }
+}
+
+/// Parses the bytes of an SRTM tile named `stem` (like `N47E008`); `name` is used in errors.
+pub fn parse_srtm(bytes: &[u8], stem: &str, name: &str) -> Result<SrtmTile, DemError> {
+    let bad = |reason: String| DemError::Georeference {
+        path: name.to_string(),
+        reason,
+    };
+    let stem = stem.to_ascii_uppercase();
     let parse = |s: &str, pos: char, neg: char, max: f64| -> Option<f64> {
         let sign = match s.chars().next()? {
             c if c == pos => 1.0,
@@ -583,23 +615,7 @@ pub fn read_srtm(path: &Path) -> Result<SrtmTile, DemError> {
             )))
         }
     };
-    let meta = std::fs::metadata(path).map_err(|source| DemError::Io {
-        path: name.clone(),
-        source,
-    })?;
-    let size = match meta.len() {
-        n if n == 3601 * 3601 * 2 => 3601,
-        n if n == 1201 * 1201 * 2 => 1201,
-        n => {
-            return Err(bad(format!(
-                "{n} bytes is neither a 1 arc-second (3601 x 3601) nor a 3 arc-second (1201 x 1201) tile"
-            )))
-        }
-    };
-    let bytes = std::fs::read(path).map_err(|source| DemError::Io {
-        path: name.clone(),
-        source,
-    })?;
+    let size = srtm_size(bytes.len() as u64, name)?;
     let heights = bytes
         .chunks_exact(2)
         .map(|b| match i16::from_be_bytes([b[0], b[1]]) {

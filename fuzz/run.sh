@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Fuzzes one of agripath's parsers with libFuzzer on the stable toolchain (no cargo-fuzz or
+# nightly needed): coverage instrumentation through stable -C flags, no sanitizer.
+#
+#   bash fuzz/run.sh TARGET [SECONDS]     TARGET: scenario_toml | geotiff | ascii_grid | srtm
+#
+# With a nightly toolchain and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run TARGET` runs the
+# same targets with AddressSanitizer. Crashes are written to fuzz/artifacts/TARGET/.
+set -euo pipefail
+target=${1:?usage: fuzz/run.sh TARGET [SECONDS]}
+seconds=${2:-60}
+here=$(cd "$(dirname "$0")" && pwd)
+triple=$(rustc -vV | sed -n 's/^host: //p')
+export RUSTFLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
+ -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
+ -Cllvm-args=-sanitizer-coverage-trace-compares -Cdebug-assertions"
+# An explicit --target keeps the instrumentation out of build scripts.
+cargo build --release --manifest-path "$here/Cargo.toml" --target "$triple" --bin "$target"
+corpus="$here/corpus/$target"
+mkdir -p "$corpus" "$here/artifacts/$target"
+case "$target" in
+  scenario_toml) cp "$here/../crates/agripath-scenario/scenarios/"*.toml "$corpus/" ;;
+  geotiff) cp "$here/../data/spso-christmas/ChrismasTerrain.tif" "$corpus/" ;;
+  ascii_grid) printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 -9999 6\n' > "$corpus/a.asc" ;;
+  srtm) ;;
+  *) echo "unknown target $target" >&2; exit 2 ;;
+esac
+max_len=8192
+[ "$target" = srtm ] && max_len=2884410
+"$here/target/$triple/release/$target" -max_total_time="$seconds" -max_len="$max_len" \
+  -rss_limit_mb=4096 -artifact_prefix="$here/artifacts/$target/" "$corpus"
