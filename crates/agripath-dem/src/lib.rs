@@ -94,12 +94,15 @@ impl GeoTiffDem {
     /// The grid in the local frame whose origin is the projected point `origin` (default:
     /// the south-west node), rows reordered south to north.
     pub fn to_local(&self, origin: Option<[f64; 2]>) -> DemGrid {
+        self.clone().into_local(origin)
+    }
+
+    /// [`GeoTiffDem::to_local`] without a copy: the rows are flipped in place.
+    pub fn into_local(self, origin: Option<[f64; 2]>) -> DemGrid {
         let sw = self.south_west();
         let o = origin.unwrap_or(sw);
-        let mut heights = Vec::with_capacity(self.heights.len());
-        for r in (0..self.rows).rev() {
-            heights.extend_from_slice(&self.heights[r * self.cols..(r + 1) * self.cols]);
-        }
+        let mut heights = self.heights;
+        flip_rows(&mut heights, self.cols, self.rows);
         DemGrid {
             cols: self.cols,
             rows: self.rows,
@@ -110,6 +113,14 @@ impl GeoTiffDem {
             heights,
             resample_error_m: 0.0,
         }
+    }
+}
+
+/// Reverses the order of the `rows` rows of `cols` values in `v`, in place.
+fn flip_rows(v: &mut [f32], cols: usize, rows: usize) {
+    for r in 0..rows / 2 {
+        let (top, bottom) = v.split_at_mut((rows - 1 - r) * cols);
+        top[r * cols..(r + 1) * cols].swap_with_slice(&mut bottom[..cols]);
     }
 }
 
@@ -311,11 +322,14 @@ impl AsciiGrid {
     /// The grid in the local frame whose origin is the projected point `origin` (default:
     /// the centre of the bottom-left cell).
     pub fn to_local(&self, origin: Option<[f64; 2]>) -> DemGrid {
+        self.clone().into_local(origin)
+    }
+
+    /// [`AsciiGrid::to_local`] without a copy: the rows are flipped in place.
+    pub fn into_local(self, origin: Option<[f64; 2]>) -> DemGrid {
         let o = origin.unwrap_or([self.x_center, self.y_center]);
-        let mut heights = Vec::with_capacity(self.heights.len());
-        for r in (0..self.rows).rev() {
-            heights.extend_from_slice(&self.heights[r * self.cols..(r + 1) * self.cols]);
-        }
+        let mut heights = self.heights;
+        flip_rows(&mut heights, self.cols, self.rows);
         DemGrid {
             cols: self.cols,
             rows: self.rows,

@@ -327,13 +327,13 @@ fn load_dem(
     let mut grid = match (bytes, ext.as_str()) {
         (Some(b), _) => agripath_dem::read_geotiff_bytes(b, &dem.path)
             .map_err(|e| e.to_string())?
-            .to_local(dem.origin),
+            .into_local(dem.origin),
         (None, "tif" | "tiff") => agripath_dem::read_geotiff(file)
             .map_err(|e| e.to_string())?
-            .to_local(dem.origin),
+            .into_local(dem.origin),
         (None, "asc") => agripath_dem::read_ascii_grid(file)
             .map_err(|e| e.to_string())?
-            .to_local(dem.origin),
+            .into_local(dem.origin),
         (None, "hgt") => {
             let Some(geo) = geo else {
                 return Err(format!(

@@ -105,6 +105,11 @@ impl Terrain {
         self.dem.as_deref()
     }
 
+    /// The shared handle of the elevation model, if any.
+    pub fn dem_arc(&self) -> Option<&std::sync::Arc<super::DemGrid>> {
+        self.dem.as_ref()
+    }
+
     /// Exact terrain height at (x, y): eq. 8 plus the DEM's bilinear height.
     pub fn height(&self, x: f64, y: f64) -> f64 {
         self.analytic.height(x, y) + self.dem.as_ref().map_or(0.0, |d| d.height(x, y))
@@ -142,12 +147,24 @@ pub struct HeightField {
     /// `n - 1 - tiny`, so that `floor` never lands on the last node.
     max_fx: f64,
     max_fy: f64,
-    tiles_x: usize,
-    data: Vec<f32>,
+    nodes: Nodes,
     error_bound: f64,
     /// For DEM terrain: highest and lowest node of each block, to bound the terrain under a
     /// segment (bilinear interpolation stays within its cell's corners).
     blocks: Option<Blocks>,
+}
+
+/// Where a [`HeightField`] keeps its node heights.
+#[derive(Debug, Clone)]
+enum Nodes {
+    /// Its own tiles (mountains, or a DEM with voids, mixed in).
+    Tiled { tiles_x: usize, data: Vec<f32> },
+    /// The elevation model's own rows, shared rather than copied: a DEM with no voids and no
+    /// mountains is its own height field (plus the base elevation).
+    Dem {
+        grid: std::sync::Arc<super::DemGrid>,
+        base: f64,
+    },
 }
 
 /// Per-block extremes of the node heights, blocks of `size` x `size` cells.
@@ -182,56 +199,82 @@ impl HeightField {
                 (x[0], y[0], dx, dy, nx, ny)
             }
         };
-        let mut mixed = vec![0.0f64; nx * ny];
-        for m in analytic.mountains() {
-            // Cells where this mountain contributes at least CULL_M.
-            let ratio = m.height_m.abs() / CULL_M;
-            if ratio <= 1.0 {
-                continue;
-            }
-            let reach = ratio.ln().sqrt();
-            let (ix0, ix1) = index_range(m.center[0], reach * m.spread_m[0], x0, dx, nx);
-            let (iy0, iy1) = index_range(m.center[1], reach * m.spread_m[1], y0, dy, ny);
-            for iy in iy0..=iy1 {
-                let py = y0 + iy as f64 * dy;
-                let row = &mut mixed[iy * nx..(iy + 1) * nx];
-                for (ix, cell) in row.iter_mut().enumerate().take(ix1 + 1).skip(ix0) {
-                    *cell += m.height(x0 + ix as f64 * dx, py);
+        // Node index ranges where each mountain contributes at least CULL_M.
+        let ranges: Vec<(&Mountain, (usize, usize), (usize, usize))> = analytic
+            .mountains()
+            .iter()
+            .filter_map(|m| {
+                let ratio = m.height_m.abs() / CULL_M;
+                if ratio <= 1.0 {
+                    return None;
                 }
-            }
-        }
-        // Voids outside the planning space (validation refuses them inside) count as the
-        // highest ground, so that nothing is ever planned through them.
-        let dem_top = terrain.dem().map_or(0.0, |d| {
-            d.heights
+                let reach = ratio.ln().sqrt();
+                let xs = index_range(m.center[0], reach * m.spread_m[0], x0, dx, nx);
+                let ys = index_range(m.center[1], reach * m.spread_m[1], y0, dy, ny);
+                Some((m, xs, ys))
+            })
+            .collect();
+        let base = analytic.base();
+        let block_size = (segment_m / dx.min(dy)).ceil().max(1.0) as usize;
+        let shared = terrain
+            .dem_arc()
+            .filter(|d| ranges.is_empty() && d.heights.iter().all(|h| h.is_finite()));
+        let mut max_abs: f64 = base.abs();
+        let (nodes, blocks) = if let Some(grid) = shared {
+            let top = grid
+                .heights
                 .iter()
-                .filter(|h| h.is_finite())
-                .fold(f32::MIN, |a, &b| a.max(b)) as f64
-        });
-        let mut data = vec![0.0f32; nx * ny];
-        let mut max_abs: f64 = analytic.base().abs();
-        for (k, (d, m)) in data.iter_mut().zip(&mixed).enumerate() {
-            let ground = terrain.dem().map_or(0.0, |g| {
-                let h = g.heights[k] as f64;
-                if h.is_finite() {
-                    h
-                } else {
-                    dem_top
-                }
-            });
-            let h = analytic.base() + m + ground;
-            max_abs = max_abs.max(h.abs());
-            *d = h as f32;
-        }
-        let blocks = terrain.dem().map(|_| {
-            Blocks::new(
-                &data,
-                nx,
-                ny,
-                (segment_m / dx.min(dy)).ceil().max(1.0) as usize,
+                .fold(0.0f64, |a, &h| a.max(h.abs() as f64));
+            max_abs = max_abs.max(top + base.abs());
+            let blocks = Blocks::new(|i, j| grid.heights[j * nx + i], nx, ny, block_size);
+            (
+                Nodes::Dem {
+                    grid: grid.clone(),
+                    base,
+                },
+                Some(blocks),
             )
-        });
-        let (tiles_x, tiled) = tile(&data, nx, ny);
+        } else {
+            // Voids outside the planning space (validation refuses them inside) count as
+            // the highest ground, so that nothing is ever planned through them.
+            let dem_top = terrain.dem().map_or(0.0, |d| {
+                d.heights
+                    .iter()
+                    .filter(|h| h.is_finite())
+                    .fold(f32::MIN, |a, &b| a.max(b)) as f64
+            });
+            // Written straight into the tiled layout: no row-major copy of the grid.
+            let (tiles_x, tiled) = tile_with(nx, ny, |ix, iy| {
+                let (px, py) = (x0 + ix as f64 * dx, y0 + iy as f64 * dy);
+                let mut m = 0.0;
+                for &(mt, (ix0, ix1), (iy0, iy1)) in &ranges {
+                    if (ix0..=ix1).contains(&ix) && (iy0..=iy1).contains(&iy) {
+                        m += mt.height(px, py);
+                    }
+                }
+                let ground = terrain.dem().map_or(0.0, |g| {
+                    let h = g.heights[iy * nx + ix] as f64;
+                    if h.is_finite() {
+                        h
+                    } else {
+                        dem_top
+                    }
+                });
+                let h = base + m + ground;
+                max_abs = max_abs.max(h.abs());
+                h as f32
+            });
+            let blocks = terrain
+                .dem()
+                .map(|_| Blocks::new(|i, j| tiled[tiled_index(tiles_x, i, j)], nx, ny, block_size));
+            (
+                Nodes::Tiled {
+                    tiles_x,
+                    data: tiled,
+                },
+                blocks,
+            )
+        };
         // Bilinear interpolation error of the mountains (C2): (dx^2 |f_xx| + dy^2 |f_yy|) / 8,
         // plus culled tails, plus rounding to f32. The DEM's own bilinear surface is the
         // terrain itself, so it adds no error.
@@ -249,8 +292,7 @@ impl HeightField {
             ny,
             max_fx: (nx - 1) as f64 * (1.0 - f64::EPSILON) - 1e-9,
             max_fy: (ny - 1) as f64 * (1.0 - f64::EPSILON) - 1e-9,
-            tiles_x,
-            data: tiled,
+            nodes,
             error_bound: interp + culled + rounding + resampling,
             blocks,
         }
@@ -289,7 +331,12 @@ impl HeightField {
                 hi = hi.max(bl.max[k]);
             }
         }
-        Some((lo as f64, hi as f64))
+        // Shared DEM rows carry no base elevation; tiles have it mixed in.
+        let base = match &self.nodes {
+            Nodes::Dem { base, .. } => *base,
+            Nodes::Tiled { .. } => 0.0,
+        };
+        Some((lo as f64 + base, hi as f64 + base))
     }
 
     /// Bound on the difference from the exact terrain inside the grid, metres.
@@ -313,27 +360,46 @@ impl HeightField {
         let iy = fy as usize;
         let tx = fx - ix as f64;
         let ty = fy - iy as f64;
-        let (cx, cy) = (ix % TILE, iy % TILE);
-        let base = ((iy / TILE) * self.tiles_x + ix / TILE) * TILE_NODES * TILE_NODES;
-        let i = base + cy * TILE_NODES + cx;
-        let Some(row0) = self.data.get(i..i + 2) else {
-            return 0.0;
+        let (z00, z10, z01, z11, offset) = match &self.nodes {
+            Nodes::Tiled { tiles_x, data } => {
+                let (cx, cy) = (ix % TILE, iy % TILE);
+                let base = ((iy / TILE) * tiles_x + ix / TILE) * TILE_NODES * TILE_NODES;
+                let i = base + cy * TILE_NODES + cx;
+                let (Some(row0), Some(row1)) = (
+                    data.get(i..i + 2),
+                    data.get(i + TILE_NODES..i + TILE_NODES + 2),
+                ) else {
+                    return 0.0;
+                };
+                (row0[0], row0[1], row1[0], row1[1], 0.0)
+            }
+            Nodes::Dem { grid, base } => {
+                let i = iy * self.nx + ix;
+                let (Some(row0), Some(row1)) = (
+                    grid.heights.get(i..i + 2),
+                    grid.heights.get(i + self.nx..i + self.nx + 2),
+                ) else {
+                    return 0.0;
+                };
+                (row0[0], row0[1], row1[0], row1[1], *base)
+            }
         };
-        let Some(row1) = self.data.get(i + TILE_NODES..i + TILE_NODES + 2) else {
-            return 0.0;
-        };
-        let (z00, z10) = (row0[0] as f64, row0[1] as f64);
-        let (z01, z11) = (row1[0] as f64, row1[1] as f64);
+        let (z00, z10, z01, z11) = (z00 as f64, z10 as f64, z01 as f64, z11 as f64);
         let a = z00 + (z10 - z00) * tx;
         let b = z01 + (z11 - z01) * tx;
-        a + (b - a) * ty
+        offset + (a + (b - a) * ty)
+    }
+
+    /// Whether the field reads the elevation model's own rows (no copy was made).
+    pub fn shares_dem(&self) -> bool {
+        matches!(self.nodes, Nodes::Dem { .. })
     }
 }
 
 impl Blocks {
     /// Extremes over blocks of `size` x `size` cells; a block includes the nodes on all its
     /// edges, so the cells it covers lie within its extremes.
-    fn new(nodes: &[f32], nx: usize, ny: usize, size: usize) -> Self {
+    fn new(node: impl Fn(usize, usize) -> f32, nx: usize, ny: usize, size: usize) -> Self {
         let cells_x = nx - 1;
         let cells_y = ny - 1;
         let nbx = cells_x.div_ceil(size);
@@ -345,7 +411,7 @@ impl Blocks {
                 let k = bj * nbx + bi;
                 for j in bj * size..=((bj + 1) * size).min(ny - 1) {
                     for i in bi * size..=((bi + 1) * size).min(nx - 1) {
-                        let h = nodes[j * nx + i];
+                        let h = node(i, j);
                         max[k] = max[k].max(h);
                         min[k] = min[k].min(h);
                     }
@@ -362,9 +428,9 @@ impl Blocks {
     }
 }
 
-/// Copies a row-major `nx` x `ny` node grid into overlapping tiles of
-/// `TILE_NODES` x `TILE_NODES` nodes (missing nodes past the edge repeat the edge).
-fn tile(rows: &[f32], nx: usize, ny: usize) -> (usize, Vec<f32>) {
+/// Fills overlapping tiles of `TILE_NODES` x `TILE_NODES` nodes of an `nx` x `ny` grid with
+/// `node(ix, iy)` (nodes past the edge repeat the edge); returns tiles per row and the data.
+fn tile_with(nx: usize, ny: usize, mut node: impl FnMut(usize, usize) -> f32) -> (usize, Vec<f32>) {
     let cells_x = nx - 1;
     let cells_y = ny - 1;
     let tiles_x = cells_x.div_ceil(TILE);
@@ -377,12 +443,28 @@ fn tile(rows: &[f32], nx: usize, ny: usize) -> (usize, Vec<f32>) {
                 let gy = (ty * TILE + j).min(ny - 1);
                 for i in 0..TILE_NODES {
                     let gx = (tx * TILE + i).min(nx - 1);
-                    out[base + j * TILE_NODES + i] = rows[gy * nx + gx];
+                    out[base + j * TILE_NODES + i] = node(gx, gy);
                 }
             }
         }
     }
     (tiles_x, out)
+}
+
+/// Where node `(ix, iy)` lies in the tiled data (in the tile whose cells start there; the
+/// last row and column of nodes lie in the tiles before them).
+fn tiled_index(tiles_x: usize, ix: usize, iy: usize) -> usize {
+    let (tx, cx) = if ix > 0 && ix % TILE == 0 {
+        (ix / TILE - 1, TILE)
+    } else {
+        (ix / TILE, ix % TILE)
+    };
+    let (ty, cy) = if iy > 0 && iy % TILE == 0 {
+        (iy / TILE - 1, TILE)
+    } else {
+        (iy / TILE, iy % TILE)
+    };
+    ((ty * tiles_x + tx) * TILE_NODES + cy) * TILE_NODES + cx
 }
 
 /// Inclusive index range of grid nodes within `reach` of `center`.
@@ -417,6 +499,78 @@ mod tests {
                 },
             ],
         )
+    }
+
+    /// A 70 x 50 node DEM (spacing 10 m x 20 m) of a tilted, rippled surface.
+    fn dem(void: bool) -> std::sync::Arc<crate::world::DemGrid> {
+        let (cols, rows) = (70, 50);
+        let mut heights: Vec<f32> = (0..rows)
+            .flat_map(|j| (0..cols).map(move |i| (i, j)))
+            .map(|(i, j)| (100.0 + 2.0 * i as f64 + 30.0 * (j as f64 * 0.3).sin()) as f32)
+            .collect();
+        if void {
+            heights[3] = f32::NAN;
+        }
+        std::sync::Arc::new(crate::world::DemGrid {
+            cols,
+            rows,
+            x0: -5.0,
+            y0: 7.0,
+            dx: 10.0,
+            dy: 20.0,
+            heights,
+            resample_error_m: 0.0,
+        })
+    }
+
+    #[test]
+    fn a_plain_dem_is_shared_and_a_mixed_one_tiled_alike() {
+        let base = 12.5;
+        let plain = Terrain::new(AnalyticTerrain::new(base, vec![]), Some(dem(false)));
+        let shared = HeightField::from_terrain(&plain, [0.0, 600.0], [10.0, 900.0], 10.0, 50.0);
+        assert!(shared.shares_dem(), "no mountains, no voids: no copy");
+        // A culled (negligible) mountain keeps it shared; a real one forces tiles.
+        let faint = Mountain {
+            center: [300.0, 300.0],
+            height_m: 1e-7,
+            spread_m: [100.0, 100.0],
+        };
+        let t = Terrain::new(AnalyticTerrain::new(base, vec![faint]), Some(dem(false)));
+        assert!(
+            HeightField::from_terrain(&t, [0.0, 600.0], [10.0, 900.0], 10.0, 50.0).shares_dem()
+        );
+        let hill = Mountain {
+            height_m: 1e-3,
+            ..faint
+        };
+        let hilly = Terrain::new(AnalyticTerrain::new(base, vec![hill]), Some(dem(false)));
+        let tiled = HeightField::from_terrain(&hilly, [0.0, 600.0], [10.0, 900.0], 10.0, 50.0);
+        assert!(!tiled.shares_dem());
+        let voided = Terrain::new(AnalyticTerrain::new(base, vec![]), Some(dem(true)));
+        assert!(
+            !HeightField::from_terrain(&voided, [0.0, 600.0], [10.0, 900.0], 10.0, 50.0)
+                .shares_dem()
+        );
+        for k in 0..2000 {
+            let x = -5.0 + (k as f64 * 7.31) % 690.0;
+            let y = 7.0 + (k as f64 * 13.7) % 980.0;
+            // Shared: exactly the terrain; tiled: within its bound of the terrain with the hill.
+            assert!(
+                (shared.height(x, y) - plain.height(x, y)).abs() < 1e-9,
+                "{x} {y}"
+            );
+            assert!((tiled.height(x, y) - hilly.height(x, y)).abs() <= tiled.error_bound());
+            // Segment bounds hold the surface under the segment in both layouts.
+            let (a, b) = ([x, y, 0.0], [x + 25.0, y - 15.0, 0.0]);
+            let (lo, hi) = shared.range_under(a, b).expect("blocks");
+            for t in 0..=8 {
+                let f = t as f64 / 8.0;
+                let h = plain.height(x + 25.0 * f, y - 15.0 * f);
+                if x + 25.0 < 685.0 && y - 15.0 > 7.0 {
+                    assert!(lo - 1e-9 <= h && h <= hi + 1e-9, "{lo} {h} {hi}");
+                }
+            }
+        }
     }
 
     #[test]
