@@ -200,7 +200,7 @@ impl HeightField {
             }
         };
         // Node index ranges where each mountain contributes at least CULL_M.
-        let ranges: Vec<(&Mountain, (usize, usize), (usize, usize))> = analytic
+        let ranges: Vec<(&Mountain, NodeRange, NodeRange)> = analytic
             .mountains()
             .iter()
             .filter_map(|m| {
@@ -466,6 +466,9 @@ fn tiled_index(tiles_x: usize, ix: usize, iy: usize) -> usize {
     };
     ((ty * tiles_x + tx) * TILE_NODES + cy) * TILE_NODES + cx
 }
+
+/// Inclusive range of node indices along one axis.
+type NodeRange = (usize, usize);
 
 /// Inclusive index range of grid nodes within `reach` of `center`.
 fn index_range(center: f64, reach: f64, origin: f64, step: f64, n: usize) -> (usize, usize) {
