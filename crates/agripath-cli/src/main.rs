@@ -39,20 +39,37 @@ enum Command {
     /// Write a plan as a mission file for a ground station (QGroundControl, Mission Planner)
     /// or a map.
     Export(export::ExportArgs),
+    /// Score given decision vectors (control points) with the scenario's cost model, every
+    /// term reported: for checking another implementation against this one.
+    Evaluate(EvaluateArgs),
     /// Inspect scenarios.
     #[command(subcommand)]
     Scenario(ScenarioCommand),
+}
+
+#[derive(clap::Args)]
+struct EvaluateArgs {
+    #[command(flatten)]
+    common: ScenarioArgs,
+    /// JSON file holding an array of decision vectors: each `3 x control_points` numbers,
+    /// the control points' x, y, z one after another.
+    #[arg(long)]
+    vectors: PathBuf,
 }
 
 #[derive(Subcommand)]
 enum ScenarioCommand {
     /// List the built-in scenarios.
     List,
-    /// Print a built-in scenario as a TOML file that loads back to the same scenario.
+    /// Print a built-in scenario as a TOML file that loads back to the same scenario, or
+    /// any scenario with every default filled in as JSON (`--format json`).
     Show {
-        /// Built-in scenario name.
+        /// Built-in scenario name (or, with `--format json`, a scenario file).
         #[arg(default_value = "paper")]
         name: String,
+        /// `table` prints the built-in's TOML text; `json` the resolved scenario.
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
     },
     /// Validate a scenario file (or built-in name) and summarise it.
     Check {
@@ -170,6 +187,7 @@ fn main() -> ExitCode {
         Command::Export(args) => export::run(args),
         Command::Batch(args) => batch::run(args),
         Command::View(args) => view::run(args),
+        Command::Evaluate(args) => evaluate(args),
         Command::Scenario(c) => scenario(c),
     };
     match result {
@@ -182,6 +200,48 @@ fn main() -> ExitCode {
 }
 
 /// Loads a scenario file or built-in, with the file's errors rendered for people.
+/// `agripath evaluate`: the full evaluation of each given decision vector, as JSON.
+fn evaluate(args: EvaluateArgs) -> Result<()> {
+    let name = args
+        .common
+        .scenario
+        .clone()
+        .unwrap_or_else(|| "paper".into());
+    let scenario = scenario_from(&args.common, |_| Ok(()))?;
+    if is_reference(&scenario) {
+        bail!("{name}: `evaluate` scores agripath's cost model; this scenario uses `spso2021`");
+    }
+    let planner = Planner::new(scenario).map_err(|e| invalid(&name, e))?;
+    let shown = args.vectors.display();
+    let text = std::fs::read_to_string(&args.vectors)
+        .with_context(|| format!("{shown}: cannot read the vectors"))?;
+    let vectors: Vec<Vec<f64>> = serde_json::from_str(&text)
+        .with_context(|| format!("{shown}: not a JSON array of arrays of numbers"))?;
+    let problem = planner.problem();
+    let dim = 3 * planner.scenario().planner.control_points;
+    let mut out = Vec::with_capacity(vectors.len());
+    for (i, x) in vectors.iter().enumerate() {
+        if x.len() != dim || x.iter().any(|v| !v.is_finite()) {
+            bail!(
+                "{shown}: vector {i}: needs {dim} finite numbers (3 x planner.control_points), got {}",
+                x.len()
+            );
+        }
+        let e = problem.evaluate_full(x);
+        out.push(serde_json::json!({
+            "cost": e.breakdown,
+            "cost_terms": e.raw,
+            "feasible": !e.raw.infeasible,
+            "length_m": e.stats.length_m,
+            "samples": e.path.len(),
+            "min_clearance_bound_m": e.stats.min_clearance_bound_m,
+            "violations": e.violations.len(),
+        }));
+    }
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
 fn load(arg: &str) -> Result<Scenario> {
     Ok(agripath_scenario::resolve(arg)?)
 }
@@ -534,7 +594,14 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
                 println!("{name:<16} {desc}");
             }
         }
-        ScenarioCommand::Show { name } => match agripath_scenario::builtin_text(&name) {
+        ScenarioCommand::Show {
+            name,
+            format: Format::Json,
+        } => {
+            let s = load(&name)?;
+            println!("{}", serde_json::to_string_pretty(&s)?);
+        }
+        ScenarioCommand::Show { name, .. } => match agripath_scenario::builtin_text(&name) {
             Some(text) => print!("{text}"),
             None => bail!(
                 "no built-in scenario `{name}` (built-ins: {})",

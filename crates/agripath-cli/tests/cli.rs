@@ -1144,3 +1144,46 @@ fn mutated_batch_files_are_run_or_refused() {
     }
     assert!(ran > 0 && refused > 0, "ran {ran}, refused {refused}");
 }
+
+#[test]
+fn evaluate_scores_given_vectors_like_the_planner() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The best control points of a plan, scored again, give the plan's cost exactly.
+    let plan = plan_json(&["--iterations", "5", "--particles", "20", "--quiet"]);
+    let x: Vec<f64> = plan["control_points"]
+        .as_array()
+        .expect("control points")
+        .iter()
+        .flat_map(|p| {
+            p.as_array()
+                .expect("point")
+                .iter()
+                .map(|v| v.as_f64().expect("number"))
+        })
+        .collect();
+    let vectors = write(
+        dir.path(),
+        "x.json",
+        &serde_json::to_string(&vec![x.clone(), x]).expect("encodes"),
+    );
+    let o = agripath(&["evaluate", "--vectors", &vectors]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v.as_array().map(Vec::len), Some(2));
+    assert_eq!(v[0]["cost"], plan["cost"]);
+    assert_eq!(v[0]["feasible"], plan["feasible"]);
+    // A vector of the wrong length names the file and the vector.
+    let bad = write(dir.path(), "bad.json", "[[1.0, 2.0]]");
+    let o = agripath(&["evaluate", "--vectors", &bad]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("bad.json: vector 0: needs 9"),
+        "{}",
+        stderr(&o)
+    );
+    // The resolved scenario carries every default.
+    let o = agripath(&["scenario", "show", "paper", "--format", "json"]);
+    let s: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(s["weights"]["collision"], 100.0);
+    assert_eq!(s["planner"]["sample_spacing_m"], 50.0);
+}
