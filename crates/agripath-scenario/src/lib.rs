@@ -19,6 +19,9 @@ use std::ops::Range;
 use std::path::Path;
 
 use agripath::Scenario;
+
+mod scan;
+pub use scan::{parse_scan, MAX_DETECTIONS};
 use toml_edit::{ImDocument, Item, Table, Value};
 
 /// One problem found in a scenario file.
@@ -86,25 +89,27 @@ impl fmt::Display for Diagnostic {
     }
 }
 
-/// A built-in scenario: its name, its TOML, and the elevation model it names, embedded.
+/// A built-in scenario: its name, its TOML, and the files it names (elevation model, radar
+/// scans), embedded by the names the TOML uses.
 struct Builtin {
     name: &'static str,
     text: &'static str,
-    dem: Option<&'static [u8]>,
+    files: &'static [(&'static str, &'static [u8])],
 }
 
 const BUILTINS: &[Builtin] = &[
     Builtin {
         name: "paper",
         text: include_str!("../scenarios/paper.toml"),
-        dem: None,
+        files: &[],
     },
     Builtin {
         name: "spso-christmas",
         text: include_str!("../scenarios/spso-christmas.toml"),
-        dem: Some(include_bytes!(
-            "../../../data/spso-christmas/ChrismasTerrain.tif"
-        )),
+        files: &[(
+            "../data/spso-christmas/ChrismasTerrain.tif",
+            include_bytes!("../../../data/spso-christmas/ChrismasTerrain.tif"),
+        )],
     },
 ];
 
@@ -121,7 +126,8 @@ pub fn builtin_text(name: &str) -> Option<&'static str> {
 /// A built-in scenario by name (its elevation model, if any, is embedded in the program).
 pub fn builtin(name: &str) -> Option<Scenario> {
     let b = BUILTINS.iter().find(|b| b.name == name)?;
-    parse_source(b.text, &format!("<built-in {name}>"), None, b.dem).ok()
+    let files = Files::Embedded(b.files);
+    parse_source(b.text, &format!("<built-in {name}>"), &files).ok()
 }
 
 /// Reads and validates a scenario file.
@@ -200,7 +206,7 @@ pub fn apply_overrides(scenario: &Scenario, overrides: &[String]) -> Result<Scen
         table.insert(parts[parts.len() - 1], toml_edit::value(value));
     }
     let text = doc.to_string();
-    parse(&text, "--set").map_err(|e| match e {
+    parse_source(&text, "--set", &Files::Carried(scenario)).map_err(|e| match e {
         LoadError::Invalid { diagnostics, .. } => LoadError::Invalid {
             source_name: "--set".into(),
             diagnostics: diagnostics
@@ -224,16 +230,38 @@ pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
 
 /// [`parse`], reading the files the scenario names relative to `base`.
 pub fn parse_in(text: &str, source_name: &str, base: Option<&Path>) -> Result<Scenario, LoadError> {
-    parse_source(text, source_name, base, None)
+    parse_source(text, source_name, &Files::Disk(base))
 }
 
-/// Parses, reading the DEM from `dem_bytes` when given instead of from its path.
-fn parse_source(
-    text: &str,
-    source_name: &str,
-    base: Option<&Path>,
-    dem_bytes: Option<&[u8]>,
-) -> Result<Scenario, LoadError> {
+/// Where the files a scenario names come from.
+enum Files<'a> {
+    /// Read from disk, relative to this folder (the current one if none).
+    Disk(Option<&'a Path>),
+    /// Embedded in the program, by the names the scenario uses.
+    Embedded(&'static [(&'static str, &'static [u8])]),
+    /// Already read for this scenario: its attachments are carried over (overrides).
+    Carried(&'a Scenario),
+}
+
+impl Files<'_> {
+    /// The bytes of `name`, if embedded.
+    fn embedded(&self, name: &str) -> Option<&'static [u8]> {
+        match self {
+            Files::Embedded(list) => list.iter().find(|(n, _)| *n == name).map(|(_, b)| *b),
+            _ => None,
+        }
+    }
+
+    fn path(&self, name: &str) -> std::path::PathBuf {
+        match self {
+            Files::Disk(Some(b)) => b.join(name),
+            _ => Path::new(name).to_path_buf(),
+        }
+    }
+}
+
+/// Parses and validates, attaching the files the scenario names.
+fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scenario, LoadError> {
     let invalid = |diagnostics| LoadError::Invalid {
         source_name: source_name.to_string(),
         diagnostics,
@@ -273,21 +301,111 @@ fn parse_source(
             }]));
         }
     };
+    let at = |key: &str, message: String| {
+        let (line, column) = locate(&entries, key)
+            .map(|s| line_col(text, s.start))
+            .map_or((None, None), |(l, c)| (Some(l), Some(c)));
+        invalid(vec![Diagnostic {
+            line,
+            column,
+            key: Some(key.to_string()),
+            message,
+        }])
+    };
     if let Some(dem) = &mut scenario.terrain.dem {
-        let file = base.map_or_else(|| Path::new(&dem.path).to_path_buf(), |b| b.join(&dem.path));
-        let geo = scenario.geo.clone();
-        let space = scenario.space;
-        if let Err(message) = load_dem(dem, &file, dem_bytes, geo, space) {
-            let (line, column) = locate(&entries, "terrain.dem.path")
-                .map(|s| line_col(text, s.start))
-                .map_or((None, None), |(l, c)| (Some(l), Some(c)));
-            return Err(invalid(vec![Diagnostic {
-                line,
-                column,
-                key: Some("terrain.dem.path".into()),
-                message,
-            }]));
+        if let Files::Carried(old) = files {
+            let before = old.terrain.dem.as_ref();
+            let same = before.is_some_and(|b| {
+                let mut b = b.clone();
+                b.grid = None;
+                b == agripath::DemSpec {
+                    grid: None,
+                    ..dem.clone()
+                }
+            });
+            if !same {
+                return Err(at(
+                    "terrain.dem",
+                    "the elevation model cannot be changed with --set; edit the scenario file"
+                        .into(),
+                ));
+            }
+            dem.grid = before.and_then(|b| b.grid.clone());
+        } else {
+            let file = files.path(&dem.path);
+            let geo = scenario.geo.clone();
+            let space = scenario.space;
+            let bytes = files.embedded(&dem.path);
+            if let Err(message) = load_dem(dem, &file, bytes, geo, space) {
+                return Err(at("terrain.dem.path", message));
+            }
         }
+    }
+    if let Some(obstacles) = &mut scenario.obstacles {
+        let carried = match files {
+            Files::Carried(old) => old
+                .obstacles
+                .as_ref()
+                .filter(|o| o.scans == obstacles.scans)
+                .and_then(|o| o.detections.clone()),
+            _ => None,
+        };
+        let detections = match carried {
+            Some(d) => d,
+            None => {
+                if matches!(files, Files::Carried(_)) {
+                    return Err(at(
+                        "obstacles.scans",
+                        "the scan files cannot be changed with --set; edit the scenario file"
+                            .into(),
+                    ));
+                }
+                let mut all = Vec::new();
+                for (i, sc) in obstacles.scans.iter().enumerate() {
+                    let key = format!("obstacles.scans[{i}].path");
+                    let bytes = match files.embedded(&sc.path) {
+                        Some(b) => b.to_vec(),
+                        None => std::fs::read(files.path(&sc.path)).map_err(|e| {
+                            at(
+                                &key,
+                                format!("{}: cannot open: {e}", files.path(&sc.path).display()),
+                            )
+                        })?,
+                    };
+                    let text = String::from_utf8(bytes)
+                        .map_err(|_| at(&key, format!("{}: not UTF-8 text", sc.path)))?;
+                    let d = parse_scan(&text, &sc.path, sc.sensor, sc.heading_deg)
+                        .map_err(|m| at(&key, m))?;
+                    all.extend(d);
+                }
+                std::sync::Arc::new(all)
+            }
+        };
+        // The grid is built only from settings that make sense; validation names the rest.
+        let settings = obstacles.settings();
+        let sane = settings.voxel_m.is_finite()
+            && (0.1..=1000.0).contains(&settings.voxel_m)
+            && settings.min_hits >= 1
+            && settings.inflate_m.is_finite()
+            && (0.0..=8.0 * settings.voxel_m).contains(&settings.inflate_m)
+            && settings.min_strength.is_none_or(f64::is_finite);
+        let sp = scenario.space;
+        let space_ok = [sp.x, sp.y, sp.z]
+            .iter()
+            .all(|r| r[0].is_finite() && r[1].is_finite() && r[0] < r[1]);
+        let volume = ((sp.x[1] - sp.x[0]) / settings.voxel_m)
+            * ((sp.y[1] - sp.y[0]) / settings.voxel_m)
+            * ((sp.z[1] - sp.z[0]) / settings.voxel_m);
+        if sane && space_ok && volume <= 1.6e10 {
+            let grid = agripath::world::VoxelGrid::build(
+                &detections,
+                settings,
+                [sp.x[0], sp.y[0], sp.z[0]],
+                [sp.x[1], sp.y[1], sp.z[1]],
+            );
+            obstacles.grid = Some(std::sync::Arc::new(grid));
+        }
+        obstacles.detections = Some(detections);
     }
     scenario.validate().map_err(|inv| {
         invalid(

@@ -22,7 +22,7 @@ pub struct Breakdown {
     pub total: f64,
     /// `w_length * length / straight-line distance`.
     pub length: f64,
-    /// `w_collision *` terrain and cylinder penetration integral.
+    /// `w_collision *` terrain, cylinder and scanned-obstacle penetration integral.
     pub collision: f64,
     /// `w_threat *` radar exposure integral.
     pub threat: f64,
@@ -60,6 +60,8 @@ pub enum ViolationKind {
     TerrainCollision,
     /// Inside a keep-out cylinder.
     CylinderCollision,
+    /// Through an obstacle of the radar scan (or its safety margin).
+    ObstacleCollision,
     /// Above the terrain but closer than the minimum clearance.
     Clearance,
     /// Higher above the terrain than the optional maximum.
@@ -191,6 +193,9 @@ impl ViolationLog {
                     "inside keep-out cylinder {} by",
                     v.object.unwrap_or_default()
                 ),
+                ViolationKind::ObstacleCollision => {
+                    "inside a scanned obstacle (or its margin), depth".to_string()
+                }
                 ViolationKind::Clearance => "short of the minimum clearance by".to_string(),
                 ViolationKind::MaxAgl => "above the maximum height above ground by".to_string(),
                 ViolationKind::Ceiling => "above the ceiling by".to_string(),
@@ -431,6 +436,29 @@ impl CostModel {
                         None => self.world.cylinder_index.near(a, b, check),
                     }
                     along += l;
+                }
+            }
+            // Scanned obstacles, only where the path's box meets theirs.
+            if let Some(g) = &self.world.obstacles {
+                let (glo, ghi) = g.bounds();
+                let meets = (0..3).all(|k| lo[k] <= ghi[k] && hi[k] >= glo[k]);
+                if meets {
+                    let mut along = 0.0;
+                    for (j, (w, l)) in path.windows(2).zip(seg_len.iter()).enumerate() {
+                        let (pen, worst) = g.segment_penetration(w[0], w[1]);
+                        if pen > 0.0 {
+                            t.collision += pen;
+                            sink.record(
+                                ViolationKind::ObstacleCollision,
+                                j,
+                                along,
+                                w[0],
+                                worst,
+                                None,
+                            );
+                        }
+                        along += l;
+                    }
                 }
             }
             if !inside_space {

@@ -92,7 +92,8 @@ impl Problem {
             scenario.space.y,
             scenario.terrain.grid_m,
             scenario.planner.sample_spacing_m,
-        );
+        )
+        .with_obstacles(scenario.obstacles.as_ref().and_then(|o| o.grid.clone()));
         let uav = Uav::from_spec(&scenario.uav);
         let start = scenario.start.position;
         let goal = scenario.goal.position;

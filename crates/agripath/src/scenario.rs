@@ -45,6 +45,153 @@ pub struct Scenario {
     /// Where the local frame sits on the Earth (needed by geographic exports).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub geo: Option<crate::geo::GeoSpec>,
+    /// Obstacles detected by a radar pre-inspection scan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacles: Option<ObstacleSpec>,
+    /// Places the flight must visit between start and goal; none: a single leg.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inspection_points: Vec<InspectionPoint>,
+    /// How a flight over inspection points is ordered and split.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub mission: MissionSpec,
+}
+
+/// Obstacles from radar pre-inspection scans: the detections of every scan binned into one
+/// occupancy grid (see [`crate::world::VoxelGrid`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Voxel edge, metres.
+    #[serde(default = "default_voxel_m")]
+    pub voxel_m: f64,
+    /// Fewest detections that make a voxel occupied (fewer: noise).
+    #[serde(default = "default_min_hits")]
+    pub min_hits: u32,
+    /// Detections weaker than this are dropped (scans with a strength column).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_strength: Option<f64>,
+    /// Safety margin around occupied voxels, metres.
+    #[serde(default = "default_inflate_m")]
+    pub inflate_m: f64,
+    /// The scan files.
+    pub scans: Vec<ScanSpec>,
+    /// Every scan's detections in the local frame, attached by the loader.
+    #[serde(skip)]
+    pub detections: Option<std::sync::Arc<Vec<crate::world::Detection>>>,
+    /// The grid built from the detections, attached by the loader.
+    #[serde(skip)]
+    pub grid: Option<std::sync::Arc<crate::world::VoxelGrid>>,
+}
+
+impl ObstacleSpec {
+    /// The grid settings of this table.
+    pub fn settings(&self) -> crate::world::GridSettings {
+        crate::world::GridSettings {
+            voxel_m: self.voxel_m,
+            min_hits: self.min_hits,
+            min_strength: self.min_strength,
+            inflate_m: self.inflate_m,
+        }
+    }
+}
+
+fn default_voxel_m() -> f64 {
+    5.0
+}
+fn default_min_hits() -> u32 {
+    3
+}
+fn default_inflate_m() -> f64 {
+    10.0
+}
+
+/// One radar scan file: CSV with a header, either `x_m, y_m, z_m` in the local frame or
+/// `range_m, azimuth_deg, elevation_deg` from `sensor`, each optionally with `strength`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScanSpec {
+    /// The file, relative to the scenario file.
+    pub path: String,
+    /// Sensor position `[x, y, z]`, local frame (needed by polar scans).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<[f64; 3]>,
+    /// Compass bearing of the sensor's boresight, degrees clockwise from north (y); polar
+    /// azimuths are measured from it, clockwise.
+    #[serde(default)]
+    pub heading_deg: f64,
+}
+
+/// A place to visit: `position = [x, y, z]` (z absolute), or `position = [x, y]` with
+/// `agl_m`, the required height above the ground there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InspectionPoint {
+    /// Label in reports.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// `[x, y, z]` or `[x, y]`, metres.
+    pub position: Vec<f64>,
+    /// Height above the ground, metres, with a 2-element position.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub agl_m: Option<f64>,
+    /// Time spent at the point, seconds (counted against the range at cruise speed).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub loiter_s: f64,
+    /// Fixed place in the visiting order (1 = first after the start); none: free.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub order: Option<usize>,
+}
+
+impl InspectionPoint {
+    /// The absolute position over `terrain`.
+    pub fn resolve(&self, terrain: &crate::world::Terrain) -> [f64; 3] {
+        match (self.position.as_slice(), self.agl_m) {
+            ([x, y, z], _) => [*x, *y, *z],
+            ([x, y], Some(agl)) => [*x, *y, terrain.height(*x, *y) + agl],
+            _ => [f64::NAN; 3],
+        }
+    }
+}
+
+/// How a mission over inspection points is flown.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionSpec {
+    /// Return to the start after the last point (the goal is then not used).
+    #[serde(default = "yes")]
+    pub return_to_start: bool,
+    /// Up to this many free points the order is found by exact search (Held-Karp); beyond,
+    /// by nearest neighbour improved with 2-opt and Or-opt.
+    #[serde(default = "default_exact_max")]
+    pub exact_max: usize,
+    /// Cruise speed, m/s: converts loiter time into range used.
+    #[serde(default = "default_cruise")]
+    pub cruise_speed_mps: f64,
+    /// Range with no cargo on a full battery, metres; none: `uav.max_path_m` whatever the
+    /// cargo. With it, the range is `range_empty_m (m / (m + n))^1.5` (docs/missions.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range_empty_m: Option<f64>,
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_exact_max() -> usize {
+    10
+}
+fn default_cruise() -> f64 {
+    10.0
+}
+
+impl Default for MissionSpec {
+    fn default() -> Self {
+        Self {
+            return_to_start: true,
+            exact_max: default_exact_max(),
+            cruise_speed_mps: default_cruise(),
+            range_empty_m: None,
+        }
+    }
 }
 
 /// The cost model of a scenario.
@@ -676,6 +823,7 @@ impl Scenario {
                 Err(InvalidScenario { errors: c.errors })
             };
         }
+        self.check_mission(&mut c);
         // Endpoints: inside the space, under the ceiling, clear of terrain and cylinders.
         // These need a sane space and terrain, so only run them when nothing above failed.
         if c.errors.is_empty() {
@@ -764,15 +912,174 @@ impl Scenario {
         }
     }
 
-    fn check_endpoints(&self, c: &mut Checker) {
-        let terrain = crate::world::Terrain::new(
+    /// The ground the scenario describes (mountains plus DEM).
+    pub fn terrain_model(&self) -> crate::world::Terrain {
+        crate::world::Terrain::new(
             crate::world::AnalyticTerrain::new(self.terrain.base_m, self.terrain.mountains.clone()),
             self.terrain.dem.as_ref().and_then(|d| d.grid.clone()),
-        );
-        for (key, p) in [
-            ("start.position", self.start.position),
-            ("goal.position", self.goal.position),
-        ] {
+        )
+    }
+
+    /// The inspection points' absolute positions, in file order.
+    pub fn inspection_positions(&self) -> Vec<[f64; 3]> {
+        let terrain = self.terrain_model();
+        self.inspection_points
+            .iter()
+            .map(|p| p.resolve(&terrain))
+            .collect()
+    }
+
+    /// Obstacle grid settings, inspection-point shapes and mission settings.
+    fn check_mission(&self, c: &mut Checker) {
+        if let Some(o) = &self.obstacles {
+            if c.finite("obstacles.voxel_m", o.voxel_m) && !(0.1..=1000.0).contains(&o.voxel_m) {
+                c.fail(
+                    "obstacles.voxel_m",
+                    format!("must be between 0.1 and 1000 m, got {}", o.voxel_m),
+                );
+            }
+            if o.min_hits == 0 {
+                c.fail("obstacles.min_hits", "must be at least 1");
+            }
+            if let Some(m) = o.min_strength {
+                c.finite("obstacles.min_strength", m);
+            }
+            c.non_negative("obstacles.inflate_m", o.inflate_m);
+            if o.inflate_m.is_finite() && o.voxel_m > 0.0 && o.inflate_m > 8.0 * o.voxel_m {
+                c.fail(
+                    "obstacles.inflate_m",
+                    format!(
+                        "{} m is more than 8 voxels of {} m; use larger voxels",
+                        o.inflate_m, o.voxel_m
+                    ),
+                );
+            }
+            let sp = &self.space;
+            let voxels = ((sp.x[1] - sp.x[0]) / o.voxel_m)
+                * ((sp.y[1] - sp.y[0]) / o.voxel_m)
+                * ((sp.z[1] - sp.z[0]) / o.voxel_m);
+            if voxels.is_finite() && voxels > 1.6e10 {
+                c.fail(
+                    "obstacles.voxel_m",
+                    format!(
+                        "{} m voxels make {voxels:.2e} over the space (at most 1.6e10); use larger voxels",
+                        o.voxel_m
+                    ),
+                );
+            }
+            if o.scans.is_empty() {
+                c.fail("obstacles.scans", "lists no scan file");
+            }
+            for (i, sc) in o.scans.iter().enumerate() {
+                if let Some(p) = sc.sensor {
+                    c.all_finite(&format!("obstacles.scans[{i}].sensor"), &p);
+                }
+                c.finite(&format!("obstacles.scans[{i}].heading_deg"), sc.heading_deg);
+            }
+            if o.grid.is_none() && c.errors.is_empty() {
+                c.fail(
+                    "obstacles.scans",
+                    "the scans were not read (load the scenario from its file)",
+                );
+            }
+            if self.cost.model == CostKind::Spso2021 {
+                c.fail(
+                    "obstacles",
+                    "the `spso2021` cost model has no obstacle grid",
+                );
+            }
+        }
+        let m = &self.mission;
+        c.positive("mission.cruise_speed_mps", m.cruise_speed_mps);
+        if let Some(r) = m.range_empty_m {
+            c.positive("mission.range_empty_m", r);
+        }
+        if m.exact_max > 13 {
+            c.fail(
+                "mission.exact_max",
+                format!("exact search is limited to 13 points, got {}", m.exact_max),
+            );
+        }
+        let n = self.inspection_points.len();
+        if n > 500 {
+            c.fail(
+                "inspection_points",
+                format!("at most 500 inspection points, got {n}"),
+            );
+        }
+        let mut orders = std::collections::BTreeMap::new();
+        for (i, p) in self.inspection_points.iter().enumerate() {
+            let key = format!("inspection_points[{i}]");
+            match (p.position.len(), p.agl_m) {
+                (3, None) => {
+                    c.all_finite(&format!("{key}.position"), &p.position);
+                }
+                (2, Some(agl)) => {
+                    c.all_finite(&format!("{key}.position"), &p.position);
+                    c.non_negative(&format!("{key}.agl_m"), agl);
+                }
+                (3, Some(_)) => c.fail(
+                    format!("{key}.agl_m"),
+                    "give either position = [x, y, z] or position = [x, y] with agl_m, not both",
+                ),
+                (2, None) => c.fail(
+                    format!("{key}.position"),
+                    "[x, y] needs agl_m, the height above the ground there",
+                ),
+                (k, _) => c.fail(
+                    format!("{key}.position"),
+                    format!("must be [x, y, z] or [x, y], got {k} numbers"),
+                ),
+            }
+            c.non_negative(&format!("{key}.loiter_s"), p.loiter_s);
+            if let Some(o) = p.order {
+                if o == 0 || o > n {
+                    c.fail(
+                        format!("{key}.order"),
+                        format!("must be between 1 and {n} (the number of points), got {o}"),
+                    );
+                } else if let Some(j) = orders.insert(o, i) {
+                    c.fail(
+                        format!("{key}.order"),
+                        format!("place {o} is already taken by inspection_points[{j}]"),
+                    );
+                }
+            }
+        }
+        if n > 0 && self.cost.model == CostKind::Spso2021 {
+            c.fail(
+                "inspection_points",
+                "missions are planned with agripath's cost model, not `spso2021`",
+            );
+        }
+    }
+
+    fn check_endpoints(&self, c: &mut Checker) {
+        let terrain = self.terrain_model();
+        let mut points: Vec<(String, [f64; 3])> = vec![
+            ("start.position".to_string(), self.start.position),
+            ("goal.position".to_string(), self.goal.position),
+        ];
+        for (i, p) in self.inspection_points.iter().enumerate() {
+            points.push((
+                format!("inspection_points[{i}].position"),
+                p.resolve(&terrain),
+            ));
+        }
+        let grid = self.obstacles.as_ref().and_then(|o| o.grid.as_ref());
+        for (key, p) in &points {
+            let (key, p) = (key.as_str(), *p);
+            if let Some(g) = grid {
+                if g.blocks(p) {
+                    c.fail(
+                        key,
+                        format!(
+                            "({:.0}, {:.0}, {:.0}) lies in an obstacle of the radar scan (or its {} m margin)",
+                            p[0], p[1], p[2], self.obstacles.as_ref().map_or(0.0, |o| o.inflate_m)
+                        ),
+                    );
+                }
+            }
             if !c.all_finite(key, &p) {
                 continue;
             }

@@ -1,4 +1,5 @@
-//! The environment model (paper section 3.2): terrain, radar domes and keep-out cylinders.
+//! The environment model (paper section 3.2): terrain, radar domes, keep-out cylinders and
+//! obstacles from a radar pre-inspection scan.
 //!
 //! The world knows nothing about optimizers or paths beyond point and segment queries.
 
@@ -6,11 +7,13 @@ mod dem;
 mod index;
 mod terrain;
 mod threat;
+mod voxels;
 
 pub use dem::DemGrid;
 pub use index::CylinderIndex;
 pub use terrain::{AnalyticTerrain, HeightField, Mountain, Terrain};
 pub use threat::{Cylinder, Radar};
+pub use voxels::{Cluster, Detection, GridSettings, ScanReport, VoxelGrid};
 
 /// Everything the UAV must stay clear of or is exposed to.
 #[derive(Debug, Clone)]
@@ -25,6 +28,8 @@ pub struct World {
     pub cylinders: Vec<Cylinder>,
     /// The cylinders by grid cell, for many-cylinder worlds.
     pub cylinder_index: CylinderIndex,
+    /// Obstacles from a radar pre-inspection scan, if any.
+    pub obstacles: Option<std::sync::Arc<VoxelGrid>>,
 }
 
 impl World {
@@ -49,7 +54,14 @@ impl World {
             radars,
             cylinders,
             cylinder_index,
+            obstacles: None,
         }
+    }
+
+    /// The same world with obstacles from a scan.
+    pub fn with_obstacles(mut self, grid: Option<std::sync::Arc<VoxelGrid>>) -> Self {
+        self.obstacles = grid.filter(|g| !g.is_empty());
+        self
     }
 
     /// Radar exposure density at a point: the depth below the highest dome covering it,
