@@ -214,8 +214,14 @@ pub fn run(args: BatchArgs) -> Result<()> {
         jobs.par_iter()
             .with_max_len(1)
             .try_for_each(|job| -> Result<()> {
-                let plan = job.planner.plan_with(job.algorithm, job.seed, &mut ());
-                let mut v = serde_json::to_value(&plan).context("cannot encode a result")?;
+                let mut v = if job.planner.scenario().inspection_points.is_empty() {
+                    let plan = job.planner.plan_with(job.algorithm, job.seed, &mut ());
+                    serde_json::to_value(&plan)
+                } else {
+                    let m = agripath::mission::plan(&job.planner, job.algorithm, job.seed, &mut ());
+                    serde_json::to_value(&m)
+                }
+                .context("cannot encode a result")?;
                 v["job"] = serde_json::Value::String(job.id.clone());
                 let mut line = serde_json::to_string(&v).context("cannot encode a result")?;
                 line.push('\n');

@@ -158,7 +158,13 @@ pub fn render(
     let frame = GeoFrame::new(geo);
     let cost = &planner.problem().cost;
     let spacing = sc.planner.sample_spacing_m;
-    let thinned = waypoints::thin(
+    // A mission's inspection points and returns to the start stay waypoints.
+    let mut marks = sc.inspection_positions();
+    marks.push(sc.start.position);
+    let pinned: Vec<usize> = (0..path.len())
+        .filter(|&i| marks.contains(&path[i]))
+        .collect();
+    let thinned = waypoints::thin_keeping(
         cost,
         path,
         spacing,
@@ -166,11 +172,26 @@ pub fn render(
             tolerance_m: o.tolerance,
             max_waypoints: o.max_waypoints,
         },
+        &pinned,
     )?;
     let terrain = &cost.world.terrain;
     let ground = |p: &Point| terrain.height(p[0], p[1]);
     let waypoint_ground: Vec<f64> = thinned.points.iter().map(ground).collect();
     let sample_ground: Vec<f64> = path.iter().map(ground).collect();
+    // Keep-out zones: the scenario's cylinders and the scanned obstacles' clusters.
+    let mut keep_out = sc.threats.cylinders.clone();
+    if let Some(g) = sc.obstacles.as_ref().and_then(|o| o.grid.as_ref()) {
+        keep_out.extend(
+            g.report()
+                .clusters
+                .iter()
+                .map(|c| agripath::world::Cylinder {
+                    center: c.center,
+                    radius_m: c.radius_m,
+                    top_m: Some(c.top_m),
+                }),
+        );
+    }
     let mission = Mission {
         name: &sc.name,
         frame: &frame,
@@ -178,7 +199,7 @@ pub fn render(
         waypoint_ground: &waypoint_ground,
         samples: path,
         sample_ground: &sample_ground,
-        cylinders: &sc.threats.cylinders,
+        cylinders: &keep_out,
     };
     let options = MissionOptions {
         firmware: match o.firmware {

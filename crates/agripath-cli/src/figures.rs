@@ -44,8 +44,23 @@ fn publish(
 }
 
 /// Figures of one plan: environment, 3D path, top view, profile, convergence.
-pub fn plan(dir: &Path, planner: &Planner, plan: &Plan) -> Result<Vec<PathBuf>> {
+pub fn plan(
+    dir: &Path,
+    planner: &Planner,
+    plan: &Plan,
+    order: Option<&[usize]>,
+) -> Result<Vec<PathBuf>> {
     let sc = planner.scenario();
+    // Inspection points, numbered in visiting order.
+    let positions = sc.inspection_positions();
+    let marks: Vec<(String, agripath::path::Point)> = match order {
+        Some(order) => order
+            .iter()
+            .enumerate()
+            .map(|(k, &i)| (format!("{}", k + 1), positions[i]))
+            .collect(),
+        None => Vec::new(),
+    };
     let world = &planner.problem().cost.world;
     let (start, goal) = (sc.start.position, sc.goal.position);
     let title = format!("{} — {} (seed {})", sc.name, plan.algorithm, plan.seed);
@@ -85,9 +100,9 @@ pub fn plan(dir: &Path, planner: &Planner, plan: &Plan) -> Result<Vec<PathBuf>> 
                 "path-3d" => {
                     agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &track)?
                 }
-                "top-view" => {
-                    agripath_plot::top_view(stem, &title, world, &sc.space, start, goal, &track)?
-                }
+                "top-view" => agripath_plot::top_view(
+                    stem, &title, world, &sc.space, start, goal, &track, &marks,
+                )?,
                 "profile" => agripath_plot::profile(
                     stem,
                     &format!("{title}: altitude profile"),
@@ -191,9 +206,16 @@ pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<Path
         ],
         |name, stem| {
             Ok(match name {
-                "paths-top-view" => {
-                    agripath_plot::top_view(stem, &title, world, &sc.space, start, goal, &tracks)?
-                }
+                "paths-top-view" => agripath_plot::top_view(
+                    stem,
+                    &title,
+                    world,
+                    &sc.space,
+                    start,
+                    goal,
+                    &tracks,
+                    &[],
+                )?,
                 "paths-3d" => {
                     agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &tracks)?
                 }

@@ -392,9 +392,14 @@ fn plan(args: PlanArgs) -> Result<()> {
         bar.set_message(format!("{:.5}", s.best_cost));
     };
     let (algorithm, seed) = (sc.planner.algorithm, sc.planner.seed);
-    let plan = with_threads(args.common.threads, || match &target {
-        Target::Own(p) => p.plan(&mut observer),
-        Target::Reference(r) => r.plan_with(algorithm, seed, &mut observer),
+    let is_mission = !sc.inspection_points.is_empty();
+    let (plan, mission_plan) = with_threads(args.common.threads, || match &target {
+        Target::Own(p) if is_mission => {
+            let m = agripath::mission::plan(p, algorithm, seed, &mut observer);
+            (m.plan.clone(), Some(m))
+        }
+        Target::Own(p) => (p.plan(&mut observer), None),
+        Target::Reference(r) => (r.plan_with(algorithm, seed, &mut observer), None),
     })?;
     bar.finish_and_clear();
 
@@ -411,7 +416,8 @@ fn plan(args: PlanArgs) -> Result<()> {
         _ => None,
     };
     if let (Some(dir), Target::Own(p)) = (&args.out, &target) {
-        figures::plan(dir, p, &plan)?;
+        let order = mission_plan.as_ref().map(|m| m.mission.order.as_slice());
+        figures::plan(dir, p, &plan, order)?;
         let shown = [view::Shown {
             name: plan.algorithm.to_string(),
             summary: view::summary(&plan),
@@ -422,7 +428,11 @@ fn plan(args: PlanArgs) -> Result<()> {
     if let (Some(m), Some(file)) = (&mission, &args.export_file) {
         m.write(file)?;
     }
-    let json = serde_json::to_string_pretty(&plan).context("cannot encode the plan as JSON")?;
+    let json = match &mission_plan {
+        Some(m) => serde_json::to_string_pretty(m),
+        None => serde_json::to_string_pretty(&plan),
+    }
+    .context("cannot encode the plan as JSON")?;
     emit(
         args.out.as_deref(),
         args.common.format,
@@ -434,7 +444,10 @@ fn plan(args: PlanArgs) -> Result<()> {
                 ("history.csv", output::history_csv(&plan)),
             ]
         },
-        || table::plan(&plan, &sc),
+        || match &mission_plan {
+            Some(m) => table::mission(m, &sc),
+            None => table::plan(&plan, &sc),
+        },
     )
 }
 
@@ -488,6 +501,12 @@ fn compare(args: CompareArgs) -> Result<()> {
         }
         Ok(())
     })?;
+    if !scenario.inspection_points.is_empty() {
+        bail!(
+            "{name}: compare runs single start-goal legs; this scenario is a mission of {} inspection points (plan it with `agripath plan`, or compare on a scenario without [[inspection_points]])",
+            scenario.inspection_points.len()
+        );
+    }
     let target = Target::new(&name, scenario)?;
     let own = match &target {
         Target::Own(p) => Some(p.as_ref()),

@@ -119,6 +119,125 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
     s
 }
 
+/// The report of an inspection mission: order, flights, every leg, totals, violations.
+pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> String {
+    let mut s = String::new();
+    let p = &m.plan;
+    let r = &m.mission;
+    let _ = writeln!(
+        s,
+        "agripath plan: mission {}, algorithm {}, seed {}",
+        p.scenario, p.algorithm, p.seed
+    );
+    let _ = writeln!(s, "feasible: {}", if p.feasible { "yes" } else { "NO" });
+    if let Some(why) = &r.problem {
+        let _ = writeln!(s, "cannot be flown: {why}");
+    }
+    let names: Vec<String> = scenario
+        .inspection_points
+        .iter()
+        .enumerate()
+        .map(|(i, ip)| ip.name.clone().unwrap_or_else(|| format!("point {i}")))
+        .collect();
+    let how = match r.ordering {
+        agripath::mission::Ordering::Exact => "exact (Held-Karp over the leg estimates)",
+        agripath::mission::Ordering::Heuristic => "nearest neighbour + 2-opt + Or-opt",
+        agripath::mission::Ordering::Fixed => "fixed",
+    };
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "order         {} ({how}; estimated tour {:.1} km)",
+        r.order
+            .iter()
+            .map(|&i| names[i].as_str())
+            .collect::<Vec<_>>()
+            .join(" -> "),
+        r.estimated_tour_m / 1000.0
+    );
+    let _ = writeln!(
+        s,
+        "range         {:.1} km for {} kg of cargo; {} flight{}",
+        r.range_m / 1000.0,
+        scenario.uav.cargo_kg,
+        r.flights.len(),
+        if r.split {
+            "s (one battery cannot do it: split, back to the start in between)"
+        } else {
+            ""
+        }
+    );
+    for (i, f) in r.flights.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "  flight {}: {} point{}, {:.1} km flown + {:.0} s loiter = {:.1} km of range{}",
+            i + 1,
+            f.points.len(),
+            if f.points.len() == 1 { "" } else { "s" },
+            f.length_m / 1000.0,
+            f.loiter_s,
+            f.range_used_m / 1000.0,
+            if f.within_range {
+                ""
+            } else {
+                "  OVER THE RANGE"
+            }
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "leg  flight  from -> to                               length   estimate      cost  feasible  min clearance"
+    );
+    for (i, l) in m.legs.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{:>3}  {:>6}  {:<38} {:>6.2} km {:>7.2} km {:>9.4}  {:<8}  {:>6.1} m",
+            i + 1,
+            l.flight + 1,
+            format!("{} -> {}", l.from, l.to),
+            l.plan.length_m / 1000.0,
+            l.estimate_m / 1000.0,
+            l.plan.cost.total,
+            if l.plan.feasible { "yes" } else { "NO" },
+            l.plan.min_clearance_bound_m
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "total         {:.2} km over {} legs, cost {:.4} (sum of the legs: length {:.4}, collision {:.4}, threat {:.4}, elevation {:.4}, penalty {:.4})",
+        p.length_m / 1000.0,
+        m.legs.len(),
+        p.cost.total,
+        p.cost.length,
+        p.cost.collision,
+        p.cost.threat,
+        p.cost.elevation,
+        p.cost.penalty
+    );
+    let _ = writeln!(
+        s,
+        "clearance     at least {:.1} m along every segment (limit {:.0} m); pitch max {:.2} deg",
+        p.min_clearance_bound_m, scenario.uav.min_agl_m, p.max_pitch_deg
+    );
+    let _ = writeln!(
+        s,
+        "planning      {} evaluations, {:.3} s of optimisation",
+        p.evaluations, p.time_s
+    );
+    let _ = writeln!(s);
+    if p.violations.is_empty() {
+        let _ = writeln!(s, "violations    none");
+    } else {
+        let _ = writeln!(s, "violations    {}", p.violations.len());
+        for v in &p.violations {
+            let _ = writeln!(s, "  - {}", v.message);
+        }
+    }
+    s
+}
+
 /// The `scenario check` summary.
 pub fn check(planner: &Planner) -> String {
     let sc = planner.scenario();
@@ -203,6 +322,83 @@ pub fn check(planner: &Planner) -> String {
         world.radars.len(),
         world.cylinders.len()
     );
+    if let Some(o) = &sc.obstacles {
+        if let Some(g) = &o.grid {
+            let r = g.report();
+            let _ = writeln!(
+                s,
+                "obstacles     {} scan(s), {} detections: {} dropped as weak, {} as noise (fewer than {} in a voxel), {} outside the space",
+                o.scans.len(),
+                r.detections,
+                r.rejected_weak,
+                r.rejected_sparse,
+                o.min_hits,
+                r.rejected_outside
+            );
+            let _ = writeln!(
+                s,
+                "              {} voxels of {} m occupied, {} blocked with the {} m margin; {} clusters",
+                r.occupied_voxels,
+                o.voxel_m,
+                r.blocked_voxels,
+                o.inflate_m,
+                r.clusters.len()
+            );
+            for (i, c) in r.clusters.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "              cluster {i}: {} voxels, within a cylinder at ({:.0}, {:.0}) of radius {:.1} m up to {:.0} m",
+                    c.voxels, c.center[0], c.center[1], c.radius_m, c.top_m
+                );
+            }
+        }
+    }
+    if !sc.inspection_points.is_empty() {
+        let terrain = &world.terrain;
+        let _ = writeln!(
+            s,
+            "mission       {} inspection points, {}; range {:.0} m for {} kg of cargo{}",
+            sc.inspection_points.len(),
+            if sc.mission.return_to_start {
+                "back to the start"
+            } else {
+                "then to the goal"
+            },
+            agripath::mission::range_m(sc),
+            sc.uav.cargo_kg,
+            if sc.inspection_points.len() > sc.mission.exact_max {
+                format!(
+                    "; heuristic order (more than {} points)",
+                    sc.mission.exact_max
+                )
+            } else {
+                "; exact order".to_string()
+            }
+        );
+        for (i, (ip, p)) in sc
+            .inspection_points
+            .iter()
+            .zip(sc.inspection_positions())
+            .enumerate()
+        {
+            let _ = writeln!(
+                s,
+                "              {i}: {} ({:.0}, {:.0}, {:.0}), {:.1} m above the terrain{}{}",
+                ip.name.as_deref().unwrap_or("-"),
+                p[0],
+                p[1],
+                p[2],
+                p[2] - terrain.height(p[0], p[1]),
+                if ip.loiter_s > 0.0 {
+                    format!(", loiter {} s", ip.loiter_s)
+                } else {
+                    String::new()
+                },
+                ip.order
+                    .map_or(String::new(), |o| format!(", fixed place {o}"))
+            );
+        }
+    }
     let p = &sc.planner;
     let _ = writeln!(
         s,

@@ -167,8 +167,10 @@ fn circle_km(center: [f64; 2], radius: f64, n: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Top view: shaded terrain with a height legend, radar ranges, keep-out cylinders, the
-/// tracks, start and goal, in kilometres.
+/// Top view: shaded terrain with a height legend, radar ranges, keep-out cylinders,
+/// obstacles of a radar scan, the tracks, start and goal, and numbered inspection points
+/// (`points`, in visiting order), in kilometres.
+#[allow(clippy::too_many_arguments)]
 pub fn top_view(
     stem: &Path,
     title: &str,
@@ -177,6 +179,7 @@ pub fn top_view(
     start: Point,
     goal: Point,
     tracks: &[Track<'_>],
+    points: &[(String, Point)],
 ) -> Result<Vec<PathBuf>, PlotError> {
     let n = 150;
     let (lo, hi) = height_range(world, space, n);
@@ -239,6 +242,18 @@ pub fn top_view(
                 )))
                 .map_err(e)?;
         }
+        if let Some(g) = &world.obstacles {
+            // Scanned obstacles: each cluster's footprint, outlined so that small ones show.
+            for c in &g.report().clusters {
+                let ring = circle_km(c.center, c.radius_m.max(60.0), 32);
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        ring.clone(),
+                        RGBColor(90, 0, 0).mix(0.7).filled(),
+                    )))
+                    .map_err(e)?;
+            }
+        }
         for (k, t) in tracks.iter().enumerate() {
             let color = TRACK_COLORS[k % TRACK_COLORS.len()];
             chart
@@ -252,6 +267,16 @@ pub fn top_view(
                     PathElement::new(vec![(x, y), (x + 25, y)], color.stroke_width(4))
                 });
         }
+        for (label, p) in points {
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((km(p[0]), km(p[1])))
+                        + Circle::new((0, 0), 9, RGBColor(255, 200, 0).filled())
+                        + Circle::new((0, 0), 9, BLACK.stroke_width(2))
+                        + Text::new(label.clone(), (12, 4), ("sans-serif", 20)),
+                ))
+                .map_err(e)?;
+        }
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at((km(start[0]), km(start[1])))
@@ -259,13 +284,15 @@ pub fn top_view(
                     + Text::new("start", (12, -12), ("sans-serif", 20)),
             ))
             .map_err(e)?;
-        chart
-            .draw_series(std::iter::once(
-                EmptyElement::at((km(goal[0]), km(goal[1])))
-                    + Circle::new((0, 0), 10, BLACK.filled())
-                    + Text::new("goal", (12, -12), ("sans-serif", 20)),
-            ))
-            .map_err(e)?;
+        if points.is_empty() || (goal != start) {
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at((km(goal[0]), km(goal[1])))
+                        + Circle::new((0, 0), 10, BLACK.filled())
+                        + Text::new("goal", (12, -12), ("sans-serif", 20)),
+                ))
+                .map_err(e)?;
+        }
         if !tracks.is_empty() {
             chart
                 .configure_series_labels()

@@ -104,6 +104,14 @@ const BUILTINS: &[Builtin] = &[
         files: &[],
     },
     Builtin {
+        name: "inspection",
+        text: include_str!("../scenarios/inspection.toml"),
+        files: &[(
+            "inspection-scan.csv",
+            include_bytes!("../scenarios/inspection-scan.csv"),
+        )],
+    },
+    Builtin {
         name: "spso-christmas",
         text: include_str!("../scenarios/spso-christmas.toml"),
         files: &[(

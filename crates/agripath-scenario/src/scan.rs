@@ -55,9 +55,11 @@ pub fn parse_scan(
         }
     };
     let sensor = match (&layout, sensor) {
-        (Layout::Polar(_), None) => return Err(format!(
+        (Layout::Polar(_), None) => {
+            return Err(format!(
             "{name}: a polar scan (range, azimuth, elevation) needs the scan's `sensor` position"
-        )),
+        ))
+        }
         (_, s) => s.unwrap_or([0.0; 3]),
     };
     let strength = col(&["strength"]);

@@ -58,6 +58,7 @@ pub mod cost;
 pub mod error;
 pub mod geo;
 pub mod grid;
+pub mod mission;
 pub mod optim;
 pub mod path;
 pub mod plan;

@@ -101,6 +101,23 @@ impl Planner {
         })
     }
 
+    /// A planner for one leg of a mission: the same world and settings between `start` and
+    /// `goal`, with the longest path `max_path_m`; the world is copied, not rebuilt.
+    pub fn leg(&self, start: Point, goal: Point, max_path_m: f64) -> Planner {
+        let mut scenario = self.scenario.clone();
+        scenario.start.position = start;
+        scenario.goal.position = goal;
+        scenario.uav.max_path_m = max_path_m;
+        scenario.inspection_points.clear();
+        let problem = self.problem.with_endpoints(start, goal, max_path_m);
+        let spherical = problem.with_encoding(Encoding::Spherical);
+        Planner {
+            scenario,
+            problem,
+            spherical,
+        }
+    }
+
     /// The scenario planned for.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario

@@ -118,6 +118,23 @@ impl Problem {
         Ok(p)
     }
 
+    /// The same world and limits between other endpoints, with the longest path
+    /// `max_path_m` (a leg of a mission). The world is copied, not rebuilt.
+    pub fn with_endpoints(&self, start: Point, goal: Point, max_path_m: f64) -> Self {
+        let c = &self.cost;
+        let mut uav = c.uav;
+        uav.max_path_m = max_path_m;
+        let cost = CostModel::new(c.world.clone(), uav, c.weights, c.space, start, goal);
+        let mut p = Self {
+            cost: Arc::new(cost),
+            start,
+            goal,
+            ..self.clone()
+        };
+        p.bounds = p.bounds_for(p.encoding);
+        p
+    }
+
     /// The same problem with control points encoded as `encoding`; shares the world.
     pub fn with_encoding(&self, encoding: Encoding) -> Self {
         let mut p = self.clone();

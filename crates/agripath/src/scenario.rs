@@ -829,7 +829,9 @@ impl Scenario {
         if c.errors.is_empty() {
             self.check_endpoints(&mut c);
         }
-        if c.errors.is_empty() {
+        // A mission that returns to the start never flies to the goal.
+        let goal_flown = self.inspection_points.is_empty() || !self.mission.return_to_start;
+        if c.errors.is_empty() && goal_flown {
             let s = self.start.position;
             let g = self.goal.position;
             let straight =

@@ -110,6 +110,18 @@ pub fn thin(
     spacing: f64,
     spec: ThinSpec,
 ) -> Result<Thinned, ThinError> {
+    thin_keeping(cost, path, spacing, spec, &[])
+}
+
+/// [`thin`], always keeping the samples at `pinned` indices as waypoints (a mission's
+/// inspection points and returns to the start).
+pub fn thin_keeping(
+    cost: &CostModel,
+    path: &[Point],
+    spacing: f64,
+    spec: ThinSpec,
+    pinned: &[usize],
+) -> Result<Thinned, ThinError> {
     let n = path.len();
     let mut keep = vec![false; n];
     if n == 0 {
@@ -121,7 +133,13 @@ pub fn thin(
     }
     keep[0] = true;
     keep[n - 1] = true;
-    let mut stack = vec![(0, n - 1)];
+    for &i in pinned {
+        if i < n {
+            keep[i] = true;
+        }
+    }
+    let anchors: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
+    let mut stack: Vec<(usize, usize)> = anchors.windows(2).map(|w| (w[0], w[1])).collect();
     while let Some((a, b)) = stack.pop() {
         if b <= a + 1 {
             continue;

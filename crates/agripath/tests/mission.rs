@@ -1,0 +1,123 @@
+//! Inspection missions on the built-in `inspection` scenario: the joined path passes every
+//! point and is feasible along every segment; too little range splits the tour; the scanned
+//! obstacles are avoided where the straight line would hit them.
+
+use agripath::mission;
+use agripath::{Algorithm, Planner, ViolationKind};
+
+fn scenario() -> agripath::Scenario {
+    agripath_scenario::builtin("inspection").expect("built-in")
+}
+
+fn quick(mut s: agripath::Scenario) -> Planner {
+    s.planner.particles = 40;
+    s.planner.iterations = 40;
+    Planner::new(s).expect("valid")
+}
+
+#[test]
+fn joined_path_passes_every_point_and_is_feasible_everywhere() {
+    let planner = quick(scenario());
+    let m = mission::plan(&planner, Algorithm::Cgpso, 3, &mut ());
+    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    assert_eq!(m.mission.order.len(), 6);
+    assert_eq!(m.mission.ordering, mission::Ordering::Exact);
+    let path = &m.plan.path;
+    for p in planner.scenario().inspection_positions() {
+        assert!(path.contains(&p), "the path misses {p:?}");
+    }
+    let home = planner.scenario().start.position;
+    assert_eq!((path.first(), path.last()), (Some(&home), Some(&home)));
+    // The whole joined path, scored again by the cost model: no rule broken anywhere.
+    let (_, raw, stats) = planner.problem().cost.evaluate(path, &mut ());
+    assert!(!raw.infeasible);
+    assert!((stats.length_m - m.plan.length_m).abs() < 1e-6 * m.plan.length_m);
+    let legs_length: f64 = m.legs.iter().map(|l| l.plan.length_m).sum();
+    assert!((legs_length - m.plan.length_m).abs() < 1e-6);
+    assert!(m
+        .mission
+        .flights
+        .iter()
+        .all(|f| f.within_range && f.range_used_m <= m.mission.range_m));
+}
+
+#[test]
+fn heavier_cargo_splits_the_tour_into_feasible_flights() {
+    let mut s = scenario();
+    s.uav.cargo_kg = 10.0;
+    let planner = quick(s);
+    let range = mission::range_m(planner.scenario());
+    // 60 km x (25 / 35)^1.5.
+    assert!((range - 60_000.0 * (25.0f64 / 35.0).powf(1.5)).abs() < 1e-6);
+    let m = mission::plan(&planner, Algorithm::Cgpso, 3, &mut ());
+    assert!(m.mission.split && m.mission.flights.len() >= 2);
+    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    let mut visited: Vec<usize> = Vec::new();
+    for f in &m.mission.flights {
+        assert!(f.within_range && f.range_used_m <= range, "{f:?}");
+        let first = &m.legs[f.legs[0]];
+        let last = &m.legs[*f.legs.last().expect("legs")];
+        assert_eq!((first.from.as_str(), last.to.as_str()), ("start", "start"));
+        assert!(f.legs.iter().all(|&l| m.legs[l].plan.feasible));
+        visited.extend(&f.points);
+    }
+    visited.sort_unstable();
+    assert_eq!(visited, (0..6).collect::<Vec<_>>());
+}
+
+#[test]
+fn a_point_out_of_range_is_reported_not_hidden() {
+    let mut s = scenario();
+    s.mission.range_empty_m = Some(12_000.0);
+    let planner = quick(s);
+    let m = mission::plan(&planner, Algorithm::Pso, 1, &mut ());
+    assert!(!m.plan.feasible);
+    let why = m.mission.problem.as_deref().expect("a reason");
+    assert!(why.contains("alone needs"), "{why}");
+    assert!(m
+        .plan
+        .violations
+        .iter()
+        .any(|v| v.kind == ViolationKind::Length));
+}
+
+#[test]
+fn scanned_obstacles_are_avoided_where_the_straight_line_hits_them() {
+    let planner = quick(scenario());
+    let sc = planner.scenario();
+    // Start to the pump station: the straight line runs into the 90 m tower at (3600, 9740).
+    let pump = sc.inspection_positions()[1];
+    let leg = planner.leg(sc.start.position, pump, 60_000.0);
+    let line = agripath::path::Sampler::new()
+        .sample(&[sc.start.position, pump], 50.0)
+        .to_vec();
+    let mut log = agripath::cost::ViolationLog::default();
+    leg.problem().cost.evaluate(&line, &mut log);
+    let hit = log.finish();
+    assert!(
+        hit.iter()
+            .any(|v| v.kind == ViolationKind::ObstacleCollision),
+        "{hit:?}"
+    );
+    let plan = leg.plan_with(Algorithm::Cgpso, 5, &mut ());
+    assert!(plan.feasible, "{:?}", plan.violations);
+    let grid = sc
+        .obstacles
+        .as_ref()
+        .and_then(|o| o.grid.as_ref())
+        .expect("grid");
+    for w in plan.path.windows(2) {
+        assert_eq!(grid.segment_penetration(w[0], w[1]).0, 0.0);
+    }
+}
+
+#[test]
+fn pinned_points_keep_their_place() {
+    let mut s = scenario();
+    s.inspection_points[5].order = Some(1); // north plot first
+    s.inspection_points[0].order = Some(6); // south field last
+    let planner = quick(s);
+    let m = mission::plan(&planner, Algorithm::Pso, 2, &mut ());
+    assert_eq!(m.mission.order[0], 5);
+    assert_eq!(m.mission.order[5], 0);
+}
