@@ -2,7 +2,7 @@
 # Fuzzes one of agripath's parsers with libFuzzer on the stable toolchain (no cargo-fuzz or
 # nightly needed): coverage instrumentation through stable -C flags, no sanitizer.
 #
-#   bash fuzz/run.sh TARGET [SECONDS]     TARGET: scenario_toml | geotiff | ascii_grid | srtm
+#   bash fuzz/run.sh TARGET [SECONDS]     TARGET: scenario_toml | geotiff | ascii_grid | srtm | radar_scan
 #
 # With a nightly toolchain and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run TARGET` runs the
 # same targets with AddressSanitizer. Crashes are written to fuzz/artifacts/TARGET/.
@@ -23,6 +23,7 @@ case "$target" in
   geotiff) cp "$here/../data/spso-christmas/ChrismasTerrain.tif" "$corpus/" ;;
   ascii_grid) printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 -9999 6\n' > "$corpus/a.asc" ;;
   srtm) ;;
+  radar_scan) head -200 "$here/../crates/agripath-scenario/scenarios/inspection-scan.csv" > "$corpus/scan.csv" ;;
   *) echo "unknown target $target" >&2; exit 2 ;;
 esac
 max_len=8192

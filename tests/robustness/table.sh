@@ -61,6 +61,21 @@ printf 'ncols 3\nnrows 3\nxllcorner 0\nyllcorner 0\ncellsize 50\n1 2 3\n4 5\n' >
 printf 'ncols 3\nnrows 3\nxllcorner 0\nyllcorner 0\ncellsize 50\n1 2 x\n4 5 6\n7 8 9\n' > word.asc; sed 's/DEM/word.asc/' dem.template > word.toml; row "DEM with a word among the numbers" plan word.toml -q
 head -c 1000 /dev/zero > N10E010.hgt; sed 's/DEM/N10E010.hgt/' dem.template > srtm.toml; row "SRTM tile of the wrong size" plan srtm.toml -q
 sed 's/DEM/x.png/' dem.template > png.toml; row "DEM of an unknown format" plan png.toml -q
+"$bin" scenario show inspection > inspection.toml
+scanned() { # description, scan file contents
+  printf "$2" > scan.csv
+  sed 's/inspection-scan.csv/scan.csv/' inspection.toml > scan.toml
+  row "$1" plan scan.toml -q
+}
+scanned "radar scan with a garbage line" 'x_m,y_m,z_m\n3600,9740,30\n3600,9741,31\n@@@ ### garbage\n'
+scanned "radar scan with a word for a number" 'x_m,y_m,z_m\n3600,9740,30\n3600,oops,31\n'
+scanned "radar scan with a short line" 'range_m,azimuth_deg,elevation_deg\n100,10,1\n200,20\n'
+scanned "radar scan with an infinite range" 'range_m,azimuth_deg,elevation_deg\n100,10,1\ninf,20,1\n'
+scanned "radar scan without a header" '3600,9740,30\n3600,9741,31\n'
+sed 's/inspection-scan.csv/missing.csv/' inspection.toml > noscan.toml; row "radar scan file missing" plan noscan.toml -q
+sed 's/^inflate_m = 12.0/inflate_m = 500.0/' inspection.toml > inflate.toml; cp "$OLDPWD/crates/agripath-scenario/scenarios/inspection-scan.csv" .; row "obstacle margin of 125 voxels" plan inflate.toml -q
+sed '0,/^agl_m = 30.0/s//agl_m = -5.0/' inspection.toml > agl.toml; row "inspection point below ground" plan agl.toml -q
+sed '0,/^loiter_s = 60.0/s//loiter_s = 60.0\norder = 9/' inspection.toml > order.toml; row "inspection point pinned past the end" plan order.toml -q
 printf '{"id": "a", "scenario": "paper"}\n{"id": "b", "scenario": 7}\n' > jobs.jsonl; rm -f res.jsonl
 msg=$("$bin" batch jobs.jsonl -o res.jsonl 2>&1 | head -1); "$bin" batch jobs.jsonl -o res.jsonl >/dev/null 2>&1; st=$?; left=no; [ -e res.jsonl ] && left=yes
 printf '| %s | %s | %s | %s |\n' "batch file with a broken line" "$st" "$msg" "$left"
@@ -88,11 +103,12 @@ never a panic:
 | ESRI ASCII grid | `crates/agripath-dem/tests/hostile.rs` | random text; random edits of a valid grid; headers declaring any size up to 2^64 |
 | SRTM `.hgt` | `crates/agripath-dem/tests/hostile.rs` | random names, random sizes, random samples |
 | batch jobs | `crates/agripath-cli/tests/cli.rs` (`mutated_batch_files_are_run_or_refused`) | 60 random edits of a valid jobs file through the binary: run whole, or exit 1 naming file:line with no results file |
+| radar scans | `crates/agripath-scenario/tests/radar_scan.rs` | random edits of valid Cartesian and polar scans |
 
 ## Fuzzing (longer local runs)
 
 `fuzz/` holds libFuzzer targets for the scenario loader (`scenario_toml`, which also plans
-what it accepts), `geotiff`, `ascii_grid` and `srtm`. `bash fuzz/run.sh TARGET
+what it accepts), `geotiff`, `ascii_grid`, `srtm` and `radar_scan`. `bash fuzz/run.sh TARGET
 SECONDS` builds and runs one on the stable toolchain (coverage instrumentation through stable
 `-C` flags, no sanitizer); with nightly and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run
 TARGET` runs them with AddressSanitizer. Crashes land in `fuzz/artifacts/TARGET/`. CI only

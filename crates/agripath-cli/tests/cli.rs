@@ -1187,3 +1187,118 @@ fn evaluate_scores_given_vectors_like_the_planner() {
     assert_eq!(s["weights"]["collision"], 100.0);
     assert_eq!(s["planner"]["sample_spacing_m"], 50.0);
 }
+
+#[test]
+fn inspection_mission_plans_end_to_end() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let v = plan_json(&[
+        "inspection",
+        "--particles",
+        "40",
+        "--iterations",
+        "40",
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(v["scenario"], "inspection");
+    let legs = v["legs"].as_array().expect("legs");
+    let order = v["mission"]["order"].as_array().expect("order");
+    assert_eq!(order.len(), 6);
+    let flights = v["mission"]["flights"].as_array().expect("flights");
+    assert_eq!(legs.len(), 6 + flights.len(), "a flight more, a leg more");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    // The joined path is the legs' paths end to end.
+    let joined: usize = legs
+        .iter()
+        .map(|l| l["plan"]["path"].as_array().map_or(0, Vec::len) - 1)
+        .sum();
+    assert_eq!(v["path"].as_array().map(Vec::len), Some(joined + 1));
+    for name in ["plan.json", "top-view.png", "profile.png", "view.html"] {
+        assert!(out.join(name).exists(), "{name}");
+    }
+    // The table names the order and every leg.
+    let o = agripath(&[
+        "plan",
+        "inspection",
+        "--particles",
+        "20",
+        "--iterations",
+        "10",
+        "-q",
+    ]);
+    let text = stdout(&o);
+    assert!(
+        text.contains("order ") && text.contains("start -> "),
+        "{text}"
+    );
+    // compare has no mission mode and says so.
+    let o = agripath(&["compare", "inspection", "--runs", "2"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("inspection points"), "{}", stderr(&o));
+}
+
+#[test]
+fn scan_and_mission_errors_name_file_line_and_key() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let base = agripath(&["scenario", "show", "inspection"]);
+    let text = stdout(&base);
+    write(
+        dir.path(),
+        "bad-scan.csv",
+        "x_m,y_m,z_m\n3600,9740,30\n3600,oops,31\n",
+    );
+    let broken = text.replace("inspection-scan.csv", "bad-scan.csv");
+    let f = write(dir.path(), "broken.toml", &broken);
+    let o = agripath(&["plan", &f, "-q"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("broken.toml:")
+            && err.contains("obstacles.scans[0].path")
+            && err.contains("bad-scan.csv:3: y `oops` is not a number"),
+        "{err}"
+    );
+    // An inspection point inside a scanned tower's margin.
+    write(
+        dir.path(),
+        "inspection-scan.csv",
+        &String::from_utf8_lossy(
+            &std::fs::read(
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("../agripath-scenario/scenarios/inspection-scan.csv"),
+            )
+            .expect("scan"),
+        ),
+    );
+    let inside = text.replace(
+        "position = [5500.0, 9500.0]\nagl_m = 30.0",
+        "position = [3600.0, 9740.0]\nagl_m = 30.0",
+    );
+    let f = write(dir.path(), "inside.toml", &inside);
+    let o = agripath(&["plan", &f, "-q"]);
+    let err = stderr(&o);
+    assert!(
+        err.contains("inspection_points[1].position") && err.contains("obstacle of the radar scan"),
+        "{err}"
+    );
+    // A point given as [x, y] without agl_m.
+    let f = write(
+        dir.path(),
+        "noagl.toml",
+        &text.replacen("agl_m = 30.0\n", "", 1),
+    );
+    let err = stderr(&agripath(&["plan", &f, "-q"]));
+    assert!(
+        err.contains("inspection_points[0].position") && err.contains("needs agl_m"),
+        "{err}"
+    );
+    // What the scan became, in scenario check.
+    let o = agripath(&["scenario", "check", "inspection"]);
+    let text = stdout(&o);
+    assert!(
+        text.contains("obstacles") && text.contains("4 clusters") && text.contains("mission"),
+        "{text}"
+    );
+}

@@ -32,6 +32,9 @@
 //!     weights: Default::default(),
 //!     cost: Default::default(),
 //!     geo: None,
+//!     obstacles: None,
+//!     inspection_points: Vec::new(),
+//!     mission: Default::default(),
 //! };
 //! // A 600 m hill right on the straight line.
 //! scenario.terrain.mountains.push(Mountain {
