@@ -409,6 +409,10 @@ pub fn check(planner: &Planner) -> String {
         p.control_points,
         p.seed
     );
+    if !sc.inspection_points.is_empty() {
+        // A mission has no single start-goal line: its legs are estimated when planned.
+        return s;
+    }
     let straight = pr.evaluate_full(&pr.straight_line());
     let _ = writeln!(
         s,

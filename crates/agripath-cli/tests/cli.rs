@@ -1302,3 +1302,22 @@ fn scan_and_mission_errors_name_file_line_and_key() {
         "{text}"
     );
 }
+
+#[test]
+fn a_mission_does_not_depend_on_threads() {
+    let run = |threads: &str| {
+        let mut v = plan_json(&[
+            "inspection",
+            "--particles",
+            "16",
+            "--iterations",
+            "8",
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+        strip_times(&mut v);
+        serde_json::to_string(&v).expect("encodes")
+    };
+    assert_eq!(run("1"), run("2"));
+}
