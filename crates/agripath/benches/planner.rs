@@ -141,3 +141,62 @@ fn scaling_particles(bencher: Bencher, n: usize) {
     let planner = Planner::new(s).expect("valid");
     bencher.bench(|| planner.plan_with(Algorithm::Cgpso, 1, &mut ()).cost.total);
 }
+
+/// The inspection scenario's start-to-pump-station leg with the scan replaced by `n`
+/// detections on 30 towers along the leg (the same voxels whatever `n`).
+fn with_detections(n: usize) -> (Planner, Vec<f64>) {
+    let mut s = agripath_scenario::builtin("inspection").expect("built-in scenario");
+    let (a, b) = (s.start.position, s.inspection_positions()[1]);
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut rnd = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let detections: Vec<agripath::world::Detection> = (0..n)
+        .map(|i| {
+            let t = (i % 30) as f64 / 30.0 + 0.01;
+            let c = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]) + 60.0];
+            agripath::world::Detection {
+                position: [c[0] + 6.0 * rnd(), c[1] + 6.0 * rnd(), 60.0 * rnd()],
+                strength: None,
+            }
+        })
+        .collect();
+    let o = s.obstacles.as_mut().expect("obstacles");
+    let sp = s.space;
+    o.min_hits = 1;
+    o.grid = Some(std::sync::Arc::new(agripath::world::VoxelGrid::build(
+        &detections,
+        o.settings(),
+        [sp.x[0], sp.y[0], sp.z[0]],
+        [sp.x[1], sp.y[1], sp.z[1]],
+    )));
+    let planner = Planner::new(s).expect("valid");
+    let leg = planner.leg(a, b, 60_000.0);
+    let x = leg.problem().straight_line();
+    // Shift the control points onto the towers' line, low enough to cross them.
+    let x = x
+        .chunks(3)
+        .flat_map(|c| [c[0], c[1] + 60.0, c[2]])
+        .collect::<Vec<f64>>();
+    // The benchmark measures real work only if the path does cross the towers.
+    let e = leg.problem().evaluate_full(&x);
+    let crossings = e
+        .violations
+        .iter()
+        .filter(|v| v.kind == agripath::ViolationKind::ObstacleCollision)
+        .count();
+    assert!(crossings > 0, "the leg must cross the towers");
+    (leg, x)
+}
+
+/// One evaluation of a leg through 30 scanned towers built from 1,000 to 1,000,000
+/// detections: the voxel walk costs the same whatever the number of detections.
+#[divan::bench(args = [1_000, 10_000, 100_000, 1_000_000], sample_count = 50)]
+fn scaling_detections(bencher: Bencher, n: usize) {
+    let (leg, x) = with_detections(n);
+    let problem = leg.problem();
+    bencher.bench(|| problem.cost(divan::black_box(&x)));
+}
