@@ -108,14 +108,7 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         p.time_s
     );
     let _ = writeln!(s);
-    if p.violations.is_empty() {
-        let _ = writeln!(s, "violations    none");
-    } else {
-        let _ = writeln!(s, "violations    {}", p.violations.len());
-        for v in &p.violations {
-            let _ = writeln!(s, "  - {}", v.message);
-        }
-    }
+    violations(&mut s, &p.violations);
     s
 }
 
@@ -227,15 +220,20 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
         p.evaluations, p.time_s
     );
     let _ = writeln!(s);
-    if p.violations.is_empty() {
+    violations(&mut s, &p.violations);
+    s
+}
+
+/// The violations block of a plan report.
+fn violations(s: &mut String, list: &[agripath::Violation]) {
+    if list.is_empty() {
         let _ = writeln!(s, "violations    none");
     } else {
-        let _ = writeln!(s, "violations    {}", p.violations.len());
-        for v in &p.violations {
+        let _ = writeln!(s, "violations    {}", list.len());
+        for v in list {
             let _ = writeln!(s, "  - {}", v.message);
         }
     }
-    s
 }
 
 /// The `scenario check` summary.

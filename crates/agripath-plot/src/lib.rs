@@ -248,7 +248,7 @@ pub fn top_view(
                 let ring = circle_km(c.center, c.radius_m.max(60.0), 32);
                 chart
                     .draw_series(std::iter::once(Polygon::new(
-                        ring.clone(),
+                        ring,
                         RGBColor(90, 0, 0).mix(0.7).filled(),
                     )))
                     .map_err(e)?;

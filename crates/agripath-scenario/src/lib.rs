@@ -391,20 +391,11 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scen
         };
         // The grid is built only from settings that make sense; validation names the rest.
         let settings = obstacles.settings();
-        let sane = settings.voxel_m.is_finite()
-            && (0.1..=1000.0).contains(&settings.voxel_m)
-            && settings.min_hits >= 1
-            && settings.inflate_m.is_finite()
-            && (0.0..=8.0 * settings.voxel_m).contains(&settings.inflate_m)
-            && settings.min_strength.is_none_or(f64::is_finite);
         let sp = scenario.space;
         let space_ok = [sp.x, sp.y, sp.z]
             .iter()
             .all(|r| r[0].is_finite() && r[1].is_finite() && r[0] < r[1]);
-        let volume = ((sp.x[1] - sp.x[0]) / settings.voxel_m)
-            * ((sp.y[1] - sp.y[0]) / settings.voxel_m)
-            * ((sp.z[1] - sp.z[0]) / settings.voxel_m);
-        if sane && space_ok && volume <= 1.6e10 {
+        if space_ok && obstacles.grid_problems(&sp).is_empty() {
             let grid = agripath::world::VoxelGrid::build(
                 &detections,
                 settings,

@@ -229,8 +229,8 @@ pub struct PathStats {
 /// Weights, limits and the world: everything needed to score a sampled path.
 #[derive(Debug, Clone)]
 pub struct CostModel {
-    /// The environment.
-    pub world: World,
+    /// The environment, shared by the cost models of a mission's legs.
+    pub world: std::sync::Arc<World>,
     /// The vehicle's limits.
     pub uav: Uav,
     /// Term weights.
@@ -247,7 +247,7 @@ pub struct CostModel {
 impl CostModel {
     /// A cost model for paths from `start` to `goal`.
     pub fn new(
-        world: World,
+        world: impl Into<std::sync::Arc<World>>,
         uav: Uav,
         weights: crate::scenario::Weights,
         space: crate::scenario::Space,
@@ -259,6 +259,7 @@ impl CostModel {
             + (goal[2] - start[2]).powi(2))
         .sqrt()
         .max(1.0);
+        let world = world.into();
         let curvature = world.terrain.analytic().curvature_bound();
         let tan_pitch = uav.max_pitch_rad.tan();
         Self {

@@ -150,9 +150,11 @@ pub fn plan(
     let cruise = sc.mission.cruise_speed_mps;
     let tour_estimate = tour_length(&est, &order);
 
-    // Legs are planned once per pair of places and reused.
-    let mut planned: std::collections::BTreeMap<(usize, usize), Plan> = Default::default();
-    let mut leg_plan = |a: usize, b: usize, observer: &mut dyn Observer| -> Plan {
+    // Legs are planned once per pair of places; a flight's check reads their lengths and
+    // the assembly below takes each plan out (no pair is flown twice).
+    type Planned = std::collections::BTreeMap<(usize, usize), Plan>;
+    let mut planned = Planned::new();
+    let plan_leg = |planned: &mut Planned, a: usize, b: usize, observer: &mut dyn Observer| {
         planned
             .entry((a, b))
             .or_insert_with(|| {
@@ -161,7 +163,7 @@ pub fn plan(
                     .leg(places[a], places[b], range)
                     .plan_with(algorithm, leg_seed, observer)
             })
-            .clone()
+            .length_m
     };
 
     // Split into flights along the order: estimates first, then the planned lengths.
@@ -176,7 +178,7 @@ pub fn plan(
             let legs = flight_places(&flights[f], f + 1 == flights.len(), n);
             let len: f64 = legs
                 .windows(2)
-                .map(|w| leg_plan(w[0], w[1], observer).length_m)
+                .map(|w| plan_leg(&mut planned, w[0], w[1], observer))
                 .sum();
             if used(len, &flights[f]) > range {
                 if flights[f].len() > 1 {
@@ -208,7 +210,10 @@ pub fn plan(
         let mut idx = Vec::new();
         let mut length = 0.0;
         for w in seq.windows(2) {
-            let p = leg_plan(w[0], w[1], observer);
+            plan_leg(&mut planned, w[0], w[1], observer);
+            let Some(p) = planned.remove(&(w[0], w[1])) else {
+                continue;
+            };
             length += p.length_m;
             idx.push(legs.len());
             legs.push(Leg {

@@ -102,7 +102,7 @@ impl Planner {
     }
 
     /// A planner for one leg of a mission: the same world and settings between `start` and
-    /// `goal`, with the longest path `max_path_m`; the world is copied, not rebuilt.
+    /// `goal`, with the longest path `max_path_m`; the world is shared, not rebuilt.
     pub fn leg(&self, start: Point, goal: Point, max_path_m: f64) -> Planner {
         let mut scenario = self.scenario.clone();
         scenario.start.position = start;

@@ -119,7 +119,7 @@ impl Problem {
     }
 
     /// The same world and limits between other endpoints, with the longest path
-    /// `max_path_m` (a leg of a mission). The world is copied, not rebuilt.
+    /// `max_path_m` (a leg of a mission). The world is shared, neither copied nor rebuilt.
     pub fn with_endpoints(&self, start: Point, goal: Point, max_path_m: f64) -> Self {
         let c = &self.cost;
         let mut uav = c.uav;

@@ -83,7 +83,67 @@ pub struct ObstacleSpec {
     pub grid: Option<std::sync::Arc<crate::world::VoxelGrid>>,
 }
 
+/// Largest margin, in voxels (the inflation stencil grows as its cube).
+pub const MAX_INFLATE_VOXELS: f64 = 8.0;
+/// Most voxels the planning space may hold at the chosen size (bounds the grid's memory).
+pub const MAX_SPACE_VOXELS: f64 = 1.6e10;
+
 impl ObstacleSpec {
+    /// What is wrong with the grid settings over `space` (empty: a grid can be built); the
+    /// loader builds the grid only then, and validation reports these.
+    pub fn grid_problems(&self, space: &Space) -> Vec<Invalid> {
+        let mut out = Vec::new();
+        let mut fail = |key: &str, reason: String| {
+            out.push(Invalid {
+                key: key.into(),
+                reason,
+            })
+        };
+        let v = self.voxel_m;
+        if !v.is_finite() || !(0.1..=1000.0).contains(&v) {
+            fail(
+                "obstacles.voxel_m",
+                format!("must be between 0.1 and 1000 m, got {v}"),
+            );
+        }
+        if self.min_hits == 0 {
+            fail("obstacles.min_hits", "must be at least 1".into());
+        }
+        if let Some(m) = self.min_strength.filter(|m| !m.is_finite()) {
+            fail(
+                "obstacles.min_strength",
+                format!("must be a finite number, got {m}"),
+            );
+        }
+        let inflate = self.inflate_m;
+        if !inflate.is_finite() || inflate < 0.0 {
+            fail(
+                "obstacles.inflate_m",
+                format!("must be 0 m or more, got {inflate}"),
+            );
+        } else if v > 0.0 && inflate > MAX_INFLATE_VOXELS * v {
+            fail(
+                "obstacles.inflate_m",
+                format!(
+                    "{inflate} m is more than {MAX_INFLATE_VOXELS} voxels of {v} m; use larger voxels"
+                ),
+            );
+        }
+        let voxels = ((space.x[1] - space.x[0]) / v)
+            * ((space.y[1] - space.y[0]) / v)
+            * ((space.z[1] - space.z[0]) / v);
+        // (An unordered space is reported by its own keys.)
+        if voxels.is_finite() && voxels > MAX_SPACE_VOXELS {
+            fail(
+                "obstacles.voxel_m",
+                format!(
+                    "{v} m voxels make {voxels:.2e} over the space (at most {MAX_SPACE_VOXELS:.1e}); use larger voxels"
+                ),
+            );
+        }
+        out
+    }
+
     /// The grid settings of this table.
     pub fn settings(&self) -> crate::world::GridSettings {
         crate::world::GridSettings {
@@ -934,40 +994,8 @@ impl Scenario {
     /// Obstacle grid settings, inspection-point shapes and mission settings.
     fn check_mission(&self, c: &mut Checker) {
         if let Some(o) = &self.obstacles {
-            if c.finite("obstacles.voxel_m", o.voxel_m) && !(0.1..=1000.0).contains(&o.voxel_m) {
-                c.fail(
-                    "obstacles.voxel_m",
-                    format!("must be between 0.1 and 1000 m, got {}", o.voxel_m),
-                );
-            }
-            if o.min_hits == 0 {
-                c.fail("obstacles.min_hits", "must be at least 1");
-            }
-            if let Some(m) = o.min_strength {
-                c.finite("obstacles.min_strength", m);
-            }
-            c.non_negative("obstacles.inflate_m", o.inflate_m);
-            if o.inflate_m.is_finite() && o.voxel_m > 0.0 && o.inflate_m > 8.0 * o.voxel_m {
-                c.fail(
-                    "obstacles.inflate_m",
-                    format!(
-                        "{} m is more than 8 voxels of {} m; use larger voxels",
-                        o.inflate_m, o.voxel_m
-                    ),
-                );
-            }
-            let sp = &self.space;
-            let voxels = ((sp.x[1] - sp.x[0]) / o.voxel_m)
-                * ((sp.y[1] - sp.y[0]) / o.voxel_m)
-                * ((sp.z[1] - sp.z[0]) / o.voxel_m);
-            if voxels.is_finite() && voxels > 1.6e10 {
-                c.fail(
-                    "obstacles.voxel_m",
-                    format!(
-                        "{} m voxels make {voxels:.2e} over the space (at most 1.6e10); use larger voxels",
-                        o.voxel_m
-                    ),
-                );
+            for e in o.grid_problems(&self.space) {
+                c.fail(e.key, e.reason);
             }
             if o.scans.is_empty() {
                 c.fail("obstacles.scans", "lists no scan file");
