@@ -180,17 +180,30 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
     let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "leg  flight  from -> to                               length   estimate      cost  feasible  min clearance"
+        "leg  flight  from -> to                               length   estimate (of)       cost  feasible  min clearance  swarm started"
     );
     for (i, l) in m.legs.iter().enumerate() {
+        use agripath::mission::EstimateKind;
+        let kind = match l.estimate {
+            EstimateKind::Zero => "same",
+            EstimateKind::StraightLine => "line",
+            EstimateKind::GridReference => "A*",
+            EstimateKind::Unreachable => "none",
+        };
+        let started = if l.warm_start {
+            "with the estimate"
+        } else {
+            "at random"
+        };
         let _ = writeln!(
             s,
-            "{:>3}  {:>6}  {:<38} {:>6.2} km {:>7.2} km {:>9.4}  {:<8}  {:>6.1} m",
+            "{:>3}  {:>6}  {:<38} {:>6.2} km {:>7.2} km {:<6} {:>9.4}  {:<8}  {:>6.1} m       {started}",
             i + 1,
             l.flight + 1,
             format!("{} -> {}", l.from, l.to),
             l.plan.length_m / 1000.0,
             l.estimate_m / 1000.0,
+            format!("({kind})"),
             l.plan.cost.total,
             if l.plan.feasible { "yes" } else { "NO" },
             l.plan.min_clearance_bound_m

@@ -9,7 +9,8 @@
 //!    `mission.exact_max` points, else nearest neighbour improved by 2-opt and Or-opt moves.
 //! 3. **Legs.** Each leg is planned by the optimizer with its own seed (the base seed plus
 //!    a number fixed by the leg's two places, so a leg's plan does not depend on the order
-//!    legs are planned in).
+//!    legs are planned in). With `mission.warm_start` one member of its initial population
+//!    starts on the estimate path, so a leg never costs more than its feasible straight line.
 //! 4. **Flights.** The flight range is `uav.max_path_m`, or with `mission.range_empty_m` the
 //!    smaller of that and `range_empty_m (m / (m + n))^1.5` (rotor power grows as take-off
 //!    mass to the 1.5: heavier cargo, shorter range); loiter time at a point uses
@@ -65,8 +66,34 @@ pub struct Leg {
     pub flight: usize,
     /// Estimated length used for ordering, metres.
     pub estimate_m: f64,
+    /// What the estimate is.
+    pub estimate: EstimateKind,
+    /// Whether the leg's optimizer started with one member on the estimate path.
+    pub warm_start: bool,
     /// The leg's plan, in the plan JSON contract.
     pub plan: Plan,
+}
+
+/// What a leg's estimate is (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EstimateKind {
+    /// The two places are the same.
+    Zero,
+    /// The straight line, feasible by the cost model.
+    StraightLine,
+    /// The A* grid reference path.
+    GridReference,
+    /// Neither exists: 20 x the straight line, and no path to start from.
+    Unreachable,
+}
+
+/// One pairwise estimate: length, kind and path (start first; empty when unreachable).
+#[derive(Debug, Clone)]
+struct Estimate {
+    length_m: f64,
+    kind: EstimateKind,
+    path: Vec<Point>,
 }
 
 /// What a mission adds to the plan JSON contract.
@@ -143,7 +170,12 @@ pub fn plan(
         })
         .collect();
     let range = range_m(sc);
-    let est = estimates(planner, &places, range);
+    let estimated = estimates(planner, &places, range);
+    let est: Vec<Vec<f64>> = estimated
+        .iter()
+        .map(|row| row.iter().map(|e| e.length_m).collect())
+        .collect();
+    let warm = sc.mission.warm_start;
     let pins: Vec<Option<usize>> = sc.inspection_points.iter().map(|p| p.order).collect();
     let (order, ordering) = order_points(&est, &pins, sc.mission.exact_max);
     let loiter: Vec<f64> = sc.inspection_points.iter().map(|p| p.loiter_s).collect();
@@ -159,9 +191,15 @@ pub fn plan(
             .entry((a, b))
             .or_insert_with(|| {
                 let leg_seed = seed.wrapping_add((a * (n + 2) + b) as u64 * 7919);
+                let e = &estimated[a][b];
+                let initial = if warm && !e.path.is_empty() {
+                    std::slice::from_ref(&e.path)
+                } else {
+                    &[]
+                };
                 planner
                     .leg(places[a], places[b], range)
-                    .plan_with(algorithm, leg_seed, observer)
+                    .plan_seeded(algorithm, leg_seed, initial, observer)
             })
             .length_m
     };
@@ -221,6 +259,8 @@ pub fn plan(
                 to: names[w[1]].clone(),
                 flight: f,
                 estimate_m: est[w[0]][w[1]],
+                estimate: estimated[w[0]][w[1]].kind,
+                warm_start: warm && !estimated[w[0]][w[1]].path.is_empty(),
                 plan: p,
             });
         }
@@ -261,8 +301,9 @@ fn flight_places(points: &[usize], last: bool, n: usize) -> Vec<usize> {
     seq
 }
 
-/// Estimated leg lengths between every two places (see the module docs).
-fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<f64>> {
+/// Estimates between every two places (see the module docs): `[a][b]` runs from place `a`
+/// to place `b`, its path the reverse of `[b][a]`'s.
+fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimate>> {
     use rayon::prelude::*;
     let m = places.len();
     let pairs: Vec<(usize, usize)> = (0..m)
@@ -270,7 +311,7 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<f64>> {
         .filter(|&(a, b)| a < b)
         .collect();
     let spacing = planner.scenario().planner.sample_spacing_m;
-    let lengths: Vec<f64> = pairs
+    let found: Vec<Estimate> = pairs
         .par_iter()
         .with_max_len(1)
         .map(|&(a, b)| {
@@ -278,7 +319,11 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<f64>> {
             let straight =
                 ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
             if straight < 1e-6 {
-                return 0.0;
+                return Estimate {
+                    length_m: 0.0,
+                    kind: EstimateKind::Zero,
+                    path: Vec::new(),
+                };
             }
             let leg = planner.leg(p, q, range.max(straight * 1.01));
             let line = crate::path::Sampler::new()
@@ -286,20 +331,39 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<f64>> {
                 .to_vec();
             let (_, raw, _) = leg.problem().cost.evaluate(&line, &mut ());
             if !raw.infeasible {
-                return straight;
+                return Estimate {
+                    length_m: straight,
+                    kind: EstimateKind::StraightLine,
+                    path: vec![p, q],
+                };
             }
             let g = leg.reference(crate::grid::GridSpec::default());
             if g.found {
-                g.length_m
+                Estimate {
+                    length_m: g.length_m,
+                    kind: EstimateKind::GridReference,
+                    path: g.waypoints,
+                }
             } else {
-                20.0 * straight
+                Estimate {
+                    length_m: 20.0 * straight,
+                    kind: EstimateKind::Unreachable,
+                    path: Vec::new(),
+                }
             }
         })
         .collect();
-    let mut est = vec![vec![0.0; m]; m];
-    for (&(a, b), &l) in pairs.iter().zip(&lengths) {
-        est[a][b] = l;
-        est[b][a] = l;
+    let zero = Estimate {
+        length_m: 0.0,
+        kind: EstimateKind::Zero,
+        path: Vec::new(),
+    };
+    let mut est = vec![vec![zero; m]; m];
+    for (&(a, b), e) in pairs.iter().zip(found) {
+        let mut back = e.clone();
+        back.path.reverse();
+        est[b][a] = back;
+        est[a][b] = e;
     }
     est
 }

@@ -155,11 +155,28 @@ impl Planner {
 
     /// Plans with the given algorithm and seed, the other settings from the scenario.
     pub fn plan_with(&self, algorithm: Algorithm, seed: u64, observer: &mut dyn Observer) -> Plan {
+        self.plan_seeded(algorithm, seed, &[], observer)
+    }
+
+    /// [`Planner::plan_with`] with a warm start: the first members of the initial population
+    /// at the control points of the given paths (each start first, goal last; see
+    /// [`Problem::encode_polyline`]), so the plan costs no more than the best of them.
+    pub fn plan_seeded(
+        &self,
+        algorithm: Algorithm,
+        seed: u64,
+        initial_paths: &[Vec<Point>],
+        observer: &mut dyn Observer,
+    ) -> Plan {
         let spec = &self.scenario.planner;
         let mut opt = optim::build(algorithm, spec);
         let limits = RunLimits::from_spec(spec, spec.iterations, None);
         let problem = self.problem_for(algorithm);
-        let run = optim::run(opt.as_mut(), problem, limits, seed, observer);
+        let initial: Vec<Vec<f64>> = initial_paths
+            .iter()
+            .map(|p| problem.encode_polyline(p))
+            .collect();
+        let run = optim::run_seeded(opt.as_mut(), problem, limits, seed, &initial, observer);
         let e = problem.evaluate_full(&run.best_x);
         Plan {
             scenario: self.scenario.name.clone(),

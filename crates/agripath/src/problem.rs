@@ -253,6 +253,56 @@ impl Problem {
         }
     }
 
+    /// A decision vector whose control points lie on `polyline` (start first, goal last) at
+    /// even fractions of its length, as [`Problem::straight_line`] places them on the line:
+    /// how a path found another way (the A* reference, say) seeds an optimizer. Values
+    /// outside the box are left for the optimizer to clamp.
+    pub fn encode_polyline(&self, polyline: &[Point]) -> Vec<f64> {
+        let n = self.control_points;
+        let seg = |a: &Point, b: &Point| {
+            ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+        };
+        let total: f64 = polyline.windows(2).map(|w| seg(&w[0], &w[1])).sum();
+        let mut points = Vec::with_capacity(n);
+        let (mut j, mut before) = (0, 0.0);
+        for i in 1..=n {
+            let at = total * i as f64 / (n + 1) as f64;
+            while j + 2 < polyline.len() && before + seg(&polyline[j], &polyline[j + 1]) < at {
+                before += seg(&polyline[j], &polyline[j + 1]);
+                j += 1;
+            }
+            let (a, b) = match (polyline.get(j), polyline.get(j + 1)) {
+                (Some(a), Some(b)) => (*a, *b),
+                _ => (self.start, self.goal),
+            };
+            let len = seg(&a, &b);
+            let t = if len > 0.0 {
+                ((at - before) / len).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            points.push([
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]);
+        }
+        match self.encoding {
+            Encoding::Cartesian => points.concat(),
+            Encoding::Spherical => {
+                let mut prev = self.start;
+                let mut x = Vec::with_capacity(3 * n);
+                for p in points {
+                    let d = [p[0] - prev[0], p[1] - prev[1], p[2] - prev[2]];
+                    let h = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                    x.extend_from_slice(&[seg(&prev, &p), d[2].atan2(h), d[1].atan2(d[0])]);
+                    prev = p;
+                }
+                x
+            }
+        }
+    }
+
     /// The straight start-goal line as a decision vector (control points evenly spaced on it).
     pub fn straight_line(&self) -> Vec<f64> {
         let n = self.control_points;

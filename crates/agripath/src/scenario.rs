@@ -231,6 +231,10 @@ pub struct MissionSpec {
     /// cargo. With it, the range is `range_empty_m (m / (m + n))^1.5` (docs/missions.md).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range_empty_m: Option<f64>,
+    /// Start each leg's optimizer with one member on the leg's estimate path (the feasible
+    /// straight line or the A* reference), so that no planned leg costs more than it.
+    #[serde(default = "yes")]
+    pub warm_start: bool,
 }
 
 fn yes() -> bool {
@@ -250,6 +254,7 @@ impl Default for MissionSpec {
             exact_max: default_exact_max(),
             cruise_speed_mps: default_cruise(),
             range_empty_m: None,
+            warm_start: true,
         }
     }
 }

@@ -121,3 +121,52 @@ fn pinned_points_keep_their_place() {
     assert_eq!(m.mission.order[0], 5);
     assert_eq!(m.mission.order[5], 0);
 }
+
+#[test]
+fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
+    let planner = quick(scenario());
+    let warm = mission::plan(&planner, Algorithm::Cgpso, 2, &mut ());
+    let mut cold_sc = planner.scenario().clone();
+    cold_sc.mission.warm_start = false;
+    let cold = mission::plan(
+        &Planner::new(cold_sc).expect("valid"),
+        Algorithm::Cgpso,
+        2,
+        &mut (),
+    );
+    let mut straight_legs = 0;
+    for leg in &warm.legs {
+        assert!(leg.warm_start, "{} -> {}", leg.from, leg.to);
+        if leg.estimate != mission::EstimateKind::StraightLine {
+            continue;
+        }
+        straight_legs += 1;
+        let (a, b) = (leg.plan.path[0], *leg.plan.path.last().expect("a path"));
+        let p = planner.leg(a, b, warm.mission.range_m);
+        let line = p.problem().straight_line();
+        let line_cost = agripath::optim::Objective::cost(p.problem(), &line);
+        assert!(
+            leg.plan.cost.total <= line_cost,
+            "{} -> {}: {} > {}",
+            leg.from,
+            leg.to,
+            leg.plan.cost.total,
+            line_cost
+        );
+        assert!(
+            leg.plan.length_m <= leg.estimate_m * 1.01,
+            "{} -> {}",
+            leg.from,
+            leg.to
+        );
+    }
+    assert!(straight_legs >= 3);
+    assert!(cold.legs.iter().all(|l| !l.warm_start));
+    let total = |m: &mission::MissionPlan| m.legs.iter().map(|l| l.plan.cost.total).sum::<f64>();
+    assert!(
+        total(&warm) < total(&cold),
+        "{} vs {}",
+        total(&warm),
+        total(&cold)
+    );
+}

@@ -76,8 +76,14 @@ impl Optimizer for Cgpso {
         "cgpso"
     }
 
-    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng) {
-        self.swarm = Swarm::init(self.spec.particles, self.spec.velocity_limit, eval, rng);
+    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng, initial: &[Vec<f64>]) {
+        self.swarm = Swarm::init(
+            self.spec.particles,
+            self.spec.velocity_limit,
+            eval,
+            rng,
+            initial,
+        );
         self.history = self.swarm.pbest_cost.iter().map(|&c| vec![c]).collect();
         self.mutant = vec![0.0; self.swarm.dim];
     }

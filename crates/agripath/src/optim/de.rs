@@ -52,7 +52,7 @@ impl Optimizer for De {
         "de"
     }
 
-    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng) {
+    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng, initial: &[Vec<f64>]) {
         let b = eval.bounds().clone();
         self.dim = b.dim();
         self.pop = vec![0.0; self.size * self.dim];
@@ -61,6 +61,7 @@ impl Optimizer for De {
                 self.pop[p * self.dim + i] = b.lo()[i] + rng.gen::<f64>() * b.range(i);
             }
         }
+        super::place_initial(&mut self.pop, &b, initial);
         self.cost = vec![0.0; self.size];
         eval.batch(&self.pop, &mut self.cost);
         self.trial = vec![0.0; self.size * self.dim];

@@ -84,6 +84,18 @@ pub fn finite_cost(cost: f64) -> f64 {
     }
 }
 
+/// Overwrites the first members of the population `flat` (each `bounds.dim()` long) with
+/// the `initial` points, clamped to the box; points of the wrong length are skipped.
+pub fn place_initial(flat: &mut [f64], bounds: &Bounds, initial: &[Vec<f64>]) {
+    let d = bounds.dim();
+    let fitting = initial.iter().filter(|x| x.len() == d);
+    for (member, x) in flat.chunks_exact_mut(d).zip(fitting) {
+        for (i, (m, &v)) in member.iter_mut().zip(x).enumerate() {
+            *m = bounds.clamp(i, v);
+        }
+    }
+}
+
 /// Counts evaluations and runs batches in parallel; every cost it hands out is finite.
 pub struct Evaluator<'a> {
     objective: &'a dyn Objective,
@@ -129,8 +141,10 @@ impl<'a> Evaluator<'a> {
 pub trait Optimizer {
     /// Name as on the command line.
     fn name(&self) -> &'static str;
-    /// Creates and evaluates the initial population.
-    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng);
+    /// Creates and evaluates the initial population. The first members start at the
+    /// `initial` points (clamped to the box; extra points beyond the population are
+    /// ignored), the others at random; the random draws are the same with or without them.
+    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng, initial: &[Vec<f64>]);
     /// Runs iteration `k` of `k_max` (1-based).
     fn step(&mut self, k: usize, k_max: usize, eval: &mut Evaluator<'_>, rng: &mut Rng);
     /// Best point found so far and its cost.
@@ -276,10 +290,23 @@ pub fn run(
     seed: u64,
     observer: &mut dyn Observer,
 ) -> RunResult {
+    run_seeded(optimizer, objective, limits, seed, &[], observer)
+}
+
+/// [`run`] with the first members of the initial population at the `initial` points (a
+/// warm start): the result is never worse than the best of them.
+pub fn run_seeded(
+    optimizer: &mut dyn Optimizer,
+    objective: &dyn Objective,
+    limits: RunLimits,
+    seed: u64,
+    initial: &[Vec<f64>],
+    observer: &mut dyn Observer,
+) -> RunResult {
     let t0 = Instant::now();
     let mut rng = Rng::seed_from_u64(seed);
     let mut eval = Evaluator::new(objective);
-    optimizer.init(&mut eval, &mut rng);
+    optimizer.init(&mut eval, &mut rng, initial);
     let mut history = Vec::with_capacity(limits.iterations);
     let mut evaluations_at = Vec::with_capacity(limits.iterations);
     let mut elapsed_at = Vec::with_capacity(limits.iterations);
@@ -385,8 +412,15 @@ pub(crate) struct Swarm {
 }
 
 impl Swarm {
-    /// Uniform random positions in the box, velocities uniform in `[-vmax, vmax]`.
-    pub fn init(n: usize, velocity_limit: f64, eval: &mut Evaluator<'_>, rng: &mut Rng) -> Self {
+    /// Uniform random positions in the box, velocities uniform in `[-vmax, vmax]`; the
+    /// first particles then moved to the `initial` points (see [`Optimizer::init`]).
+    pub fn init(
+        n: usize,
+        velocity_limit: f64,
+        eval: &mut Evaluator<'_>,
+        rng: &mut Rng,
+        initial: &[Vec<f64>],
+    ) -> Self {
         use rand::Rng as _;
         let b = eval.bounds().clone();
         let dim = b.dim();
@@ -399,6 +433,7 @@ impl Swarm {
                 v[p * dim + i] = (2.0 * rng.gen::<f64>() - 1.0) * vmax[i];
             }
         }
+        place_initial(&mut x, &b, initial);
         let mut cost = vec![0.0; n];
         eval.batch(&x, &mut cost);
         let mut s = Self {
@@ -625,6 +660,51 @@ mod tests {
         assert_eq!(r.converged_iteration, 0);
         assert_eq!(r.evaluations, 100);
         assert!(r.best_cost.is_finite());
+    }
+
+    #[test]
+    fn a_warm_start_is_never_lost_and_changes_nothing_else() {
+        let obj = sphere(6);
+        let spec = PlannerSpec::default();
+        let limits = RunLimits {
+            iterations: 3,
+            max_evaluations: None,
+            convergence_tol: 1e-3,
+            time_limit_s: None,
+        };
+        // A point near the optimum, one outside the box (clamped) and one of the wrong
+        // length (skipped).
+        let good = vec![0.31, -0.2, 0.7, 0.3, -0.21, 0.7];
+        let far = vec![9.0; 6];
+        let initial = [vec![1.0; 4], far, good.clone()];
+        for alg in Algorithm::ALL {
+            let cold = run(build(alg, &spec).as_mut(), &obj, limits, 5, &mut ());
+            let none = run_seeded(build(alg, &spec).as_mut(), &obj, limits, 5, &[], &mut ());
+            assert_eq!(cold.best_x, none.best_x, "{}", alg.name());
+            let warm = run_seeded(
+                build(alg, &spec).as_mut(),
+                &obj,
+                limits,
+                5,
+                &initial,
+                &mut (),
+            );
+            assert!(
+                warm.best_cost <= obj.cost(&good),
+                "{}: {} > {}",
+                alg.name(),
+                warm.best_cost,
+                obj.cost(&good)
+            );
+            assert!(cold.best_cost > obj.cost(&good), "{}", alg.name());
+            assert_eq!(warm.evaluations, cold.evaluations);
+        }
+        let mut flat = vec![0.0; 12];
+        place_initial(&mut flat, obj.bounds(), &[vec![9.0; 6]]);
+        assert_eq!(
+            flat,
+            [5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        );
     }
 
     #[test]

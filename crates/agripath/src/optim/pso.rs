@@ -36,8 +36,8 @@ impl Optimizer for Pso {
         "pso"
     }
 
-    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng) {
-        self.swarm = Swarm::init(self.particles, self.velocity_limit, eval, rng);
+    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng, initial: &[Vec<f64>]) {
+        self.swarm = Swarm::init(self.particles, self.velocity_limit, eval, rng, initial);
     }
 
     fn step(&mut self, k: usize, k_max: usize, eval: &mut Evaluator<'_>, rng: &mut Rng) {

@@ -41,8 +41,8 @@ impl Optimizer for Spso {
         "spso"
     }
 
-    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng) {
-        self.swarm = Swarm::init(self.particles, SPSO_VELOCITY_LIMIT, eval, rng);
+    fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng, initial: &[Vec<f64>]) {
+        self.swarm = Swarm::init(self.particles, SPSO_VELOCITY_LIMIT, eval, rng, initial);
     }
 
     fn step(&mut self, k: usize, _k_max: usize, eval: &mut Evaluator<'_>, rng: &mut Rng) {
