@@ -18,6 +18,16 @@ done
 count=$(grep -o '[0-9]* waypoints' "$dir/log.wpl" | cut -d' ' -f1)
 "$python" tests/consumers/check_exports.py "$dir/mission.wpl" "$dir/mission.qgc-plan" "$dir/mission.kml" "$dir/mission.geojson" "$count"
 
+# The built-in inspection mission, anchored somewhere: loiter times become holds.
+"$bin" scenario show inspection > "$dir/inspection.toml"
+printf '\n[geo]\nhome = [45.0, 7.0, 300.0]\n' >> "$dir/inspection.toml"
+cp crates/agripath-scenario/scenarios/inspection-scan.csv "$dir/"
+for v in multirotor fixed-wing; do
+  "$bin" plan "$dir/inspection.toml" -q --export wpl --export-file "$dir/inspection-$v.wpl" --vehicle "$v" > /dev/null 2>&1
+done
+mapfile -t holds < <(grep '^loiter_s' "$dir/inspection.toml" | awk '$3 > 0 {print $3}')
+"$python" tests/consumers/check_holds.py "$dir/inspection-multirotor.wpl" "$dir/inspection-fixed-wing.wpl" "${holds[@]}"
+
 if [ -n "$chromium" ]; then
   "$bin" plan "$scenario" -q --out "$dir/plan" > /dev/null
   "$bin" compare -q --algos pso,cgpso,spso --runs 2 --particles 20 --iterations 10 --no-reference --out "$dir/cmp" > /dev/null

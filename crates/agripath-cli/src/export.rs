@@ -1,6 +1,7 @@
 //! `agripath export` and `plan --export`: thinned waypoints checked segment by segment, then
 //! written in a ground station's format.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use agripath::geo::GeoFrame;
@@ -192,11 +193,24 @@ pub fn render(
                 }),
         );
     }
+    // An inspection point's loiter time becomes a hold there.
+    let holds: Vec<(Point, f64)> = sc
+        .inspection_positions()
+        .into_iter()
+        .zip(sc.inspection_points.iter().map(|p| p.loiter_s))
+        .filter(|&(_, s)| s > 0.0)
+        .collect();
+    let hold_s: Vec<f64> = thinned
+        .points
+        .iter()
+        .map(|w| holds.iter().find(|(p, _)| p == w).map_or(0.0, |&(_, s)| s))
+        .collect();
     let mission = Mission {
         name: &sc.name,
         frame: &frame,
         waypoints: &thinned.points,
         waypoint_ground: &waypoint_ground,
+        hold_s: &hold_s,
         samples: path,
         sample_ground: &sample_ground,
         cylinders: &keep_out,
@@ -227,15 +241,29 @@ pub fn render(
         Format::Geojson => agripath_export::geojson(&mission),
         Format::Csv => agripath_export::csv(&mission),
     };
-    Ok(Rendered {
-        text,
-        summary: format!(
-            "{} waypoints from {} samples ({} added so that every straight segment keeps the clearance and pitch limits)",
-            thinned.points.len(),
-            path.len(),
-            thinned.added_for_safety
-        ),
-    })
+    let mut summary = format!(
+        "{} waypoints from {} samples ({} added so that every straight segment keeps the clearance and pitch limits)",
+        thinned.points.len(),
+        path.len(),
+        thinned.added_for_safety
+    );
+    // Relative altitudes are above [geo] home's altitude: an autopilot armed on ground at
+    // another altitude flies them that much higher or lower. Say so when the launch point
+    // under the start is not at home's altitude.
+    if options.altitude == AltitudeFrame::RelativeHome
+        && matches!(format, Format::QgcPlan | Format::Wpl)
+    {
+        let start = sc.start.position;
+        let launch_amsl = frame.amsl(terrain.height(start[0], start[1]));
+        let home_amsl = frame.spec().home[2];
+        if (launch_amsl - home_amsl).abs() > 1.0 {
+            let _ = write!(
+                summary,
+                "; note: altitudes are relative to [geo] home at {home_amsl:.1} m AMSL, but the ground under the start is at {launch_amsl:.1} m AMSL: arm the vehicle at home's altitude, or use --altitude amsl or terrain"
+            );
+        }
+    }
+    Ok(Rendered { text, summary })
 }
 
 /// `agripath export PLAN.json --to FORMAT -o FILE`.

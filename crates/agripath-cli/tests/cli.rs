@@ -1321,3 +1321,115 @@ fn a_mission_does_not_depend_on_threads() {
     };
     assert_eq!(run("1"), run("2"));
 }
+
+#[test]
+fn a_mission_export_holds_at_each_inspection_point_for_its_loiter_time() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = stdout(&agripath(&["scenario", "show", "inspection"]));
+    let scan = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../agripath-scenario/scenarios/inspection-scan.csv"),
+    )
+    .expect("scan");
+    std::fs::write(dir.path().join("inspection-scan.csv"), scan).expect("write");
+    let f = write(
+        dir.path(),
+        "geo.toml",
+        &format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\n"),
+    );
+    let loiters: Vec<f64> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("loiter_s = "))
+        .map(|v| v.parse().expect("a number"))
+        .filter(|&v| v > 0.0)
+        .collect();
+    assert_eq!(loiters.len(), 4, "{text}");
+    for (vehicle, command) in [("multirotor", 16), ("fixed-wing", 19)] {
+        let out = dir.path().join(format!("{vehicle}.plan"));
+        let o = agripath(&[
+            "plan",
+            &f,
+            "-q",
+            "--particles",
+            "20",
+            "--iterations",
+            "10",
+            "--export",
+            "qgc-plan",
+            "--export-file",
+            out.to_str().expect("utf-8"),
+            "--vehicle",
+            vehicle,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("JSON");
+        let items = v["mission"]["items"].as_array().expect("items");
+        let held: Vec<(u64, f64)> = items
+            .iter()
+            .map(|it| {
+                (
+                    it["command"].as_u64().unwrap_or(0),
+                    it["params"][0].as_f64().unwrap_or(0.0),
+                )
+            })
+            .filter(|&(_, h)| h > 0.0)
+            .collect();
+        let mut got: Vec<f64> = held.iter().map(|h| h.1).collect();
+        let mut want = loiters.clone();
+        got.sort_by(f64::total_cmp);
+        want.sort_by(f64::total_cmp);
+        assert_eq!(got, want, "{vehicle}");
+        assert!(held.iter().all(|h| h.0 == command), "{vehicle}: {held:?}");
+        assert!(items
+            .iter()
+            .filter(|it| it["params"][0].as_f64() == Some(0.0))
+            .all(|it| it["command"] == 16));
+    }
+}
+
+#[test]
+fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let plan = dir.path().join("plan.json");
+    let o = agripath(&[
+        "plan",
+        file.to_str().expect("utf-8"),
+        "-q",
+        "--particles",
+        "30",
+        "--iterations",
+        "30",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(&plan, &o.stdout).expect("write");
+    // Home is at 82.4 m AMSL; the ground under the start at 216.9 m.
+    for (altitude, noted) in [("relative", true), ("amsl", false), ("terrain", false)] {
+        let out = dir.path().join(format!("{altitude}.wpl"));
+        let o = agripath(&[
+            "export",
+            plan.to_str().expect("utf-8"),
+            "--scenario",
+            file.to_str().expect("utf-8"),
+            "--to",
+            "wpl",
+            "-o",
+            out.to_str().expect("utf-8"),
+            "--altitude",
+            altitude,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(
+            err.contains("relative to [geo] home at 82.4 m AMSL")
+                && err.contains("ground under the start is at 216.9 m AMSL"),
+            noted,
+            "{altitude}: {err}"
+        );
+        assert!(out.exists());
+    }
+}

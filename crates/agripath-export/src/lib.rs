@@ -28,6 +28,9 @@ pub struct Mission<'a> {
     pub waypoints: &'a [Point],
     /// Terrain height (local z) under each waypoint.
     pub waypoint_ground: &'a [f64],
+    /// Seconds to hold at each waypoint (an inspection point's loiter time), one per
+    /// waypoint; empty: no holds.
+    pub hold_s: &'a [f64],
     /// The flown path's samples, local frame.
     pub samples: &'a [Point],
     /// Terrain height (local z) under each sample.
@@ -130,6 +133,7 @@ pub enum ExportError {
 }
 
 const MAV_CMD_NAV_WAYPOINT: u16 = 16;
+const MAV_CMD_NAV_LOITER_TIME: u16 = 19;
 const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
 const MAV_CMD_NAV_TAKEOFF: u16 = 22;
 
@@ -168,10 +172,21 @@ fn items(m: &Mission<'_>, o: &MissionOptions) -> Result<Vec<Item>, ExportError> 
     }
     for (i, p) in m.waypoints.iter().enumerate() {
         let g = m.frame.to_wgs84(*p);
-        out.push(Item {
-            command: MAV_CMD_NAV_WAYPOINT,
-            frame,
-            params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], alt(i)],
+        let hold = m.hold_s.get(i).copied().unwrap_or(0.0);
+        out.push(match o.vehicle {
+            // A fixed wing ignores a waypoint's hold time: it circles instead, at the
+            // autopilot's default radius.
+            Vehicle::FixedWing if hold > 0.0 => Item {
+                command: MAV_CMD_NAV_LOITER_TIME,
+                frame,
+                params: [hold, 0.0, 0.0, 0.0, g[0], g[1], alt(i)],
+            },
+            // Param 1 of a waypoint: seconds to hold there (rotary wing).
+            _ => Item {
+                command: MAV_CMD_NAV_WAYPOINT,
+                frame,
+                params: [hold, 0.0, 0.0, f64::NAN, g[0], g[1], alt(i)],
+            },
         });
     }
     if o.rtl {
@@ -421,6 +436,7 @@ mod tests {
             frame,
             waypoints: wps,
             waypoint_ground: ground,
+            hold_s: &[],
             samples: wps,
             sample_ground: ground,
             cylinders: cyl,
@@ -490,5 +506,36 @@ mod tests {
         );
         assert!((first[1].as_f64().unwrap() - 45.0).abs() < 1e-9);
         assert_eq!(csv(&m).lines().count(), 3);
+    }
+
+    #[test]
+    fn holds_become_hold_times_or_loiter_items() {
+        let f = frame();
+        let wps = [[0.0, 0.0, 350.0], [1000.0, 500.0, 420.0], [0.0, 0.0, 350.0]];
+        let ground = [300.0, 310.0, 300.0];
+        let hold = [0.0, 45.0, 0.0];
+        let m = Mission {
+            hold_s: &hold,
+            ..mission(&f, &wps, &ground, &[])
+        };
+        for (vehicle, command) in [(Vehicle::Multirotor, 16), (Vehicle::FixedWing, 19)] {
+            let o = MissionOptions {
+                vehicle,
+                ..Default::default()
+            };
+            let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
+            let items = v["mission"]["items"].as_array().unwrap();
+            assert_eq!(items.len(), 3);
+            assert_eq!(items[1]["command"], command);
+            assert_eq!(items[1]["params"][0], 45.0);
+            assert!((items[1]["params"][6].as_f64().unwrap() - 420.0).abs() < 1e-9);
+            for i in [0, 2] {
+                assert_eq!(items[i]["command"], 16);
+                assert_eq!(items[i]["params"][0], 0.0);
+            }
+            let w = wpl(&m, &o).unwrap();
+            let line: Vec<&str> = w.lines().nth(3).unwrap().split('\t').collect();
+            assert_eq!((line[3], line[4]), (command.to_string().as_str(), "45"));
+        }
     }
 }

@@ -1,0 +1,41 @@
+"""Checks that a mission's loiter times reach pymavlink as holds.
+
+Usage: check_holds.py MULTIROTOR_WPL FIXED_WING_WPL SECONDS...
+
+In the multirotor file every item is a NAV_WAYPOINT and the non-zero hold times (param 1)
+are exactly SECONDS; in the fixed-wing file the same times are NAV_LOITER_TIME items (param
+1) and every other item is a NAV_WAYPOINT. Prints 'holds: N passed, M failed'.
+"""
+
+import sys
+
+from pymavlink import mavutil, mavwp
+
+L = mavutil.mavlink
+passed = 0
+failed = 0
+
+
+def check(ok, what):
+    global passed, failed
+    if ok:
+        passed += 1
+    else:
+        failed += 1
+        print("FAILED:", what)
+
+
+multi, fixed = sys.argv[1:3]
+want = sorted(float(s) for s in sys.argv[3:])
+for path, hold_cmd in [(multi, L.MAV_CMD_NAV_WAYPOINT), (fixed, L.MAV_CMD_NAV_LOITER_TIME)]:
+    loader = mavwp.MAVWPLoader()
+    n = loader.load(path)
+    items = [loader.wp(i) for i in range(1, n)]
+    held = [w for w in items if w.param1 > 0]
+    check(sorted(w.param1 for w in held) == want, f"{path}: holds {[w.param1 for w in held]}, want {want}")
+    check(all(w.command == hold_cmd for w in held), f"{path}: hold commands {[w.command for w in held]}")
+    rest = {w.command for w in items if w.param1 == 0}
+    check(rest == {L.MAV_CMD_NAV_WAYPOINT}, f"{path}: other commands {rest}")
+
+print(f"holds: {passed} passed, {failed} failed")
+sys.exit(1 if failed else 0)
