@@ -1,7 +1,9 @@
 """Generates the synthetic radar pre-inspection scan of the built-in `inspection` scenario:
 three lattice towers and a shelterbelt (a tree row) standing on the `paper` terrain, seen
 by a ground radar at the mission's start, in polar form (range, azimuth, elevation,
-strength), plus scattered noise returns. Deterministic: the same file every run.
+strength), plus scattered noise returns and patches of ground clutter (returns from the
+ground itself, which `obstacles.ground_filter_m` drops). Deterministic: the same file every
+run.
 
     python3 scenarios/make-inspection-scan.py > crates/agripath-scenario/scenarios/inspection-scan.csv
 """
@@ -57,6 +59,11 @@ def main():
     for _ in range(400):  # lone returns: clutter and noise
         x, y = rng.uniform(1000.0, 11000.0), rng.uniform(2000.0, 19000.0)
         points.append((x, y, ground(x, y) + rng.uniform(5.0, 150.0), rng.uniform(0.05, 0.5)))
+    for _ in range(40):  # ground clutter: strong returns from patches of ground
+        cx, cy = rng.uniform(1000.0, 9000.0), rng.uniform(3000.0, 17000.0)
+        for _ in range(40):
+            x, y = cx + rng.uniform(-6.0, 6.0), cy + rng.uniform(-6.0, 6.0)
+            points.append((x, y, ground(x, y) + rng.uniform(-0.5, 1.5), rng.uniform(0.5, 1.0)))
     print("# Synthetic radar pre-inspection scan (scenarios/make-inspection-scan.py):")
     print(f"# ground radar at {SENSOR[0]:.1f}, {SENSOR[1]:.1f}, {SENSOR[2]:.2f}, heading {HEADING} deg")
     print("range_m,azimuth_deg,elevation_deg,strength")

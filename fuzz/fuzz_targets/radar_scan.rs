@@ -16,6 +16,7 @@ fuzz_target!(|data: &[u8]| {
                 min_hits: 1,
                 min_strength: None,
                 inflate_m: 4.0,
+                ground_filter_m: 1.0,
             };
             let g = agripath::world::VoxelGrid::build(&d, settings, [-1e4; 3], [1e4; 3]);
             let _ = g.segment_penetration([-50.0, -50.0, 0.0], [50.0, 50.0, 20.0]);

@@ -338,10 +338,12 @@ pub fn check(planner: &Planner) -> String {
             let r = g.report();
             let _ = writeln!(
                 s,
-                "obstacles     {} scan(s), {} detections: {} dropped as weak, {} as noise (fewer than {} in a voxel), {} outside the space",
+                "obstacles     {} scan(s), {} detections: {} dropped as weak, {} as ground (less than {} m above the terrain), {} as noise (fewer than {} in a voxel), {} outside the space",
                 o.scans.len(),
                 r.detections,
                 r.rejected_weak,
+                r.rejected_ground,
+                o.ground_filter_m,
                 r.rejected_sparse,
                 o.min_hits,
                 r.rejected_outside

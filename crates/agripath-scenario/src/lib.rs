@@ -349,6 +349,8 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scen
             }
         }
     }
+    // Ground returns are told from obstacles by the terrain model (analytic and DEM).
+    let terrain = scenario.terrain_model();
     if let Some(obstacles) = &mut scenario.obstacles {
         let carried = match files {
             Files::Carried(old) => old
@@ -396,11 +398,12 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scen
             .iter()
             .all(|r| r[0].is_finite() && r[1].is_finite() && r[0] < r[1]);
         if space_ok && obstacles.grid_problems(&sp).is_empty() {
-            let grid = agripath::world::VoxelGrid::build(
+            let grid = agripath::world::VoxelGrid::build_above(
                 &detections,
                 settings,
                 [sp.x[0], sp.y[0], sp.z[0]],
                 [sp.x[1], sp.y[1], sp.z[1]],
+                &|x, y| terrain.height(x, y),
             );
             obstacles.grid = Some(std::sync::Arc::new(grid));
         }

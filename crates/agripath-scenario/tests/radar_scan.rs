@@ -78,6 +78,7 @@ fn grid(d: &[Detection]) -> VoxelGrid {
         min_hits: 3,
         min_strength: Some(0.5),
         inflate_m: 0.0,
+        ground_filter_m: 0.0,
     };
     VoxelGrid::build(d, settings, [0.0, 0.0, 0.0], [1000.0, 1000.0, 200.0])
 }
@@ -203,4 +204,37 @@ proptest! {
             Err(e) => prop_assert!(e.starts_with("m.csv"), "{}", e),
         }
     }
+}
+
+#[test]
+fn the_built_in_scans_ground_clutter_is_dropped_as_ground() {
+    let sc = agripath_scenario::builtin("inspection").expect("built-in");
+    let o = sc.obstacles.as_ref().expect("obstacles");
+    let r = o.grid.as_ref().expect("a grid").report().clone();
+    // The 1,600 clutter returns lie 0.5 m below to 1.5 m above the ground; 2 m filter.
+    assert!(r.rejected_ground >= 1600, "{r:?}");
+    assert_eq!(
+        r.clusters.len(),
+        4,
+        "3 towers and the shelterbelt: {:?}",
+        r.clusters
+    );
+    // Without the filter the clutter patches become obstacles of their own.
+    let terrain = sc.terrain_model();
+    let sp = sc.space;
+    let off = GridSettings {
+        ground_filter_m: 0.0,
+        ..o.settings()
+    };
+    let raw = VoxelGrid::build_above(
+        o.detections.as_ref().expect("detections"),
+        off,
+        [sp.x[0], sp.y[0], sp.z[0]],
+        [sp.x[1], sp.y[1], sp.z[1]],
+        &|x, y| terrain.height(x, y),
+    );
+    let raw = raw.report();
+    assert_eq!(raw.rejected_ground, 0);
+    assert!(raw.clusters.len() > 30, "{}", raw.clusters.len());
+    assert!(raw.occupied_voxels > r.occupied_voxels);
 }

@@ -73,6 +73,10 @@ pub struct ObstacleSpec {
     /// Safety margin around occupied voxels, metres.
     #[serde(default = "default_inflate_m")]
     pub inflate_m: f64,
+    /// Returns less than this above the terrain model are ground, not obstacles, and are
+    /// dropped (0: keep them all). Set it to at least the terrain model's vertical error.
+    #[serde(default = "default_ground_filter_m")]
+    pub ground_filter_m: f64,
     /// The scan files.
     pub scans: Vec<ScanSpec>,
     /// Every scan's detections in the local frame, attached by the loader.
@@ -129,6 +133,13 @@ impl ObstacleSpec {
                 ),
             );
         }
+        let g = self.ground_filter_m;
+        if !g.is_finite() || !(0.0..=1000.0).contains(&g) {
+            fail(
+                "obstacles.ground_filter_m",
+                format!("must be between 0 and 1000 m, got {g}"),
+            );
+        }
         let voxels = ((space.x[1] - space.x[0]) / v)
             * ((space.y[1] - space.y[0]) / v)
             * ((space.z[1] - space.z[0]) / v);
@@ -151,8 +162,13 @@ impl ObstacleSpec {
             min_hits: self.min_hits,
             min_strength: self.min_strength,
             inflate_m: self.inflate_m,
+            ground_filter_m: self.ground_filter_m,
         }
     }
+}
+
+fn default_ground_filter_m() -> f64 {
+    2.0
 }
 
 fn default_voxel_m() -> f64 {

@@ -36,6 +36,9 @@ pub struct GridSettings {
     pub min_strength: Option<f64>,
     /// Safety margin around occupied voxels, metres.
     pub inflate_m: f64,
+    /// Detections less than this above the ground are ground returns, dropped (see
+    /// [`VoxelGrid::build_above`]).
+    pub ground_filter_m: f64,
 }
 
 /// What a scan was turned into, for `scenario check` and the plan report.
@@ -45,6 +48,8 @@ pub struct ScanReport {
     pub detections: usize,
     /// Dropped for a strength below `min_strength`.
     pub rejected_weak: usize,
+    /// Dropped as ground: less than `ground_filter_m` above the terrain.
+    pub rejected_ground: usize,
     /// Dropped as noise: in voxels with fewer than `min_hits` detections.
     pub rejected_sparse: usize,
     /// Dropped for lying outside the planning space.
@@ -94,12 +99,28 @@ type Key = [i64; 3];
 
 impl VoxelGrid {
     /// Bins `detections` into voxels of the lattice anchored at `space_lo`, keeps those
-    /// inside the box `space_lo`-`space_hi`, rejects noise, inflates and clusters.
+    /// inside the box `space_lo`-`space_hi`, rejects noise, inflates and clusters; no
+    /// ground (nothing is dropped as a ground return).
     pub fn build(
         detections: &[Detection],
         settings: GridSettings,
         space_lo: Point,
         space_hi: Point,
+    ) -> Self {
+        Self::build_above(detections, settings, space_lo, space_hi, &|_, _| {
+            f64::NEG_INFINITY
+        })
+    }
+
+    /// [`VoxelGrid::build`] over a ground whose height at `(x, y)` is `ground(x, y)`:
+    /// detections less than `settings.ground_filter_m` above it (or below it) are ground
+    /// returns and dropped, so that the terrain is not duplicated as obstacles.
+    pub fn build_above(
+        detections: &[Detection],
+        settings: GridSettings,
+        space_lo: Point,
+        space_hi: Point,
+        ground: &dyn Fn(f64, f64) -> f64,
     ) -> Self {
         let v = settings.voxel_m;
         let key =
@@ -118,6 +139,12 @@ impl VoxelGrid {
                 continue;
             }
             let p = d.position;
+            if settings.ground_filter_m > 0.0
+                && p[2] - ground(p[0], p[1]) < settings.ground_filter_m
+            {
+                report.rejected_ground += 1;
+                continue;
+            }
             if (0..3).any(|k| !(p[k] >= space_lo[k] && p[k] <= space_hi[k])) {
                 report.rejected_outside += 1;
                 continue;
@@ -446,6 +473,7 @@ mod tests {
             min_hits,
             min_strength: None,
             inflate_m,
+            ground_filter_m: 0.0,
         }
     }
 
@@ -523,6 +551,41 @@ mod tests {
         assert_eq!(
             (r.rejected_weak, r.rejected_outside, r.occupied_voxels),
             (1, 1, 1)
+        );
+    }
+
+    #[test]
+    fn ground_returns_are_dropped_above_a_sloping_ground() {
+        // Ground rising 0.1 m per metre east; returns 0-1.9 m above it are ground, the
+        // mast standing on it from 2 m up is not.
+        let ground = |x: f64, _y: f64| 10.0 + 0.1 * x;
+        let mut d = Vec::new();
+        for i in 0..50 {
+            let x = 2.0 * i as f64;
+            d.extend(hits([x, 31.0, ground(x, 31.0) + 0.038 * i as f64], 3));
+        }
+        d.extend(hits([60.5, 61.0, ground(60.5, 61.0) - 0.5], 3)); // below the model
+        d.extend(hits([51.0, 51.0, ground(51.0, 51.0) + 2.5], 3)); // the mast's foot
+        let s = GridSettings {
+            ground_filter_m: 2.0,
+            ..settings(2, 0.0)
+        };
+        let g = VoxelGrid::build_above(&d, s, [0.0; 3], [100.0; 3], &ground);
+        let r = g.report();
+        assert_eq!((r.rejected_ground, r.occupied_voxels), (153, 1), "{r:?}");
+        assert!(g.blocks([51.0, 51.0, ground(51.0, 51.0) + 2.5]));
+        // Off, or over no ground: every return counts.
+        let off = GridSettings {
+            ground_filter_m: 0.0,
+            ..s
+        };
+        let kept = VoxelGrid::build_above(&d, off, [0.0; 3], [100.0; 3], &ground);
+        assert_eq!(kept.report().rejected_ground, 0);
+        assert_eq!(
+            VoxelGrid::build(&d, s, [0.0; 3], [100.0; 3])
+                .report()
+                .rejected_ground,
+            0
         );
     }
 
