@@ -1,5 +1,6 @@
 //! `agripath view`: one self-contained HTML file with a rotatable 3D scene (terrain, radar
-//! domes, keep-out cylinders, paths with hover read-outs), drawn by a vendored plotly.js.
+//! domes, keep-out cylinders, scanned obstacles' voxels, inspection points, paths with hover
+//! read-outs), drawn by a vendored plotly.js.
 
 use std::path::{Path, PathBuf};
 
@@ -135,6 +136,41 @@ pub fn page(planner: &Planner, shown: &[Shown]) -> String {
             "x": x, "y": y, "z": z, "line": {"color": "rgb(180,0,0)", "width": 3},
             "hovertemplate": format!("keep-out {i}: radius {:.0} m, top {}<extra></extra>", c.radius_m,
                 c.top_m.map_or("none".to_string(), |t| format!("{t:.0} m"))),
+        }));
+    }
+    if let Some(g) = sc.obstacles.as_ref().and_then(|o| o.grid.as_ref()) {
+        let occ = g.occupied_centres();
+        if !occ.is_empty() {
+            let r = g.report();
+            traces.push(json!({
+                "type": "scatter3d", "mode": "markers", "name": "scanned obstacles",
+                "x": occ.iter().map(|p| p[0]).collect::<Vec<_>>(),
+                "y": occ.iter().map(|p| p[1]).collect::<Vec<_>>(),
+                "z": occ.iter().map(|p| p[2]).collect::<Vec<_>>(),
+                "marker": {"size": 2, "symbol": "square", "color": "rgb(110,40,20)"},
+                "hovertemplate": format!(
+                    "occupied voxel of {} m<br>x %{{x:.0f}} m, y %{{y:.0f}} m, z %{{z:.0f}} m<extra>{} voxels in {} clusters; paths keep the margin</extra>",
+                    g.voxel_m(), r.occupied_voxels, r.clusters.len()
+                ),
+            }));
+        }
+    }
+    let points = sc.inspection_positions();
+    if !points.is_empty() {
+        let names: Vec<String> = sc
+            .inspection_points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p.name.clone().unwrap_or_else(|| format!("point {i}")))
+            .collect();
+        traces.push(json!({
+            "type": "scatter3d", "mode": "markers+text", "name": "inspection points",
+            "x": points.iter().map(|p| p[0]).collect::<Vec<_>>(),
+            "y": points.iter().map(|p| p[1]).collect::<Vec<_>>(),
+            "z": points.iter().map(|p| p[2]).collect::<Vec<_>>(),
+            "text": names,
+            "marker": {"size": 5, "color": "rgb(250,200,0)", "line": {"color": "black", "width": 1}},
+            "hovertemplate": "%{text}<br>x %{x:.0f} m, y %{y:.0f} m, altitude %{z:.0f} m<extra></extra>",
         }));
     }
     let palette = [

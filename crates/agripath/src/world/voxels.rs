@@ -92,6 +92,8 @@ pub struct VoxelGrid {
     /// Blocks per axis.
     nb: [usize; 3],
     blocks: Vec<Option<Box<[u8]>>>,
+    /// Centres of the occupied voxels (for figures and the 3D viewer).
+    occupied: Vec<Point>,
     report: ScanReport,
 }
 
@@ -234,6 +236,10 @@ impl VoxelGrid {
             let block = blocks[bi].get_or_insert_with(|| vec![0u8; BLOCK * BLOCK * BLOCK].into());
             block[cell_index(local)] = *d;
         }
+        let occupied = occupied
+            .iter()
+            .map(|o| [0, 1, 2].map(|k| space_lo[k] + (o[k] as f64 + 0.5) * v))
+            .collect();
         Self {
             origin: space_lo,
             voxel: v,
@@ -241,6 +247,7 @@ impl VoxelGrid {
             n,
             nb,
             blocks,
+            occupied,
             report,
         }
     }
@@ -293,6 +300,11 @@ impl VoxelGrid {
     /// Whether a point lies in a blocked voxel.
     pub fn blocks(&self, p: Point) -> bool {
         self.depth(p) > 0.0
+    }
+
+    /// The occupied voxels' centres: where the scan saw something, before the margin.
+    pub fn occupied_centres(&self) -> &[Point] {
+        &self.occupied
     }
 
     /// The blocked voxels' centres (for figures).
@@ -497,6 +509,7 @@ mod tests {
             (1, 1, 1)
         );
         assert!(g.blocks([11.5, 11.5, 5.5]) && !g.blocks([13.5, 11.5, 5.5]));
+        assert_eq!(g.occupied_centres(), [[11.0, 11.0, 5.0]]);
         assert!(!g.blocks([41.0, 41.0, 5.0]));
         // Through the voxel [10, 12)^2 x [4, 6): 2 m inside at depth 2 m.
         let (pen, worst) = g.segment_penetration([0.0, 11.0, 5.0], [30.0, 11.0, 5.0]);
