@@ -70,6 +70,10 @@ enum ScenarioCommand {
         /// `table` prints the built-in's TOML text; `json` the resolved scenario.
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
+        /// Write the built-in's TOML (`NAME.toml`) and the files it names (elevation model,
+        /// radar scans) into this folder instead, ready to edit and plan.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// Validate a scenario file (or built-in name) and summarise it.
     Check {
@@ -616,17 +620,52 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
         ScenarioCommand::Show {
             name,
             format: Format::Json,
+            out: None,
         } => {
             let s = load(&name)?;
             println!("{}", serde_json::to_string_pretty(&s)?);
         }
-        ScenarioCommand::Show { name, .. } => match agripath_scenario::builtin_text(&name) {
-            Some(text) => print!("{text}"),
-            None => bail!(
-                "no built-in scenario `{name}` (built-ins: {})",
-                agripath_scenario::builtin_names().join(", ")
-            ),
-        },
+        ScenarioCommand::Show { name, out, format } => {
+            let (Some(text), Some(files)) = (
+                agripath_scenario::builtin_text(&name),
+                agripath_scenario::builtin_files(&name),
+            ) else {
+                bail!(
+                    "no built-in scenario `{name}` (built-ins: {})",
+                    agripath_scenario::builtin_names().join(", ")
+                );
+            };
+            match out {
+                None => print!("{text}"),
+                Some(dir) => {
+                    if matches!(format, Format::Json) {
+                        bail!("--out writes the TOML file and its data; leave out --format json");
+                    }
+                    // Every named file goes beside the TOML, which names it by its file name.
+                    let mut text = text.to_string();
+                    let mut written: Vec<(String, &[u8])> = Vec::new();
+                    for (path, bytes) in files {
+                        let base = std::path::Path::new(path)
+                            .file_name()
+                            .and_then(|n| n.to_str())
+                            .with_context(|| format!("built-in file {path}: no file name"))?;
+                        text = text.replace(&format!("\"{path}\""), &format!("\"{base}\""));
+                        written.push((base.to_string(), bytes));
+                    }
+                    let toml_name = format!("{name}.toml");
+                    let mut all: Vec<(&str, &[u8])> = vec![(toml_name.as_str(), text.as_bytes())];
+                    all.extend(written.iter().map(|(n, b)| (n.as_str(), *b)));
+                    output::prepare_dir(&dir)?;
+                    output::write_all_bytes(&dir, &all)?;
+                    eprintln!(
+                        "wrote {} ({} file{} beside it)",
+                        dir.join(&toml_name).display(),
+                        written.len(),
+                        if written.len() == 1 { "" } else { "s" }
+                    );
+                }
+            }
+        }
         ScenarioCommand::Check { scenario } => {
             let s = load(&scenario)?;
             if is_reference(&s) {

@@ -17,6 +17,12 @@ pub fn prepare_dir(dir: &Path) -> Result<()> {
 
 /// Writes every `(name, contents)` into `dir`; on any failure none of them is left.
 pub fn write_all(dir: &Path, files: &[(&str, String)]) -> Result<()> {
+    let bytes: Vec<(&str, &[u8])> = files.iter().map(|(n, c)| (*n, c.as_bytes())).collect();
+    write_all_bytes(dir, &bytes)
+}
+
+/// [`write_all`] for bytes.
+pub fn write_all_bytes(dir: &Path, files: &[(&str, &[u8])]) -> Result<()> {
     let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
     let result = (|| -> Result<()> {
         for (name, contents) in files {
@@ -25,7 +31,7 @@ pub fn write_all(dir: &Path, files: &[(&str, String)]) -> Result<()> {
             temps.push((temp.clone(), target));
             let mut f = fs::File::create(&temp)
                 .with_context(|| format!("{}: cannot create", temp.display()))?;
-            f.write_all(contents.as_bytes())
+            f.write_all(contents)
                 .and_then(|_| f.sync_all())
                 .with_context(|| format!("{}: cannot write", temp.display()))?;
         }

@@ -1433,3 +1433,48 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
         assert!(out.exists());
     }
 }
+
+#[test]
+fn a_built_in_written_out_plans_exactly_as_the_built_in() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let strip = |mut v: Value| {
+        fn walk(v: &mut Value) {
+            match v {
+                Value::Object(m) => {
+                    m.retain(|k, _| !k.ends_with("time_s"));
+                    m.values_mut().for_each(walk);
+                }
+                Value::Array(a) => a.iter_mut().for_each(walk),
+                _ => {}
+            }
+        }
+        walk(&mut v);
+        v
+    };
+    for (name, files) in [
+        ("inspection", vec!["inspection-scan.csv"]),
+        ("spso-christmas", vec!["ChrismasTerrain.tif"]),
+    ] {
+        let out = dir.path().join(name);
+        let o = agripath(&[
+            "scenario",
+            "show",
+            name,
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        for f in files.iter().chain(&[format!("{name}.toml").as_str()]) {
+            assert!(out.join(f).is_file(), "{name}: {f}");
+        }
+        let file = out.join(format!("{name}.toml"));
+        let quick = ["--particles", "20", "--iterations", "10", "-q"];
+        let built_in = strip(plan_json(&[&[name][..], &quick].concat()));
+        let written = strip(plan_json(
+            &[&[file.to_str().expect("utf-8")][..], &quick].concat(),
+        ));
+        assert_eq!(built_in, written, "{name}");
+    }
+    let o = agripath(&["scenario", "show", "nope", "--out", "x"]);
+    assert!(!o.status.success() && stderr(&o).contains("no built-in scenario `nope`"));
+}

@@ -131,6 +131,12 @@ pub fn builtin_text(name: &str) -> Option<&'static str> {
     BUILTINS.iter().find(|b| b.name == name).map(|b| b.text)
 }
 
+/// The files a built-in scenario names (elevation model, radar scans), each as the path its
+/// TOML gives and the embedded bytes.
+pub fn builtin_files(name: &str) -> Option<&'static [(&'static str, &'static [u8])]> {
+    BUILTINS.iter().find(|b| b.name == name).map(|b| b.files)
+}
+
 /// A built-in scenario by name (its elevation model, if any, is embedded in the program).
 pub fn builtin(name: &str) -> Option<Scenario> {
     let b = BUILTINS.iter().find(|b| b.name == name)?;
