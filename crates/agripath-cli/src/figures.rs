@@ -142,12 +142,12 @@ pub fn best_paths(
                 .iter()
                 .filter(|r| r.algorithm == *name)
                 .min_by(|a, b| a.best_cost.total_cmp(&b.best_cost))?;
-            Some((
-                *name,
-                best.best_cost,
-                best.seed,
-                Study::path(planner, alg, &best.best_x),
-            ))
+            let path = if best.path.is_empty() {
+                Study::path(planner, alg, &best.best_x)
+            } else {
+                best.path.clone()
+            };
+            Some((*name, best.best_cost, best.seed, path))
         })
         .collect()
 }
@@ -195,6 +195,20 @@ pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<Path
         .map(|(n, p)| Track { name: n, path: p })
         .collect();
     let title = format!("{}: best path of each algorithm ({} runs)", sc.name, c.runs);
+    // A mission's points, numbered in the visiting order (the same for every run: it
+    // depends on the estimates only).
+    let positions = sc.inspection_positions();
+    let marks: Vec<(String, agripath::path::Point)> = c
+        .records
+        .first()
+        .map(|r| {
+            r.order
+                .iter()
+                .enumerate()
+                .filter_map(|(k, &i)| Some((format!("{}", k + 1), *positions.get(i)?)))
+                .collect()
+        })
+        .unwrap_or_default();
     publish(
         dir,
         &[
@@ -207,14 +221,7 @@ pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<Path
         |name, stem| {
             Ok(match name {
                 "paths-top-view" => agripath_plot::top_view(
-                    stem,
-                    &title,
-                    world,
-                    &sc.space,
-                    start,
-                    goal,
-                    &tracks,
-                    &[],
+                    stem, &title, world, &sc.space, start, goal, &tracks, &marks,
                 )?,
                 "paths-3d" => {
                     agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &tracks)?

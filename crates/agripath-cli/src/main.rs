@@ -30,7 +30,8 @@ struct Cli {
 enum Command {
     /// Plan a path for a scenario and report it.
     Plan(PlanArgs),
-    /// Run several algorithms many times at equal budgets and compare them statistically.
+    /// Run several algorithms many times at equal budgets and compare them statistically
+    /// (on a mission, every run plans the whole mission).
     Compare(CompareArgs),
     /// Write an interactive 3D view (one self-contained HTML file) of a plan or a comparison.
     View(view::ViewArgs),
@@ -163,7 +164,7 @@ struct CompareArgs {
     #[arg(long)]
     seed: Option<u64>,
     /// Evaluations per run, the same for every algorithm (default: particles x (iterations
-    /// + 1), what PSO uses at the scenario's settings).
+    /// + 1), what PSO uses at the scenario's settings); per leg on a mission scenario.
     #[arg(long)]
     budget: Option<u64>,
     /// The algorithm the others are tested against.
@@ -505,12 +506,7 @@ fn compare(args: CompareArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    if !scenario.inspection_points.is_empty() {
-        bail!(
-            "{name}: compare runs single start-goal legs; this scenario is a mission of {} inspection points (plan it with `agripath plan`, or compare on a scenario without [[inspection_points]])",
-            scenario.inspection_points.len()
-        );
-    }
+    let mission = !scenario.inspection_points.is_empty();
     let target = Target::new(&name, scenario)?;
     let own = match &target {
         Target::Own(p) => Some(p.as_ref()),
@@ -561,9 +557,16 @@ fn compare(args: CompareArgs) -> Result<()> {
         "{spinner} compare [{bar:30}] {pos}/{len} runs  {elapsed} (eta {eta})",
     );
     let progress = || bar.inc(1);
-    let result = with_threads(args.common.threads, || {
-        agripath::compare::compare(study, &spec, &progress)
-    })?;
+    let result = match (mission, own) {
+        (false, _) => with_threads(args.common.threads, || {
+            agripath::compare::compare(study, &spec, &progress)
+        })?,
+        (true, Some(p)) => with_threads(args.common.threads, || {
+            agripath::compare::compare_missions(p, &spec, &progress)
+        })?
+        .map_err(|e| anyhow::anyhow!("{name}: {e}"))?,
+        (true, None) => bail!("{name}: the reference cost model plans single legs, not missions"),
+    };
     bar.finish_and_clear();
     if let (Some(dir), Some(p)) = (&args.out, own) {
         figures::compare(dir, p, &result)?;

@@ -466,8 +466,14 @@ pub fn comparison(c: &Comparison) -> String {
     let last_seed = c.base_seed + c.runs as u64 - 1;
     let _ = writeln!(
         s,
-        "agripath compare: scenario {}, {} runs per algorithm (seeds {}..={last_seed}), budget {} evaluations per run, baseline {}",
-        c.scenario, c.runs, c.base_seed, c.budget, c.baseline
+        "agripath compare: {} {}, {} runs per algorithm (seeds {}..={last_seed}), budget {} evaluations per {}, baseline {}",
+        if c.mission { "mission" } else { "scenario" },
+        c.scenario,
+        c.runs,
+        c.base_seed,
+        c.budget,
+        if c.mission { "leg" } else { "run" },
+        c.baseline
     );
     let _ = writeln!(s);
     let _ = writeln!(
@@ -556,6 +562,12 @@ pub fn comparison(c: &Comparison) -> String {
         s,
         "Times are wall-clock with runs in parallel on the worker threads; use --threads 1 for unshared timings."
     );
+    if c.mission {
+        let _ = writeln!(
+            s,
+            "Mission: each run plans every leg; cost = the sum of the legs' costs, length = the whole flight, feasible = every leg and flight; convergence and times summed over the legs."
+        );
+    }
     s
 }
 

@@ -1233,10 +1233,47 @@ fn inspection_mission_plans_end_to_end() {
         text.contains("order ") && text.contains("start -> "),
         "{text}"
     );
-    // compare has no mission mode and says so.
-    let o = agripath(&["compare", "inspection", "--runs", "2"]);
-    assert!(!o.status.success());
-    assert!(stderr(&o).contains("inspection points"), "{}", stderr(&o));
+    // compare plans the whole mission in every run, at a budget per leg.
+    let cmp = dir.path().join("cmp");
+    let o = agripath(&[
+        "compare",
+        "inspection",
+        "--runs",
+        "2",
+        "--algos",
+        "pso,spso",
+        "--particles",
+        "20",
+        "--iterations",
+        "10",
+        "-q",
+        "--format",
+        "json",
+        "--out",
+        cmp.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(c["mission"], true);
+    assert_eq!(c["budget"], 220);
+    assert!(c["reference"].is_null());
+    for a in ["pso", "spso"] {
+        let length = c["algorithms"][a]["length_m"]["mean"]
+            .as_f64()
+            .unwrap_or(0.0);
+        assert!(
+            length > 38_000.0,
+            "{a}: the whole mission is flown, got {length} m"
+        );
+    }
+    for name in [
+        "paths-top-view.png",
+        "convergence.png",
+        "runs.csv",
+        "view.html",
+    ] {
+        assert!(cmp.join(name).exists(), "{name}");
+    }
 }
 
 #[test]

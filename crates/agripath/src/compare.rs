@@ -94,9 +94,16 @@ pub struct RunRecord {
     pub history: Vec<f64>,
     /// Evaluations used by the end of each iteration.
     pub evaluations_at: Vec<u64>,
-    /// The best decision vector.
+    /// The best decision vector (empty for a mission).
     #[serde(skip)]
     pub best_x: Vec<f64>,
+    /// The flown path, for a mission (its legs joined); empty for a single leg, whose path
+    /// is [`Study::path`] of `best_x`.
+    #[serde(skip)]
+    pub path: Vec<crate::path::Point>,
+    /// The mission's visiting order (indices into `inspection_points`); empty for a leg.
+    #[serde(skip)]
+    pub order: Vec<usize>,
 }
 
 /// The rank-sum test of one algorithm's best costs against the baseline's.
@@ -147,6 +154,9 @@ pub struct Comparison {
     pub base_seed: u64,
     /// Evaluation budget of every run.
     pub budget: u64,
+    /// Whether every run planned a mission (the budget is then per leg, costs and lengths
+    /// are the whole mission's).
+    pub mission: bool,
     /// The baseline's name.
     pub baseline: &'static str,
     /// Names in report order.
@@ -204,11 +214,93 @@ pub fn compare(
                 history: r.history,
                 evaluations_at: r.evaluations_at,
                 best_x: r.best_x,
+                path: Vec::new(),
+                order: Vec::new(),
             }
         })
         .collect();
-
     let reference = spec.reference.and_then(|g| planner.reference(g));
+    summarise(planner.scenario(), spec, records, reference, false)
+}
+
+/// [`compare`] on a mission (a scenario with inspection points): every run plans the whole
+/// mission ([`crate::mission::plan`]), each leg's optimizer on `spec.budget` evaluations
+/// (the budget is per leg, the same for every algorithm). A run's cost is the sum of its
+/// legs' costs, its length the joined path's, its history the sum of the legs' best costs
+/// after each iteration, and it is feasible when the whole mission is (every leg, every
+/// flight within range). Legs are warm-started as `mission.warm_start` says, alike for every
+/// algorithm. There is no grid reference for a mission.
+pub fn compare_missions(
+    planner: &Planner,
+    spec: &CompareSpec,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Comparison, crate::error::InvalidScenario> {
+    let settings = planner.scenario().planner;
+    // One planner per algorithm, with the iterations that fit the budget.
+    let mut planners = BTreeMap::new();
+    for &a in &spec.algorithms {
+        let mut sc = planner.scenario().clone();
+        sc.planner.iterations = optim::iterations_for_budget(a, settings.particles, spec.budget);
+        planners.insert(a.name(), Planner::new(sc)?);
+    }
+    let jobs: Vec<(Algorithm, usize)> = spec
+        .algorithms
+        .iter()
+        .flat_map(|&a| (0..spec.runs).map(move |r| (a, r)))
+        .collect();
+    let records: Vec<RunRecord> = jobs
+        .par_iter()
+        .with_max_len(1)
+        .filter_map(|&(algorithm, run)| {
+            let seed = spec.base_seed.wrapping_add(run as u64);
+            let p = planners.get(algorithm.name())?;
+            let m = crate::mission::plan(p, algorithm, seed, &mut ());
+            progress();
+            // Evaluations by the end of each iteration, over the legs (a leg that stopped
+            // early counts what it used).
+            let (init, per) = optim::evaluation_plan(algorithm, settings.particles);
+            let evaluations_at = (0..m.plan.history.len())
+                .map(|i| {
+                    m.legs
+                        .iter()
+                        .map(|l| (init + per * (i as u64 + 1)).min(l.plan.evaluations))
+                        .sum()
+                })
+                .collect();
+            let plan = m.plan;
+            Some(RunRecord {
+                algorithm: algorithm.name(),
+                run,
+                seed,
+                best_cost: plan.cost.total,
+                length_m: plan.length_m,
+                feasible: plan.feasible,
+                converged_iteration: plan.converged_iteration,
+                converge_evaluations: plan.converge_evaluations,
+                converge_time_s: plan.converge_time_s,
+                time_s: plan.time_s,
+                evaluations: plan.evaluations,
+                iterations: plan.iterations,
+                history: plan.history,
+                evaluations_at,
+                best_x: Vec::new(),
+                path: plan.path,
+                order: m.mission.order,
+            })
+        })
+        .collect();
+    Ok(summarise(planner.scenario(), spec, records, None, true))
+}
+
+/// Statistics of the runs, per algorithm and against the baseline.
+fn summarise(
+    scenario: &crate::scenario::Scenario,
+    spec: &CompareSpec,
+    records: Vec<RunRecord>,
+    reference: Option<GridPlan>,
+    mission: bool,
+) -> Comparison {
+    let settings = scenario.planner;
     let of = |name: &str, f: &dyn Fn(&RunRecord) -> f64| -> Vec<f64> {
         records
             .iter()
@@ -256,10 +348,11 @@ pub fn compare(
         );
     }
     Comparison {
-        scenario: planner.scenario().name.clone(),
+        scenario: scenario.name.clone(),
         runs: spec.runs,
         base_seed: spec.base_seed,
         budget: spec.budget,
+        mission,
         baseline: spec.baseline.name(),
         order: spec.algorithms.iter().map(|a| a.name()).collect(),
         reference,

@@ -170,3 +170,53 @@ fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
         total(&cold)
     );
 }
+
+#[test]
+fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
+    use agripath::compare::{compare_missions, CompareSpec};
+    let mut sc = scenario();
+    sc.planner.particles = 20;
+    let planner = Planner::new(sc).expect("valid");
+    let spec = CompareSpec {
+        algorithms: vec![Algorithm::Pso, Algorithm::Cgpso],
+        runs: 2,
+        base_seed: 4,
+        budget: 20 * 16,
+        baseline: Algorithm::Pso,
+        reference: None,
+    };
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool")
+            .install(|| compare_missions(&planner, &spec, &|| {}).expect("valid"))
+    };
+    let (one, two) = (run(1), run(2));
+    assert!(one.mission && one.reference.is_none());
+    assert_eq!(one.records.len(), 4);
+    let points = planner.scenario().inspection_positions();
+    for (a, b) in one.records.iter().zip(&two.records) {
+        assert_eq!(
+            (a.best_cost, a.length_m, &a.path),
+            (b.best_cost, b.length_m, &b.path)
+        );
+        // Every leg within the budget; the whole mission flown.
+        let legs = 7;
+        assert!(a.evaluations <= legs * spec.budget, "{}", a.evaluations);
+        assert_eq!(a.evaluations_at.last(), Some(&a.evaluations));
+        for p in &points {
+            assert!(a.path.contains(p));
+        }
+        // The record is the mission's plan for that algorithm and seed.
+        let alg = Algorithm::from_name(a.algorithm).expect("an algorithm");
+        let mut sc = planner.scenario().clone();
+        sc.planner.iterations = agripath::optim::iterations_for_budget(alg, 20, spec.budget);
+        let m = mission::plan(&Planner::new(sc).expect("valid"), alg, a.seed, &mut ());
+        assert_eq!(
+            (m.plan.cost.total, m.plan.feasible),
+            (a.best_cost, a.feasible)
+        );
+    }
+    assert!(one.algorithms["cgpso"].versus_baseline.is_some());
+}
