@@ -114,25 +114,82 @@ pub struct Rendered {
     summary: String,
 }
 
-impl Rendered {
-    /// Writes the file whole and says what it holds.
+/// The files of one export: one per flight (a mission split into flights is flown one
+/// battery at a time, each flight a mission of its own from the start back to it).
+pub struct Flights(Vec<Rendered>);
+
+impl Flights {
+    /// Writes the files whole (all or none): `file` itself for one flight, else
+    /// `STEM-flight-K.EXT` beside it for flight K = 1, 2, ...; says what each holds.
     pub fn write(&self, file: &Path) -> Result<()> {
-        crate::output::write_file(file, &self.text)?;
-        eprintln!("wrote {}: {}", file.display(), self.summary);
+        let names = flight_files(file, self.0.len())?;
+        let dir = match file.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        crate::output::prepare_dir(&dir)?;
+        let all: Vec<(&str, String)> = names
+            .iter()
+            .zip(&self.0)
+            .map(|(n, r)| (n.as_str(), r.text.clone()))
+            .collect();
+        crate::output::write_all(&dir, &all)?;
+        for (n, r) in names.iter().zip(&self.0) {
+            eprintln!("wrote {}: {}", dir.join(n).display(), r.summary);
+        }
         Ok(())
     }
 }
 
-/// Thins, checks and writes `path` (the plan's samples) as `format` into `file`.
-pub fn write(
+/// The file names of `count` flights exported to `file` (see [`Flights::write`]).
+fn flight_files(file: &Path, count: usize) -> Result<Vec<String>> {
+    let name = file
+        .file_name()
+        .and_then(|n| n.to_str())
+        .with_context(|| format!("{}: not a file name", file.display()))?;
+    if count == 1 {
+        return Ok(vec![name.to_string()]);
+    }
+    let (stem, ext) = match name.rsplit_once('.') {
+        Some((s, e)) if !s.is_empty() => (s, format!(".{e}")),
+        _ => (name, String::new()),
+    };
+    Ok((1..=count)
+        .map(|k| format!("{stem}-flight-{k}{ext}"))
+        .collect())
+}
+
+/// Joins consecutive legs' paths (each starting where the last ended) into one.
+pub fn join_paths<'a>(paths: impl IntoIterator<Item = &'a [Point]>) -> Vec<Point> {
+    let mut out: Vec<Point> = Vec::new();
+    for p in paths {
+        let skip = usize::from(!out.is_empty() && out.last() == p.first());
+        out.extend_from_slice(&p[skip..]);
+    }
+    out
+}
+
+/// Thins, checks and renders each flight's path (a single plan is one flight), writing
+/// nothing: every way an export can be refused is met here, for every flight.
+pub fn render_flights(
     planner: &Planner,
-    path: &[Point],
+    flights: &[Vec<Point>],
     feasible: bool,
     format: Format,
     o: &MissionArgs,
-    file: &Path,
-) -> Result<()> {
-    render(planner, path, feasible, format, o)?.write(file)
+) -> Result<Flights> {
+    let mut out = Vec::with_capacity(flights.len());
+    for (k, path) in flights.iter().enumerate() {
+        let r = render(planner, path, feasible, format, o).map_err(|e| {
+            if flights.len() > 1 {
+                e.context(format!("flight {} of {}", k + 1, flights.len()))
+            } else {
+                e
+            }
+        })?;
+        out.push(r);
+    }
+    Ok(Flights(out))
 }
 
 /// Thins and checks `path` and renders it as `format`, writing nothing: every way an export
@@ -294,17 +351,46 @@ pub fn run(args: ExportArgs) -> Result<()> {
         bail!("{}: key `path`: fewer than two points", args.plan.display());
     }
     let feasible = plan["feasible"].as_bool().unwrap_or(false);
+    // A mission split into flights: each flight's legs, joined.
+    let flights: Vec<Vec<Point>> = match plan["mission"]["flights"].as_array() {
+        Some(fl) if fl.len() > 1 => {
+            let legs: Vec<Vec<Point>> = plan["legs"]
+                .as_array()
+                .map(|ls| {
+                    ls.iter()
+                        .map(|l| serde_json::from_value(l["plan"]["path"].clone()))
+                        .collect::<Result<_, _>>()
+                })
+                .transpose()
+                .ok()
+                .flatten()
+                .with_context(|| {
+                    format!(
+                        "{}: key `legs`: each leg needs `plan.path`, a list of [x, y, z] points",
+                        args.plan.display()
+                    )
+                })?;
+            let mut out = Vec::new();
+            for (k, f) in fl.iter().enumerate() {
+                let idx: Vec<usize> = serde_json::from_value(f["legs"].clone())
+                    .ok()
+                    .filter(|v: &Vec<usize>| !v.is_empty() && v.iter().all(|&i| i < legs.len()))
+                    .with_context(|| {
+                        format!(
+                            "{}: key `mission.flights[{k}].legs`: not a list of leg numbers",
+                            args.plan.display()
+                        )
+                    })?;
+                out.push(join_paths(idx.iter().map(|&i| legs[i].as_slice())));
+            }
+            out
+        }
+        _ => vec![path],
+    };
     let scenario = agripath_scenario::resolve(&name)?;
     if scenario.cost.model == agripath::CostKind::Spso2021 {
         bail!("{name}: spso2021 scenarios are in pixel units and cannot be exported");
     }
     let planner = Planner::new(scenario).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
-    write(
-        &planner,
-        &path,
-        feasible,
-        args.to,
-        &args.mission,
-        &args.output,
-    )
+    render_flights(&planner, &flights, feasible, args.to, &args.mission)?.write(&args.output)
 }

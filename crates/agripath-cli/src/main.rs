@@ -411,13 +411,32 @@ fn plan(args: PlanArgs) -> Result<()> {
     // Render the export first: a refused export (infeasible plan, too many waypoints) must
     // leave no figure, page or file of this run behind.
     let mission = match (args.export, &target) {
-        (Some(format), Target::Own(p)) => Some(export::render(
-            p,
-            &plan.path,
-            plan.feasible,
-            format,
-            &args.mission,
-        )?),
+        (Some(format), Target::Own(p)) => {
+            // A mission split into flights exports one file per flight.
+            let flights: Vec<Vec<agripath::path::Point>> = match &mission_plan {
+                Some(m) if m.mission.flights.len() > 1 => m
+                    .mission
+                    .flights
+                    .iter()
+                    .map(|f| {
+                        export::join_paths(
+                            f.legs
+                                .iter()
+                                .filter_map(|&i| m.legs.get(i))
+                                .map(|l| l.plan.path.as_slice()),
+                        )
+                    })
+                    .collect(),
+                _ => vec![plan.path.clone()],
+            };
+            Some(export::render_flights(
+                p,
+                &flights,
+                plan.feasible,
+                format,
+                &args.mission,
+            )?)
+        }
         _ => None,
     };
     if let (Some(dir), Target::Own(p)) = (&args.out, &target) {

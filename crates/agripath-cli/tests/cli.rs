@@ -1515,3 +1515,85 @@ fn a_built_in_written_out_plans_exactly_as_the_built_in() {
     let o = agripath(&["scenario", "show", "nope", "--out", "x"]);
     assert!(!o.status.success() && stderr(&o).contains("no built-in scenario `nope`"));
 }
+
+#[test]
+fn a_mission_split_into_flights_exports_one_file_per_flight() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let o = agripath(&[
+        "scenario",
+        "show",
+        "inspection",
+        "--out",
+        dir.path().to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = dir.path().join("inspection.toml");
+    let text = std::fs::read_to_string(&toml).expect("written");
+    assert!(text.contains("\ncargo_kg = 5.0"), "{text}");
+    let text = text.replace("\ncargo_kg = 5.0", "\ncargo_kg = 10.0");
+    std::fs::write(&toml, format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\n")).expect("write");
+    let toml = toml.to_str().expect("utf-8");
+    let out = dir.path().join("out");
+    let o = agripath(&[
+        "plan",
+        toml,
+        "-q",
+        "--particles",
+        "30",
+        "--iterations",
+        "30",
+        "--format",
+        "json",
+        "--export",
+        "wpl",
+        "--export-file",
+        out.join("m.wpl").to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let flights = plan["mission"]["flights"]
+        .as_array()
+        .expect("flights")
+        .len();
+    assert_eq!(flights, 2, "10 kg of cargo splits the tour");
+    assert!(!out.join("m.wpl").exists(), "no file of the whole tour");
+    let mut holds = 0.0;
+    let mut first_and_last = Vec::new();
+    for k in 1..=flights {
+        let w = std::fs::read_to_string(out.join(format!("m-flight-{k}.wpl"))).expect("a flight");
+        let rows: Vec<Vec<&str>> = w.lines().skip(2).map(|l| l.split('\t').collect()).collect();
+        holds += rows
+            .iter()
+            .map(|r| r[4].parse::<f64>().unwrap_or(0.0))
+            .sum::<f64>();
+        let at = |r: &Vec<&str>| (r[8].to_string(), r[9].to_string());
+        first_and_last.push((at(&rows[0]), at(&rows[rows.len() - 1])));
+    }
+    assert_eq!(holds, 180.0, "every loiter, once");
+    // Each flight starts and ends at the start.
+    let home = first_and_last[0].0.clone();
+    assert!(first_and_last.iter().all(|(a, b)| *a == home && *b == home));
+    // The plan file exports to the same files.
+    let plan_file = dir.path().join("plan.json");
+    std::fs::write(&plan_file, &o.stdout).expect("write");
+    let again = dir.path().join("again");
+    let o = agripath(&[
+        "export",
+        plan_file.to_str().expect("utf-8"),
+        "--scenario",
+        toml,
+        "--to",
+        "wpl",
+        "-o",
+        again.join("m.wpl").to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for k in 1..=flights {
+        let name = format!("m-flight-{k}.wpl");
+        assert_eq!(
+            std::fs::read(out.join(&name)).expect("first"),
+            std::fs::read(again.join(&name)).expect("again"),
+            "{name}"
+        );
+    }
+}
