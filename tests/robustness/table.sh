@@ -83,6 +83,9 @@ printf '| %s | %s | %s | %s |\n' "batch file with a broken line" "$st" "$msg" "$
 printf '{"scenario": "paper", "path": "x"}' > plan.json; rm -f m.plan
 msg=$("$bin" export plan.json --to qgc-plan -o m.plan 2>&1 | head -1); "$bin" export plan.json --to qgc-plan -o m.plan >/dev/null 2>&1; st=$?; left=no; [ -e m.plan ] && left=yes
 printf '| %s | %s | %s | %s |\n' "export of a broken plan file" "$st" "$msg" "$left"
+printf '{"scenario": "paper", "path": [[0,0,0],[1,1,1]], "mission": {"flights": [{"legs": [0]}, {"legs": [5]}]}, "legs": []}' > split.json; rm -f m.plan m-flight-1.plan
+msg=$("$bin" export split.json --to qgc-plan -o m.plan 2>&1 | head -1); "$bin" export split.json --to qgc-plan -o m.plan >/dev/null 2>&1; st=$?; left=no; ls m*.plan >/dev/null 2>&1 && left=yes
+printf '| %s | %s | %s | %s |\n' "export of a mission plan naming legs it lacks" "$st" "$msg" "$left"
 "$bin" plan -q --particles 10 --iterations 3 --format json > p.json 2>/dev/null
 msg=$("$bin" export p.json --to wpl -o m.wpl 2>&1 | head -1); "$bin" export p.json --to wpl -o m.wpl >/dev/null 2>&1; st=$?; left=no; [ -e m.wpl ] && left=yes
 printf '| %s | %s | %s | %s |\n' "export without a [geo] anchor" "$st" "$msg" "$left"

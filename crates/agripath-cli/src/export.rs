@@ -372,15 +372,14 @@ pub fn run(args: ExportArgs) -> Result<()> {
                 })?;
             let mut out = Vec::new();
             for (k, f) in fl.iter().enumerate() {
+                let key = format!("{}: key `mission.flights[{k}].legs`", args.plan.display());
                 let idx: Vec<usize> = serde_json::from_value(f["legs"].clone())
                     .ok()
-                    .filter(|v: &Vec<usize>| !v.is_empty() && v.iter().all(|&i| i < legs.len()))
-                    .with_context(|| {
-                        format!(
-                            "{}: key `mission.flights[{k}].legs`: not a list of leg numbers",
-                            args.plan.display()
-                        )
-                    })?;
+                    .filter(|v: &Vec<usize>| !v.is_empty())
+                    .with_context(|| format!("{key}: not a list of leg numbers"))?;
+                if let Some(i) = idx.iter().find(|&&i| i >= legs.len()) {
+                    bail!("{key}: names leg {i}, but `legs` holds {}", legs.len());
+                }
                 out.push(join_paths(idx.iter().map(|&i| legs[i].as_slice())));
             }
             out
