@@ -582,8 +582,7 @@ fn compare(args: CompareArgs) -> Result<()> {
         })?,
         (true, Some(p)) => with_threads(args.common.threads, || {
             agripath::compare::compare_missions(p, &spec, &progress)
-        })?
-        .map_err(|e| anyhow::anyhow!("{name}: {e}"))?,
+        })?,
         (true, None) => bail!("{name}: the reference cost model plans single legs, not missions"),
     };
     bar.finish_and_clear();

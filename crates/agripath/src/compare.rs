@@ -234,15 +234,17 @@ pub fn compare_missions(
     planner: &Planner,
     spec: &CompareSpec,
     progress: &(dyn Fn() + Sync),
-) -> Result<Comparison, crate::error::InvalidScenario> {
+) -> Comparison {
     let settings = planner.scenario().planner;
     // One planner per algorithm, with the iterations that fit the budget.
-    let mut planners = BTreeMap::new();
-    for &a in &spec.algorithms {
-        let mut sc = planner.scenario().clone();
-        sc.planner.iterations = optim::iterations_for_budget(a, settings.particles, spec.budget);
-        planners.insert(a.name(), Planner::new(sc)?);
-    }
+    let planners: BTreeMap<&str, Planner> = spec
+        .algorithms
+        .iter()
+        .map(|&a| {
+            let it = optim::iterations_for_budget(a, settings.particles, spec.budget);
+            (a.name(), planner.with_iterations(it))
+        })
+        .collect();
     let jobs: Vec<(Algorithm, usize)> = spec
         .algorithms
         .iter()
@@ -289,7 +291,7 @@ pub fn compare_missions(
             })
         })
         .collect();
-    Ok(summarise(planner.scenario(), spec, records, None, true))
+    summarise(planner.scenario(), spec, records, None, true)
 }
 
 /// Statistics of the runs, per algorithm and against the baseline.

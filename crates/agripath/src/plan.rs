@@ -118,6 +118,13 @@ impl Planner {
         }
     }
 
+    /// The same planner running `iterations` iterations (the world is shared, not rebuilt).
+    pub fn with_iterations(&self, iterations: usize) -> Planner {
+        let mut p = self.clone();
+        p.scenario.planner.iterations = iterations;
+        p
+    }
+
     /// The scenario planned for.
     pub fn scenario(&self) -> &Scenario {
         &self.scenario

@@ -190,7 +190,7 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
             .num_threads(threads)
             .build()
             .expect("pool")
-            .install(|| compare_missions(&planner, &spec, &|| {}).expect("valid"))
+            .install(|| compare_missions(&planner, &spec, &|| {}))
     };
     let (one, two) = (run(1), run(2));
     assert!(one.mission && one.reference.is_none());
@@ -212,6 +212,7 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
         let alg = Algorithm::from_name(a.algorithm).expect("an algorithm");
         let mut sc = planner.scenario().clone();
         sc.planner.iterations = agripath::optim::iterations_for_budget(alg, 20, spec.budget);
+        // Built afresh: the shared-world copy the comparison uses plans exactly as this.
         let m = mission::plan(&Planner::new(sc).expect("valid"), alg, a.seed, &mut ());
         assert_eq!(
             (m.plan.cost.total, m.plan.feasible),
