@@ -35,6 +35,14 @@ enum Altitude {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Home {
+    /// `[geo] home`, the local frame's origin.
+    Geo,
+    /// The ground under the start, where the vehicle takes off.
+    Start,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Autopilot {
     Ardupilot,
     Px4,
@@ -53,6 +61,11 @@ pub struct MissionArgs {
     /// (10, ArduPilot only).
     #[arg(long, value_enum, default_value = "amsl")]
     altitude: Altitude,
+    /// The home position written (planned home, WPL item 0) and that relative altitudes
+    /// are measured from: `geo` (`[geo] home`) or `start` (the ground under the start,
+    /// where the vehicle is armed).
+    #[arg(long, value_enum, default_value = "geo")]
+    home: Home,
     /// Autopilot of the mission file.
     #[arg(long, value_enum, default_value = "ardupilot")]
     firmware: Autopilot,
@@ -262,9 +275,15 @@ pub fn render(
         .iter()
         .map(|w| holds.iter().find(|(p, _)| p == w).map_or(0.0, |&(_, s)| s))
         .collect();
+    let start = sc.start.position;
+    let home = match o.home {
+        Home::Geo => frame.spec().home,
+        Home::Start => frame.to_wgs84([start[0], start[1], ground(&start)]),
+    };
     let mission = Mission {
         name: &sc.name,
         frame: &frame,
+        home,
         waypoints: &thinned.points,
         waypoint_ground: &waypoint_ground,
         hold_s: &hold_s,
@@ -304,19 +323,18 @@ pub fn render(
         path.len(),
         thinned.added_for_safety
     );
-    // Relative altitudes are above [geo] home's altitude: an autopilot armed on ground at
+    // Relative altitudes are above home's altitude: an autopilot armed on ground at
     // another altitude flies them that much higher or lower. Say so when the launch point
     // under the start is not at home's altitude.
     if options.altitude == AltitudeFrame::RelativeHome
         && matches!(format, Format::QgcPlan | Format::Wpl)
     {
-        let start = sc.start.position;
-        let launch_amsl = frame.amsl(terrain.height(start[0], start[1]));
-        let home_amsl = frame.spec().home[2];
+        let launch_amsl = frame.amsl(ground(&start));
+        let home_amsl = home[2];
         if (launch_amsl - home_amsl).abs() > 1.0 {
             let _ = write!(
                 summary,
-                "; note: altitudes are relative to [geo] home at {home_amsl:.1} m AMSL, but the ground under the start is at {launch_amsl:.1} m AMSL: arm the vehicle at home's altitude, or use --altitude amsl or terrain"
+                "; note: altitudes are relative to [geo] home at {home_amsl:.1} m AMSL, but the ground under the start is at {launch_amsl:.1} m AMSL: arm the vehicle at home's altitude, or use --home start, --altitude amsl or terrain"
             );
         }
     }

@@ -1469,6 +1469,58 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
         );
         assert!(out.exists());
     }
+    // Home at the launch point: no note, and the altitudes measured from there.
+    let out = dir.path().join("start.wpl");
+    let export = |home: &str, out: &Path| {
+        agripath(&[
+            "export",
+            plan.to_str().expect("utf-8"),
+            "--scenario",
+            file.to_str().expect("utf-8"),
+            "--to",
+            "wpl",
+            "-o",
+            out.to_str().expect("utf-8"),
+            "--altitude",
+            "relative",
+            "--home",
+            home,
+        ])
+    };
+    let o = export("start", &out);
+    assert!(
+        o.status.success() && !stderr(&o).contains("note:"),
+        "{}",
+        stderr(&o)
+    );
+    let geo = dir.path().join("geo.wpl");
+    assert!(export("geo", &geo).status.success());
+    let rows = |f: &Path| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(f)
+            .expect("written")
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split('\t')
+                    .map(|x| x.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect()
+    };
+    let (s, g) = (rows(&out), rows(&geo));
+    assert!(
+        (s[0][10] - 216.9).abs() < 0.05,
+        "home is the ground under the start: {:?}",
+        s[0]
+    );
+    assert!((g[0][10] - 82.4).abs() < 1e-9);
+    for (a, b) in s[1..].iter().zip(&g[1..]) {
+        // The same waypoints, 134.5 m lower relative to the higher home (3 decimals each).
+        assert!(
+            (b[10] - a[10] - (s[0][10] - 82.4)).abs() < 2e-3,
+            "{a:?} vs {b:?}"
+        );
+    }
 }
 
 #[test]

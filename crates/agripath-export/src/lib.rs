@@ -24,6 +24,9 @@ pub struct Mission<'a> {
     pub name: &'a str,
     /// Places the local frame on the Earth.
     pub frame: &'a GeoFrame,
+    /// The home position: latitude, longitude (degrees) and altitude AMSL (metres). What a
+    /// relative altitude is measured from, the `.plan`'s planned home and the WPL's item 0.
+    pub home: [f64; 3],
     /// Waypoints, local frame, start first.
     pub waypoints: &'a [Point],
     /// Terrain height (local z) under each waypoint.
@@ -151,7 +154,7 @@ fn items(m: &Mission<'_>, o: &MissionOptions) -> Result<Vec<Item>, ExportError> 
     if o.altitude == AltitudeFrame::Terrain && o.firmware == Firmware::Px4 {
         return Err(ExportError::TerrainFrameOnPx4);
     }
-    let home_amsl = m.frame.spec().home[2];
+    let home_amsl = m.home[2];
     let alt = |i: usize| -> f64 {
         let p = m.waypoints[i];
         match o.altitude {
@@ -211,7 +214,7 @@ fn num(v: f64) -> Value {
 /// geofence, and (empty) rally points.
 pub fn qgc_plan(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportError> {
     let items = items(m, o)?;
-    let home = m.frame.spec().home;
+    let home = m.home;
     let qgc_items: Vec<Value> = items
         .iter()
         .enumerate()
@@ -256,7 +259,7 @@ pub fn qgc_plan(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportErr
 /// A QGC WPL 110 waypoint file: tab-separated, home as item 0.
 pub fn wpl(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportError> {
     let items = items(m, o)?;
-    let home = m.frame.spec().home;
+    let home = m.home;
     let mut s = String::from("QGC WPL 110\n");
     let _ = writeln!(
         s,
@@ -434,6 +437,7 @@ mod tests {
         Mission {
             name: "t & <u>",
             frame,
+            home: frame.spec().home,
             waypoints: wps,
             waypoint_ground: ground,
             hold_s: &[],
@@ -506,6 +510,34 @@ mod tests {
         );
         assert!((first[1].as_f64().unwrap() - 45.0).abs() < 1e-9);
         assert_eq!(csv(&m).lines().count(), 3);
+    }
+
+    #[test]
+    fn relative_altitudes_are_above_the_home_given() {
+        let f = frame();
+        let wps = [[0.0, 0.0, 350.0], [1000.0, 500.0, 420.0]];
+        let ground = [300.0, 310.0];
+        let m = Mission {
+            home: [45.01, 7.01, 250.0],
+            ..mission(&f, &wps, &ground, &[])
+        };
+        let o = MissionOptions {
+            altitude: AltitudeFrame::RelativeHome,
+            ..Default::default()
+        };
+        let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
+        assert_eq!(
+            v["mission"]["plannedHomePosition"],
+            json!([45.01, 7.01, 250.0])
+        );
+        let items = v["mission"]["items"].as_array().unwrap();
+        assert!((items[1]["params"][6].as_f64().unwrap() - 170.0).abs() < 1e-9);
+        let w = wpl(&m, &o).unwrap();
+        let home: Vec<&str> = w.lines().nth(1).unwrap().split('\t').collect();
+        assert_eq!(
+            (home[8], home[9], home[10]),
+            ("45.01000000", "7.01000000", "250.000")
+        );
     }
 
     #[test]
