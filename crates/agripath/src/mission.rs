@@ -15,7 +15,9 @@
 //!    smaller of that and `range_empty_m (m / (m + n))^1.5` (rotor power grows as take-off
 //!    mass to the 1.5: heavier cargo, shorter range); loiter time at a point uses
 //!    `cruise_speed_mps x loiter_s` metres of it. If the tour is longer, it is split along
-//!    the order into flights that return to the start, each within the range; a point whose
+//!    the order into flights that return to the start, each within the range (greedily by
+//!    the estimates, then a flight that the planned legs overrun hands its last point to
+//!    the next flight, or to a new one); a point whose
 //!    out-and-back flight alone exceeds it makes the mission infeasible, said so.
 
 use serde::Serialize;
@@ -220,9 +222,20 @@ pub fn plan(
                 .sum();
             if used(len, &flights[f]) > range {
                 if flights[f].len() > 1 {
-                    // Move the last point to a flight of its own right after this one.
+                    // Move the last point to the front of the next flight if that still fits
+                    // by the estimates, else to a flight of its own right after this one.
+                    // Points only move to later flights, keeping the order: this ends.
                     let last = flights[f].pop().unwrap_or_default();
-                    flights.insert(f + 1, vec![last]);
+                    let mut with = vec![last];
+                    with.extend_from_slice(flights.get(f + 1).map_or(&[][..], |v| v));
+                    let fits = f + 1 < flights.len()
+                        && estimated_use(&est, &with, f + 2 == flights.len(), &loiter, cruise, n)
+                            <= range;
+                    if fits {
+                        flights[f + 1] = with;
+                    } else {
+                        flights.insert(f + 1, vec![last]);
+                    }
                     moved = true;
                     break;
                 }
@@ -550,11 +563,7 @@ fn greedy_split(
 ) -> Vec<Vec<usize>> {
     let mut flights: Vec<Vec<usize>> = Vec::new();
     let mut cur: Vec<usize> = Vec::new();
-    let cost = |pts: &[usize], last: bool| -> f64 {
-        let seq = flight_places(pts, last, n);
-        seq.windows(2).map(|w| est[w[0]][w[1]]).sum::<f64>()
-            + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
-    };
+    let cost = |pts: &[usize], last: bool| estimated_use(est, pts, last, loiter, cruise, n);
     for (k, &p) in order.iter().enumerate() {
         let last = k + 1 == order.len();
         let mut with = cur.clone();
@@ -568,6 +577,20 @@ fn greedy_split(
     }
     flights.push(cur);
     flights
+}
+
+/// Range a flight visiting `pts` uses by the estimates: legs plus loiter, metres.
+fn estimated_use(
+    est: &[Vec<f64>],
+    pts: &[usize],
+    last: bool,
+    loiter: &[f64],
+    cruise: f64,
+    n: usize,
+) -> f64 {
+    let seq = flight_places(pts, last, n);
+    seq.windows(2).map(|w| est[w[0]][w[1]]).sum::<f64>()
+        + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
 }
 
 /// The whole flight as one plan: legs joined in order, terms summed.

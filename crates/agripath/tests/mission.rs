@@ -221,3 +221,83 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
     }
     assert!(one.algorithms["cgpso"].versus_baseline.is_some());
 }
+
+/// Forty points spread over the lowlands (drawn once at random, clear of every obstacle).
+const FORTY: [[f64; 2]; 40] = [
+    [2904.0, 10708.0],
+    [3960.0, 11663.0],
+    [6006.0, 3048.0],
+    [1105.0, 15400.0],
+    [3075.0, 5749.0],
+    [8965.0, 9524.0],
+    [7692.0, 9622.0],
+    [6113.0, 4410.0],
+    [6079.0, 15889.0],
+    [5185.0, 13860.0],
+    [6371.0, 3025.0],
+    [7066.0, 11458.0],
+    [3410.0, 2496.0],
+    [7924.0, 9564.0],
+    [6751.0, 16061.0],
+    [6713.0, 16738.0],
+    [4160.0, 14815.0],
+    [4557.0, 16969.0],
+    [8031.0, 3559.0],
+    [2088.0, 5472.0],
+    [8724.0, 8979.0],
+    [6013.0, 6816.0],
+    [5058.0, 8174.0],
+    [3807.0, 11361.0],
+    [5674.0, 16467.0],
+    [6456.0, 16863.0],
+    [7851.0, 17856.0],
+    [6370.0, 4610.0],
+    [7885.0, 17434.0],
+    [8238.0, 11106.0],
+    [6711.0, 5378.0],
+    [7653.0, 11177.0],
+    [3280.0, 3015.0],
+    [7832.0, 17837.0],
+    [1708.0, 14810.0],
+    [4284.0, 4412.0],
+    [3351.0, 14301.0],
+    [7982.0, 2707.0],
+    [5916.0, 2719.0],
+    [6748.0, 7295.0],
+];
+
+#[test]
+fn a_long_tour_is_split_into_no_more_flights_than_its_length_needs() {
+    let mut sc = scenario();
+    sc.inspection_points = FORTY
+        .iter()
+        .enumerate()
+        .map(|(i, p)| agripath::scenario::InspectionPoint {
+            name: Some(format!("p{i}")),
+            position: p.to_vec(),
+            agl_m: Some(30.0),
+            loiter_s: 0.0,
+            order: None,
+        })
+        .collect();
+    sc.planner.particles = 20;
+    sc.planner.iterations = 20;
+    let planner = Planner::new(sc).expect("valid");
+    let m = mission::plan(&planner, Algorithm::Cgpso, 1, &mut ());
+    assert_eq!(m.mission.ordering, mission::Ordering::Heuristic);
+    let r = &m.mission;
+    assert!(r.split && r.problem.is_none());
+    let used: f64 = r.flights.iter().map(|f| f.range_used_m).sum();
+    assert!(r.flights.iter().all(|f| f.within_range), "{:?}", r.flights);
+    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    // As few flights as the range the whole tour uses allows.
+    assert_eq!(
+        r.flights.len(),
+        (used / r.range_m).ceil() as usize,
+        "{:?}",
+        r.flights
+    );
+    let mut visited: Vec<usize> = r.flights.iter().flat_map(|f| f.points.clone()).collect();
+    visited.sort_unstable();
+    assert_eq!(visited, (0..40).collect::<Vec<_>>());
+}
