@@ -16,17 +16,7 @@ import xml.etree.ElementTree as ET
 
 from pymavlink import mavutil, mavwp
 
-passed = 0
-failed = 0
-
-
-def check(ok, what):
-    global passed, failed
-    if ok:
-        passed += 1
-    else:
-        failed += 1
-        print("FAILED:", what)
+from tally import check, finish
 
 
 wpl, plan, kml, geojson, count = sys.argv[1:6]
@@ -77,5 +67,4 @@ for f in g["features"][1:]:
     ring = f["geometry"]["coordinates"][0]
     check(f["geometry"]["type"] == "Polygon" and ring[0] == ring[-1], "closed keep-out ring")
 
-print(f"exports: {passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+finish("exports")

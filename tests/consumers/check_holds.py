@@ -11,19 +11,9 @@ import sys
 
 from pymavlink import mavutil, mavwp
 
+from tally import check, finish
+
 L = mavutil.mavlink
-passed = 0
-failed = 0
-
-
-def check(ok, what):
-    global passed, failed
-    if ok:
-        passed += 1
-    else:
-        failed += 1
-        print("FAILED:", what)
-
 
 multi, fixed = sys.argv[1:3]
 want = sorted(float(s) for s in sys.argv[3:])
@@ -37,5 +27,4 @@ for path, hold_cmd in [(multi, L.MAV_CMD_NAV_WAYPOINT), (fixed, L.MAV_CMD_NAV_LO
     rest = {w.command for w in items if w.param1 == 0}
     check(rest == {L.MAV_CMD_NAV_WAYPOINT}, f"{path}: other commands {rest}")
 
-print(f"holds: {passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+finish("holds")

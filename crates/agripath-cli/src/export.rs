@@ -141,12 +141,12 @@ impl Flights {
             _ => std::path::PathBuf::from("."),
         };
         crate::output::prepare_dir(&dir)?;
-        let all: Vec<(&str, String)> = names
+        let all: Vec<(&str, &[u8])> = names
             .iter()
             .zip(&self.0)
-            .map(|(n, r)| (n.as_str(), r.text.clone()))
+            .map(|(n, r)| (n.as_str(), r.text.as_bytes()))
             .collect();
-        crate::output::write_all(&dir, &all)?;
+        crate::output::write_all_bytes(&dir, &all)?;
         for (n, r) in names.iter().zip(&self.0) {
             eprintln!("wrote {}: {}", dir.join(n).display(), r.summary);
         }

@@ -1444,10 +1444,8 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(&plan, &o.stdout).expect("write");
-    // Home is at 82.4 m AMSL; the ground under the start at 216.9 m.
-    for (altitude, noted) in [("relative", true), ("amsl", false), ("terrain", false)] {
-        let out = dir.path().join(format!("{altitude}.wpl"));
-        let o = agripath(&[
+    let export = |altitude: &str, home: &str, out: &Path| {
+        agripath(&[
             "export",
             plan.to_str().expect("utf-8"),
             "--scenario",
@@ -1458,7 +1456,14 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
             out.to_str().expect("utf-8"),
             "--altitude",
             altitude,
-        ]);
+            "--home",
+            home,
+        ])
+    };
+    // Home is at 82.4 m AMSL; the ground under the start at 216.9 m.
+    for (altitude, noted) in [("relative", true), ("amsl", false), ("terrain", false)] {
+        let out = dir.path().join(format!("{altitude}.wpl"));
+        let o = export(altitude, "geo", &out);
         assert!(o.status.success(), "{}", stderr(&o));
         let err = stderr(&o);
         assert_eq!(
@@ -1471,30 +1476,14 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
     }
     // Home at the launch point: no note, and the altitudes measured from there.
     let out = dir.path().join("start.wpl");
-    let export = |home: &str, out: &Path| {
-        agripath(&[
-            "export",
-            plan.to_str().expect("utf-8"),
-            "--scenario",
-            file.to_str().expect("utf-8"),
-            "--to",
-            "wpl",
-            "-o",
-            out.to_str().expect("utf-8"),
-            "--altitude",
-            "relative",
-            "--home",
-            home,
-        ])
-    };
-    let o = export("start", &out);
+    let o = export("relative", "start", &out);
     assert!(
         o.status.success() && !stderr(&o).contains("note:"),
         "{}",
         stderr(&o)
     );
     let geo = dir.path().join("geo.wpl");
-    assert!(export("geo", &geo).status.success());
+    assert!(export("relative", "geo", &geo).status.success());
     let rows = |f: &Path| -> Vec<Vec<f64>> {
         std::fs::read_to_string(f)
             .expect("written")

@@ -178,47 +178,36 @@ pub fn compare(
     progress: &(dyn Fn() + Sync),
 ) -> Comparison {
     let settings = planner.scenario().planner;
-    let jobs: Vec<(Algorithm, usize)> = spec
-        .algorithms
-        .iter()
-        .flat_map(|&a| (0..spec.runs).map(move |r| (a, r)))
-        .collect();
-    let records: Vec<RunRecord> = jobs
-        .par_iter()
-        .with_max_len(1)
-        .map(|&(algorithm, run)| {
-            let seed = spec.base_seed.wrapping_add(run as u64);
-            let problem = planner.objective(algorithm);
-            let mut opt = optim::build(algorithm, &settings);
-            let limits = RunLimits::from_spec(
-                &settings,
-                optim::iterations_for_budget(algorithm, settings.particles, spec.budget),
-                Some(spec.budget),
-            );
-            let r = optim::run(opt.as_mut(), problem, limits, seed, &mut ());
-            let (length_m, feasible) = planner.outcome(algorithm, &r.best_x);
-            progress();
-            RunRecord {
-                algorithm: algorithm.name(),
-                run,
-                seed,
-                best_cost: r.best_cost,
-                length_m,
-                feasible,
-                converged_iteration: r.converged_iteration,
-                converge_evaluations: r.converge_evaluations,
-                converge_time_s: r.converge_time_s,
-                time_s: r.time_s,
-                evaluations: r.evaluations,
-                iterations: r.iterations,
-                history: r.history,
-                evaluations_at: r.evaluations_at,
-                best_x: r.best_x,
-                path: Vec::new(),
-                order: Vec::new(),
-            }
-        })
-        .collect();
+    let records = run_all(spec, progress, |algorithm, run, seed| {
+        let problem = planner.objective(algorithm);
+        let mut opt = optim::build(algorithm, &settings);
+        let limits = RunLimits::from_spec(
+            &settings,
+            optim::iterations_for_budget(algorithm, settings.particles, spec.budget),
+            Some(spec.budget),
+        );
+        let r = optim::run(opt.as_mut(), problem, limits, seed, &mut ());
+        let (length_m, feasible) = planner.outcome(algorithm, &r.best_x);
+        RunRecord {
+            algorithm: algorithm.name(),
+            run,
+            seed,
+            best_cost: r.best_cost,
+            length_m,
+            feasible,
+            converged_iteration: r.converged_iteration,
+            converge_evaluations: r.converge_evaluations,
+            converge_time_s: r.converge_time_s,
+            time_s: r.time_s,
+            evaluations: r.evaluations,
+            iterations: r.iterations,
+            history: r.history,
+            evaluations_at: r.evaluations_at,
+            best_x: r.best_x,
+            path: Vec::new(),
+            order: Vec::new(),
+        }
+    });
     let reference = spec.reference.and_then(|g| planner.reference(g));
     summarise(planner.scenario(), spec, records, reference, false)
 }
@@ -236,62 +225,66 @@ pub fn compare_missions(
     progress: &(dyn Fn() + Sync),
 ) -> Comparison {
     let settings = planner.scenario().planner;
-    // One planner per algorithm, with the iterations that fit the budget.
-    let planners: BTreeMap<&str, Planner> = spec
-        .algorithms
-        .iter()
-        .map(|&a| {
-            let it = optim::iterations_for_budget(a, settings.particles, spec.budget);
-            (a.name(), planner.with_iterations(it))
-        })
-        .collect();
+    let records = run_all(spec, progress, |algorithm, run, seed| {
+        // The same world, with the iterations that fit the budget (a cheap copy).
+        let it = optim::iterations_for_budget(algorithm, settings.particles, spec.budget);
+        let m = crate::mission::plan(&planner.with_iterations(it), algorithm, seed, &mut ());
+        // Evaluations by the end of each iteration, over the legs (a leg that stopped
+        // early counts what it used).
+        let (init, per) = optim::evaluation_plan(algorithm, settings.particles);
+        let evaluations_at = (0..m.plan.history.len())
+            .map(|i| {
+                m.legs
+                    .iter()
+                    .map(|l| (init + per * (i as u64 + 1)).min(l.plan.evaluations))
+                    .sum()
+            })
+            .collect();
+        let plan = m.plan;
+        RunRecord {
+            algorithm: algorithm.name(),
+            run,
+            seed,
+            best_cost: plan.cost.total,
+            length_m: plan.length_m,
+            feasible: plan.feasible,
+            converged_iteration: plan.converged_iteration,
+            converge_evaluations: plan.converge_evaluations,
+            converge_time_s: plan.converge_time_s,
+            time_s: plan.time_s,
+            evaluations: plan.evaluations,
+            iterations: plan.iterations,
+            history: plan.history,
+            evaluations_at,
+            best_x: Vec::new(),
+            path: plan.path,
+            order: m.mission.order,
+        }
+    });
+    summarise(planner.scenario(), spec, records, None, true)
+}
+
+/// Runs `one(algorithm, run, seed)` for every algorithm and run of `spec`, in parallel on
+/// the current rayon pool, calling `progress` after each; records in algorithm, then run
+/// order, whatever the number of threads.
+fn run_all(
+    spec: &CompareSpec,
+    progress: &(dyn Fn() + Sync),
+    one: impl Fn(Algorithm, usize, u64) -> RunRecord + Sync,
+) -> Vec<RunRecord> {
     let jobs: Vec<(Algorithm, usize)> = spec
         .algorithms
         .iter()
         .flat_map(|&a| (0..spec.runs).map(move |r| (a, r)))
         .collect();
-    let records: Vec<RunRecord> = jobs
-        .par_iter()
+    jobs.par_iter()
         .with_max_len(1)
-        .filter_map(|&(algorithm, run)| {
-            let seed = spec.base_seed.wrapping_add(run as u64);
-            let p = planners.get(algorithm.name())?;
-            let m = crate::mission::plan(p, algorithm, seed, &mut ());
+        .map(|&(algorithm, run)| {
+            let record = one(algorithm, run, spec.base_seed.wrapping_add(run as u64));
             progress();
-            // Evaluations by the end of each iteration, over the legs (a leg that stopped
-            // early counts what it used).
-            let (init, per) = optim::evaluation_plan(algorithm, settings.particles);
-            let evaluations_at = (0..m.plan.history.len())
-                .map(|i| {
-                    m.legs
-                        .iter()
-                        .map(|l| (init + per * (i as u64 + 1)).min(l.plan.evaluations))
-                        .sum()
-                })
-                .collect();
-            let plan = m.plan;
-            Some(RunRecord {
-                algorithm: algorithm.name(),
-                run,
-                seed,
-                best_cost: plan.cost.total,
-                length_m: plan.length_m,
-                feasible: plan.feasible,
-                converged_iteration: plan.converged_iteration,
-                converge_evaluations: plan.converge_evaluations,
-                converge_time_s: plan.converge_time_s,
-                time_s: plan.time_s,
-                evaluations: plan.evaluations,
-                iterations: plan.iterations,
-                history: plan.history,
-                evaluations_at,
-                best_x: Vec::new(),
-                path: plan.path,
-                order: m.mission.order,
-            })
+            record
         })
-        .collect();
-    summarise(planner.scenario(), spec, records, None, true)
+        .collect()
 }
 
 /// Statistics of the runs, per algorithm and against the baseline.

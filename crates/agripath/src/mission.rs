@@ -98,6 +98,13 @@ struct Estimate {
     path: Vec<Point>,
 }
 
+/// The estimate between a place and itself.
+const SAME_PLACE: Estimate = Estimate {
+    length_m: 0.0,
+    kind: EstimateKind::Zero,
+    path: Vec::new(),
+};
+
 /// What a mission adds to the plan JSON contract.
 #[derive(Debug, Clone, Serialize)]
 pub struct MissionReport {
@@ -177,7 +184,8 @@ pub fn plan(
         .iter()
         .map(|row| row.iter().map(|e| e.length_m).collect())
         .collect();
-    let warm = sc.mission.warm_start;
+    // A leg starts warm when asked and its estimate has a path to start from.
+    let warm = |a: usize, b: usize| sc.mission.warm_start && !estimated[a][b].path.is_empty();
     let pins: Vec<Option<usize>> = sc.inspection_points.iter().map(|p| p.order).collect();
     let (order, ordering) = order_points(&est, &pins, sc.mission.exact_max);
     let loiter: Vec<f64> = sc.inspection_points.iter().map(|p| p.loiter_s).collect();
@@ -193,9 +201,8 @@ pub fn plan(
             .entry((a, b))
             .or_insert_with(|| {
                 let leg_seed = seed.wrapping_add((a * (n + 2) + b) as u64 * 7919);
-                let e = &estimated[a][b];
-                let initial = if warm && !e.path.is_empty() {
-                    std::slice::from_ref(&e.path)
+                let initial = if warm(a, b) {
+                    std::slice::from_ref(&estimated[a][b].path)
                 } else {
                     &[]
                 };
@@ -273,7 +280,7 @@ pub fn plan(
                 flight: f,
                 estimate_m: est[w[0]][w[1]],
                 estimate: estimated[w[0]][w[1]].kind,
-                warm_start: warm && !estimated[w[0]][w[1]].path.is_empty(),
+                warm_start: warm(w[0], w[1]),
                 plan: p,
             });
         }
@@ -332,11 +339,7 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimat
             let straight =
                 ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
             if straight < 1e-6 {
-                return Estimate {
-                    length_m: 0.0,
-                    kind: EstimateKind::Zero,
-                    path: Vec::new(),
-                };
+                return SAME_PLACE;
             }
             let leg = planner.leg(p, q, range.max(straight * 1.01));
             let line = crate::path::Sampler::new()
@@ -366,12 +369,7 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimat
             }
         })
         .collect();
-    let zero = Estimate {
-        length_m: 0.0,
-        kind: EstimateKind::Zero,
-        path: Vec::new(),
-    };
-    let mut est = vec![vec![zero; m]; m];
+    let mut est = vec![vec![SAME_PLACE; m]; m];
     for (&(a, b), e) in pairs.iter().zip(found) {
         let mut back = e.clone();
         back.path.reverse();
