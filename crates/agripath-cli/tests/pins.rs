@@ -1,0 +1,100 @@
+//! Pins plans by a digest of their path and cost: a refactor must not change a result.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+/// FNV-1a over the bits of every number of the path and cost, and feasibility.
+fn digest(v: &Value) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for p in v["path"].as_array().expect("path") {
+        for c in p.as_array().expect("point") {
+            eat(c.as_f64().expect("number").to_bits());
+        }
+    }
+    for k in [
+        "total",
+        "length",
+        "collision",
+        "threat",
+        "elevation",
+        "penalty",
+    ] {
+        eat(v["cost"][k].as_f64().expect("cost term").to_bits());
+    }
+    eat(u64::from(v["feasible"].as_bool().expect("feasible")));
+    format!("{h:016x}")
+}
+
+fn plan(args: &[&str]) -> Value {
+    let o = Command::cargo_bin("agripath")
+        .expect("binary")
+        .args(["plan", "--format", "json", "--quiet"])
+        .args(args)
+        .output()
+        .expect("runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).expect("JSON")
+}
+
+#[test]
+fn plans_are_pinned() {
+    let cases: &[(&str, &[&str], [&str; 3])] = &[
+        (
+            "paper",
+            &["--particles", "30", "--iterations", "20", "--algo", "pso"],
+            ["f2f4ad33f22405e4", "ec9a60583563b65d", "575b6cb1a953d09e"],
+        ),
+        (
+            "paper",
+            &[],
+            ["0099ab36ee803fa9", "f2dacca2beabe454", "2c6dbf01197a5c91"],
+        ),
+        (
+            "inspection",
+            &["--particles", "10", "--iterations", "5"],
+            ["004d513e150f0e98", "004d513e150f0e98", "004d513e150f0e98"],
+        ),
+        (
+            "inspection",
+            &[
+                "--particles",
+                "10",
+                "--iterations",
+                "5",
+                "--set",
+                "mission.warm_start=false",
+            ],
+            ["65718cc1f9438cc0", "efd1fecfa4ffa677", "bcf9dd1ca4f247b5"],
+        ),
+        (
+            "spso-christmas",
+            &["--particles", "40", "--iterations", "20"],
+            ["834d4392b2f0358e", "663730f723cd96b8", "52893b5fe98a7f97"],
+        ),
+        (
+            "spso-christmas",
+            &["--particles", "40", "--iterations", "20", "--algo", "cgpso"],
+            ["84190797ecc7a6e9", "c4900f81cb1908ec", "fd3d6d832d565101"],
+        ),
+    ];
+    let mut got = Vec::new();
+    for (name, args, want) in cases {
+        for (k, seed) in ["1", "2", "3"].iter().enumerate() {
+            let mut all = vec![*name, "--seed", seed];
+            all.extend_from_slice(args);
+            let d = digest(&plan(&all));
+            got.push(format!("{name} {args:?} seed {seed}: {d}"));
+            if d != want[k] {
+                got.push("  ^ differs".into());
+            }
+        }
+    }
+    let text = got.join("\n");
+    assert!(!text.contains("differs"), "{text}");
+}
