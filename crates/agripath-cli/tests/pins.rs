@@ -98,3 +98,65 @@ fn plans_are_pinned() {
     let text = got.join("\n");
     assert!(!text.contains("differs"), "{text}");
 }
+
+/// FNV-1a over every number in the cost, length and feasibility statistics of a comparison.
+fn compare_digest(v: &Value) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: f64| {
+        for b in x.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for name in v["order"].as_array().expect("order") {
+        let a = &v["algorithms"][name.as_str().expect("name")];
+        for part in ["cost", "length_m"] {
+            for k in ["mean", "std", "best", "worst", "median"] {
+                eat(a[part][k].as_f64().expect("statistic"));
+            }
+        }
+        eat(a["feasible_rate"].as_f64().expect("rate"));
+        eat(a["versus_baseline"]["p"].as_f64().unwrap_or(-1.0));
+    }
+    eat(v["reference"]["cost"]["total"].as_f64().unwrap_or(-1.0));
+    format!("{h:016x}")
+}
+
+#[test]
+fn comparisons_are_pinned() {
+    let cases: &[(&str, &[&str], &str)] = &[
+        (
+            "paper",
+            &["--particles", "20", "--budget", "620", "--runs", "3"],
+            "9c319c86e217c424",
+        ),
+        (
+            "spso-christmas",
+            &["--particles", "20", "--budget", "620", "--runs", "3"],
+            "256327f5d914650d",
+        ),
+        (
+            "inspection",
+            &["--particles", "10", "--budget", "60", "--runs", "2"],
+            "d41a719006156018",
+        ),
+    ];
+    let mut got = Vec::new();
+    for (name, args, want) in cases {
+        let o = Command::cargo_bin("agripath")
+            .expect("binary")
+            .args(["compare", name, "--format", "json", "--quiet"])
+            .args(["--algos", "pso,cgpso,spso,de"])
+            .args(*args)
+            .output()
+            .expect("runs");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let d = compare_digest(&serde_json::from_slice(&o.stdout).expect("JSON"));
+        got.push(format!("{name} {args:?}: {d}"));
+        if d != *want {
+            got.push("  ^ differs".into());
+        }
+    }
+    let text = got.join("\n");
+    assert!(!text.contains("differs"), "{text}");
+}
