@@ -7,7 +7,7 @@ use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use agripath::{Algorithm, Planner, Scenario};
+use agripath::{Algorithm, Planner, Scenario, ScenarioSource};
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -48,8 +48,7 @@ struct Job {
 struct Ready {
     id: String,
     planner: Planner,
-    algorithm: Algorithm,
-    seed: u64,
+    job: agripath::Job,
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize)> {
@@ -90,29 +89,30 @@ fn read_jobs(path: &Path) -> Result<Vec<Ready>> {
         if !seen.insert(job.id.clone()) {
             bail!("{at}: job id `{}` appears twice", job.id);
         }
-        let scenario: Scenario = match &job.scenario {
+        let (scenario, mut source): (Scenario, ScenarioSource) = match &job.scenario {
             serde_json::Value::String(name) => {
                 let p = base.map_or_else(|| PathBuf::from(name), |b| b.join(name));
-                if p.exists() {
-                    agripath_scenario::load(&p)
+                let arg = if p.exists() {
+                    p.display().to_string()
                 } else {
-                    agripath_scenario::resolve(name)
-                }
-                .with_context(|| format!("{at}: key `scenario`"))?
+                    name.clone()
+                };
+                agripath_scenario::resolve_sourced(&arg)
+                    .with_context(|| format!("{at}: key `scenario`"))?
             }
             serde_json::Value::Object(_) => {
                 let toml =
                     toml_of(&job.scenario).with_context(|| format!("{at}: key `scenario`"))?;
-                agripath_scenario::parse_in(&toml, &format!("{at} (inline scenario)"), base)
-                    .with_context(|| format!("{at}: key `scenario`"))?
+                let scenario =
+                    agripath_scenario::parse_in(&toml, &format!("{at} (inline scenario)"), base)
+                        .with_context(|| format!("{at}: key `scenario`"))?;
+                (scenario, agripath_scenario::inline_source(&toml, &at))
             }
             _ => bail!("{at}: key `scenario`: a name, a path or an inline scenario object"),
         };
         let mut scenario = agripath_scenario::apply_overrides(&scenario, &job.set)
             .with_context(|| format!("{at}: key `set`"))?;
-        if scenario.cost.model != agripath::CostKind::Agripath {
-            bail!("{at}: key `scenario`: batch runs agripath's cost model only");
-        }
+        source.overrides = job.set.clone();
         let algorithm = match &job.algorithm {
             Some(a) => Algorithm::from_name(a)
                 .with_context(|| format!("{at}: key `algorithm`: unknown algorithm `{a}`"))?,
@@ -121,12 +121,13 @@ fn read_jobs(path: &Path) -> Result<Vec<Ready>> {
         let seed = job.seed.unwrap_or(scenario.planner.seed);
         scenario.planner.algorithm = algorithm;
         scenario.planner.seed = seed;
-        let planner = Planner::new(scenario).map_err(|e| anyhow::anyhow!("{at}: {e}"))?;
+        let planner = Planner::new(scenario)
+            .map_err(|e| anyhow::anyhow!("{at}: {e}"))?
+            .with_source(source);
         jobs.push(Ready {
             id: job.id,
             planner,
-            algorithm,
-            seed,
+            job: agripath::Job::new(algorithm, seed),
         });
     }
     Ok(jobs)
@@ -214,14 +215,8 @@ pub fn run(args: BatchArgs) -> Result<()> {
         jobs.par_iter()
             .with_max_len(1)
             .try_for_each(|job| -> Result<()> {
-                let mut v = if job.planner.scenario().inspection_points.is_empty() {
-                    let plan = job.planner.plan_with(job.algorithm, job.seed, &mut ());
-                    serde_json::to_value(&plan)
-                } else {
-                    let m = agripath::mission::plan(&job.planner, job.algorithm, job.seed, &mut ());
-                    serde_json::to_value(&m)
-                }
-                .context("cannot encode a result")?;
+                let outcome = job.planner.run(&job.job, &mut ());
+                let mut v = serde_json::to_value(&outcome).context("cannot encode a result")?;
                 v["job"] = serde_json::Value::String(job.id.clone());
                 let mut line = serde_json::to_string(&v).context("cannot encode a result")?;
                 line.push('\n');

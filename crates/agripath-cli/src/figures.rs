@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use agripath::compare::{Comparison, Study};
+use agripath::compare::Comparison;
 use agripath::{Plan, Planner};
 use agripath_plot::{Convergence, Track};
 use anyhow::{Context, Result};
@@ -61,7 +61,11 @@ pub fn plan(
             .collect(),
         None => Vec::new(),
     };
-    let world = &planner.problem().cost.world;
+    let world = &planner
+        .problem()
+        .context("figures are drawn for the flight model only")?
+        .cost
+        .world;
     let (start, goal) = (sc.start.position, sc.goal.position);
     let title = format!("{} — {} (seed {})", sc.name, plan.algorithm, plan.seed);
     let track = [Track {
@@ -143,7 +147,7 @@ pub fn best_paths(
                 .filter(|r| r.algorithm == *name)
                 .min_by(|a, b| a.best_cost.total_cmp(&b.best_cost))?;
             let path = if best.path.is_empty() {
-                Study::path(planner, alg, &best.best_x)
+                planner.path_of(alg, &best.best_x)
             } else {
                 best.path.clone()
             };
@@ -156,7 +160,11 @@ pub fn best_paths(
 /// median and interquartile band, box plots of cost and length.
 pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<PathBuf>> {
     let sc = planner.scenario();
-    let world = &planner.problem().cost.world;
+    let world = &planner
+        .problem()
+        .context("figures are drawn for the flight model only")?
+        .cost
+        .world;
     let (start, goal) = (sc.start.position, sc.goal.position);
     let best_paths: Vec<(&str, Vec<agripath::path::Point>)> = best_paths(planner, c)
         .into_iter()

@@ -13,7 +13,7 @@ mod view;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use agripath::{Algorithm, Planner, Scenario};
+use agripath::{Algorithm, Job, Planner, Scenario};
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -146,7 +146,7 @@ struct PlanArgs {
     #[arg(long)]
     export_file: Option<PathBuf>,
     #[command(flatten)]
-    mission: export::MissionArgs,
+    file: export::FileArgs,
 }
 
 #[derive(clap::Args)]
@@ -204,25 +204,16 @@ fn main() -> ExitCode {
     }
 }
 
-/// Loads a scenario file or built-in, with the file's errors rendered for people.
-/// `agripath evaluate`: the full evaluation of each given decision vector, as JSON.
+/// `agripath evaluate`: the full evaluation of each given decision vector, as JSON, under
+/// the scenario's cost model (agripath's, or `spso2021`: then each vector holds the free
+/// nodes as `[column, row, height above ground]`).
 fn evaluate(args: EvaluateArgs) -> Result<()> {
-    let name = args
-        .common
-        .scenario
-        .clone()
-        .unwrap_or_else(|| "paper".into());
-    let scenario = scenario_from(&args.common, |_| Ok(()))?;
-    if is_reference(&scenario) {
-        bail!("{name}: `evaluate` scores agripath's cost model; this scenario uses `spso2021`");
-    }
-    let planner = Planner::new(scenario).map_err(|e| invalid(&name, e))?;
+    let planner = planner_from(&args.common, |_| Ok(()))?;
     let shown = args.vectors.display();
     let text = std::fs::read_to_string(&args.vectors)
         .with_context(|| format!("{shown}: cannot read the vectors"))?;
     let vectors: Vec<Vec<f64>> = serde_json::from_str(&text)
         .with_context(|| format!("{shown}: not a JSON array of arrays of numbers"))?;
-    let problem = planner.problem();
     let dim = 3 * planner.scenario().planner.control_points;
     let mut out = Vec::with_capacity(vectors.len());
     for (i, x) in vectors.iter().enumerate() {
@@ -232,15 +223,15 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
                 x.len()
             );
         }
-        let e = problem.evaluate_full(x);
+        let m = planner.measure(agripath::problem::Encoding::Cartesian, x);
         out.push(serde_json::json!({
-            "cost": e.breakdown,
-            "cost_terms": e.raw,
-            "feasible": !e.raw.infeasible,
-            "length_m": e.stats.length_m,
-            "samples": e.path.len(),
-            "min_clearance_bound_m": e.stats.min_clearance_bound_m,
-            "violations": e.violations.len(),
+            "cost": m.cost,
+            "cost_terms": m.cost_terms,
+            "feasible": m.feasible,
+            "length_m": m.length_m,
+            "samples": m.path.len(),
+            "min_clearance_bound_m": m.min_clearance_bound_m,
+            "violations": m.violations.len(),
         }));
     }
     println!("{}", serde_json::to_string_pretty(&out)?);
@@ -260,34 +251,46 @@ fn parse_algorithm(flag: &str, name: &str) -> Result<Algorithm> {
     })
 }
 
-/// Loads the scenario and applies the overrides.
-fn scenario_from(
+/// The planner for the scenario named on the command line with its overrides (`--set`,
+/// then the flags that stand for keys, then `edit`); it records where the scenario came
+/// from and those overrides, so that a saved plan can be exported alone.
+fn planner_from(
     args: &ScenarioArgs,
     edit: impl FnOnce(&mut Scenario) -> Result<()>,
-) -> Result<Scenario> {
+) -> Result<Planner> {
     let name = args.scenario.as_deref().unwrap_or("paper");
-    let mut scenario = agripath_scenario::apply_overrides(&load(name)?, &args.set)?;
+    let (loaded, mut source) = agripath_scenario::resolve_sourced(name)?;
+    let mut scenario = agripath_scenario::apply_overrides(&loaded, &args.set)?;
+    let mut recorded = args.set.clone();
     let p = &mut scenario.planner;
     if let Some(n) = args.particles {
         p.particles = n;
+        recorded.push(format!("planner.particles={n}"));
     }
     if let Some(n) = args.iterations {
         p.iterations = n;
+        recorded.push(format!("planner.iterations={n}"));
     }
     if let Some(n) = args.control_points {
         p.control_points = n;
+        recorded.push(format!("planner.control_points={n}"));
     }
     if let Some(s) = args.sample_spacing {
         p.sample_spacing_m = s;
+        recorded.push(format!("planner.sample_spacing_m={s:?}"));
     }
     if let Some(t) = args.time_limit {
         p.time_limit_s = Some(t);
+        recorded.push(format!("planner.time_limit_s={t:?}"));
     }
     edit(&mut scenario)?;
     if args.threads == Some(0) {
         bail!("--threads: must be at least 1");
     }
-    Ok(scenario)
+    source.overrides = recorded;
+    Ok(Planner::new(scenario)
+        .map_err(|e| invalid(name, e))?
+        .with_source(source))
 }
 
 /// Renders validation errors of a scenario changed on the command line.
@@ -301,30 +304,6 @@ fn invalid(name: &str, e: agripath::InvalidScenario) -> anyhow::Error {
             .collect::<Vec<_>>()
             .join("\n")
     )
-}
-
-fn is_reference(s: &Scenario) -> bool {
-    s.cost.model == agripath::CostKind::Spso2021
-}
-
-/// What a scenario is planned with: agripath's cost model, or the SPSO reference model.
-enum Target {
-    Own(Box<Planner>),
-    Reference(Box<agripath::spso2021::ReferenceStudy>),
-}
-
-impl Target {
-    fn new(name: &str, scenario: Scenario) -> Result<Self> {
-        Ok(if is_reference(&scenario) {
-            Target::Reference(Box::new(
-                agripath::spso2021::ReferenceStudy::new(scenario).map_err(|e| invalid(name, e))?,
-            ))
-        } else {
-            Target::Own(Box::new(
-                Planner::new(scenario).map_err(|e| invalid(name, e))?,
-            ))
-        })
-    }
 }
 
 /// A progress bar on standard error (drawn only on a terminal), or none with `--quiet`.
@@ -354,12 +333,7 @@ fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -
 }
 
 fn plan(args: PlanArgs) -> Result<()> {
-    let name = args
-        .common
-        .scenario
-        .clone()
-        .unwrap_or_else(|| "paper".into());
-    let scenario = scenario_from(&args.common, |s| {
+    let planner = planner_from(&args.common, |s| {
         if let Some(a) = &args.algo {
             s.planner.algorithm = parse_algorithm("--algo", a)?;
         }
@@ -368,22 +342,13 @@ fn plan(args: PlanArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    let target = Target::new(&name, scenario)?;
-    let sc = match &target {
-        Target::Own(p) => p.scenario().clone(),
-        Target::Reference(r) => r.scenario().clone(),
-    };
+    let sc = planner.scenario();
     if let Some(dir) = &args.out {
         output::prepare_dir(dir)?;
     }
     if args.export.is_some() {
         // Refuse before planning what cannot be exported.
-        match &target {
-            Target::Reference(_) => {
-                bail!("--export: spso2021 scenarios are in pixel units and cannot be exported")
-            }
-            Target::Own(p) => export::check_exportable(p.scenario())?,
-        }
+        agripath_export::check_exportable(sc).context("--export")?;
     }
 
     let bar = progress_bar(
@@ -396,67 +361,31 @@ fn plan(args: PlanArgs) -> Result<()> {
         bar.set_position(s.iteration as u64);
         bar.set_message(format!("{:.5}", s.best_cost));
     };
-    let (algorithm, seed) = (sc.planner.algorithm, sc.planner.seed);
-    let is_mission = !sc.inspection_points.is_empty();
-    let (plan, mission_plan) = with_threads(args.common.threads, || match &target {
-        Target::Own(p) if is_mission => {
-            let m = agripath::mission::plan(p, algorithm, seed, &mut observer);
-            (m.plan.clone(), Some(m))
-        }
-        Target::Own(p) => (p.plan(&mut observer), None),
-        Target::Reference(r) => (r.plan_with(algorithm, seed, &mut observer), None),
-    })?;
+    let job = Job::of(sc);
+    let outcome = with_threads(args.common.threads, || planner.run(&job, &mut observer))?;
     bar.finish_and_clear();
+    let plan = outcome.plan();
 
     // Render the export first: a refused export (infeasible plan, too many waypoints) must
     // leave no figure, page or file of this run behind.
-    let mission = match (args.export, &target) {
-        (Some(format), Target::Own(p)) => {
-            // A mission split into flights exports one file per flight.
-            let flights: Vec<Vec<agripath::path::Point>> = match &mission_plan {
-                Some(m) if m.mission.flights.len() > 1 => m
-                    .mission
-                    .flights
-                    .iter()
-                    .map(|f| {
-                        export::join_paths(
-                            f.legs
-                                .iter()
-                                .filter_map(|&i| m.legs.get(i))
-                                .map(|l| l.plan.path.as_slice()),
-                        )
-                    })
-                    .collect(),
-                _ => vec![plan.path.clone()],
-            };
-            Some(export::render_flights(
-                p,
-                &flights,
-                plan.feasible,
-                format,
-                &args.mission,
-            )?)
-        }
-        _ => None,
+    let exported = match args.export {
+        Some(format) => Some(export::Flights::of(&planner, &outcome, format, &args.file)?),
+        None => None,
     };
-    if let (Some(dir), Target::Own(p)) = (&args.out, &target) {
-        let order = mission_plan.as_ref().map(|m| m.mission.order.as_slice());
-        figures::plan(dir, p, &plan, order)?;
+    if let (Some(dir), Some(_)) = (&args.out, planner.problem()) {
+        let order = outcome.mission().map(|m| m.mission.order.as_slice());
+        figures::plan(dir, &planner, plan, order)?;
         let shown = [view::Shown {
             name: plan.algorithm.to_string(),
-            summary: view::summary(&plan),
+            summary: view::summary(plan),
             path: plan.path.clone(),
         }];
-        view::write(&dir.join("view.html"), p, &shown)?;
+        view::write(&dir.join("view.html"), &planner, &shown)?;
     }
-    if let (Some(m), Some(file)) = (&mission, &args.export_file) {
+    if let (Some(m), Some(file)) = (&exported, &args.export_file) {
         m.write(file)?;
     }
-    let json = match &mission_plan {
-        Some(m) => serde_json::to_string_pretty(m),
-        None => serde_json::to_string_pretty(&plan),
-    }
-    .context("cannot encode the plan as JSON")?;
+    let json = serde_json::to_string_pretty(&outcome).context("cannot encode the plan as JSON")?;
     emit(
         args.out.as_deref(),
         args.common.format,
@@ -464,13 +393,13 @@ fn plan(args: PlanArgs) -> Result<()> {
         || {
             vec![
                 ("plan.json", format!("{json}\n")),
-                ("path.csv", output::path_csv(&plan)),
-                ("history.csv", output::history_csv(&plan)),
+                ("path.csv", output::path_csv(plan)),
+                ("history.csv", output::history_csv(plan)),
             ]
         },
-        || match &mission_plan {
-            Some(m) => table::mission(m, &sc),
-            None => table::plan(&plan, &sc),
+        || match outcome.mission() {
+            Some(m) => table::mission(m, sc),
+            None => table::plan(plan, sc),
         },
     )
 }
@@ -514,28 +443,13 @@ fn compare(args: CompareArgs) -> Result<()> {
     if args.runs == 0 || args.runs > 100_000 {
         bail!("--runs: must be between 1 and 100000, got {}", args.runs);
     }
-    let name = args
-        .common
-        .scenario
-        .clone()
-        .unwrap_or_else(|| "paper".into());
-    let scenario = scenario_from(&args.common, |s| {
+    let planner = planner_from(&args.common, |s| {
         if let Some(seed) = args.seed {
             s.planner.seed = seed;
         }
         Ok(())
     })?;
-    let mission = !scenario.inspection_points.is_empty();
-    let target = Target::new(&name, scenario)?;
-    let own = match &target {
-        Target::Own(p) => Some(p.as_ref()),
-        Target::Reference(_) => None,
-    };
-    let study: &dyn agripath::compare::Study = match &target {
-        Target::Own(p) => p.as_ref(),
-        Target::Reference(r) => r.as_ref(),
-    };
-    let settings = study.scenario().planner;
+    let settings = planner.scenario().planner;
     let budget = args
         .budget
         .unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
@@ -576,17 +490,12 @@ fn compare(args: CompareArgs) -> Result<()> {
         "{spinner} compare [{bar:30}] {pos}/{len} runs  {elapsed} (eta {eta})",
     );
     let progress = || bar.inc(1);
-    let result = match (mission, own) {
-        (false, _) => with_threads(args.common.threads, || {
-            agripath::compare::compare(study, &spec, &progress)
-        })?,
-        (true, Some(p)) => with_threads(args.common.threads, || {
-            agripath::compare::compare_missions(p, &spec, &progress)
-        })?,
-        (true, None) => bail!("{name}: the reference cost model plans single legs, not missions"),
-    };
+    let result = with_threads(args.common.threads, || {
+        agripath::compare::compare(&planner, &spec, &progress)
+    })?;
     bar.finish_and_clear();
-    if let (Some(dir), Some(p)) = (&args.out, own) {
+    if let (Some(dir), Some(_)) = (&args.out, planner.problem()) {
+        let p = &planner;
         figures::compare(dir, p, &result)?;
         let best = figures::best_paths(p, &result);
         let json: serde_json::Map<String, serde_json::Value> = best
@@ -689,14 +598,8 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
         }
         ScenarioCommand::Check { scenario } => {
             let s = load(&scenario)?;
-            if is_reference(&s) {
-                let study = agripath::spso2021::ReferenceStudy::new(s)
-                    .map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
-                print!("{}", table::check_reference(&study));
-            } else {
-                let planner = Planner::new(s).map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
-                print!("{}", table::check(&planner));
-            }
+            let planner = Planner::new(s).map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
+            print!("{}", table::check(&planner));
         }
     }
     Ok(())

@@ -251,8 +251,10 @@ fn violations(s: &mut String, list: &[agripath::Violation]) {
 
 /// The `scenario check` summary.
 pub fn check(planner: &Planner) -> String {
+    let Some(pr) = planner.problem() else {
+        return check_spso2021(planner);
+    };
     let sc = planner.scenario();
-    let pr = planner.problem();
     let world = &pr.cost.world;
     let mut s = String::new();
     let _ = writeln!(s, "scenario {}: valid", sc.name);
@@ -572,8 +574,8 @@ pub fn comparison(c: &Comparison) -> String {
 }
 
 /// The `scenario check` summary of a `spso2021` scenario.
-pub fn check_reference(study: &agripath::spso2021::ReferenceStudy) -> String {
-    let sc = study.scenario();
+fn check_spso2021(planner: &Planner) -> String {
+    let sc = planner.scenario();
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -583,16 +585,17 @@ pub fn check_reference(study: &agripath::spso2021::ReferenceStudy) -> String {
     if let Some(d) = &sc.description {
         let _ = writeln!(s, "  {d}");
     }
-    let p = study.problem_for(agripath::Algorithm::Pso);
-    for (name, q) in [("start", sc.start.position), ("goal", sc.goal.position)] {
-        let _ = writeln!(
-            s,
-            "{name:<13} column {}, row {}, {} m above the ground ({:.1} m there)",
-            q[0],
-            q[1],
-            q[2],
-            p.ground(q[0], q[1])
-        );
+    if let Some(p) = planner.spso2021() {
+        for (name, q) in [("start", sc.start.position), ("goal", sc.goal.position)] {
+            let _ = writeln!(
+                s,
+                "{name:<13} column {}, row {}, {} m above the ground ({:.1} m there)",
+                q[0],
+                q[1],
+                q[2],
+                p.ground(q[0], q[1])
+            );
+        }
     }
     let _ = writeln!(
         s,

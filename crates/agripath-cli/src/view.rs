@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use agripath::path::Point;
-use agripath::{Planner, Scenario};
+use agripath::Planner;
 use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
 
@@ -55,9 +55,13 @@ pub fn summary(p: &agripath::Plan) -> String {
 }
 
 /// The HTML page of a scenario and its paths.
-pub fn page(planner: &Planner, shown: &[Shown]) -> String {
+pub fn page(planner: &Planner, shown: &[Shown]) -> Result<String> {
     let sc = planner.scenario();
-    let world = &planner.problem().cost.world;
+    let world = &planner
+        .problem()
+        .context("the 3D view shows the flight model only")?
+        .cost
+        .world;
     let sp = &sc.space;
     let n = 80;
     let xs: Vec<f64> = (0..=n)
@@ -218,7 +222,7 @@ pub fn page(planner: &Planner, shown: &[Shown]) -> String {
     });
     let data = serde_json::to_string(&traces).unwrap_or_else(|_| "[]".into());
     let layout = serde_json::to_string(&layout).unwrap_or_else(|_| "{}".into());
-    format!(
+    Ok(format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>agripath view: loading</title>
 <style>html,body{{margin:0;height:100%}}#view{{width:100%;height:100%}}</style>
@@ -232,15 +236,7 @@ Plotly.newPlot('view', {data}, {layout}, {{responsive: true}}).then(function (gd
 </script></body></html>
 "#,
         plotly = PLOTLY.replace("</script", "<\\/script"),
-    )
-}
-
-fn load_planner(name: &str) -> Result<Planner> {
-    let s: Scenario = agripath_scenario::resolve(name)?;
-    if s.cost.model != agripath::CostKind::Agripath {
-        bail!("{name}: spso2021 scenarios are in pixel units and have no 3D view");
-    }
-    Planner::new(s).map_err(|e| anyhow::anyhow!("{name}: {e}"))
+    ))
 }
 
 fn points(v: &Value, at: &str) -> Result<Vec<Point>> {
@@ -251,7 +247,7 @@ fn points(v: &Value, at: &str) -> Result<Vec<Point>> {
 /// `agripath view INPUT`.
 pub fn run(args: ViewArgs) -> Result<()> {
     let input = &args.input;
-    let (scenario_name, shown, default_out) = if input.is_dir() {
+    let (record, record_file, shown, default_out) = if input.is_dir() {
         let summary: Value = serde_json::from_str(
             &std::fs::read_to_string(input.join("summary.json")).with_context(|| {
                 format!(
@@ -292,8 +288,12 @@ pub fn run(args: ViewArgs) -> Result<()> {
                 name,
             });
         }
-        let name = summary["scenario"].as_str().map(str::to_string);
-        (name, shown, input.join("view.html"))
+        (
+            summary,
+            input.join("summary.json"),
+            shown,
+            input.join("view.html"),
+        )
     } else {
         let text = std::fs::read_to_string(input)
             .with_context(|| format!("{}: cannot read", input.display()))?;
@@ -318,28 +318,22 @@ pub fn run(args: ViewArgs) -> Result<()> {
             path: points(&plan["path"], &format!("{}: key `path`", input.display()))?,
             name: algo,
         }];
-        (
-            plan["scenario"].as_str().map(str::to_string),
-            shown,
-            input.with_extension("html"),
-        )
+        (plan, input.clone(), shown, input.with_extension("html"))
     };
-    let name = match (&args.scenario, scenario_name) {
-        (Some(s), _) => s.clone(),
-        (None, Some(s)) => s,
-        (None, None) => bail!(
-            "{}: no scenario name recorded; give --scenario",
-            input.display()
-        ),
-    };
-    let planner = load_planner(&name)?;
+    let planner = crate::export::saved_planner(&record_file, &record, args.scenario.as_deref())?;
+    if planner.problem().is_none() {
+        bail!(
+            "{}: spso2021 scenarios are in pixel units and have no 3D view",
+            planner.scenario().name
+        );
+    }
     let out = args.output.unwrap_or(default_out);
     write(&out, &planner, &shown)
 }
 
 /// Writes the page whole.
 pub fn write(out: &Path, planner: &Planner, shown: &[Shown]) -> Result<()> {
-    crate::output::write_file(out, &page(planner, shown))?;
+    crate::output::write_file(out, &page(planner, shown)?)?;
     eprintln!("wrote {}", out.display());
     Ok(())
 }

@@ -35,6 +35,8 @@ fn without_timings(mut v: Value) -> String {
     let obj = v.as_object_mut().expect("object");
     obj.remove("time_s");
     obj.remove("converge_time_s");
+    // Where the scenario came from differs by design.
+    obj.remove("source");
     serde_json::to_string(&v).expect("encodes")
 }
 
@@ -1519,7 +1521,7 @@ fn a_built_in_written_out_plans_exactly_as_the_built_in() {
         fn walk(v: &mut Value) {
             match v {
                 Value::Object(m) => {
-                    m.retain(|k, _| !k.ends_with("time_s"));
+                    m.retain(|k, _| !k.ends_with("time_s") && k != "source");
                     m.values_mut().for_each(walk);
                 }
                 Value::Array(a) => a.iter_mut().for_each(walk),

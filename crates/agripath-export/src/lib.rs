@@ -1,6 +1,10 @@
 //! Mission files a ground station flies as they are, from thinned agripath waypoints.
 //!
-//! Every writer takes a [`Mission`]: waypoints and samples in the local frame, the terrain
+//! [`render`] is the export policy (module `policy`): it refuses what must not be flown
+//! and turns a plan into the text of one file per flight. The writers below it
+//! ([`qgc_plan`], [`wpl`], [`kml`], [`geojson`], [`csv`]) format one flight.
+//!
+//! Every writer takes a [`FlightFile`]: waypoints and samples in the local frame, the terrain
 //! under them, the keep-out cylinders and the [`GeoFrame`] that places the local frame on
 //! WGS84. Altitudes are written in the frame asked for and named in every file.
 
@@ -12,14 +16,20 @@
 
 use std::fmt::Write as _;
 
+mod policy;
+pub use policy::{
+    check_exportable, flight_file_names, render, render_flights, ExportOptions, Format, Home,
+    Refused, Rendered,
+};
+
 use agripath::geo::GeoFrame;
 use agripath::path::Point;
 use agripath::world::Cylinder;
 use serde_json::{json, Value};
 
-/// A mission ready to write.
+/// One flight, ready to write as a ground station's file.
 #[derive(Debug, Clone)]
-pub struct Mission<'a> {
+pub struct FlightFile<'a> {
     /// Name, for documents.
     pub name: &'a str,
     /// Places the local frame on the Earth.
@@ -93,7 +103,7 @@ pub enum Vehicle {
 
 /// Options of mission files.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MissionOptions {
+pub struct FileOptions {
     /// Autopilot.
     pub firmware: Firmware,
     /// Airframe.
@@ -110,7 +120,7 @@ pub struct MissionOptions {
     pub rtl: bool,
 }
 
-impl Default for MissionOptions {
+impl Default for FileOptions {
     fn default() -> Self {
         Self {
             firmware: Firmware::ArduPilot,
@@ -147,7 +157,7 @@ struct Item {
     params: [f64; 7],
 }
 
-fn items(m: &Mission<'_>, o: &MissionOptions) -> Result<Vec<Item>, ExportError> {
+fn items(m: &FlightFile<'_>, o: &FileOptions) -> Result<Vec<Item>, ExportError> {
     if m.waypoints.is_empty() {
         return Err(ExportError::Empty);
     }
@@ -212,7 +222,7 @@ fn num(v: f64) -> Value {
 
 /// A QGroundControl `.plan` file (JSON): mission items, keep-out circles as an exclusion
 /// geofence, and (empty) rally points.
-pub fn qgc_plan(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportError> {
+pub fn qgc_plan(m: &FlightFile<'_>, o: &FileOptions) -> Result<String, ExportError> {
     let items = items(m, o)?;
     let home = m.home;
     let qgc_items: Vec<Value> = items
@@ -257,7 +267,7 @@ pub fn qgc_plan(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportErr
 }
 
 /// A QGC WPL 110 waypoint file: tab-separated, home as item 0.
-pub fn wpl(m: &Mission<'_>, o: &MissionOptions) -> Result<String, ExportError> {
+pub fn wpl(m: &FlightFile<'_>, o: &FileOptions) -> Result<String, ExportError> {
     let items = items(m, o)?;
     let home = m.home;
     let mut s = String::from("QGC WPL 110\n");
@@ -309,7 +319,7 @@ fn ring(center: [f64; 2], radius: f64, z: f64) -> Vec<Point> {
 
 /// A KML 2.2 document: the waypoint line at absolute altitudes (AMSL) and each keep-out
 /// cylinder as an extruded polygon up to its top.
-pub fn kml(m: &Mission<'_>) -> String {
+pub fn kml(m: &FlightFile<'_>) -> String {
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n");
     let _ = writeln!(s, "<name>{}</name>", xml_escape(m.name));
     let _ = writeln!(
@@ -354,7 +364,7 @@ pub fn kml(m: &Mission<'_>) -> String {
 /// A GeoJSON FeatureCollection (RFC 7946): the waypoint line as `[longitude, latitude]`
 /// positions with the AMSL altitudes in a property (RFC 7946's third value is an ellipsoidal
 /// height, which needs a geoid model this file does not assume), and keep-out polygons.
-pub fn geojson(m: &Mission<'_>) -> String {
+pub fn geojson(m: &FlightFile<'_>) -> String {
     let coords: Vec<Value> = m
         .waypoints
         .iter()
@@ -404,7 +414,7 @@ pub fn geojson(m: &Mission<'_>) -> String {
 }
 
 /// Every sample of the flown path: local x, y, z, latitude, longitude, AMSL and AGL.
-pub fn csv(m: &Mission<'_>) -> String {
+pub fn csv(m: &FlightFile<'_>) -> String {
     let mut s = String::from("index,x_m,y_m,z_m,lat_deg,lon_deg,amsl_m,agl_m\n");
     for (i, (p, g)) in m.samples.iter().zip(m.sample_ground).enumerate() {
         let w = m.frame.to_wgs84(*p);
@@ -433,8 +443,8 @@ mod tests {
         wps: &'a [Point],
         ground: &'a [f64],
         cyl: &'a [Cylinder],
-    ) -> Mission<'a> {
-        Mission {
+    ) -> FlightFile<'a> {
+        FlightFile {
             name: "t & <u>",
             frame,
             home: frame.spec().home,
@@ -471,7 +481,7 @@ mod tests {
             (AltitudeFrame::RelativeHome, 3, [50.0, 120.0]),
             (AltitudeFrame::Terrain, 10, [50.0, 110.0]),
         ] {
-            let o = MissionOptions {
+            let o = FileOptions {
                 altitude: alt,
                 takeoff: true,
                 rtl: true,
@@ -493,7 +503,7 @@ mod tests {
             assert_eq!(line.len(), 12);
             assert_eq!(line[2], frame_no.to_string());
         }
-        let px4 = MissionOptions {
+        let px4 = FileOptions {
             firmware: Firmware::Px4,
             altitude: AltitudeFrame::Terrain,
             ..Default::default()
@@ -517,11 +527,11 @@ mod tests {
         let f = frame();
         let wps = [[0.0, 0.0, 350.0], [1000.0, 500.0, 420.0]];
         let ground = [300.0, 310.0];
-        let m = Mission {
+        let m = FlightFile {
             home: [45.01, 7.01, 250.0],
             ..mission(&f, &wps, &ground, &[])
         };
-        let o = MissionOptions {
+        let o = FileOptions {
             altitude: AltitudeFrame::RelativeHome,
             ..Default::default()
         };
@@ -546,12 +556,12 @@ mod tests {
         let wps = [[0.0, 0.0, 350.0], [1000.0, 500.0, 420.0], [0.0, 0.0, 350.0]];
         let ground = [300.0, 310.0, 300.0];
         let hold = [0.0, 45.0, 0.0];
-        let m = Mission {
+        let m = FlightFile {
             hold_s: &hold,
             ..mission(&f, &wps, &ground, &[])
         };
         for (vehicle, command) in [(Vehicle::Multirotor, 16), (Vehicle::FixedWing, 19)] {
-            let o = MissionOptions {
+            let o = FileOptions {
                 vehicle,
                 ..Default::default()
             };

@@ -18,7 +18,8 @@ use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
-use agripath::Scenario;
+use agripath::{Scenario, ScenarioSource, SourceKind};
+use sha2::{Digest, Sha256};
 
 mod scan;
 pub use scan::{parse_scan, MAX_DETECTIONS};
@@ -160,6 +161,103 @@ pub fn resolve(arg: &str) -> Result<Scenario, LoadError> {
         return load(path);
     }
     builtin(arg).ok_or_else(|| LoadError::NotFound(arg.to_string()))
+}
+
+/// [`resolve`], with where the scenario came from: the file's absolute path or the
+/// built-in's name, and the digest of its content ([`source_of`]).
+pub fn resolve_sourced(arg: &str) -> Result<(Scenario, ScenarioSource), LoadError> {
+    let scenario = resolve(arg)?;
+    let source = source_of(arg)?;
+    Ok((scenario, source))
+}
+
+/// Where `arg` (a scenario file, else a built-in name) comes from, with the SHA-256 of its
+/// text followed by every data file it names (`terrain.dem.path`, then each
+/// `obstacles.scans[i].path`, read relative to the scenario's folder).
+pub fn source_of(arg: &str) -> Result<ScenarioSource, LoadError> {
+    let path = Path::new(arg);
+    if path.exists() {
+        let io = |p: &Path, source: std::io::Error| LoadError::Io {
+            path: p.display().to_string(),
+            source,
+        };
+        let text = std::fs::read(path).map_err(|e| io(path, e))?;
+        let absolute = std::fs::canonicalize(path).map_err(|e| io(path, e))?;
+        let base = absolute.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut hasher = Sha256::new();
+        hasher.update(&text);
+        for name in data_files(&String::from_utf8_lossy(&text)) {
+            let file = base.join(&name);
+            let bytes = std::fs::read(&file).map_err(|e| io(&file, e))?;
+            hasher.update(&bytes);
+        }
+        return Ok(ScenarioSource {
+            kind: SourceKind::File,
+            location: absolute.display().to_string(),
+            digest: hex(&hasher.finalize()),
+            overrides: Vec::new(),
+        });
+    }
+    let b = BUILTINS
+        .iter()
+        .find(|b| b.name == arg)
+        .ok_or_else(|| LoadError::NotFound(arg.to_string()))?;
+    let mut hasher = Sha256::new();
+    hasher.update(b.text.as_bytes());
+    for name in data_files(b.text) {
+        if let Some((_, bytes)) = b.files.iter().find(|(n, _)| *n == name) {
+            hasher.update(bytes);
+        }
+    }
+    Ok(ScenarioSource {
+        kind: SourceKind::Builtin,
+        location: b.name.to_string(),
+        digest: hex(&hasher.finalize()),
+        overrides: Vec::new(),
+    })
+}
+
+/// The source of a scenario given as text (a batch job's inline object), named `at`.
+pub fn inline_source(text: &str, at: &str) -> ScenarioSource {
+    ScenarioSource {
+        kind: SourceKind::Inline,
+        location: at.to_string(),
+        digest: hex(&Sha256::digest(text.as_bytes())),
+        overrides: Vec::new(),
+    }
+}
+
+/// The data files a scenario's text names, in reading order (none if it does not parse).
+fn data_files(text: &str) -> Vec<String> {
+    let Ok(doc) = text.parse::<toml::Table>() else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    if let Some(p) = doc
+        .get("terrain")
+        .and_then(|t| t.get("dem"))
+        .and_then(|d| d.get("path"))
+        .and_then(|p| p.as_str())
+    {
+        out.push(p.to_string());
+    }
+    if let Some(scans) = doc
+        .get("obstacles")
+        .and_then(|o| o.get("scans"))
+        .and_then(|s| s.as_array())
+    {
+        out.extend(
+            scans
+                .iter()
+                .filter_map(|s| s.get("path").and_then(|p| p.as_str()))
+                .map(str::to_string),
+        );
+    }
+    out
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Prints a scenario as TOML that [`parse`] reads back to the same scenario.

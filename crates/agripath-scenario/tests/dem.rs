@@ -17,12 +17,13 @@ fn feasible_plans_clear_the_dem_along_every_segment() {
     let planner = Planner::new(s).expect("valid");
     let straight = planner
         .problem()
-        .evaluate_full(&planner.problem().straight_line());
+        .expect("flight model")
+        .evaluate_full(&planner.problem().expect("flight model").straight_line());
     assert!(
         straight.raw.infeasible,
         "the straight line crosses the threat cylinders"
     );
-    let terrain = &planner.problem().cost.world.terrain;
+    let terrain = &planner.problem().expect("flight model").cost.world.terrain;
     let sc = planner.scenario();
     let mut feasible_plans = 0;
     for (alg, seed) in [
@@ -30,7 +31,9 @@ fn feasible_plans_clear_the_dem_along_every_segment() {
         (Algorithm::Cgpso, 2),
         (Algorithm::De, 3),
     ] {
-        let plan = planner.plan_with(alg, seed, &mut ());
+        let plan = planner
+            .run(&agripath::Job::new(alg, seed), &mut ())
+            .into_plan();
         if !plan.feasible {
             continue;
         }
@@ -102,9 +105,11 @@ fn thinned_waypoints_clear_the_dem() {
     s.planner.particles = 60;
     s.planner.iterations = 60;
     let planner = Planner::new(s).expect("valid");
-    let plan = planner.plan_with(Algorithm::Pso, 1, &mut ());
+    let plan = planner
+        .run(&agripath::Job::new(Algorithm::Pso, 1), &mut ())
+        .into_plan();
     assert!(plan.feasible);
-    let cost = &planner.problem().cost;
+    let cost = &planner.problem().expect("flight model").cost;
     let terrain = &cost.world.terrain;
     let sc = planner.scenario();
     for tol in [5.0, 50.0, 500.0] {
@@ -147,13 +152,13 @@ fn dem_and_mountains_add_up() {
     let a = Planner::new(plain).expect("valid");
     let b = Planner::new(with).expect("valid");
     let (ta, tb) = (
-        &a.problem().cost.world.terrain,
-        &b.problem().cost.world.terrain,
+        &a.problem().expect("flight model").cost.world.terrain,
+        &b.problem().expect("flight model").cost.world.terrain,
     );
     assert!((tb.height(2600.0, 2000.0) - ta.height(2600.0, 2000.0) - 40.0).abs() < 1e-9);
     assert!((tb.height(500.0, 500.0) - ta.height(500.0, 500.0)).abs() < 1e-6);
     // The height field the cost model reads agrees within its bound.
-    let fb = &b.problem().cost.world.field;
+    let fb = &b.problem().expect("flight model").cost.world.field;
     for (x, y) in [(2600.0, 2000.0), (2612.5, 1987.5), (100.0, 4000.0)] {
         assert!((fb.height(x, y) - tb.height(x, y)).abs() <= fb.error_bound() + 1e-9);
     }

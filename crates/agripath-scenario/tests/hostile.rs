@@ -52,7 +52,7 @@ proptest! {
                 s.planner.iterations = 2;
                 s.terrain.grid_m = s.terrain.grid_m.max(100.0);
                 if let Ok(planner) = agripath::Planner::new(s) {
-                    let plan = planner.plan(&mut ());
+                    let plan = planner.plan(&mut ()).into_plan();
                     prop_assert!(plan.cost.total.is_finite());
                 }
             }

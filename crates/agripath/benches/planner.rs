@@ -26,7 +26,7 @@ const DETOUR: [f64; 9] = [
 fn evaluate_detour(bencher: Bencher) {
     let planner = planner();
     let x = DETOUR.to_vec();
-    let problem = planner.problem();
+    let problem = planner.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }
 
@@ -34,8 +34,8 @@ fn evaluate_detour(bencher: Bencher) {
 #[divan::bench]
 fn evaluate_straight_line(bencher: Bencher) {
     let planner = planner();
-    let x = planner.problem().straight_line();
-    let problem = planner.problem();
+    let x = planner.problem().expect("flight model").straight_line();
+    let problem = planner.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }
 
@@ -43,13 +43,22 @@ fn evaluate_straight_line(bencher: Bencher) {
 #[divan::bench(args = [Algorithm::Cgpso, Algorithm::Pso], sample_count = 10)]
 fn full_run(bencher: Bencher, algorithm: Algorithm) {
     let planner = planner();
-    let e = planner.problem().evaluate_full(&DETOUR);
+    let e = planner
+        .problem()
+        .expect("flight model")
+        .evaluate_full(&DETOUR);
     assert!(
         !e.raw.infeasible,
         "the benchmark detour must be feasible: {:?}",
         e.violations
     );
-    bencher.bench(|| planner.plan_with(algorithm, 1, &mut ()).cost.total);
+    bencher.bench(|| {
+        planner
+            .run(&agripath::Job::new(algorithm, 1), &mut ())
+            .into_plan()
+            .cost
+            .total
+    });
 }
 
 /// Building the world and its height field from the scenario.
@@ -63,8 +72,8 @@ fn build_problem(bencher: Bencher) {
 #[divan::bench]
 fn sample_detour(bencher: Bencher) {
     let planner = planner();
-    let knots = planner.problem().knots(&DETOUR);
-    let spacing = planner.problem().sample_spacing();
+    let knots = planner.problem().expect("flight model").knots(&DETOUR);
+    let spacing = planner.problem().expect("flight model").sample_spacing();
     let mut sampler = agripath::path::Sampler::new();
     bencher.bench_local(|| sampler.sample(divan::black_box(&knots), spacing).len());
 }
@@ -74,8 +83,9 @@ fn sample_detour(bencher: Bencher) {
 #[divan::bench(sample_count = 5)]
 fn spso_christmas_reference_run(bencher: Bencher) {
     let s = agripath_scenario::builtin("spso-christmas").expect("built-in scenario");
-    let study = agripath::spso2021::ReferenceStudy::new(s).expect("valid");
-    bencher.bench(|| study.plan_with(Algorithm::Spso, 1, &mut ()).cost.total);
+    let planner = Planner::new(s).expect("valid");
+    let job = agripath::Job::new(Algorithm::Spso, 1);
+    bencher.bench(|| planner.run(&job, &mut ()).plan().cost.total);
 }
 
 /// The paper scenario with `n` extra keep-out cylinders of 20 m spread over the space.
@@ -105,7 +115,7 @@ fn with_cylinders(n: usize) -> Planner {
 fn scaling_cylinders(bencher: Bencher, n: usize) {
     let planner = with_cylinders(n);
     let x = DETOUR.to_vec();
-    let problem = planner.problem();
+    let problem = planner.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }
 
@@ -117,7 +127,7 @@ fn scaling_samples(bencher: Bencher, spacing: f64) {
     s.planner.sample_spacing_m = spacing;
     let planner = Planner::new(s).expect("valid");
     let x = DETOUR.to_vec();
-    let problem = planner.problem();
+    let problem = planner.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }
 
@@ -127,8 +137,8 @@ fn scaling_control_points(bencher: Bencher, n: usize) {
     let mut s = agripath_scenario::builtin("paper").expect("built-in scenario");
     s.planner.control_points = n;
     let planner = Planner::new(s).expect("valid");
-    let x = planner.problem().straight_line();
-    let problem = planner.problem();
+    let x = planner.problem().expect("flight model").straight_line();
+    let problem = planner.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }
 
@@ -139,7 +149,13 @@ fn scaling_particles(bencher: Bencher, n: usize) {
     s.planner.particles = n;
     s.planner.iterations = 20;
     let planner = Planner::new(s).expect("valid");
-    bencher.bench(|| planner.plan_with(Algorithm::Cgpso, 1, &mut ()).cost.total);
+    bencher.bench(|| {
+        planner
+            .run(&agripath::Job::new(Algorithm::Cgpso, 1), &mut ())
+            .into_plan()
+            .cost
+            .total
+    });
 }
 
 /// The inspection scenario's start-to-pump-station leg with the scan replaced by `n`
@@ -175,14 +191,14 @@ fn with_detections(n: usize) -> (Planner, Vec<f64>) {
     )));
     let planner = Planner::new(s).expect("valid");
     let leg = planner.leg(a, b, 60_000.0);
-    let x = leg.problem().straight_line();
+    let x = leg.problem().expect("flight model").straight_line();
     // Shift the control points onto the towers' line, low enough to cross them.
     let x = x
         .chunks(3)
         .flat_map(|c| [c[0], c[1] + 60.0, c[2]])
         .collect::<Vec<f64>>();
     // The benchmark measures real work only if the path does cross the towers.
-    let e = leg.problem().evaluate_full(&x);
+    let e = leg.problem().expect("flight model").evaluate_full(&x);
     let crossings = e
         .violations
         .iter()
@@ -197,6 +213,6 @@ fn with_detections(n: usize) -> (Planner, Vec<f64>) {
 #[divan::bench(args = [1_000, 10_000, 100_000, 1_000_000], sample_count = 50)]
 fn scaling_detections(bencher: Bencher, n: usize) {
     let (leg, x) = with_detections(n);
-    let problem = leg.problem();
+    let problem = leg.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }

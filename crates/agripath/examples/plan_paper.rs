@@ -20,7 +20,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!("iteration {:>3}: best cost {:.5}", s.iteration, s.best_cost);
         }
     };
-    let plan = planner.plan_with(Algorithm::Cgpso, 42, &mut progress);
+    let plan = planner
+        .run(&agripath::Job::new(Algorithm::Cgpso, 42), &mut progress)
+        .into_plan();
 
     println!(
         "feasible: {}, length {:.0} m, min clearance {:.1} m, max pitch {:.1} deg",

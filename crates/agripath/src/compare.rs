@@ -7,43 +7,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::grid::{GridPlan, GridSpec};
-use crate::optim::{self, RunLimits};
-use crate::plan::Planner;
+use crate::optim;
+use crate::plan::{Job, Planner};
 use crate::scenario::Algorithm;
 use crate::stats::{rank_sum, Summary};
-
-/// Something `compare` can run algorithms on: a scenario with one objective per encoding.
-pub trait Study: Sync {
-    /// The scenario.
-    fn scenario(&self) -> &crate::scenario::Scenario;
-    /// The objective `algorithm` minimises (in its encoding).
-    fn objective(&self, algorithm: Algorithm) -> &dyn optim::Objective;
-    /// Length and feasibility of the path a decision vector of `algorithm` describes.
-    fn outcome(&self, algorithm: Algorithm, x: &[f64]) -> (f64, bool);
-    /// The flown path a decision vector of `algorithm` describes.
-    fn path(&self, algorithm: Algorithm, x: &[f64]) -> Vec<crate::path::Point>;
-    /// The grid reference plan, where the study has one.
-    fn reference(&self, grid: GridSpec) -> Option<GridPlan>;
-}
-
-impl Study for Planner {
-    fn scenario(&self) -> &crate::scenario::Scenario {
-        Planner::scenario(self)
-    }
-    fn objective(&self, algorithm: Algorithm) -> &dyn optim::Objective {
-        self.problem_for(algorithm)
-    }
-    fn outcome(&self, algorithm: Algorithm, x: &[f64]) -> (f64, bool) {
-        let e = self.problem_for(algorithm).evaluate_full(x);
-        (e.stats.length_m, !e.raw.infeasible)
-    }
-    fn reference(&self, grid: GridSpec) -> Option<GridPlan> {
-        Some(Planner::reference(self, grid)).filter(|r| r.found)
-    }
-    fn path(&self, algorithm: Algorithm, x: &[f64]) -> Vec<crate::path::Point> {
-        self.problem_for(algorithm).path(x)
-    }
-}
 
 /// What to compare.
 #[derive(Debug, Clone)]
@@ -98,7 +65,7 @@ pub struct RunRecord {
     #[serde(skip)]
     pub best_x: Vec<f64>,
     /// The flown path, for a mission (its legs joined); empty for a single leg, whose path
-    /// is [`Study::path`] of `best_x`.
+    /// is [`Planner::path_of`] of `best_x`.
     #[serde(skip)]
     pub path: Vec<crate::path::Point>,
     /// The mission's visiting order (indices into `inspection_points`); empty for a leg.
@@ -148,6 +115,9 @@ pub struct AlgorithmSummary {
 pub struct Comparison {
     /// Scenario name.
     pub scenario: String,
+    /// Where the scenario came from, when the loader said.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<crate::plan::ScenarioSource>,
     /// Runs per algorithm.
     pub runs: usize,
     /// Seed of run 0.
@@ -170,77 +140,27 @@ pub struct Comparison {
     pub records: Vec<RunRecord>,
 }
 
-/// Runs every algorithm `spec.runs` times, in parallel on the current rayon pool, calling
-/// `progress` after each run. The result does not depend on the number of threads.
-pub fn compare(
-    planner: &dyn Study,
-    spec: &CompareSpec,
-    progress: &(dyn Fn() + Sync),
-) -> Comparison {
-    let settings = planner.scenario().planner;
+/// Runs every algorithm `spec.runs` times through [`Planner::run`] at `spec.budget`
+/// evaluations a run, in parallel on the current rayon pool, calling `progress` after each
+/// run. The result does not depend on the number of threads.
+///
+/// On a mission (a scenario with inspection points) every run plans the whole mission,
+/// each leg's optimizer on `spec.budget` evaluations (the budget is per leg, the same for
+/// every algorithm). A run's cost is then the sum of its legs' costs, its length the joined
+/// path's, its history the sum of the legs' best costs after each iteration, and it is
+/// feasible when the whole mission is (every leg, every flight within range). Legs are
+/// warm-started as `mission.warm_start` says, alike for every algorithm. There is no grid
+/// reference for a mission.
+pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Sync)) -> Comparison {
+    let mission = planner.is_mission();
     let records = run_all(spec, progress, |algorithm, run, seed| {
-        let problem = planner.objective(algorithm);
-        let mut opt = optim::build(algorithm, &settings);
-        let limits = RunLimits::from_spec(
-            &settings,
-            optim::iterations_for_budget(algorithm, settings.particles, spec.budget),
-            Some(spec.budget),
-        );
-        let r = optim::run(opt.as_mut(), problem, limits, seed, &mut ());
-        let (length_m, feasible) = planner.outcome(algorithm, &r.best_x);
-        RunRecord {
-            algorithm: algorithm.name(),
-            run,
-            seed,
-            best_cost: r.best_cost,
-            length_m,
-            feasible,
-            converged_iteration: r.converged_iteration,
-            converge_evaluations: r.converge_evaluations,
-            converge_time_s: r.converge_time_s,
-            time_s: r.time_s,
-            evaluations: r.evaluations,
-            iterations: r.iterations,
-            history: r.history,
-            evaluations_at: r.evaluations_at,
-            best_x: r.best_x,
-            path: Vec::new(),
-            order: Vec::new(),
-        }
-    });
-    let reference = spec.reference.and_then(|g| planner.reference(g));
-    summarise(planner.scenario(), spec, records, reference, false)
-}
-
-/// [`compare`] on a mission (a scenario with inspection points): every run plans the whole
-/// mission ([`crate::mission::plan`]), each leg's optimizer on `spec.budget` evaluations
-/// (the budget is per leg, the same for every algorithm). A run's cost is the sum of its
-/// legs' costs, its length the joined path's, its history the sum of the legs' best costs
-/// after each iteration, and it is feasible when the whole mission is (every leg, every
-/// flight within range). Legs are warm-started as `mission.warm_start` says, alike for every
-/// algorithm. There is no grid reference for a mission.
-pub fn compare_missions(
-    planner: &Planner,
-    spec: &CompareSpec,
-    progress: &(dyn Fn() + Sync),
-) -> Comparison {
-    let settings = planner.scenario().planner;
-    let records = run_all(spec, progress, |algorithm, run, seed| {
-        // The same world, with the iterations that fit the budget (a cheap copy).
-        let it = optim::iterations_for_budget(algorithm, settings.particles, spec.budget);
-        let m = crate::mission::plan(&planner.with_iterations(it), algorithm, seed, &mut ());
-        // Evaluations by the end of each iteration, over the legs (a leg that stopped
-        // early counts what it used).
-        let (init, per) = optim::evaluation_plan(algorithm, settings.particles);
-        let evaluations_at = (0..m.plan.history.len())
-            .map(|i| {
-                m.legs
-                    .iter()
-                    .map(|l| (init + per * (i as u64 + 1)).min(l.plan.evaluations))
-                    .sum()
-            })
-            .collect();
-        let plan = m.plan;
+        let job = Job::new(algorithm, seed).with_budget(spec.budget);
+        let outcome = planner.run(&job, &mut ());
+        let order = outcome
+            .mission()
+            .map(|m| m.mission.order.clone())
+            .unwrap_or_default();
+        let plan = outcome.into_plan();
         RunRecord {
             algorithm: algorithm.name(),
             run,
@@ -255,13 +175,22 @@ pub fn compare_missions(
             evaluations: plan.evaluations,
             iterations: plan.iterations,
             history: plan.history,
-            evaluations_at,
-            best_x: Vec::new(),
-            path: plan.path,
-            order: m.mission.order,
+            evaluations_at: plan.evaluations_at,
+            best_x: plan.decision,
+            path: if mission { plan.path } else { Vec::new() },
+            order,
         }
     });
-    summarise(planner.scenario(), spec, records, None, true)
+    let reference = match mission {
+        false => spec
+            .reference
+            .and_then(|g| planner.grid_plan(g))
+            .filter(|r| r.found),
+        true => None,
+    };
+    let mut c = summarise(planner.scenario(), spec, records, reference, mission);
+    c.source = planner.source().cloned();
+    c
 }
 
 /// Runs `one(algorithm, run, seed)` for every algorithm and run of `spec`, in parallel on
@@ -344,6 +273,7 @@ fn summarise(
     }
     Comparison {
         scenario: scenario.name.clone(),
+        source: None,
         runs: spec.runs,
         base_seed: spec.base_seed,
         budget: spec.budget,

@@ -13,7 +13,7 @@
 //! scenario files and holds the built-in scenarios.
 //!
 //! ```
-//! use agripath::{Planner, Scenario, Space, Endpoint, UavSpec, Algorithm};
+//! use agripath::{Algorithm, Endpoint, Job, Planner, Scenario, Space, UavSpec};
 //! use agripath::world::Mountain;
 //!
 //! let mut scenario = Scenario {
@@ -44,7 +44,8 @@
 //! scenario.planner.iterations = 40;
 //!
 //! let planner = Planner::new(scenario).expect("valid scenario");
-//! let plan = planner.plan_with(Algorithm::Cgpso, 7, &mut ());
+//! let outcome = planner.run(&Job::new(Algorithm::Cgpso, 7), &mut ());
+//! let plan = outcome.plan();
 //! assert!(plan.feasible, "{:?}", plan.violations);
 //! assert!(plan.min_clearance_m >= 30.0);
 //! println!("{:.0} m, cost {:.3}", plan.length_m, plan.cost.total);
@@ -75,7 +76,7 @@ pub mod world;
 
 pub use cost::{Breakdown, RawTerms, Violation, ViolationKind};
 pub use error::{Invalid, InvalidScenario};
-pub use plan::{Plan, Planner};
+pub use plan::{Job, Measured, Outcome, Plan, Planner, RunSummary, ScenarioSource, SourceKind};
 pub use problem::{Evaluation, Problem};
 pub use scenario::{
     Algorithm, CostKind, CostSpec, DemSpec, Endpoint, MutationMode, PlannerSpec, Scenario, Space,

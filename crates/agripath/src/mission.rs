@@ -25,8 +25,7 @@ use serde::Serialize;
 use crate::cost::{Breakdown, RawTerms, Violation, ViolationKind};
 use crate::optim::{Observer, Termination};
 use crate::path::Point;
-use crate::plan::{Plan, Planner};
-use crate::scenario::Algorithm;
+use crate::plan::{Job, Measured, Plan, Planner, RunSummary};
 
 /// How the visiting order was found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -153,12 +152,8 @@ pub fn range_m(s: &crate::Scenario) -> f64 {
 
 /// Plans the scenario's inspection mission with `algorithm` from `seed`; `observer` sees
 /// every leg's iterations in turn.
-pub fn plan(
-    planner: &Planner,
-    algorithm: Algorithm,
-    seed: u64,
-    observer: &mut dyn Observer,
-) -> MissionPlan {
+pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> MissionPlan {
+    let (algorithm, seed) = (job.algorithm, job.seed);
     let sc = planner.scenario();
     let points = sc.inspection_positions();
     let n = points.len();
@@ -201,14 +196,19 @@ pub fn plan(
             .entry((a, b))
             .or_insert_with(|| {
                 let leg_seed = seed.wrapping_add((a * (n + 2) + b) as u64 * 7919);
-                let initial = if warm(a, b) {
-                    std::slice::from_ref(&estimated[a][b].path)
-                } else {
-                    &[]
+                let leg_job = Job {
+                    algorithm,
+                    seed: leg_seed,
+                    budget: job.budget,
+                    initial_paths: if warm(a, b) {
+                        vec![estimated[a][b].path.clone()]
+                    } else {
+                        Vec::new()
+                    },
                 };
                 planner
                     .leg(places[a], places[b], range)
-                    .plan_seeded(algorithm, leg_seed, initial, observer)
+                    .plan_leg(&leg_job, observer)
             })
             .length_m
     };
@@ -295,7 +295,7 @@ pub fn plan(
             within_range: range_used_m <= range,
         });
     }
-    let plan = join(sc, algorithm, seed, &legs, &report_flights, range);
+    let plan = join(planner, job, &legs, &report_flights, range);
     MissionPlan {
         plan,
         mission: MissionReport {
@@ -345,16 +345,18 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimat
             let line = crate::path::Sampler::new()
                 .sample(&[p, q], spacing)
                 .to_vec();
-            let (_, raw, _) = leg.problem().cost.evaluate(&line, &mut ());
-            if !raw.infeasible {
+            let feasible = leg
+                .problem()
+                .is_some_and(|pr| !pr.cost.evaluate(&line, &mut ()).1.infeasible);
+            if feasible {
                 return Estimate {
                     length_m: straight,
                     kind: EstimateKind::StraightLine,
                     path: vec![p, q],
                 };
             }
-            let g = leg.reference(crate::grid::GridSpec::default());
-            if g.found {
+            let g = leg.grid_plan(crate::grid::GridSpec::default());
+            if let Some(g) = g.filter(|g| g.found) {
                 Estimate {
                     length_m: g.length_m,
                     kind: EstimateKind::GridReference,
@@ -592,14 +594,8 @@ fn estimated_use(
 }
 
 /// The whole flight as one plan: legs joined in order, terms summed.
-fn join(
-    sc: &crate::Scenario,
-    algorithm: Algorithm,
-    seed: u64,
-    legs: &[Leg],
-    flights: &[Flight],
-    range: f64,
-) -> Plan {
+fn join(planner: &Planner, job: &Job, legs: &[Leg], flights: &[Flight], range: f64) -> Plan {
+    let sc = planner.scenario();
     let mut path: Vec<Point> = Vec::new();
     let mut control_points = Vec::new();
     let mut violations: Vec<Violation> = Vec::new();
@@ -616,6 +612,22 @@ fn join(
         .map(|i| {
             legs.iter()
                 .filter_map(|l| l.plan.history.get(i).or(l.plan.history.last()))
+                .sum()
+        })
+        .collect();
+    // Evaluations by the end of each iteration, over the legs (a leg that stopped early
+    // counts what it used).
+    let evaluations_at: Vec<u64> = (0..rounds)
+        .map(|i| {
+            legs.iter()
+                .map(|l| {
+                    l.plan
+                        .evaluations_at
+                        .get(i)
+                        .or(l.plan.evaluations_at.last())
+                        .copied()
+                        .unwrap_or(l.plan.evaluations)
+                })
                 .sum()
         })
         .collect();
@@ -696,10 +708,7 @@ fn join(
         1.0
     };
     let first = legs.first().map(|l| &l.plan);
-    Plan {
-        scenario: sc.name.clone(),
-        algorithm: algorithm.name(),
-        seed,
+    let measured = Measured {
         feasible: !terms.infeasible && violations.is_empty(),
         violations,
         cost,
@@ -711,6 +720,12 @@ fn join(
         max_agl_m: max_agl,
         max_pitch_deg: max_pitch,
         max_altitude_m: max_alt,
+        sample_spacing_m: sc.planner.sample_spacing_m,
+        terrain_error_bound_m: first.map_or(0.0, |p| p.terrain_error_bound_m),
+        control_points,
+        path,
+    };
+    let summary = RunSummary {
         particles: sc.planner.particles,
         iterations,
         evaluations,
@@ -720,12 +735,17 @@ fn join(
         convergence_tol: sc.planner.convergence_tol,
         time_s: time,
         converge_time_s: converge_time,
-        sample_spacing_m: sc.planner.sample_spacing_m,
-        terrain_error_bound_m: first.map_or(0.0, |p| p.terrain_error_bound_m),
         history,
-        control_points,
-        path,
-    }
+        evaluations_at,
+    };
+    Plan::assemble(
+        sc,
+        planner.source().cloned(),
+        job,
+        measured,
+        summary,
+        Vec::new(),
+    )
 }
 
 #[cfg(test)]

@@ -178,6 +178,17 @@ pub fn pitch_deg(a: Point, b: Point) -> f64 {
     (b[2] - a[2]).abs().atan2(h).to_degrees()
 }
 
+/// Joins consecutive paths (each starting where the last ended) into one, the shared
+/// points once.
+pub fn join<'a>(paths: impl IntoIterator<Item = &'a [Point]>) -> Vec<Point> {
+    let mut out: Vec<Point> = Vec::new();
+    for p in paths {
+        let skip = usize::from(!out.is_empty() && out.last() == p.first());
+        out.extend_from_slice(&p[skip..]);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,28 +1,178 @@
-//! A finished plan: the path, its cost breakdown, constraint report and convergence.
+//! The front door of the core: a [`Planner`] holds one scenario under its cost model (the
+//! flight model of [`crate::cost`], or the `spso2021` comparison model), and
+//! [`Planner::run`] turns a [`Job`] into an [`Outcome`]: one [`Plan`], or an inspection
+//! mission with its legs and flights. `plan`, `compare`, `batch`, `evaluate` and `export`
+//! all go through it, and a [`Plan`] is assembled only here ([`Plan::assemble`]).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::cost::{Breakdown, RawTerms, Violation};
 use crate::error::InvalidScenario;
-use crate::optim::{self, Observer, RunLimits, Termination};
+use crate::mission::MissionPlan;
+use crate::optim::{self, Objective, Observer, RunLimits, RunResult, Termination};
 use crate::path::Point;
 use crate::problem::{Encoding, Problem};
-use crate::scenario::{Algorithm, Scenario};
+use crate::scenario::{Algorithm, CostKind, Scenario};
+use crate::spso2021::Spso2021Model;
 
-/// Builds plans for one scenario; the world and its height field are built once and shared
-/// by every run (the planner is `Sync`: runs may go on in parallel).
+/// Where a scenario came from, recorded in every plan so that the plan alone is enough to
+/// export it later (the loader fills it in; the core only carries it).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ScenarioSource {
+    /// What `location` is.
+    pub kind: SourceKind,
+    /// The file's absolute path, the built-in's name, or where an inline scenario was
+    /// given (`jobs.jsonl:3`).
+    pub location: String,
+    /// SHA-256 (hex) of the scenario's text followed by every data file it read (elevation
+    /// model, radar scans), in the order read.
+    pub digest: String,
+    /// The `KEY=VALUE` edits applied after loading (`--set` and the flags that stand for
+    /// keys), in order.
+    #[serde(default)]
+    pub overrides: Vec<String>,
+}
+
+/// The kinds of [`ScenarioSource`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SourceKind {
+    /// A scenario file on disk.
+    File,
+    /// A built-in scenario, by name.
+    Builtin,
+    /// A scenario given inline (a batch job's object); it cannot be read again.
+    Inline,
+}
+
+/// One planning job on a planner's scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    /// The optimizer.
+    pub algorithm: Algorithm,
+    /// Seed of all randomness.
+    pub seed: u64,
+    /// Evaluations a run may spend (each leg's run, on a mission): the iterations that fit
+    /// it, and never more evaluations. `None`: the scenario's iterations.
+    pub budget: Option<u64>,
+    /// Warm start: paths (start first, goal last) whose control points become the first
+    /// members of the initial population (single legs only).
+    pub initial_paths: Vec<Vec<Point>>,
+}
+
+impl Job {
+    /// `algorithm` from `seed`, at the scenario's iterations, cold.
+    pub fn new(algorithm: Algorithm, seed: u64) -> Self {
+        Self {
+            algorithm,
+            seed,
+            budget: None,
+            initial_paths: Vec::new(),
+        }
+    }
+
+    /// The job a scenario names: its algorithm and seed.
+    pub fn of(scenario: &Scenario) -> Self {
+        Self::new(scenario.planner.algorithm, scenario.planner.seed)
+    }
+
+    /// The same job within `budget` evaluations per run.
+    pub fn with_budget(mut self, budget: u64) -> Self {
+        self.budget = Some(budget);
+        self
+    }
+}
+
+/// What a job gives.
+#[derive(Debug, Clone, Serialize)]
+#[serde(untagged)]
+pub enum Outcome {
+    /// One leg from start to goal.
+    Plan(Box<Plan>),
+    /// An inspection mission: the whole flight as one plan, the tour, the legs.
+    Mission(Box<MissionPlan>),
+}
+
+impl Outcome {
+    /// The plan of the whole flight.
+    pub fn plan(&self) -> &Plan {
+        match self {
+            Outcome::Plan(p) => p,
+            Outcome::Mission(m) => &m.plan,
+        }
+    }
+
+    /// The plan of the whole flight, by value.
+    pub fn into_plan(self) -> Plan {
+        match self {
+            Outcome::Plan(p) => *p,
+            Outcome::Mission(m) => m.plan,
+        }
+    }
+
+    /// The mission, if the scenario is one.
+    pub fn mission(&self) -> Option<&MissionPlan> {
+        match self {
+            Outcome::Plan(_) => None,
+            Outcome::Mission(m) => Some(m),
+        }
+    }
+
+    /// The paths of the flights (one file each when exported): a single plan is one
+    /// flight; a mission split into flights gives each flight's legs joined.
+    pub fn flight_paths(&self) -> Vec<Vec<Point>> {
+        match self {
+            Outcome::Mission(m) if m.mission.flights.len() > 1 => m
+                .mission
+                .flights
+                .iter()
+                .map(|f| {
+                    crate::path::join(
+                        f.legs
+                            .iter()
+                            .filter_map(|&i| m.legs.get(i))
+                            .map(|l| l.plan.path.as_slice()),
+                    )
+                })
+                .collect(),
+            _ => vec![self.plan().path.clone()],
+        }
+    }
+}
+
+/// Plans for one scenario; the world (or the `spso2021` model's DEM) is built once and
+/// shared by every run (the planner is `Sync`: runs may go on in parallel).
 #[derive(Debug, Clone)]
 pub struct Planner {
     scenario: Scenario,
-    problem: Problem,
-    spherical: Problem,
+    model: Model,
+    source: Option<ScenarioSource>,
 }
 
-/// The result of planning, in the shape of the `plan --format json` contract.
+/// The cost model a scenario is planned under, in both encodings.
+#[derive(Debug, Clone)]
+enum Model {
+    /// agripath's flight model.
+    Flight {
+        cartesian: Box<Problem>,
+        spherical: Box<Problem>,
+    },
+    /// The SPSO comparison model (`cost.model = "spso2021"`).
+    Spso2021 {
+        cartesian: Box<Spso2021Model>,
+        spherical: Box<Spso2021Model>,
+    },
+}
+
+/// The result of planning, in the shape of the `plan --format json` contract
+/// (docs/contract.md).
 #[derive(Debug, Clone, Serialize)]
 pub struct Plan {
     /// Scenario name.
     pub scenario: String,
+    /// Where the scenario came from, when it was loaded from a file or a built-in.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub source: Option<ScenarioSource>,
     /// Algorithm name.
     pub algorithm: &'static str,
     /// Seed of the run.
@@ -74,55 +224,218 @@ pub struct Plan {
     pub terrain_error_bound_m: f64,
     /// Best total cost after each iteration.
     pub history: Vec<f64>,
+    /// Evaluations used by the end of each iteration.
+    #[serde(skip)]
+    pub evaluations_at: Vec<u64>,
     /// The optimised control points.
     pub control_points: Vec<Point>,
     /// The sampled flown path, start first, goal last.
     pub path: Vec<Point>,
+    /// The best decision vector (in the algorithm's encoding; empty for a mission).
+    #[serde(skip)]
+    pub decision: Vec<f64>,
+}
+
+/// What a path measures under a cost model: the part of a [`Plan`] that depends on the
+/// path alone (and what `agripath evaluate` reports of a decision vector).
+#[derive(Debug, Clone, Serialize)]
+pub struct Measured {
+    /// See [`Plan::feasible`].
+    pub feasible: bool,
+    /// See [`Plan::violations`].
+    pub violations: Vec<Violation>,
+    /// See [`Plan::cost`].
+    pub cost: Breakdown,
+    /// See [`Plan::cost_terms`].
+    pub cost_terms: RawTerms,
+    /// See [`Plan::length_m`].
+    pub length_m: f64,
+    /// See [`Plan::straight_line_m`].
+    pub straight_line_m: f64,
+    /// See [`Plan::min_clearance_m`].
+    pub min_clearance_m: f64,
+    /// See [`Plan::min_clearance_bound_m`].
+    pub min_clearance_bound_m: f64,
+    /// See [`Plan::max_agl_m`].
+    pub max_agl_m: f64,
+    /// See [`Plan::max_pitch_deg`].
+    pub max_pitch_deg: f64,
+    /// See [`Plan::max_altitude_m`].
+    pub max_altitude_m: f64,
+    /// See [`Plan::sample_spacing_m`].
+    pub sample_spacing_m: f64,
+    /// See [`Plan::terrain_error_bound_m`].
+    pub terrain_error_bound_m: f64,
+    /// See [`Plan::control_points`].
+    pub control_points: Vec<Point>,
+    /// See [`Plan::path`].
+    pub path: Vec<Point>,
+}
+
+/// How a run went: the part of a [`Plan`] that comes from the optimizer's run.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// See [`Plan::particles`].
+    pub particles: usize,
+    /// See [`Plan::iterations`].
+    pub iterations: usize,
+    /// See [`Plan::evaluations`].
+    pub evaluations: u64,
+    /// See [`Plan::termination`].
+    pub termination: Termination,
+    /// See [`Plan::converged_iteration`].
+    pub converged_iteration: usize,
+    /// See [`Plan::converge_evaluations`].
+    pub converge_evaluations: u64,
+    /// See [`Plan::convergence_tol`].
+    pub convergence_tol: f64,
+    /// See [`Plan::time_s`].
+    pub time_s: f64,
+    /// See [`Plan::converge_time_s`].
+    pub converge_time_s: f64,
+    /// See [`Plan::history`].
+    pub history: Vec<f64>,
+    /// See [`Plan::evaluations_at`].
+    pub evaluations_at: Vec<u64>,
+}
+
+impl RunSummary {
+    /// The summary of one optimizer run under `scenario`'s settings.
+    pub fn of(run: &RunResult, scenario: &Scenario) -> Self {
+        Self {
+            particles: scenario.planner.particles,
+            iterations: run.iterations,
+            evaluations: run.evaluations,
+            termination: run.termination,
+            converged_iteration: run.converged_iteration,
+            converge_evaluations: run.converge_evaluations,
+            convergence_tol: scenario.planner.convergence_tol,
+            time_s: run.time_s,
+            converge_time_s: run.converge_time_s,
+            history: run.history.clone(),
+            evaluations_at: run.evaluations_at.clone(),
+        }
+    }
+}
+
+impl Plan {
+    /// The one place a plan is put together: whose it is, what its path measures, how the
+    /// run went, and the decision vector it came from.
+    pub fn assemble(
+        scenario: &Scenario,
+        source: Option<ScenarioSource>,
+        job: &Job,
+        m: Measured,
+        r: RunSummary,
+        decision: Vec<f64>,
+    ) -> Plan {
+        Plan {
+            scenario: scenario.name.clone(),
+            source,
+            algorithm: job.algorithm.name(),
+            seed: job.seed,
+            feasible: m.feasible,
+            violations: m.violations,
+            cost: m.cost,
+            cost_terms: m.cost_terms,
+            length_m: m.length_m,
+            straight_line_m: m.straight_line_m,
+            min_clearance_m: m.min_clearance_m,
+            min_clearance_bound_m: m.min_clearance_bound_m,
+            max_agl_m: m.max_agl_m,
+            max_pitch_deg: m.max_pitch_deg,
+            max_altitude_m: m.max_altitude_m,
+            particles: r.particles,
+            iterations: r.iterations,
+            evaluations: r.evaluations,
+            termination: r.termination,
+            converged_iteration: r.converged_iteration,
+            converge_evaluations: r.converge_evaluations,
+            convergence_tol: r.convergence_tol,
+            time_s: r.time_s,
+            converge_time_s: r.converge_time_s,
+            sample_spacing_m: m.sample_spacing_m,
+            terrain_error_bound_m: m.terrain_error_bound_m,
+            history: r.history,
+            evaluations_at: r.evaluations_at,
+            control_points: m.control_points,
+            path: m.path,
+            decision,
+        }
+    }
+}
+
+/// The encoding `algorithm`'s decision vector uses: SPSO's spherical vectors, or Cartesian
+/// control points.
+pub fn encoding_of(algorithm: Algorithm) -> Encoding {
+    match algorithm {
+        Algorithm::Spso => Encoding::Spherical,
+        _ => Encoding::Cartesian,
+    }
 }
 
 impl Planner {
-    /// Validates the scenario and builds its problem. A scenario of the `spso2021` cost
-    /// model is refused: plan it with [`crate::spso2021::ReferenceStudy`].
+    /// Validates the scenario and builds its cost model: agripath's flight model, or the
+    /// `spso2021` comparison model when `cost.model` says so.
     pub fn new(scenario: Scenario) -> Result<Self, InvalidScenario> {
-        if scenario.cost.model == crate::scenario::CostKind::Spso2021 {
-            return Err(InvalidScenario {
-                errors: vec![crate::error::Invalid {
-                    key: "cost.model".into(),
-                    reason: "`spso2021` scenarios are planned with spso2021::ReferenceStudy".into(),
-                }],
-            });
-        }
-        let problem = Problem::new(&scenario)?;
-        let spherical = problem.with_encoding(Encoding::Spherical);
+        let model = match scenario.cost.model {
+            CostKind::Agripath => {
+                let cartesian = Problem::new(&scenario)?;
+                let spherical = cartesian.with_encoding(Encoding::Spherical);
+                Model::Flight {
+                    cartesian: Box::new(cartesian),
+                    spherical: Box::new(spherical),
+                }
+            }
+            CostKind::Spso2021 => {
+                let cartesian = Spso2021Model::of(&scenario)?;
+                let spherical = cartesian.with_encoding(Encoding::Spherical);
+                Model::Spso2021 {
+                    cartesian: Box::new(cartesian),
+                    spherical: Box::new(spherical),
+                }
+            }
+        };
         Ok(Self {
             scenario,
-            problem,
-            spherical,
+            model,
+            source: None,
         })
     }
 
+    /// The same planner, recording in its plans where the scenario came from.
+    pub fn with_source(mut self, source: ScenarioSource) -> Self {
+        self.source = Some(source);
+        self
+    }
+
+    /// Where the scenario came from, if the loader said.
+    pub fn source(&self) -> Option<&ScenarioSource> {
+        self.source.as_ref()
+    }
+
     /// A planner for one leg of a mission: the same world and settings between `start` and
-    /// `goal`, with the longest path `max_path_m`; the world is shared, not rebuilt.
+    /// `goal`, with the longest path `max_path_m`; the world is shared, not rebuilt. A
+    /// `spso2021` planner has no legs and is returned as it is.
     pub fn leg(&self, start: Point, goal: Point, max_path_m: f64) -> Planner {
+        let Model::Flight { cartesian, .. } = &self.model else {
+            return self.clone();
+        };
         let mut scenario = self.scenario.clone();
         scenario.start.position = start;
         scenario.goal.position = goal;
         scenario.uav.max_path_m = max_path_m;
         scenario.inspection_points.clear();
-        let problem = self.problem.with_endpoints(start, goal, max_path_m);
-        let spherical = problem.with_encoding(Encoding::Spherical);
+        let cartesian = cartesian.with_endpoints(start, goal, max_path_m);
+        let spherical = cartesian.with_encoding(Encoding::Spherical);
         Planner {
             scenario,
-            problem,
-            spherical,
+            model: Model::Flight {
+                cartesian: Box::new(cartesian),
+                spherical: Box::new(spherical),
+            },
+            source: None,
         }
-    }
-
-    /// The same planner running `iterations` iterations (the world is shared, not rebuilt).
-    pub fn with_iterations(&self, iterations: usize) -> Planner {
-        let mut p = self.clone();
-        p.scenario.planner.iterations = iterations;
-        p
     }
 
     /// The scenario planned for.
@@ -130,90 +443,132 @@ impl Planner {
         &self.scenario
     }
 
-    /// The optimisation problem (Cartesian control points).
-    pub fn problem(&self) -> &Problem {
-        &self.problem
-    }
-
-    /// The problem in the encoding `algorithm` optimises.
-    pub fn problem_for(&self, algorithm: Algorithm) -> &Problem {
-        match algorithm.encoding() {
-            Encoding::Cartesian => &self.problem,
-            Encoding::Spherical => &self.spherical,
+    /// The flight model's problem (Cartesian control points); `None` under `spso2021`.
+    pub fn problem(&self) -> Option<&Problem> {
+        match &self.model {
+            Model::Flight { cartesian, .. } => Some(cartesian),
+            Model::Spso2021 { .. } => None,
         }
     }
 
-    /// The deterministic lattice reference plan (see [`crate::grid`]).
-    pub fn reference(&self, grid: crate::grid::GridSpec) -> crate::grid::GridPlan {
-        crate::grid::plan(
-            &self.problem.cost,
+    /// The `spso2021` model (Cartesian nodes); `None` under the flight model.
+    pub fn spso2021(&self) -> Option<&Spso2021Model> {
+        match &self.model {
+            Model::Flight { .. } => None,
+            Model::Spso2021 { cartesian, .. } => Some(cartesian),
+        }
+    }
+
+    /// Whether planning the scenario plans an inspection mission.
+    pub fn is_mission(&self) -> bool {
+        self.problem().is_some() && !self.scenario.inspection_points.is_empty()
+    }
+
+    /// The objective `algorithm` minimises, in its encoding.
+    pub fn objective(&self, algorithm: Algorithm) -> &dyn Objective {
+        match (&self.model, encoding_of(algorithm)) {
+            (Model::Flight { cartesian, .. }, Encoding::Cartesian) => cartesian.as_ref(),
+            (Model::Flight { spherical, .. }, Encoding::Spherical) => spherical.as_ref(),
+            (Model::Spso2021 { cartesian, .. }, Encoding::Cartesian) => cartesian.as_ref(),
+            (Model::Spso2021 { spherical, .. }, Encoding::Spherical) => spherical.as_ref(),
+        }
+    }
+
+    /// What the path of decision vector `x` (in `encoding`) measures.
+    pub fn measure(&self, encoding: Encoding, x: &[f64]) -> Measured {
+        match (&self.model, encoding) {
+            (Model::Flight { cartesian, .. }, Encoding::Cartesian) => cartesian.measure(x),
+            (Model::Flight { spherical, .. }, Encoding::Spherical) => spherical.measure(x),
+            (Model::Spso2021 { cartesian, .. }, Encoding::Cartesian) => cartesian.measure(x),
+            (Model::Spso2021 { spherical, .. }, Encoding::Spherical) => spherical.measure(x),
+        }
+    }
+
+    /// The flown path of decision vector `x` of `algorithm`.
+    pub fn path_of(&self, algorithm: Algorithm, x: &[f64]) -> Vec<Point> {
+        match (&self.model, encoding_of(algorithm)) {
+            (Model::Flight { cartesian, .. }, Encoding::Cartesian) => cartesian.path(x),
+            (Model::Flight { spherical, .. }, Encoding::Spherical) => spherical.path(x),
+            (Model::Spso2021 { cartesian, .. }, Encoding::Cartesian) => cartesian.path(x),
+            (Model::Spso2021 { spherical, .. }, Encoding::Spherical) => spherical.path(x),
+        }
+    }
+
+    /// The deterministic lattice plan (see [`crate::grid`]); `None` under `spso2021`.
+    pub fn grid_plan(&self, grid: crate::grid::GridSpec) -> Option<crate::grid::GridPlan> {
+        let problem = self.problem()?;
+        Some(crate::grid::plan(
+            &problem.cost,
             self.scenario.start.position,
             self.scenario.goal.position,
             self.scenario.planner.sample_spacing_m,
             grid,
-        )
+        ))
     }
 
-    /// Plans with the scenario's algorithm and seed.
-    pub fn plan(&self, observer: &mut dyn Observer) -> Plan {
-        let p = &self.scenario.planner;
-        self.plan_with(p.algorithm, p.seed, observer)
-    }
-
-    /// Plans with the given algorithm and seed, the other settings from the scenario.
-    pub fn plan_with(&self, algorithm: Algorithm, seed: u64, observer: &mut dyn Observer) -> Plan {
-        self.plan_seeded(algorithm, seed, &[], observer)
-    }
-
-    /// [`Planner::plan_with`] with a warm start: the first members of the initial population
-    /// at the control points of the given paths (each start first, goal last; see
-    /// [`Problem::encode_polyline`]), so the plan costs no more than the best of them.
-    pub fn plan_seeded(
-        &self,
-        algorithm: Algorithm,
-        seed: u64,
-        initial_paths: &[Vec<Point>],
-        observer: &mut dyn Observer,
-    ) -> Plan {
-        let spec = &self.scenario.planner;
-        let mut opt = optim::build(algorithm, spec);
-        let limits = RunLimits::from_spec(spec, spec.iterations, None);
-        let problem = self.problem_for(algorithm);
-        let initial: Vec<Vec<f64>> = initial_paths
-            .iter()
-            .map(|p| problem.encode_polyline(p))
-            .collect();
-        let run = optim::run_seeded(opt.as_mut(), problem, limits, seed, &initial, observer);
-        let e = problem.evaluate_full(&run.best_x);
-        Plan {
-            scenario: self.scenario.name.clone(),
-            algorithm: algorithm.name(),
-            seed,
-            feasible: !e.raw.infeasible,
-            violations: e.violations,
-            cost: e.breakdown,
-            cost_terms: e.raw,
-            length_m: e.stats.length_m,
-            straight_line_m: self.problem.cost.straight_m,
-            min_clearance_m: e.min_clearance_m,
-            min_clearance_bound_m: e.stats.min_clearance_bound_m,
-            max_agl_m: e.max_agl_m,
-            max_pitch_deg: e.stats.max_pitch_deg,
-            max_altitude_m: e.stats.max_altitude_m,
-            particles: spec.particles,
-            iterations: run.iterations,
-            evaluations: run.evaluations,
-            termination: run.termination,
-            converged_iteration: run.converged_iteration,
-            converge_evaluations: run.converge_evaluations,
-            convergence_tol: spec.convergence_tol,
-            time_s: run.time_s,
-            converge_time_s: run.converge_time_s,
-            sample_spacing_m: self.problem.sample_spacing(),
-            terrain_error_bound_m: self.problem.cost.world.field.error_bound(),
-            history: run.history,
-            control_points: e.control_points,
-            path: e.path,
+    /// Runs a job: the whole mission when the scenario has inspection points, else one
+    /// plan from start to goal. `observer` sees every iteration (of every leg in turn).
+    pub fn run(&self, job: &Job, observer: &mut dyn Observer) -> Outcome {
+        if self.is_mission() {
+            Outcome::Mission(Box::new(crate::mission::plan(self, job, observer)))
+        } else {
+            Outcome::Plan(Box::new(self.plan_leg(job, observer)))
         }
+    }
+
+    /// Plans the scenario's job (its algorithm and seed).
+    pub fn plan(&self, observer: &mut dyn Observer) -> Outcome {
+        self.run(&Job::of(&self.scenario), observer)
+    }
+
+    /// One plan from start to goal (inspection points aside).
+    pub(crate) fn plan_leg(&self, job: &Job, observer: &mut dyn Observer) -> Plan {
+        let spec = &self.scenario.planner;
+        let algorithm = job.algorithm;
+        let mut opt = optim::build(algorithm, spec);
+        let limits = match job.budget {
+            Some(b) => RunLimits::from_spec(
+                spec,
+                optim::iterations_for_budget(algorithm, spec.particles, b),
+                Some(b),
+            ),
+            None => RunLimits::from_spec(spec, spec.iterations, None),
+        };
+        let encoding = encoding_of(algorithm);
+        let initial: Vec<Vec<f64>> = match &self.model {
+            Model::Flight {
+                cartesian,
+                spherical,
+            } => {
+                let problem = match encoding {
+                    Encoding::Cartesian => cartesian,
+                    Encoding::Spherical => spherical,
+                };
+                job.initial_paths
+                    .iter()
+                    .map(|p| problem.encode_polyline(p))
+                    .collect()
+            }
+            Model::Spso2021 { .. } => Vec::new(),
+        };
+        let objective = self.objective(algorithm);
+        let run = optim::run_seeded(
+            opt.as_mut(),
+            objective,
+            limits,
+            job.seed,
+            &initial,
+            observer,
+        );
+        let measured = self.measure(encoding, &run.best_x);
+        let summary = RunSummary::of(&run, &self.scenario);
+        Plan::assemble(
+            &self.scenario,
+            self.source.clone(),
+            job,
+            measured,
+            summary,
+            run.best_x,
+        )
     }
 }

@@ -253,6 +253,28 @@ impl Problem {
         }
     }
 
+    /// What the path of `x` measures: [`Problem::evaluate_full`] in the shape of a plan.
+    pub fn measure(&self, x: &[f64]) -> crate::plan::Measured {
+        let e = self.evaluate_full(x);
+        crate::plan::Measured {
+            feasible: !e.raw.infeasible,
+            violations: e.violations,
+            cost: e.breakdown,
+            cost_terms: e.raw,
+            length_m: e.stats.length_m,
+            straight_line_m: self.cost.straight_m,
+            min_clearance_m: e.min_clearance_m,
+            min_clearance_bound_m: e.stats.min_clearance_bound_m,
+            max_agl_m: e.max_agl_m,
+            max_pitch_deg: e.stats.max_pitch_deg,
+            max_altitude_m: e.stats.max_altitude_m,
+            sample_spacing_m: self.spacing,
+            terrain_error_bound_m: self.cost.world.field.error_bound(),
+            control_points: e.control_points,
+            path: e.path,
+        }
+    }
+
     /// A decision vector whose control points lie on `polyline` (start first, goal last) at
     /// even fractions of its length, as [`Problem::straight_line`] places them on the line:
     /// how a path found another way (the A* reference, say) seeds an optimizer. Values

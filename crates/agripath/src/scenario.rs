@@ -458,14 +458,6 @@ impl Algorithm {
         }
     }
 
-    /// How this algorithm's decision vector encodes the control points.
-    pub fn encoding(self) -> crate::problem::Encoding {
-        match self {
-            Algorithm::Spso => crate::problem::Encoding::Spherical,
-            _ => crate::problem::Encoding::Cartesian,
-        }
-    }
-
     /// Parses a name as written by [`Algorithm::name`].
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|a| a.name() == name)

@@ -24,9 +24,13 @@
 
 use std::f64::consts::FRAC_PI_4;
 
+use crate::cost::{Breakdown, RawTerms, Violation, ViolationKind};
+use crate::error::{Invalid, InvalidScenario};
 use crate::optim::{Bounds, Objective};
 use crate::path::Point;
+use crate::plan::Measured;
 use crate::problem::Encoding;
+use crate::scenario::{CostKind, Scenario};
 use crate::world::DemGrid;
 
 /// The cost given to a path the reference would score as infinite.
@@ -37,7 +41,7 @@ pub type Threat = [f64; 3];
 
 /// The reference problem on one DEM.
 #[derive(Debug, Clone)]
-pub struct SpsoReference {
+pub struct Spso2021Model {
     cols: usize,
     rows: usize,
     /// Heights row by row from the top (row 1 first), as the reference indexes them.
@@ -76,7 +80,7 @@ impl Terms {
     }
 }
 
-impl SpsoReference {
+impl Spso2021Model {
     /// The reference problem over `dem` (any placement: only its samples are used) with
     /// `nodes` free nodes; `start` and `goal` are `[column, row, height above ground]`.
     pub fn new(
@@ -247,7 +251,7 @@ fn segment_distance(a: Point, b: Point, c: [f64; 2]) -> f64 {
     ((a[0] + t * ex - c[0]).powi(2) + (a[1] + t * ey - c[1]).powi(2)).sqrt()
 }
 
-impl Objective for SpsoReference {
+impl Objective for Spso2021Model {
     fn bounds(&self) -> &Bounds {
         &self.bounds
     }
@@ -257,26 +261,19 @@ impl Objective for SpsoReference {
     }
 }
 
-/// A `spso2021` scenario ready to plan and compare: the reference problem in both encodings.
-#[derive(Debug, Clone)]
-pub struct ReferenceStudy {
-    scenario: crate::scenario::Scenario,
-    cartesian: SpsoReference,
-    spherical: SpsoReference,
-}
-
-impl ReferenceStudy {
-    /// Validates a scenario whose `cost.model` is `spso2021` and builds its problems.
-    pub fn new(scenario: crate::scenario::Scenario) -> Result<Self, crate::error::InvalidScenario> {
+impl Spso2021Model {
+    /// Validates a scenario whose `cost.model` is `spso2021` and builds its model (the
+    /// Cartesian encoding of nodes).
+    pub fn of(scenario: &Scenario) -> Result<Self, InvalidScenario> {
         scenario.validate()?;
-        let invalid = |key: &str, reason: &str| crate::error::InvalidScenario {
-            errors: vec![crate::error::Invalid {
+        let invalid = |key: &str, reason: &str| InvalidScenario {
+            errors: vec![Invalid {
                 key: key.into(),
                 reason: reason.into(),
             }],
         };
-        if scenario.cost.model != crate::scenario::CostKind::Spso2021 {
-            return Err(invalid("cost.model", "this study needs `spso2021`"));
+        if scenario.cost.model != CostKind::Spso2021 {
+            return Err(invalid("cost.model", "this model needs `spso2021`"));
         }
         let grid = scenario
             .terrain
@@ -294,7 +291,7 @@ impl ReferenceStudy {
             scenario.uav.min_agl_m,
             scenario.uav.max_agl_m.unwrap_or(scenario.uav.min_agl_m),
         ];
-        let cartesian = SpsoReference::new(
+        Ok(Spso2021Model::new(
             &grid,
             scenario.start.position,
             scenario.goal.position,
@@ -302,51 +299,29 @@ impl ReferenceStudy {
             band,
             scenario.planner.control_points,
             Encoding::Cartesian,
-        );
-        let spherical = cartesian.with_encoding(Encoding::Spherical);
-        Ok(Self {
-            scenario,
-            cartesian,
-            spherical,
-        })
+        ))
     }
 
-    /// The scenario.
-    pub fn scenario(&self) -> &crate::scenario::Scenario {
-        &self.scenario
+    /// The path of decision vector `x`: the nodes as `[column, row, absolute height]`.
+    pub fn path(&self, x: &[f64]) -> Vec<Point> {
+        self.absolute(&self.nodes(x))
     }
 
-    /// The reference problem in the encoding of `algorithm`.
-    pub fn problem_for(&self, algorithm: crate::scenario::Algorithm) -> &SpsoReference {
-        match algorithm.encoding() {
-            Encoding::Cartesian => &self.cartesian,
-            Encoding::Spherical => &self.spherical,
-        }
-    }
-
-    /// Plans with the given algorithm and seed. The plan is in the reference's units:
-    /// `path` and `control_points` are `[column, row, absolute height]`, `length_m` is J1,
-    /// and the cost terms map as length = 5 J1, threat = J2, elevation = 10 J3,
-    /// penalty = J4.
-    pub fn plan_with(
-        &self,
-        algorithm: crate::scenario::Algorithm,
-        seed: u64,
-        observer: &mut dyn crate::optim::Observer,
-    ) -> crate::plan::Plan {
-        use crate::cost::{Breakdown, RawTerms, Violation, ViolationKind};
-        let spec = &self.scenario.planner;
-        let problem = self.problem_for(algorithm);
-        let mut opt = crate::optim::build(algorithm, spec);
-        let limits = crate::optim::RunLimits::from_spec(spec, spec.iterations, None);
-        let run = crate::optim::run(opt.as_mut(), problem, limits, seed, observer);
-        let nodes = problem.nodes(&run.best_x);
-        let t = problem.terms(&nodes);
-        let feasible = t.total() < INFEASIBLE;
-        let abs: Vec<Point> = nodes
+    fn absolute(&self, nodes: &[Point]) -> Vec<Point> {
+        nodes
             .iter()
-            .map(|p| [p[0], p[1], p[2] + problem.ground(p[0], p[1])])
-            .collect();
+            .map(|p| [p[0], p[1], p[2] + self.ground(p[0], p[1])])
+            .collect()
+    }
+
+    /// What the path of `x` measures, in the reference's units: `path` and
+    /// `control_points` are `[column, row, absolute height]`, `length_m` is J1, and the
+    /// cost terms map as length = 5 J1, threat = J2, elevation = 10 J3, penalty = J4.
+    pub fn measure(&self, x: &[f64]) -> Measured {
+        let nodes = self.nodes(x);
+        let t = self.terms(&nodes);
+        let feasible = t.total() < INFEASIBLE;
+        let abs = self.absolute(&nodes);
         let finite = |v: f64| if v.is_finite() { v } else { INFEASIBLE };
         let cost = Breakdown {
             total: t.total(),
@@ -356,7 +331,7 @@ impl ReferenceStudy {
             elevation: finite(10.0 * t.j3),
             penalty: t.j4,
         };
-        let (s, g) = (self.scenario.start.position, self.scenario.goal.position);
+        let (s, g) = (self.start, self.goal);
         let straight = ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2)).sqrt();
         let violations = if feasible {
             Vec::new()
@@ -377,10 +352,8 @@ impl ReferenceStudy {
             .map(|w| crate::path::pitch_deg(w[0], w[1]))
             .fold(0.0, f64::max);
         let agl: Vec<f64> = nodes.iter().map(|p| p[2]).collect();
-        crate::plan::Plan {
-            scenario: self.scenario.name.clone(),
-            algorithm: algorithm.name(),
-            seed,
+        let min_agl = agl.iter().copied().fold(f64::INFINITY, f64::min);
+        Measured {
             feasible,
             violations,
             cost,
@@ -394,49 +367,15 @@ impl ReferenceStudy {
             },
             length_m: t.j1,
             straight_line_m: straight,
-            min_clearance_m: agl.iter().copied().fold(f64::INFINITY, f64::min),
-            min_clearance_bound_m: agl.iter().copied().fold(f64::INFINITY, f64::min),
+            min_clearance_m: min_agl,
+            min_clearance_bound_m: min_agl,
             max_agl_m: agl.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             max_pitch_deg: max_pitch,
             max_altitude_m: abs.iter().map(|p| p[2]).fold(f64::NEG_INFINITY, f64::max),
-            particles: spec.particles,
-            iterations: run.iterations,
-            evaluations: run.evaluations,
-            termination: run.termination,
-            converged_iteration: run.converged_iteration,
-            converge_evaluations: run.converge_evaluations,
-            convergence_tol: spec.convergence_tol,
-            time_s: run.time_s,
-            converge_time_s: run.converge_time_s,
             sample_spacing_m: 0.0,
             terrain_error_bound_m: 0.0,
-            history: run.history,
             control_points: abs[1..abs.len() - 1].to_vec(),
             path: abs,
         }
-    }
-}
-
-impl crate::compare::Study for ReferenceStudy {
-    fn scenario(&self) -> &crate::scenario::Scenario {
-        &self.scenario
-    }
-    fn objective(&self, algorithm: crate::scenario::Algorithm) -> &dyn Objective {
-        self.problem_for(algorithm)
-    }
-    fn outcome(&self, algorithm: crate::scenario::Algorithm, x: &[f64]) -> (f64, bool) {
-        let p = self.problem_for(algorithm);
-        let t = p.terms(&p.nodes(x));
-        (t.j1, t.total() < INFEASIBLE)
-    }
-    fn reference(&self, _grid: crate::grid::GridSpec) -> Option<crate::grid::GridPlan> {
-        None
-    }
-    fn path(&self, algorithm: crate::scenario::Algorithm, x: &[f64]) -> Vec<Point> {
-        let p = self.problem_for(algorithm);
-        p.nodes(x)
-            .into_iter()
-            .map(|q| [q[0], q[1], q[2] + p.ground(q[0], q[1])])
-            .collect()
     }
 }

@@ -36,12 +36,12 @@ fn the_index_misses_no_cylinder() {
     let mut none = many.clone();
     none.threats.cylinders.clear();
     let without = Planner::new(none).expect("valid");
-    let l0 = with.problem().cost.straight_m;
+    let l0 = with.problem().expect("flight model").cost.straight_m;
     let mut hits = 0;
     for k in 0..60 {
         let x: Vec<f64> = (0..9)
             .map(|i| {
-                let b = with.problem();
+                let b = with.problem().expect("flight model");
                 let (lo, hi) = (
                     agripath::optim::Objective::bounds(b).lo()[i],
                     agripath::optim::Objective::bounds(b).hi()[i],
@@ -49,8 +49,8 @@ fn the_index_misses_no_cylinder() {
                 lo + (hi - lo) * ((k * 7 + i * 13) % 60) as f64 / 60.0
             })
             .collect();
-        let e = with.problem().evaluate_full(&x);
-        let bare = without.problem().evaluate_full(&x);
+        let e = with.problem().expect("flight model").evaluate_full(&x);
+        let bare = without.problem().expect("flight model").evaluate_full(&x);
         let mut brute = 0.0;
         for w in e.path.windows(2) {
             let l = ((w[1][0] - w[0][0]).powi(2)

@@ -18,7 +18,7 @@ fn quick(mut s: agripath::Scenario) -> Planner {
 #[test]
 fn joined_path_passes_every_point_and_is_feasible_everywhere() {
     let planner = quick(scenario());
-    let m = mission::plan(&planner, Algorithm::Cgpso, 3, &mut ());
+    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 3), &mut ());
     assert!(m.plan.feasible, "{:?}", m.plan.violations);
     assert_eq!(m.mission.order.len(), 6);
     assert_eq!(m.mission.ordering, mission::Ordering::Exact);
@@ -29,7 +29,11 @@ fn joined_path_passes_every_point_and_is_feasible_everywhere() {
     let home = planner.scenario().start.position;
     assert_eq!((path.first(), path.last()), (Some(&home), Some(&home)));
     // The whole joined path, scored again by the cost model: no rule broken anywhere.
-    let (_, raw, stats) = planner.problem().cost.evaluate(path, &mut ());
+    let (_, raw, stats) = planner
+        .problem()
+        .expect("flight model")
+        .cost
+        .evaluate(path, &mut ());
     assert!(!raw.infeasible);
     assert!((stats.length_m - m.plan.length_m).abs() < 1e-6 * m.plan.length_m);
     let legs_length: f64 = m.legs.iter().map(|l| l.plan.length_m).sum();
@@ -49,7 +53,7 @@ fn heavier_cargo_splits_the_tour_into_feasible_flights() {
     let range = mission::range_m(planner.scenario());
     // 60 km x (25 / 35)^1.5.
     assert!((range - 60_000.0 * (25.0f64 / 35.0).powf(1.5)).abs() < 1e-6);
-    let m = mission::plan(&planner, Algorithm::Cgpso, 3, &mut ());
+    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 3), &mut ());
     assert!(m.mission.split && m.mission.flights.len() >= 2);
     assert!(m.plan.feasible, "{:?}", m.plan.violations);
     let mut visited: Vec<usize> = Vec::new();
@@ -70,7 +74,7 @@ fn a_point_out_of_range_is_reported_not_hidden() {
     let mut s = scenario();
     s.mission.range_empty_m = Some(12_000.0);
     let planner = quick(s);
-    let m = mission::plan(&planner, Algorithm::Pso, 1, &mut ());
+    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Pso, 1), &mut ());
     assert!(!m.plan.feasible);
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(why.contains("alone needs"), "{why}");
@@ -92,14 +96,19 @@ fn scanned_obstacles_are_avoided_where_the_straight_line_hits_them() {
         .sample(&[sc.start.position, pump], 50.0)
         .to_vec();
     let mut log = agripath::cost::ViolationLog::default();
-    leg.problem().cost.evaluate(&line, &mut log);
+    leg.problem()
+        .expect("flight model")
+        .cost
+        .evaluate(&line, &mut log);
     let hit = log.finish();
     assert!(
         hit.iter()
             .any(|v| v.kind == ViolationKind::ObstacleCollision),
         "{hit:?}"
     );
-    let plan = leg.plan_with(Algorithm::Cgpso, 5, &mut ());
+    let plan = leg
+        .run(&agripath::Job::new(Algorithm::Cgpso, 5), &mut ())
+        .into_plan();
     assert!(plan.feasible, "{:?}", plan.violations);
     let grid = sc
         .obstacles
@@ -117,7 +126,7 @@ fn pinned_points_keep_their_place() {
     s.inspection_points[5].order = Some(1); // north plot first
     s.inspection_points[0].order = Some(6); // south field last
     let planner = quick(s);
-    let m = mission::plan(&planner, Algorithm::Pso, 2, &mut ());
+    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Pso, 2), &mut ());
     assert_eq!(m.mission.order[0], 5);
     assert_eq!(m.mission.order[5], 0);
 }
@@ -125,13 +134,12 @@ fn pinned_points_keep_their_place() {
 #[test]
 fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
     let planner = quick(scenario());
-    let warm = mission::plan(&planner, Algorithm::Cgpso, 2, &mut ());
+    let warm = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 2), &mut ());
     let mut cold_sc = planner.scenario().clone();
     cold_sc.mission.warm_start = false;
     let cold = mission::plan(
         &Planner::new(cold_sc).expect("valid"),
-        Algorithm::Cgpso,
-        2,
+        &agripath::Job::new(Algorithm::Cgpso, 2),
         &mut (),
     );
     let mut straight_legs = 0;
@@ -143,8 +151,8 @@ fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
         straight_legs += 1;
         let (a, b) = (leg.plan.path[0], *leg.plan.path.last().expect("a path"));
         let p = planner.leg(a, b, warm.mission.range_m);
-        let line = p.problem().straight_line();
-        let line_cost = agripath::optim::Objective::cost(p.problem(), &line);
+        let line = p.problem().expect("flight model").straight_line();
+        let line_cost = agripath::optim::Objective::cost(p.problem().expect("flight model"), &line);
         assert!(
             leg.plan.cost.total <= line_cost,
             "{} -> {}: {} > {}",
@@ -173,7 +181,7 @@ fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
 
 #[test]
 fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
-    use agripath::compare::{compare_missions, CompareSpec};
+    use agripath::compare::{compare, CompareSpec};
     let mut sc = scenario();
     sc.planner.particles = 20;
     let planner = Planner::new(sc).expect("valid");
@@ -190,7 +198,7 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
             .num_threads(threads)
             .build()
             .expect("pool")
-            .install(|| compare_missions(&planner, &spec, &|| {}))
+            .install(|| compare(&planner, &spec, &|| {}))
     };
     let (one, two) = (run(1), run(2));
     assert!(one.mission && one.reference.is_none());
@@ -213,7 +221,11 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
         let mut sc = planner.scenario().clone();
         sc.planner.iterations = agripath::optim::iterations_for_budget(alg, 20, spec.budget);
         // Built afresh: the shared-world copy the comparison uses plans exactly as this.
-        let m = mission::plan(&Planner::new(sc).expect("valid"), alg, a.seed, &mut ());
+        let m = mission::plan(
+            &Planner::new(sc).expect("valid"),
+            &agripath::Job::new(alg, a.seed),
+            &mut (),
+        );
         assert_eq!(
             (m.plan.cost.total, m.plan.feasible),
             (a.best_cost, a.feasible)
@@ -283,7 +295,7 @@ fn a_long_tour_is_split_into_no_more_flights_than_its_length_needs() {
     sc.planner.particles = 20;
     sc.planner.iterations = 20;
     let planner = Planner::new(sc).expect("valid");
-    let m = mission::plan(&planner, Algorithm::Cgpso, 1, &mut ());
+    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 1), &mut ());
     assert_eq!(m.mission.ordering, mission::Ordering::Heuristic);
     let r = &m.mission;
     assert!(r.split && r.problem.is_none());

@@ -10,7 +10,8 @@ fn both_find_feasible_paths_and_cgpso_converges_sooner() {
     let planner = Planner::new(scenario).expect("valid");
     let straight = planner
         .problem()
-        .evaluate_full(&planner.problem().straight_line());
+        .expect("flight model")
+        .evaluate_full(&planner.problem().expect("flight model").straight_line());
     assert!(
         straight.raw.infeasible,
         "the straight line must be infeasible"
@@ -18,7 +19,9 @@ fn both_find_feasible_paths_and_cgpso_converges_sooner() {
     let mut conv = [Vec::new(), Vec::new()];
     for (i, alg) in [Algorithm::Pso, Algorithm::Cgpso].into_iter().enumerate() {
         for seed in 1..=10 {
-            let plan = planner.plan_with(alg, seed, &mut ());
+            let plan = planner
+                .run(&agripath::Job::new(alg, seed), &mut ())
+                .into_plan();
             assert!(
                 plan.feasible,
                 "{} seed {seed}: {:?}",
@@ -46,10 +49,16 @@ fn both_find_feasible_paths_and_cgpso_converges_sooner() {
 fn grid_reference_is_feasible_and_beats_the_straight_line_detours() {
     let scenario = agripath_scenario::builtin("paper").expect("built-in");
     let planner = Planner::new(scenario).expect("valid");
-    let r = planner.reference(agripath::grid::GridSpec::default());
+    let r = planner
+        .grid_plan(agripath::grid::GridSpec::default())
+        .expect("flight model");
     assert!(r.found);
     let mut log = agripath::cost::ViolationLog::default();
-    let (bd, raw, stats) = planner.problem().cost.evaluate(&r.path, &mut log);
+    let (bd, raw, stats) = planner
+        .problem()
+        .expect("flight model")
+        .cost
+        .evaluate(&r.path, &mut log);
     assert!(!raw.infeasible, "{:?}", log.finish());
     assert_eq!(bd.total, r.cost.total);
     assert_eq!(r.path.first(), Some(&[6000.0, 15000.0, 200.0]));
@@ -57,8 +66,10 @@ fn grid_reference_is_feasible_and_beats_the_straight_line_detours() {
     // Shortcutting never makes it worse than the lattice path it came from.
     assert!(r.cost.total <= r.lattice_cost + 1e-9);
     // A real detour round the wall, and no worse than what the swarms reach.
-    assert!(stats.length_m > 1.1 * planner.problem().cost.straight_m);
-    let plan = planner.plan_with(Algorithm::Cgpso, 1, &mut ());
+    assert!(stats.length_m > 1.1 * planner.problem().expect("flight model").cost.straight_m);
+    let plan = planner
+        .run(&agripath::Job::new(Algorithm::Cgpso, 1), &mut ())
+        .into_plan();
     assert!(
         r.cost.total < plan.cost.total,
         "{} vs {}",

@@ -21,7 +21,9 @@ fn fixture() -> &'static Fixture {
         s.planner.particles = 40;
         s.planner.iterations = 40;
         let planner = Planner::new(s).expect("valid");
-        let plan = planner.plan_with(Algorithm::Cgpso, 3, &mut ());
+        let plan = planner
+            .run(&agripath::Job::new(Algorithm::Cgpso, 3), &mut ())
+            .into_plan();
         assert!(plan.feasible, "the anchor plan must be feasible");
         let anchor = plan.control_points.iter().flatten().copied().collect();
         Fixture { planner, anchor }
@@ -32,7 +34,7 @@ fn fixture() -> &'static Fixture {
 /// segment at 16 intermediate points, not only at the samples.
 fn check_feasible_promise(x: &[f64]) -> bool {
     let f = fixture();
-    let problem = f.planner.problem();
+    let problem = f.planner.problem().expect("flight model");
     let s = f.planner.scenario();
     let e = problem.evaluate_full(x);
     let b = e.breakdown;
@@ -85,7 +87,7 @@ fn check_feasible_promise(x: &[f64]) -> bool {
 /// and infeasible cases are exercised).
 fn vectors() -> impl Strategy<Value = Vec<f64>> {
     let f = fixture();
-    let b = f.planner.problem().bounds().clone();
+    let b = f.planner.problem().expect("flight model").bounds().clone();
     let d = b.dim();
     let (lo, hi) = (b.lo().to_vec(), b.hi().to_vec());
     let uniform = proptest::collection::vec(0.0..1.0f64, d).prop_map({
@@ -129,7 +131,7 @@ proptest! {
 #[test]
 fn perturbations_cover_both_outcomes() {
     let f = fixture();
-    let b = f.planner.problem().bounds().clone();
+    let b = f.planner.problem().expect("flight model").bounds().clone();
     let mut feasible = 0;
     let n = 200;
     for i in 0..n {

@@ -2,7 +2,7 @@
 
 use agripath::optim::Objective;
 use agripath::problem::Encoding;
-use agripath::spso2021::{SpsoReference, INFEASIBLE};
+use agripath::spso2021::{Spso2021Model, INFEASIBLE};
 use agripath::world::DemGrid;
 
 /// 10 columns x 8 rows with H(row, col) = 10 col + row (rows from the top, from 1).
@@ -27,8 +27,8 @@ fn dem() -> DemGrid {
     }
 }
 
-fn problem(threats: Vec<[f64; 3]>) -> SpsoReference {
-    SpsoReference::new(
+fn problem(threats: Vec<[f64; 3]>) -> Spso2021Model {
+    Spso2021Model::new(
         &dem(),
         [1.0, 1.0, 150.0],
         [10.0, 8.0, 150.0],

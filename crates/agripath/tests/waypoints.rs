@@ -8,9 +8,11 @@ use agripath::{Algorithm, Planner};
 fn thinned_segments_stay_clear_and_within_pitch() {
     let planner =
         Planner::new(agripath_scenario::builtin("paper").expect("built-in")).expect("valid");
-    let plan = planner.plan_with(Algorithm::Cgpso, 4, &mut ());
+    let plan = planner
+        .run(&agripath::Job::new(Algorithm::Cgpso, 4), &mut ())
+        .into_plan();
     assert!(plan.feasible);
-    let cost = &planner.problem().cost;
+    let cost = &planner.problem().expect("flight model").cost;
     let spacing = planner.scenario().planner.sample_spacing_m;
     let u = &planner.scenario().uav;
     let terrain = &cost.world.terrain;
@@ -58,7 +60,10 @@ fn thinned_segments_stay_clear_and_within_pitch() {
     );
     assert!(matches!(few, Err(ThinError::TooMany { .. })));
     // A path through the wall is refused, not exported.
-    let straight = planner.problem().path(&planner.problem().straight_line());
+    let straight = planner
+        .problem()
+        .expect("flight model")
+        .path(&planner.problem().expect("flight model").straight_line());
     let bad = thin(cost, &straight, spacing, ThinSpec::default());
     assert!(matches!(bad, Err(ThinError::Infeasible(..))));
 }

@@ -1,0 +1,295 @@
+//! The export policy: what may be written, and how a plan becomes files. Only feasible plans
+//! of the flight model with a geographic anchor are exported; every flight's path is
+//! thinned to waypoints and every straight segment between them re-checked by the cost
+//! model (waypoints added until each passes) before anything is rendered; inspection points
+//! and returns to the start stay waypoints and hold for their loiter time; the scenario's
+//! keep-out cylinders and the scanned obstacles' clusters become keep-out zones; a mission
+//! split into flights becomes one file per flight. The CLI writes what [`render`] returns
+//! and nothing else, so a library user cannot write a file the CLI would refuse.
+
+use std::fmt::Write as _;
+
+use agripath::geo::GeoFrame;
+use agripath::path::Point;
+use agripath::waypoints::{self, ThinError, ThinSpec};
+use agripath::{Outcome, Planner, Scenario};
+
+use crate::{AltitudeFrame, ExportError, FileOptions, FlightFile};
+
+/// The file formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// QGroundControl `.plan` (JSON).
+    QgcPlan,
+    /// QGC WPL 110 text (Mission Planner, MAVProxy).
+    Wpl,
+    /// KML 2.2.
+    Kml,
+    /// GeoJSON (RFC 7946).
+    Geojson,
+    /// CSV of every path sample.
+    Csv,
+}
+
+/// Which position is written as home, and that relative altitudes are measured from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Home {
+    /// `[geo] home`, the local frame's origin.
+    Geo,
+    /// The ground under the start, where the vehicle takes off.
+    Start,
+}
+
+/// Everything an export is asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExportOptions {
+    /// The file format.
+    pub format: Format,
+    /// Autopilot, airframe, altitude frame, speeds, takeoff and return.
+    pub file: FileOptions,
+    /// The home position.
+    pub home: Home,
+    /// Largest distance of a dropped path sample from the waypoint line, metres.
+    pub tolerance_m: f64,
+    /// Most waypoints per flight.
+    pub max_waypoints: usize,
+}
+
+impl Default for ExportOptions {
+    fn default() -> Self {
+        Self {
+            format: Format::QgcPlan,
+            file: FileOptions::default(),
+            home: Home::Geo,
+            tolerance_m: 5.0,
+            max_waypoints: 500,
+        }
+    }
+}
+
+/// Why a plan cannot be exported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Refused {
+    /// No `[geo]` table: the local frame has no place on the Earth.
+    #[error("scenario `{0}` has no [geo] table, so its local frame has no place on the Earth; add\n  [geo]\n  home = [latitude, longitude, altitude_amsl_m]\nto export it")]
+    NoAnchor(String),
+    /// The `spso2021` model works in DEM pixels.
+    #[error("spso2021 scenarios are in pixel units and cannot be exported")]
+    PixelUnits,
+    /// Only feasible plans are exported.
+    #[error("the plan is not feasible; only feasible plans are exported (see its violations)")]
+    Infeasible,
+    /// An option out of range.
+    #[error("{0}")]
+    Option(String),
+    /// Thinning could not keep every segment within the rules.
+    #[error(transparent)]
+    Thin(#[from] ThinError),
+    /// The writer refused.
+    #[error(transparent)]
+    File(#[from] ExportError),
+    /// One flight of several was refused.
+    #[error("flight {flight} of {flights}: {reason}")]
+    Flight {
+        /// 1-based flight.
+        flight: usize,
+        /// Flights in all.
+        flights: usize,
+        /// Why.
+        reason: Box<Refused>,
+    },
+}
+
+/// A file rendered in memory, ready to write.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rendered {
+    /// The file's text.
+    pub text: String,
+    /// What it holds, for a person.
+    pub summary: String,
+}
+
+/// Refuses a scenario that cannot be exported at all (before planning it, say).
+pub fn check_exportable(s: &Scenario) -> Result<(), Refused> {
+    if s.cost.model == agripath::CostKind::Spso2021 {
+        return Err(Refused::PixelUnits);
+    }
+    if s.geo.is_none() {
+        return Err(Refused::NoAnchor(s.name.clone()));
+    }
+    Ok(())
+}
+
+/// Renders a planned outcome: one file per flight (a single plan is one flight).
+pub fn render(
+    planner: &Planner,
+    outcome: &Outcome,
+    o: &ExportOptions,
+) -> Result<Vec<Rendered>, Refused> {
+    render_flights(planner, &outcome.flight_paths(), outcome.plan().feasible, o)
+}
+
+/// Renders the given flights' paths of a plan whose feasibility is `feasible` (a saved
+/// plan read back), writing nothing: every way an export can be refused is met here, for
+/// every flight, before any file is written.
+pub fn render_flights(
+    planner: &Planner,
+    flights: &[Vec<Point>],
+    feasible: bool,
+    o: &ExportOptions,
+) -> Result<Vec<Rendered>, Refused> {
+    let mut out = Vec::with_capacity(flights.len());
+    for (k, path) in flights.iter().enumerate() {
+        let r = render_one(planner, path, feasible, o).map_err(|e| {
+            if flights.len() > 1 {
+                Refused::Flight {
+                    flight: k + 1,
+                    flights: flights.len(),
+                    reason: Box::new(e),
+                }
+            } else {
+                e
+            }
+        })?;
+        out.push(r);
+    }
+    Ok(out)
+}
+
+/// The file names of `count` flights exported to a file named `name`: `name` itself for
+/// one flight, else `STEM-flight-K.EXT` for flight K = 1, 2, ...
+pub fn flight_file_names(name: &str, count: usize) -> Vec<String> {
+    if count == 1 {
+        return vec![name.to_string()];
+    }
+    let (stem, ext) = match name.rsplit_once('.') {
+        Some((s, e)) if !s.is_empty() => (s, format!(".{e}")),
+        _ => (name, String::new()),
+    };
+    (1..=count)
+        .map(|k| format!("{stem}-flight-{k}{ext}"))
+        .collect()
+}
+
+fn render_one(
+    planner: &Planner,
+    path: &[Point],
+    feasible: bool,
+    o: &ExportOptions,
+) -> Result<Rendered, Refused> {
+    let sc = planner.scenario();
+    check_exportable(sc)?;
+    let Some(problem) = planner.problem() else {
+        return Err(Refused::PixelUnits);
+    };
+    if !feasible {
+        return Err(Refused::Infeasible);
+    }
+    if !(o.tolerance_m.is_finite() && o.tolerance_m >= 0.0) {
+        return Err(Refused::Option(
+            "--tolerance: must be 0 or more metres".into(),
+        ));
+    }
+    if o.max_waypoints < 2 {
+        return Err(Refused::Option(
+            "--max-waypoints: must be at least 2".into(),
+        ));
+    }
+    let Some(geo) = sc.geo.clone() else {
+        return Err(Refused::NoAnchor(sc.name.clone()));
+    };
+    let frame = GeoFrame::new(geo);
+    let cost = &problem.cost;
+    let spacing = sc.planner.sample_spacing_m;
+    // A mission's inspection points and returns to the start stay waypoints.
+    let mut marks = sc.inspection_positions();
+    marks.push(sc.start.position);
+    let pinned: Vec<usize> = (0..path.len())
+        .filter(|&i| marks.contains(&path[i]))
+        .collect();
+    let thinned = waypoints::thin_keeping(
+        cost,
+        path,
+        spacing,
+        ThinSpec {
+            tolerance_m: o.tolerance_m,
+            max_waypoints: o.max_waypoints,
+        },
+        &pinned,
+    )?;
+    let terrain = &cost.world.terrain;
+    let ground = |p: &Point| terrain.height(p[0], p[1]);
+    let waypoint_ground: Vec<f64> = thinned.points.iter().map(ground).collect();
+    let sample_ground: Vec<f64> = path.iter().map(ground).collect();
+    // Keep-out zones: the scenario's cylinders and the scanned obstacles' clusters.
+    let mut keep_out = sc.threats.cylinders.clone();
+    if let Some(g) = sc.obstacles.as_ref().and_then(|o| o.grid.as_ref()) {
+        keep_out.extend(
+            g.report()
+                .clusters
+                .iter()
+                .map(|c| agripath::world::Cylinder {
+                    center: c.center,
+                    radius_m: c.radius_m,
+                    top_m: Some(c.top_m),
+                }),
+        );
+    }
+    // An inspection point's loiter time becomes a hold there.
+    let holds: Vec<(Point, f64)> = sc
+        .inspection_positions()
+        .into_iter()
+        .zip(sc.inspection_points.iter().map(|p| p.loiter_s))
+        .filter(|&(_, s)| s > 0.0)
+        .collect();
+    let hold_s: Vec<f64> = thinned
+        .points
+        .iter()
+        .map(|w| holds.iter().find(|(p, _)| p == w).map_or(0.0, |&(_, s)| s))
+        .collect();
+    let start = sc.start.position;
+    let home = match o.home {
+        Home::Geo => frame.spec().home,
+        Home::Start => frame.to_wgs84([start[0], start[1], ground(&start)]),
+    };
+    let file = FlightFile {
+        name: &sc.name,
+        frame: &frame,
+        home,
+        waypoints: &thinned.points,
+        waypoint_ground: &waypoint_ground,
+        hold_s: &hold_s,
+        samples: path,
+        sample_ground: &sample_ground,
+        cylinders: &keep_out,
+    };
+    let text = match o.format {
+        Format::QgcPlan => crate::qgc_plan(&file, &o.file)?,
+        Format::Wpl => crate::wpl(&file, &o.file)?,
+        Format::Kml => crate::kml(&file),
+        Format::Geojson => crate::geojson(&file),
+        Format::Csv => crate::csv(&file),
+    };
+    let mut summary = format!(
+        "{} waypoints from {} samples ({} added so that every straight segment keeps the clearance and pitch limits)",
+        thinned.points.len(),
+        path.len(),
+        thinned.added_for_safety
+    );
+    // Relative altitudes are above home's altitude: an autopilot armed on ground at
+    // another altitude flies them that much higher or lower. Say so when the launch point
+    // under the start is not at home's altitude.
+    if o.file.altitude == AltitudeFrame::RelativeHome
+        && matches!(o.format, Format::QgcPlan | Format::Wpl)
+    {
+        let launch_amsl = frame.amsl(ground(&start));
+        let home_amsl = home[2];
+        if (launch_amsl - home_amsl).abs() > 1.0 {
+            let _ = write!(
+                summary,
+                "; note: altitudes are relative to [geo] home at {home_amsl:.1} m AMSL, but the ground under the start is at {launch_amsl:.1} m AMSL: arm the vehicle at home's altitude, or use --home start, --altitude amsl or terrain"
+            );
+        }
+    }
+    Ok(Rendered { text, summary })
+}
