@@ -116,7 +116,7 @@ const BUILTINS: &[Builtin] = &[
         name: "spso-christmas",
         text: include_str!("../scenarios/spso-christmas.toml"),
         files: &[(
-            "../data/spso-christmas/ChrismasTerrain.tif",
+            "../../../data/spso-christmas/ChrismasTerrain.tif",
             include_bytes!("../../../data/spso-christmas/ChrismasTerrain.tif"),
         )],
     },

@@ -1,7 +1,8 @@
-//! Pins plans by a digest of their path and cost: a refactor must not change a result.
+//! Pins plans and comparisons by a digest of their path and cost: a refactor must not change a result.
 
-use assert_cmd::Command;
 use serde_json::Value;
+
+use crate::common::cmd;
 
 /// FNV-1a over the bits of every number of the path and cost, and feasibility.
 fn digest(v: &Value) -> String {
@@ -32,14 +33,7 @@ fn digest(v: &Value) -> String {
 }
 
 fn plan(args: &[&str]) -> Value {
-    let o = Command::cargo_bin("agripath")
-        .expect("binary")
-        .args(["plan", "--format", "json", "--quiet"])
-        .args(args)
-        .output()
-        .expect("runs");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).expect("JSON")
+    cmd("plan").arg("--quiet").args(args).json()
 }
 
 #[test]
@@ -143,15 +137,11 @@ fn comparisons_are_pinned() {
     ];
     let mut got = Vec::new();
     for (name, args, want) in cases {
-        let o = Command::cargo_bin("agripath")
-            .expect("binary")
-            .args(["compare", name, "--format", "json", "--quiet"])
-            .args(["--algos", "pso,cgpso,spso,de"])
+        let v = cmd("compare")
+            .args([name, "--quiet", "--algos", "pso,cgpso,spso,de"])
             .args(*args)
-            .output()
-            .expect("runs");
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let d = compare_digest(&serde_json::from_slice(&o.stdout).expect("JSON"));
+            .json();
+        let d = compare_digest(&v);
         got.push(format!("{name} {args:?}: {d}"));
         if d != *want {
             got.push("  ^ differs".into());

@@ -1,0 +1,105 @@
+//! `agripath evaluate`: scoring given decision vectors.
+
+use serde_json::Value;
+
+use crate::common::*;
+
+#[test]
+fn evaluate_scores_given_vectors_like_the_planner() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The best control points of a plan, scored again, give the plan's cost exactly.
+    let plan = plan_json(&["--iterations", "5", "--particles", "20", "--quiet"]);
+    let x: Vec<f64> = plan["control_points"]
+        .as_array()
+        .expect("control points")
+        .iter()
+        .flat_map(|p| {
+            p.as_array()
+                .expect("point")
+                .iter()
+                .map(|v| v.as_f64().expect("number"))
+        })
+        .collect();
+    let vectors = write(
+        dir.path(),
+        "x.json",
+        &serde_json::to_string(&vec![x.clone(), x]).expect("encodes"),
+    );
+    let o = agripath(&["evaluate", "--vectors", &vectors]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v.as_array().map(Vec::len), Some(2));
+    assert_eq!(v[0]["cost"], plan["cost"]);
+    assert_eq!(v[0]["feasible"], plan["feasible"]);
+    // A vector of the wrong length names the file and the vector.
+    let bad = write(dir.path(), "bad.json", "[[1.0, 2.0]]");
+    let o = agripath(&["evaluate", "--vectors", &bad]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("bad.json: vector 0: needs 9"),
+        "{}",
+        stderr(&o)
+    );
+    // The resolved scenario carries every default.
+    let o = agripath(&["scenario", "show", "paper", "--format", "json"]);
+    let s: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(s["weights"]["collision"], 100.0);
+    assert_eq!(s["planner"]["sample_spacing_m"], 50.0);
+}
+
+#[test]
+fn evaluate_scores_nodes_under_the_spso2021_model() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // spso-christmas: 10 free nodes as [column, row, height above ground]; the height band
+    // is 100-200 m, its middle 150 m. The straight line between start and goal, at 150 m.
+    let (s, g) = ([200.0, 100.0], [800.0, 800.0]);
+    let line: Vec<f64> = (1..=10)
+        .flat_map(|i| {
+            let t = f64::from(i) / 11.0;
+            [s[0] + t * (g[0] - s[0]), s[1] + t * (g[1] - s[1]), 150.0]
+        })
+        .collect();
+    // The same with one node 10 m higher: J3 grows by exactly 10, the cost term by 100.
+    let mut higher = line.clone();
+    higher[14] = 160.0;
+    // A node on a threat's axis: infinite J2 in the reference, INFEASIBLE here.
+    let scenario = agripath_scenario_text();
+    let axis = threat_centre(&scenario);
+    let mut through = line.clone();
+    through[12..14].copy_from_slice(&axis);
+    let vectors = serde_json::json!([line, higher, through]);
+    let file = write(dir.path(), "v.json", &vectors.to_string());
+    let o = cmd("evaluate")
+        .args(["spso-christmas", "--vectors", &file])
+        .ok();
+    let out: Vec<Value> = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(out.len(), 3);
+    let term = |v: &Value, k: &str| v["cost"][k].as_f64().expect("term");
+    for v in &out[..2] {
+        let sum: f64 = ["length", "threat", "elevation", "penalty"]
+            .iter()
+            .map(|k| term(v, k))
+            .sum();
+        assert!((term(v, "total") - sum).abs() <= 1e-9 * sum, "{v}");
+    }
+    assert_eq!(term(&out[0], "elevation"), 0.0);
+    assert!(
+        (term(&out[1], "elevation") - 100.0).abs() < 1e-9,
+        "{}",
+        out[1]
+    );
+    assert_eq!(out[2]["feasible"], false);
+    assert_eq!(term(&out[2], "total"), 1e15);
+}
+
+/// The built-in spso-christmas scenario's text.
+fn agripath_scenario_text() -> String {
+    stdout(&cmd("scenario").args(["show", "spso-christmas"]).ok())
+}
+
+/// The horizontal centre of the scenario's first threat cylinder.
+fn threat_centre(text: &str) -> [f64; 2] {
+    let t: toml::Table = text.parse().expect("TOML");
+    let c = &t["threats"]["cylinders"][0]["center"];
+    [c[0].as_float().expect("x"), c[1].as_float().expect("y")]
+}

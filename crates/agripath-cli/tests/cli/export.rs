@@ -1,0 +1,376 @@
+//! `agripath export` and `plan --export`: anchors, feasibility, formats, altitude references.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use crate::common::*;
+
+#[test]
+fn export_needs_an_anchor_and_a_feasible_plan() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("m.plan");
+    let o = agripath(&[
+        "plan",
+        "-q",
+        "--particles",
+        "20",
+        "--iterations",
+        "5",
+        "--export",
+        "qgc-plan",
+        "--export-file",
+        &out.display().to_string(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("no [geo] table") && stderr(&o).contains("home ="),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+    // An infeasible plan over the real DEM is refused too.
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let f = file.to_str().expect("utf-8");
+    let plan = dir.path().join("plan.json");
+    let o = agripath(&[
+        "plan",
+        f,
+        "-q",
+        "--particles",
+        "4",
+        "--iterations",
+        "1",
+        "--format",
+        "json",
+    ]);
+    std::fs::write(&plan, &o.stdout).expect("write");
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    if v["feasible"] == false {
+        let o = agripath(&[
+            "export",
+            &plan.display().to_string(),
+            "--scenario",
+            f,
+            "--to",
+            "wpl",
+            "-o",
+            &out.display().to_string(),
+        ]);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains("not feasible"), "{}", stderr(&o));
+        assert!(!out.exists());
+    }
+    // A refused export leaves none of the run's other files behind either.
+    let run_dir = dir.path().join("run");
+    let o = agripath(&[
+        "plan",
+        f,
+        "-q",
+        "--particles",
+        "4",
+        "--iterations",
+        "1",
+        "--out",
+        run_dir.to_str().expect("utf-8"),
+        "--export",
+        "wpl",
+        "--export-file",
+        out.to_str().expect("utf-8"),
+    ]);
+    if !o.status.success() {
+        let left: Vec<_> = std::fs::read_dir(&run_dir)
+            .map(|d| d.collect())
+            .unwrap_or_default();
+        assert!(left.is_empty(), "{left:?}");
+        assert!(!out.exists());
+    }
+    // A plan file that is not one.
+    std::fs::write(&plan, "{\"scenario\": \"paper\", \"path\": 3}").expect("write");
+    let o = agripath(&[
+        "export",
+        &plan.display().to_string(),
+        "--to",
+        "csv",
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("key `path`"), "{}", stderr(&o));
+    // The terrain frame is ArduPilot's alone.
+    let o = agripath(&[
+        "plan",
+        f,
+        "-q",
+        "--export",
+        "qgc-plan",
+        "--export-file",
+        &out.display().to_string(),
+        "--firmware",
+        "px4",
+        "--altitude",
+        "terrain",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("ArduPilot only"), "{}", stderr(&o));
+    assert!(!out.exists());
+}
+
+#[test]
+fn exported_csv_follows_the_plan() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let out = dir.path().join("m.csv");
+    let o = agripath(
+        &[file.to_str().expect("utf-8"), "-q"]
+            .iter()
+            .fold(vec!["plan"], |mut v, a| {
+                v.push(a);
+                v
+            })
+            .into_iter()
+            .chain([
+                "--format",
+                "json",
+                "--export",
+                "csv",
+                "--export-file",
+                out.to_str().expect("utf-8"),
+            ])
+            .collect::<Vec<_>>(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("json");
+    let csv = std::fs::read_to_string(&out).expect("csv");
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().expect("number")).collect())
+        .collect();
+    assert_eq!(rows.len(), v["path"].as_array().map_or(0, Vec::len));
+    for r in &rows {
+        assert!((100.0..=200.0).contains(&r[7]), "AGL {}", r[7]);
+        assert!(
+            (r[4] + 10.5).abs() < 0.1 && (r[5] - 105.6).abs() < 0.1,
+            "Christmas Island: {r:?}"
+        );
+        assert!((r[6] - r[3]).abs() < 1e-9, "local z is AMSL here");
+    }
+}
+
+#[test]
+fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let plan = dir.path().join("plan.json");
+    let o = agripath(&[
+        "plan",
+        file.to_str().expect("utf-8"),
+        "-q",
+        "--particles",
+        "30",
+        "--iterations",
+        "30",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(&plan, &o.stdout).expect("write");
+    let export = |altitude: &str, home: &str, out: &Path| {
+        agripath(&[
+            "export",
+            plan.to_str().expect("utf-8"),
+            "--scenario",
+            file.to_str().expect("utf-8"),
+            "--to",
+            "wpl",
+            "-o",
+            out.to_str().expect("utf-8"),
+            "--altitude",
+            altitude,
+            "--home",
+            home,
+        ])
+    };
+    // Home is at 82.4 m AMSL; the ground under the start at 216.9 m.
+    for (altitude, noted) in [("relative", true), ("amsl", false), ("terrain", false)] {
+        let out = dir.path().join(format!("{altitude}.wpl"));
+        let o = export(altitude, "geo", &out);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(
+            err.contains("relative to [geo] home at 82.4 m AMSL")
+                && err.contains("ground under the start is at 216.9 m AMSL"),
+            noted,
+            "{altitude}: {err}"
+        );
+        assert!(out.exists());
+    }
+    // Home at the launch point: no note, and the altitudes measured from there.
+    let out = dir.path().join("start.wpl");
+    let o = export("relative", "start", &out);
+    assert!(
+        o.status.success() && !stderr(&o).contains("note:"),
+        "{}",
+        stderr(&o)
+    );
+    let geo = dir.path().join("geo.wpl");
+    assert!(export("relative", "geo", &geo).status.success());
+    let rows = |f: &Path| -> Vec<Vec<f64>> {
+        std::fs::read_to_string(f)
+            .expect("written")
+            .lines()
+            .skip(1)
+            .map(|l| {
+                l.split('\t')
+                    .map(|x| x.parse().unwrap_or(f64::NAN))
+                    .collect()
+            })
+            .collect()
+    };
+    let (s, g) = (rows(&out), rows(&geo));
+    assert!(
+        (s[0][10] - 216.9).abs() < 0.05,
+        "home is the ground under the start: {:?}",
+        s[0]
+    );
+    assert!((g[0][10] - 82.4).abs() < 1e-9);
+    for (a, b) in s[1..].iter().zip(&g[1..]) {
+        // The same waypoints, 134.5 m lower relative to the higher home (3 decimals each).
+        assert!(
+            (b[10] - a[10] - (s[0][10] - 82.4)).abs() < 2e-3,
+            "{a:?} vs {b:?}"
+        );
+    }
+}
+
+/// The repository's root, where `scenarios/` lies.
+fn repo() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn a_saved_plan_exports_from_any_folder_and_a_changed_scenario_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let elsewhere = dir.path().join("elsewhere");
+    std::fs::create_dir(&elsewhere).expect("folder");
+
+    // Planned from the repository root with a relative path, exported from another folder.
+    let o = cmd("plan")
+        .args([
+            "scenarios/spso-christmas-metres.toml",
+            "--format",
+            "json",
+            "-q",
+        ])
+        .args(["--set", "planner.sample_spacing_m=40.0"])
+        .current_dir(&repo())
+        .ok();
+    let plan: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(plan["source"]["kind"], "file");
+    let location = plan["source"]["location"].as_str().expect("location");
+    assert!(Path::new(location).is_absolute(), "{location}");
+    assert!(
+        location.ends_with("spso-christmas-metres.toml"),
+        "{location}"
+    );
+    assert_eq!(plan["source"]["digest"].as_str().map(str::len), Some(64));
+    assert_eq!(
+        plan["source"]["overrides"],
+        serde_json::json!(["planner.sample_spacing_m=40.0"])
+    );
+    std::fs::write(dir.path().join("plan.json"), &o.stdout).expect("write");
+    cmd("export")
+        .args(["../plan.json", "--to", "qgc-plan", "-o", "f.plan"])
+        .current_dir(&elsewhere)
+        .ok();
+    assert!(elsewhere.join("f.plan").is_file());
+
+    // A scenario file that changed since planning is refused, naming it and the remedy.
+    let scen = dir.path().join("s.toml");
+    let dem = repo().join("data/spso-christmas/ChrismasTerrain.tif");
+    let text = std::fs::read_to_string(repo().join("scenarios/spso-christmas-metres.toml"))
+        .expect("scenario")
+        .replace(
+            "../data/spso-christmas/ChrismasTerrain.tif",
+            dem.to_str().expect("utf-8"),
+        );
+    std::fs::write(&scen, &text).expect("write");
+    let o = cmd("plan")
+        .args(["s.toml", "--format", "json", "-q"])
+        .current_dir(dir.path())
+        .ok();
+    std::fs::write(dir.path().join("plan2.json"), &o.stdout).expect("write");
+    std::fs::write(&scen, format!("{text}\n# edited after planning\n")).expect("edit");
+    let err = cmd("export")
+        .args(["../plan2.json", "--to", "wpl", "-o", "g.waypoints"])
+        .current_dir(&elsewhere)
+        .fails();
+    assert!(err.contains("s.toml"), "{err}");
+    assert!(err.contains("changed since the plan was made"), "{err}");
+    assert!(err.contains("--scenario"), "{err}");
+    assert!(!elsewhere.join("g.waypoints").exists());
+    // Naming the scenario takes the user's word for it.
+    cmd("export")
+        .args([
+            "../plan2.json",
+            "--to",
+            "wpl",
+            "-o",
+            "g.waypoints",
+            "--scenario",
+        ])
+        .arg(&scen)
+        .current_dir(&elsewhere)
+        .ok();
+    assert!(elsewhere.join("g.waypoints").is_file());
+    // A scenario that moved away is refused the same way.
+    std::fs::rename(&scen, dir.path().join("moved.toml")).expect("move");
+    let err = cmd("export")
+        .args(["../plan2.json", "--to", "kml", "-o", "h.kml"])
+        .current_dir(&elsewhere)
+        .fails();
+    assert!(
+        err.contains("s.toml") && err.contains("cannot be read"),
+        "{err}"
+    );
+    assert!(err.contains("--scenario"), "{err}");
+    assert!(!elsewhere.join("h.kml").exists());
+}
+
+#[test]
+fn a_plan_of_an_inline_scenario_asks_for_the_scenario_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = std::fs::read_to_string(repo().join("scenarios/spso-christmas-metres.toml"))
+        .expect("scenario");
+    let dem = repo().join("data/spso-christmas/ChrismasTerrain.tif");
+    let mut scenario: toml::Table = text
+        .replace(
+            "../data/spso-christmas/ChrismasTerrain.tif",
+            dem.to_str().expect("utf-8"),
+        )
+        .parse()
+        .expect("TOML");
+    scenario.insert("planner".into(), toml::Value::Table(toml::Table::new()));
+    let job = serde_json::json!({"id": "inline", "scenario": scenario, "set": ["planner.particles=20", "planner.iterations=10"]});
+    std::fs::write(dir.path().join("jobs.jsonl"), format!("{job}\n")).expect("write");
+    cmd("batch")
+        .args(["jobs.jsonl", "-o", "out.jsonl"])
+        .current_dir(dir.path())
+        .ok();
+    let line = std::fs::read_to_string(dir.path().join("out.jsonl")).expect("results");
+    let plan: Value = serde_json::from_str(line.trim()).expect("JSON");
+    assert_eq!(plan["source"]["kind"], "inline");
+    std::fs::write(dir.path().join("plan.json"), line.trim()).expect("write");
+    let err = cmd("export")
+        .args(["plan.json", "--to", "csv", "-o", "p.csv"])
+        .current_dir(dir.path())
+        .fails();
+    assert!(
+        err.contains("inline") && err.contains("--scenario"),
+        "{err}"
+    );
+}

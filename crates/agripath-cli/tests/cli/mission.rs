@@ -1,0 +1,326 @@
+//! Inspection missions through the binary: planning, errors, exports per flight.
+
+use std::path::Path;
+
+use serde_json::Value;
+
+use crate::common::*;
+
+#[test]
+fn inspection_mission_plans_end_to_end() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let v = plan_json(&[
+        "inspection",
+        "--particles",
+        "40",
+        "--iterations",
+        "40",
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(v["scenario"], "inspection");
+    let legs = v["legs"].as_array().expect("legs");
+    let order = v["mission"]["order"].as_array().expect("order");
+    assert_eq!(order.len(), 6);
+    let flights = v["mission"]["flights"].as_array().expect("flights");
+    assert_eq!(legs.len(), 6 + flights.len(), "a flight more, a leg more");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    // The joined path is the legs' paths end to end.
+    let joined: usize = legs
+        .iter()
+        .map(|l| l["plan"]["path"].as_array().map_or(0, Vec::len) - 1)
+        .sum();
+    assert_eq!(v["path"].as_array().map(Vec::len), Some(joined + 1));
+    for name in ["plan.json", "top-view.png", "profile.png", "view.html"] {
+        assert!(out.join(name).exists(), "{name}");
+    }
+    // The table names the order and every leg.
+    let o = agripath(&[
+        "plan",
+        "inspection",
+        "--particles",
+        "20",
+        "--iterations",
+        "10",
+        "-q",
+    ]);
+    let text = stdout(&o);
+    assert!(
+        text.contains("order ") && text.contains("start -> "),
+        "{text}"
+    );
+    // compare plans the whole mission in every run, at a budget per leg.
+    let cmp = dir.path().join("cmp");
+    let o = agripath(&[
+        "compare",
+        "inspection",
+        "--runs",
+        "2",
+        "--algos",
+        "pso,spso",
+        "--particles",
+        "20",
+        "--iterations",
+        "10",
+        "-q",
+        "--format",
+        "json",
+        "--out",
+        cmp.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(c["mission"], true);
+    assert_eq!(c["budget"], 220);
+    assert!(c["reference"].is_null());
+    for a in ["pso", "spso"] {
+        let length = c["algorithms"][a]["length_m"]["mean"]
+            .as_f64()
+            .unwrap_or(0.0);
+        assert!(
+            length > 38_000.0,
+            "{a}: the whole mission is flown, got {length} m"
+        );
+    }
+    for name in [
+        "paths-top-view.png",
+        "convergence.png",
+        "runs.csv",
+        "view.html",
+    ] {
+        assert!(cmp.join(name).exists(), "{name}");
+    }
+}
+
+#[test]
+fn scan_and_mission_errors_name_file_line_and_key() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let base = agripath(&["scenario", "show", "inspection"]);
+    let text = stdout(&base);
+    write(
+        dir.path(),
+        "bad-scan.csv",
+        "x_m,y_m,z_m\n3600,9740,30\n3600,oops,31\n",
+    );
+    let broken = text.replace("inspection-scan.csv", "bad-scan.csv");
+    let f = write(dir.path(), "broken.toml", &broken);
+    let o = agripath(&["plan", &f, "-q"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("broken.toml:")
+            && err.contains("obstacles.scans[0].path")
+            && err.contains("bad-scan.csv:3: y `oops` is not a number"),
+        "{err}"
+    );
+    // An inspection point inside a scanned tower's margin.
+    write(
+        dir.path(),
+        "inspection-scan.csv",
+        &String::from_utf8_lossy(
+            &std::fs::read(
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("../agripath-scenario/scenarios/inspection-scan.csv"),
+            )
+            .expect("scan"),
+        ),
+    );
+    let inside = text.replace(
+        "position = [5500.0, 9500.0]\nagl_m = 30.0",
+        "position = [3600.0, 9740.0]\nagl_m = 30.0",
+    );
+    let f = write(dir.path(), "inside.toml", &inside);
+    let o = agripath(&["plan", &f, "-q"]);
+    let err = stderr(&o);
+    assert!(
+        err.contains("inspection_points[1].position") && err.contains("obstacle of the radar scan"),
+        "{err}"
+    );
+    // A point given as [x, y] without agl_m.
+    let f = write(
+        dir.path(),
+        "noagl.toml",
+        &text.replacen("agl_m = 30.0\n", "", 1),
+    );
+    let err = stderr(&agripath(&["plan", &f, "-q"]));
+    assert!(
+        err.contains("inspection_points[0].position") && err.contains("needs agl_m"),
+        "{err}"
+    );
+    // What the scan became, in scenario check.
+    let o = agripath(&["scenario", "check", "inspection"]);
+    let text = stdout(&o);
+    assert!(
+        text.contains("obstacles") && text.contains("4 clusters") && text.contains("mission"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_mission_does_not_depend_on_threads() {
+    let run = |threads: &str| {
+        let mut v = plan_json(&[
+            "inspection",
+            "--particles",
+            "16",
+            "--iterations",
+            "8",
+            "--threads",
+            threads,
+            "--quiet",
+        ]);
+        strip_times(&mut v);
+        serde_json::to_string(&v).expect("encodes")
+    };
+    assert_eq!(run("1"), run("2"));
+}
+
+#[test]
+fn a_mission_export_holds_at_each_inspection_point_for_its_loiter_time() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let text = stdout(&agripath(&["scenario", "show", "inspection"]));
+    let scan = std::fs::read(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../agripath-scenario/scenarios/inspection-scan.csv"),
+    )
+    .expect("scan");
+    std::fs::write(dir.path().join("inspection-scan.csv"), scan).expect("write");
+    let f = write(
+        dir.path(),
+        "geo.toml",
+        &format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\n"),
+    );
+    let loiters: Vec<f64> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("loiter_s = "))
+        .map(|v| v.parse().expect("a number"))
+        .filter(|&v| v > 0.0)
+        .collect();
+    assert_eq!(loiters.len(), 4, "{text}");
+    for (vehicle, command) in [("multirotor", 16), ("fixed-wing", 19)] {
+        let out = dir.path().join(format!("{vehicle}.plan"));
+        let o = agripath(&[
+            "plan",
+            &f,
+            "-q",
+            "--particles",
+            "20",
+            "--iterations",
+            "10",
+            "--export",
+            "qgc-plan",
+            "--export-file",
+            out.to_str().expect("utf-8"),
+            "--vehicle",
+            vehicle,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).expect("written")).expect("JSON");
+        let items = v["mission"]["items"].as_array().expect("items");
+        let held: Vec<(u64, f64)> = items
+            .iter()
+            .map(|it| {
+                (
+                    it["command"].as_u64().unwrap_or(0),
+                    it["params"][0].as_f64().unwrap_or(0.0),
+                )
+            })
+            .filter(|&(_, h)| h > 0.0)
+            .collect();
+        let mut got: Vec<f64> = held.iter().map(|h| h.1).collect();
+        let mut want = loiters.clone();
+        got.sort_by(f64::total_cmp);
+        want.sort_by(f64::total_cmp);
+        assert_eq!(got, want, "{vehicle}");
+        assert!(held.iter().all(|h| h.0 == command), "{vehicle}: {held:?}");
+        assert!(items
+            .iter()
+            .filter(|it| it["params"][0].as_f64() == Some(0.0))
+            .all(|it| it["command"] == 16));
+    }
+}
+
+#[test]
+fn a_mission_split_into_flights_exports_one_file_per_flight() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let o = agripath(&[
+        "scenario",
+        "show",
+        "inspection",
+        "--out",
+        dir.path().to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = dir.path().join("inspection.toml");
+    let text = std::fs::read_to_string(&toml).expect("written");
+    assert!(text.contains("\ncargo_kg = 5.0"), "{text}");
+    let text = text.replace("\ncargo_kg = 5.0", "\ncargo_kg = 10.0");
+    std::fs::write(&toml, format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\n")).expect("write");
+    let toml = toml.to_str().expect("utf-8");
+    let out = dir.path().join("out");
+    let o = agripath(&[
+        "plan",
+        toml,
+        "-q",
+        "--particles",
+        "30",
+        "--iterations",
+        "30",
+        "--format",
+        "json",
+        "--export",
+        "wpl",
+        "--export-file",
+        out.join("m.wpl").to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let flights = plan["mission"]["flights"]
+        .as_array()
+        .expect("flights")
+        .len();
+    assert_eq!(flights, 2, "10 kg of cargo splits the tour");
+    assert!(!out.join("m.wpl").exists(), "no file of the whole tour");
+    let mut holds = 0.0;
+    let mut first_and_last = Vec::new();
+    for k in 1..=flights {
+        let w = std::fs::read_to_string(out.join(format!("m-flight-{k}.wpl"))).expect("a flight");
+        let rows: Vec<Vec<&str>> = w.lines().skip(2).map(|l| l.split('\t').collect()).collect();
+        holds += rows
+            .iter()
+            .map(|r| r[4].parse::<f64>().unwrap_or(0.0))
+            .sum::<f64>();
+        let at = |r: &Vec<&str>| (r[8].to_string(), r[9].to_string());
+        first_and_last.push((at(&rows[0]), at(&rows[rows.len() - 1])));
+    }
+    assert_eq!(holds, 180.0, "every loiter, once");
+    // Each flight starts and ends at the start.
+    let home = first_and_last[0].0.clone();
+    assert!(first_and_last.iter().all(|(a, b)| *a == home && *b == home));
+    // The plan file exports to the same files.
+    let plan_file = dir.path().join("plan.json");
+    std::fs::write(&plan_file, &o.stdout).expect("write");
+    let again = dir.path().join("again");
+    let o = agripath(&[
+        "export",
+        plan_file.to_str().expect("utf-8"),
+        "--scenario",
+        toml,
+        "--to",
+        "wpl",
+        "-o",
+        again.join("m.wpl").to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for k in 1..=flights {
+        let name = format!("m-flight-{k}.wpl");
+        assert_eq!(
+            std::fs::read(out.join(&name)).expect("first"),
+            std::fs::read(again.join(&name)).expect("again"),
+            "{name}"
+        );
+    }
+}
