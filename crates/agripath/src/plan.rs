@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::cost::{Breakdown, RawTerms, Violation};
 use crate::error::InvalidScenario;
 use crate::mission::MissionPlan;
-use crate::optim::{self, Objective, Observer, RunLimits, RunResult, Termination};
+use crate::optim::{self, Objective, Observer, RunResult, Termination};
 use crate::path::Point;
 use crate::problem::{Encoding, Problem};
 use crate::scenario::{Algorithm, CostKind, Scenario};
@@ -525,14 +525,13 @@ impl Planner {
     pub(crate) fn plan_leg(&self, job: &Job, observer: &mut dyn Observer) -> Plan {
         let spec = &self.scenario.planner;
         let algorithm = job.algorithm;
-        let mut opt = optim::build(algorithm, spec);
+        let mut opt = optim::build(algorithm, &spec.optimizer_settings());
         let limits = match job.budget {
-            Some(b) => RunLimits::from_spec(
-                spec,
+            Some(b) => spec.run_limits(
                 optim::iterations_for_budget(algorithm, spec.particles, b),
                 Some(b),
             ),
-            None => RunLimits::from_spec(spec, spec.iterations, None),
+            None => spec.run_limits(spec.iterations, None),
         };
         let encoding = encoding_of(algorithm);
         let initial: Vec<Vec<f64>> = match &self.model {

@@ -425,61 +425,7 @@ pub struct ThreatSpec {
     pub cylinders: Vec<Cylinder>,
 }
 
-/// Which optimizer runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Algorithm {
-    /// Standard PSO (eq. 10-12).
-    Pso,
-    /// Cauchy-Gaussian PSO (eq. 13-17).
-    Cgpso,
-    /// Spherical-vector PSO (Phung and Ha 2021): PSO on nodes encoded as spherical vectors.
-    Spso,
-    /// Differential evolution, DE/rand/1/bin.
-    De,
-}
-
-impl Algorithm {
-    /// Every algorithm, in a stable order.
-    pub const ALL: [Algorithm; 4] = [
-        Algorithm::Pso,
-        Algorithm::Cgpso,
-        Algorithm::Spso,
-        Algorithm::De,
-    ];
-
-    /// The name used in files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Algorithm::Pso => "pso",
-            Algorithm::Cgpso => "cgpso",
-            Algorithm::Spso => "spso",
-            Algorithm::De => "de",
-        }
-    }
-
-    /// Parses a name as written by [`Algorithm::name`].
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|a| a.name() == name)
-    }
-}
-
-impl std::fmt::Display for Algorithm {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// How the Cauchy-Gaussian mutation (eq. 14) perturbs the best position.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum MutationMode {
-    /// `u' = u + lambda1 C + lambda2 G` in the normalised box: the step does not depend on
-    /// where the origin lies.
-    Additive,
-    /// `u' = u (1 + lambda1 C + lambda2 G)` in the normalised box, eq. 14 as printed.
-    Multiplicative,
-}
+pub use crate::optim::{Algorithm, MutationMode};
 
 /// Optimizer settings. Defaults are the paper's Table 1 where it gives a value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -525,6 +471,54 @@ pub struct PlannerSpec {
     /// plan found so far is returned with termination `time_limit`. None: no limit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_limit_s: Option<f64>,
+}
+
+impl PlannerSpec {
+    /// `iterations` iterations under these settings' tolerance and time limit, with an
+    /// optional evaluation budget.
+    pub fn run_limits(
+        &self,
+        iterations: usize,
+        max_evaluations: Option<u64>,
+    ) -> crate::optim::RunLimits {
+        crate::optim::RunLimits {
+            iterations,
+            max_evaluations,
+            convergence_tol: self.convergence_tol,
+            time_limit_s: self.time_limit_s,
+        }
+    }
+
+    /// Every optimizer's parameters, as these settings give them.
+    pub fn optimizer_settings(&self) -> crate::optim::Settings {
+        use crate::optim::{CgpsoParams, DeParams, PsoParams, Settings, SpsoParams};
+        let pso = PsoParams {
+            particles: self.particles,
+            w_max: self.w_max,
+            w_min: self.w_min,
+            c1: self.c1,
+            c2: self.c2,
+            velocity_limit: self.velocity_limit,
+        };
+        Settings {
+            pso,
+            cgpso: CgpsoParams {
+                pso,
+                w0: self.w0,
+                alpha: self.alpha,
+                stagnation_window: self.stagnation_window,
+                mutation_sigma: self.mutation_sigma,
+                mutation: self.mutation,
+                local_search_sigma: self.local_search_sigma,
+            },
+            spso: SpsoParams {
+                particles: self.particles,
+            },
+            de: DeParams {
+                size: self.particles,
+            },
+        }
+    }
 }
 
 impl Default for PlannerSpec {

@@ -6,13 +6,44 @@
 use rand::Rng as _;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::{Evaluator, Optimizer, Rng, Swarm};
-use crate::scenario::{MutationMode, PlannerSpec};
+use serde::{Deserialize, Serialize};
+
+use super::{Evaluator, Optimizer, PsoParams, Rng, Swarm};
+
+/// How the Cauchy-Gaussian mutation (eq. 14) perturbs the best position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MutationMode {
+    /// `u' = u + lambda1 C + lambda2 G` in the normalised box: the step does not depend on
+    /// where the origin lies.
+    Additive,
+    /// `u' = u (1 + lambda1 C + lambda2 G)` in the normalised box, eq. 14 as printed.
+    Multiplicative,
+}
+
+/// CGPSO's parameters: PSO's, and those of eq. 13-17.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CgpsoParams {
+    /// Swarm size, inertia bounds, c1, c2 and the velocity limit.
+    pub pso: PsoParams,
+    /// Initial inertia weight (the first iteration).
+    pub w0: f64,
+    /// Stagnation threshold alpha (eq. 17).
+    pub alpha: f64,
+    /// Generations n of eq. 17.
+    pub stagnation_window: usize,
+    /// Scale sigma of the Cauchy and Gaussian mutation draws, in normalised units.
+    pub mutation_sigma: f64,
+    /// How the mutation is applied.
+    pub mutation: MutationMode,
+    /// Scale of the Gaussian local-search step of stagnant particles, normalised units.
+    pub local_search_sigma: f64,
+}
 
 /// The improved PSO of the paper.
 #[derive(Debug, Clone)]
 pub struct Cgpso {
-    spec: PlannerSpec,
+    spec: CgpsoParams,
     swarm: Swarm,
     /// Personal-best cost of each particle over the last `stagnation_window + 1` iterations,
     /// oldest first; cleared when the particle takes a local-search step.
@@ -27,9 +58,9 @@ pub struct Cgpso {
 
 impl Cgpso {
     /// A CGPSO with the settings of `spec`.
-    pub fn new(spec: &PlannerSpec) -> Self {
+    pub fn new(spec: CgpsoParams) -> Self {
         Self {
-            spec: *spec,
+            spec,
             swarm: Swarm::default(),
             history: Vec::new(),
             mutant: Vec::new(),
@@ -48,13 +79,13 @@ impl Cgpso {
     fn inertia(&self, f: f64, f_min: f64, f_avg: f64) -> f64 {
         let s = &self.spec;
         if f > f_avg {
-            return s.w_max;
+            return s.pso.w_max;
         }
         let spread = f_avg - f_min;
         if spread <= f64::EPSILON * f_avg.abs().max(1.0) {
             return s.w0;
         }
-        s.w_min + (s.w_max - s.w_min) * (f - f_min) / spread
+        s.pso.w_min + (s.pso.w_max - s.pso.w_min) * (f - f_min) / spread
     }
 
     /// Eq. 17 on particle `p`'s personal-best history.
@@ -78,8 +109,8 @@ impl Optimizer for Cgpso {
 
     fn init(&mut self, eval: &mut Evaluator<'_>, rng: &mut Rng, initial: &[Vec<f64>]) {
         self.swarm = Swarm::init(
-            self.spec.particles,
-            self.spec.velocity_limit,
+            self.spec.pso.particles,
+            self.spec.pso.velocity_limit,
             eval,
             rng,
             initial,
@@ -120,7 +151,7 @@ impl Optimizer for Cgpso {
                 } else {
                     self.inertia(self.swarm.cost[p], f_min, f_avg)
                 };
-                self.swarm.move_particle(p, w, s.c1, s.c2, &b, rng);
+                self.swarm.move_particle(p, w, s.pso.c1, s.pso.c2, &b, rng);
             }
         }
         self.swarm.evaluate(eval);

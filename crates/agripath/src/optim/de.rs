@@ -3,12 +3,18 @@
 use rand::Rng as _;
 
 use super::{Evaluator, Optimizer, Rng};
-use crate::scenario::PlannerSpec;
 
 /// Scale factor F of the difference vector.
 pub const DE_F: f64 = 0.5;
 /// Crossover rate CR.
 pub const DE_CR: f64 = 0.9;
+
+/// DE's parameters: the population size (F and CR are the constants above).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeParams {
+    /// Population size (at least 4 are used).
+    pub size: usize,
+}
 
 /// DE/rand/1/bin with `F = 0.5`, `CR = 0.9` and population size `particles`: for each
 /// member a mutant `x_r1 + F (x_r2 - x_r3)` of three distinct others, binomial crossover with
@@ -27,10 +33,10 @@ pub struct De {
 }
 
 impl De {
-    /// A DE with population `spec.particles`.
-    pub fn new(spec: &PlannerSpec) -> Self {
+    /// A DE with population `spec.size` (at least 4).
+    pub fn new(spec: DeParams) -> Self {
         Self {
-            size: spec.particles.max(4),
+            size: spec.size.max(4),
             dim: 0,
             pop: Vec::new(),
             cost: Vec::new(),

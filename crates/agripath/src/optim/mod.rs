@@ -17,12 +17,71 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use cgpso::Cgpso;
-pub use de::{De, DE_CR, DE_F};
-pub use pso::Pso;
-pub use spso::{Spso, SPSO_C, SPSO_VELOCITY_LIMIT, SPSO_W0, SPSO_W_DAMP};
+pub use cgpso::{Cgpso, CgpsoParams, MutationMode};
+pub use de::{De, DeParams, DE_CR, DE_F};
+pub use pso::{Pso, PsoParams};
+pub use spso::{Spso, SpsoParams, SPSO_C, SPSO_VELOCITY_LIMIT, SPSO_W0, SPSO_W_DAMP};
 
-use crate::scenario::{Algorithm, PlannerSpec};
+use serde::Deserialize;
+
+/// Which optimizer runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Algorithm {
+    /// Standard PSO (eq. 10-12).
+    Pso,
+    /// Cauchy-Gaussian PSO (eq. 13-17).
+    Cgpso,
+    /// Spherical-vector PSO (Phung and Ha 2021): PSO on nodes encoded as spherical vectors.
+    Spso,
+    /// Differential evolution, DE/rand/1/bin.
+    De,
+}
+
+impl Algorithm {
+    /// Every algorithm, in a stable order.
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::Pso,
+        Algorithm::Cgpso,
+        Algorithm::Spso,
+        Algorithm::De,
+    ];
+
+    /// The name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Pso => "pso",
+            Algorithm::Cgpso => "cgpso",
+            Algorithm::Spso => "spso",
+            Algorithm::De => "de",
+        }
+    }
+
+    /// Parses a name as written by [`Algorithm::name`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|a| a.name() == name)
+    }
+}
+
+impl std::fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The parameters of every optimizer, each owned by its optimizer's module; [`build`] picks
+/// the one an algorithm needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// PSO's.
+    pub pso: PsoParams,
+    /// CGPSO's.
+    pub cgpso: CgpsoParams,
+    /// SPSO's.
+    pub spso: SpsoParams,
+    /// DE's.
+    pub de: DeParams,
+}
 
 /// The random number generator of every run.
 pub type Rng = rand_chacha::ChaCha8Rng;
@@ -170,13 +229,13 @@ pub fn iterations_for_budget(algorithm: Algorithm, particles: usize, budget: u64
     (budget.saturating_sub(init) / per.max(1)) as usize
 }
 
-/// Builds the optimizer named by `algorithm` with the given settings.
-pub fn build(algorithm: Algorithm, spec: &PlannerSpec) -> Box<dyn Optimizer + Send> {
+/// Builds the optimizer named by `algorithm` with its parameters from `settings`.
+pub fn build(algorithm: Algorithm, settings: &Settings) -> Box<dyn Optimizer + Send> {
     match algorithm {
-        Algorithm::Pso => Box::new(Pso::new(spec)),
-        Algorithm::Cgpso => Box::new(Cgpso::new(spec)),
-        Algorithm::Spso => Box::new(Spso::new(spec)),
-        Algorithm::De => Box::new(De::new(spec)),
+        Algorithm::Pso => Box::new(Pso::new(settings.pso)),
+        Algorithm::Cgpso => Box::new(Cgpso::new(settings.cgpso)),
+        Algorithm::Spso => Box::new(Spso::new(settings.spso)),
+        Algorithm::De => Box::new(De::new(settings.de)),
     }
 }
 
@@ -236,19 +295,6 @@ pub struct RunLimits {
     pub convergence_tol: f64,
     /// Optional wall-clock limit, seconds: no iteration starts after it.
     pub time_limit_s: Option<f64>,
-}
-
-impl RunLimits {
-    /// `iterations` iterations under the settings' tolerance and time limit, with an
-    /// optional evaluation budget.
-    pub fn from_spec(spec: &PlannerSpec, iterations: usize, max_evaluations: Option<u64>) -> Self {
-        Self {
-            iterations,
-            max_evaluations,
-            convergence_tol: spec.convergence_tol,
-            time_limit_s: spec.time_limit_s,
-        }
-    }
 }
 
 /// The outcome of one run.
@@ -508,6 +554,7 @@ impl Swarm {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::PlannerSpec;
 
     /// A shifted sphere: minimum 0 at (0.3, -0.2, 0.7, ...).
     struct Sphere {
@@ -537,7 +584,7 @@ mod tests {
         let obj = sphere(6);
         let spec = PlannerSpec::default();
         for alg in Algorithm::ALL {
-            let mut opt = build(alg, &spec);
+            let mut opt = build(alg, &spec.optimizer_settings());
             let limits = RunLimits {
                 iterations: 200,
                 max_evaluations: None,
@@ -558,7 +605,7 @@ mod tests {
             particles: 10,
             ..PlannerSpec::default()
         };
-        let mut opt = build(Algorithm::Pso, &spec);
+        let mut opt = build(Algorithm::Pso, &spec.optimizer_settings());
         let limits = RunLimits {
             iterations: 50,
             max_evaluations: Some(105),
@@ -593,7 +640,7 @@ mod tests {
     fn non_finite_costs_never_win() {
         let obj = Poisoned(sphere(4));
         for alg in Algorithm::ALL {
-            let mut opt = build(alg, &PlannerSpec::default());
+            let mut opt = build(alg, &PlannerSpec::default().optimizer_settings());
             let limits = RunLimits {
                 iterations: 30,
                 max_evaluations: None,
@@ -631,7 +678,7 @@ mod tests {
             particles: 10,
             ..PlannerSpec::default()
         };
-        let mut opt = build(Algorithm::Pso, &spec);
+        let mut opt = build(Algorithm::Pso, &spec.optimizer_settings());
         let limits = RunLimits {
             iterations: 100_000,
             max_evaluations: None,
@@ -648,7 +695,10 @@ mod tests {
     #[test]
     fn zero_iterations_return_the_initial_best() {
         let obj = sphere(3);
-        let mut opt = build(Algorithm::Cgpso, &PlannerSpec::default());
+        let mut opt = build(
+            Algorithm::Cgpso,
+            &PlannerSpec::default().optimizer_settings(),
+        );
         let limits = RunLimits {
             iterations: 0,
             max_evaluations: None,
@@ -678,11 +728,24 @@ mod tests {
         let far = vec![9.0; 6];
         let initial = [vec![1.0; 4], far, good.clone()];
         for alg in Algorithm::ALL {
-            let cold = run(build(alg, &spec).as_mut(), &obj, limits, 5, &mut ());
-            let none = run_seeded(build(alg, &spec).as_mut(), &obj, limits, 5, &[], &mut ());
+            let cold = run(
+                build(alg, &spec.optimizer_settings()).as_mut(),
+                &obj,
+                limits,
+                5,
+                &mut (),
+            );
+            let none = run_seeded(
+                build(alg, &spec.optimizer_settings()).as_mut(),
+                &obj,
+                limits,
+                5,
+                &[],
+                &mut (),
+            );
             assert_eq!(cold.best_x, none.best_x, "{}", alg.name());
             let warm = run_seeded(
-                build(alg, &spec).as_mut(),
+                build(alg, &spec.optimizer_settings()).as_mut(),
                 &obj,
                 limits,
                 5,

@@ -1,7 +1,23 @@
 //! Standard PSO, paper eq. 10-12.
 
 use super::{Evaluator, Optimizer, Rng, Swarm};
-use crate::scenario::PlannerSpec;
+
+/// PSO's parameters (Table 1 of the paper gives the defaults, `PlannerSpec` the keys).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PsoParams {
+    /// Swarm size m.
+    pub particles: usize,
+    /// Largest inertia weight.
+    pub w_max: f64,
+    /// Smallest inertia weight.
+    pub w_min: f64,
+    /// Cognitive weight c1.
+    pub c1: f64,
+    /// Social weight c2.
+    pub c2: f64,
+    /// Velocity limit as a fraction of each variable's range.
+    pub velocity_limit: f64,
+}
 
 /// Global-best PSO with inertia decreasing linearly from `w_max` to `w_min` (eq. 12),
 /// velocity clamping and positions kept in the box.
@@ -18,7 +34,7 @@ pub struct Pso {
 
 impl Pso {
     /// A PSO with the swarm size, weights and velocity limit of `spec`.
-    pub fn new(spec: &PlannerSpec) -> Self {
+    pub fn new(spec: PsoParams) -> Self {
         Self {
             particles: spec.particles,
             w_max: spec.w_max,

@@ -7,7 +7,6 @@
 //! optimizer; the optimizer itself is a global-best PSO with the reference code's settings.
 
 use super::{Evaluator, Optimizer, Rng, Swarm};
-use crate::scenario::PlannerSpec;
 
 /// Initial inertia of the reference code.
 pub const SPSO_W0: f64 = 1.0;
@@ -17,6 +16,13 @@ pub const SPSO_W_DAMP: f64 = 0.98;
 pub const SPSO_C: f64 = 1.5;
 /// Velocity limit as a fraction of each variable's range.
 pub const SPSO_VELOCITY_LIMIT: f64 = 0.5;
+
+/// SPSO's parameters: only the swarm size; the rest are the SPSO code's constants above.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpsoParams {
+    /// Swarm size.
+    pub particles: usize,
+}
 
 /// Global-best PSO with inertia `1.0 x 0.98^k`, `c1 = c2 = 1.5` and velocity limit 0.5 of
 /// the range, the settings of the SPSO reference code; swarm size from `spec.particles`.
@@ -28,7 +34,7 @@ pub struct Spso {
 
 impl Spso {
     /// An SPSO optimizer with `spec.particles` particles.
-    pub fn new(spec: &PlannerSpec) -> Self {
+    pub fn new(spec: SpsoParams) -> Self {
         Self {
             particles: spec.particles,
             swarm: Swarm::default(),
