@@ -14,7 +14,10 @@
 //! - J3, height: over the free nodes, `|h - (z_min + z_max) / 2|`, infinite if `h < 0`;
 //! - J4, smoothness: at each interior node, the horizontal turn angle in degrees if it
 //!   exceeds 45, plus the change of climb angle in degrees (absolute heights over pixels) if
-//!   it exceeds 45.
+//!   it exceeds 45. Where a segment's horizontal projection has zero length (a repeated
+//!   node), the turn and the climb angle use the nearest non-zero projection before it (for
+//!   the incoming segment) or after it (for the outgoing one), as `MyCost.m` does, so a
+//!   repeated node cannot hide a turn.
 //!
 //! The reference's infinities become [`INFEASIBLE`], a finite constant, so that optimizers
 //! can compare costs; every infeasible path costs the same, as every infinite one does there.
@@ -213,11 +216,29 @@ impl Spso2021Model {
                 (p[2] - mid).abs()
             };
         }
+        // J4 as `MyCost.m` computes it: at each interior node the horizontal projections of
+        // the segments before and after it, where one has zero length (a repeated node),
+        // are replaced by the nearest non-zero one before (respectively after) it; the climb
+        // angles divide each segment's own height change by that projection's length.
+        let horizontal = |j: usize| [abs[j + 1][0] - abs[j][0], abs[j + 1][1] - abs[j][1]];
+        let nonzero = |v: [f64; 2]| v[0] != 0.0 || v[1] != 0.0;
+        let last = abs.len().saturating_sub(2);
         let mut j4 = 0.0;
-        for w in abs.windows(3) {
-            let (a, b, c) = (w[0], w[1], w[2]);
-            let u = [b[0] - a[0], b[1] - a[1]];
-            let v = [c[0] - b[0], c[1] - b[1]];
+        for i in 0..abs.len().saturating_sub(2) {
+            let mut u = horizontal(i);
+            for j in (0..=i).rev() {
+                u = horizontal(j);
+                if nonzero(u) {
+                    break;
+                }
+            }
+            let mut v = horizontal(i + 1);
+            for j in i + 1..=last {
+                v = horizontal(j);
+                if nonzero(v) {
+                    break;
+                }
+            }
             let turn = (u[0] * v[1] - u[1] * v[0])
                 .abs()
                 .atan2(u[0] * v[0] + u[1] * v[1])
@@ -225,12 +246,10 @@ impl Spso2021Model {
             if turn > 45.0 {
                 j4 += turn;
             }
-            let climb = |p: Point, q: Point| {
-                (q[2] - p[2])
-                    .atan2(((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt())
-                    .to_degrees()
-            };
-            let change = (climb(b, c) - climb(a, b)).abs();
+            let norm = |w: [f64; 2]| (w[0] * w[0] + w[1] * w[1]).sqrt();
+            let climb1 = (abs[i + 1][2] - abs[i][2]).atan2(norm(u)).to_degrees();
+            let climb2 = (abs[i + 2][2] - abs[i + 1][2]).atan2(norm(v)).to_degrees();
+            let change = (climb2 - climb1).abs();
             if change > 45.0 {
                 j4 += change;
             }

@@ -81,3 +81,61 @@ fn sharp_turns_and_collisions() {
     let n = p.nodes(&[-5.0, 99.0, 250.0]);
     assert_eq!(n[1], [1.0, 8.0, 200.0]);
 }
+
+/// A flat DEM (all heights 0), 10 columns x 8 rows.
+fn flat() -> DemGrid {
+    DemGrid {
+        heights: vec![0.0; 80],
+        ..dem()
+    }
+}
+
+/// Two free nodes on the flat DEM between `start` and `goal`.
+fn two_nodes(start: [f64; 3], goal: [f64; 3]) -> Spso2021Model {
+    Spso2021Model::new(
+        &flat(),
+        start,
+        goal,
+        vec![],
+        [100.0, 200.0],
+        2,
+        Encoding::Cartesian,
+    )
+}
+
+#[test]
+fn a_repeated_node_does_not_hide_a_turn() {
+    // Start (1, 1), nodes (5, 1) twice, goal (5, 5), all 150 m up: a right-angle turn at
+    // (5, 1). `MyCost.m` measures it at both copies of the node against the nearest
+    // non-zero segment before and after: 90 + 90 degrees. Scoring the zero-length segment
+    // as a turn of 0 would report none.
+    let p = two_nodes([1.0, 1.0, 150.0], [5.0, 5.0, 150.0]);
+    let nodes = p.nodes(&[5.0, 1.0, 150.0, 5.0, 1.0, 150.0]);
+    let t = p.terms(&nodes);
+    assert!((t.j4 - 180.0).abs() < 1e-9, "{}", t.j4);
+}
+
+#[test]
+fn a_repeated_node_climbs_over_the_neighbouring_segment() {
+    // Start (1, 1), nodes (5, 1) at 150 m and again at 190 m, goal (9, 1) at 150 m: no turn.
+    // At the first copy the climb 0 -> 40 m is measured over the next non-zero projection,
+    // 4 px: atan(40 / 4) = 84.29 degrees of change. At the second, 84.29 up then 84.29 down
+    // over 4 px each: 168.58. J4 = 3 atan(10) in degrees = 252.86 (not 90 + 174.29, the
+    // vertical climb over a zero projection).
+    let p = two_nodes([1.0, 1.0, 150.0], [9.0, 1.0, 150.0]);
+    let nodes = p.nodes(&[5.0, 1.0, 150.0, 5.0, 1.0, 190.0]);
+    let t = p.terms(&nodes);
+    let want = 3.0 * 10.0f64.atan().to_degrees();
+    assert!((t.j4 - want).abs() < 1e-9, "{} vs {want}", t.j4);
+}
+
+#[test]
+fn nodes_on_the_start_stay_finite() {
+    // Every projection before the first node is empty: the reference then keeps the empty
+    // one (turn atan2(0, 0) = 0), and nothing is NaN.
+    let p = two_nodes([1.0, 1.0, 150.0], [9.0, 1.0, 150.0]);
+    let nodes = p.nodes(&[1.0, 1.0, 150.0, 1.0, 1.0, 150.0]);
+    let t = p.terms(&nodes);
+    assert_eq!(t.j4, 0.0);
+    assert!(p.cost(&[1.0, 1.0, 150.0, 1.0, 1.0, 150.0]).is_finite());
+}

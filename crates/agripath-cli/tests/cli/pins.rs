@@ -127,7 +127,7 @@ fn comparisons_are_pinned() {
         (
             "spso-christmas",
             &["--particles", "20", "--budget", "620", "--runs", "3"],
-            "256327f5d914650d",
+            "9c86de00b5bab952",
         ),
         (
             "inspection",
