@@ -7,7 +7,7 @@ use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use agripath::{Algorithm, Planner, Scenario, ScenarioSource};
+use agripath::{Algorithm, Loaded, Planner};
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -89,7 +89,7 @@ fn read_jobs(path: &Path) -> Result<Vec<Ready>> {
         if !seen.insert(job.id.clone()) {
             bail!("{at}: job id `{}` appears twice", job.id);
         }
-        let (scenario, mut source): (Scenario, ScenarioSource) = match &job.scenario {
+        let scenario: Loaded = match &job.scenario {
             serde_json::Value::String(name) => {
                 let p = base.map_or_else(|| PathBuf::from(name), |b| b.join(name));
                 let arg = if p.exists() {
@@ -103,16 +103,19 @@ fn read_jobs(path: &Path) -> Result<Vec<Ready>> {
             serde_json::Value::Object(_) => {
                 let toml =
                     toml_of(&job.scenario).with_context(|| format!("{at}: key `scenario`"))?;
-                let scenario =
+                let mut scenario =
                     agripath_scenario::parse_in(&toml, &format!("{at} (inline scenario)"), base)
                         .with_context(|| format!("{at}: key `scenario`"))?;
-                (scenario, agripath_scenario::inline_source(&toml, &at))
+                scenario.source = Some(agripath_scenario::inline_source(&toml, &at));
+                scenario
             }
             _ => bail!("{at}: key `scenario`: a name, a path or an inline scenario object"),
         };
         let mut scenario = agripath_scenario::apply_overrides(&scenario, &job.set)
             .with_context(|| format!("{at}: key `set`"))?;
-        source.overrides = job.set.clone();
+        if let Some(source) = &mut scenario.source {
+            source.overrides = job.set.clone();
+        }
         let algorithm = match &job.algorithm {
             Some(a) => Algorithm::from_name(a)
                 .with_context(|| format!("{at}: key `algorithm`: unknown algorithm `{a}`"))?,
@@ -121,9 +124,7 @@ fn read_jobs(path: &Path) -> Result<Vec<Ready>> {
         let seed = job.seed.unwrap_or(scenario.planner.seed);
         scenario.planner.algorithm = algorithm;
         scenario.planner.seed = seed;
-        let planner = Planner::new(scenario)
-            .map_err(|e| anyhow::anyhow!("{at}: {e}"))?
-            .with_source(source);
+        let planner = Planner::new(scenario).map_err(|e| anyhow::anyhow!("{at}: {e}"))?;
         jobs.push(Ready {
             id: job.id,
             planner,

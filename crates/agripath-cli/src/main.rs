@@ -238,7 +238,7 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
     Ok(())
 }
 
-fn load(arg: &str) -> Result<Scenario> {
+fn load(arg: &str) -> Result<agripath::Loaded> {
     Ok(agripath_scenario::resolve(arg)?)
 }
 
@@ -259,7 +259,8 @@ fn planner_from(
     edit: impl FnOnce(&mut Scenario) -> Result<()>,
 ) -> Result<Planner> {
     let name = args.scenario.as_deref().unwrap_or("paper");
-    let (loaded, mut source) = agripath_scenario::resolve_sourced(name)?;
+    let loaded = agripath_scenario::resolve_sourced(name)?;
+    let mut source = loaded.source.clone().context("no scenario source")?;
     let mut scenario = agripath_scenario::apply_overrides(&loaded, &args.set)?;
     let mut recorded = args.set.clone();
     let p = &mut scenario.planner;
@@ -542,7 +543,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
         ScenarioCommand::List => {
             for name in agripath_scenario::builtin_names() {
                 let desc = agripath_scenario::builtin(name)
-                    .and_then(|s| s.description)
+                    .and_then(|s| s.scenario.description)
                     .unwrap_or_default();
                 println!("{name:<16} {desc}");
             }
@@ -553,7 +554,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
             out: None,
         } => {
             let s = load(&name)?;
-            println!("{}", serde_json::to_string_pretty(&s)?);
+            println!("{}", serde_json::to_string_pretty(&s.scenario)?);
         }
         ScenarioCommand::Show { name, out, format } => {
             let (Some(text), Some(files)) = (

@@ -300,7 +300,7 @@ pub fn check(planner: &Planner) -> String {
         world.field.error_bound()
     );
     if let Some(d) = &sc.terrain.dem {
-        if let Some(g) = &d.grid {
+        if let Some(g) = &sc.data.dem {
             let (lo, hi) = g
                 .heights
                 .iter()
@@ -336,7 +336,7 @@ pub fn check(planner: &Planner) -> String {
         world.cylinders.len()
     );
     if let Some(o) = &sc.obstacles {
-        if let Some(g) = &o.grid {
+        if let Some(g) = &sc.data.obstacles {
             let r = g.report();
             let _ = writeln!(
                 s,

@@ -142,7 +142,7 @@ pub fn page(planner: &Planner, shown: &[Shown]) -> Result<String> {
                 c.top_m.map_or("none".to_string(), |t| format!("{t:.0} m"))),
         }));
     }
-    if let Some(g) = sc.obstacles.as_ref().and_then(|o| o.grid.as_ref()) {
+    if let Some(g) = &sc.data.obstacles {
         let occ = g.occupied_centres();
         if !occ.is_empty() {
             let r = g.report();

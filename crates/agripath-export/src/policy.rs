@@ -223,7 +223,7 @@ fn render_one(
     let sample_ground: Vec<f64> = path.iter().map(ground).collect();
     // Keep-out zones: the scenario's cylinders and the scanned obstacles' clusters.
     let mut keep_out = sc.threats.cylinders.clone();
-    if let Some(g) = sc.obstacles.as_ref().and_then(|o| o.grid.as_ref()) {
+    if let Some(g) = &sc.data.obstacles {
         keep_out.extend(
             g.report()
                 .clusters

@@ -18,7 +18,7 @@ use std::fmt;
 use std::ops::Range;
 use std::path::Path;
 
-use agripath::{Scenario, ScenarioSource, SourceKind};
+use agripath::{Data, Loaded, Scenario, ScenarioSource, SourceKind};
 use sha2::{Digest, Sha256};
 
 mod scan;
@@ -139,14 +139,14 @@ pub fn builtin_files(name: &str) -> Option<&'static [(&'static str, &'static [u8
 }
 
 /// A built-in scenario by name (its elevation model, if any, is embedded in the program).
-pub fn builtin(name: &str) -> Option<Scenario> {
+pub fn builtin(name: &str) -> Option<Loaded> {
     let b = BUILTINS.iter().find(|b| b.name == name)?;
     let files = Files::Embedded(b.files);
     parse_source(b.text, &format!("<built-in {name}>"), &files).ok()
 }
 
-/// Reads and validates a scenario file.
-pub fn load(path: &Path) -> Result<Scenario, LoadError> {
+/// Reads and validates a scenario file and the files it names.
+pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
         path: path.display().to_string(),
         source,
@@ -155,7 +155,7 @@ pub fn load(path: &Path) -> Result<Scenario, LoadError> {
 }
 
 /// A scenario file path if one exists there, else a built-in scenario of that name.
-pub fn resolve(arg: &str) -> Result<Scenario, LoadError> {
+pub fn resolve(arg: &str) -> Result<Loaded, LoadError> {
     let path = Path::new(arg);
     if path.exists() {
         return load(path);
@@ -165,10 +165,10 @@ pub fn resolve(arg: &str) -> Result<Scenario, LoadError> {
 
 /// [`resolve`], with where the scenario came from: the file's absolute path or the
 /// built-in's name, and the digest of its content ([`source_of`]).
-pub fn resolve_sourced(arg: &str) -> Result<(Scenario, ScenarioSource), LoadError> {
-    let scenario = resolve(arg)?;
-    let source = source_of(arg)?;
-    Ok((scenario, source))
+pub fn resolve_sourced(arg: &str) -> Result<Loaded, LoadError> {
+    let mut loaded = resolve(arg)?;
+    loaded.source = Some(source_of(arg)?);
+    Ok(loaded)
 }
 
 /// Where `arg` (a scenario file, else a built-in name) comes from, with the SHA-256 of its
@@ -266,9 +266,12 @@ pub fn to_toml(scenario: &Scenario) -> Result<String, toml::ser::Error> {
 }
 
 /// Applies `KEY=VALUE` overrides (`planner.c1=2.0`, `uav.min_agl_m=60`,
-/// `planner.mutation="multiplicative"`) to a scenario and validates the result. `VALUE` is a
-/// TOML value; a bare word that is not one is taken as a string. Errors name the override.
-pub fn apply_overrides(scenario: &Scenario, overrides: &[String]) -> Result<Scenario, LoadError> {
+/// `planner.mutation="multiplicative"`, `terrain.dem.path="other.tif"`) to a scenario's
+/// document and validates the result. `VALUE` is a TOML value; a bare word that is not one
+/// is taken as a string. Errors name the override. The data of files whose keys did not
+/// change is carried over; a DEM or scan whose keys changed is read again (relative to the
+/// scenario file's folder, or from the program for a built-in's own files).
+pub fn apply_overrides(scenario: &Loaded, overrides: &[String]) -> Result<Loaded, LoadError> {
     if overrides.is_empty() {
         return Ok(scenario.clone());
     }
@@ -281,7 +284,7 @@ pub fn apply_overrides(scenario: &Scenario, overrides: &[String]) -> Result<Scen
             message,
         }],
     };
-    let text = to_toml(scenario).map_err(|e| fail(0, None, e.to_string()))?;
+    let text = to_toml(&scenario.scenario).map_err(|e| fail(0, None, e.to_string()))?;
     let mut doc: toml_edit::DocumentMut = text
         .parse()
         .map_err(|e: toml_edit::TomlError| fail(0, None, e.to_string()))?;
@@ -318,7 +321,25 @@ pub fn apply_overrides(scenario: &Scenario, overrides: &[String]) -> Result<Scen
         table.insert(parts[parts.len() - 1], toml_edit::value(value));
     }
     let text = doc.to_string();
-    parse_source(&text, "--set", &Files::Carried(scenario)).map_err(|e| match e {
+    let base = match &scenario.source {
+        Some(src) if src.kind == SourceKind::File => {
+            Path::new(&src.location).parent().map(Path::to_path_buf)
+        }
+        _ => None,
+    };
+    let embedded = match &scenario.source {
+        Some(src) if src.kind == SourceKind::Builtin => BUILTINS
+            .iter()
+            .find(|b| b.name == src.location)
+            .map_or(&[][..], |b| b.files),
+        _ => &[],
+    };
+    let files = Files::Carried {
+        old: scenario,
+        base: base.as_deref(),
+        embedded,
+    };
+    let mut loaded = parse_source(&text, "--set", &files).map_err(|e| match e {
         LoadError::Invalid { diagnostics, .. } => LoadError::Invalid {
             source_name: "--set".into(),
             diagnostics: diagnostics
@@ -331,17 +352,19 @@ pub fn apply_overrides(scenario: &Scenario, overrides: &[String]) -> Result<Scen
                 .collect(),
         },
         other => other,
-    })
+    })?;
+    loaded.source = scenario.source.clone();
+    Ok(loaded)
 }
 
 /// Parses and validates scenario TOML; `source_name` names it in errors. Files it names
 /// (an elevation model) are read relative to the current directory.
-pub fn parse(text: &str, source_name: &str) -> Result<Scenario, LoadError> {
+pub fn parse(text: &str, source_name: &str) -> Result<Loaded, LoadError> {
     parse_in(text, source_name, None)
 }
 
 /// [`parse`], reading the files the scenario names relative to `base`.
-pub fn parse_in(text: &str, source_name: &str, base: Option<&Path>) -> Result<Scenario, LoadError> {
+pub fn parse_in(text: &str, source_name: &str, base: Option<&Path>) -> Result<Loaded, LoadError> {
     parse_source(text, source_name, &Files::Disk(base))
 }
 
@@ -351,29 +374,47 @@ enum Files<'a> {
     Disk(Option<&'a Path>),
     /// Embedded in the program, by the names the scenario uses.
     Embedded(&'static [(&'static str, &'static [u8])]),
-    /// Already read for this scenario: its attachments are carried over (overrides).
-    Carried(&'a Scenario),
+    /// Already read for this scenario: the data of unchanged keys is carried over, the rest
+    /// read relative to `base` (or from `embedded`, a built-in's files).
+    Carried {
+        /// The scenario before the edit.
+        old: &'a Loaded,
+        /// Its folder.
+        base: Option<&'a Path>,
+        /// Its built-in files, by name.
+        embedded: &'static [(&'static str, &'static [u8])],
+    },
 }
 
 impl Files<'_> {
     /// The bytes of `name`, if embedded.
     fn embedded(&self, name: &str) -> Option<&'static [u8]> {
-        match self {
-            Files::Embedded(list) => list.iter().find(|(n, _)| *n == name).map(|(_, b)| *b),
-            _ => None,
-        }
+        let list = match self {
+            Files::Embedded(list) => list,
+            Files::Carried { embedded, .. } => embedded,
+            Files::Disk(_) => return None,
+        };
+        list.iter().find(|(n, _)| *n == name).map(|(_, b)| *b)
     }
 
     fn path(&self, name: &str) -> std::path::PathBuf {
         match self {
-            Files::Disk(Some(b)) => b.join(name),
+            Files::Disk(Some(b)) | Files::Carried { base: Some(b), .. } => b.join(name),
             _ => Path::new(name).to_path_buf(),
+        }
+    }
+
+    /// The scenario before an edit, whose data may be carried over.
+    fn old(&self) -> Option<&Loaded> {
+        match self {
+            Files::Carried { old, .. } => Some(old),
+            _ => None,
         }
     }
 }
 
 /// Parses and validates, attaching the files the scenario names.
-fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scenario, LoadError> {
+fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Loaded, LoadError> {
     let invalid = |diagnostics| LoadError::Invalid {
         source_name: source_name.to_string(),
         diagnostics,
@@ -424,56 +465,38 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scen
             message,
         }])
     };
+    let mut data = Data::default();
     if let Some(dem) = &mut scenario.terrain.dem {
-        if let Files::Carried(old) = files {
-            let before = old.terrain.dem.as_ref();
-            let same = before.is_some_and(|b| {
-                let mut b = b.clone();
-                b.grid = None;
-                b == agripath::DemSpec {
-                    grid: None,
-                    ..dem.clone()
+        // The same keys as before an edit: the same grid, not read again.
+        let carried = files
+            .old()
+            .filter(|old| old.terrain.dem.as_ref() == Some(&*dem))
+            .and_then(|old| old.data.dem.clone());
+        match carried {
+            Some(grid) => data.dem = Some(grid),
+            None => {
+                let file = files.path(&dem.path);
+                let geo = scenario.geo.clone();
+                let space = scenario.space;
+                let bytes = files.embedded(&dem.path);
+                match load_dem(dem, &file, bytes, geo, space) {
+                    Ok(grid) => data.dem = Some(std::sync::Arc::new(grid)),
+                    Err(message) => return Err(at("terrain.dem.path", message)),
                 }
-            });
-            if !same {
-                return Err(at(
-                    "terrain.dem",
-                    "the elevation model cannot be changed with --set; edit the scenario file"
-                        .into(),
-                ));
-            }
-            dem.grid = before.and_then(|b| b.grid.clone());
-        } else {
-            let file = files.path(&dem.path);
-            let geo = scenario.geo.clone();
-            let space = scenario.space;
-            let bytes = files.embedded(&dem.path);
-            if let Err(message) = load_dem(dem, &file, bytes, geo, space) {
-                return Err(at("terrain.dem.path", message));
             }
         }
     }
     // Ground returns are told from obstacles by the terrain model (analytic and DEM).
-    let terrain = scenario.terrain_model();
-    if let Some(obstacles) = &mut scenario.obstacles {
-        let carried = match files {
-            Files::Carried(old) => old
-                .obstacles
-                .as_ref()
-                .filter(|o| o.scans == obstacles.scans)
-                .and_then(|o| o.detections.clone()),
-            _ => None,
-        };
+    let terrain = data.terrain_model(&scenario);
+    if let Some(obstacles) = &scenario.obstacles {
+        // The same scans as before an edit: the same detections, not read again.
+        let carried = files
+            .old()
+            .filter(|old| old.obstacles.as_ref().map(|o| &o.scans) == Some(&obstacles.scans))
+            .and_then(|old| old.data.detections.clone());
         let detections = match carried {
             Some(d) => d,
             None => {
-                if matches!(files, Files::Carried(_)) {
-                    return Err(at(
-                        "obstacles.scans",
-                        "the scan files cannot be changed with --set; edit the scenario file"
-                            .into(),
-                    ));
-                }
                 let mut all = Vec::new();
                 for (i, sc) in obstacles.scans.iter().enumerate() {
                     let key = format!("obstacles.scans[{i}].path");
@@ -509,11 +532,16 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scen
                 [sp.x[1], sp.y[1], sp.z[1]],
                 &|x, y| terrain.height(x, y),
             );
-            obstacles.grid = Some(std::sync::Arc::new(grid));
+            data.obstacles = Some(std::sync::Arc::new(grid));
         }
-        obstacles.detections = Some(detections);
+        data.detections = Some(detections);
     }
-    scenario.validate().map_err(|inv| {
+    let loaded = Loaded {
+        scenario,
+        data,
+        source: None,
+    };
+    loaded.validate().map_err(|inv| {
         invalid(
             inv.errors
                 .into_iter()
@@ -531,18 +559,18 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Scen
                 .collect(),
         )
     })?;
-    Ok(scenario)
+    Ok(loaded)
 }
 
 /// Reads the DEM a scenario names (GeoTIFF, ESRI ASCII grid or SRTM tile, by extension),
-/// places it in the local frame, fills voids as asked, and attaches it.
+/// places it in the local frame and fills voids as asked.
 fn load_dem(
     dem: &mut agripath::DemSpec,
     file: &Path,
     bytes: Option<&[u8]>,
     geo: Option<agripath::geo::GeoSpec>,
     space: agripath::Space,
-) -> Result<(), String> {
+) -> Result<agripath::world::DemGrid, String> {
     let ext = file
         .extension()
         .and_then(|e| e.to_str())
@@ -600,8 +628,7 @@ fn load_dem(
     if dem.fill == agripath::VoidFill::Highest {
         grid.fill_voids_with_highest();
     }
-    dem.grid = Some(std::sync::Arc::new(grid));
-    Ok(())
+    Ok(grid)
 }
 
 /// A key of the document: its path, the span of the key and the span of key plus value.

@@ -210,7 +210,7 @@ proptest! {
 fn the_built_in_scans_ground_clutter_is_dropped_as_ground() {
     let sc = agripath_scenario::builtin("inspection").expect("built-in");
     let o = sc.obstacles.as_ref().expect("obstacles");
-    let r = o.grid.as_ref().expect("a grid").report().clone();
+    let r = sc.data.obstacles.as_ref().expect("a grid").report().clone();
     // The 1,600 clutter returns lie 0.5 m below to 1.5 m above the ground; 2 m filter.
     assert!(r.rejected_ground >= 1600, "{r:?}");
     assert_eq!(
@@ -227,7 +227,7 @@ fn the_built_in_scans_ground_clutter_is_dropped_as_ground() {
         ..o.settings()
     };
     let raw = VoxelGrid::build_above(
-        o.detections.as_ref().expect("detections"),
+        sc.data.detections.as_ref().expect("detections"),
         off,
         [sp.x[0], sp.y[0], sp.z[0]],
         [sp.x[1], sp.y[1], sp.z[1]],

@@ -180,12 +180,13 @@ fn with_detections(n: usize) -> (Planner, Vec<f64>) {
             }
         })
         .collect();
-    let o = s.obstacles.as_mut().expect("obstacles");
     let sp = s.space;
+    let o = s.scenario.obstacles.as_mut().expect("obstacles");
     o.min_hits = 1;
-    o.grid = Some(std::sync::Arc::new(agripath::world::VoxelGrid::build(
+    let settings = o.settings();
+    s.data.obstacles = Some(std::sync::Arc::new(agripath::world::VoxelGrid::build(
         &detections,
-        o.settings(),
+        settings,
         [sp.x[0], sp.y[0], sp.z[0]],
         [sp.x[1], sp.y[1], sp.z[1]],
     )));

@@ -12,7 +12,7 @@ use crate::mission::MissionPlan;
 use crate::optim::{self, Objective, Observer, RunResult, Termination};
 use crate::path::Point;
 use crate::problem::{Encoding, Problem};
-use crate::scenario::{Algorithm, CostKind, Scenario};
+use crate::scenario::{Algorithm, CostKind, Loaded, Scenario};
 use crate::spso2021::Spso2021Model;
 
 /// Where a scenario came from, recorded in every plan so that the plan alone is enough to
@@ -144,9 +144,8 @@ impl Outcome {
 /// shared by every run (the planner is `Sync`: runs may go on in parallel).
 #[derive(Debug, Clone)]
 pub struct Planner {
-    scenario: Scenario,
+    scenario: Loaded,
     model: Model,
-    source: Option<ScenarioSource>,
 }
 
 /// The cost model a scenario is planned under, in both encodings.
@@ -375,9 +374,11 @@ pub fn encoding_of(algorithm: Algorithm) -> Encoding {
 }
 
 impl Planner {
-    /// Validates the scenario and builds its cost model: agripath's flight model, or the
-    /// `spso2021` comparison model when `cost.model` says so.
-    pub fn new(scenario: Scenario) -> Result<Self, InvalidScenario> {
+    /// Validates the scenario (a document alone, or one loaded with its files' data) and
+    /// builds its cost model: agripath's flight model, or the `spso2021` comparison model
+    /// when `cost.model` says so.
+    pub fn new(scenario: impl Into<Loaded>) -> Result<Self, InvalidScenario> {
+        let scenario: Loaded = scenario.into();
         let model = match scenario.cost.model {
             CostKind::Agripath => {
                 let cartesian = Problem::new(&scenario)?;
@@ -396,22 +397,18 @@ impl Planner {
                 }
             }
         };
-        Ok(Self {
-            scenario,
-            model,
-            source: None,
-        })
+        Ok(Self { scenario, model })
     }
 
     /// The same planner, recording in its plans where the scenario came from.
     pub fn with_source(mut self, source: ScenarioSource) -> Self {
-        self.source = Some(source);
+        self.scenario.source = Some(source);
         self
     }
 
     /// Where the scenario came from, if the loader said.
     pub fn source(&self) -> Option<&ScenarioSource> {
-        self.source.as_ref()
+        self.scenario.source.as_ref()
     }
 
     /// A planner for one leg of a mission: the same world and settings between `start` and
@@ -422,6 +419,7 @@ impl Planner {
             return self.clone();
         };
         let mut scenario = self.scenario.clone();
+        scenario.source = None;
         scenario.start.position = start;
         scenario.goal.position = goal;
         scenario.uav.max_path_m = max_path_m;
@@ -434,12 +432,11 @@ impl Planner {
                 cartesian: Box::new(cartesian),
                 spherical: Box::new(spherical),
             },
-            source: None,
         }
     }
 
-    /// The scenario planned for.
-    pub fn scenario(&self) -> &Scenario {
+    /// The scenario planned for, with its files' data.
+    pub fn scenario(&self) -> &Loaded {
         &self.scenario
     }
 
@@ -563,7 +560,7 @@ impl Planner {
         let summary = RunSummary::of(&run, &self.scenario);
         Plan::assemble(
             &self.scenario,
-            self.source.clone(),
+            self.scenario.source.clone(),
             job,
             measured,
             summary,

@@ -12,9 +12,9 @@ use crate::cost::{Breakdown, CostModel, PathStats, RawTerms, Scratch, Violation,
 use crate::error::InvalidScenario;
 use crate::optim::{Bounds, Objective};
 use crate::path::{Point, Sampler};
-use crate::scenario::Scenario;
+use crate::scenario::Loaded;
 use crate::uav::Uav;
-use crate::world::{AnalyticTerrain, Terrain, World};
+use crate::world::World;
 
 /// How a decision vector describes the control points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -78,12 +78,9 @@ thread_local! {
 
 impl Problem {
     /// Validates `scenario` and builds its world, height field and cost model.
-    pub fn new(scenario: &Scenario) -> Result<Self, InvalidScenario> {
+    pub fn new(scenario: &Loaded) -> Result<Self, InvalidScenario> {
         scenario.validate()?;
-        let terrain = Terrain::new(
-            AnalyticTerrain::new(scenario.terrain.base_m, scenario.terrain.mountains.clone()),
-            scenario.terrain.dem.as_ref().and_then(|d| d.grid.clone()),
-        );
+        let terrain = scenario.terrain_model();
         let world = World::new(
             terrain,
             scenario.threats.radars.clone(),
@@ -93,7 +90,7 @@ impl Problem {
             scenario.terrain.grid_m,
             scenario.planner.sample_spacing_m,
         )
-        .with_obstacles(scenario.obstacles.as_ref().and_then(|o| o.grid.clone()));
+        .with_obstacles(scenario.data.obstacles.clone());
         let uav = Uav::from_spec(&scenario.uav);
         let start = scenario.start.position;
         let goal = scenario.goal.position;

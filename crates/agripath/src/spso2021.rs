@@ -33,7 +33,7 @@ use crate::optim::{Bounds, Objective};
 use crate::path::Point;
 use crate::plan::Measured;
 use crate::problem::Encoding;
-use crate::scenario::{CostKind, Scenario};
+use crate::scenario::{CostKind, Loaded};
 use crate::world::DemGrid;
 
 /// The cost given to a path the reference would score as infinite.
@@ -283,7 +283,7 @@ impl Objective for Spso2021Model {
 impl Spso2021Model {
     /// Validates a scenario whose `cost.model` is `spso2021` and builds its model (the
     /// Cartesian encoding of nodes).
-    pub fn of(scenario: &Scenario) -> Result<Self, InvalidScenario> {
+    pub fn of(scenario: &Loaded) -> Result<Self, InvalidScenario> {
         scenario.validate()?;
         let invalid = |key: &str, reason: &str| InvalidScenario {
             errors: vec![Invalid {
@@ -295,10 +295,9 @@ impl Spso2021Model {
             return Err(invalid("cost.model", "this model needs `spso2021`"));
         }
         let grid = scenario
-            .terrain
+            .data
             .dem
-            .as_ref()
-            .and_then(|d| d.grid.clone())
+            .clone()
             .ok_or_else(|| invalid("terrain.dem", "`spso2021` needs an elevation model"))?;
         let threats = scenario
             .threats

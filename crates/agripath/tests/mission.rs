@@ -5,11 +5,11 @@
 use agripath::mission;
 use agripath::{Algorithm, Planner, ViolationKind};
 
-fn scenario() -> agripath::Scenario {
+fn scenario() -> agripath::Loaded {
     agripath_scenario::builtin("inspection").expect("built-in")
 }
 
-fn quick(mut s: agripath::Scenario) -> Planner {
+fn quick(mut s: agripath::Loaded) -> Planner {
     s.planner.particles = 40;
     s.planner.iterations = 40;
     Planner::new(s).expect("valid")
@@ -110,11 +110,7 @@ fn scanned_obstacles_are_avoided_where_the_straight_line_hits_them() {
         .run(&agripath::Job::new(Algorithm::Cgpso, 5), &mut ())
         .into_plan();
     assert!(plan.feasible, "{:?}", plan.violations);
-    let grid = sc
-        .obstacles
-        .as_ref()
-        .and_then(|o| o.grid.as_ref())
-        .expect("grid");
+    let grid = sc.data.obstacles.as_ref().expect("grid");
     for w in plan.path.windows(2) {
         assert_eq!(grid.segment_penetration(w[0], w[1]).0, 0.0);
     }

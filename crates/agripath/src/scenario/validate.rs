@@ -1,0 +1,636 @@
+//! Validation of a loaded scenario: one checker per section of the document, each adding
+//! every problem it finds with its key path; [`validate`] runs them in the document's order.
+//! Checks that need the data the files hold (the elevation model's coverage and voids, the
+//! obstacle grid, the pixels of a `spso2021` DEM) read it from [`Data`].
+
+use super::{CostKind, Data, Scenario};
+use crate::error::{Invalid, InvalidScenario};
+
+/// Largest swarm, iteration count and control-point count accepted.
+pub const MAX_PARTICLES: usize = 100_000;
+/// See [`MAX_PARTICLES`].
+pub const MAX_ITERATIONS: usize = 1_000_000;
+/// See [`MAX_PARTICLES`].
+pub const MAX_CONTROL_POINTS: usize = 64;
+/// Smallest sample spacing accepted, metres (finer would only multiply the work).
+pub const MIN_SAMPLE_SPACING_M: f64 = 1.0;
+/// Largest number of height-field cells the terrain grid may need.
+pub const MAX_GRID_CELLS: f64 = 64.0e6;
+
+/// Collects validation failures, each with its key path.
+pub(crate) struct Checker {
+    errors: Vec<Invalid>,
+}
+
+impl Checker {
+    fn fail(&mut self, key: impl Into<String>, reason: impl Into<String>) {
+        self.errors.push(Invalid {
+            key: key.into(),
+            reason: reason.into(),
+        });
+    }
+
+    /// A finite number; returns whether it was.
+    fn finite(&mut self, key: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(key, format!("must be a finite number, got {v}"));
+            false
+        }
+    }
+
+    fn all_finite(&mut self, key: &str, vs: &[f64]) -> bool {
+        for (i, v) in vs.iter().enumerate() {
+            if !v.is_finite() {
+                self.fail(key, format!("element {i} must be a finite number, got {v}"));
+                return false;
+            }
+        }
+        true
+    }
+
+    fn positive(&mut self, key: &str, v: f64) {
+        if self.finite(key, v) && v <= 0.0 {
+            self.fail(key, format!("must be greater than 0, got {v}"));
+        }
+    }
+
+    fn non_negative(&mut self, key: &str, v: f64) {
+        if self.finite(key, v) && v < 0.0 {
+            self.fail(key, format!("must be 0 or more, got {v}"));
+        }
+    }
+
+    fn range(&mut self, key: &str, r: [f64; 2]) -> bool {
+        if !self.all_finite(key, &r) {
+            return false;
+        }
+        if r[0] >= r[1] {
+            self.fail(
+                key,
+                format!(
+                    "is an inverted or empty range: {} is not below {}",
+                    r[0], r[1]
+                ),
+            );
+            return false;
+        }
+        true
+    }
+
+    fn count(&mut self, key: &str, v: usize, lo: usize, hi: usize) {
+        if v < lo || v > hi {
+            self.fail(key, format!("must be between {lo} and {hi}, got {v}"));
+        }
+    }
+}
+
+/// Checks every value of `s` with the data `d` its files hold. On failure returns all
+/// problems found, each naming its key path (`uav.max_pitch_deg`,
+/// `terrain.mountains[2].spread_m`).
+pub(crate) fn validate(s: &Scenario, d: &Data) -> Result<(), InvalidScenario> {
+    let mut c = Checker { errors: Vec::new() };
+    let space_ok = space(s, &mut c);
+    uav(s, space_ok, &mut c);
+    terrain(s, d, space_ok, &mut c);
+    threats(s, &mut c);
+    geo(s, &mut c);
+    planner(s, &mut c);
+    weights(s, &mut c);
+    if s.cost.model == CostKind::Spso2021 {
+        spso2021(s, d, &mut c);
+    } else {
+        mission(s, d, &mut c);
+        // Endpoints: inside the space, under the ceiling, clear of terrain and cylinders.
+        // These need a sane space and terrain, so only run them when nothing above failed.
+        if c.errors.is_empty() {
+            endpoints(s, d, &mut c);
+        }
+        if c.errors.is_empty() {
+            reach(s, &mut c);
+        }
+    }
+    if c.errors.is_empty() {
+        Ok(())
+    } else {
+        Err(InvalidScenario { errors: c.errors })
+    }
+}
+
+/// The name and the planning box; returns whether the box is sane.
+fn space(s: &Scenario, c: &mut Checker) -> bool {
+    if s.name.trim().is_empty() {
+        c.fail("name", "must not be empty");
+    }
+    let sx = c.range("space.x", s.space.x);
+    let sy = c.range("space.y", s.space.y);
+    let sz = c.range("space.z", s.space.z);
+    sx && sy && sz
+}
+
+/// `[uav]`: mass, cargo, range, height band, ceiling, pitch (eq. 1-6).
+fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
+    let u = &s.uav;
+    c.positive("uav.mass_kg", u.mass_kg);
+    c.non_negative("uav.cargo_kg", u.cargo_kg);
+    c.non_negative("uav.max_cargo_kg", u.max_cargo_kg);
+    if u.cargo_kg.is_finite() && u.max_cargo_kg.is_finite() && u.cargo_kg > u.max_cargo_kg {
+        c.fail(
+            "uav.cargo_kg",
+            format!(
+                "cargo of {} kg exceeds the UAV's maximum cargo of {} kg (eq. 4: n <= n_max)",
+                u.cargo_kg, u.max_cargo_kg
+            ),
+        );
+    }
+    c.positive("uav.max_path_m", u.max_path_m);
+    c.non_negative("uav.min_agl_m", u.min_agl_m);
+    if c.finite("uav.max_alt_m", u.max_alt_m) && space_ok && u.max_alt_m <= s.space.z[0] {
+        c.fail(
+            "uav.max_alt_m",
+            format!(
+                "ceiling {} m is not above the bottom of the space ({} m)",
+                u.max_alt_m, s.space.z[0]
+            ),
+        );
+    }
+    if let Some(m) = u.max_agl_m {
+        if c.finite("uav.max_agl_m", m) && m <= u.min_agl_m {
+            c.fail(
+                "uav.max_agl_m",
+                format!("must be above uav.min_agl_m ({} m), got {m}", u.min_agl_m),
+            );
+        }
+    }
+    if c.finite("uav.max_pitch_deg", u.max_pitch_deg)
+        && !(u.max_pitch_deg > 0.0 && u.max_pitch_deg < 90.0)
+    {
+        c.fail(
+            "uav.max_pitch_deg",
+            format!(
+                "must be between 0 and 90 degrees (exclusive), got {}",
+                u.max_pitch_deg
+            ),
+        );
+    }
+}
+
+/// `[terrain]`: base, height-field grid, the elevation model and the mountains.
+fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
+    let t = &s.terrain;
+    c.finite("terrain.base_m", t.base_m);
+    c.positive("terrain.grid_m", t.grid_m);
+    if space_ok && t.grid_m.is_finite() && t.grid_m > 0.0 {
+        let cells = ((s.space.x[1] - s.space.x[0]) / t.grid_m + 2.0)
+            * ((s.space.y[1] - s.space.y[0]) / t.grid_m + 2.0);
+        if cells > MAX_GRID_CELLS {
+            c.fail(
+                "terrain.grid_m",
+                format!(
+                    "a {} m grid over this space needs {cells:.3e} cells, more than the limit of {MAX_GRID_CELLS:.0e}",
+                    t.grid_m
+                ),
+            );
+        }
+    }
+    if let Some(spec) = &t.dem {
+        match &d.dem {
+            None => c.fail(
+                "terrain.dem.path",
+                format!(
+                    "`{}` was not read: load scenarios with a DEM through agripath-scenario",
+                    spec.path
+                ),
+            ),
+            Some(g) if !g.is_well_formed() => {
+                c.fail("terrain.dem.path", "the elevation grid is malformed")
+            }
+            Some(g) if space_ok && s.cost.model == CostKind::Agripath => {
+                let eps = 1e-6;
+                let (sx, sy) = (s.space.x, s.space.y);
+                if sx[0] < g.x0 - eps
+                    || sx[1] > g.x1() + eps
+                    || sy[0] < g.y0 - eps
+                    || sy[1] > g.y1() + eps
+                {
+                    c.fail(
+                        "space",
+                        format!(
+                            "reaches outside the elevation model `{}`, which covers x [{:.1}, {:.1}], y [{:.1}, {:.1}] in the local frame",
+                            spec.path, g.x0, g.x1(), g.y0, g.y1()
+                        ),
+                    );
+                } else {
+                    let voids = g.voids_in(sx, sy);
+                    if voids > 0 {
+                        c.fail(
+                            "terrain.dem.path",
+                            format!(
+                                "`{}` has {voids} void (nodata) nodes inside the planning space",
+                                spec.path
+                            ),
+                        );
+                    }
+                }
+            }
+            Some(_) => {}
+        }
+    }
+    for (i, m) in t.mountains.iter().enumerate() {
+        let k = format!("terrain.mountains[{i}]");
+        c.all_finite(&format!("{k}.center"), &m.center);
+        c.finite(&format!("{k}.height_m"), m.height_m);
+        for (j, sp) in m.spread_m.iter().enumerate() {
+            if !(sp.is_finite() && *sp > 0.0) {
+                c.fail(
+                    format!("{k}.spread_m"),
+                    format!("element {j} must be a finite number greater than 0, got {sp}"),
+                );
+            }
+        }
+    }
+}
+
+/// `[threats]`: radar domes and keep-out cylinders.
+fn threats(s: &Scenario, c: &mut Checker) {
+    for (i, r) in s.threats.radars.iter().enumerate() {
+        let k = format!("threats.radars[{i}]");
+        c.all_finite(&format!("{k}.center"), &r.center);
+        c.positive(&format!("{k}.range_m"), r.range_m);
+        c.positive(&format!("{k}.k_h"), r.k_h);
+    }
+    for (i, cy) in s.threats.cylinders.iter().enumerate() {
+        let k = format!("threats.cylinders[{i}]");
+        c.all_finite(&format!("{k}.center"), &cy.center);
+        c.positive(&format!("{k}.radius_m"), cy.radius_m);
+        if let Some(top) = cy.top_m {
+            c.finite(&format!("{k}.top_m"), top);
+        }
+    }
+}
+
+/// `[geo]`: the geographic anchor.
+fn geo(s: &Scenario, c: &mut Checker) {
+    if let Some(g) = &s.geo {
+        if c.all_finite("geo.home", &g.home) {
+            if !(-85.0..=85.0).contains(&g.home[0]) {
+                c.fail(
+                    "geo.home",
+                    format!("latitude {} is outside -85 .. 85 degrees", g.home[0]),
+                );
+            }
+            if !(-180.0..=180.0).contains(&g.home[1]) {
+                c.fail(
+                    "geo.home",
+                    format!("longitude {} is outside -180 .. 180 degrees", g.home[1]),
+                );
+            }
+        }
+        c.finite("geo.datum_amsl_m", g.datum_amsl_m);
+    }
+}
+
+/// `[planner]`: swarm, iterations, weights of the optimizers, sampling, limits.
+fn planner(s: &Scenario, c: &mut Checker) {
+    let p = &s.planner;
+    c.count("planner.particles", p.particles, 2, MAX_PARTICLES);
+    c.count("planner.iterations", p.iterations, 1, MAX_ITERATIONS);
+    c.count(
+        "planner.control_points",
+        p.control_points,
+        1,
+        MAX_CONTROL_POINTS,
+    );
+    c.count("planner.stagnation_window", p.stagnation_window, 1, 10_000);
+    let w_ok = c.finite("planner.w_max", p.w_max) & c.finite("planner.w_min", p.w_min);
+    if w_ok && p.w_min > p.w_max {
+        c.fail(
+            "planner.w_min",
+            format!(
+                "must not exceed planner.w_max ({}), got {}",
+                p.w_max, p.w_min
+            ),
+        );
+    }
+    c.non_negative("planner.w_min", p.w_min);
+    c.finite("planner.w0", p.w0);
+    if c.finite("planner.velocity_limit", p.velocity_limit)
+        && !(p.velocity_limit > 0.0 && p.velocity_limit <= 1.0)
+    {
+        c.fail(
+            "planner.velocity_limit",
+            format!(
+                "must be a fraction of the range in (0, 1], got {}",
+                p.velocity_limit
+            ),
+        );
+    }
+    c.non_negative("planner.c1", p.c1);
+    c.non_negative("planner.c2", p.c2);
+    c.non_negative("planner.alpha", p.alpha);
+    c.positive("planner.mutation_sigma", p.mutation_sigma);
+    c.positive("planner.local_search_sigma", p.local_search_sigma);
+    if c.finite("planner.sample_spacing_m", p.sample_spacing_m)
+        && p.sample_spacing_m < MIN_SAMPLE_SPACING_M
+    {
+        c.fail(
+            "planner.sample_spacing_m",
+            format!(
+                "must be at least {MIN_SAMPLE_SPACING_M} m, got {}",
+                p.sample_spacing_m
+            ),
+        );
+    }
+    c.positive("planner.convergence_tol", p.convergence_tol);
+    if let Some(t) = p.time_limit_s {
+        c.positive("planner.time_limit_s", t);
+    }
+}
+
+/// `[weights]`: the cost terms' weights.
+fn weights(s: &Scenario, c: &mut Checker) {
+    let w = &s.weights;
+    for (k, v) in [
+        ("weights.length", w.length),
+        ("weights.collision", w.collision),
+        ("weights.threat", w.threat),
+        ("weights.elevation", w.elevation),
+        ("weights.penalty", w.penalty),
+        ("weights.infeasible", w.infeasible),
+    ] {
+        c.non_negative(k, v);
+    }
+}
+
+/// The start-goal line fits the longest path (unless a mission returns to the start).
+fn reach(s: &Scenario, c: &mut Checker) {
+    let u = &s.uav;
+    // A mission that returns to the start never flies to the goal.
+    let goal_flown = s.inspection_points.is_empty() || !s.mission.return_to_start;
+    if goal_flown {
+        let (a, g) = (s.start.position, s.goal.position);
+        let straight =
+            ((g[0] - a[0]).powi(2) + (g[1] - a[1]).powi(2) + (g[2] - a[2]).powi(2)).sqrt();
+        if straight > u.max_path_m {
+            c.fail(
+                "uav.max_path_m",
+                format!(
+                    "goal unreachable: the straight line from start to goal is {straight:.1} m, longer than the maximum path of {} m",
+                    u.max_path_m
+                ),
+            );
+        }
+        if straight < 1.0 {
+            c.fail(
+                "goal.position",
+                "start and goal coincide (less than 1 m apart)",
+            );
+        }
+    }
+}
+
+/// The rules of the `spso2021` cost model: pixel coordinates on a DEM, heights above the
+/// ground within `[uav.min_agl_m, uav.max_agl_m]`, cylinders as its threats.
+fn spso2021(s: &Scenario, d: &Data, c: &mut Checker) {
+    let Some(grid) = d.dem.as_ref() else {
+        if s.terrain.dem.is_none() {
+            c.fail(
+                "cost.model",
+                "`spso2021` needs an elevation model: add [terrain] dem",
+            );
+        }
+        return;
+    };
+    if !s.terrain.mountains.is_empty() {
+        c.fail(
+            "terrain.mountains",
+            "`spso2021` reads its terrain from the DEM alone",
+        );
+    }
+    if !s.threats.radars.is_empty() {
+        c.fail("threats.radars", "`spso2021` has no radar term");
+    }
+    let Some(top) = s.uav.max_agl_m else {
+        c.fail("uav.max_agl_m", "`spso2021` needs the height band's top");
+        return;
+    };
+    for (key, p) in [
+        ("start.position", s.start.position),
+        ("goal.position", s.goal.position),
+    ] {
+        if !c.all_finite(key, &p) {
+            continue;
+        }
+        let inside =
+            p[0] >= 1.0 && p[0] <= grid.cols as f64 && p[1] >= 1.0 && p[1] <= grid.rows as f64;
+        if !inside {
+            c.fail(
+                key,
+                format!(
+                    "({}, {}) is not a pixel of the {} x {} DEM (spso2021 works in columns and rows from 1)",
+                    p[0], p[1], grid.cols, grid.rows
+                ),
+            );
+        }
+        if p[2] < s.uav.min_agl_m || p[2] > top {
+            c.fail(
+                key,
+                format!(
+                    "height above ground {} m is outside the band {} .. {top} m",
+                    p[2], s.uav.min_agl_m
+                ),
+            );
+        }
+    }
+}
+
+/// `[obstacles]` settings, inspection-point shapes and `[mission]` settings.
+fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
+    if let Some(o) = &s.obstacles {
+        for e in o.grid_problems(&s.space) {
+            c.fail(e.key, e.reason);
+        }
+        if o.scans.is_empty() {
+            c.fail("obstacles.scans", "lists no scan file");
+        }
+        for (i, sc) in o.scans.iter().enumerate() {
+            if let Some(p) = sc.sensor {
+                c.all_finite(&format!("obstacles.scans[{i}].sensor"), &p);
+            }
+            c.finite(&format!("obstacles.scans[{i}].heading_deg"), sc.heading_deg);
+        }
+        if d.obstacles.is_none() && c.errors.is_empty() {
+            c.fail(
+                "obstacles.scans",
+                "the scans were not read (load the scenario from its file)",
+            );
+        }
+        if s.cost.model == CostKind::Spso2021 {
+            c.fail(
+                "obstacles",
+                "the `spso2021` cost model has no obstacle grid",
+            );
+        }
+    }
+    let m = &s.mission;
+    c.positive("mission.cruise_speed_mps", m.cruise_speed_mps);
+    if let Some(r) = m.range_empty_m {
+        c.positive("mission.range_empty_m", r);
+    }
+    if m.exact_max > 13 {
+        c.fail(
+            "mission.exact_max",
+            format!("exact search is limited to 13 points, got {}", m.exact_max),
+        );
+    }
+    let n = s.inspection_points.len();
+    if n > 500 {
+        c.fail(
+            "inspection_points",
+            format!("at most 500 inspection points, got {n}"),
+        );
+    }
+    let mut orders = std::collections::BTreeMap::new();
+    for (i, p) in s.inspection_points.iter().enumerate() {
+        let key = format!("inspection_points[{i}]");
+        match (p.position.len(), p.agl_m) {
+            (3, None) => {
+                c.all_finite(&format!("{key}.position"), &p.position);
+            }
+            (2, Some(agl)) => {
+                c.all_finite(&format!("{key}.position"), &p.position);
+                c.non_negative(&format!("{key}.agl_m"), agl);
+            }
+            (3, Some(_)) => c.fail(
+                format!("{key}.agl_m"),
+                "give either position = [x, y, z] or position = [x, y] with agl_m, not both",
+            ),
+            (2, None) => c.fail(
+                format!("{key}.position"),
+                "[x, y] needs agl_m, the height above the ground there",
+            ),
+            (k, _) => c.fail(
+                format!("{key}.position"),
+                format!("must be [x, y, z] or [x, y], got {k} numbers"),
+            ),
+        }
+        c.non_negative(&format!("{key}.loiter_s"), p.loiter_s);
+        if let Some(o) = p.order {
+            if o == 0 || o > n {
+                c.fail(
+                    format!("{key}.order"),
+                    format!("must be between 1 and {n} (the number of points), got {o}"),
+                );
+            } else if let Some(j) = orders.insert(o, i) {
+                c.fail(
+                    format!("{key}.order"),
+                    format!("place {o} is already taken by inspection_points[{j}]"),
+                );
+            }
+        }
+    }
+    if n > 0 && s.cost.model == CostKind::Spso2021 {
+        c.fail(
+            "inspection_points",
+            "missions are planned with agripath's cost model, not `spso2021`",
+        );
+    }
+}
+
+/// Start, goal and inspection points: inside the space, under the ceiling, within the
+/// height band over the terrain, clear of cylinders and scanned obstacles.
+fn endpoints(s: &Scenario, d: &Data, c: &mut Checker) {
+    let terrain = d.terrain_model(s);
+    let mut points: Vec<(String, [f64; 3])> = vec![
+        ("start.position".to_string(), s.start.position),
+        ("goal.position".to_string(), s.goal.position),
+    ];
+    for (i, p) in s.inspection_points.iter().enumerate() {
+        points.push((
+            format!("inspection_points[{i}].position"),
+            p.resolve(&terrain),
+        ));
+    }
+    let grid = d.obstacles.as_ref();
+    for (key, p) in &points {
+        let (key, p) = (key.as_str(), *p);
+        if let Some(g) = grid {
+            if g.blocks(p) {
+                c.fail(
+                    key,
+                    format!(
+                        "({:.0}, {:.0}, {:.0}) lies in an obstacle of the radar scan (or its {} m margin)",
+                        p[0], p[1], p[2], s.obstacles.as_ref().map_or(0.0, |o| o.inflate_m)
+                    ),
+                );
+            }
+        }
+        if !c.all_finite(key, &p) {
+            continue;
+        }
+        let inside = p[0] >= s.space.x[0]
+            && p[0] <= s.space.x[1]
+            && p[1] >= s.space.y[0]
+            && p[1] <= s.space.y[1]
+            && p[2] >= s.space.z[0]
+            && p[2] <= s.space.z[1];
+        if !inside {
+            c.fail(
+                key,
+                format!(
+                    "({}, {}, {}) lies outside the space x {:?}, y {:?}, z {:?}",
+                    p[0], p[1], p[2], s.space.x, s.space.y, s.space.z
+                ),
+            );
+            continue;
+        }
+        if p[2] > s.uav.max_alt_m {
+            c.fail(
+                key,
+                format!(
+                    "altitude {} m is above the ceiling uav.max_alt_m = {} m",
+                    p[2], s.uav.max_alt_m
+                ),
+            );
+        }
+        let ground = terrain.height(p[0], p[1]);
+        if p[2] < ground {
+            c.fail(
+                key,
+                format!(
+                    "altitude {} m is under the terrain ({ground:.1} m at this point)",
+                    p[2]
+                ),
+            );
+        } else if p[2] - ground < s.uav.min_agl_m {
+            c.fail(
+                key,
+                format!(
+                    "only {:.1} m above the terrain ({ground:.1} m), less than uav.min_agl_m = {} m",
+                    p[2] - ground,
+                    s.uav.min_agl_m
+                ),
+            );
+        }
+        if let Some(max_agl) = s.uav.max_agl_m {
+            if p[2] - ground > max_agl {
+                c.fail(
+                    key,
+                    format!(
+                        "{:.1} m above the terrain, more than uav.max_agl_m = {max_agl} m",
+                        p[2] - ground
+                    ),
+                );
+            }
+        }
+        for (i, cy) in s.threats.cylinders.iter().enumerate() {
+            if cy.contains(p) {
+                c.fail(
+                    key,
+                    format!("lies inside keep-out cylinder threats.cylinders[{i}]"),
+                );
+            }
+        }
+    }
+}
