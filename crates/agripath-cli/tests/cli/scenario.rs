@@ -87,3 +87,68 @@ fn every_scenario_file_in_the_repository_checks_where_it_lies() {
         assert!(stdout(&o).contains(": valid"), "{f}");
     }
 }
+
+#[test]
+fn set_edits_the_document_and_reads_a_dem_it_names_anew() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let text = std::fs::read_to_string(root.join("scenarios/spso-christmas-metres.toml"))
+        .expect("scenario")
+        .replace(
+            "../data/spso-christmas/ChrismasTerrain.tif",
+            "christmas.tif",
+        );
+    write(dir.path(), "s.toml", &text);
+    std::fs::copy(
+        root.join("data/spso-christmas/ChrismasTerrain.tif"),
+        dir.path().join("christmas.tif"),
+    )
+    .expect("copy");
+    // A flat 200 m ground in 100 m cells over the whole space, beside the scenario.
+    let mut grid = String::from(
+        "ncols 54\nnrows 45\nxllcorner 0\nyllcorner 0\ncellsize 100\nNODATA_value -9999\n",
+    );
+    for _ in 0..45 {
+        grid.push_str(&vec!["200"; 54].join(" "));
+        grid.push('\n');
+    }
+    write(dir.path(), "flat.asc", &grid);
+    let plan = |set: &[&str]| {
+        cmd("plan")
+            .arg("s.toml")
+            .args(set)
+            .quick()
+            .current_dir(dir.path())
+            .json()
+    };
+    let real = plan(&[]);
+    // The DEM read anew, relative to the scenario's folder: heights are those of the
+    // flat ground, 200 m everywhere.
+    let flat = plan(&["--set", "terrain.dem.path=\"flat.asc\""]);
+    let agl = |v: &Value| {
+        v["path"]
+            .as_array()
+            .expect("path")
+            .iter()
+            .map(|p| p[2].as_f64().expect("z") - 200.0)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let min = flat["min_clearance_m"].as_f64().expect("clearance");
+    assert!((agl(&flat) - min).abs() < 1e-6, "{} vs {min}", agl(&flat));
+    assert_ne!(real["path"], flat["path"]);
+    assert_eq!(
+        flat["source"]["overrides"][0], "terrain.dem.path=\"flat.asc\"",
+        "{}",
+        flat["source"]
+    );
+    // A DEM that is not there: the key and the file are named.
+    let err = cmd("plan")
+        .args(["s.toml", "--set", "terrain.dem.path=\"gone.tif\""])
+        .quick()
+        .current_dir(dir.path())
+        .fails();
+    assert!(
+        err.contains("terrain.dem.path") && err.contains("gone.tif"),
+        "{err}"
+    );
+}
