@@ -63,7 +63,7 @@ pub struct FileArgs {
     /// where the vehicle is armed).
     #[arg(long, value_enum, default_value = "geo")]
     home: Home,
-    /// Autopilot of the mission file.
+    /// Autopilot of the ground-station file.
     #[arg(long, value_enum, default_value = "ardupilot")]
     firmware: Autopilot,
     /// Airframe.

@@ -37,7 +37,7 @@ enum Command {
     View(view::ViewArgs),
     /// Run many plans from a JSON Lines file of jobs (shardable, resumable).
     Batch(batch::BatchArgs),
-    /// Write a plan as a mission file for a ground station (QGroundControl, Mission Planner)
+    /// Write a plan as a file for a ground station (QGroundControl, Mission Planner)
     /// or a map.
     Export(export::ExportArgs),
     /// Score given decision vectors (control points) with the scenario's cost model, every

@@ -27,8 +27,8 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
     let _ = writeln!(s);
     let _ = writeln!(s, "cost term     weighted   unweighted  meaning");
     let t = &p.cost_terms;
-    let reference = scenario.cost.model == agripath::CostKind::Spso2021;
-    let meanings = if reference {
+    let spso = scenario.cost.model == agripath::CostKind::Spso2021;
+    let meanings = if spso {
         [
             "5 J1 (unweighted: J1 / straight line)",
             "(not a term of spso2021)",
@@ -81,7 +81,7 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         "pitch         max {:.2} deg (limit {:.1} deg)",
         p.max_pitch_deg, u.max_pitch_deg
     );
-    if reference {
+    if spso {
         let _ = writeln!(
             s,
             "nodes         {} (straight segments; spso2021 units: columns, rows, metres; terrain checked at nodes only)",
@@ -443,7 +443,7 @@ pub fn check(planner: &Planner) -> String {
     s
 }
 
-/// Costs at or above this are the reference model's infinities (`spso2021::INFEASIBLE`).
+/// Costs at or above this are the spso2021 model's infinities (`spso2021::INFEASIBLE`).
 const INFINITE: f64 = agripath::spso2021::INFEASIBLE / 10.0;
 
 fn pm(s: &Summary, digits: usize) -> String {
@@ -547,7 +547,7 @@ pub fn comparison(c: &Comparison) -> String {
                 if let Some(gap) = c.algorithms.get(name).and_then(|a| a.gap_to_reference) {
                     let _ = writeln!(
                         s,
-                        "  {name:<8} mean cost {:+.1}% from the reference",
+                        "  {name:<8} mean cost {:+.1}% from the grid reference",
                         gap * 100.0
                     );
                 }

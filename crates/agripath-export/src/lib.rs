@@ -1,4 +1,5 @@
-//! Mission files a ground station flies as they are, from thinned agripath waypoints.
+//! Files a ground station flies as they are (QGroundControl .plan, QGC WPL), and map files,
+//! from thinned agripath waypoints.
 //!
 //! [`render`] is the export policy (module `policy`): it refuses what must not be flown
 //! and turns a plan into the text of one file per flight. The writers below it
@@ -101,7 +102,7 @@ pub enum Vehicle {
     FixedWing,
 }
 
-/// Options of mission files.
+/// Options of ground-station files.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FileOptions {
     /// Autopilot.

@@ -78,10 +78,10 @@ fn sample_detour(bencher: Bencher) {
     bencher.bench_local(|| sampler.sample(divan::black_box(&knots), spacing).len());
 }
 
-/// One SPSO run on the SPSO reference scenario at the reference budget (500 particles x
-/// 200 iterations, 100,500 evaluations of the reference cost).
+/// One SPSO run on the SPSO scenario at the SPSO budget (500 particles x
+/// 200 iterations, 100,500 evaluations of the SPSO cost).
 #[divan::bench(sample_count = 5)]
-fn spso_christmas_reference_run(bencher: Bencher) {
+fn spso_christmas_run(bencher: Bencher) {
     let s = agripath_scenario::builtin("spso-christmas").expect("built-in scenario");
     let planner = Planner::new(s).expect("valid");
     let job = agripath::Job::new(Algorithm::Spso, 1);

@@ -1,4 +1,4 @@
-//! Many seeded runs of several algorithms at equal evaluation budgets, with statistics:
+//! Many runs (one seed each) of several algorithms at equal evaluation budgets, with statistics:
 //! the paper's Table 2 done with a distribution instead of one run.
 
 use std::collections::BTreeMap;

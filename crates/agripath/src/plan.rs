@@ -548,7 +548,7 @@ impl Planner {
             Model::Spso2021 { .. } => Vec::new(),
         };
         let objective = self.objective(algorithm);
-        let run = optim::run_seeded(
+        let run = optim::run_warm(
             opt.as_mut(),
             objective,
             limits,

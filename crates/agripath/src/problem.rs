@@ -24,7 +24,7 @@ pub enum Encoding {
     /// SPSO's encoding (Phung and Ha 2021): each control point as `[r, elevation, azimuth]`
     /// relative to the previous point, `r` in `[0, 2 |SG| / n]`, elevation within 45 degrees
     /// of horizontal, azimuth within 45 degrees of the start-goal direction; each decoded
-    /// point is clamped to the space, as the reference code does.
+    /// point is clamped to the space, as the SPSO code does.
     Spherical,
 }
 
@@ -274,7 +274,7 @@ impl Problem {
 
     /// A decision vector whose control points lie on `polyline` (start first, goal last) at
     /// even fractions of its length, as [`Problem::straight_line`] places them on the line:
-    /// how a path found another way (the A* reference, say) seeds an optimizer. Values
+    /// how a path found another way (the A* grid reference, say) seeds an optimizer. Values
     /// outside the box are left for the optimizer to clamp.
     pub fn encode_polyline(&self, polyline: &[Point]) -> Vec<f64> {
         let n = self.control_points;

@@ -1,13 +1,13 @@
-//! The cost model of the SPSO reference code (Phung and Ha 2021), reproduced so that results
+//! The cost model of the SPSO authors' code (Phung and Ha 2021), reproduced so that results
 //! on its scenario compare with its published numbers.
 //!
-//! Everything is in the reference's units: x is the DEM column and y the DEM row (both from
+//! Everything is in the SPSO code's units: x is the DEM column and y the DEM row (both from
 //! 1, rows counted from the top), z of a node is its height above the ground in metres, and
 //! the ground under a node is `H(round(y), round(x))`. The path is start, `n` free nodes and
 //! goal joined by straight segments, and its cost is `5 J1 + J2 + 10 J3 + J4`:
 //!
 //! - J1, length: the sum of 3D segment lengths with absolute heights (height above ground
-//!   plus the ground at the node), pixels and metres mixed as the reference mixes them;
+//!   plus the ground at the node), pixels and metres mixed as the SPSO code mixes them;
 //! - J2, threats: for each segment and each threat cylinder `(x, y, R)`, with `d` the
 //!   horizontal distance from the axis to the segment: 0 if `d > R + 11`, infinite if
 //!   `d < R + 1`, else `R + 11 - d`;
@@ -19,10 +19,10 @@
 //!   the incoming segment) or after it (for the outgoing one), as `MyCost.m` does, so a
 //!   repeated node cannot hide a turn.
 //!
-//! The reference's infinities become [`INFEASIBLE`], a finite constant, so that optimizers
+//! The SPSO code's infinities become [`INFEASIBLE`], a finite constant, so that optimizers
 //! can compare costs; every infeasible path costs the same, as every infinite one does there.
-//! Decoded nodes are clamped to `[1, cols] x [1, rows] x [z_min, z_max]`, as the reference
-//! clamps its positions. Terrain is checked only at nodes, as in the reference: this model
+//! Decoded nodes are clamped to `[1, cols] x [1, rows] x [z_min, z_max]`, as the SPSO code
+//! clamps its positions. Terrain is checked only at nodes, as in the SPSO code: this model
 //! exists to compare with it, not to fly.
 
 use std::f64::consts::FRAC_PI_4;
@@ -36,18 +36,18 @@ use crate::problem::Encoding;
 use crate::scenario::{CostKind, Loaded};
 use crate::world::DemGrid;
 
-/// The cost given to a path the reference would score as infinite.
+/// The cost given to a path the SPSO code would score as infinite.
 pub const INFEASIBLE: f64 = 1e15;
 
-/// A threat cylinder of the reference: horizontal centre and radius, in pixels.
+/// A threat cylinder of the SPSO code: horizontal centre and radius, in pixels.
 pub type Threat = [f64; 3];
 
-/// The reference problem on one DEM.
+/// The SPSO problem on one DEM.
 #[derive(Debug, Clone)]
 pub struct Spso2021Model {
     cols: usize,
     rows: usize,
-    /// Heights row by row from the top (row 1 first), as the reference indexes them.
+    /// Heights row by row from the top (row 1 first), as the SPSO code indexes them.
     heights: Vec<f32>,
     start: Point,
     goal: Point,
@@ -84,7 +84,7 @@ impl Terms {
 }
 
 impl Spso2021Model {
-    /// The reference problem over `dem` (any placement: only its samples are used) with
+    /// The SPSO problem over `dem` (any placement: only its samples are used) with
     /// `nodes` free nodes; `start` and `goal` are `[column, row, height above ground]`.
     pub fn new(
         dem: &DemGrid,
@@ -332,7 +332,7 @@ impl Spso2021Model {
             .collect()
     }
 
-    /// What the path of `x` measures, in the reference's units: `path` and
+    /// What the path of `x` measures, in the SPSO code's units: `path` and
     /// `control_points` are `[column, row, absolute height]`, `length_m` is J1, and the
     /// cost terms map as length = 5 J1, threat = J2, elevation = 10 J3, penalty = J4.
     pub fn measure(&self, x: &[f64]) -> Measured {
@@ -362,7 +362,7 @@ impl Spso2021Model {
                 at: abs[0],
                 amount: 0.0,
                 unit: "m",
-                message: "a segment passes within R + 1 of a threat, or a node is under the ground (an infinite term in the reference cost)".into(),
+                message: "a segment passes within R + 1 of a threat, or a node is under the ground (an infinite term in the SPSO cost)".into(),
             }]
         };
         let max_pitch = abs

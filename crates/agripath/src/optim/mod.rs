@@ -336,12 +336,12 @@ pub fn run(
     seed: u64,
     observer: &mut dyn Observer,
 ) -> RunResult {
-    run_seeded(optimizer, objective, limits, seed, &[], observer)
+    run_warm(optimizer, objective, limits, seed, &[], observer)
 }
 
 /// [`run`] with the first members of the initial population at the `initial` points (a
 /// warm start): the result is never worse than the best of them.
-pub fn run_seeded(
+pub fn run_warm(
     optimizer: &mut dyn Optimizer,
     objective: &dyn Objective,
     limits: RunLimits,
@@ -735,7 +735,7 @@ mod tests {
                 5,
                 &mut (),
             );
-            let none = run_seeded(
+            let none = run_warm(
                 build(alg, &spec.optimizer_settings()).as_mut(),
                 &obj,
                 limits,
@@ -744,7 +744,7 @@ mod tests {
                 &mut (),
             );
             assert_eq!(cold.best_x, none.best_x, "{}", alg.name());
-            let warm = run_seeded(
+            let warm = run_warm(
                 build(alg, &spec.optimizer_settings()).as_mut(),
                 &obj,
                 limits,

@@ -4,11 +4,11 @@
 //! SPSO's strength is its encoding: each path node is a spherical vector (length, elevation,
 //! azimuth) relative to the previous node, with the angles kept near the start-goal
 //! direction. That encoding lives in [`crate::problem::Encoding::Spherical`], outside the
-//! optimizer; the optimizer itself is a global-best PSO with the reference code's settings.
+//! optimizer; the optimizer itself is a global-best PSO with the SPSO code's settings.
 
 use super::{Evaluator, Optimizer, Rng, Swarm};
 
-/// Initial inertia of the reference code.
+/// Initial inertia of the SPSO code.
 pub const SPSO_W0: f64 = 1.0;
 /// Inertia damping per iteration.
 pub const SPSO_W_DAMP: f64 = 0.98;
@@ -25,7 +25,7 @@ pub struct SpsoParams {
 }
 
 /// Global-best PSO with inertia `1.0 x 0.98^k`, `c1 = c2 = 1.5` and velocity limit 0.5 of
-/// the range, the settings of the SPSO reference code; swarm size from `spec.particles`.
+/// the range, the settings of the SPSO authors' code; swarm size from `spec.particles`.
 #[derive(Debug, Clone)]
 pub struct Spso {
     particles: usize,

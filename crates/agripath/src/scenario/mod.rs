@@ -254,7 +254,7 @@ pub struct MissionSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub range_empty_m: Option<f64>,
     /// Start each leg's optimizer with one member on the leg's estimate path (the feasible
-    /// straight line or the A* reference), so that no planned leg costs more than it.
+    /// straight line or the A* grid reference), so that no planned leg costs more than it.
     #[serde(default = "yes")]
     pub warm_start: bool,
 }
@@ -285,7 +285,7 @@ impl Default for MissionSpec {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CostSpec {
-    /// `agripath` (this project's, docs/cost.md) or `spso2021` (the SPSO reference code's,
+    /// `agripath` (this project's, docs/cost.md) or `spso2021` (the SPSO authors' code's,
     /// in its pixel units; see `agripath::spso2021`).
     #[serde(default)]
     pub model: CostKind,
@@ -298,7 +298,7 @@ pub enum CostKind {
     /// This project's cost model.
     #[default]
     Agripath,
-    /// The SPSO reference code's cost, 5 J1 + J2 + 10 J3 + J4, in pixel units.
+    /// The SPSO authors' code's cost, 5 J1 + J2 + 10 J3 + J4, in pixel units.
     Spso2021,
 }
 
