@@ -21,7 +21,7 @@ pub struct Uav {
 
 impl Uav {
     /// Limits from a validated spec. The cargo rule (eq. 4) is enforced by
-    /// [`crate::Scenario::validate`], so a `Uav` always carries an allowed load.
+    /// [`crate::Loaded::validate`], so a `Uav` always carries an allowed load.
     pub fn from_spec(s: &UavSpec) -> Self {
         Self {
             total_mass_kg: s.mass_kg + s.cargo_kg,
