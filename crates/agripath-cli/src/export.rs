@@ -170,27 +170,27 @@ impl Flights {
         )?))
     }
 
-    /// Writes the files whole (all or none): `file` itself for one flight, else
-    /// `STEM-flight-K.EXT` beside it for flight K = 1, 2, ...; says what each holds.
-    pub fn write(&self, file: &Path) -> Result<()> {
-        let name = file
-            .file_name()
-            .and_then(|n| n.to_str())
-            .with_context(|| format!("{}: not a file name", file.display()))?;
-        let names = agripath_export::flight_file_names(name, self.0.len());
-        let dir = match file.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => std::path::PathBuf::from("."),
-        };
-        crate::output::prepare_dir(&dir)?;
-        let all: Vec<(&str, &[u8])> = names
-            .iter()
-            .zip(&self.0)
-            .map(|(n, r)| (n.as_str(), r.text.as_bytes()))
-            .collect();
-        crate::output::write_all_bytes(&dir, &all)?;
+    /// Stages the files among the run's outputs: `file` itself for one flight, else
+    /// `STEM-flight-K.EXT` beside it for flight K = 1, 2, ...; returns what each holds, to
+    /// say once they are in place.
+    pub fn stage(&self, out: &mut crate::output::Outputs, file: &Path) -> Result<Vec<String>> {
+        let (dir, name) = crate::output::split(file)?;
+        let names = agripath_export::flight_file_names(&name, self.0.len());
+        let mut said = Vec::new();
         for (n, r) in names.iter().zip(&self.0) {
-            eprintln!("wrote {}: {}", dir.join(n).display(), r.summary);
+            out.write(&dir, n, r.text.as_bytes())?;
+            said.push(format!("wrote {}: {}", dir.join(n).display(), r.summary));
+        }
+        Ok(said)
+    }
+
+    /// Writes the files whole (all or none) and says what each holds.
+    pub fn write(&self, file: &Path) -> Result<()> {
+        let mut out = crate::output::Outputs::new();
+        let said = self.stage(&mut out, file)?;
+        out.commit()?;
+        for line in said {
+            eprintln!("{line}");
         }
         Ok(())
     }

@@ -8,48 +8,33 @@ use agripath::{Plan, Planner};
 use agripath_plot::{Convergence, Track};
 use anyhow::{Context, Result};
 
+use crate::output::Outputs;
+
 /// Draws with `draw(stem)` for each figure name into `dir`, then renames the files.
 fn publish(
+    out: &mut Outputs,
     dir: &Path,
     names: &[&str],
     draw: impl Fn(&str, &Path) -> Result<Vec<PathBuf>>,
-) -> Result<Vec<PathBuf>> {
-    let mut drawn = Vec::new();
-    let result = (|| -> Result<()> {
-        for name in names {
-            let stem = dir.join(format!(".partial-{name}"));
-            drawn.extend(draw(name, &stem)?);
-        }
-        Ok(())
-    })();
-    if let Err(e) = result {
-        for f in &drawn {
-            let _ = std::fs::remove_file(f);
-        }
-        return Err(e);
+) -> Result<()> {
+    for name in names {
+        // Each figure is drawn as STEM.png and STEM.svg inside the staging folder; the
+        // commit checks that both were made.
+        let png = out.stage(dir, &format!("{name}.png"))?;
+        out.stage(dir, &format!("{name}.svg"))?;
+        draw(name, &png.with_extension(""))?;
     }
-    let mut out = Vec::new();
-    for f in drawn {
-        let name = f
-            .file_name()
-            .and_then(|n| n.to_str())
-            .map(|n| n.trim_start_matches(".partial-").to_string())
-            .context("figure name")?;
-        let target = dir.join(name);
-        std::fs::rename(&f, &target)
-            .with_context(|| format!("{}: cannot move into place", target.display()))?;
-        out.push(target);
-    }
-    Ok(out)
+    Ok(())
 }
 
 /// Figures of one plan: environment, 3D path, top view, profile, convergence.
 pub fn plan(
+    out: &mut Outputs,
     dir: &Path,
     planner: &Planner,
     plan: &Plan,
     order: Option<&[usize]>,
-) -> Result<Vec<PathBuf>> {
+) -> Result<()> {
     let sc = planner.scenario();
     // Inspection points, numbered in visiting order.
     let positions = sc.inspection_positions();
@@ -82,6 +67,7 @@ pub fn plan(
             .collect(),
     }];
     publish(
+        out,
         dir,
         &[
             "environment",
@@ -158,7 +144,7 @@ pub fn best_paths(
 
 /// Figures of a comparison: best path of each algorithm (top view, 3D), convergence
 /// median and interquartile band, box plots of cost and length.
-pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<PathBuf>> {
+pub fn compare(out: &mut Outputs, dir: &Path, planner: &Planner, c: &Comparison) -> Result<()> {
     let sc = planner.scenario();
     let world = &planner
         .problem()
@@ -218,6 +204,7 @@ pub fn compare(dir: &Path, planner: &Planner, c: &Comparison) -> Result<Vec<Path
         })
         .unwrap_or_default();
     publish(
+        out,
         dir,
         &[
             "paths-top-view",

@@ -186,6 +186,7 @@ struct CompareArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output::clean_up_on_signals();
     let result = match cli.command {
         Command::Plan(args) => plan(args),
         Command::Compare(args) => compare(args),
@@ -344,8 +345,13 @@ fn plan(args: PlanArgs) -> Result<()> {
         Ok(())
     })?;
     let sc = planner.scenario();
+    // Lock the folders written before planning: a folder in use is refused at once.
+    let mut out = output::Outputs::new();
     if let Some(dir) = &args.out {
-        output::prepare_dir(dir)?;
+        out.reserve(dir)?;
+    }
+    if let Some(file) = &args.export_file {
+        out.reserve(&output::split(file)?.0)?;
     }
     if args.export.is_some() {
         // Refuse before planning what cannot be exported.
@@ -375,19 +381,22 @@ fn plan(args: PlanArgs) -> Result<()> {
     };
     if let (Some(dir), Some(_)) = (&args.out, planner.problem()) {
         let order = outcome.mission().map(|m| m.mission.order.as_slice());
-        figures::plan(dir, &planner, plan, order)?;
+        figures::plan(&mut out, dir, &planner, plan, order)?;
         let shown = [view::Shown {
             name: plan.algorithm.to_string(),
             summary: view::summary(plan),
             path: plan.path.clone(),
         }];
-        view::write(&dir.join("view.html"), &planner, &shown)?;
+        view::write(&mut out, &dir.join("view.html"), &planner, &shown)?;
     }
+    let mut said = Vec::new();
     if let (Some(m), Some(file)) = (&exported, &args.export_file) {
-        m.write(file)?;
+        said = m.stage(&mut out, file)?;
     }
     let json = serde_json::to_string_pretty(&outcome).context("cannot encode the plan as JSON")?;
     emit(
+        out,
+        said,
         args.out.as_deref(),
         args.common.format,
         &json,
@@ -405,17 +414,27 @@ fn plan(args: PlanArgs) -> Result<()> {
     )
 }
 
-/// Writes the files into `out` (whole or not at all) if given, then prints the JSON or the
-/// table on standard output.
+/// Stages the files into `dir` if given, moves every staged file of the run into place
+/// (whole, all or none), then prints the JSON or the table on standard output.
 fn emit(
-    out: Option<&std::path::Path>,
+    mut out: output::Outputs,
+    said: Vec<String>,
+    dir: Option<&std::path::Path>,
     format: Format,
     json: &str,
     files: impl FnOnce() -> Vec<(&'static str, String)>,
     table: impl FnOnce() -> String,
 ) -> Result<()> {
-    if let Some(dir) = out {
-        output::write_all(dir, &files())?;
+    if let Some(dir) = dir {
+        for (name, contents) in files() {
+            out.write(dir, name, contents.as_bytes())?;
+        }
+    }
+    out.commit()?;
+    for line in said {
+        eprintln!("{line}");
+    }
+    if let Some(dir) = dir {
         eprintln!("wrote {}", dir.display());
     }
     match format {
@@ -463,8 +482,9 @@ fn compare(args: CompareArgs) -> Result<()> {
     if budget < smallest {
         bail!("--budget: {budget} evaluations do not cover one iteration of every algorithm (at least {smallest} at {} particles)", settings.particles);
     }
+    let mut out = output::Outputs::new();
     if let Some(dir) = &args.out {
-        output::prepare_dir(dir)?;
+        out.reserve(dir)?;
     }
     let lattice_ok = args.reference_cell.is_finite()
         && args.reference_cell >= 10.0
@@ -497,7 +517,7 @@ fn compare(args: CompareArgs) -> Result<()> {
     bar.finish_and_clear();
     if let (Some(dir), Some(_)) = (&args.out, planner.problem()) {
         let p = &planner;
-        figures::compare(dir, p, &result)?;
+        figures::compare(&mut out, dir, p, &result)?;
         let best = figures::best_paths(p, &result);
         let json: serde_json::Map<String, serde_json::Value> = best
             .iter()
@@ -508,7 +528,11 @@ fn compare(args: CompareArgs) -> Result<()> {
                 )
             })
             .collect();
-        output::write_file(&dir.join("best-paths.json"), &serde_json::to_string(&json)?)?;
+        out.write(
+            dir,
+            "best-paths.json",
+            serde_json::to_string(&json)?.as_bytes(),
+        )?;
         let shown: Vec<view::Shown> = best
             .into_iter()
             .map(|(n, c, seed, path)| view::Shown {
@@ -520,10 +544,12 @@ fn compare(args: CompareArgs) -> Result<()> {
                 path,
             })
             .collect();
-        view::write(&dir.join("view.html"), p, &shown)?;
+        view::write(&mut out, &dir.join("view.html"), p, &shown)?;
     }
     let json = serde_json::to_string_pretty(&result).context("cannot encode the comparison")?;
     emit(
+        out,
+        Vec::new(),
         args.out.as_deref(),
         args.common.format,
         &json,

@@ -327,13 +327,20 @@ pub fn run(args: ViewArgs) -> Result<()> {
             planner.scenario().name
         );
     }
-    let out = args.output.unwrap_or(default_out);
-    write(&out, &planner, &shown)
+    let path = args.output.unwrap_or(default_out);
+    let mut out = crate::output::Outputs::new();
+    write(&mut out, &path, &planner, &shown)?;
+    out.commit()?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
 }
 
-/// Writes the page whole.
-pub fn write(out: &Path, planner: &Planner, shown: &[Shown]) -> Result<()> {
-    crate::output::write_file(out, &page(planner, shown)?)?;
-    eprintln!("wrote {}", out.display());
-    Ok(())
+/// Stages the page as `path` among the run's outputs.
+pub fn write(
+    out: &mut crate::output::Outputs,
+    path: &Path,
+    planner: &Planner,
+    shown: &[Shown],
+) -> Result<()> {
+    out.write_path(path, page(planner, shown)?.as_bytes())
 }

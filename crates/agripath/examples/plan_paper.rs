@@ -16,7 +16,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Observers see every iteration; here, print every 20th.
     let mut progress = |s: &agripath::optim::IterationState| {
-        if s.iteration % 20 == 0 {
+        if s.iteration.is_multiple_of(20) {
             println!("iteration {:>3}: best cost {:.5}", s.iteration, s.best_cost);
         }
     };

@@ -377,3 +377,124 @@ fn plans_and_exports_over_an_srtm_tile() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("outside this tile"), "{}", stderr(&o));
 }
+
+/// Names in `dir`, sorted (hidden ones included).
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .map(|r| {
+            r.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_planted_link_is_replaced_never_followed() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).expect("folder");
+    let victim = write(dir.path(), "victim.txt", "precious\n");
+    // Links where the run writes its files, and where it used to stage them.
+    for name in ["plan.json", ".plan.json.partial", "path.csv"] {
+        std::os::unix::fs::symlink(&victim, out.join(name)).expect("link");
+    }
+    cmd("plan").quick().arg("--out").arg(&out).ok();
+    assert_eq!(
+        std::fs::read_to_string(&victim).expect("victim"),
+        "precious\n"
+    );
+    for name in ["plan.json", "path.csv"] {
+        let meta = std::fs::symlink_metadata(out.join(name)).expect("written");
+        assert!(meta.file_type().is_file(), "{name} is still a link");
+    }
+    assert!(
+        !listing(&out).iter().any(|n| n.starts_with(".agripath")),
+        "{:?}",
+        listing(&out)
+    );
+    // A link planted as the lock file is refused, and not followed either.
+    let out2 = dir.path().join("out2");
+    std::fs::create_dir(&out2).expect("folder");
+    std::os::unix::fs::symlink(&victim, out2.join(".agripath.lock")).expect("link");
+    let err = cmd("plan").quick().arg("--out").arg(&out2).fails();
+    assert!(err.contains(".agripath.lock"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&victim).expect("victim"),
+        "precious\n"
+    );
+    assert_eq!(listing(&out2), [".agripath.lock"]);
+}
+
+#[test]
+fn a_folder_in_use_by_another_run_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // Another run holds the folder's lock.
+    let lock = std::fs::File::create(dir.path().join(".agripath.lock")).expect("lock file");
+    lock.lock().expect("locked");
+    let err = cmd("plan").quick().arg("--out").arg(dir.path()).fails();
+    assert!(err.contains("another agripath run"), "{err}");
+    assert_eq!(listing(dir.path()), [".agripath.lock"]);
+    drop(lock);
+    cmd("plan").quick().arg("--out").arg(dir.path()).ok();
+    assert!(dir.path().join("plan.json").is_file());
+    assert!(
+        !dir.path().join(".agripath.lock").exists(),
+        "the lock is removed after the run"
+    );
+}
+
+#[test]
+fn a_failed_run_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("out");
+    // The export file's folder cannot be made (a file stands there): nothing of the run
+    // may be left in `out`, neither results nor staging folders nor the lock.
+    write(dir.path(), "blocker", "x");
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spso-christmas-metres.toml");
+    let o = cmd("plan")
+        .arg(&scenario)
+        .quick()
+        .arg("--out")
+        .arg(&out)
+        .args(["--export", "csv", "--export-file"])
+        .arg(dir.path().join("blocker/f.csv"))
+        .output();
+    assert!(!o.status.success());
+    assert!(listing(&out).is_empty(), "{:?}", listing(&out));
+    assert_eq!(listing(dir.path()), ["blocker", "out"]);
+}
+
+#[test]
+fn an_interrupted_run_leaves_nothing() {
+    let bin = assert_cmd::cargo::cargo_bin("agripath");
+    let dir = tempfile::tempdir().expect("temp dir");
+    for (i, signal) in ["-INT", "-TERM"].iter().enumerate() {
+        let out = dir.path().join(format!("run{i}"));
+        let mut child = std::process::Command::new(&bin)
+            .args(["plan", "--iterations", "100000", "--quiet", "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("starts");
+        // Wait until the run has locked its folder and staged, then interrupt it.
+        let t0 = std::time::Instant::now();
+        while !listing(&out).iter().any(|n| n.starts_with(".agripath-")) {
+            assert!(t0.elapsed().as_secs() < 20, "the run never started");
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        let killed = std::process::Command::new("kill")
+            .arg(signal)
+            .arg(child.id().to_string())
+            .status()
+            .expect("kill runs");
+        assert!(killed.success());
+        let status = child.wait().expect("ends");
+        assert_eq!(status.code(), Some(130), "{signal}");
+        assert!(listing(&out).is_empty(), "{signal}: {:?}", listing(&out));
+    }
+}

@@ -454,12 +454,12 @@ fn tile_with(nx: usize, ny: usize, mut node: impl FnMut(usize, usize) -> f32) ->
 /// Where node `(ix, iy)` lies in the tiled data (in the tile whose cells start there; the
 /// last row and column of nodes lie in the tiles before them).
 fn tiled_index(tiles_x: usize, ix: usize, iy: usize) -> usize {
-    let (tx, cx) = if ix > 0 && ix % TILE == 0 {
+    let (tx, cx) = if ix > 0 && ix.is_multiple_of(TILE) {
         (ix / TILE - 1, TILE)
     } else {
         (ix / TILE, ix % TILE)
     };
-    let (ty, cy) = if iy > 0 && iy % TILE == 0 {
+    let (ty, cy) = if iy > 0 && iy.is_multiple_of(TILE) {
         (iy / TILE - 1, TILE)
     } else {
         (iy / TILE, iy % TILE)
