@@ -1,11 +1,17 @@
 //! `agripath batch`: many plans from a JSON Lines file of jobs, one result line per job,
 //! written as jobs finish; shards for job arrays; resumable.
+//!
+//! The jobs file is streamed, never held: a first pass reads every line as a job (ids
+//! unique) and loads and checks the scenario of each job of this shard that is still to
+//! run, keeping only where its line lies; a second pass runs them, each worker reading its
+//! job's line again, building its planner, planning and writing the result line. Memory is
+//! bounded by the workers (and the scenarios they share), not by the number of jobs.
 
-use std::collections::HashSet;
-use std::fs::OpenOptions;
-use std::io::{BufRead, Write};
+use std::collections::{HashMap, HashSet};
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use agripath::{Algorithm, Loaded, Planner};
 use anyhow::{bail, Context, Result};
@@ -32,6 +38,11 @@ pub struct BatchArgs {
     threads: Option<usize>,
 }
 
+/// The longest line of a jobs file (an inline scenario included), bytes.
+pub const MAX_JOB_LINE: usize = 16 << 20;
+/// The most distinct named scenarios (files, built-ins) kept loaded for the jobs sharing them.
+const SCENARIO_CACHE: usize = 64;
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Job {
@@ -45,10 +56,12 @@ struct Job {
     set: Vec<String>,
 }
 
-struct Ready {
-    id: String,
-    planner: Planner,
-    job: agripath::Job,
+/// Where a job's line lies in the jobs file.
+#[derive(Clone, Copy)]
+struct Line {
+    number: usize,
+    offset: u64,
+    len: usize,
 }
 
 fn parse_shard(s: &str) -> Result<(usize, usize)> {
@@ -72,66 +85,139 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
-/// Reads and checks every job before any runs: a broken line stops the batch with its
-/// number, and nothing is written.
-fn read_jobs(path: &Path) -> Result<Vec<Ready>> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{}: cannot read the jobs", path.display()))?;
-    let base = path.parent();
-    let mut seen = HashSet::new();
-    let mut jobs = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let at = format!("{}:{}", path.display(), i + 1);
-        if line.trim().is_empty() {
+/// Reads one line of at most [`MAX_JOB_LINE`] bytes (without its newline) into `buf`;
+/// `Ok(None)` at the end of the file.
+fn next_line(r: &mut impl BufRead, buf: &mut Vec<u8>, at: &str) -> Result<Option<usize>> {
+    buf.clear();
+    let n = r
+        .take(MAX_JOB_LINE as u64 + 1)
+        .read_until(b'\n', buf)
+        .with_context(|| format!("{at}: cannot read the jobs"))?;
+    if n == 0 {
+        return Ok(None);
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+    } else if n > MAX_JOB_LINE {
+        bail!("{at}: a job line is longer than {MAX_JOB_LINE} bytes");
+    }
+    Ok(Some(n))
+}
+
+/// The jobs file, opened after checking that it is a plain file.
+fn open_jobs(path: &Path) -> Result<File> {
+    let shown = path.display();
+    let meta = std::fs::metadata(path).with_context(|| format!("{shown}: cannot read the jobs"))?;
+    if !meta.is_file() {
+        bail!("{shown}: not a plain file (a folder, device or pipe cannot hold jobs)");
+    }
+    File::open(path).with_context(|| format!("{shown}: cannot read the jobs"))
+}
+
+/// First pass: every line is read as a job, ids unique; returns each job's id and line.
+fn index_jobs(path: &Path) -> Result<Vec<(String, Line)>> {
+    let mut r = BufReader::new(open_jobs(path)?);
+    let (mut seen, mut out) = (HashSet::new(), Vec::new());
+    let (mut buf, mut offset, mut number) = (Vec::new(), 0u64, 0usize);
+    loop {
+        number += 1;
+        let at = format!("{}:{number}", path.display());
+        let Some(n) = next_line(&mut r, &mut buf, &at)? else {
+            break;
+        };
+        let line = Line {
+            number,
+            offset,
+            len: buf.len(),
+        };
+        offset += n as u64;
+        if buf.iter().all(u8::is_ascii_whitespace) {
             continue;
         }
-        let job: Job = serde_json::from_str(line).with_context(|| format!("{at}: not a job"))?;
+        let job: Job = serde_json::from_slice(&buf).with_context(|| format!("{at}: not a job"))?;
         if !seen.insert(job.id.clone()) {
             bail!("{at}: job id `{}` appears twice", job.id);
         }
-        let scenario: Loaded = match &job.scenario {
-            serde_json::Value::String(name) => {
-                let p = base.map_or_else(|| PathBuf::from(name), |b| b.join(name));
-                let arg = if p.exists() {
-                    p.display().to_string()
-                } else {
-                    name.clone()
-                };
-                agripath_scenario::resolve_sourced(&arg)
-                    .with_context(|| format!("{at}: key `scenario`"))?
-            }
-            serde_json::Value::Object(_) => {
-                let toml =
-                    toml_of(&job.scenario).with_context(|| format!("{at}: key `scenario`"))?;
-                let mut scenario =
-                    agripath_scenario::parse_in(&toml, &format!("{at} (inline scenario)"), base)
-                        .with_context(|| format!("{at}: key `scenario`"))?;
-                scenario.source = Some(agripath_scenario::inline_source(&toml, &at));
-                scenario
-            }
-            _ => bail!("{at}: key `scenario`: a name, a path or an inline scenario object"),
-        };
-        let mut scenario = agripath_scenario::apply_overrides(&scenario, &job.set)
-            .with_context(|| format!("{at}: key `set`"))?;
-        if let Some(source) = &mut scenario.source {
-            source.overrides = job.set.clone();
-        }
-        let algorithm = match &job.algorithm {
-            Some(a) => Algorithm::from_name(a)
-                .with_context(|| format!("{at}: key `algorithm`: unknown algorithm `{a}`"))?,
-            None => scenario.planner.algorithm,
-        };
-        let seed = job.seed.unwrap_or(scenario.planner.seed);
-        scenario.planner.algorithm = algorithm;
-        scenario.planner.seed = seed;
-        let planner = Planner::new(scenario).map_err(|e| anyhow::anyhow!("{at}: {e}"))?;
-        jobs.push(Ready {
-            id: job.id,
-            planner,
-            job: agripath::Job::new(algorithm, seed),
-        });
+        out.push((job.id, line));
     }
-    Ok(jobs)
+    Ok(out)
+}
+
+/// Named scenarios (files and built-ins) loaded once for every job that names them.
+#[derive(Default)]
+struct Scenarios {
+    loaded: Mutex<HashMap<String, Arc<Loaded>>>,
+}
+
+impl Scenarios {
+    fn get(&self, arg: &str) -> Result<Arc<Loaded>> {
+        if let Some(l) = self.loaded.lock().ok().and_then(|m| m.get(arg).cloned()) {
+            return Ok(l);
+        }
+        let l = Arc::new(agripath_scenario::resolve_sourced(arg)?);
+        if let Ok(mut m) = self.loaded.lock() {
+            if m.len() < SCENARIO_CACHE {
+                m.insert(arg.to_string(), l.clone());
+            }
+        }
+        Ok(l)
+    }
+}
+
+/// The job on `line`: its scenario loaded with the job's overrides, and what to run.
+fn load_job(
+    path: &Path,
+    file: &File,
+    line: Line,
+    scenarios: &Scenarios,
+) -> Result<(String, Loaded, agripath::Job)> {
+    use std::os::unix::fs::FileExt;
+    let at = format!("{}:{}", path.display(), line.number);
+    let mut buf = vec![0u8; line.len];
+    file.read_exact_at(&mut buf, line.offset)
+        .with_context(|| format!("{at}: cannot read the jobs"))?;
+    let job: Job = serde_json::from_slice(&buf).with_context(|| format!("{at}: not a job"))?;
+    let base = path.parent();
+    let scenario: Loaded = match &job.scenario {
+        serde_json::Value::String(name) => {
+            let p = base.map_or_else(|| PathBuf::from(name), |b| b.join(name));
+            let arg = if p.exists() {
+                p.display().to_string()
+            } else {
+                name.clone()
+            };
+            let shared = scenarios
+                .get(&arg)
+                .with_context(|| format!("{at}: key `scenario`"))?;
+            Loaded::clone(&shared)
+        }
+        serde_json::Value::Object(_) => {
+            let toml = toml_of(&job.scenario).with_context(|| format!("{at}: key `scenario`"))?;
+            let mut scenario =
+                agripath_scenario::parse_in(&toml, &format!("{at} (inline scenario)"), base)
+                    .with_context(|| format!("{at}: key `scenario`"))?;
+            scenario.source = Some(agripath_scenario::inline_source(&toml, &at));
+            scenario
+        }
+        _ => bail!("{at}: key `scenario`: a name, a path or an inline scenario object"),
+    };
+    let mut scenario = agripath_scenario::apply_overrides(&scenario, &job.set)
+        .with_context(|| format!("{at}: key `set`"))?;
+    if let Some(source) = &mut scenario.source {
+        source.overrides = job.set.clone();
+    }
+    let algorithm = match &job.algorithm {
+        Some(a) => Algorithm::from_name(a)
+            .with_context(|| format!("{at}: key `algorithm`: unknown algorithm `{a}`"))?,
+        None => scenario.planner.algorithm,
+    };
+    let seed = job.seed.unwrap_or(scenario.planner.seed);
+    scenario.planner.algorithm = algorithm;
+    scenario.planner.seed = seed;
+    scenario
+        .validate()
+        .map_err(|e| anyhow::anyhow!("{at}: {e}"))?;
+    Ok((job.id, scenario, agripath::Job::new(algorithm, seed)))
 }
 
 /// An inline scenario object as TOML text, so that it is read and checked like a file.
@@ -140,42 +226,65 @@ fn toml_of(v: &serde_json::Value) -> Result<String> {
     toml::to_string(&value).context("not expressible as a scenario")
 }
 
-/// Ids of the whole result lines already in `path`; a partial last line (a killed run) is
-/// cut off so that appending starts on a fresh line.
-fn finished(path: &Path) -> Result<HashSet<String>> {
+/// Ids of the whole result lines already in `path`, which must be a results file of these
+/// jobs; a partial last line (a killed run) is cut off so that appending starts on a fresh
+/// line. Anything else is refused and left as it is.
+fn finished(path: &Path, ids: &HashSet<&str>) -> Result<HashSet<String>> {
     let mut done = HashSet::new();
-    let Ok(file) = std::fs::File::open(path) else {
-        return Ok(done);
+    let shown = path.display();
+    let file = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(done),
+        Err(e) => return Err(e).with_context(|| format!("{shown}: cannot read the results")),
     };
-    let mut whole = 0u64;
-    let mut reader = std::io::BufReader::new(file);
-    let mut line = String::new();
+    if !file.metadata().map(|m| m.is_file()).unwrap_or(false) {
+        bail!("{shown}: not a plain file; results go to a plain file");
+    }
+    let not_results = |n: usize| {
+        anyhow::anyhow!(
+            "{shown}:{n}: not a result line of these jobs; --resume appends only to a results file of this jobs file, so {shown} is left as it is (choose another -o)"
+        )
+    };
+    let (mut whole, mut number) = (0u64, 0usize);
+    let mut reader = BufReader::new(file);
+    let mut buf = Vec::new();
     loop {
-        line.clear();
-        let n = reader
-            .read_line(&mut line)
-            .context("cannot read the results")?;
-        if n == 0 {
+        number += 1;
+        let at = format!("{shown}:{number}");
+        let Some(n) = next_line(&mut reader, &mut buf, &at)? else {
             break;
-        }
-        let complete = line.ends_with('\n');
-        match serde_json::from_str::<serde_json::Value>(line.trim_end()) {
+        };
+        let complete = (n as u64) > buf.len() as u64;
+        match serde_json::from_slice::<serde_json::Value>(&buf) {
             Ok(v) if complete => {
-                if let Some(id) = v["job"].as_str() {
-                    done.insert(id.to_string());
-                }
+                let id = v["job"]
+                    .as_str()
+                    .filter(|id| ids.contains(id))
+                    .ok_or_else(|| not_results(number))?;
+                done.insert(id.to_string());
                 whole += n as u64;
             }
-            _ => break,
+            // A killed batch's last line: the start of a result object, cut off.
+            _ if !complete && buf.starts_with(b"{\"") => break,
+            _ => return Err(not_results(number)),
         }
     }
     let file = OpenOptions::new()
         .write(true)
         .open(path)
-        .context("cannot open the results")?;
+        .with_context(|| format!("{shown}: cannot open the results"))?;
     file.set_len(whole)
-        .context("cannot cut a partial result line")?;
+        .with_context(|| format!("{shown}: cannot cut a partial result line"))?;
     Ok(done)
+}
+
+/// Whether `a` and `b` name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
 }
 
 /// Runs the batch.
@@ -184,20 +293,43 @@ pub fn run(args: BatchArgs) -> Result<()> {
     if args.threads == Some(0) {
         bail!("--threads: must be at least 1");
     }
-    let mut jobs = read_jobs(&args.jobs)?;
-    if let Some((i, n)) = shard {
-        jobs = jobs
-            .into_iter()
-            .enumerate()
-            .filter(|(k, _)| k % n == i)
-            .map(|(_, j)| j)
-            .collect();
+    if let Some(out) = &args.output {
+        if same_file(out, &args.jobs) {
+            bail!(
+                "-o {}: that is the jobs file; results go to another file",
+                out.display()
+            );
+        }
     }
+    let all = index_jobs(&args.jobs)?;
+    let ids: HashSet<&str> = all.iter().map(|(id, _)| id.as_str()).collect();
     let done = match (&args.output, args.resume) {
-        (Some(p), true) => finished(p)?,
+        (Some(p), true) => finished(p, &ids)?,
         _ => HashSet::new(),
     };
-    jobs.retain(|j| !done.contains(&j.id));
+    let in_shard: Vec<&(String, Line)> = all
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| shard.is_none_or(|(i, n)| k % n == i))
+        .map(|(_, job)| job)
+        .collect();
+    let elsewhere = all.len() - in_shard.len();
+    let mine: Vec<Line> = in_shard
+        .iter()
+        .filter(|(id, _)| !done.contains(id))
+        .map(|(_, line)| *line)
+        .collect();
+    let already = in_shard.len() - mine.len();
+    drop(in_shard);
+    drop(ids);
+    drop(all);
+    // Every job to run is loaded and checked before any runs: a broken one stops the batch
+    // with its file, line and key, and nothing is written.
+    let scenarios = Scenarios::default();
+    let file = open_jobs(&args.jobs)?;
+    for line in &mine {
+        load_job(&args.jobs, &file, *line, &scenarios)?;
+    }
     let sink: Box<dyn Write + Send> = match &args.output {
         Some(p) => Box::new(
             OpenOptions::new()
@@ -211,21 +343,24 @@ pub fn run(args: BatchArgs) -> Result<()> {
         None => Box::new(std::io::stdout()),
     };
     let sink = Mutex::new(sink);
-    let total = jobs.len();
+    let total = mine.len();
     let run_all = || {
-        jobs.par_iter()
+        mine.par_iter()
             .with_max_len(1)
-            .try_for_each(|job| -> Result<()> {
-                let outcome = job.planner.run(&job.job, &mut ());
+            .try_for_each(|line| -> Result<()> {
+                let (id, scenario, job) = load_job(&args.jobs, &file, *line, &scenarios)?;
+                let planner = Planner::new(scenario)
+                    .map_err(|e| anyhow::anyhow!("{}:{}: {e}", args.jobs.display(), line.number))?;
+                let outcome = planner.run(&job, &mut ());
                 let mut v = serde_json::to_value(&outcome).context("cannot encode a result")?;
-                v["job"] = serde_json::Value::String(job.id.clone());
-                let mut line = serde_json::to_string(&v).context("cannot encode a result")?;
-                line.push('\n');
+                v["job"] = serde_json::Value::String(id);
+                let mut out = serde_json::to_string(&v).context("cannot encode a result")?;
+                out.push('\n');
                 // One write per line, flushed at once: a killed batch leaves whole lines.
                 let mut w = sink
                     .lock()
                     .map_err(|_| anyhow::anyhow!("result writer poisoned"))?;
-                w.write_all(line.as_bytes())
+                w.write_all(out.as_bytes())
                     .context("cannot write a result")?;
                 w.flush().context("cannot write a result")
             })
@@ -238,6 +373,6 @@ pub fn run(args: BatchArgs) -> Result<()> {
             .install(run_all)?,
         None => run_all()?,
     }
-    eprintln!("batch: {total} jobs run, {} already done", done.len());
+    eprintln!("batch: {total} jobs run, {already} already done, {elsewhere} in other shards");
     Ok(())
 }

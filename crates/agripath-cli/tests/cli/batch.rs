@@ -190,3 +190,95 @@ fn one_batch_runs_a_leg_a_mission_and_the_spso2021_model() {
         assert_eq!(v["source"]["kind"], "builtin", "{}", v["job"]);
     }
 }
+
+#[test]
+fn batch_never_overwrites_what_is_not_its_results() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let small = r#"["planner.particles=6", "planner.iterations=2"]"#;
+    let jobs = format!(
+        "{{\"id\": \"a\", \"scenario\": \"paper\", \"set\": {small}}}\n{{\"id\": \"b\", \"scenario\": \"paper\", \"seed\": 2, \"set\": {small}}}\n"
+    );
+    let jobs_file = write(dir.path(), "jobs.jsonl", &jobs);
+    let run = |args: &[&str]| cmd("batch").args(args).current_dir(dir.path()).output();
+    // The jobs file itself, by any name.
+    for o in ["jobs.jsonl", "./jobs.jsonl", jobs_file.as_str()] {
+        for resume in [false, true] {
+            let mut args = vec!["jobs.jsonl", "-o", o];
+            if resume {
+                args.push("--resume");
+            }
+            let out = run(&args);
+            assert!(!out.status.success(), "-o {o}");
+            assert!(stderr(&out).contains("jobs file"), "{}", stderr(&out));
+            assert_eq!(std::fs::read_to_string(&jobs_file).expect("jobs"), jobs);
+        }
+    }
+    // An unrelated file is never cut or appended to by --resume.
+    let notes = "my notes\nthe second line, no newline at the end";
+    write(dir.path(), "notes.txt", notes);
+    let out = run(&["jobs.jsonl", "-o", "notes.txt", "--resume"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("notes.txt:1") && err.contains("not a result line"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("notes.txt")).expect("notes"),
+        notes
+    );
+    // Nor is a results file of other jobs.
+    let other = "{\"job\": \"zz\", \"cost\": {}}\n";
+    write(dir.path(), "other.jsonl", other);
+    let out = run(&["jobs.jsonl", "-o", "other.jsonl", "--resume"]);
+    assert!(!out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("other.jsonl")).expect("kept"),
+        other
+    );
+    // Its own results are resumed.
+    assert!(run(&["jobs.jsonl", "-o", "r.jsonl"]).status.success());
+    let out = run(&["jobs.jsonl", "-o", "r.jsonl", "--resume"]);
+    assert!(
+        stderr(&out).contains("0 jobs run, 2 already done"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn a_shard_loads_only_its_own_jobs() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let small = r#"["planner.particles=6", "planner.iterations=2"]"#;
+    // Job 1 (shard 1 of 2) names a scenario that is not there.
+    let jobs = format!(
+        "{{\"id\": \"a\", \"scenario\": \"paper\", \"set\": {small}}}\n{{\"id\": \"b\", \"scenario\": \"missing.toml\"}}\n{{\"id\": \"c\", \"scenario\": \"paper\", \"seed\": 3, \"set\": {small}}}\n"
+    );
+    write(dir.path(), "jobs.jsonl", &jobs);
+    let o = cmd("batch")
+        .args(["jobs.jsonl", "--shard", "0/2"])
+        .current_dir(dir.path())
+        .ok();
+    assert_eq!(stdout(&o).lines().count(), 2);
+    assert!(
+        stderr(&o).contains("2 jobs run, 0 already done, 1 in other shards"),
+        "{}",
+        stderr(&o)
+    );
+    let err = cmd("batch")
+        .args(["jobs.jsonl", "--shard", "1/2", "-o", "r.jsonl"])
+        .current_dir(dir.path())
+        .fails();
+    assert!(
+        err.contains("jobs.jsonl:2") && err.contains("missing.toml"),
+        "{err}"
+    );
+    assert!(!dir.path().join("r.jsonl").exists());
+    // A line that is no job at all stops every shard: ids must be unique across the file.
+    write(dir.path(), "bad.jsonl", &format!("{jobs}not json\n"));
+    let err = cmd("batch")
+        .args(["bad.jsonl", "--shard", "0/2"])
+        .current_dir(dir.path())
+        .fails();
+    assert!(err.contains("bad.jsonl:4"), "{err}");
+}
