@@ -56,6 +56,11 @@ struct Job {
     set: Vec<String>,
 }
 
+thread_local! {
+    /// The planner of the last job this worker ran, whose world the next job may share.
+    static LAST: std::cell::RefCell<Option<Planner>> = const { std::cell::RefCell::new(None) };
+}
+
 /// Where a job's line lies in the jobs file.
 #[derive(Clone, Copy)]
 struct Line {
@@ -114,8 +119,23 @@ fn open_jobs(path: &Path) -> Result<File> {
     File::open(path).with_context(|| format!("{shown}: cannot read the jobs"))
 }
 
+/// A job id as 128 bits (two keyed hashes, fixed for this process): the index keeps these,
+/// not the ids, so its memory is 40 bytes a job whatever the ids.
+#[derive(Clone)]
+struct IdHasher(std::hash::RandomState, std::hash::RandomState);
+
+impl IdHasher {
+    fn new() -> Self {
+        Self(std::hash::RandomState::new(), std::hash::RandomState::new())
+    }
+    fn of(&self, id: &str) -> u128 {
+        use std::hash::BuildHasher;
+        (u128::from(self.0.hash_one(id)) << 64) | u128::from(self.1.hash_one(id))
+    }
+}
+
 /// First pass: every line is read as a job, ids unique; returns each job's id and line.
-fn index_jobs(path: &Path) -> Result<Vec<(String, Line)>> {
+fn index_jobs(path: &Path, ids: &IdHasher) -> Result<Vec<(u128, Line)>> {
     let mut r = BufReader::new(open_jobs(path)?);
     let (mut seen, mut out) = (HashSet::new(), Vec::new());
     let (mut buf, mut offset, mut number) = (Vec::new(), 0u64, 0usize);
@@ -135,10 +155,11 @@ fn index_jobs(path: &Path) -> Result<Vec<(String, Line)>> {
             continue;
         }
         let job: Job = serde_json::from_slice(&buf).with_context(|| format!("{at}: not a job"))?;
-        if !seen.insert(job.id.clone()) {
+        let id = ids.of(&job.id);
+        if !seen.insert(id) {
             bail!("{at}: job id `{}` appears twice", job.id);
         }
-        out.push((job.id, line));
+        out.push((id, line));
     }
     Ok(out)
 }
@@ -229,7 +250,7 @@ fn toml_of(v: &serde_json::Value) -> Result<String> {
 /// Ids of the whole result lines already in `path`, which must be a results file of these
 /// jobs; a partial last line (a killed run) is cut off so that appending starts on a fresh
 /// line. Anything else is refused and left as it is.
-fn finished(path: &Path, ids: &HashSet<&str>) -> Result<HashSet<String>> {
+fn finished(path: &Path, ids: &HashSet<u128>, hasher: &IdHasher) -> Result<HashSet<u128>> {
     let mut done = HashSet::new();
     let shown = path.display();
     let file = match File::open(path) {
@@ -259,9 +280,10 @@ fn finished(path: &Path, ids: &HashSet<&str>) -> Result<HashSet<String>> {
             Ok(v) if complete => {
                 let id = v["job"]
                     .as_str()
+                    .map(|id| hasher.of(id))
                     .filter(|id| ids.contains(id))
                     .ok_or_else(|| not_results(number))?;
-                done.insert(id.to_string());
+                done.insert(id);
                 whole += n as u64;
             }
             // A killed batch's last line: the start of a result object, cut off.
@@ -301,13 +323,14 @@ pub fn run(args: BatchArgs) -> Result<()> {
             );
         }
     }
-    let all = index_jobs(&args.jobs)?;
-    let ids: HashSet<&str> = all.iter().map(|(id, _)| id.as_str()).collect();
+    let hasher = IdHasher::new();
+    let all = index_jobs(&args.jobs, &hasher)?;
+    let ids: HashSet<u128> = all.iter().map(|(id, _)| *id).collect();
     let done = match (&args.output, args.resume) {
-        (Some(p), true) => finished(p, &ids)?,
+        (Some(p), true) => finished(p, &ids, &hasher)?,
         _ => HashSet::new(),
     };
-    let in_shard: Vec<&(String, Line)> = all
+    let in_shard: Vec<&(u128, Line)> = all
         .iter()
         .enumerate()
         .filter(|(k, _)| shard.is_none_or(|(i, n)| k % n == i))
@@ -349,7 +372,12 @@ pub fn run(args: BatchArgs) -> Result<()> {
             .with_max_len(1)
             .try_for_each(|line| -> Result<()> {
                 let (id, scenario, job) = load_job(&args.jobs, &file, *line, &scenarios)?;
-                let planner = Planner::new(scenario)
+                // Consecutive jobs over the same field share the world this worker built.
+                let planner = LAST
+                    .with_borrow(|last| match last {
+                        Some(prev) => Planner::new_sharing(scenario, prev),
+                        None => Planner::new(scenario),
+                    })
                     .map_err(|e| anyhow::anyhow!("{}:{}: {e}", args.jobs.display(), line.number))?;
                 let outcome = planner.run(&job, &mut ());
                 let mut v = serde_json::to_value(&outcome).context("cannot encode a result")?;
@@ -362,7 +390,10 @@ pub fn run(args: BatchArgs) -> Result<()> {
                     .map_err(|_| anyhow::anyhow!("result writer poisoned"))?;
                 w.write_all(out.as_bytes())
                     .context("cannot write a result")?;
-                w.flush().context("cannot write a result")
+                w.flush().context("cannot write a result")?;
+                drop(w);
+                LAST.set(Some(planner));
+                Ok(())
             })
     };
     match args.threads {

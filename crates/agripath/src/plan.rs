@@ -400,6 +400,39 @@ impl Planner {
         Ok(Self { scenario, model })
     }
 
+    /// [`Planner::new`], sharing `other`'s world (terrain, height field, threats, obstacle
+    /// grid) when both scenarios describe the same one ([`crate::problem::same_world`]),
+    /// instead of building it again: many jobs over one field differing in UAV, endpoints,
+    /// weights or optimizer settings build their world once. The plans are the same as with
+    /// [`Planner::new`].
+    pub fn new_sharing(
+        scenario: impl Into<Loaded>,
+        other: &Planner,
+    ) -> Result<Self, InvalidScenario> {
+        let scenario: Loaded = scenario.into();
+        let shared = match &other.model {
+            Model::Flight { cartesian, .. }
+                if scenario.cost.model == CostKind::Agripath
+                    && crate::problem::same_world(&scenario, &other.scenario) =>
+            {
+                Some(cartesian.cost.world.clone())
+            }
+            _ => None,
+        };
+        let Some(world) = shared else {
+            return Self::new(scenario);
+        };
+        let cartesian = Problem::sharing(&scenario, Some(world))?;
+        let spherical = cartesian.with_encoding(Encoding::Spherical);
+        Ok(Self {
+            scenario,
+            model: Model::Flight {
+                cartesian: Box::new(cartesian),
+                spherical: Box::new(spherical),
+            },
+        })
+    }
+
     /// The same planner, recording in its plans where the scenario came from.
     pub fn with_source(mut self, source: ScenarioSource) -> Self {
         self.scenario.source = Some(source);

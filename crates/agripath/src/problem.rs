@@ -16,6 +16,32 @@ use crate::scenario::Loaded;
 use crate::uav::Uav;
 use crate::world::World;
 
+/// Whether `a` and `b` describe the same world (space, terrain and its elevation model,
+/// threats, scanned obstacles, height-field grid and sample spacing), so that one built
+/// world serves both: they may differ in UAV, endpoints, weights and optimizer settings.
+pub fn same_world(a: &Loaded, b: &Loaded) -> bool {
+    let ptr =
+        |x: &Option<Arc<crate::world::DemGrid>>, y: &Option<Arc<crate::world::DemGrid>>| match (
+            x, y,
+        ) {
+            (None, None) => true,
+            (Some(x), Some(y)) => Arc::ptr_eq(x, y),
+            _ => false,
+        };
+    let grids = match (&a.data.obstacles, &b.data.obstacles) {
+        (None, None) => true,
+        (Some(x), Some(y)) => Arc::ptr_eq(x, y),
+        _ => false,
+    };
+    a.space == b.space
+        && a.terrain == b.terrain
+        && a.threats == b.threats
+        && a.obstacles == b.obstacles
+        && a.planner.sample_spacing_m.to_bits() == b.planner.sample_spacing_m.to_bits()
+        && ptr(&a.data.dem, &b.data.dem)
+        && grids
+}
+
 /// How a decision vector describes the control points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Encoding {
@@ -79,18 +105,31 @@ thread_local! {
 impl Problem {
     /// Validates `scenario` and builds its world, height field and cost model.
     pub fn new(scenario: &Loaded) -> Result<Self, InvalidScenario> {
+        Self::sharing(scenario, None)
+    }
+
+    /// [`Problem::new`], taking `world` instead of building one when given: the caller
+    /// vouches that it is the world `scenario` describes (see [`same_world`]).
+    pub(crate) fn sharing(
+        scenario: &Loaded,
+        world: Option<Arc<World>>,
+    ) -> Result<Self, InvalidScenario> {
         scenario.validate()?;
-        let terrain = scenario.terrain_model();
-        let world = World::new(
-            terrain,
-            scenario.threats.radars.clone(),
-            scenario.threats.cylinders.clone(),
-            scenario.space.x,
-            scenario.space.y,
-            scenario.terrain.grid_m,
-            scenario.planner.sample_spacing_m,
-        )
-        .with_obstacles(scenario.data.obstacles.clone());
+        let world = match world {
+            Some(w) => w,
+            None => Arc::new(
+                World::new(
+                    scenario.terrain_model(),
+                    scenario.threats.radars.clone(),
+                    scenario.threats.cylinders.clone(),
+                    scenario.space.x,
+                    scenario.space.y,
+                    scenario.terrain.grid_m,
+                    scenario.planner.sample_spacing_m,
+                )
+                .with_obstacles(scenario.data.obstacles.clone()),
+            ),
+        };
         let uav = Uav::from_spec(&scenario.uav);
         let start = scenario.start.position;
         let goal = scenario.goal.position;

@@ -97,3 +97,39 @@ fn a_comparison_run_is_the_plan_of_its_job() {
         assert_eq!(planner.path_of(alg, &r.best_x), plan.path);
     }
 }
+
+#[test]
+fn a_shared_world_gives_the_plans_of_a_world_of_its_own() {
+    let first = Planner::new(small("paper", 10, 5)).expect("valid");
+    // Other optimizer settings, UAV and endpoints over the same field: the world is shared.
+    let mut other = small("paper", 14, 4);
+    other.uav.min_agl_m += 10.0;
+    other.start.position[2] += 50.0;
+    let shared = Planner::new_sharing(other.clone(), &first).expect("valid");
+    let own = Planner::new(other).expect("valid");
+    assert!(std::sync::Arc::ptr_eq(
+        &shared.problem().expect("flight").cost.world,
+        &first.problem().expect("flight").cost.world
+    ));
+    let job = Job::new(Algorithm::Cgpso, 9);
+    let (a, b) = (
+        shared.run(&job, &mut ()).into_plan(),
+        own.run(&job, &mut ()).into_plan(),
+    );
+    assert_eq!(
+        (a.path, a.cost.total.to_bits()),
+        (b.path, b.cost.total.to_bits())
+    );
+    // Another field (one more cylinder) builds its own world.
+    let mut moved = small("paper", 10, 5);
+    moved.threats.cylinders.push(agripath::world::Cylinder {
+        center: [1000.0, 1000.0],
+        radius_m: 10.0,
+        top_m: None,
+    });
+    let fresh = Planner::new_sharing(moved, &first).expect("valid");
+    assert!(!std::sync::Arc::ptr_eq(
+        &fresh.problem().expect("flight").cost.world,
+        &first.problem().expect("flight").cost.world
+    ));
+}
