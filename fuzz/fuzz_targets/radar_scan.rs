@@ -18,8 +18,10 @@ fuzz_target!(|data: &[u8]| {
                 inflate_m: 4.0,
                 ground_filter_m: 1.0,
             };
-            let g = agripath::world::VoxelGrid::build(&d, settings, [-1e4; 3], [1e4; 3]);
-            let _ = g.segment_penetration([-50.0, -50.0, 0.0], [50.0, 50.0, 20.0]);
+            // Over the voxel limit is an error, not a crash.
+            if let Ok(g) = agripath::world::VoxelGrid::build(&d, settings, [-1e4; 3], [1e4; 3]) {
+                let _ = g.segment_penetration([-50.0, -50.0, 0.0], [50.0, 50.0, 20.0]);
+            }
         }
         Err(e) => assert!(e.starts_with("fuzz.csv")),
     }

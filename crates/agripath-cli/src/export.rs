@@ -256,7 +256,7 @@ pub fn saved_planner(
 
 /// `agripath export PLAN.json --to FORMAT -o FILE`.
 pub fn run(args: ExportArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&args.plan)
+    let text = agripath_dem::read_text_limited(&args.plan, crate::MAX_RECORD_BYTES, "a plan")
         .with_context(|| format!("{}: cannot read the plan", args.plan.display()))?;
     let plan: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a plan (JSON)", args.plan.display()))?;

@@ -13,6 +13,9 @@ mod view;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// Largest plan, comparison or vectors file read, bytes.
+pub const MAX_RECORD_BYTES: u64 = 256 << 20;
+
 use agripath::{Algorithm, Job, Planner, Scenario};
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -211,7 +214,7 @@ fn main() -> ExitCode {
 fn evaluate(args: EvaluateArgs) -> Result<()> {
     let planner = planner_from(&args.common, |_| Ok(()))?;
     let shown = args.vectors.display();
-    let text = std::fs::read_to_string(&args.vectors)
+    let text = agripath_dem::read_text_limited(&args.vectors, MAX_RECORD_BYTES, "vectors")
         .with_context(|| format!("{shown}: cannot read the vectors"))?;
     let vectors: Vec<Vec<f64>> = serde_json::from_str(&text)
         .with_context(|| format!("{shown}: not a JSON array of arrays of numbers"))?;

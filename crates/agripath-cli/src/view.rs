@@ -249,7 +249,12 @@ pub fn run(args: ViewArgs) -> Result<()> {
     let input = &args.input;
     let (record, record_file, shown, default_out) = if input.is_dir() {
         let summary: Value = serde_json::from_str(
-            &std::fs::read_to_string(input.join("summary.json")).with_context(|| {
+            &agripath_dem::read_text_limited(
+                &input.join("summary.json"),
+                crate::MAX_RECORD_BYTES,
+                "a comparison",
+            )
+            .with_context(|| {
                 format!(
                     "{}: no summary.json (written by compare --out)",
                     input.display()
@@ -258,7 +263,12 @@ pub fn run(args: ViewArgs) -> Result<()> {
         )
         .with_context(|| format!("{}: summary.json is not JSON", input.display()))?;
         let best: Value = serde_json::from_str(
-            &std::fs::read_to_string(input.join("best-paths.json")).with_context(|| {
+            &agripath_dem::read_text_limited(
+                &input.join("best-paths.json"),
+                crate::MAX_RECORD_BYTES,
+                "a comparison",
+            )
+            .with_context(|| {
                 format!(
                     "{}: no best-paths.json (written by compare --out)",
                     input.display()
@@ -295,7 +305,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
             input.join("view.html"),
         )
     } else {
-        let text = std::fs::read_to_string(input)
+        let text = agripath_dem::read_text_limited(input, crate::MAX_RECORD_BYTES, "a plan")
             .with_context(|| format!("{}: cannot read", input.display()))?;
         let plan: Value = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a plan (JSON)", input.display()))?;

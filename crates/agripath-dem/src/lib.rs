@@ -10,9 +10,11 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
-use std::fs::File;
 use std::io::BufReader;
 use std::path::Path;
+
+pub mod input;
+pub use input::{open_plain, read_limited, read_text_limited, InputError};
 
 use agripath::world::DemGrid;
 use tiff::decoder::{Decoder, DecodingResult, Limits};
@@ -20,6 +22,13 @@ use tiff::tags::Tag;
 
 /// Largest DEM accepted, in samples (a 20,000 x 20,000 grid).
 pub const MAX_SAMPLES: u64 = 400_000_000;
+/// Most bytes a GeoTIFF's samples may decode to (4 bytes a sample at the largest size; a
+/// double-precision DEM may hold half as many samples), whatever its compression.
+pub const MAX_DECODED_BYTES: u64 = 4 * MAX_SAMPLES;
+/// Largest GeoTIFF file read, bytes.
+pub const MAX_GEOTIFF_BYTES: u64 = 4 << 30;
+/// Largest ESRI ASCII grid file read, bytes.
+pub const MAX_ASCII_GRID_BYTES: u64 = 2 << 30;
 
 /// Why an elevation file could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -32,6 +41,9 @@ pub enum DemError {
         /// The cause.
         source: std::io::Error,
     },
+    /// Not a plain file, or larger than the limit for its kind.
+    #[error(transparent)]
+    Input(InputError),
     /// The TIFF structure is broken or unsupported.
     #[error("{path}: not a readable GeoTIFF: {reason}")]
     Tiff {
@@ -48,6 +60,15 @@ pub enum DemError {
         /// What is missing or wrong.
         reason: String,
     },
+}
+
+impl From<InputError> for DemError {
+    fn from(e: InputError) -> Self {
+        match e {
+            InputError::Io { path, source } => DemError::Io { path, source },
+            other => DemError::Input(other),
+        }
+    }
 }
 
 /// A GeoTIFF elevation model as read: samples and where they lie in projected coordinates.
@@ -127,10 +148,15 @@ fn flip_rows(v: &mut [f32], cols: usize, rows: usize) {
 /// Reads a GeoTIFF elevation model.
 pub fn read_geotiff(path: &Path) -> Result<GeoTiffDem, DemError> {
     let name = path.display().to_string();
-    let file = File::open(path).map_err(|source| DemError::Io {
-        path: name.clone(),
-        source,
-    })?;
+    let (file, len) = open_plain(path)?;
+    if len > MAX_GEOTIFF_BYTES {
+        return Err(InputError::TooLarge {
+            path: name,
+            limit: MAX_GEOTIFF_BYTES,
+            what: "a GeoTIFF",
+        }
+        .into());
+    }
     read_from(BufReader::new(file), name)
 }
 
@@ -152,7 +178,7 @@ fn read_from<R: std::io::Read + std::io::Seek>(
         reason,
     };
     let mut limits = Limits::default();
-    limits.decoding_buffer_size = (MAX_SAMPLES * 8) as usize;
+    limits.decoding_buffer_size = MAX_DECODED_BYTES as usize;
     let mut dec = Decoder::new(reader).map_err(tiff_err)?.with_limits(limits);
     let (w, h) = dec.dimensions().map_err(tiff_err)?;
     let (cols, rows) = (w as usize, h as usize);
@@ -161,6 +187,29 @@ fn read_from<R: std::io::Read + std::io::Seek>(
             "{w} x {h} samples is more than the limit of {MAX_SAMPLES}"
         )));
     }
+    // Decompression is bounded by the declared size (the decoder never inflates past the
+    // image) and by MAX_DECODED_BYTES; what that size needs must also be to be had: ask for
+    // it now, so that a machine without the memory gets an error, not an abort.
+    let bits = dec
+        .find_tag_unsigned::<u16>(Tag::BitsPerSample)
+        .map_err(tiff_err)?
+        .unwrap_or(8);
+    let decoded = (w as u64) * (h as u64) * u64::from(bits.div_ceil(8));
+    if decoded > MAX_DECODED_BYTES {
+        return Err(geo_err(format!(
+            "{w} x {h} samples of {bits} bits decode to {decoded} bytes, more than the limit of {MAX_DECODED_BYTES}"
+        )));
+    }
+    let mut probe: Vec<u8> = Vec::new();
+    probe
+        .try_reserve_exact(decoded as usize + (w as usize) * (h as usize) * 4)
+        .map_err(|_| {
+            geo_err(format!(
+                "{w} x {h} samples need {} bytes of memory, which this machine cannot give",
+                decoded + (w as u64) * (h as u64) * 4
+            ))
+        })?;
+    drop(probe);
     if cols < 2 || rows < 2 {
         return Err(geo_err(format!(
             "{w} x {h} samples: at least 2 x 2 are needed"
@@ -348,10 +397,7 @@ impl AsciiGrid {
 /// north. Sizes are checked before anything is allocated.
 pub fn read_ascii_grid(path: &Path) -> Result<AsciiGrid, DemError> {
     let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| DemError::Io {
-        path: name.clone(),
-        source,
-    })?;
+    let text = read_text_limited(path, MAX_ASCII_GRID_BYTES, "an ESRI ASCII grid")?;
     parse_ascii_grid(&text, &name)
 }
 
@@ -438,6 +484,18 @@ pub fn parse_ascii_grid(text: &str, name: &str) -> Result<AsciiGrid, DemError> {
             ))
         }
     };
+    // Each value takes at least one character and a separator: a header that declares more
+    // cells than the text can hold is lying, and nothing is reserved for it.
+    let room = text.len() / 2 + 1;
+    if cols * rows > room {
+        return Err(fail(
+            0,
+            format!(
+                "the header declares {cols} x {rows} cells, but the file's {} bytes hold at most {room} values",
+                text.len()
+            ),
+        ));
+    }
     let mut heights = Vec::with_capacity(cols * rows);
     let mut last_line = 0;
     for (i, line) in lines {
@@ -576,15 +634,9 @@ pub fn read_srtm(path: &Path) -> Result<SrtmTile, DemError> {
             reason: "no tile name".into(),
         })?;
     // The size decides the resolution: refuse a wrong size before reading the file.
-    let meta = std::fs::metadata(path).map_err(|source| DemError::Io {
-        path: name.clone(),
-        source,
-    })?;
-    srtm_size(meta.len(), &name)?;
-    let bytes = std::fs::read(path).map_err(|source| DemError::Io {
-        path: name.clone(),
-        source,
-    })?;
+    let (_, len) = open_plain(path)?;
+    srtm_size(len, &name)?;
+    let bytes = read_limited(path, 3601 * 3601 * 2, "an SRTM tile")?;
     parse_srtm(&bytes, stem, &name)
 }
 

@@ -60,6 +60,18 @@ pub enum LoadError {
     /// Neither a readable file nor a built-in scenario.
     #[error("`{0}` is neither a scenario file nor a built-in scenario (built-ins: {names})", names = builtin_names().join(", "))]
     NotFound(String),
+    /// Not a plain file, or larger than the limit for its kind.
+    #[error(transparent)]
+    Input(agripath_dem::InputError),
+}
+
+impl From<agripath_dem::InputError> for LoadError {
+    fn from(e: agripath_dem::InputError) -> Self {
+        match e {
+            agripath_dem::InputError::Io { path, source } => LoadError::Io { path, source },
+            other => LoadError::Input(other),
+        }
+    }
 }
 
 fn render(source: &str, diags: &[Diagnostic]) -> String {
@@ -145,12 +157,15 @@ pub fn builtin(name: &str) -> Option<Loaded> {
     parse_source(b.text, &format!("<built-in {name}>"), &files).ok()
 }
 
+/// Largest scenario file read, bytes.
+pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
+/// Largest radar-scan file read, bytes.
+pub const MAX_SCAN_BYTES: u64 = 1 << 30;
+
 /// Reads and validates a scenario file and the files it names.
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
-    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let text = agripath_dem::read_text_limited(path, MAX_SCENARIO_BYTES, "a scenario file")
+        .map_err(LoadError::from)?;
     parse_in(&text, &path.display().to_string(), path.parent())
 }
 
@@ -181,15 +196,17 @@ pub fn source_of(arg: &str) -> Result<ScenarioSource, LoadError> {
             path: p.display().to_string(),
             source,
         };
-        let text = std::fs::read(path).map_err(|e| io(path, e))?;
+        let text = agripath_dem::read_limited(path, MAX_SCENARIO_BYTES, "a scenario file")?;
         let absolute = std::fs::canonicalize(path).map_err(|e| io(path, e))?;
         let base = absolute.parent().map(Path::to_path_buf).unwrap_or_default();
         let mut hasher = Sha256::new();
         hasher.update(&text);
         for name in data_files(&String::from_utf8_lossy(&text)) {
             let file = base.join(&name);
-            let bytes = std::fs::read(&file).map_err(|e| io(&file, e))?;
-            hasher.update(&bytes);
+            // Streamed, bounded as the readers bound these files.
+            let (f, _) = agripath_dem::open_plain(&file)?;
+            let mut reader = std::io::Read::take(f, agripath_dem::MAX_GEOTIFF_BYTES);
+            std::io::copy(&mut reader, &mut hasher).map_err(|e| io(&file, e))?;
         }
         return Ok(ScenarioSource {
             kind: SourceKind::File,
@@ -502,12 +519,12 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
                     let key = format!("obstacles.scans[{i}].path");
                     let bytes = match files.embedded(&sc.path) {
                         Some(b) => b.to_vec(),
-                        None => std::fs::read(files.path(&sc.path)).map_err(|e| {
-                            at(
-                                &key,
-                                format!("{}: cannot open: {e}", files.path(&sc.path).display()),
-                            )
-                        })?,
+                        None => agripath_dem::read_limited(
+                            &files.path(&sc.path),
+                            MAX_SCAN_BYTES,
+                            "a radar scan",
+                        )
+                        .map_err(|e| at(&key, e.to_string()))?,
                     };
                     let text = String::from_utf8(bytes)
                         .map_err(|_| at(&key, format!("{}: not UTF-8 text", sc.path)))?;
@@ -531,7 +548,8 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
                 [sp.x[0], sp.y[0], sp.z[0]],
                 [sp.x[1], sp.y[1], sp.z[1]],
                 &|x, y| terrain.height(x, y),
-            );
+            )
+            .map_err(|e| at("obstacles.inflate_m", e.to_string()))?;
             data.obstacles = Some(std::sync::Arc::new(grid));
         }
         data.detections = Some(detections);
@@ -618,11 +636,17 @@ fn load_dem(
                     )
                 })?
         }
+        (None, "") => {
+            return Err(format!(
+                "{}: no file extension, so no elevation format (GeoTIFF .tif, ESRI ASCII grid .asc, SRTM .hgt)",
+                file.display()
+            ))
+        }
         _ => {
             return Err(format!(
-            "{}: unknown elevation format `.{ext}` (GeoTIFF .tif, ESRI ASCII grid .asc, SRTM .hgt)",
-            file.display()
-        ))
+                "{}: unknown elevation format `.{ext}` (GeoTIFF .tif, ESRI ASCII grid .asc, SRTM .hgt)",
+                file.display()
+            ))
         }
     };
     if dem.fill == agripath::VoidFill::Highest {

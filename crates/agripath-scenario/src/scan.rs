@@ -49,8 +49,8 @@ pub fn parse_scan(
         (_, [Some(r), Some(a), Some(e)]) => Layout::Polar([r, a, e]),
         _ => {
             return Err(format!(
-                "{name}:1: the header `{}` names neither x_m, y_m, z_m nor range_m, azimuth_deg, elevation_deg",
-                headers.iter().collect::<Vec<_>>().join(",")
+                "{name}:1: the header ({} columns) names neither x_m, y_m, z_m nor range_m, azimuth_deg, elevation_deg",
+                headers.len()
             ))
         }
     };
@@ -75,11 +75,14 @@ pub fn parse_scan(
             let field = record.get(i).unwrap_or("");
             let v: f64 = field
                 .parse()
-                .map_err(|_| format!("{name}:{line}: {what} `{field}` is not a number"))?;
+                .map_err(|_| format!("{name}:{line}: {what} `{}` is not a number", shown(field)))?;
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(format!("{name}:{line}: {what} must be finite, got {field}"))
+                Err(format!(
+                    "{name}:{line}: {what} must be finite, got {}",
+                    shown(field)
+                ))
             }
         };
         let position = match layout {
@@ -120,4 +123,14 @@ pub fn parse_scan(
         out.push(Detection { position, strength });
     }
     Ok(out)
+}
+
+/// A field of the file as an error message shows it: at most 24 characters, so that a
+/// message identifies the problem without echoing the file.
+fn shown(field: &str) -> String {
+    let mut out: String = field.chars().take(24).collect();
+    if field.chars().count() > 24 {
+        out.push_str("...");
+    }
+    out
 }

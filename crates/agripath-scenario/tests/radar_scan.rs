@@ -81,6 +81,7 @@ fn grid(d: &[Detection]) -> VoxelGrid {
         ground_filter_m: 0.0,
     };
     VoxelGrid::build(d, settings, [0.0, 0.0, 0.0], [1000.0, 1000.0, 200.0])
+        .expect("within the limit")
 }
 
 #[test]
@@ -232,7 +233,8 @@ fn the_built_in_scans_ground_clutter_is_dropped_as_ground() {
         [sp.x[0], sp.y[0], sp.z[0]],
         [sp.x[1], sp.y[1], sp.z[1]],
         &|x, y| terrain.height(x, y),
-    );
+    )
+    .expect("within the limit");
     let raw = raw.report();
     assert_eq!(raw.rejected_ground, 0);
     assert!(raw.clusters.len() > 30, "{}", raw.clusters.len());

@@ -184,12 +184,15 @@ fn with_detections(n: usize) -> (Planner, Vec<f64>) {
     let o = s.scenario.obstacles.as_mut().expect("obstacles");
     o.min_hits = 1;
     let settings = o.settings();
-    s.data.obstacles = Some(std::sync::Arc::new(agripath::world::VoxelGrid::build(
-        &detections,
-        settings,
-        [sp.x[0], sp.y[0], sp.z[0]],
-        [sp.x[1], sp.y[1], sp.z[1]],
-    )));
+    s.data.obstacles = Some(std::sync::Arc::new(
+        agripath::world::VoxelGrid::build(
+            &detections,
+            settings,
+            [sp.x[0], sp.y[0], sp.z[0]],
+            [sp.x[1], sp.y[1], sp.z[1]],
+        )
+        .expect("within the limit"),
+    ));
     let planner = Planner::new(s).expect("valid");
     let leg = planner.leg(a, b, 60_000.0);
     let x = leg.problem().expect("flight model").straight_line();

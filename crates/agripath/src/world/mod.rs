@@ -13,7 +13,9 @@ pub use dem::DemGrid;
 pub use index::CylinderIndex;
 pub use terrain::{AnalyticTerrain, HeightField, Mountain, Terrain};
 pub use threat::{Cylinder, Radar};
-pub use voxels::{Cluster, Detection, GridSettings, ScanReport, VoxelGrid};
+pub use voxels::{
+    Cluster, Detection, GridSettings, ScanReport, TooManyVoxels, VoxelGrid, MAX_BLOCKED_VOXELS,
+};
 
 /// Everything the UAV must stay clear of or is exposed to.
 #[derive(Debug, Clone)]

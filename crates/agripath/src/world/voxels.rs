@@ -99,6 +99,20 @@ pub struct VoxelGrid {
 
 type Key = [i64; 3];
 
+/// Most voxels a scan may block, inflation included: its sets take about 250 bytes a
+/// voxel while built, so this bounds a grid's memory near 500 MB.
+pub const MAX_BLOCKED_VOXELS: usize = 2_000_000;
+
+/// A scan that would block more than [`MAX_BLOCKED_VOXELS`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("the scans' {occupied} occupied voxels, inflated, block more than {limit} voxels; use larger voxels (obstacles.voxel_m), a smaller margin (obstacles.inflate_m) or filter the scans (obstacles.min_hits, min_strength)")]
+pub struct TooManyVoxels {
+    /// Occupied voxels before inflation.
+    pub occupied: usize,
+    /// The limit.
+    pub limit: usize,
+}
+
 impl VoxelGrid {
     /// Bins `detections` into voxels of the lattice anchored at `space_lo`, keeps those
     /// inside the box `space_lo`-`space_hi`, rejects noise, inflates and clusters; no
@@ -108,7 +122,7 @@ impl VoxelGrid {
         settings: GridSettings,
         space_lo: Point,
         space_hi: Point,
-    ) -> Self {
+    ) -> Result<Self, TooManyVoxels> {
         Self::build_above(detections, settings, space_lo, space_hi, &|_, _| {
             f64::NEG_INFINITY
         })
@@ -123,7 +137,7 @@ impl VoxelGrid {
         space_lo: Point,
         space_hi: Point,
         ground: &dyn Fn(f64, f64) -> f64,
-    ) -> Self {
+    ) -> Result<Self, TooManyVoxels> {
         let v = settings.voxel_m;
         let key =
             |p: Point| -> Key { [0, 1, 2].map(|k| ((p[k] - space_lo[k]) / v).floor() as i64) };
@@ -181,6 +195,12 @@ impl VoxelGrid {
         for o in &occupied {
             for s in &stencil {
                 blocked.insert([o[0] + s[0], o[1] + s[1], o[2] + s[2]]);
+            }
+            if blocked.len() > MAX_BLOCKED_VOXELS {
+                return Err(TooManyVoxels {
+                    occupied: occupied.len(),
+                    limit: MAX_BLOCKED_VOXELS,
+                });
             }
         }
         report.blocked_voxels = blocked.len();
@@ -240,7 +260,7 @@ impl VoxelGrid {
             .iter()
             .map(|o| [0, 1, 2].map(|k| space_lo[k] + (o[k] as f64 + 0.5) * v))
             .collect();
-        Self {
+        Ok(Self {
             origin: space_lo,
             voxel: v,
             lo: if blocked.is_empty() { [0; 3] } else { lo },
@@ -249,7 +269,7 @@ impl VoxelGrid {
             blocks,
             occupied,
             report,
-        }
+        })
     }
 
     /// What the scan was turned into.
@@ -502,7 +522,8 @@ mod tests {
     fn threshold_inflation_and_segments() {
         let mut d = hits([11.0, 11.0, 5.0], 3);
         d.extend(hits([41.0, 41.0, 5.0], 1)); // noise: one hit
-        let g = VoxelGrid::build(&d, settings(2, 0.0), [0.0; 3], [100.0; 3]);
+        let g =
+            VoxelGrid::build(&d, settings(2, 0.0), [0.0; 3], [100.0; 3]).expect("within the limit");
         let r = g.report();
         assert_eq!(
             (r.occupied_voxels, r.blocked_voxels, r.rejected_sparse),
@@ -531,7 +552,8 @@ mod tests {
         assert!(g.segment_penetration([9.0, 9.0, 3.0], [13.0, 13.0, 7.0]).0 > 0.0);
         assert!(g.segment_penetration([11.0, 0.0, 5.0], [11.0, 11.0, 5.0]).0 > 0.0);
         // Inflated by 3 m: voxels whose boxes come closer than 3 m to [10, 12)^2 x [4, 6).
-        let g = VoxelGrid::build(&d, settings(2, 3.0), [0.0; 3], [100.0; 3]);
+        let g =
+            VoxelGrid::build(&d, settings(2, 3.0), [0.0; 3], [100.0; 3]).expect("within the limit");
         assert!(g.blocks([14.5, 11.0, 5.0]) && g.blocks([7.0, 11.0, 5.0]));
         assert!(!g.blocks([16.5, 11.0, 5.0]) && !g.blocks([5.5, 11.0, 5.0]));
         // Depth grows inwards: the occupied voxel is 3 voxels deep (6 m).
@@ -559,7 +581,7 @@ mod tests {
             min_strength: Some(0.5),
             ..settings(1, 0.0)
         };
-        let g = VoxelGrid::build(&d, s, [0.0; 3], [100.0; 3]);
+        let g = VoxelGrid::build(&d, s, [0.0; 3], [100.0; 3]).expect("within the limit");
         let r = g.report();
         assert_eq!(
             (r.rejected_weak, r.rejected_outside, r.occupied_voxels),
@@ -583,7 +605,8 @@ mod tests {
             ground_filter_m: 2.0,
             ..settings(2, 0.0)
         };
-        let g = VoxelGrid::build_above(&d, s, [0.0; 3], [100.0; 3], &ground);
+        let g =
+            VoxelGrid::build_above(&d, s, [0.0; 3], [100.0; 3], &ground).expect("within the limit");
         let r = g.report();
         assert_eq!((r.rejected_ground, r.occupied_voxels), (153, 1), "{r:?}");
         assert!(g.blocks([51.0, 51.0, ground(51.0, 51.0) + 2.5]));
@@ -592,10 +615,12 @@ mod tests {
             ground_filter_m: 0.0,
             ..s
         };
-        let kept = VoxelGrid::build_above(&d, off, [0.0; 3], [100.0; 3], &ground);
+        let kept = VoxelGrid::build_above(&d, off, [0.0; 3], [100.0; 3], &ground)
+            .expect("within the limit");
         assert_eq!(kept.report().rejected_ground, 0);
         assert_eq!(
             VoxelGrid::build(&d, s, [0.0; 3], [100.0; 3])
+                .expect("within the limit")
                 .report()
                 .rejected_ground,
             0
@@ -614,7 +639,8 @@ mod tests {
                 2,
             ));
         }
-        let g = VoxelGrid::build(&d, settings(2, 1.0), [0.0; 3], [100.0; 3]);
+        let g =
+            VoxelGrid::build(&d, settings(2, 1.0), [0.0; 3], [100.0; 3]).expect("within the limit");
         let mut state: u64 = 7;
         let mut rnd = move || {
             state ^= state << 13;
