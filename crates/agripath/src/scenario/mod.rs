@@ -14,7 +14,8 @@ mod validate;
 
 pub use loaded::{Data, Loaded};
 pub use validate::{
-    MAX_CONTROL_POINTS, MAX_GRID_CELLS, MAX_ITERATIONS, MAX_PARTICLES, MIN_SAMPLE_SPACING_M,
+    MAX_CONTROL_POINTS, MAX_CYLINDERS, MAX_GRID_CELLS, MAX_ITERATIONS, MAX_MOUNTAINS,
+    MAX_PARTICLES, MAX_RADARS, MIN_SAMPLE_SPACING_M,
 };
 
 use serde::{Deserialize, Serialize};

@@ -86,6 +86,13 @@ impl Checker {
     }
 }
 
+/// Most mountains a scenario may hold (the height field's build grows with their reach).
+pub const MAX_MOUNTAINS: usize = 10_000;
+/// Most keep-out cylinders a scenario may hold.
+pub const MAX_CYLINDERS: usize = 100_000;
+/// Most radars a scenario may hold (every path sample is scored against each one in reach).
+pub const MAX_RADARS: usize = 1_000;
+
 /// Checks every value of `s` with the data `d` its files hold. On failure returns all
 /// problems found, each naming its key path (`uav.max_pitch_deg`,
 /// `terrain.mountains[2].spread_m`).
@@ -237,6 +244,16 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
             Some(_) => {}
         }
     }
+    if t.mountains.len() > MAX_MOUNTAINS {
+        c.fail(
+            "terrain.mountains",
+            format!(
+                "{} mountains, more than the limit of {MAX_MOUNTAINS}",
+                t.mountains.len()
+            ),
+        );
+        return;
+    }
     for (i, m) in t.mountains.iter().enumerate() {
         let k = format!("terrain.mountains[{i}]");
         c.all_finite(&format!("{k}.center"), &m.center);
@@ -254,6 +271,21 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
 
 /// `[threats]`: radar domes and keep-out cylinders.
 fn threats(s: &Scenario, c: &mut Checker) {
+    let (radars, cylinders) = (s.threats.radars.len(), s.threats.cylinders.len());
+    if radars > MAX_RADARS {
+        c.fail(
+            "threats.radars",
+            format!("{radars} radars, more than the limit of {MAX_RADARS}"),
+        );
+        return;
+    }
+    if cylinders > MAX_CYLINDERS {
+        c.fail(
+            "threats.cylinders",
+            format!("{cylinders} cylinders, more than the limit of {MAX_CYLINDERS}"),
+        );
+        return;
+    }
     for (i, r) in s.threats.radars.iter().enumerate() {
         let k = format!("threats.radars[{i}]");
         c.all_finite(&format!("{k}.center"), &r.center);

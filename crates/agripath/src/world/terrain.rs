@@ -120,6 +120,9 @@ impl Terrain {
 /// amount left out is counted in the field's error bound.
 const CULL_M: f64 = 1e-6;
 
+/// Nodes per bucket side of the index of mountains by where they reach.
+const BUCKET: usize = 32;
+
 /// Cells per tile side of the [`HeightField`] layout.
 const TILE: usize = 32;
 /// Nodes per tile side: a tile stores its cells' far edges too, so the four corners of any
@@ -243,11 +246,27 @@ impl HeightField {
                     .filter(|h| h.is_finite())
                     .fold(f32::MIN, |a, &b| a.max(b)) as f64
             });
-            // Written straight into the tiled layout: no row-major copy of the grid.
-            let (tiles_x, tiled) = tile_with(nx, ny, |ix, iy| {
+            // The mountains reaching each bucket of 32 x 32 nodes, in file order: a node
+            // sums only those, in the same order as over all of them (the same bits).
+            let nbx = nx.div_ceil(BUCKET);
+            let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); nbx * ny.div_ceil(BUCKET)];
+            for (k, &(_, (ix0, ix1), (iy0, iy1))) in ranges.iter().enumerate() {
+                if ix0 > ix1 || iy0 > iy1 {
+                    continue;
+                }
+                for by in iy0 / BUCKET..=iy1 / BUCKET {
+                    for bx in ix0 / BUCKET..=ix1 / BUCKET {
+                        buckets[by * nbx + bx].push(k as u32);
+                    }
+                }
+            }
+            // Written straight into the tiled layout (no row-major copy of the grid), tiles
+            // in parallel: each node's height depends on nothing else, so on no thread count.
+            let (tiles_x, tiled, top) = tile_with(nx, ny, |ix, iy| {
                 let (px, py) = (x0 + ix as f64 * dx, y0 + iy as f64 * dy);
                 let mut m = 0.0;
-                for &(mt, (ix0, ix1), (iy0, iy1)) in &ranges {
+                for &k in &buckets[(iy / BUCKET) * nbx + ix / BUCKET] {
+                    let (mt, (ix0, ix1), (iy0, iy1)) = ranges[k as usize];
                     if (ix0..=ix1).contains(&ix) && (iy0..=iy1).contains(&iy) {
                         m += mt.height(px, py);
                     }
@@ -260,10 +279,9 @@ impl HeightField {
                         dem_top
                     }
                 });
-                let h = base + m + ground;
-                max_abs = max_abs.max(h.abs());
-                h as f32
+                base + m + ground
             });
+            max_abs = max_abs.max(top);
             let blocks = terrain
                 .dem()
                 .map(|_| Blocks::new(|i, j| tiled[tiled_index(tiles_x, i, j)], nx, ny, block_size));
@@ -429,26 +447,38 @@ impl Blocks {
 }
 
 /// Fills overlapping tiles of `TILE_NODES` x `TILE_NODES` nodes of an `nx` x `ny` grid with
-/// `node(ix, iy)` (nodes past the edge repeat the edge); returns tiles per row and the data.
-fn tile_with(nx: usize, ny: usize, mut node: impl FnMut(usize, usize) -> f32) -> (usize, Vec<f32>) {
+/// `node(ix, iy)` (nodes past the edge repeat the edge), tiles in parallel; returns tiles per
+/// row, the data and the largest magnitude of a node.
+fn tile_with(
+    nx: usize,
+    ny: usize,
+    node: impl Fn(usize, usize) -> f64 + Sync,
+) -> (usize, Vec<f32>, f64) {
+    use rayon::prelude::*;
     let cells_x = nx - 1;
     let cells_y = ny - 1;
     let tiles_x = cells_x.div_ceil(TILE);
     let tiles_y = cells_y.div_ceil(TILE);
     let mut out = vec![0.0f32; tiles_x * tiles_y * TILE_NODES * TILE_NODES];
-    for ty in 0..tiles_y {
-        for tx in 0..tiles_x {
-            let base = (ty * tiles_x + tx) * TILE_NODES * TILE_NODES;
+    let top = out
+        .par_chunks_mut(TILE_NODES * TILE_NODES)
+        .enumerate()
+        .map(|(t, tile)| {
+            let (tx, ty) = (t % tiles_x, t / tiles_x);
+            let mut top = 0.0f64;
             for j in 0..TILE_NODES {
                 let gy = (ty * TILE + j).min(ny - 1);
                 for i in 0..TILE_NODES {
                     let gx = (tx * TILE + i).min(nx - 1);
-                    out[base + j * TILE_NODES + i] = node(gx, gy);
+                    let h = node(gx, gy);
+                    top = top.max(h.abs());
+                    tile[j * TILE_NODES + i] = h as f32;
                 }
             }
-        }
-    }
-    (tiles_x, out)
+            top
+        })
+        .reduce(|| 0.0, f64::max);
+    (tiles_x, out, top)
 }
 
 /// Where node `(ix, iy)` lies in the tiled data (in the tile whose cells start there; the
