@@ -88,6 +88,9 @@ pub enum Refused {
     /// The writer refused.
     #[error(transparent)]
     File(#[from] ExportError),
+    /// The path itself breaks a rule of the scenario (a saved plan that does not match it).
+    #[error("the path {0}; only a path that keeps every rule of its scenario is exported")]
+    Path(String),
     /// One flight of several was refused.
     #[error("flight {flight} of {flights}: {reason}")]
     Flight {
@@ -139,18 +142,35 @@ pub fn render_flights(
     o: &ExportOptions,
 ) -> Result<Vec<Rendered>, Refused> {
     let mut out = Vec::with_capacity(flights.len());
+    check_exportable(planner.scenario())?;
+    if !feasible {
+        return Err(Refused::Infeasible);
+    }
+    // A mission's flights must visit every inspection point between them.
+    let sc = planner.scenario();
+    for (i, p) in sc.inspection_positions().iter().enumerate() {
+        if !flights.iter().any(|f| f.contains(p)) {
+            return Err(Refused::Path(format!(
+                "does not pass through inspection_points[{i}] at ({:.1}, {:.1}, {:.1})",
+                p[0], p[1], p[2]
+            )));
+        }
+    }
     for (k, path) in flights.iter().enumerate() {
-        let r = render_one(planner, path, feasible, o).map_err(|e| {
-            if flights.len() > 1 {
-                Refused::Flight {
-                    flight: k + 1,
-                    flights: flights.len(),
-                    reason: Box::new(e),
+        let last = k + 1 == flights.len();
+        let r = check_flight(planner, path, last)
+            .and_then(|()| render_one(planner, path, feasible, o))
+            .map_err(|e| {
+                if flights.len() > 1 {
+                    Refused::Flight {
+                        flight: k + 1,
+                        flights: flights.len(),
+                        reason: Box::new(e),
+                    }
+                } else {
+                    e
                 }
-            } else {
-                e
-            }
-        })?;
+            })?;
         out.push(r);
     }
     Ok(out)
@@ -169,6 +189,97 @@ pub fn flight_file_names(name: &str, count: usize) -> Vec<String> {
     (1..=count)
         .map(|k| format!("{stem}-flight-{k}{ext}"))
         .collect()
+}
+
+/// Checks a flight's whole path against every rule, with bounded work per segment (a
+/// saved plan may be forged or belong to another scenario): at least two points, every
+/// coordinate finite and inside the space, from the start to the goal (or back to the start,
+/// for a mission's flight), no longer than a flight's range, and every straight segment
+/// between consecutive points feasible by the cost model.
+pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(), Refused> {
+    let sc = planner.scenario();
+    let bad = |why: String| Err(Refused::Path(why));
+    if path.len() < 2 {
+        return bad("has fewer than two points".into());
+    }
+    let sp = sc.space;
+    for (i, p) in path.iter().enumerate() {
+        if p.iter().any(|v| !v.is_finite()) {
+            return bad(format!("point {i} is not finite"));
+        }
+        let inside = (0..3).all(|k| {
+            let r = [sp.x, sp.y, sp.z][k];
+            p[k] >= r[0] && p[k] <= r[1]
+        });
+        if !inside {
+            return bad(format!(
+                "point {i} ({:.1}, {:.1}, {:.1}) lies outside the planning space",
+                p[0], p[1], p[2]
+            ));
+        }
+    }
+    let near = |a: Point, b: Point| (0..3).all(|k| (a[k] - b[k]).abs() <= 1e-6);
+    let (start, goal) = (sc.start.position, sc.goal.position);
+    if !near(path[0], start) {
+        return bad(format!(
+            "starts at ({:.1}, {:.1}, {:.1}), not at the scenario's start ({:.1}, {:.1}, {:.1})",
+            path[0][0], path[0][1], path[0][2], start[0], start[1], start[2]
+        ));
+    }
+    let end = path[path.len() - 1];
+    let mission = !sc.inspection_points.is_empty();
+    let ends_ok = if mission {
+        near(end, start) || (last && !sc.mission.return_to_start && near(end, goal))
+    } else {
+        near(end, goal)
+    };
+    if !ends_ok {
+        return bad(format!(
+            "ends at ({:.1}, {:.1}, {:.1}), not at the {}",
+            end[0],
+            end[1],
+            end[2],
+            if mission {
+                "start (or the goal)"
+            } else {
+                "goal"
+            }
+        ));
+    }
+    let length: f64 = path
+        .windows(2)
+        .map(|w| {
+            ((w[1][0] - w[0][0]).powi(2)
+                + (w[1][1] - w[0][1]).powi(2)
+                + (w[1][2] - w[0][2]).powi(2))
+            .sqrt()
+        })
+        .sum();
+    let range = if mission {
+        agripath::mission::range_m(sc)
+    } else {
+        sc.uav.max_path_m
+    };
+    if length > range * (1.0 + 1e-9) {
+        return bad(format!(
+            "is {length:.0} m long, more than the {range:.0} m a flight may fly"
+        ));
+    }
+    let Some(problem) = planner.problem() else {
+        return Err(Refused::PixelUnits);
+    };
+    let spacing = sc.planner.sample_spacing_m;
+    let mut scratch = agripath::cost::Scratch::default();
+    for (i, w) in path.windows(2).enumerate() {
+        // Inside the space, a segment holds at most diagonal / spacing samples.
+        if !waypoints::segment_ok(&problem.cost, w[0], w[1], spacing, &mut scratch) {
+            return bad(format!(
+                "breaks a rule between points {i} and {} (terrain, height band, ceiling, keep-out zones, obstacles or pitch)",
+                i + 1
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn render_one(

@@ -374,3 +374,58 @@ fn a_plan_of_an_inline_scenario_asks_for_the_scenario_file() {
         "{err}"
     );
 }
+
+#[test]
+fn a_forged_saved_plan_is_checked_along_its_whole_path() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let v = cmd("plan")
+        .arg(repo().join("scenarios/spso-christmas-metres.toml"))
+        .arg("-q")
+        .json();
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let path: Vec<Value> = v["path"].as_array().expect("path").clone();
+    let forge = |name: &str, path: Vec<Value>| {
+        let mut f = v.clone();
+        f["path"] = Value::Array(path);
+        write(dir.path(), name, &f.to_string())
+    };
+    let mut back = path.clone();
+    back.reverse();
+    let thrice: Vec<Value> = path
+        .iter()
+        .chain(&back[1..])
+        .chain(&path[1..])
+        .cloned()
+        .collect();
+    let mut far = path.clone();
+    far[3] = serde_json::json!([1e12, 1e12, 300.0]);
+    let mut huge = path.clone();
+    huge[3] = serde_json::json!([1e308, 2000.0, 300.0]);
+    let cases = [
+        ("thrice.json", thrice, "more than the 15000 m"),
+        (
+            "mid-air.json",
+            path[5..].to_vec(),
+            "not at the scenario's start",
+        ),
+        ("far.json", far, "point 3"),
+        ("huge.json", huge, "outside the planning space"),
+    ];
+    for (name, p, why) in cases {
+        let plan = forge(name, p);
+        let out = dir.path().join(format!("{name}.plan"));
+        let err = cmd("export")
+            .args([plan.as_str(), "--to", "qgc-plan", "-o"])
+            .arg(&out)
+            .fails();
+        assert!(err.contains(why), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        assert!(!out.exists(), "{name}");
+    }
+    // The plan as it was exports.
+    let plan = forge("as-is.json", path);
+    cmd("export")
+        .args([plan.as_str(), "--to", "csv", "-o"])
+        .arg(dir.path().join("ok.csv"))
+        .ok();
+}
