@@ -189,6 +189,7 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
             EstimateKind::StraightLine => "line",
             EstimateKind::GridReference => "A*",
             EstimateKind::Unreachable => "none",
+            EstimateKind::Distance => "distance",
         };
         let started = if l.warm_start {
             "with the estimate"

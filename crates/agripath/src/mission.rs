@@ -87,6 +87,9 @@ pub enum EstimateKind {
     GridReference,
     /// Neither exists: 20 x the straight line, and no path to start from.
     Unreachable,
+    /// Not estimated: the straight-line distance, unchecked (a large mission estimates only
+    /// the pairs its tour and flights use; a planned leg always has a real estimate).
+    Distance,
 }
 
 /// One pairwise estimate: length, kind and path (start first; empty when unreachable).
@@ -174,17 +177,45 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
         })
         .collect();
     let range = range_m(sc);
-    let estimated = estimates(planner, &places, range);
+    let pins: Vec<Option<usize>> = sc.inspection_points.iter().map(|p| p.order).collect();
+    let loiter: Vec<f64> = sc.inspection_points.iter().map(|p| p.loiter_s).collect();
+    let cruise = sc.mission.cruise_speed_mps;
+    // Up to `exact_max` points every pair is estimated (the exact order needs them all);
+    // beyond, only the pairs the tour and its flights use (lazy_estimates).
+    let estimated = std::cell::RefCell::new(if n <= sc.mission.exact_max {
+        estimates(planner, &places, range)
+    } else {
+        lazy_estimates(
+            planner,
+            &places,
+            range,
+            &pins,
+            sc.mission.exact_max,
+            &loiter,
+            cruise,
+        )
+    });
+    // The estimate of a pair, made now if the tour had not needed it before.
+    let ensure = |a: usize, b: usize| {
+        let missing = estimated.borrow()[a][b].kind == EstimateKind::Distance;
+        if missing {
+            let e = estimate_pair(planner, &places, range, a, b);
+            let mut back = e.clone();
+            back.path.reverse();
+            let mut m = estimated.borrow_mut();
+            m[b][a] = back;
+            m[a][b] = e;
+        }
+    };
     let est: Vec<Vec<f64>> = estimated
+        .borrow()
         .iter()
         .map(|row| row.iter().map(|e| e.length_m).collect())
         .collect();
     // A leg starts warm when asked and its estimate has a path to start from.
-    let warm = |a: usize, b: usize| sc.mission.warm_start && !estimated[a][b].path.is_empty();
-    let pins: Vec<Option<usize>> = sc.inspection_points.iter().map(|p| p.order).collect();
+    let warm =
+        |a: usize, b: usize| sc.mission.warm_start && !estimated.borrow()[a][b].path.is_empty();
     let (order, ordering) = order_points(&est, &pins, sc.mission.exact_max);
-    let loiter: Vec<f64> = sc.inspection_points.iter().map(|p| p.loiter_s).collect();
-    let cruise = sc.mission.cruise_speed_mps;
     let tour_estimate = tour_length(&est, &order);
 
     // Legs are planned once per pair of places; a flight's check reads their lengths and
@@ -196,12 +227,13 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
             .entry((a, b))
             .or_insert_with(|| {
                 let leg_seed = seed.wrapping_add((a * (n + 2) + b) as u64 * 7919);
+                ensure(a, b);
                 let leg_job = Job {
                     algorithm,
                     seed: leg_seed,
                     budget: job.budget,
                     initial_paths: if warm(a, b) {
-                        vec![estimated[a][b].path.clone()]
+                        vec![estimated.borrow()[a][b].path.clone()]
                     } else {
                         Vec::new()
                     },
@@ -279,7 +311,7 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                 to: names[w[1]].clone(),
                 flight: f,
                 estimate_m: est[w[0]][w[1]],
-                estimate: estimated[w[0]][w[1]].kind,
+                estimate: estimated.borrow()[w[0]][w[1]].kind,
                 warm_start: warm(w[0], w[1]),
                 plan: p,
             });
@@ -330,46 +362,10 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimat
         .flat_map(|a| (0..m).map(move |b| (a, b)))
         .filter(|&(a, b)| a < b)
         .collect();
-    let spacing = planner.scenario().planner.sample_spacing_m;
     let found: Vec<Estimate> = pairs
         .par_iter()
         .with_max_len(1)
-        .map(|&(a, b)| {
-            let (p, q) = (places[a], places[b]);
-            let straight =
-                ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
-            if straight < 1e-6 {
-                return SAME_PLACE;
-            }
-            let leg = planner.leg(p, q, range.max(straight * 1.01));
-            let line = crate::path::Sampler::new()
-                .sample(&[p, q], spacing)
-                .to_vec();
-            let feasible = leg
-                .problem()
-                .is_some_and(|pr| !pr.cost.evaluate(&line, &mut ()).1.infeasible);
-            if feasible {
-                return Estimate {
-                    length_m: straight,
-                    kind: EstimateKind::StraightLine,
-                    path: vec![p, q],
-                };
-            }
-            let g = leg.grid_plan(crate::grid::GridSpec::default());
-            if let Some(g) = g.filter(|g| g.found) {
-                Estimate {
-                    length_m: g.length_m,
-                    kind: EstimateKind::GridReference,
-                    path: g.waypoints,
-                }
-            } else {
-                Estimate {
-                    length_m: 20.0 * straight,
-                    kind: EstimateKind::Unreachable,
-                    path: Vec::new(),
-                }
-            }
-        })
+        .map(|&(a, b)| estimate_pair(planner, places, range, a, b))
         .collect();
     let mut est = vec![vec![SAME_PLACE; m]; m];
     for (&(a, b), e) in pairs.iter().zip(found) {
@@ -377,6 +373,121 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimat
         back.path.reverse();
         est[b][a] = back;
         est[a][b] = e;
+    }
+    est
+}
+
+/// The estimate from place `a` to place `b` (see the module docs).
+fn estimate_pair(planner: &Planner, places: &[Point], range: f64, a: usize, b: usize) -> Estimate {
+    let spacing = planner.scenario().planner.sample_spacing_m;
+    let (p, q) = (places[a], places[b]);
+    let straight = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
+    if straight < 1e-6 {
+        return SAME_PLACE;
+    }
+    let leg = planner.leg(p, q, range.max(straight * 1.01));
+    let line = crate::path::Sampler::new()
+        .sample(&[p, q], spacing)
+        .to_vec();
+    let feasible = leg
+        .problem()
+        .is_some_and(|pr| !pr.cost.evaluate(&line, &mut ()).1.infeasible);
+    if feasible {
+        return Estimate {
+            length_m: straight,
+            kind: EstimateKind::StraightLine,
+            path: vec![p, q],
+        };
+    }
+    match leg
+        .grid_plan(crate::grid::GridSpec::default())
+        .filter(|g| g.found)
+    {
+        Some(g) => Estimate {
+            length_m: g.length_m,
+            kind: EstimateKind::GridReference,
+            path: g.waypoints,
+        },
+        None => Estimate {
+            length_m: 20.0 * straight,
+            kind: EstimateKind::Unreachable,
+            path: Vec::new(),
+        },
+    }
+}
+
+/// Rounds of [`lazy_estimates`] at most.
+const LAZY_ROUNDS: usize = 8;
+
+/// Estimates for a mission of many points: every pair starts at its straight-line distance
+/// (a lower bound of any estimate); then, round after round, the order and the flights are
+/// found on the current estimates and the pairs they use are estimated for real, until they
+/// use no pair left unestimated (or after [`LAZY_ROUNDS`]). Work grows with the points the
+/// tour visits, not with the square of their number.
+fn lazy_estimates(
+    planner: &Planner,
+    places: &[Point],
+    range: f64,
+    pins: &[Option<usize>],
+    exact_max: usize,
+    loiter: &[f64],
+    cruise: f64,
+) -> Vec<Vec<Estimate>> {
+    use rayon::prelude::*;
+    let m = places.len();
+    let n = m - 2;
+    let mut est: Vec<Vec<Estimate>> = (0..m)
+        .map(|a| {
+            (0..m)
+                .map(|b| {
+                    let (p, q) = (places[a], places[b]);
+                    let d = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2))
+                        .sqrt();
+                    if d < 1e-6 {
+                        SAME_PLACE
+                    } else {
+                        Estimate {
+                            length_m: d,
+                            kind: EstimateKind::Distance,
+                            path: Vec::new(),
+                        }
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    for _ in 0..LAZY_ROUNDS {
+        let lengths: Vec<Vec<f64>> = est
+            .iter()
+            .map(|row| row.iter().map(|e| e.length_m).collect())
+            .collect();
+        let (order, _) = order_points(&lengths, pins, exact_max);
+        let flights = greedy_split(&lengths, &order, loiter, cruise, range, n);
+        let mut need: Vec<(usize, usize)> = Vec::new();
+        for (f, pts) in flights.iter().enumerate() {
+            let seq = flight_places(pts, f + 1 == flights.len(), n);
+            for w in seq.windows(2) {
+                if est[w[0]][w[1]].kind == EstimateKind::Distance {
+                    need.push((w[0].min(w[1]), w[0].max(w[1])));
+                }
+            }
+        }
+        need.sort_unstable();
+        need.dedup();
+        if need.is_empty() {
+            break;
+        }
+        let found: Vec<Estimate> = need
+            .par_iter()
+            .with_max_len(1)
+            .map(|&(a, b)| estimate_pair(planner, places, range, a, b))
+            .collect();
+        for (&(a, b), e) in need.iter().zip(found) {
+            let mut back = e.clone();
+            back.path.reverse();
+            est[b][a] = back;
+            est[a][b] = e;
+        }
     }
     est
 }
@@ -510,6 +621,20 @@ fn heuristic(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
         order.push(next);
         at = next + 1;
     }
+    // Moves are scored by the edges they change (the estimates are symmetric: a pair's
+    // estimate back is its path reversed), so a pass costs O(n^2), not O(n^3).
+    let end = n + 1;
+    // Place of position k of `o` (k = -1 the start, k = len the end).
+    let place = |o: &[usize], k: isize| -> usize {
+        if k < 0 {
+            0
+        } else if k as usize >= o.len() {
+            end
+        } else {
+            o[k as usize] + 1
+        }
+    };
+    let d = |a: usize, b: usize| est[a][b];
     let mut best = tour_length(est, &order);
     let mut improved = true;
     while improved {
@@ -517,13 +642,17 @@ fn heuristic(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
         // 2-opt: reverse order[i..=j].
         for i in 0..n {
             for j in i + 1..n {
-                let mut cand = order.clone();
-                cand[i..=j].reverse();
-                let c = tour_length(est, &cand);
-                if c < best - 1e-9 && respects(&cand, pins) {
-                    order = cand;
-                    best = c;
-                    improved = true;
+                let (a, b) = (place(&order, i as isize - 1), place(&order, i as isize));
+                let (c, e) = (place(&order, j as isize), place(&order, j as isize + 1));
+                let cost = best + d(a, c) + d(b, e) - d(a, b) - d(c, e);
+                if cost < best - 1e-9 {
+                    let mut cand = order.clone();
+                    cand[i..=j].reverse();
+                    if respects(&cand, pins) {
+                        order = cand;
+                        best = tour_length(est, &order);
+                        improved = true;
+                    }
                 }
             }
         }
@@ -534,15 +663,34 @@ fn heuristic(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
                     if j == i {
                         continue;
                     }
-                    let mut cand = order.clone();
-                    let chain: Vec<usize> = cand.drain(i..i + len).collect();
-                    let at = j.min(cand.len());
-                    cand.splice(at..at, chain);
-                    let c = tour_length(est, &cand);
-                    if c < best - 1e-9 && respects(&cand, pins) {
-                        order = cand;
-                        best = c;
-                        improved = true;
+                    let (a, first) = (place(&order, i as isize - 1), place(&order, i as isize));
+                    let last = place(&order, (i + len) as isize - 1);
+                    let b = place(&order, (i + len) as isize);
+                    let removed = d(a, b) - d(a, first) - d(last, b);
+                    // Position k of the order without the chain.
+                    let rest = |k: isize| -> usize {
+                        if k < 0 || k as usize >= n - len {
+                            place(&order, if k < 0 { -1 } else { n as isize })
+                        } else if (k as usize) < i {
+                            order[k as usize] + 1
+                        } else {
+                            order[k as usize + len] + 1
+                        }
+                    };
+                    let at = j.min(n - len) as isize;
+                    let (p, q) = (rest(at - 1), rest(at));
+                    let inserted = d(p, first) + d(last, q) - d(p, q);
+                    let cost = best + removed + inserted;
+                    if cost < best - 1e-9 {
+                        let mut cand = order.clone();
+                        let chain: Vec<usize> = cand.drain(i..i + len).collect();
+                        let at = j.min(cand.len());
+                        cand.splice(at..at, chain);
+                        if respects(&cand, pins) {
+                            order = cand;
+                            best = tour_length(est, &order);
+                            improved = true;
+                        }
                     }
                 }
             }
