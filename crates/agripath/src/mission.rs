@@ -222,25 +222,26 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
     // the assembly below takes each plan out (no pair is flown twice).
     type Planned = std::collections::BTreeMap<(usize, usize), Plan>;
     let mut planned = Planned::new();
+    let leg_job = |a: usize, b: usize| {
+        ensure(a, b);
+        Job {
+            algorithm,
+            seed: seed.wrapping_add((a * (n + 2) + b) as u64 * 7919),
+            budget: job.budget,
+            initial_paths: if warm(a, b) {
+                vec![estimated.borrow()[a][b].path.clone()]
+            } else {
+                Vec::new()
+            },
+        }
+    };
     let plan_leg = |planned: &mut Planned, a: usize, b: usize, observer: &mut dyn Observer| {
         planned
             .entry((a, b))
             .or_insert_with(|| {
-                let leg_seed = seed.wrapping_add((a * (n + 2) + b) as u64 * 7919);
-                ensure(a, b);
-                let leg_job = Job {
-                    algorithm,
-                    seed: leg_seed,
-                    budget: job.budget,
-                    initial_paths: if warm(a, b) {
-                        vec![estimated.borrow()[a][b].path.clone()]
-                    } else {
-                        Vec::new()
-                    },
-                };
                 planner
                     .leg(places[a], places[b], range)
-                    .plan_leg(&leg_job, observer)
+                    .plan_leg(&leg_job(a, b), observer)
             })
             .length_m
     };
@@ -250,6 +251,36 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
         leg_len + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
     };
     let mut flights: Vec<Vec<usize>> = greedy_split(&est, &order, &loiter, cruise, range, n);
+    // A large mission plans the legs of its first split side by side (each leg's plan is
+    // fixed by its seed, so the same as one by one); the observer sees only legs planned
+    // after them. Up to `exact_max` points legs are planned one by one, observed.
+    if n > sc.mission.exact_max {
+        use rayon::prelude::*;
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for (f, pts) in flights.iter().enumerate() {
+            for w in flight_places(pts, f + 1 == flights.len(), n).windows(2) {
+                if !pairs.contains(&(w[0], w[1])) {
+                    pairs.push((w[0], w[1]));
+                }
+            }
+        }
+        let jobs: Vec<((usize, usize), Job)> = pairs
+            .iter()
+            .map(|&(a, b)| ((a, b), leg_job(a, b)))
+            .collect();
+        let plans: Vec<Plan> = jobs
+            .par_iter()
+            .with_max_len(1)
+            .map(|&((a, b), ref j)| {
+                planner
+                    .leg(places[a], places[b], range)
+                    .plan_leg(j, &mut ())
+            })
+            .collect();
+        for ((key, _), p) in jobs.into_iter().zip(plans) {
+            planned.insert(key, p);
+        }
+    }
     let mut problem = None;
     loop {
         let mut moved = false;
