@@ -89,6 +89,58 @@ printf '| %s | %s | %s | %s |\n' "export of a mission plan naming legs it lacks"
 "$bin" plan -q --particles 10 --iterations 3 --format json > p.json 2>/dev/null
 msg=$("$bin" export p.json --to wpl -o m.wpl 2>&1 | head -1); "$bin" export p.json --to wpl -o m.wpl >/dev/null 2>&1; st=$?; left=no; [ -e m.wpl ] && left=yes
 printf '| %s | %s | %s | %s |\n' "export without a [geo] anchor" "$st" "$msg" "$left"
+# Hostile paths and sizes: devices, pipes, lying headers, decompression bombs, blow-ups.
+ln -sf /dev/zero zero.toml; row "scenario path linking to /dev/zero" plan zero.toml -q
+mkfifo fifo.toml; row "scenario path that is a pipe (FIFO)" plan fifo.toml -q
+ln -sf /dev/urandom random.tif; sed 's/DEM/random.tif/' dem.template > urandom.toml; row "DEM linking to /dev/urandom" plan urandom.toml -q
+printf 'ncols 20000\nnrows 20000\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2 3\n' > liar.asc; sed 's/DEM/liar.asc/' dem.template > liar.toml; row "ASCII grid header declaring 4 x 10^8 cells in 60 bytes" plan liar.toml -q
+python3 - <<'PY'
+import struct, zlib
+w = h = 20000  # 4 x 10^8 float64 samples: 3.2 GB once inflated
+strip = zlib.compress(b"\0" * 65536)
+e = [(256, 4, 1, w), (257, 4, 1, h), (258, 3, 1, 64), (259, 3, 1, 8), (262, 3, 1, 1),
+     (273, 4, 1, 8), (277, 3, 1, 1), (278, 4, 1, h), (279, 4, 1, len(strip)), (339, 3, 1, 3)]
+ifd = struct.pack("<H", len(e)) + b"".join(
+    struct.pack("<HHI", t, k, c) + (struct.pack("<HH", v, 0) if k == 3 else struct.pack("<I", v))
+    for t, k, c, v in e) + struct.pack("<I", 0)
+open("bomb.tif", "wb").write(b"II*\0" + struct.pack("<I", 8 + len(strip)) + strip + ifd)
+PY
+sed 's/DEM/bomb.tif/' dem.template > bomb.toml; row "deflate GeoTIFF declaring 3.2 GB of samples" plan bomb.toml -q
+sed 's/DEM/noext/' dem.template > noext.toml; printf 'x' > noext; row "DEM without a file extension" plan noext.toml -q
+printf 'root:x:0:0:root:/root:/bin/bash\nsecret line two\n' > passwd.csv; sed 's/inspection-scan.csv/passwd.csv/' inspection.toml > passwd.toml; row "a non-scan file as a radar scan (its text is not echoed)" plan passwd.toml -q
+python3 -c "
+import random
+random.seed(1)
+print('x_m,y_m,z_m')
+for i in range(150000): print(f'{random.uniform(0,20000):.1f},{random.uniform(0,20000):.1f},{random.uniform(200,1900):.1f}')
+" > spread.csv
+sed 's/inspection-scan.csv/spread.csv/; s/^min_hits = 3/min_hits = 1/' inspection.toml > spread.toml; row "radar scan of 150,000 spread returns (inflation blow-up)" plan spread.toml -q
+python3 -c "
+import random
+random.seed(1)
+s = open('paper.toml').read()
+for i in range(10001): s += f'\n[[terrain.mountains]]\ncenter = [{random.uniform(0,20000):.1f}, {random.uniform(0,20000):.1f}]\nheight_m = 0.2\nspread_m = [500.0, 500.0]\n'
+open('mountains.toml', 'w').write(s)
+"
+row "10,012 mountains (limit 10,000)" plan mountains.toml -q
+batchrow() { # description, then batch arguments; the file watched
+  local what=$1 watch=$2; shift 2
+  local before; before=$(cat "$watch" 2>/dev/null | md5sum)
+  msg=$("$bin" batch "$@" 2>&1 | head -1 | sed 's/|/\\|/g'); "$bin" batch "$@" >/dev/null 2>&1; st=$?
+  local kept=yes; [ "$(cat "$watch" 2>/dev/null | md5sum)" = "$before" ] || kept=no
+  printf '| %s | %s | %s | %s |\n' "$what" "$st" "${msg:0:160}" "$watch kept: $kept"
+}
+printf '{"id": "a", "scenario": "paper", "set": ["planner.particles=4", "planner.iterations=1"]}\n' > ok.jsonl
+batchrow "batch -o naming the jobs file" ok.jsonl ok.jsonl -o ./ok.jsonl
+printf 'my notes\nline two' > notes.txt
+batchrow "batch --resume -o an unrelated file" notes.txt ok.jsonl -o notes.txt --resume
+"$bin" plan -q --particles 10 --iterations 3 --format json > p2.json 2>/dev/null
+mkdir -p locked; ln -sf "$PWD/notes.txt" locked/.agripath.lock
+msg=$("$bin" plan -q --particles 4 --iterations 1 --out locked 2>&1 | head -1); st=$?
+"$bin" plan -q --particles 4 --iterations 1 --out locked >/dev/null 2>&1; st=$?
+left=no; [ "$(ls locked)" != "" ] && [ "$(ls -A locked)" != ".agripath.lock" ] && left=yes
+msg=${msg//$dir/DIR}
+printf '| %s | %s | %s | %s |\n' "plan --out a folder whose lock file is a planted link" "$st" "${msg:0:160}" "$left"
 cat <<'TEXT'
 
 No input above makes the program panic: the library crates deny `unwrap`, `expect` and
@@ -106,7 +158,7 @@ never a panic:
 | GeoTIFF | `crates/agripath-dem/tests/geotiff.rs` | 2,000 corrupted copies of a valid LZW file |
 | ESRI ASCII grid | `crates/agripath-dem/tests/hostile.rs` | random text; random edits of a valid grid; headers declaring any size up to 2^64 |
 | SRTM `.hgt` | `crates/agripath-dem/tests/hostile.rs` | random names, random sizes, random samples |
-| batch jobs | `crates/agripath-cli/tests/cli.rs` (`mutated_batch_files_are_run_or_refused`) | 60 random edits of a valid jobs file through the binary: run whole, or exit 1 naming file:line with no results file |
+| batch jobs | `crates/agripath-cli/tests/cli/batch.rs` (`mutated_batch_files_are_run_or_refused`) | 60 random edits of a valid jobs file through the binary: run whole, or exit 1 naming file:line with no results file |
 | radar scans | `crates/agripath-scenario/tests/radar_scan.rs` | random edits of valid Cartesian and polar scans |
 
 ## Fuzzing (longer local runs)
@@ -116,13 +168,63 @@ what it accepts), `geotiff`, `ascii_grid`, `srtm` and `radar_scan`. `bash fuzz/r
 SECONDS` builds and runs one on the stable toolchain (coverage instrumentation through stable
 `-C` flags, no sanitizer); with nightly and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run
 TARGET` runs them with AddressSanitizer. Crashes land in `fuzz/artifacts/TARGET/`. CI only
-checks that the targets compile.
+checks that the targets compile. Every input is at most 8 KB, and every parser is reached
+within that: the `geotiff` corpus starts from a whole 8 x 8 GeoTIFF (`fuzz/seeds/`, 514
+bytes; the 3.7 MB DEM cut to 8 KB never showed the decoder a whole image), and the `srtm`
+target lays its input over a whole 1201 x 1201 tile (the smallest tile, 2.9 MB, was beyond
+the length limit, so no tile was ever read).
 
-## Interrupted runs
+Recorded run (December 2026, this 2-core machine, 40 s a target, `bash fuzz/run.sh TARGET 40`):
 
-Every output is written under a temporary name (`.NAME.partial`) in the target folder and
-renamed into place once whole; a killed run may leave such hidden temporary files, never a
-partial file under a real name. `a_killed_run_leaves_no_partial_file` (CLI tests) kills
-`plan --out` with SIGKILL at 20 moments spread over a run, the writing of its 14 files
-included, and checks that every file under its final name parses.
+| target | executions | coverage (edges) | features | corpus | crashes |
+|---|---|---|---|---|---|
+| `srtm` | 875,966 | 68 | 78 | 16 inputs | none |
+| `geotiff` | 3,514,025 | 1,925 (592 from the seed) | 4,404 | 1,042 inputs | none |
+| `ascii_grid` | 16,774,668 | 160 | 550 | 211 inputs | none |
+| `radar_scan` | 104,115 | 1,023 | 4,437 | 488 inputs | none |
+| `scenario_toml` | 129,966 | 5,416 | 16,415 | 857 inputs | none |
+
+## Limits
+
+Every input is read through `agripath_dem::input`: a path that is (or links to) a device,
+a pipe, a socket or a folder is refused before it is opened (opening a pipe would block),
+and a file is refused once it passes its kind's limit, while it is read:
+
+| input | limit |
+|---|---|
+| scenario file | 16 MiB |
+| radar scan | 1 GiB, at most 2 x 10^7 detections, at most 2,000,000 voxels blocked after inflation |
+| GeoTIFF | 4 GiB file, 4 x 10^8 samples, 1.6 GB decoded (the decoded size is asked for before decoding: without the memory, an error, not an abort) |
+| ESRI ASCII grid | 2 GiB, 4 x 10^8 cells, no more cells than its text can hold |
+| SRTM tile | exactly a 1 or 3 arc-second tile |
+| plan, comparison, vectors | 256 MiB |
+| batch jobs | 16 MiB a line; the file is streamed (docs/batch.md) |
+| mountains, cylinders, radars | 10,000, 100,000, 1,000 (at the limit: a check in 4.8 s, a full CGPSO plan in 5.9 s and 3.8 s on 2 cores) |
+| inspection points | 500 |
+
+Error messages name the file, the key and the reason; they never echo a file's content
+beyond what identifies the problem (at most 24 characters of a bad field).
+
+## Outputs: whole or not at all, safely
+
+Every file of a run (`plan --out`'s JSON, CSV, figures and view, `--export-file`'s files,
+`compare --out`, `export`, `view`, `scenario show --out`) is written into a private staging
+folder made inside its target folder (`.agripath-XXXXXX`: a random name created
+exclusively, mode 0700, so no link can be planted in it) and renamed into place only when
+every file of the run is complete; renaming replaces a link planted under a final name
+instead of writing through it. The target folder is locked for the run
+(`.agripath.lock`, an advisory lock the system drops when the process ends, opened without
+following a link): a second run into the same folder is refused, not mixed. On an error,
+SIGINT or SIGTERM the staging folders and the lock are removed (exit status 130 for a
+signal; a commit already renaming finishes first); the staging folder of a killed run
+(SIGKILL) is removed by the next run into the folder. `batch -o` refuses the jobs file, and
+`--resume` refuses any file that is not a results file of the jobs file.
+
+Tests through the binary: `a_planted_link_is_replaced_never_followed`,
+`a_folder_in_use_by_another_run_is_refused`, `a_failed_run_leaves_nothing_behind`,
+`an_interrupted_run_leaves_nothing` (SIGINT and SIGTERM), `a_killed_run_leaves_no_partial_file`
+(SIGKILL at 20 moments of a run: every file under a final name parses),
+`batch_never_overwrites_what_is_not_its_results`, and
+`a_forged_saved_plan_is_checked_along_its_whole_path` (a path thrice over its range, one
+starting in mid-air, points at 1e12 and 1e308 m: refused, nothing written).
 TEXT
