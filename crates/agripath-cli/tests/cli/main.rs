@@ -9,6 +9,7 @@ mod compare;
 mod evaluate;
 mod export;
 mod figures;
+mod hostile;
 mod mission;
 mod pins;
 mod plan;
