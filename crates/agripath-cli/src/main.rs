@@ -264,7 +264,6 @@ fn planner_from(
 ) -> Result<Planner> {
     let name = args.scenario.as_deref().unwrap_or("paper");
     let loaded = agripath_scenario::resolve_sourced(name)?;
-    let mut source = loaded.source.clone().context("no scenario source")?;
     let mut scenario = agripath_scenario::apply_overrides(&loaded, &args.set)?;
     let mut recorded = args.set.clone();
     let p = &mut scenario.planner;
@@ -292,10 +291,10 @@ fn planner_from(
     if args.threads == Some(0) {
         bail!("--threads: must be at least 1");
     }
-    source.overrides = recorded;
-    Ok(Planner::new(scenario)
-        .map_err(|e| invalid(name, e))?
-        .with_source(source))
+    if let Some(source) = &mut scenario.source {
+        source.overrides = recorded;
+    }
+    Planner::new(scenario).map_err(|e| invalid(name, e))
 }
 
 /// Renders validation errors of a scenario changed on the command line.

@@ -163,6 +163,12 @@ enum Model {
     },
 }
 
+/// One encoding of a [`Model`].
+enum Encoded<'a> {
+    Flight(&'a Problem),
+    Spso2021(&'a Spso2021Model),
+}
+
 /// The result of planning, in the shape of the `plan --format json` contract
 /// (docs/contract.md).
 #[derive(Debug, Clone, Serialize)]
@@ -378,10 +384,39 @@ impl Planner {
     /// builds its cost model: agripath's flight model, or the `spso2021` comparison model
     /// when `cost.model` says so.
     pub fn new(scenario: impl Into<Loaded>) -> Result<Self, InvalidScenario> {
+        Self::build(scenario.into(), None)
+    }
+
+    /// [`Planner::new`], sharing `other`'s world (terrain, height field, threats, obstacle
+    /// grid) when both scenarios describe the same one ([`crate::problem::same_world`]),
+    /// instead of building it again: many jobs over one field differing in UAV, endpoints,
+    /// weights or optimizer settings build their world once. The plans are the same as with
+    /// [`Planner::new`].
+    pub fn new_sharing(
+        scenario: impl Into<Loaded>,
+        other: &Planner,
+    ) -> Result<Self, InvalidScenario> {
         let scenario: Loaded = scenario.into();
+        let world = match &other.model {
+            Model::Flight { cartesian, .. }
+                if crate::problem::same_world(&scenario, &other.scenario) =>
+            {
+                Some(cartesian.cost.world.clone())
+            }
+            _ => None,
+        };
+        Self::build(scenario, world)
+    }
+
+    /// Validates the scenario and builds its cost model, the flight model's on `world`
+    /// when given (else on a world of its own).
+    fn build(
+        scenario: Loaded,
+        world: Option<std::sync::Arc<crate::world::World>>,
+    ) -> Result<Self, InvalidScenario> {
         let model = match scenario.cost.model {
             CostKind::Agripath => {
-                let cartesian = Problem::new(&scenario)?;
+                let cartesian = Problem::sharing(&scenario, world)?;
                 let spherical = cartesian.with_encoding(Encoding::Spherical);
                 Model::Flight {
                     cartesian: Box::new(cartesian),
@@ -398,45 +433,6 @@ impl Planner {
             }
         };
         Ok(Self { scenario, model })
-    }
-
-    /// [`Planner::new`], sharing `other`'s world (terrain, height field, threats, obstacle
-    /// grid) when both scenarios describe the same one ([`crate::problem::same_world`]),
-    /// instead of building it again: many jobs over one field differing in UAV, endpoints,
-    /// weights or optimizer settings build their world once. The plans are the same as with
-    /// [`Planner::new`].
-    pub fn new_sharing(
-        scenario: impl Into<Loaded>,
-        other: &Planner,
-    ) -> Result<Self, InvalidScenario> {
-        let scenario: Loaded = scenario.into();
-        let shared = match &other.model {
-            Model::Flight { cartesian, .. }
-                if scenario.cost.model == CostKind::Agripath
-                    && crate::problem::same_world(&scenario, &other.scenario) =>
-            {
-                Some(cartesian.cost.world.clone())
-            }
-            _ => None,
-        };
-        let Some(world) = shared else {
-            return Self::new(scenario);
-        };
-        let cartesian = Problem::sharing(&scenario, Some(world))?;
-        let spherical = cartesian.with_encoding(Encoding::Spherical);
-        Ok(Self {
-            scenario,
-            model: Model::Flight {
-                cartesian: Box::new(cartesian),
-                spherical: Box::new(spherical),
-            },
-        })
-    }
-
-    /// The same planner, recording in its plans where the scenario came from.
-    pub fn with_source(mut self, source: ScenarioSource) -> Self {
-        self.scenario.source = Some(source);
-        self
     }
 
     /// Where the scenario came from, if the loader said.
@@ -494,33 +490,41 @@ impl Planner {
         self.problem().is_some() && !self.scenario.inspection_points.is_empty()
     }
 
+    /// The model in `encoding`.
+    fn encoded(&self, encoding: Encoding) -> Encoded<'_> {
+        match (&self.model, encoding) {
+            (Model::Flight { cartesian, .. }, Encoding::Cartesian) => Encoded::Flight(cartesian),
+            (Model::Flight { spherical, .. }, Encoding::Spherical) => Encoded::Flight(spherical),
+            (Model::Spso2021 { cartesian, .. }, Encoding::Cartesian) => {
+                Encoded::Spso2021(cartesian)
+            }
+            (Model::Spso2021 { spherical, .. }, Encoding::Spherical) => {
+                Encoded::Spso2021(spherical)
+            }
+        }
+    }
+
     /// The objective `algorithm` minimises, in its encoding.
     pub fn objective(&self, algorithm: Algorithm) -> &dyn Objective {
-        match (&self.model, encoding_of(algorithm)) {
-            (Model::Flight { cartesian, .. }, Encoding::Cartesian) => cartesian.as_ref(),
-            (Model::Flight { spherical, .. }, Encoding::Spherical) => spherical.as_ref(),
-            (Model::Spso2021 { cartesian, .. }, Encoding::Cartesian) => cartesian.as_ref(),
-            (Model::Spso2021 { spherical, .. }, Encoding::Spherical) => spherical.as_ref(),
+        match self.encoded(encoding_of(algorithm)) {
+            Encoded::Flight(p) => p,
+            Encoded::Spso2021(m) => m,
         }
     }
 
     /// What the path of decision vector `x` (in `encoding`) measures.
     pub fn measure(&self, encoding: Encoding, x: &[f64]) -> Measured {
-        match (&self.model, encoding) {
-            (Model::Flight { cartesian, .. }, Encoding::Cartesian) => cartesian.measure(x),
-            (Model::Flight { spherical, .. }, Encoding::Spherical) => spherical.measure(x),
-            (Model::Spso2021 { cartesian, .. }, Encoding::Cartesian) => cartesian.measure(x),
-            (Model::Spso2021 { spherical, .. }, Encoding::Spherical) => spherical.measure(x),
+        match self.encoded(encoding) {
+            Encoded::Flight(p) => p.measure(x),
+            Encoded::Spso2021(m) => m.measure(x),
         }
     }
 
     /// The flown path of decision vector `x` of `algorithm`.
     pub fn path_of(&self, algorithm: Algorithm, x: &[f64]) -> Vec<Point> {
-        match (&self.model, encoding_of(algorithm)) {
-            (Model::Flight { cartesian, .. }, Encoding::Cartesian) => cartesian.path(x),
-            (Model::Flight { spherical, .. }, Encoding::Spherical) => spherical.path(x),
-            (Model::Spso2021 { cartesian, .. }, Encoding::Cartesian) => cartesian.path(x),
-            (Model::Spso2021 { spherical, .. }, Encoding::Spherical) => spherical.path(x),
+        match self.encoded(encoding_of(algorithm)) {
+            Encoded::Flight(p) => p.path(x),
+            Encoded::Spso2021(m) => m.path(x),
         }
     }
 
@@ -564,21 +568,14 @@ impl Planner {
             None => spec.run_limits(spec.iterations, None),
         };
         let encoding = encoding_of(algorithm);
-        let initial: Vec<Vec<f64>> = match &self.model {
-            Model::Flight {
-                cartesian,
-                spherical,
-            } => {
-                let problem = match encoding {
-                    Encoding::Cartesian => cartesian,
-                    Encoding::Spherical => spherical,
-                };
-                job.initial_paths
-                    .iter()
-                    .map(|p| problem.encode_polyline(p))
-                    .collect()
-            }
-            Model::Spso2021 { .. } => Vec::new(),
+        // Warm starts are paths of the flight model; the spso2021 model has none.
+        let initial: Vec<Vec<f64>> = match self.encoded(encoding) {
+            Encoded::Flight(problem) => job
+                .initial_paths
+                .iter()
+                .map(|p| problem.encode_polyline(p))
+                .collect(),
+            Encoded::Spso2021(_) => Vec::new(),
         };
         let objective = self.objective(algorithm);
         let run = optim::run_warm(
