@@ -40,6 +40,8 @@ pub struct BatchArgs {
 
 /// The longest line of a jobs file (an inline scenario included), bytes.
 pub const MAX_JOB_LINE: usize = 16 << 20;
+/// The longest result line read back by `--resume` (a large mission's plan), bytes.
+const MAX_RESULT_LINE: usize = crate::MAX_RECORD_BYTES as usize;
 /// The most distinct named scenarios (files, built-ins) kept loaded for the jobs sharing them.
 const SCENARIO_CACHE: usize = 64;
 
@@ -90,21 +92,26 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
-/// Reads one line of at most [`MAX_JOB_LINE`] bytes (without its newline) into `buf`;
-/// `Ok(None)` at the end of the file.
-fn next_line(r: &mut impl BufRead, buf: &mut Vec<u8>, at: &str) -> Result<Option<usize>> {
+/// Reads one line of at most `max` bytes (without its newline) into `buf`; `Ok(None)` at
+/// the end of the file.
+fn next_line(
+    r: &mut impl BufRead,
+    buf: &mut Vec<u8>,
+    max: usize,
+    at: &str,
+) -> Result<Option<usize>> {
     buf.clear();
     let n = r
-        .take(MAX_JOB_LINE as u64 + 1)
+        .take(max as u64 + 1)
         .read_until(b'\n', buf)
-        .with_context(|| format!("{at}: cannot read the jobs"))?;
+        .with_context(|| format!("{at}: cannot read"))?;
     if n == 0 {
         return Ok(None);
     }
     if buf.last() == Some(&b'\n') {
         buf.pop();
-    } else if n > MAX_JOB_LINE {
-        bail!("{at}: a job line is longer than {MAX_JOB_LINE} bytes");
+    } else if n > max {
+        bail!("{at}: a line is longer than {max} bytes");
     }
     Ok(Some(n))
 }
@@ -142,7 +149,7 @@ fn index_jobs(path: &Path, ids: &IdHasher) -> Result<Vec<(u128, Line)>> {
     loop {
         number += 1;
         let at = format!("{}:{number}", path.display());
-        let Some(n) = next_line(&mut r, &mut buf, &at)? else {
+        let Some(n) = next_line(&mut r, &mut buf, MAX_JOB_LINE, &at)? else {
             break;
         };
         let line = Line {
@@ -272,7 +279,7 @@ fn finished(path: &Path, ids: &HashSet<u128>, hasher: &IdHasher) -> Result<HashS
     loop {
         number += 1;
         let at = format!("{shown}:{number}");
-        let Some(n) = next_line(&mut reader, &mut buf, &at)? else {
+        let Some(n) = next_line(&mut reader, &mut buf, MAX_RESULT_LINE, &at)? else {
             break;
         };
         let complete = (n as u64) > buf.len() as u64;

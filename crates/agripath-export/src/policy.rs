@@ -246,15 +246,7 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
             }
         ));
     }
-    let length: f64 = path
-        .windows(2)
-        .map(|w| {
-            ((w[1][0] - w[0][0]).powi(2)
-                + (w[1][1] - w[0][1]).powi(2)
-                + (w[1][2] - w[0][2]).powi(2))
-            .sqrt()
-        })
-        .sum();
+    let length = agripath::path::length(path);
     let range = if mission {
         agripath::mission::range_m(sc)
     } else {

@@ -412,7 +412,7 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimat
 fn estimate_pair(planner: &Planner, places: &[Point], range: f64, a: usize, b: usize) -> Estimate {
     let spacing = planner.scenario().planner.sample_spacing_m;
     let (p, q) = (places[a], places[b]);
-    let straight = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
+    let straight = crate::path::length(&[p, q]);
     if straight < 1e-6 {
         return SAME_PLACE;
     }
@@ -472,8 +472,7 @@ fn lazy_estimates(
             (0..m)
                 .map(|b| {
                     let (p, q) = (places[a], places[b]);
-                    let d = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2))
-                        .sqrt();
+                    let d = crate::path::length(&[p, q]);
                     if d < 1e-6 {
                         SAME_PLACE
                     } else {
