@@ -1,6 +1,7 @@
-//! A deterministic reference planner: A* on a 3D lattice of the world, scored by the same
+//! A deterministic lattice planner: A* on a 3D lattice of the world, scored by the same
 //! cost model as the optimizers, then shortcut where a straight segment is feasible and
-//! cheaper.
+//! cheaper. It is the grid reference of `compare` and the first stage of `--algo auto`
+//! ([`crate::auto`]).
 //!
 //! Every edge is a straight segment sampled like a flown path and scored with
 //! [`CostModel::evaluate_in`]; an edge that breaks any rule is not in the graph. On feasible
@@ -8,6 +9,11 @@
 //! exactly the sum of its edge costs and A* finds the cheapest path of the lattice. The
 //! heuristic, `w_length x distance to goal / L0`, never overestimates, since every edge costs
 //! at least its length term.
+//!
+//! The search itself ([`search`]) sees the world only through [`Segments`]: which lattice
+//! nodes are clear and what a straight segment costs, if it is allowed. The flight model's
+//! segments ([`FlightSegments`]) may waive some rules, which is how `auto` finds out which
+//! rule blocks every route when none is feasible.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -15,7 +21,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use crate::cost::{Breakdown, CostModel, Scratch};
+use crate::cost::{Breakdown, CostModel, Scratch, ViolationKind, ViolationSink};
 use crate::path::Point;
 
 /// Lattice spacing.
@@ -60,6 +66,130 @@ pub struct GridPlan {
     pub path: Vec<Point>,
 }
 
+/// What the search sees of a cost model: the lattice's box, which nodes are clear and what
+/// a straight segment costs.
+pub(crate) trait Segments {
+    /// Lowest and highest corner of the lattice.
+    fn frame(&self) -> (Point, Point);
+    /// Whether a lattice node may be visited at all.
+    fn clear(&mut self, p: Point) -> bool;
+    /// Cost of the straight segment `a`-`b`, or `None` if it breaks a rule.
+    fn segment(&mut self, a: Point, b: Point) -> Option<f64>;
+    /// A lower bound of the cost of any path from `a` to `b` (the A* heuristic).
+    fn lower_bound(&self, a: Point, b: Point) -> f64;
+}
+
+/// Which rules a search may break (a bit per [`ViolationKind`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Waived(u16);
+
+impl Waived {
+    /// Nothing waived.
+    pub const NONE: Waived = Waived(0);
+
+    /// The rules of `kinds`.
+    pub fn of(kinds: &[ViolationKind]) -> Self {
+        Waived(kinds.iter().fold(0, |m, &k| m | bit(k)))
+    }
+
+    /// Whether `kind` is waived.
+    pub fn contains(self, kind: ViolationKind) -> bool {
+        self.0 & bit(kind) != 0
+    }
+}
+
+fn bit(kind: ViolationKind) -> u16 {
+    1 << (kind as u16)
+}
+
+/// The rules a segment broke.
+#[derive(Default)]
+struct Broken(u16);
+
+impl ViolationSink for Broken {
+    fn record(&mut self, kind: ViolationKind, _: usize, _: f64, _: Point, _: f64, _: Option<usize>) {
+        self.0 |= bit(kind);
+    }
+}
+
+/// The flight model's segments: sampled at the path spacing and scored by the cost model;
+/// a segment is allowed when it breaks no rule but the `waived` ones (whose penalties it
+/// still pays, so a search that may break a rule breaks it as little as it can).
+pub(crate) struct FlightSegments<'a> {
+    cost: &'a CostModel,
+    spacing: f64,
+    waived: Waived,
+    scratch: Scratch,
+    buf: Vec<Point>,
+}
+
+impl<'a> FlightSegments<'a> {
+    /// Segments of `cost` sampled every `spacing` metres, breaking none of the rules but
+    /// the `waived` ones.
+    pub fn new(cost: &'a CostModel, spacing: f64, waived: Waived) -> Self {
+        Self {
+            cost,
+            spacing,
+            waived,
+            scratch: Scratch::default(),
+            buf: Vec::new(),
+        }
+    }
+}
+
+impl Segments for FlightSegments<'_> {
+    fn frame(&self) -> (Point, Point) {
+        let sp = &self.cost.space;
+        let mut top = sp.z[1].min(self.cost.uav.max_alt_m);
+        if self.waived.contains(ViolationKind::Ceiling) {
+            top = sp.z[1];
+        }
+        ([sp.x[0], sp.y[0], sp.z[0]], [sp.x[1], sp.y[1], top])
+    }
+
+    fn clear(&mut self, q: Point) -> bool {
+        let c = self.cost;
+        let w = self.waived;
+        let ground = c.world.terrain.height(q[0], q[1]);
+        (q[2] - ground >= c.uav.min_agl_m
+            || (w.contains(ViolationKind::Clearance)
+                && w.contains(ViolationKind::TerrainCollision)))
+            && (q[2] <= c.uav.max_alt_m || w.contains(ViolationKind::Ceiling))
+            && (w.contains(ViolationKind::CylinderCollision)
+                || !c.world.cylinders.iter().any(|cy| cy.contains(q)))
+    }
+
+    fn segment(&mut self, a: Point, b: Point) -> Option<f64> {
+        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        let n = ((d / self.spacing).ceil() as usize).max(1);
+        self.buf.clear();
+        for s in 0..=n {
+            let t = s as f64 / n as f64;
+            self.buf.push([
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]);
+        }
+        if self.waived == Waived::NONE {
+            let (bd, raw, _) = self.cost.evaluate_in(&self.buf, &mut self.scratch, &mut ());
+            return (!raw.infeasible).then_some(bd.total);
+        }
+        let mut broken = Broken::default();
+        let (bd, _, _) = self
+            .cost
+            .evaluate_in(&self.buf, &mut self.scratch, &mut broken);
+        (broken.0 & !self.waived.0 == 0).then_some(bd.total)
+    }
+
+    fn lower_bound(&self, p: Point, goal: Point) -> f64 {
+        let w_len = self.cost.weights.length / self.cost.straight_m;
+        w_len
+            * ((goal[0] - p[0]).powi(2) + (goal[1] - p[1]).powi(2) + (goal[2] - p[2]).powi(2))
+                .sqrt()
+    }
+}
+
 #[derive(PartialEq)]
 struct Open {
     f: f64,
@@ -84,9 +214,7 @@ impl PartialOrd for Open {
     }
 }
 
-struct Lattice<'a> {
-    cost: &'a CostModel,
-    spacing: f64,
+struct Lattice {
     nx: usize,
     ny: usize,
     nz: usize,
@@ -94,11 +222,22 @@ struct Lattice<'a> {
     step: Point,
     start: Point,
     goal: Point,
-    scratch: Scratch,
-    buf: Vec<Point>,
 }
 
-impl Lattice<'_> {
+impl Lattice {
+    fn new(frame: (Point, Point), grid: GridSpec, start: Point, goal: Point) -> Self {
+        let (lo, hi) = frame;
+        let n_of = |lo: f64, hi: f64, s: f64| ((hi - lo) / s).floor().max(0.0) as usize + 1;
+        Lattice {
+            nx: n_of(lo[0], hi[0], grid.cell_m),
+            ny: n_of(lo[1], hi[1], grid.cell_m),
+            nz: n_of(lo[2], hi[2], grid.level_m),
+            origin: lo,
+            step: [grid.cell_m, grid.cell_m, grid.level_m],
+            start,
+            goal,
+        }
+    }
     fn count(&self) -> usize {
         self.nx * self.ny * self.nz
     }
@@ -150,73 +289,48 @@ impl Lattice<'_> {
         }
         out
     }
-    /// Cost of the straight segment `a`-`b` sampled at the path spacing, or `None` if it
-    /// breaks any rule.
-    fn edge(&mut self, a: Point, b: Point) -> Option<f64> {
-        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
-        let n = ((d / self.spacing).ceil() as usize).max(1);
-        self.buf.clear();
-        for s in 0..=n {
-            let t = s as f64 / n as f64;
-            self.buf.push([
-                a[0] + t * (b[0] - a[0]),
-                a[1] + t * (b[1] - a[1]),
-                a[2] + t * (b[2] - a[2]),
-            ]);
-        }
-        let (bd, raw, _) = self.cost.evaluate_in(&self.buf, &mut self.scratch, &mut ());
-        (!raw.infeasible).then_some(bd.total)
-    }
-    fn sample(&self, waypoints: &[Point]) -> Vec<Point> {
-        let mut out = vec![waypoints[0]];
-        for w in waypoints.windows(2) {
-            let (a, b) = (w[0], w[1]);
-            let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
-            let n = ((d / self.spacing).ceil() as usize).max(1);
-            for s in 1..=n {
-                let t = s as f64 / n as f64;
-                out.push([
-                    a[0] + t * (b[0] - a[0]),
-                    a[1] + t * (b[1] - a[1]),
-                    a[2] + t * (b[2] - a[2]),
-                ]);
-            }
-        }
-        out
-    }
 }
 
-/// Plans the cheapest lattice path from `start` to `goal` under `cost`, then shortcuts it.
-pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: GridSpec) -> GridPlan {
-    let t0 = Instant::now();
-    let sp = &cost.space;
-    let top = sp.z[1].min(cost.uav.max_alt_m);
-    let n_of = |lo: f64, hi: f64, s: f64| ((hi - lo) / s).floor().max(0.0) as usize + 1;
-    let nx = n_of(sp.x[0], sp.x[1], grid.cell_m);
-    let ny = n_of(sp.y[0], sp.y[1], grid.cell_m);
-    let nz = n_of(sp.z[0], top, grid.level_m);
-    let mut lat = Lattice {
-        cost,
-        spacing,
-        nx,
-        ny,
-        nz,
-        origin: [sp.x[0], sp.y[0], sp.z[0]],
-        step: [grid.cell_m, grid.cell_m, grid.level_m],
-        start,
-        goal,
-        scratch: Scratch::default(),
-        buf: Vec::new(),
-    };
+/// Lattice nodes (the start and goal aside) of a search over `frame` at `grid`.
+pub(crate) fn lattice_nodes(frame: (Point, Point), grid: GridSpec) -> usize {
+    Lattice::new(frame, grid, [0.0; 3], [0.0; 3]).count()
+}
+
+/// What a [`search`] found.
+#[derive(Debug, Clone)]
+pub(crate) struct Found {
+    /// The shortcut path's corners, start first, goal last.
+    pub waypoints: Vec<Point>,
+    /// Cost of the lattice path before shortcutting.
+    pub lattice_cost: f64,
+}
+
+/// How a [`search`] went.
+#[derive(Debug, Clone)]
+pub(crate) struct Searched {
+    /// The path, if the lattice holds one.
+    pub found: Option<Found>,
+    /// Nodes expanded.
+    pub expanded: usize,
+    /// Whether the deadline stopped it before it could tell.
+    pub timed_out: bool,
+}
+
+/// The cheapest lattice path from `start` to `goal` through `seg`, shortcut: from each kept
+/// corner, a jump to the farthest later corner whose straight segment is allowed and no
+/// dearer than the lattice path it replaces. Stops, found nothing, at `deadline`.
+pub(crate) fn search(
+    seg: &mut dyn Segments,
+    start: Point,
+    goal: Point,
+    grid: GridSpec,
+    deadline: Option<Instant>,
+) -> Searched {
+    let lat = Lattice::new(seg.frame(), grid, start, goal);
+    let (nx, ny, nz) = (lat.nx, lat.ny, lat.nz);
     let total = lat.count() + 2;
     let (s_id, g_id) = (lat.start_id(), lat.goal_id());
     let goal_corners = lat.corners(goal);
-    let w_len = cost.weights.length / cost.straight_m;
-    let h = |p: Point| {
-        w_len
-            * ((goal[0] - p[0]).powi(2) + (goal[1] - p[1]).powi(2) + (goal[2] - p[2]).powi(2))
-                .sqrt()
-    };
     // Node validity cache: 0 unknown, 1 clear, 2 blocked.
     let mut valid = vec![0u8; total];
     let mut g = vec![f64::INFINITY; total];
@@ -225,10 +339,11 @@ pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: Gri
     let mut open = BinaryHeap::new();
     g[s_id] = 0.0;
     open.push(Open {
-        f: h(start),
+        f: seg.lower_bound(start, goal),
         node: s_id,
     });
     let mut expanded = 0;
+    let mut timed_out = false;
     while let Some(Open { node, .. }) = open.pop() {
         if closed[node] {
             continue;
@@ -238,6 +353,10 @@ pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: Gri
             break;
         }
         expanded += 1;
+        if expanded % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+            timed_out = true;
+            break;
+        }
         let p = lat.point(node);
         let mut next: Vec<usize> = Vec::with_capacity(27);
         if node == s_id {
@@ -275,18 +394,17 @@ pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: Gri
                 continue;
             }
             if valid[n] == 0 {
-                let q = lat.point(n);
-                let ground = cost.world.terrain.height(q[0], q[1]);
-                let clear = q[2] - ground >= cost.uav.min_agl_m
-                    && q[2] <= cost.uav.max_alt_m
-                    && !cost.world.cylinders.iter().any(|c| c.contains(q));
-                valid[n] = if clear || n == g_id { 1 } else { 2 };
+                valid[n] = if n == g_id || seg.clear(lat.point(n)) {
+                    1
+                } else {
+                    2
+                };
             }
             if valid[n] == 2 {
                 continue;
             }
             let q = lat.point(n);
-            let Some(c) = lat.edge(p, q) else {
+            let Some(c) = seg.segment(p, q) else {
                 continue;
             };
             let cand = g[node] + c;
@@ -294,23 +412,17 @@ pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: Gri
                 g[n] = cand;
                 parent[n] = node;
                 open.push(Open {
-                    f: cand + h(q),
+                    f: cand + seg.lower_bound(q, goal),
                     node: n,
                 });
             }
         }
     }
-    if !g[g_id].is_finite() {
-        return GridPlan {
-            found: false,
-            cost: Breakdown::default(),
-            lattice_cost: f64::INFINITY,
-            length_m: 0.0,
+    if timed_out || !g[g_id].is_finite() {
+        return Searched {
+            found: None,
             expanded,
-            time_s: t0.elapsed().as_secs_f64(),
-            grid,
-            waypoints: Vec::new(),
-            path: Vec::new(),
+            timed_out,
         };
     }
     let mut chain = vec![g_id];
@@ -322,21 +434,19 @@ pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: Gri
     }
     chain.reverse();
     let lattice_cost = g[g_id];
-    let mut pts: Vec<Point> = chain.iter().map(|&id| lat.point(id)).collect();
+    let pts: Vec<Point> = chain.iter().map(|&id| lat.point(id)).collect();
     // Edge costs along the chain, for the shortcut test.
     let mut prefix = vec![0.0; pts.len()];
     for i in 1..pts.len() {
         prefix[i] = g[chain[i]];
     }
-    // Greedy shortcuts: from each kept point, jump to the farthest later point whose
-    // straight segment is feasible and cheaper than the lattice path it replaces.
     let mut kept = vec![pts[0]];
     let mut i = 0;
     while i + 1 < pts.len() {
         let mut best = i + 1;
         for j in (i + 2..pts.len()).rev() {
-            if lat
-                .edge(pts[i], pts[j])
+            if seg
+                .segment(pts[i], pts[j])
                 .is_some_and(|c| c <= prefix[j] - prefix[i])
             {
                 best = j;
@@ -346,18 +456,65 @@ pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: Gri
         kept.push(pts[best]);
         i = best;
     }
-    pts = kept;
-    let path = lat.sample(&pts);
+    Searched {
+        found: Some(Found {
+            waypoints: kept,
+            lattice_cost,
+        }),
+        expanded,
+        timed_out: false,
+    }
+}
+
+/// The polyline through `waypoints` sampled so that no two samples are more than
+/// `spacing` apart (each corner is a sample).
+pub fn sample_polyline(waypoints: &[Point], spacing: f64) -> Vec<Point> {
+    let mut out = vec![waypoints[0]];
+    for w in waypoints.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        let n = ((d / spacing).ceil() as usize).max(1);
+        for s in 1..=n {
+            let t = s as f64 / n as f64;
+            out.push([
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]);
+        }
+    }
+    out
+}
+
+/// Plans the cheapest lattice path from `start` to `goal` under `cost`, then shortcuts it.
+pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: GridSpec) -> GridPlan {
+    let t0 = Instant::now();
+    let mut seg = FlightSegments::new(cost, spacing, Waived::NONE);
+    let s = search(&mut seg, start, goal, grid, None);
+    let Some(found) = s.found else {
+        return GridPlan {
+            found: false,
+            cost: Breakdown::default(),
+            lattice_cost: f64::INFINITY,
+            length_m: 0.0,
+            expanded: s.expanded,
+            time_s: t0.elapsed().as_secs_f64(),
+            grid,
+            waypoints: Vec::new(),
+            path: Vec::new(),
+        };
+    };
+    let path = sample_polyline(&found.waypoints, spacing);
     let (bd, _, stats) = cost.evaluate(&path, &mut ());
     GridPlan {
         found: true,
         cost: bd,
-        lattice_cost,
+        lattice_cost: found.lattice_cost,
         length_m: stats.length_m,
-        expanded,
+        expanded: s.expanded,
         time_s: t0.elapsed().as_secs_f64(),
         grid,
-        waypoints: pts,
+        waypoints: found.waypoints,
         path,
     }
 }
