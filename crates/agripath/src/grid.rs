@@ -117,6 +117,8 @@ impl ViolationSink for Broken {
 /// still pays, so a search that may break a rule breaks it as little as it can).
 pub(crate) struct FlightSegments<'a> {
     cost: &'a CostModel,
+    /// The model of segments that touch these endpoints, when it is not `cost`.
+    endpoints: Option<(&'a CostModel, Point, Point)>,
     spacing: f64,
     waived: Waived,
     scratch: Scratch,
@@ -129,11 +131,20 @@ impl<'a> FlightSegments<'a> {
     pub fn new(cost: &'a CostModel, spacing: f64, waived: Waived) -> Self {
         Self {
             cost,
+            endpoints: None,
             spacing,
             waived,
             scratch: Scratch::default(),
             buf: Vec::new(),
         }
+    }
+
+    /// The same segments, except that those with an end at `start` or `goal` are scored
+    /// by `relaxed` instead (a search with a safety margin that the endpoints themselves
+    /// may not keep).
+    pub fn relaxed_at(mut self, relaxed: &'a CostModel, start: Point, goal: Point) -> Self {
+        self.endpoints = Some((relaxed, start, goal));
+        self
     }
 }
 
@@ -160,6 +171,10 @@ impl Segments for FlightSegments<'_> {
     }
 
     fn segment(&mut self, a: Point, b: Point) -> Option<f64> {
+        let cost = match self.endpoints {
+            Some((relaxed, s, g)) if a == s || a == g || b == s || b == g => relaxed,
+            _ => self.cost,
+        };
         let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
         let n = ((d / self.spacing).ceil() as usize).max(1);
         self.buf.clear();
@@ -172,13 +187,11 @@ impl Segments for FlightSegments<'_> {
             ]);
         }
         if self.waived == Waived::NONE {
-            let (bd, raw, _) = self.cost.evaluate_in(&self.buf, &mut self.scratch, &mut ());
+            let (bd, raw, _) = cost.evaluate_in(&self.buf, &mut self.scratch, &mut ());
             return (!raw.infeasible).then_some(bd.total);
         }
         let mut broken = Broken::default();
-        let (bd, _, _) = self
-            .cost
-            .evaluate_in(&self.buf, &mut self.scratch, &mut broken);
+        let (bd, _, _) = cost.evaluate_in(&self.buf, &mut self.scratch, &mut broken);
         (broken.0 & !self.waived.0 == 0).then_some(bd.total)
     }
 
@@ -296,6 +309,10 @@ pub(crate) fn lattice_nodes(frame: (Point, Point), grid: GridSpec) -> usize {
     Lattice::new(frame, grid, [0.0; 3], [0.0; 3]).count()
 }
 
+/// Most entries of a search's open list (16 bytes each): a search that would hold more
+/// stops as if its deadline had passed.
+pub const MAX_OPEN: usize = 1 << 23;
+
 /// What a [`search`] found.
 #[derive(Debug, Clone)]
 pub(crate) struct Found {
@@ -312,7 +329,7 @@ pub(crate) struct Searched {
     pub found: Option<Found>,
     /// Nodes expanded.
     pub expanded: usize,
-    /// Whether the deadline stopped it before it could tell.
+    /// Whether the deadline (or the open list's bound) stopped it before it could tell.
     pub timed_out: bool,
 }
 
@@ -353,7 +370,9 @@ pub(crate) fn search(
             break;
         }
         expanded += 1;
-        if expanded % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+        if open.len() > MAX_OPEN
+            || (expanded % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d))
+        {
             timed_out = true;
             break;
         }

@@ -57,6 +57,7 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+pub mod auto;
 pub mod compare;
 pub mod cost;
 pub mod error;

@@ -239,6 +239,10 @@ pub struct Plan {
     /// The best decision vector (in the algorithm's encoding; empty for a mission).
     #[serde(skip)]
     pub decision: Vec<f64>,
+    /// How `auto` found the plan: its stages, lattices and, when no feasible path was
+    /// found, why; absent for the other algorithms.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub auto: Option<crate::auto::AutoReport>,
 }
 
 /// What a path measures under a cost model: the part of a [`Plan`] that depends on the
@@ -366,6 +370,7 @@ impl Plan {
             control_points: m.control_points,
             path: m.path,
             decision,
+            auto: None,
         }
     }
 }
@@ -557,6 +562,13 @@ impl Planner {
 
     /// One plan from start to goal (inspection points aside).
     pub(crate) fn plan_leg(&self, job: &Job, observer: &mut dyn Observer) -> Plan {
+        if job.algorithm == Algorithm::Auto {
+            let base = match &self.model {
+                Model::Flight { cartesian, .. } => crate::auto::Subject::Flight(Problem::clone(cartesian)),
+                Model::Spso2021 { cartesian, .. } => crate::auto::Subject::Spso(cartesian),
+            };
+            return crate::auto::plan(self, base, job, observer);
+        }
         let spec = &self.scenario.planner;
         let algorithm = job.algorithm;
         let mut opt = optim::build(algorithm, &spec.optimizer_settings());

@@ -179,6 +179,41 @@ impl Problem {
         p
     }
 
+    /// The same problem with `n` control points (at most
+    /// [`crate::scenario::MAX_CONTROL_POINTS`]); shares the world.
+    pub fn with_control_points(&self, n: usize) -> Self {
+        let mut p = self.clone();
+        p.control_points = n.clamp(1, crate::scenario::MAX_CONTROL_POINTS);
+        p.bounds = p.bounds_for(p.encoding);
+        p
+    }
+
+    /// Free control points of a decision vector.
+    pub fn control_points(&self) -> usize {
+        self.control_points
+    }
+
+    /// Start and goal.
+    pub fn endpoints(&self) -> (Point, Point) {
+        (self.start, self.goal)
+    }
+
+    /// The cost of `x` and how far its path breaks the rules: 0 when feasible, else the sum
+    /// of the unit-free collision integral and constraint violations (both > 0 then), the
+    /// measure `auto`'s feasibility rules rank infeasible paths by.
+    pub fn graded(&self, x: &[f64]) -> (f64, f64) {
+        WORKSPACE.with(|w| {
+            let w = &mut *w.borrow_mut();
+            let (total, raw) = hot_eval(self, &mut w.sampler, &mut w.scratch, x);
+            let violation = if raw.infeasible {
+                (raw.collision + raw.violation).max(f64::MIN_POSITIVE)
+            } else {
+                0.0
+            };
+            (total, violation)
+        })
+    }
+
     /// How decision vectors encode control points.
     pub fn encoding(&self) -> Encoding {
         self.encoding
@@ -261,7 +296,13 @@ impl Problem {
 
     /// Evaluates a decision vector fully: breakdown, exact clearance and every violation.
     pub fn evaluate_full(&self, x: &[f64]) -> Evaluation {
-        let path = self.path(x);
+        let control_points = self.knots(x)[1..=self.control_points].to_vec();
+        self.evaluate_path(self.path(x), control_points)
+    }
+
+    /// Evaluates a flown path (start first, goal last) fully, as [`Problem::evaluate_full`]
+    /// does the path of a decision vector; `control_points` are reported as they are.
+    pub fn evaluate_path(&self, path: Vec<Point>, control_points: Vec<Point>) -> Evaluation {
         let mut log = ViolationLog::default();
         let (mut breakdown, mut raw, stats) = self.cost.evaluate(&path, &mut log);
         if !breakdown.total.is_finite() {
@@ -284,14 +325,22 @@ impl Problem {
             min_clearance_m,
             max_agl_m,
             violations: log.finish(),
-            control_points: self.knots(x)[1..=self.control_points].to_vec(),
+            control_points,
             path,
         }
     }
 
     /// What the path of `x` measures: [`Problem::evaluate_full`] in the shape of a plan.
     pub fn measure(&self, x: &[f64]) -> crate::plan::Measured {
-        let e = self.evaluate_full(x);
+        self.measured(self.evaluate_full(x))
+    }
+
+    /// What a flown path measures (see [`Problem::evaluate_path`]).
+    pub fn measure_path(&self, path: Vec<Point>, control_points: Vec<Point>) -> crate::plan::Measured {
+        self.measured(self.evaluate_path(path, control_points))
+    }
+
+    fn measured(&self, e: Evaluation) -> crate::plan::Measured {
         crate::plan::Measured {
             feasible: !e.raw.infeasible,
             violations: e.violations,
@@ -320,31 +369,11 @@ impl Problem {
         let seg = |a: &Point, b: &Point| {
             ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
         };
-        let total: f64 = polyline.windows(2).map(|w| seg(&w[0], &w[1])).sum();
-        let mut points = Vec::with_capacity(n);
-        let (mut j, mut before) = (0, 0.0);
-        for i in 1..=n {
-            let at = total * i as f64 / (n + 1) as f64;
-            while j + 2 < polyline.len() && before + seg(&polyline[j], &polyline[j + 1]) < at {
-                before += seg(&polyline[j], &polyline[j + 1]);
-                j += 1;
-            }
-            let (a, b) = match (polyline.get(j), polyline.get(j + 1)) {
-                (Some(a), Some(b)) => (*a, *b),
-                _ => (self.start, self.goal),
-            };
-            let len = seg(&a, &b);
-            let t = if len > 0.0 {
-                ((at - before) / len).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            points.push([
-                a[0] + t * (b[0] - a[0]),
-                a[1] + t * (b[1] - a[1]),
-                a[2] + t * (b[2] - a[2]),
-            ]);
-        }
+        let points = if polyline.len() >= 2 {
+            crate::path::points_along(polyline, n)
+        } else {
+            crate::path::points_along(&[self.start, self.goal], n)
+        };
         match self.encoding {
             Encoding::Cartesian => points.concat(),
             Encoding::Spherical => {
@@ -396,7 +425,7 @@ impl Objective for Problem {
     fn cost(&self, x: &[f64]) -> f64 {
         WORKSPACE.with(|w| {
             let w = &mut *w.borrow_mut();
-            hot_cost(self, &mut w.sampler, &mut w.scratch, x)
+            hot_eval(self, &mut w.sampler, &mut w.scratch, x).0
         })
     }
 }
@@ -408,11 +437,17 @@ impl Objective for Problem {
 /// perform the same IEEE operations (plans from a baseline-only build and from this one were
 /// compared byte for byte).
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
-fn hot_cost(problem: &Problem, sampler: &mut Sampler, scratch: &mut Scratch, x: &[f64]) -> f64 {
+fn hot_eval(
+    problem: &Problem,
+    sampler: &mut Sampler,
+    scratch: &mut Scratch,
+    x: &[f64],
+) -> (f64, RawTerms) {
     let mut knots: [Point; crate::scenario::MAX_CONTROL_POINTS + 2] =
         [[0.0; 3]; crate::scenario::MAX_CONTROL_POINTS + 2];
     let n = problem.control_points + 2;
     problem.decode_into(x, &mut knots[..n]);
     let path = sampler.sample(&knots[..n], problem.spacing);
-    problem.cost.evaluate_in(path, scratch, &mut ()).0.total
+    let (bd, raw, _) = problem.cost.evaluate_in(path, scratch, &mut ());
+    (bd.total, raw)
 }

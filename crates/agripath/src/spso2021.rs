@@ -258,6 +258,94 @@ impl Spso2021Model {
     }
 }
 
+impl Spso2021Model {
+    /// The cost of `x` and how far its path breaks the SPSO code's rules: 0 when its cost
+    /// is finite, else by how much its segments come closer than `R + 1` to threat axes
+    /// plus how far its nodes lie under the ground, in pixels and metres (> 0 then). The
+    /// measure `auto`'s feasibility rules rank infeasible paths by; the cost stays the
+    /// reference's.
+    pub fn graded(&self, x: &[f64]) -> (f64, f64) {
+        let nodes = self.nodes(x);
+        let total = self.terms(&nodes).total();
+        if total < INFEASIBLE {
+            return (total, 0.0);
+        }
+        (total, self.violation(&nodes).max(f64::MIN_POSITIVE))
+    }
+
+    /// See [`Spso2021Model::graded`].
+    fn violation(&self, nodes: &[Point]) -> f64 {
+        let mut v = 0.0;
+        for w in nodes.windows(2) {
+            for t in &self.threats {
+                let d = segment_distance(w[0], w[1], [t[0], t[1]]);
+                v += (t[2] + 1.0 - d).max(0.0);
+            }
+        }
+        v + nodes[1..nodes.len() - 1]
+            .iter()
+            .map(|p| (-p[2]).max(0.0))
+            .sum::<f64>()
+    }
+
+    /// Free nodes of a decision vector.
+    pub fn node_count(&self) -> usize {
+        self.nodes
+    }
+
+    /// Start and goal, `[column, row, height above ground]`.
+    pub fn endpoints(&self) -> (Point, Point) {
+        (self.start, self.goal)
+    }
+
+    /// The middle of the height band, where J3 is zero.
+    pub fn mid_height(&self) -> f64 {
+        0.5 * (self.z_band[0] + self.z_band[1])
+    }
+}
+
+/// The SPSO model's segments for the lattice search: nodes at the middle of the height band
+/// (J3 = 0), a segment allowed when it keeps `R + 1` from every threat axis, costing
+/// `5 J1 + J2` of that segment (J4, of turns, is left to the later stages).
+pub(crate) struct SpsoSegments<'a>(pub &'a Spso2021Model);
+
+impl crate::grid::Segments for SpsoSegments<'_> {
+    fn frame(&self) -> (Point, Point) {
+        let m = self.0;
+        let h = m.mid_height();
+        ([1.0, 1.0, h], [m.cols as f64, m.rows as f64, h])
+    }
+
+    fn clear(&mut self, p: Point) -> bool {
+        self.0
+            .threats
+            .iter()
+            .all(|t| ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2)).sqrt() >= t[2] + 1.0)
+    }
+
+    fn segment(&mut self, a: Point, b: Point) -> Option<f64> {
+        let m = self.0;
+        let mut j2 = 0.0;
+        for t in &m.threats {
+            let d = segment_distance(a, b, [t[0], t[1]]);
+            if d < t[2] + 1.0 {
+                return None;
+            }
+            if d <= t[2] + 11.0 {
+                j2 += t[2] + 11.0 - d;
+            }
+        }
+        let za = a[2] + m.ground(a[0], a[1]);
+        let zb = b[2] + m.ground(b[0], b[1]);
+        let j1 = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (zb - za).powi(2)).sqrt();
+        Some(5.0 * j1 + j2)
+    }
+
+    fn lower_bound(&self, a: Point, b: Point) -> f64 {
+        5.0 * ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+    }
+}
+
 /// Horizontal distance from `c` to the segment `a`-`b`.
 fn segment_distance(a: Point, b: Point, c: [f64; 2]) -> f64 {
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);

@@ -8,6 +8,7 @@
 
 mod cgpso;
 mod de;
+mod pattern;
 mod pso;
 mod spso;
 
@@ -19,6 +20,7 @@ use serde::Serialize;
 
 pub use cgpso::{Cgpso, CgpsoParams, MutationMode};
 pub use de::{De, DeParams, DE_CR, DE_F};
+pub use pattern::{PatternParams, PatternSearch};
 pub use pso::{Pso, PsoParams};
 pub use spso::{Spso, SpsoParams, SPSO_C, SPSO_VELOCITY_LIMIT, SPSO_W0, SPSO_W_DAMP};
 
@@ -36,15 +38,20 @@ pub enum Algorithm {
     Spso,
     /// Differential evolution, DE/rand/1/bin.
     De,
+    /// The planner a user gets by default (`crate::auto`): a lattice search over the real
+    /// cost model, its path fitted with control points, then a warm-started global stage
+    /// and a local polish under feasibility rules.
+    Auto,
 }
 
 impl Algorithm {
     /// Every algorithm, in a stable order.
-    pub const ALL: [Algorithm; 4] = [
+    pub const ALL: [Algorithm; 5] = [
         Algorithm::Pso,
         Algorithm::Cgpso,
         Algorithm::Spso,
         Algorithm::De,
+        Algorithm::Auto,
     ];
 
     /// The name used in files and on the command line.
@@ -54,6 +61,7 @@ impl Algorithm {
             Algorithm::Cgpso => "cgpso",
             Algorithm::Spso => "spso",
             Algorithm::De => "de",
+            Algorithm::Auto => "auto",
         }
     }
 
@@ -210,6 +218,12 @@ pub trait Optimizer {
     fn best(&self) -> (&[f64], f64);
     /// Mean cost of the current population (for observers).
     fn mean_cost(&self) -> f64;
+    /// Evaluations every step takes, when the optimizer knows it beforehand (the run loop
+    /// then never starts a step that would overrun a budget); `None`: as many as the last
+    /// step took (the initial population's, before the first).
+    fn step_evaluations(&self) -> Option<u64> {
+        None
+    }
 }
 
 /// Evaluations `algorithm` spends on its initial population and on each iteration, with a
@@ -219,6 +233,8 @@ pub fn evaluation_plan(algorithm: Algorithm, particles: usize) -> (u64, u64) {
     match algorithm {
         Algorithm::Cgpso => (m, m + 1),
         Algorithm::Pso | Algorithm::Spso => (m, m),
+        // Auto spends its budget as it decides (crate::auto); counted like PSO.
+        Algorithm::Auto => (m, m),
         Algorithm::De => (m.max(4), m.max(4)),
     }
 }
@@ -229,10 +245,12 @@ pub fn iterations_for_budget(algorithm: Algorithm, particles: usize, budget: u64
     (budget.saturating_sub(init) / per.max(1)) as usize
 }
 
-/// Builds the optimizer named by `algorithm` with its parameters from `settings`.
+/// Builds the optimizer named by `algorithm` with its parameters from `settings`; for
+/// [`Algorithm::Auto`], a pipeline rather than one optimizer, the optimizer of its global
+/// stage.
 pub fn build(algorithm: Algorithm, settings: &Settings) -> Box<dyn Optimizer + Send> {
     match algorithm {
-        Algorithm::Pso => Box::new(Pso::new(settings.pso)),
+        Algorithm::Pso | Algorithm::Auto => Box::new(Pso::new(settings.pso)),
         Algorithm::Cgpso => Box::new(Cgpso::new(settings.cgpso)),
         Algorithm::Spso => Box::new(Spso::new(settings.spso)),
         Algorithm::De => Box::new(De::new(settings.de)),
@@ -367,6 +385,9 @@ pub fn run_warm(
         {
             termination = Termination::TimeLimit;
             break;
+        }
+        if let Some(n) = optimizer.step_evaluations() {
+            per_step = n;
         }
         if limits
             .max_evaluations

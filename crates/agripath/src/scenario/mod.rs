@@ -435,7 +435,7 @@ pub use crate::optim::{Algorithm, MutationMode};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerSpec {
-    /// Default algorithm for `plan`.
+    /// Default algorithm for `plan`: `auto` unless the scenario names one.
     pub algorithm: Algorithm,
     /// Swarm size m.
     pub particles: usize,
@@ -528,7 +528,7 @@ impl PlannerSpec {
 impl Default for PlannerSpec {
     fn default() -> Self {
         Self {
-            algorithm: Algorithm::Cgpso,
+            algorithm: Algorithm::Auto,
             particles: 100,
             iterations: 100,
             control_points: 3,

@@ -1,0 +1,981 @@
+//! `--algo auto`: the planner a user gets by default. It finds a feasible path whenever the
+//! lattice holds one, then improves it, in four stages:
+//!
+//! 1. **Lattice.** A* over the real cost model ([`crate::grid`]) on a coarse lattice (the
+//!    longer horizontal side in [`COARSE_CELLS`] cells, the height range in
+//!    [`COARSE_LEVELS`] levels), refined by halving both spacings while it finds no
+//!    feasible path, down to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
+//!    Bounded: the node arrays take at most 18 bytes a node (38 MB at the finest), the open
+//!    list at most [`grid::MAX_OPEN`] entries (16 bytes each), and the stage stops at
+//!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Lattice edges are not path evaluations
+//!    and do not count against the evaluation budget; their number is reported.
+//! 2. **Fit.** The lattice path expressed in the optimizer's encoding: control points at even
+//!    fractions of its length, or at its corners with points between, the count grown from
+//!    the scenario's until the spline through them is feasible (a path through two gaps
+//!    needs more than three). Each candidate costs one evaluation.
+//! 3. **Global**, only while no fit is feasible (the lattice found nothing, or no spline
+//!    through it keeps the rules): PSO warm-started from the fitted members, perturbed
+//!    copies of them and a mission leg's own warm start, on [`GLOBAL_SHARE`] of the
+//!    remaining budget. When a fit is feasible it is skipped: measured on four scenarios
+//!    (docs/results.md), a warm-started PSO or DE on 20 or 50 % of the budget never did
+//!    better than the compass search given all of it.
+//! 4. **Polish.** A compass search ([`crate::optim::PatternSearch`]) from the best so far, on
+//!    the rest of the budget. It draws no random numbers: when the lattice finds a path,
+//!    the plan does not depend on the seed.
+//!
+//! Every stage ranks candidates by feasibility rules ([`rank`]): any feasible path beats any
+//! infeasible one, feasible ones by their cost, infeasible ones by how far they break the
+//! rules. The plan is the best path of any stage by the same rules, so it is feasible when
+//! any stage found a feasible path and never costs more than the best one found; it says
+//! which stage produced it and the best cost after each stage. Everything is deterministic:
+//! one seed gives one plan on any thread count.
+//!
+//! When the finest lattice holds no feasible path, the search says why: it searches again
+//! with one rule waived at a time and reports the rules whose waiving opens a route, and
+//! where the cheapest such route breaks them. The least-bad plan (warm-started from that
+//! route) is returned marked infeasible.
+//!
+//! Under the `spso2021` model the lattice is two-dimensional (nodes at the middle of the
+//! height band), the path keeps the scenario's node count (its cost depends on it) and the
+//! reported cost stays the reference's.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::cost::ViolationKind;
+use crate::grid::{self, FlightSegments, GridSpec, Segments, Waived};
+use crate::optim::{
+    self, Bounds, Objective, Observer, PatternParams, PatternSearch, RunLimits, Termination,
+};
+use crate::path::Point;
+use crate::plan::{Job, Measured, Plan, Planner, RunSummary};
+use crate::problem::Problem;
+use crate::spso2021::{Spso2021Model, SpsoSegments};
+
+/// Cells along the longer horizontal side of the coarsest lattice.
+pub const COARSE_CELLS: f64 = 80.0;
+/// Levels over the height range of the coarsest lattice.
+pub const COARSE_LEVELS: f64 = 20.0;
+/// Most nodes of a lattice: refinement stops before a finer one would have more.
+pub const MAX_LATTICE_NODES: usize = 1 << 21;
+/// Longest time of the lattice stage without a `--time-limit`, seconds.
+pub const LATTICE_SECONDS: f64 = 20.0;
+/// Share of the evaluation budget left after the fit that the global stage spends.
+pub const GLOBAL_SHARE: f64 = 0.5;
+/// Standard deviation of the perturbed copies of the warm start in the global stage, as a
+/// fraction of each variable's range.
+pub const SPREAD: f64 = 0.02;
+/// Costs of infeasible candidates start here in [`rank`].
+pub const RANK_BASE: f64 = 1e9;
+/// Most candidates the fit stage evaluates.
+const MAX_FIT_CANDIDATES: usize = 48;
+
+/// The feasibility rule as one number: a feasible candidate's `cost` (kept below half of
+/// [`RANK_BASE`]), an infeasible one's `RANK_BASE + violation`. Lower is better.
+pub fn rank(cost: f64, violation: f64) -> f64 {
+    if violation > 0.0 {
+        RANK_BASE + violation
+    } else {
+        cost.min(0.5 * RANK_BASE)
+    }
+}
+
+/// A stage of [`Algorithm::Auto`](crate::Algorithm::Auto).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StageKind {
+    /// The lattice search.
+    Lattice,
+    /// The lattice path fitted with control points.
+    Fit,
+    /// The warm-started global optimizer.
+    Global,
+    /// The local compass search.
+    Polish,
+}
+
+/// How one stage went.
+#[derive(Debug, Clone, Serialize)]
+pub struct Stage {
+    /// Which stage.
+    pub stage: StageKind,
+    /// Whether the best path after this stage (of this and every earlier stage) is
+    /// feasible.
+    pub feasible: bool,
+    /// Its cost by the scenario's model.
+    pub best_cost: f64,
+    /// Path evaluations the stage spent (lattice edges aside).
+    pub evaluations: u64,
+    /// Seconds the stage took.
+    pub time_s: f64,
+    /// What the stage did, for a person.
+    pub detail: String,
+}
+
+/// Why no feasible path was found, from the lattice search itself.
+#[derive(Debug, Clone, Serialize)]
+pub struct NoFeasiblePath {
+    /// Rules each of which, waived alone, opens a route through the finest lattice; empty
+    /// when no single rule does.
+    pub blocking: Vec<ViolationKind>,
+    /// Where the cheapest route that breaks only a waived rule breaks it worst.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub at: Option<Point>,
+    /// The explanation, for a person.
+    pub message: String,
+}
+
+/// What `auto` adds to a plan.
+#[derive(Debug, Clone, Serialize)]
+pub struct AutoReport {
+    /// The stage whose path the plan is.
+    pub produced_by: StageKind,
+    /// Every stage in order.
+    pub stages: Vec<Stage>,
+    /// The lattices searched, coarsest first.
+    pub lattices: Vec<LatticeTry>,
+    /// Control points of the plan's encoding (the scenario's count, or more when the
+    /// fitted lattice path needed more).
+    pub control_points: usize,
+    /// Set when no stage found a feasible path.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_feasible_path: Option<NoFeasiblePath>,
+}
+
+/// One lattice the first stage searched.
+#[derive(Debug, Clone, Serialize)]
+pub struct LatticeTry {
+    /// Its spacing.
+    pub grid: GridSpec,
+    /// Its nodes.
+    pub nodes: usize,
+    /// Nodes A* expanded.
+    pub expanded: usize,
+    /// Whether it held a feasible path.
+    pub found: bool,
+    /// Whether the stage's time ran out during it.
+    pub timed_out: bool,
+    /// Seconds.
+    pub time_s: f64,
+}
+
+/// The model a stage works on: the flight model with some number of control points, or the
+/// `spso2021` model.
+#[derive(Clone)]
+pub(crate) enum Subject<'a> {
+    Flight(Problem),
+    Spso(&'a Spso2021Model),
+}
+
+impl Subject<'_> {
+    fn bounds(&self) -> &Bounds {
+        match self {
+            Subject::Flight(p) => p.bounds(),
+            Subject::Spso(m) => m.bounds(),
+        }
+    }
+    fn graded(&self, x: &[f64]) -> (f64, f64) {
+        match self {
+            Subject::Flight(p) => p.graded(x),
+            Subject::Spso(m) => m.graded(x),
+        }
+    }
+    fn measure(&self, x: &[f64]) -> Measured {
+        match self {
+            Subject::Flight(p) => p.measure(x),
+            Subject::Spso(m) => m.measure(x),
+        }
+    }
+    fn control_points(&self) -> usize {
+        match self {
+            Subject::Flight(p) => p.control_points(),
+            Subject::Spso(m) => m.node_count(),
+        }
+    }
+}
+
+/// A subject's cost under the feasibility rule: what the optimizers of `auto` minimise.
+struct Ruled<'a, 'b>(&'a Subject<'b>);
+
+impl Objective for Ruled<'_, '_> {
+    fn bounds(&self) -> &Bounds {
+        self.0.bounds()
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        let (c, v) = self.0.graded(x);
+        rank(optim::finite_cost(c), v)
+    }
+}
+
+/// The best candidate so far, by the feasibility rule.
+struct Best {
+    rank: f64,
+    measured: Measured,
+    decision: Vec<f64>,
+    stage: StageKind,
+}
+
+impl Best {
+    fn offer(
+        slot: &mut Option<Best>,
+        measured: Measured,
+        decision: Vec<f64>,
+        stage: StageKind,
+    ) {
+        let violation = if measured.feasible {
+            0.0
+        } else {
+            measured.cost_terms.collision + measured.cost_terms.violation
+        };
+        let r = if measured.feasible {
+            rank(measured.cost.total, 0.0)
+        } else {
+            // Between infeasible candidates of different stages, the graded measure.
+            rank(measured.cost.total, violation.max(f64::MIN_POSITIVE))
+        };
+        if slot.as_ref().is_none_or(|b| r < b.rank) {
+            *slot = Some(Best {
+                rank: r,
+                measured,
+                decision,
+                stage,
+            });
+        }
+    }
+}
+
+/// Plans one leg with `auto`; see the module documentation.
+pub(crate) fn plan(
+    planner: &Planner,
+    base: Subject<'_>,
+    job: &Job,
+    observer: &mut dyn Observer,
+) -> Plan {
+    let t0 = Instant::now();
+    let sc = planner.scenario();
+    let spec = &sc.planner;
+    let time_limit = spec.time_limit_s;
+    let remaining = |t0: Instant| time_limit.map(|l| (l - t0.elapsed().as_secs_f64()).max(0.0));
+    let budget = job
+        .budget
+        .unwrap_or((spec.particles as u64).saturating_mul(spec.iterations as u64 + 1));
+    let mut stages = Vec::new();
+    let mut best: Option<Best> = None;
+
+    // 1. Lattice.
+    let lattice_deadline = t0
+        + std::time::Duration::from_secs_f64(
+            time_limit.map_or(LATTICE_SECONDS, |l| (0.4 * l).min(LATTICE_SECONDS)),
+        );
+    let (start, goal) = base.endpoints();
+    let (lattices, found) = refine(&base, start, goal, lattice_deadline);
+    // The shortcut lattice path itself is a candidate of the flight model (its path is a
+    // polyline the spline may not reproduce); the spso2021 model's path is a polyline of
+    // nodes, which the fit reproduces exactly when it has few enough corners.
+    if let (Some(f), Subject::Flight(problem)) = (&found, &base) {
+        let path = grid::sample_polyline(&f.waypoints, problem.sample_spacing());
+        let corners = f.waypoints[1..f.waypoints.len() - 1].to_vec();
+        Best::offer(
+            &mut best,
+            problem.measure_path(path, corners),
+            Vec::new(),
+            StageKind::Lattice,
+        );
+    }
+    let finest = lattices.last().map(|l| l.grid);
+    let lattice_time = t0.elapsed().as_secs_f64();
+    let detail = match (&found, lattices.last()) {
+        (Some(f), Some(l)) => format!(
+            "feasible path on the {:.4} x {:.4} lattice ({} nodes, {} expanded), {} corners after shortcuts",
+            l.grid.cell_m,
+            l.grid.level_m,
+            l.nodes,
+            l.expanded,
+            f.waypoints.len().saturating_sub(2)
+        ),
+        (None, Some(l)) => format!(
+            "no feasible path down to the {:.4} x {:.4} lattice ({} nodes){}",
+            l.grid.cell_m,
+            l.grid.level_m,
+            l.nodes,
+            if l.timed_out { ", stopped by its time bound" } else { "" }
+        ),
+        _ => "no lattice".into(),
+    };
+    push_stage(&mut stages, &best, StageKind::Lattice, 0, lattice_time, detail);
+
+    // Why not, when the lattice holds no feasible route; the route that breaks the
+    // blocking rule least seeds the later stages.
+    let mut no_path = None;
+    let mut seed_waypoints = found.as_ref().map(|f| f.waypoints.clone());
+    if found.is_none() {
+        if let Some(grid) = finest {
+            let (why, route) = explain(&base, start, goal, grid, lattice_deadline);
+            no_path = Some(why);
+            seed_waypoints = route;
+        }
+    }
+
+    // 2. Fit.
+    let t_fit = Instant::now();
+    let mut candidates: Vec<(Subject, Vec<f64>)> = Vec::new();
+    if let Some(w) = &seed_waypoints {
+        candidates = fit_candidates(&base, w);
+    }
+    let mut fit_evals = 0u64;
+    let mut scored: Vec<(f64, usize)> = Vec::new();
+    for (i, (s, x)) in candidates.iter().enumerate() {
+        if fit_evals >= budget / 4 {
+            break;
+        }
+        let (c, v) = s.graded(x);
+        fit_evals += 1;
+        scored.push((rank(optim::finite_cost(c), v), i));
+    }
+    // The subject of the later stages: the fewest control points whose fit is feasible
+    // (the cheapest of those with up to two more), else the least-violating fit, else the
+    // scenario's own.
+    let feasible_fit = scored.iter().filter(|(r, _)| *r < RANK_BASE);
+    let fewest = feasible_fit
+        .clone()
+        .map(|&(_, i)| candidates[i].0.control_points())
+        .min();
+    let chosen = match fewest {
+        Some(n) => feasible_fit
+            .filter(|&&(_, i)| candidates[i].0.control_points() <= n + 2)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|&(_, i)| i),
+        None => scored.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map(|&(_, i)| i),
+    };
+    let (subject, mut warm) = match chosen {
+        Some(i) => {
+            let (s, x) = candidates.swap_remove(i);
+            let n = s.control_points();
+            // Other fits of the same count join the warm start.
+            let mut warm = vec![x];
+            for (r, j) in &scored {
+                if *j != i && *j < candidates.len() && *r < RANK_BASE {
+                    let (t, y) = &candidates[*j];
+                    if t.control_points() == n && warm.len() < 8 {
+                        warm.push(y.clone());
+                    }
+                }
+            }
+            (s, warm)
+        }
+        None => (base.clone(), Vec::new()),
+    };
+    if let (Some(x), false) = (warm.first(), candidates.is_empty() && chosen.is_none()) {
+        Best::offer(&mut best, subject.measure(x), x.clone(), StageKind::Fit);
+    }
+    // A mission leg's own warm start (paths of the flight model).
+    if let Subject::Flight(p) = &subject {
+        warm.extend(job.initial_paths.iter().map(|path| p.encode_polyline(path)));
+    }
+    push_stage(
+        &mut stages,
+        &best,
+        StageKind::Fit,
+        fit_evals,
+        t_fit.elapsed().as_secs_f64(),
+        format!(
+            "{} candidate fits, {} control points chosen",
+            scored.len(),
+            subject.control_points()
+        ),
+    );
+
+    // 3. Global, then 4. polish, on what is left of the budget.
+    let objective = Ruled(&subject);
+    let left = budget.saturating_sub(fit_evals);
+    let global_budget = (left as f64 * GLOBAL_SHARE) as u64;
+    let settings = spec.optimizer_settings();
+    let mut history = Vec::new();
+    let mut evaluations_at = Vec::new();
+    let mut elapsed_at = Vec::new();
+    let mut termination = Termination::MaxEvaluations;
+    let mut iterations = 0;
+    let mut spent = fit_evals;
+    let t_global = Instant::now();
+    // The global stage runs only while no fit is feasible: measured on paper, the hard
+    // field, spso-christmas and spso-christmas-metres (docs/results.md), a warm-started PSO
+    // or DE on 20 or 50 % of the budget never beat the compass search given all of it.
+    let fit_feasible = scored.iter().any(|&(r, _)| r < RANK_BASE);
+    let global_budget = if fit_feasible { 0 } else { global_budget };
+    let global_iters = optim::iterations_for_budget(optim::Algorithm::Pso, spec.particles, global_budget);
+    let mut global_x = warm.first().cloned();
+    if global_iters > 0 && !warm.is_empty() {
+        spread_warm(&mut warm, subject.bounds(), spec.particles / 2, job.seed);
+    }
+    if global_iters > 0 {
+        let mut opt = optim::build(optim::Algorithm::Pso, &settings);
+        let limits = RunLimits {
+            iterations: global_iters,
+            max_evaluations: Some(global_budget),
+            convergence_tol: spec.convergence_tol,
+            time_limit_s: remaining(t0),
+        };
+        let run = optim::run_warm(opt.as_mut(), &objective, limits, job.seed, &warm, observer);
+        let offset = t_global.duration_since(t0).as_secs_f64();
+        history.extend(&run.history);
+        evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
+        elapsed_at.extend(run.elapsed_at.iter().map(|e| e + offset));
+        iterations += run.iterations;
+        spent += run.evaluations;
+        termination = run.termination;
+        Best::offer(&mut best, subject.measure(&run.best_x), run.best_x.clone(), StageKind::Global);
+        global_x = Some(run.best_x);
+        push_stage(
+            &mut stages,
+            &best,
+            StageKind::Global,
+            run.evaluations,
+            t_global.elapsed().as_secs_f64(),
+            format!("PSO, {} particles, {} iterations", spec.particles, run.iterations),
+        );
+    }
+    let t_polish = Instant::now();
+    let polish_budget = budget.saturating_sub(spent);
+    if termination != Termination::TimeLimit && polish_budget > 2 * subject.bounds().dim() as u64 + 1 {
+        let mut opt = PatternSearch::new(PatternParams::default());
+        let limits = RunLimits {
+            iterations: polish_budget as usize,
+            max_evaluations: Some(polish_budget),
+            convergence_tol: spec.convergence_tol,
+            time_limit_s: remaining(t0),
+        };
+        let start_x: Vec<Vec<f64>> = global_x.into_iter().collect();
+        let run = optim::run_warm(&mut opt, &objective, limits, job.seed, &start_x, observer);
+        let offset = t_polish.duration_since(t0).as_secs_f64();
+        history.extend(&run.history);
+        evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
+        elapsed_at.extend(run.elapsed_at.iter().map(|e| e + offset));
+        iterations += run.iterations;
+        spent += run.evaluations;
+        termination = run.termination;
+        Best::offer(&mut best, subject.measure(&run.best_x), run.best_x.clone(), StageKind::Polish);
+        push_stage(
+            &mut stages,
+            &best,
+            StageKind::Polish,
+            run.evaluations,
+            t_polish.elapsed().as_secs_f64(),
+            format!("compass search, {} iterations", run.iterations),
+        );
+    }
+
+    let Some(best) = best else {
+        // No stage produced a candidate (no budget at all): the fitted or straight start.
+        let x = warm.first().cloned().unwrap_or_else(|| centre(subject.bounds()));
+        return finish(planner, job, t0, subject.measure(&x), x, Summary::empty(spent), AutoReport {
+            produced_by: StageKind::Fit,
+            control_points: subject.control_points(),
+            stages,
+            lattices,
+            no_feasible_path: no_path,
+        });
+    };
+    if best.measured.feasible {
+        no_path = None;
+    } else if no_path.is_none() {
+        no_path = Some(NoFeasiblePath {
+            blocking: Vec::new(),
+            at: best.measured.violations.first().map(|v| v.at),
+            message: format!(
+                "the lattice holds a route that keeps every rule segment by segment, but no path found keeps them all: {}",
+                best.measured
+                    .violations
+                    .iter()
+                    .map(|v| v.message.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+        });
+    }
+    let control_points = match best.stage {
+        StageKind::Lattice => best.measured.control_points.len(),
+        _ => subject.control_points(),
+    };
+    let summary = Summary {
+        iterations,
+        evaluations: spent,
+        termination,
+        history,
+        evaluations_at,
+        elapsed_at,
+    };
+    finish(planner, job, t0, best.measured, best.decision, summary, AutoReport {
+        produced_by: best.stage,
+        control_points,
+        stages,
+        lattices,
+        no_feasible_path: no_path,
+    })
+}
+
+/// The run-level part of an auto plan.
+struct Summary {
+    iterations: usize,
+    evaluations: u64,
+    termination: Termination,
+    history: Vec<f64>,
+    evaluations_at: Vec<u64>,
+    elapsed_at: Vec<f64>,
+}
+
+impl Summary {
+    fn empty(evaluations: u64) -> Self {
+        Summary {
+            iterations: 0,
+            evaluations,
+            termination: Termination::MaxEvaluations,
+            history: Vec::new(),
+            evaluations_at: Vec::new(),
+            elapsed_at: Vec::new(),
+        }
+    }
+}
+
+fn finish(
+    planner: &Planner,
+    job: &Job,
+    t0: Instant,
+    measured: Measured,
+    decision: Vec<f64>,
+    s: Summary,
+    report: AutoReport,
+) -> Plan {
+    let sc = planner.scenario();
+    let tol = sc.planner.convergence_tol;
+    let time_s = t0.elapsed().as_secs_f64();
+    let (converged_iteration, converge_evaluations, converge_time_s) = if s.history.is_empty() {
+        (0, s.evaluations, time_s)
+    } else {
+        let c = optim::converged_index(&s.history, tol);
+        (c + 1, s.evaluations_at[c], s.elapsed_at[c])
+    };
+    let summary = RunSummary {
+        particles: sc.planner.particles,
+        iterations: s.iterations,
+        evaluations: s.evaluations,
+        termination: s.termination,
+        converged_iteration,
+        converge_evaluations,
+        convergence_tol: tol,
+        time_s,
+        converge_time_s,
+        history: s.history,
+        evaluations_at: s.evaluations_at,
+    };
+    let mut plan = Plan::assemble(sc, sc.source.clone(), job, measured, summary, decision);
+    plan.auto = Some(report);
+    plan
+}
+
+fn push_stage(
+    stages: &mut Vec<Stage>,
+    best: &Option<Best>,
+    stage: StageKind,
+    evaluations: u64,
+    time_s: f64,
+    detail: String,
+) {
+    stages.push(Stage {
+        stage,
+        feasible: best.as_ref().is_some_and(|b| b.measured.feasible),
+        best_cost: best.as_ref().map_or(f64::NAN, |b| b.measured.cost.total),
+        evaluations,
+        time_s,
+        detail,
+    });
+}
+
+/// Fills the warm start up to `size` members with copies of its members perturbed by
+/// Gaussian noise of [`SPREAD`] of each range (drawn from `seed`), so that the global stage
+/// starts around the fitted path rather than from one point among random ones.
+fn spread_warm(warm: &mut Vec<Vec<f64>>, b: &Bounds, size: usize, seed: u64) {
+    use rand::{Rng as _, SeedableRng};
+    let mut rng = optim::Rng::seed_from_u64(seed ^ 0x5eed_a070);
+    let k = warm.len();
+    while warm.len() < size {
+        let base = warm[warm.len() % k].clone();
+        let x = base
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let g: f64 = rng.sample(rand_distr::StandardNormal);
+                b.clamp(i, v + SPREAD * b.range(i) * g)
+            })
+            .collect();
+        warm.push(x);
+    }
+}
+
+fn centre(b: &Bounds) -> Vec<f64> {
+    (0..b.dim()).map(|i| 0.5 * (b.lo()[i] + b.hi()[i])).collect()
+}
+
+
+impl Subject<'_> {
+    fn endpoints(&self) -> (Point, Point) {
+        match self {
+            Subject::Flight(p) => p.endpoints(),
+            Subject::Spso(m) => m.endpoints(),
+        }
+    }
+
+    /// The lattice's view of the model, breaking none of the rules but `waived` (the
+    /// `spso2021` model waives nothing).
+    fn segments(&self, waived: Waived) -> Box<dyn Segments + '_> {
+        match self {
+            Subject::Flight(p) => Box::new(FlightSegments::new(&p.cost, p.sample_spacing(), waived)),
+            Subject::Spso(m) => Box::new(SpsoSegments(m)),
+        }
+    }
+}
+
+/// Searches the coarse lattice, then finer ones while none holds a feasible path, the
+/// nodes stay within [`MAX_LATTICE_NODES`] and the deadline has not passed. On each lattice
+/// the flight model is searched first with a vertical safety margin of half a level (the
+/// minimum clearance raised and the ceiling lowered by it, away from the endpoints), so
+/// that the spline fitted to the path has room; without the margin when that finds none.
+fn refine(
+    base: &Subject<'_>,
+    start: Point,
+    goal: Point,
+    deadline: Instant,
+) -> (Vec<LatticeTry>, Option<grid::Found>) {
+    let frame = base.segments(Waived::NONE).frame();
+    let (lo, hi) = frame;
+    let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
+    let height = hi[2] - lo[2];
+    let mut spec = GridSpec {
+        cell_m: extent / COARSE_CELLS,
+        level_m: if height > 0.0 {
+            height / COARSE_LEVELS
+        } else {
+            1.0
+        },
+    };
+    let mut tries: Vec<LatticeTry> = Vec::new();
+    loop {
+        let nodes = grid::lattice_nodes(frame, spec);
+        if nodes > MAX_LATTICE_NODES && !tries.is_empty() {
+            return (tries, None);
+        }
+        let t = Instant::now();
+        let mut expanded = 0;
+        let mut found = None;
+        let mut timed_out = false;
+        if let Subject::Flight(p) = base {
+            let margin = 0.5 * spec.level_m;
+            let c = &p.cost;
+            let mut uav = c.uav;
+            uav.min_agl_m += margin;
+            uav.max_alt_m -= margin;
+            let strict = crate::cost::CostModel::new(c.world.clone(), uav, c.weights, c.space, start, goal);
+            let mut seg = FlightSegments::new(&strict, p.sample_spacing(), Waived::NONE)
+                .relaxed_at(c, start, goal);
+            let s = grid::search(&mut seg, start, goal, spec, Some(deadline));
+            expanded += s.expanded;
+            timed_out |= s.timed_out;
+            found = s.found;
+        }
+        if found.is_none() && !timed_out {
+            let mut seg = base.segments(Waived::NONE);
+            let s = grid::search(seg.as_mut(), start, goal, spec, Some(deadline));
+            expanded += s.expanded;
+            timed_out |= s.timed_out;
+            found = s.found;
+        }
+        tries.push(LatticeTry {
+            grid: spec,
+            nodes,
+            expanded,
+            found: found.is_some(),
+            timed_out,
+            time_s: t.elapsed().as_secs_f64(),
+        });
+        if found.is_some() || timed_out {
+            return (tries, found);
+        }
+        spec.cell_m *= 0.5;
+        if height > 0.0 {
+            spec.level_m *= 0.5;
+        }
+    }
+}
+
+/// The rules a flight's lattice route can break, grouped as a person names them.
+fn rule_groups(p: &Problem) -> Vec<(&'static str, Vec<ViolationKind>)> {
+    let c = &p.cost;
+    let mut g = vec![
+        ("the ceiling (uav.max_alt_m)", vec![ViolationKind::Ceiling]),
+        (
+            "the minimum clearance above the terrain (uav.min_agl_m)",
+            vec![ViolationKind::Clearance, ViolationKind::TerrainCollision],
+        ),
+    ];
+    if !c.world.cylinders.is_empty() {
+        g.push((
+            "the keep-out cylinders (threats.cylinders)",
+            vec![ViolationKind::CylinderCollision],
+        ));
+    }
+    if c.world.obstacles.is_some() {
+        g.push((
+            "the scanned obstacles (obstacles)",
+            vec![ViolationKind::ObstacleCollision],
+        ));
+    }
+    if c.uav.max_agl_m.is_some() {
+        g.push((
+            "the maximum height above ground (uav.max_agl_m)",
+            vec![ViolationKind::MaxAgl],
+        ));
+    }
+    g.push(("the pitch limit (uav.max_pitch_deg)", vec![ViolationKind::Pitch]));
+    g
+}
+
+/// Why the lattice at `spec` holds no feasible route, found by searching it again with one
+/// rule group waived at a time (then all at once); and the cheapest route found that way,
+/// to seed the later stages.
+fn explain(
+    base: &Subject<'_>,
+    start: Point,
+    goal: Point,
+    spec: GridSpec,
+    deadline: Instant,
+) -> (NoFeasiblePath, Option<Vec<Point>>) {
+    let lattice = format!("{:.4} x {:.4} lattice", spec.cell_m, spec.level_m);
+    let p = match base {
+        Subject::Spso(_) => {
+            return (
+                NoFeasiblePath {
+                    blocking: vec![ViolationKind::CylinderCollision],
+                    at: None,
+                    message: format!(
+                        "no route of the {lattice} keeps R + 1 pixels from every threat's axis"
+                    ),
+                },
+                None,
+            )
+        }
+        Subject::Flight(p) => p,
+    };
+    // Waived searches get their own bound beyond the lattice stage's, so that an answer
+    // comes even when the failing search used it all.
+    let deadline = deadline.max(Instant::now() + std::time::Duration::from_secs_f64(5.0));
+    let groups = rule_groups(p);
+    let mut opened: Vec<(usize, Measured, Vec<Point>)> = Vec::new();
+    let mut timed_out = false;
+    let route_of = |kinds: &[ViolationKind]| {
+        let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::of(kinds));
+        let s = grid::search(&mut seg, start, goal, spec, Some(deadline));
+        let measured = s.found.as_ref().map(|f| {
+            let path = grid::sample_polyline(&f.waypoints, p.sample_spacing());
+            p.measure_path(path, f.waypoints[1..f.waypoints.len() - 1].to_vec())
+        });
+        (s, measured)
+    };
+    for (i, (_, kinds)) in groups.iter().enumerate() {
+        let (s, measured) = route_of(kinds);
+        timed_out |= s.timed_out;
+        if let (Some(f), Some(m)) = (s.found, measured) {
+            opened.push((i, m, f.waypoints));
+        }
+    }
+    if let Some(k) = (0..opened.len()).min_by(|&a, &b| {
+        opened[a]
+            .1
+            .cost
+            .total
+            .total_cmp(&opened[b].1.cost.total)
+    }) {
+        let blocking: Vec<ViolationKind> = opened
+            .iter()
+            .flat_map(|(i, _, _)| groups[*i].1.iter().copied())
+            .collect();
+        let names: Vec<&str> = opened.iter().map(|(i, _, _)| groups[*i].0).collect();
+        let (i, m, w) = opened.swap_remove(k);
+        let worst = m
+            .violations
+            .iter()
+            .filter(|v| groups[i].1.contains(&v.kind))
+            .max_by(|a, b| a.amount.total_cmp(&b.amount));
+        let message = format!(
+            "no route of the {lattice} keeps every rule: every route breaks {}; the route that breaks {} least is {}",
+            names.join(" or "),
+            groups[i].0,
+            worst.map_or("not far off".to_string(), |v| v.message.clone())
+        );
+        return (
+            NoFeasiblePath {
+                blocking,
+                at: worst.map(|v| v.at),
+                message,
+            },
+            Some(w),
+        );
+    }
+    let all: Vec<ViolationKind> = groups.iter().flat_map(|g| g.1.iter().copied()).collect();
+    let (s, measured) = route_of(&all);
+    if let (Some(f), Some(m)) = (s.found, measured) {
+        let broken: Vec<&str> = m.violations.iter().map(|v| v.message.as_str()).collect();
+        return (
+            NoFeasiblePath {
+                blocking: Vec::new(),
+                at: m.violations.first().map(|v| v.at),
+                message: format!(
+                    "no route of the {lattice} keeps every rule, and waiving any one rule is not enough; the cheapest route that may break them all: {}",
+                    broken.join("; ")
+                ),
+            },
+            Some(f.waypoints),
+        );
+    }
+    (
+        NoFeasiblePath {
+            blocking: Vec::new(),
+            at: None,
+            message: if timed_out || s.timed_out {
+                format!("no route of the {lattice} keeps every rule; the search for the rule that blocks them ran out of time")
+            } else {
+                format!("no route of the {lattice} joins start and goal even with every rule waived")
+            },
+        },
+        None,
+    )
+}
+
+/// Candidate fits of the lattice path `waypoints` (start first, goal last), fewest control
+/// points first: control points at even fractions of its length, the scenario's count and
+/// more; and at its corners, with points between them. Under `spso2021` the node count is
+/// the scenario's: nodes at the corners with the rest spread along the segments (the
+/// polyline exactly) when there are few enough corners, and at even fractions.
+fn fit_candidates<'a>(base: &Subject<'a>, waypoints: &[Point]) -> Vec<(Subject<'a>, Vec<f64>)> {
+    let corners = waypoints.len().saturating_sub(2);
+    let mut out: Vec<(Subject<'a>, Vec<f64>)> = Vec::new();
+    match base {
+        Subject::Flight(p) => {
+            let max = crate::scenario::MAX_CONTROL_POINTS;
+            let n0 = p.control_points();
+            for n in n0..=(n0 + 2 * corners + 4).min(max) {
+                let q = p.with_control_points(n);
+                let x = q.encode_polyline(waypoints);
+                out.push((Subject::Flight(q), x));
+            }
+            for between in 0..=3 {
+                let pts = corners_with(waypoints, between);
+                if !pts.is_empty() && pts.len() <= max {
+                    let q = p.with_control_points(pts.len());
+                    if q.encoding() == crate::problem::Encoding::Cartesian {
+                        out.push((Subject::Flight(q), pts.concat()));
+                    }
+                }
+            }
+            let flanked = flanked_corners(waypoints);
+            if !flanked.is_empty() && flanked.len() <= max {
+                let q = p.with_control_points(flanked.len());
+                out.push((Subject::Flight(q), flanked.concat()));
+            }
+            out.sort_by_key(|(s, _)| s.control_points());
+            out.truncate(MAX_FIT_CANDIDATES);
+        }
+        Subject::Spso(m) => {
+            let n = m.node_count();
+            let h = m.mid_height();
+            let at_mid = |pts: Vec<Point>| -> Vec<f64> {
+                pts.into_iter().flat_map(|q| [q[0], q[1], h]).collect()
+            };
+            if corners <= n {
+                out.push((Subject::Spso(m), at_mid(spread_nodes(waypoints, n))));
+            }
+            out.push((
+                Subject::Spso(m),
+                at_mid(crate::path::points_along(waypoints, n)),
+            ));
+        }
+    }
+    out
+}
+
+/// The interior corners of `w` with `between` points evenly inside every segment.
+fn corners_with(w: &[Point], between: usize) -> Vec<Point> {
+    let mut out = Vec::new();
+    for (s, pair) in w.windows(2).enumerate() {
+        if s > 0 {
+            out.push(pair[0]);
+        }
+        for k in 1..=between {
+            out.push(lerp(pair[0], pair[1], k as f64 / (between + 1) as f64));
+        }
+    }
+    out
+}
+
+/// Each interior corner of `w` flanked by points a fifth of the shorter adjacent segment
+/// before and after it, so the spline turns close to the corner.
+fn flanked_corners(w: &[Point]) -> Vec<Point> {
+    let mut out = Vec::new();
+    for i in 1..w.len().saturating_sub(1) {
+        let (a, c, b) = (w[i - 1], w[i], w[i + 1]);
+        let (la, lb) = (dist(a, c), dist(c, b));
+        let d = 0.2 * la.min(lb);
+        if la > 0.0 && lb > 0.0 {
+            out.push(lerp(c, a, d / la));
+            out.push(c);
+            out.push(lerp(c, b, d / lb));
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// `n` nodes on the polyline `w`: its interior corners (at most `n`), the others spread
+/// over the segments in proportion to their lengths, so that the nodes joined by straight
+/// segments are the polyline itself.
+fn spread_nodes(w: &[Point], n: usize) -> Vec<Point> {
+    let segs = w.len() - 1;
+    let extra = n.saturating_sub(segs - 1);
+    let lens: Vec<f64> = w.windows(2).map(|p| dist(p[0], p[1])).collect();
+    let total: f64 = lens.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    // Largest remainders.
+    let exact: Vec<f64> = lens.iter().map(|l| extra as f64 * l / total).collect();
+    let mut per: Vec<usize> = exact.iter().map(|e| e.floor() as usize).collect();
+    let mut order: Vec<usize> = (0..segs).collect();
+    order.sort_by(|&a, &b| (exact[b] - exact[b].floor()).total_cmp(&(exact[a] - exact[a].floor())));
+    let mut left = extra - per.iter().sum::<usize>();
+    for &s in &order {
+        if left == 0 {
+            break;
+        }
+        per[s] += 1;
+        left -= 1;
+    }
+    let mut out = Vec::with_capacity(n);
+    for (s, pair) in w.windows(2).enumerate() {
+        if s > 0 {
+            out.push(pair[0]);
+        }
+        for k in 1..=per[s] {
+            out.push(lerp(pair[0], pair[1], k as f64 / (per[s] + 1) as f64));
+        }
+    }
+    out
+}
+
+fn lerp(a: Point, b: Point, t: f64) -> Point {
+    [
+        a[0] + t * (b[0] - a[0]),
+        a[1] + t * (b[1] - a[1]),
+        a[2] + t * (b[2] - a[2]),
+    ]
+}
+
+fn dist(a: Point, b: Point) -> f64 {
+    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+}
