@@ -107,9 +107,50 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         p.evaluations,
         p.time_s
     );
+    if let Some(a) = &p.auto {
+        auto_stages(&mut s, a);
+    }
     let _ = writeln!(s);
     violations(&mut s, &p.violations);
     s
+}
+
+/// The stages of an `auto` plan, and why no feasible path was found when none was.
+fn auto_stages(s: &mut String, a: &agripath::auto::AutoReport) {
+    let name = |k: agripath::auto::StageKind| match k {
+        agripath::auto::StageKind::Lattice => "lattice",
+        agripath::auto::StageKind::Fit => "fit",
+        agripath::auto::StageKind::Global => "global",
+        agripath::auto::StageKind::Polish => "polish",
+    };
+    let _ = writeln!(
+        s,
+        "stages        plan from the {} stage, {} control points",
+        name(a.produced_by),
+        a.control_points
+    );
+    for st in &a.stages {
+        let best = if st.best_cost.is_finite() {
+            format!(
+                "best {:.4}{}",
+                st.best_cost,
+                if st.feasible { "" } else { " (infeasible)" }
+            )
+        } else {
+            "nothing yet".to_string()
+        };
+        let _ = writeln!(
+            s,
+            "  {:<8} {best}, {} evaluations, {:.3} s: {}",
+            name(st.stage),
+            st.evaluations,
+            st.time_s,
+            st.detail
+        );
+    }
+    if let Some(why) = &a.no_feasible_path {
+        let _ = writeln!(s, "no feasible path: {}", why.message);
+    }
 }
 
 /// The report of an inspection mission: order, flights, every leg, totals, violations.

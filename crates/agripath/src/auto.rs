@@ -217,12 +217,7 @@ struct Best {
 }
 
 impl Best {
-    fn offer(
-        slot: &mut Option<Best>,
-        measured: Measured,
-        decision: Vec<f64>,
-        stage: StageKind,
-    ) {
+    fn offer(slot: &mut Option<Best>, measured: Measured, decision: Vec<f64>, stage: StageKind) {
         let violation = if measured.feasible {
             0.0
         } else {
@@ -287,23 +282,32 @@ pub(crate) fn plan(
     let lattice_time = t0.elapsed().as_secs_f64();
     let detail = match (&found, lattices.last()) {
         (Some(f), Some(l)) => format!(
-            "feasible path on the {:.4} x {:.4} lattice ({} nodes, {} expanded), {} corners after shortcuts",
-            l.grid.cell_m,
-            l.grid.level_m,
+            "feasible path on the {} lattice ({} nodes, {} expanded), {} corners after shortcuts",
+            spacing(l.grid),
             l.nodes,
             l.expanded,
             f.waypoints.len().saturating_sub(2)
         ),
         (None, Some(l)) => format!(
-            "no feasible path down to the {:.4} x {:.4} lattice ({} nodes){}",
-            l.grid.cell_m,
-            l.grid.level_m,
+            "no feasible path down to the {} lattice ({} nodes){}",
+            spacing(l.grid),
             l.nodes,
-            if l.timed_out { ", stopped by its time bound" } else { "" }
+            if l.timed_out {
+                ", stopped by its time bound"
+            } else {
+                ""
+            }
         ),
         _ => "no lattice".into(),
     };
-    push_stage(&mut stages, &best, StageKind::Lattice, 0, lattice_time, detail);
+    push_stage(
+        &mut stages,
+        &best,
+        StageKind::Lattice,
+        0,
+        lattice_time,
+        detail,
+    );
 
     // Why not, when the lattice holds no feasible route; the route that breaks the
     // blocking rule least seeds the later stages.
@@ -346,7 +350,10 @@ pub(crate) fn plan(
             .filter(|&&(_, i)| candidates[i].0.control_points() <= n + 2)
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map(|&(_, i)| i),
-        None => scored.iter().min_by(|a, b| a.0.total_cmp(&b.0)).map(|&(_, i)| i),
+        None => scored
+            .iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|&(_, i)| i),
     };
     let (subject, mut warm) = match chosen {
         Some(i) => {
@@ -403,7 +410,8 @@ pub(crate) fn plan(
     // or DE on 20 or 50 % of the budget never beat the compass search given all of it.
     let fit_feasible = scored.iter().any(|&(r, _)| r < RANK_BASE);
     let global_budget = if fit_feasible { 0 } else { global_budget };
-    let global_iters = optim::iterations_for_budget(optim::Algorithm::Pso, spec.particles, global_budget);
+    let global_iters =
+        optim::iterations_for_budget(optim::Algorithm::Pso, spec.particles, global_budget);
     let mut global_x = warm.first().cloned();
     if global_iters > 0 && !warm.is_empty() {
         spread_warm(&mut warm, subject.bounds(), spec.particles / 2, job.seed);
@@ -424,7 +432,12 @@ pub(crate) fn plan(
         iterations += run.iterations;
         spent += run.evaluations;
         termination = run.termination;
-        Best::offer(&mut best, subject.measure(&run.best_x), run.best_x.clone(), StageKind::Global);
+        Best::offer(
+            &mut best,
+            subject.measure(&run.best_x),
+            run.best_x.clone(),
+            StageKind::Global,
+        );
         global_x = Some(run.best_x);
         push_stage(
             &mut stages,
@@ -432,12 +445,17 @@ pub(crate) fn plan(
             StageKind::Global,
             run.evaluations,
             t_global.elapsed().as_secs_f64(),
-            format!("PSO, {} particles, {} iterations", spec.particles, run.iterations),
+            format!(
+                "PSO, {} particles, {} iterations",
+                spec.particles, run.iterations
+            ),
         );
     }
     let t_polish = Instant::now();
     let polish_budget = budget.saturating_sub(spent);
-    if termination != Termination::TimeLimit && polish_budget > 2 * subject.bounds().dim() as u64 + 1 {
+    if termination != Termination::TimeLimit
+        && polish_budget > 2 * subject.bounds().dim() as u64 + 1
+    {
         let mut opt = PatternSearch::new(PatternParams::default());
         let limits = RunLimits {
             iterations: polish_budget as usize,
@@ -454,7 +472,12 @@ pub(crate) fn plan(
         iterations += run.iterations;
         spent += run.evaluations;
         termination = run.termination;
-        Best::offer(&mut best, subject.measure(&run.best_x), run.best_x.clone(), StageKind::Polish);
+        Best::offer(
+            &mut best,
+            subject.measure(&run.best_x),
+            run.best_x.clone(),
+            StageKind::Polish,
+        );
         push_stage(
             &mut stages,
             &best,
@@ -467,14 +490,25 @@ pub(crate) fn plan(
 
     let Some(best) = best else {
         // No stage produced a candidate (no budget at all): the fitted or straight start.
-        let x = warm.first().cloned().unwrap_or_else(|| centre(subject.bounds()));
-        return finish(planner, job, t0, subject.measure(&x), x, Summary::empty(spent), AutoReport {
-            produced_by: StageKind::Fit,
-            control_points: subject.control_points(),
-            stages,
-            lattices,
-            no_feasible_path: no_path,
-        });
+        let x = warm
+            .first()
+            .cloned()
+            .unwrap_or_else(|| centre(subject.bounds()));
+        return finish(
+            planner,
+            job,
+            t0,
+            subject.measure(&x),
+            x,
+            Summary::empty(spent),
+            AutoReport {
+                produced_by: StageKind::Fit,
+                control_points: subject.control_points(),
+                stages,
+                lattices,
+                no_feasible_path: no_path,
+            },
+        );
     };
     if best.measured.feasible {
         no_path = None;
@@ -505,13 +539,21 @@ pub(crate) fn plan(
         evaluations_at,
         elapsed_at,
     };
-    finish(planner, job, t0, best.measured, best.decision, summary, AutoReport {
-        produced_by: best.stage,
-        control_points,
-        stages,
-        lattices,
-        no_feasible_path: no_path,
-    })
+    finish(
+        planner,
+        job,
+        t0,
+        best.measured,
+        best.decision,
+        summary,
+        AutoReport {
+            produced_by: best.stage,
+            control_points,
+            stages,
+            lattices,
+            no_feasible_path: no_path,
+        },
+    )
 }
 
 /// The run-level part of an auto plan.
@@ -613,9 +655,10 @@ fn spread_warm(warm: &mut Vec<Vec<f64>>, b: &Bounds, size: usize, seed: u64) {
 }
 
 fn centre(b: &Bounds) -> Vec<f64> {
-    (0..b.dim()).map(|i| 0.5 * (b.lo()[i] + b.hi()[i])).collect()
+    (0..b.dim())
+        .map(|i| 0.5 * (b.lo()[i] + b.hi()[i]))
+        .collect()
 }
-
 
 impl Subject<'_> {
     fn endpoints(&self) -> (Point, Point) {
@@ -629,7 +672,9 @@ impl Subject<'_> {
     /// `spso2021` model waives nothing).
     fn segments(&self, waived: Waived) -> Box<dyn Segments + '_> {
         match self {
-            Subject::Flight(p) => Box::new(FlightSegments::new(&p.cost, p.sample_spacing(), waived)),
+            Subject::Flight(p) => {
+                Box::new(FlightSegments::new(&p.cost, p.sample_spacing(), waived))
+            }
             Subject::Spso(m) => Box::new(SpsoSegments(m)),
         }
     }
@@ -674,7 +719,8 @@ fn refine(
             let mut uav = c.uav;
             uav.min_agl_m += margin;
             uav.max_alt_m -= margin;
-            let strict = crate::cost::CostModel::new(c.world.clone(), uav, c.weights, c.space, start, goal);
+            let strict =
+                crate::cost::CostModel::new(c.world.clone(), uav, c.weights, c.space, start, goal);
             let mut seg = FlightSegments::new(&strict, p.sample_spacing(), Waived::NONE)
                 .relaxed_at(c, start, goal);
             let s = grid::search(&mut seg, start, goal, spec, Some(deadline));
@@ -735,7 +781,10 @@ fn rule_groups(p: &Problem) -> Vec<(&'static str, Vec<ViolationKind>)> {
             vec![ViolationKind::MaxAgl],
         ));
     }
-    g.push(("the pitch limit (uav.max_pitch_deg)", vec![ViolationKind::Pitch]));
+    g.push((
+        "the pitch limit (uav.max_pitch_deg)",
+        vec![ViolationKind::Pitch],
+    ));
     g
 }
 
@@ -749,7 +798,7 @@ fn explain(
     spec: GridSpec,
     deadline: Instant,
 ) -> (NoFeasiblePath, Option<Vec<Point>>) {
-    let lattice = format!("{:.4} x {:.4} lattice", spec.cell_m, spec.level_m);
+    let lattice = format!("{} lattice", spacing(spec));
     let p = match base {
         Subject::Spso(_) => {
             return (
@@ -787,13 +836,9 @@ fn explain(
             opened.push((i, m, f.waypoints));
         }
     }
-    if let Some(k) = (0..opened.len()).min_by(|&a, &b| {
-        opened[a]
-            .1
-            .cost
-            .total
-            .total_cmp(&opened[b].1.cost.total)
-    }) {
+    if let Some(k) =
+        (0..opened.len()).min_by(|&a, &b| opened[a].1.cost.total.total_cmp(&opened[b].1.cost.total))
+    {
         let blocking: Vec<ViolationKind> = opened
             .iter()
             .flat_map(|(i, _, _)| groups[*i].1.iter().copied())
@@ -843,7 +888,9 @@ fn explain(
             message: if timed_out || s.timed_out {
                 format!("no route of the {lattice} keeps every rule; the search for the rule that blocks them ran out of time")
             } else {
-                format!("no route of the {lattice} joins start and goal even with every rule waived")
+                format!(
+                    "no route of the {lattice} joins start and goal even with every rule waived"
+                )
             },
         },
         None,
@@ -966,6 +1013,15 @@ fn spread_nodes(w: &[Point], n: usize) -> Vec<Point> {
         }
     }
     out
+}
+
+/// A lattice's spacing for a person: `125 m x 6.25 m`.
+fn spacing(g: GridSpec) -> String {
+    let num = |v: f64| {
+        let t = format!("{v:.2}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    };
+    format!("{} m x {} m", num(g.cell_m), num(g.level_m))
 }
 
 fn lerp(a: Point, b: Point, t: f64) -> Point {

@@ -107,7 +107,15 @@ fn bit(kind: ViolationKind) -> u16 {
 struct Broken(u16);
 
 impl ViolationSink for Broken {
-    fn record(&mut self, kind: ViolationKind, _: usize, _: f64, _: Point, _: f64, _: Option<usize>) {
+    fn record(
+        &mut self,
+        kind: ViolationKind,
+        _: usize,
+        _: f64,
+        _: Point,
+        _: f64,
+        _: Option<usize>,
+    ) {
         self.0 |= bit(kind);
     }
 }

@@ -564,7 +564,9 @@ impl Planner {
     pub(crate) fn plan_leg(&self, job: &Job, observer: &mut dyn Observer) -> Plan {
         if job.algorithm == Algorithm::Auto {
             let base = match &self.model {
-                Model::Flight { cartesian, .. } => crate::auto::Subject::Flight(Problem::clone(cartesian)),
+                Model::Flight { cartesian, .. } => {
+                    crate::auto::Subject::Flight(Problem::clone(cartesian))
+                }
                 Model::Spso2021 { cartesian, .. } => crate::auto::Subject::Spso(cartesian),
             };
             return crate::auto::plan(self, base, job, observer);

@@ -336,7 +336,11 @@ impl Problem {
     }
 
     /// What a flown path measures (see [`Problem::evaluate_path`]).
-    pub fn measure_path(&self, path: Vec<Point>, control_points: Vec<Point>) -> crate::plan::Measured {
+    pub fn measure_path(
+        &self,
+        path: Vec<Point>,
+        control_points: Vec<Point>,
+    ) -> crate::plan::Measured {
         self.measured(self.evaluate_path(path, control_points))
     }
 

@@ -76,6 +76,31 @@ fn plans_are_pinned() {
             &["--particles", "40", "--iterations", "20", "--algo", "cgpso"],
             ["84190797ecc7a6e9", "c4900f81cb1908ec", "fd3d6d832d565101"],
         ),
+        (
+            "paper",
+            &["--particles", "20", "--iterations", "20", "--algo", "auto"],
+            ["b199d9edce3d866b", "b199d9edce3d866b", "b199d9edce3d866b"],
+        ),
+        (
+            "spso-christmas",
+            &["--particles", "40", "--iterations", "20", "--algo", "auto"],
+            ["d506ee237de0145c", "d506ee237de0145c", "d506ee237de0145c"],
+        ),
+        (
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../../scenarios/hard-field.toml"
+            ),
+            &[
+                "--particles",
+                "20",
+                "--iterations",
+                "20",
+                "--set",
+                "uav.max_alt_m=450",
+            ],
+            ["fb8bc706cd74a167", "fb8bc706cd74a167", "fb8bc706cd74a167"],
+        ),
     ];
     let mut got = Vec::new();
     for (name, args, want) in cases {

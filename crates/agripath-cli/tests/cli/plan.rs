@@ -498,3 +498,60 @@ fn an_interrupted_run_leaves_nothing() {
         assert!(listing(&out).is_empty(), "{signal}: {:?}", listing(&out));
     }
 }
+
+/// `agripath plan FIELD.toml` with no algorithm named plans with `auto` and finds the path
+/// through the hard field's two gaps that the swarms miss; checked here on its own, every
+/// 2 m along every segment of the flown path: above the terrain by the minimum clearance,
+/// under the ceiling, outside both keep-out cylinders.
+#[test]
+fn plan_with_no_algorithm_finds_the_hard_fields_path() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/hard-field.toml"
+    );
+    let v = cmd("plan").args([file, "--quiet"]).json();
+    assert_eq!(v["algorithm"], "auto");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    assert!(v["auto"]["stages"].as_array().expect("stages").len() >= 3);
+    let s = agripath_scenario::load(std::path::Path::new(file)).expect("loads");
+    let ground = |x: f64, y: f64| -> f64 {
+        s.terrain.base_m
+            + s.terrain
+                .mountains
+                .iter()
+                .map(|m| m.height(x, y))
+                .sum::<f64>()
+    };
+    let path: Vec<[f64; 3]> = v["path"]
+        .as_array()
+        .expect("path")
+        .iter()
+        .map(|p| {
+            let p = p.as_array().expect("point");
+            [0, 1, 2].map(|k| p[k].as_f64().expect("number"))
+        })
+        .collect();
+    assert_eq!(path[0], s.start.position);
+    assert_eq!(path[path.len() - 1], s.goal.position);
+    let mut checked = 0;
+    for w in path.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        let n = (d / 2.0).ceil().max(1.0) as usize;
+        for k in 0..=n {
+            let t = k as f64 / n as f64;
+            let p = [0, 1, 2].map(|i| a[i] + t * (b[i] - a[i]));
+            assert!(
+                p[2] - ground(p[0], p[1]) >= s.uav.min_agl_m - 1e-6,
+                "clearance at {p:?}"
+            );
+            assert!(p[2] <= s.uav.max_alt_m + 1e-6, "ceiling at {p:?}");
+            for c in &s.threats.cylinders {
+                let r = ((p[0] - c.center[0]).powi(2) + (p[1] - c.center[1]).powi(2)).sqrt();
+                assert!(r >= c.radius_m, "inside a cylinder at {p:?}");
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 10_000, "{checked}");
+}

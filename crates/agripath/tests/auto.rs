@@ -1,0 +1,124 @@
+//! `--algo auto`: what it promises. A feasible path whenever its lattice holds one, a plan
+//! never dearer than the best any stage found, the stage that produced it named, one plan
+//! per seed on any thread count, the budget kept, and a reason when nothing is feasible.
+
+use std::path::Path;
+
+use agripath::auto::StageKind;
+use agripath::{Algorithm, Job, Loaded, Planner, ViolationKind};
+
+fn hard_field() -> Loaded {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/hard-field.toml");
+    agripath_scenario::load(&p).expect("the hard field loads")
+}
+
+fn auto_plan(s: Loaded, seed: u64) -> agripath::Plan {
+    Planner::new(s)
+        .expect("valid")
+        .run(&Job::new(Algorithm::Auto, seed), &mut ())
+        .into_plan()
+}
+
+#[test]
+fn a_scenario_naming_no_algorithm_plans_with_auto() {
+    let s = hard_field();
+    assert_eq!(s.planner.algorithm, Algorithm::Auto);
+}
+
+#[test]
+fn the_hard_field_is_feasible_where_the_swarms_are_not() {
+    let plan = auto_plan(hard_field(), 1);
+    assert!(plan.feasible, "{:?}", plan.violations);
+    let a = plan.auto.as_ref().expect("an auto report");
+    assert!(a.lattices.iter().any(|l| l.found));
+    assert!(a.no_feasible_path.is_none());
+    // A path through two gaps at opposite ends needs more than the scenario's 3 points.
+    assert!(a.control_points > 3, "{}", a.control_points);
+    // The best cost never rises from stage to stage, and the plan is the last one's best.
+    let costs: Vec<f64> = a
+        .stages
+        .iter()
+        .filter(|s| s.best_cost.is_finite())
+        .map(|s| s.best_cost)
+        .collect();
+    assert!(costs.windows(2).all(|w| w[1] <= w[0]), "{costs:?}");
+    assert_eq!(costs.last().copied(), Some(plan.cost.total));
+    assert!(a.stages.iter().any(|s| s.stage == a.produced_by));
+    // The paper's CGPSO at the same budget lands on an infeasible path here.
+    let cgpso = Planner::new(hard_field())
+        .expect("valid")
+        .run(&Job::new(Algorithm::Cgpso, 1), &mut ())
+        .into_plan();
+    assert!(!cgpso.feasible);
+}
+
+#[test]
+fn the_plan_is_never_dearer_than_the_lattice_path() {
+    for name in ["paper", "spso-christmas"] {
+        let mut s = agripath_scenario::builtin(name).expect("built-in");
+        s.planner.particles = 20;
+        s.planner.iterations = 20;
+        let plan = auto_plan(s, 2);
+        let a = plan.auto.as_ref().expect("report");
+        let lattice = &a.stages[0];
+        assert_eq!(lattice.stage, StageKind::Lattice);
+        assert!(plan.feasible, "{name}");
+        if lattice.best_cost.is_finite() {
+            assert!(plan.cost.total <= lattice.best_cost, "{name}");
+        }
+        assert!(plan.evaluations <= 20 * 21, "{name}: {}", plan.evaluations);
+    }
+}
+
+#[test]
+fn one_seed_gives_one_plan_on_any_thread_count() {
+    let mut s = hard_field();
+    s.planner.particles = 20;
+    s.planner.iterations = 10;
+    // A ceiling at which no spline fit of the lattice path is feasible, so that the
+    // seeded global stage runs too.
+    s.uav.max_alt_m = 450.0;
+    let planner = Planner::new(s).expect("valid");
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool")
+            .install(|| {
+                planner
+                    .run(&Job::new(Algorithm::Auto, 4), &mut ())
+                    .into_plan()
+            })
+    };
+    let (one, two) = (run(1), run(2));
+    assert_eq!(one.path, two.path);
+    assert_eq!(one.cost, two.cost);
+    assert_eq!(one.evaluations, two.evaluations);
+    let a = one.auto.as_ref().expect("report");
+    assert!(a.stages.iter().any(|s| s.stage == StageKind::Global));
+}
+
+#[test]
+fn with_no_feasible_path_it_says_which_rule_blocks_and_where() {
+    let mut s = hard_field();
+    // Below the lowest gap: every route must cross a ridge above the ceiling.
+    s.uav.max_alt_m = 250.0;
+    s.planner.particles = 20;
+    s.planner.iterations = 20;
+    let plan = auto_plan(s, 1);
+    assert!(!plan.feasible);
+    let why = plan
+        .auto
+        .as_ref()
+        .and_then(|a| a.no_feasible_path.as_ref())
+        .expect("a reason");
+    assert!(why.blocking.contains(&ViolationKind::Ceiling), "{why:?}");
+    assert!(why.message.contains("ceiling"), "{}", why.message);
+    let at = why.at.expect("where");
+    // Where it breaks the ceiling is on one of the ridges (x = 7 km or 13 km).
+    assert!(
+        (at[0] - 7000.0).abs() < 1500.0 || (at[0] - 13000.0).abs() < 1500.0,
+        "{at:?}"
+    );
+    assert!(!plan.violations.is_empty());
+}
