@@ -217,18 +217,14 @@ struct Best {
 }
 
 impl Best {
-    fn offer(slot: &mut Option<Best>, measured: Measured, decision: Vec<f64>, stage: StageKind) {
-        let violation = if measured.feasible {
-            0.0
-        } else {
-            measured.cost_terms.collision + measured.cost_terms.violation
-        };
-        let r = if measured.feasible {
-            rank(measured.cost.total, 0.0)
-        } else {
-            // Between infeasible candidates of different stages, the graded measure.
-            rank(measured.cost.total, violation.max(f64::MIN_POSITIVE))
-        };
+    /// Keeps `measured` if its rank `r` ([`rank`]) beats the best so far.
+    fn offer(
+        slot: &mut Option<Best>,
+        r: f64,
+        measured: Measured,
+        decision: Vec<f64>,
+        stage: StageKind,
+    ) {
         if slot.as_ref().is_none_or(|b| r < b.rank) {
             *slot = Some(Best {
                 rank: r,
@@ -237,6 +233,12 @@ impl Best {
                 stage,
             });
         }
+    }
+
+    /// [`Best::offer`] of the decision vector `x` of `subject`.
+    fn offer_x(slot: &mut Option<Best>, subject: &Subject<'_>, x: &[f64], stage: StageKind) {
+        let r = Ruled(subject).cost(x);
+        Best::offer(slot, r, subject.measure(x), x.to_vec(), stage);
     }
 }
 
@@ -271,12 +273,14 @@ pub(crate) fn plan(
     if let (Some(f), Subject::Flight(problem)) = (&found, &base) {
         let path = grid::sample_polyline(&f.waypoints, problem.sample_spacing());
         let corners = f.waypoints[1..f.waypoints.len() - 1].to_vec();
-        Best::offer(
-            &mut best,
-            problem.measure_path(path, corners),
-            Vec::new(),
-            StageKind::Lattice,
-        );
+        let m = problem.measure_path(path, corners);
+        let violation = if m.feasible {
+            0.0
+        } else {
+            (m.cost_terms.collision + m.cost_terms.violation).max(f64::MIN_POSITIVE)
+        };
+        let r = rank(m.cost.total, violation);
+        Best::offer(&mut best, r, m, Vec::new(), StageKind::Lattice);
     }
     let finest = lattices.last().map(|l| l.grid);
     let lattice_time = t0.elapsed().as_secs_f64();
@@ -374,7 +378,7 @@ pub(crate) fn plan(
         None => (base.clone(), Vec::new()),
     };
     if let (Some(x), false) = (warm.first(), candidates.is_empty() && chosen.is_none()) {
-        Best::offer(&mut best, subject.measure(x), x.clone(), StageKind::Fit);
+        Best::offer_x(&mut best, &subject, x, StageKind::Fit);
     }
     // A mission leg's own warm start (paths of the flight model).
     if let Subject::Flight(p) = &subject {
@@ -432,12 +436,7 @@ pub(crate) fn plan(
         iterations += run.iterations;
         spent += run.evaluations;
         termination = run.termination;
-        Best::offer(
-            &mut best,
-            subject.measure(&run.best_x),
-            run.best_x.clone(),
-            StageKind::Global,
-        );
+        Best::offer_x(&mut best, &subject, &run.best_x, StageKind::Global);
         global_x = Some(run.best_x);
         push_stage(
             &mut stages,
@@ -472,12 +471,7 @@ pub(crate) fn plan(
         iterations += run.iterations;
         spent += run.evaluations;
         termination = run.termination;
-        Best::offer(
-            &mut best,
-            subject.measure(&run.best_x),
-            run.best_x.clone(),
-            StageKind::Polish,
-        );
+        Best::offer_x(&mut best, &subject, &run.best_x, StageKind::Polish);
         push_stage(
             &mut stages,
             &best,

@@ -189,6 +189,42 @@ pub fn join<'a>(paths: impl IntoIterator<Item = &'a [Point]>) -> Vec<Point> {
     out
 }
 
+/// `n` points on `polyline` (start first, goal last) at fractions `1/(n+1) .. n/(n+1)` of
+/// its length; a polyline of fewer than two points gives its one point (or the origin)
+/// `n` times.
+pub fn points_along(polyline: &[Point], n: usize) -> Vec<Point> {
+    let seg = |a: &Point, b: &Point| {
+        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+    };
+    let total: f64 = polyline.windows(2).map(|w| seg(&w[0], &w[1])).sum();
+    let mut points = Vec::with_capacity(n);
+    let (mut j, mut before) = (0, 0.0);
+    for i in 1..=n {
+        let at = total * i as f64 / (n + 1) as f64;
+        while j + 2 < polyline.len() && before + seg(&polyline[j], &polyline[j + 1]) < at {
+            before += seg(&polyline[j], &polyline[j + 1]);
+            j += 1;
+        }
+        let (a, b) = match (polyline.get(j), polyline.get(j + 1)) {
+            (Some(a), Some(b)) => (*a, *b),
+            (Some(a), None) => (*a, *a),
+            _ => ([0.0; 3], [0.0; 3]),
+        };
+        let len = seg(&a, &b);
+        let t = if len > 0.0 {
+            ((at - before) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        points.push([
+            a[0] + t * (b[0] - a[0]),
+            a[1] + t * (b[1] - a[1]),
+            a[2] + t * (b[2] - a[2]),
+        ]);
+    }
+    points
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -248,40 +284,4 @@ mod tests {
         let path = s.sample(&knots, 10.0);
         assert!(path.iter().all(|p| p.iter().all(|v| v.is_finite())));
     }
-}
-
-/// `n` points on `polyline` (start first, goal last) at fractions `1/(n+1) .. n/(n+1)` of
-/// its length; a polyline of fewer than two points gives its one point (or the origin)
-/// `n` times.
-pub fn points_along(polyline: &[Point], n: usize) -> Vec<Point> {
-    let seg = |a: &Point, b: &Point| {
-        ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
-    };
-    let total: f64 = polyline.windows(2).map(|w| seg(&w[0], &w[1])).sum();
-    let mut points = Vec::with_capacity(n);
-    let (mut j, mut before) = (0, 0.0);
-    for i in 1..=n {
-        let at = total * i as f64 / (n + 1) as f64;
-        while j + 2 < polyline.len() && before + seg(&polyline[j], &polyline[j + 1]) < at {
-            before += seg(&polyline[j], &polyline[j + 1]);
-            j += 1;
-        }
-        let (a, b) = match (polyline.get(j), polyline.get(j + 1)) {
-            (Some(a), Some(b)) => (*a, *b),
-            (Some(a), None) => (*a, *a),
-            _ => ([0.0; 3], [0.0; 3]),
-        };
-        let len = seg(&a, &b);
-        let t = if len > 0.0 {
-            ((at - before) / len).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        points.push([
-            a[0] + t * (b[0] - a[0]),
-            a[1] + t * (b[1] - a[1]),
-            a[2] + t * (b[2] - a[2]),
-        ]);
-    }
-    points
 }

@@ -86,12 +86,12 @@ impl Optimizer for PatternSearch {
         self.poll_cost.resize(2 * d, 0.0);
         eval.batch(&self.poll, &mut self.poll_cost);
         let mut combined = self.x.clone();
-        for i in 0..d {
+        for (i, c) in combined.iter_mut().enumerate() {
             let (up, down) = (self.poll_cost[2 * i], self.poll_cost[2 * i + 1]);
             if up < self.cost && up <= down {
-                combined[i] = self.poll[(2 * i) * d + i];
+                *c = self.poll[(2 * i) * d + i];
             } else if down < self.cost {
-                combined[i] = self.poll[(2 * i + 1) * d + i];
+                *c = self.poll[(2 * i + 1) * d + i];
             }
         }
         let combined_cost = eval.one(&combined);
