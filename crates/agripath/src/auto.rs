@@ -61,6 +61,9 @@ pub const COARSE_LEVELS: f64 = 20.0;
 pub const MAX_LATTICE_NODES: usize = 1 << 21;
 /// Longest time of the lattice stage without a `--time-limit`, seconds.
 pub const LATTICE_SECONDS: f64 = 20.0;
+/// Least time the searches that explain an infeasible lattice get beyond the lattice
+/// stage's bound, without a `--time-limit`.
+const EXPLAIN_SECONDS: std::time::Duration = std::time::Duration::from_secs(5);
 /// Share of the evaluation budget left after the fit that the global stage spends.
 pub const GLOBAL_SHARE: f64 = 0.5;
 /// Standard deviation of the perturbed copies of the warm start in the global stage, as a
@@ -317,11 +320,28 @@ pub(crate) fn plan(
     // blocking rule least seeds the later stages.
     let mut no_path = None;
     let mut seed_waypoints = found.as_ref().map(|f| f.waypoints.clone());
+    let out_of_time = lattices.last().is_some_and(|l| l.timed_out);
     if found.is_none() {
-        if let Some(grid) = finest {
-            let (why, route) = explain(&base, start, goal, grid, lattice_deadline);
+        if let (Some(grid), false) = (finest, out_of_time) {
+            // The waived searches get until the lattice stage's bound or 5 s more,
+            // whichever is later; within a time limit, until 70 % of it.
+            let deadline = match time_limit {
+                Some(l) => t0 + std::time::Duration::from_secs_f64(0.7 * l),
+                None => lattice_deadline.max(Instant::now() + EXPLAIN_SECONDS),
+            };
+            let (why, route) = explain(&base, start, goal, grid, deadline);
             no_path = Some(why);
             seed_waypoints = route;
+        } else if let Some(l) = lattices.last() {
+            no_path = Some(NoFeasiblePath {
+                blocking: Vec::new(),
+                at: None,
+                message: format!(
+                    "the lattice search ran out of time on the {} lattice after {:.2} s, before it found a route or could tell there is none",
+                    spacing(l.grid),
+                    t0.elapsed().as_secs_f64()
+                ),
+            });
         }
     }
 
@@ -428,7 +448,19 @@ pub(crate) fn plan(
             convergence_tol: spec.convergence_tol,
             time_limit_s: remaining(t0),
         };
-        let run = optim::run_warm(opt.as_mut(), &objective, limits, job.seed, &warm, observer);
+        let mut shifted = Shifted {
+            inner: &mut *observer,
+            iterations: 0,
+            evaluations: spent,
+        };
+        let run = optim::run_warm(
+            opt.as_mut(),
+            &objective,
+            limits,
+            job.seed,
+            &warm,
+            &mut shifted,
+        );
         let offset = t_global.duration_since(t0).as_secs_f64();
         history.extend(&run.history);
         evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
@@ -457,13 +489,25 @@ pub(crate) fn plan(
     {
         let mut opt = PatternSearch::new(PatternParams::default());
         let limits = RunLimits {
-            iterations: polish_budget as usize,
+            iterations: (polish_budget / (2 * subject.bounds().dim() as u64 + 1)) as usize,
             max_evaluations: Some(polish_budget),
             convergence_tol: spec.convergence_tol,
             time_limit_s: remaining(t0),
         };
         let start_x: Vec<Vec<f64>> = global_x.into_iter().collect();
-        let run = optim::run_warm(&mut opt, &objective, limits, job.seed, &start_x, observer);
+        let mut shifted = Shifted {
+            inner: &mut *observer,
+            iterations,
+            evaluations: spent,
+        };
+        let run = optim::run_warm(
+            &mut opt,
+            &objective,
+            limits,
+            job.seed,
+            &start_x,
+            &mut shifted,
+        );
         let offset = t_polish.duration_since(t0).as_secs_f64();
         history.extend(&run.history);
         evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
@@ -548,6 +592,25 @@ pub(crate) fn plan(
             no_feasible_path: no_path,
         },
     )
+}
+
+/// An observer that sees the global and polish stages as one run: iterations and
+/// evaluations counted from the start of the plan.
+struct Shifted<'a> {
+    inner: &'a mut dyn Observer,
+    iterations: usize,
+    evaluations: u64,
+}
+
+impl Observer for Shifted<'_> {
+    fn observe(&mut self, s: &optim::IterationState) {
+        self.inner.observe(&optim::IterationState {
+            iteration: s.iteration + self.iterations,
+            max_iterations: s.max_iterations + self.iterations,
+            evaluations: s.evaluations + self.evaluations,
+            ..*s
+        });
+    }
 }
 
 /// The run-level part of an auto plan.
@@ -808,9 +871,6 @@ fn explain(
         }
         Subject::Flight(p) => p,
     };
-    // Waived searches get their own bound beyond the lattice stage's, so that an answer
-    // comes even when the failing search used it all.
-    let deadline = deadline.max(Instant::now() + std::time::Duration::from_secs_f64(5.0));
     let groups = rule_groups(p);
     let mut opened: Vec<(usize, Measured, Vec<Point>)> = Vec::new();
     let mut timed_out = false;

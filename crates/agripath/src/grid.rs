@@ -10,9 +10,9 @@
 //! heuristic, `w_length x distance to goal / L0`, never overestimates, since every edge costs
 //! at least its length term.
 //!
-//! The search itself ([`search`]) sees the world only through [`Segments`]: which lattice
+//! The search itself (`search`) sees the world only through `Segments`: which lattice
 //! nodes are clear and what a straight segment costs, if it is allowed. The flight model's
-//! segments ([`FlightSegments`]) may waive some rules, which is how `auto` finds out which
+//! segments (`FlightSegments`) may waive some rules, which is how `auto` finds out which
 //! rule blocks every route when none is feasible.
 
 use std::cmp::Ordering;
