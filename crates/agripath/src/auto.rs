@@ -269,11 +269,14 @@ pub(crate) fn plan(
             time_limit.map_or(LATTICE_SECONDS, |l| (0.4 * l).min(LATTICE_SECONDS)),
         );
     let (start, goal) = base.endpoints();
-    let (lattices, found) = refine(&base, start, goal, lattice_deadline);
-    // The shortcut lattice path itself is a candidate of the flight model (its path is a
-    // polyline the spline may not reproduce); the spso2021 model's path is a polyline of
-    // nodes, which the fit reproduces exactly when it has few enough corners.
-    if let (Some(f), Subject::Flight(problem)) = (&found, &base) {
+    let (lattices, margined, plain) = refine(&base, start, goal, lattice_deadline);
+    // The shortcut lattice paths themselves are candidates of the flight model (a polyline
+    // the spline may not reproduce); the spso2021 model's path is a polyline of nodes,
+    // which the fit reproduces exactly when it has few enough corners.
+    for f in [&margined, &plain].into_iter().flatten() {
+        let Subject::Flight(problem) = &base else {
+            break;
+        };
         let path = grid::sample_polyline(&f.waypoints, problem.sample_spacing());
         let corners = f.waypoints[1..f.waypoints.len() - 1].to_vec();
         let m = problem.measure_path(path, corners);
@@ -285,6 +288,8 @@ pub(crate) fn plan(
         let r = rank(m.cost.total, violation);
         Best::offer(&mut best, r, m, Vec::new(), StageKind::Lattice);
     }
+    // The fit follows the margin's path, which leaves the spline room.
+    let found = margined.or(plain);
     let finest = lattices.last().map(|l| l.grid);
     let lattice_time = t0.elapsed().as_secs_f64();
     let detail = match (&found, lattices.last()) {
@@ -747,7 +752,7 @@ fn refine(
     start: Point,
     goal: Point,
     deadline: Instant,
-) -> (Vec<LatticeTry>, Option<grid::Found>) {
+) -> (Vec<LatticeTry>, Option<grid::Found>, Option<grid::Found>) {
     let frame = base.segments(Waived::NONE).frame();
     let (lo, hi) = frame;
     let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
@@ -764,11 +769,11 @@ fn refine(
     loop {
         let nodes = grid::lattice_nodes(frame, spec);
         if nodes > MAX_LATTICE_NODES && !tries.is_empty() {
-            return (tries, None);
+            return (tries, None, None);
         }
         let t = Instant::now();
         let mut expanded = 0;
-        let mut found = None;
+        let mut margined = None;
         let mut timed_out = false;
         if let Subject::Flight(p) = base {
             let margin = 0.5 * spec.level_m;
@@ -783,25 +788,29 @@ fn refine(
             let s = grid::search(&mut seg, start, goal, spec, Some(deadline));
             expanded += s.expanded;
             timed_out |= s.timed_out;
-            found = s.found;
+            margined = s.found;
         }
-        if found.is_none() && !timed_out {
+        // Without the margin too: its path is a candidate of its own, cheaper than the
+        // margin's as a rule.
+        let mut plain = None;
+        if !timed_out {
             let mut seg = base.segments(Waived::NONE);
             let s = grid::search(seg.as_mut(), start, goal, spec, Some(deadline));
             expanded += s.expanded;
             timed_out |= s.timed_out;
-            found = s.found;
+            plain = s.found;
         }
+        let found = margined.is_some() || plain.is_some();
         tries.push(LatticeTry {
             grid: spec,
             nodes,
             expanded,
-            found: found.is_some(),
+            found,
             timed_out,
             time_s: t.elapsed().as_secs_f64(),
         });
-        if found.is_some() || timed_out {
-            return (tries, found);
+        if found || timed_out {
+            return (tries, margined, plain);
         }
         spec.cell_m *= 0.5;
         if height > 0.0 {

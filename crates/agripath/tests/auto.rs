@@ -122,3 +122,91 @@ fn with_no_feasible_path_it_says_which_rule_blocks_and_where() {
     );
     assert!(!plan.violations.is_empty());
 }
+
+/// A random field: Gaussian hills (some above the ceiling) and keep-out cylinders between a
+/// start and a goal 9 km apart.
+fn random_field(hills: &[(f64, f64, f64, f64)], towers: &[(f64, f64, f64)]) -> agripath::Scenario {
+    use agripath::world::{Cylinder, Mountain};
+    let mut s = agripath::Scenario {
+        name: "random-field".into(),
+        description: None,
+        space: agripath::Space {
+            x: [0.0, 10_000.0],
+            y: [0.0, 10_000.0],
+            z: [0.0, 1500.0],
+        },
+        start: agripath::Endpoint {
+            position: [500.0, 5000.0, 150.0],
+        },
+        goal: agripath::Endpoint {
+            position: [9500.0, 5000.0, 150.0],
+        },
+        uav: agripath::UavSpec {
+            mass_kg: 20.0,
+            cargo_kg: 5.0,
+            max_cargo_kg: 10.0,
+            max_path_m: 40_000.0,
+            min_agl_m: 50.0,
+            max_alt_m: 1200.0,
+            max_agl_m: None,
+            max_pitch_deg: 30.0,
+        },
+        terrain: Default::default(),
+        threats: Default::default(),
+        planner: Default::default(),
+        weights: Default::default(),
+        cost: Default::default(),
+        geo: None,
+        obstacles: None,
+        inspection_points: Vec::new(),
+        mission: Default::default(),
+    };
+    for &(x, y, h, spread) in hills {
+        s.terrain.mountains.push(Mountain {
+            center: [x, y],
+            height_m: h,
+            spread_m: [spread, spread],
+        });
+    }
+    for &(x, y, r) in towers {
+        s.threats.cylinders.push(Cylinder {
+            center: [x, y],
+            radius_m: r,
+            top_m: None,
+        });
+    }
+    s.planner.particles = 20;
+    s.planner.iterations = 20;
+    s
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::test_runner::Config { cases: 96, ..Default::default() })]
+
+    /// Whenever the grid reference (on its own 250 m x 100 m lattice) finds a feasible
+    /// path, `auto` (on lattices of its own spacing) returns a feasible plan, at a small
+    /// budget (420 evaluations); when it returns an infeasible one, it says why.
+    #[test]
+    fn auto_is_feasible_wherever_the_grid_reference_is(
+        hills in proptest::collection::vec(
+            (1500.0..8500.0f64, 0.0..10_000.0f64, 300.0..3000.0f64, 500.0..2500.0f64), 0..16),
+        towers in proptest::collection::vec(
+            (2000.0..8000.0f64, 1000.0..9000.0f64, 100.0..1500.0f64), 0..6),
+    ) {
+        let s = random_field(&hills, &towers);
+        let Ok(planner) = Planner::new(s) else {
+            // Start or goal inside a hill or a tower: not a field to plan.
+            return Ok(());
+        };
+        let reference = planner.grid_plan(Default::default()).expect("flight model");
+        let plan = planner.run(&Job::new(Algorithm::Auto, 1), &mut ()).into_plan();
+        proptest::prop_assert!(plan.evaluations <= 420);
+        if reference.found {
+            proptest::prop_assert!(plan.feasible, "{:?}", plan.violations);
+        }
+        if !plan.feasible {
+            let a = plan.auto.as_ref().expect("report");
+            proptest::prop_assert!(a.no_feasible_path.is_some());
+        }
+    }
+}
