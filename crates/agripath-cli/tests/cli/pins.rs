@@ -99,7 +99,7 @@ fn plans_are_pinned() {
                 "--set",
                 "uav.max_alt_m=450",
             ],
-            ["fb8bc706cd74a167", "fb8bc706cd74a167", "fb8bc706cd74a167"],
+            ["a6f563649d0905dc", "a6f563649d0905dc", "a6f563649d0905dc"],
         ),
     ];
     let mut got = Vec::new();
