@@ -7,8 +7,10 @@
 //!    feasible path, down to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
 //!    Bounded: the node arrays take at most 18 bytes a node (38 MB at the finest), the open
 //!    list at most [`grid::MAX_OPEN`] entries (16 bytes each), and the stage stops at
-//!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Lattice edges are not path evaluations
-//!    and do not count against the evaluation budget; their number is reported.
+//!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Each lattice is searched with a
+//!    vertical safety margin (the path the fit follows) and without (a candidate of its
+//!    own). Lattice edges are not path evaluations and do not count against the evaluation
+//!    budget; their number is reported.
 //! 2. **Fit.** The lattice path expressed in the optimizer's encoding: control points at even
 //!    fractions of its length, or at its corners with points between, the count grown from
 //!    the scenario's until the spline through them is feasible (a path through two gaps
@@ -744,9 +746,10 @@ impl Subject<'_> {
 
 /// Searches the coarse lattice, then finer ones while none holds a feasible path, the
 /// nodes stay within [`MAX_LATTICE_NODES`] and the deadline has not passed. On each lattice
-/// the flight model is searched first with a vertical safety margin of half a level (the
-/// minimum clearance raised and the ceiling lowered by it, away from the endpoints), so
-/// that the spline fitted to the path has room; without the margin when that finds none.
+/// the flight model is searched with a vertical safety margin of half a level (the
+/// minimum clearance raised and the ceiling lowered by it, away from the endpoints), whose
+/// path leaves a fitted spline room, and without it; returns both paths of the lattice that
+/// held one (the margin's first).
 fn refine(
     base: &Subject<'_>,
     start: Point,
