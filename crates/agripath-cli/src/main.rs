@@ -475,9 +475,10 @@ fn compare(args: CompareArgs) -> Result<()> {
     let budget = args
         .budget
         .unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
+    let optimizer_settings = settings.optimizer_settings();
     let smallest = algorithms
         .iter()
-        .map(|&a| agripath::optim::evaluation_plan(a, settings.particles))
+        .map(|&a| agripath::optim::evaluation_plan(a, &optimizer_settings))
         .map(|(init, per)| init + per)
         .max()
         .unwrap_or(0);

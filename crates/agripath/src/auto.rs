@@ -442,7 +442,7 @@ pub(crate) fn plan(
     let fit_feasible = scored.iter().any(|&(r, _)| r < RANK_BASE);
     let global_budget = if fit_feasible { 0 } else { global_budget };
     let global_iters =
-        optim::iterations_for_budget(optim::Algorithm::Pso, spec.particles, global_budget);
+        optim::iterations_for_budget(optim::Algorithm::Pso, &settings, global_budget);
     let mut global_x = warm.first().cloned();
     if global_iters > 0 && !warm.is_empty() {
         spread_warm(&mut warm, subject.bounds(), spec.particles / 2, job.seed);

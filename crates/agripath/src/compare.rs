@@ -7,7 +7,6 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::grid::{GridPlan, GridSpec};
-use crate::optim;
 use crate::plan::{Job, Planner};
 use crate::scenario::Algorithm;
 use crate::stats::{rank_sum, Summary};
@@ -224,7 +223,6 @@ fn summarise(
     reference: Option<GridPlan>,
     mission: bool,
 ) -> Comparison {
-    let settings = scenario.planner;
     let of = |name: &str, f: &dyn Fn(&RunRecord) -> f64| -> Vec<f64> {
         records
             .iter()
@@ -265,7 +263,13 @@ fn summarise(
                 time_s: summary(of(name, &|r| r.time_s)),
                 evaluations: summary(of(name, &|r| r.evaluations as f64)),
                 feasible_rate: feasible.iter().sum::<f64>() / feasible.len().max(1) as f64,
-                iterations: optim::iterations_for_budget(a, settings.particles, spec.budget),
+                // The most any run took (budget-driven algorithms vary).
+                iterations: records
+                    .iter()
+                    .filter(|r| r.algorithm == name)
+                    .map(|r| r.iterations)
+                    .max()
+                    .unwrap_or(0),
                 versus_baseline,
                 gap_to_reference,
             },

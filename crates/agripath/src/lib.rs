@@ -80,6 +80,6 @@ pub use error::{Invalid, InvalidScenario};
 pub use plan::{Job, Measured, Outcome, Plan, Planner, RunSummary, ScenarioSource, SourceKind};
 pub use problem::{Evaluation, Problem};
 pub use scenario::{
-    Algorithm, CostKind, CostSpec, Data, DemSpec, Endpoint, Loaded, MutationMode, PlannerSpec,
-    Scenario, Space, TerrainSpec, ThreatSpec, UavSpec, VoidFill, Weights,
+    Algorithm, CostKind, CostSpec, Data, DemSpec, Endpoint, Loaded, MutationMode, MutationTarget,
+    PlannerSpec, Scenario, Space, TerrainSpec, ThreatSpec, UavSpec, VoidFill, Weights,
 };

@@ -573,10 +573,17 @@ impl Planner {
         }
         let spec = &self.scenario.planner;
         let algorithm = job.algorithm;
-        let mut opt = optim::build(algorithm, &spec.optimizer_settings());
-        let limits = match job.budget {
+        let settings = spec.optimizer_settings();
+        let mut opt = optim::build(algorithm, &settings);
+        // Budget-driven optimizers always run to a budget: the scenario's particles x
+        // (iterations + 1) evaluations when the job gives none.
+        let budget = job.budget.or_else(|| {
+            optim::budget_driven(algorithm)
+                .then(|| (spec.particles as u64).saturating_mul(spec.iterations as u64 + 1))
+        });
+        let limits = match budget {
             Some(b) => spec.run_limits(
-                optim::iterations_for_budget(algorithm, spec.particles, b),
+                optim::iterations_for_budget(algorithm, &settings, b),
                 Some(b),
             ),
             None => spec.run_limits(spec.iterations, None),

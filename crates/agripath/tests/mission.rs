@@ -215,7 +215,15 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
         // The record is the mission's plan for that algorithm and seed.
         let alg = Algorithm::from_name(a.algorithm).expect("an algorithm");
         let mut sc = planner.scenario().clone();
-        sc.planner.iterations = agripath::optim::iterations_for_budget(alg, 20, spec.budget);
+        sc.planner.iterations = agripath::optim::iterations_for_budget(
+            alg,
+            &agripath::PlannerSpec {
+                particles: 20,
+                ..sc.planner
+            }
+            .optimizer_settings(),
+            spec.budget,
+        );
         // Built afresh: the shared-world copy the comparison uses plans exactly as this.
         let m = mission::plan(
             &Planner::new(sc).expect("valid"),

@@ -21,6 +21,18 @@ pub enum MutationMode {
     Multiplicative,
 }
 
+/// Which position eq. 14-16 mutate (docs/algorithms.md, "the two readings of Step 3").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MutationTarget {
+    /// The global best, once per iteration, kept only if cheaper (one evaluation).
+    GlobalBest,
+    /// Every particle's personal best, the particle moved to its mutant (keeping its
+    /// velocity) and evaluated with the swarm (one evaluation per particle); the mutant
+    /// becomes the personal best when cheaper.
+    EachParticle,
+}
+
 /// CGPSO's parameters: PSO's, and those of eq. 13-17.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CgpsoParams {
@@ -36,6 +48,8 @@ pub struct CgpsoParams {
     pub mutation_sigma: f64,
     /// How the mutation is applied.
     pub mutation: MutationMode,
+    /// Which position the mutation perturbs.
+    pub mutation_target: MutationTarget,
     /// Scale of the Gaussian local-search step of stagnant particles, normalised units.
     pub local_search_sigma: f64,
 }
@@ -163,30 +177,43 @@ impl Optimizer for Cgpso {
             }
         }
 
-        // Eq. 14-16: Cauchy-Gaussian mutation of the global best, greedy acceptance.
+        // Eq. 14-16: Cauchy-Gaussian mutation, lambda1 = 1 - (k/k_max)^2, lambda2 = (k/k_max)^2.
         let kk = (k as f64 / k_max as f64).powi(2);
         let (l1, l2) = (1.0 - kk, kk);
-        for i in 0..d {
-            let range = b.range(i);
-            let u = if range > 0.0 {
-                (self.swarm.gbest[i] - b.lo()[i]) / range
-            } else {
-                0.0
-            };
-            let cauchy = s.mutation_sigma * standard_cauchy(rng);
-            let gauss: f64 = StandardNormal.sample(rng);
-            let noise = l1 * cauchy + l2 * s.mutation_sigma * gauss;
-            let u2 = match s.mutation {
-                MutationMode::Additive => u + noise,
-                MutationMode::Multiplicative => u * (1.0 + noise),
-            };
-            self.mutant[i] = b.clamp(i, b.lo()[i] + u2.clamp(0.0, 1.0) * range);
-        }
-        let c = eval.one(&self.mutant);
-        if c < self.swarm.gbest_cost {
-            self.swarm.gbest_cost = c;
-            self.swarm.gbest.copy_from_slice(&self.mutant);
-            self.accepted_mutations += 1;
+        match s.mutation_target {
+            MutationTarget::GlobalBest => {
+                let gbest = self.swarm.gbest.clone();
+                mutate(&gbest, &mut self.mutant, (l1, l2), &s, &b, rng);
+                let c = eval.one(&self.mutant);
+                if c < self.swarm.gbest_cost {
+                    self.swarm.gbest_cost = c;
+                    self.swarm.gbest.copy_from_slice(&self.mutant);
+                    self.accepted_mutations += 1;
+                }
+            }
+            MutationTarget::EachParticle => {
+                for p in 0..self.swarm.n {
+                    let pbest = self.swarm.pbest[p * d..(p + 1) * d].to_vec();
+                    mutate(&pbest, &mut self.mutant, (l1, l2), &s, &b, rng);
+                    self.swarm.x[p * d..(p + 1) * d].copy_from_slice(&self.mutant);
+                }
+                let before = self.swarm.pbest_cost.clone();
+                self.swarm.evaluate(eval);
+                for ((now, was), h) in self
+                    .swarm
+                    .pbest_cost
+                    .iter()
+                    .zip(&before)
+                    .zip(&mut self.history)
+                {
+                    if now < was {
+                        self.accepted_mutations += 1;
+                    }
+                    if let Some(last) = h.last_mut() {
+                        *last = *now;
+                    }
+                }
+            }
         }
     }
 
@@ -196,6 +223,34 @@ impl Optimizer for Cgpso {
 
     fn mean_cost(&self) -> f64 {
         self.swarm.mean_cost()
+    }
+}
+
+/// Eq. 14-16 on `from` into `out`: in the normalised box, `u + lambda1 sigma C + lambda2
+/// sigma G` (additive) or `u (1 + ...)` (multiplicative), per variable, clamped to the box.
+fn mutate(
+    from: &[f64],
+    out: &mut [f64],
+    (l1, l2): (f64, f64),
+    s: &CgpsoParams,
+    b: &super::Bounds,
+    rng: &mut Rng,
+) {
+    for (i, (o, &x)) in out.iter_mut().zip(from).enumerate() {
+        let range = b.range(i);
+        let u = if range > 0.0 {
+            (x - b.lo()[i]) / range
+        } else {
+            0.0
+        };
+        let cauchy = s.mutation_sigma * standard_cauchy(rng);
+        let gauss: f64 = StandardNormal.sample(rng);
+        let noise = l1 * cauchy + l2 * s.mutation_sigma * gauss;
+        let u2 = match s.mutation {
+            MutationMode::Additive => u + noise,
+            MutationMode::Multiplicative => u * (1.0 + noise),
+        };
+        *o = b.clamp(i, b.lo()[i] + u2.clamp(0.0, 1.0) * range);
     }
 }
 

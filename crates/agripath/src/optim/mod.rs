@@ -7,7 +7,10 @@
 //! same run on one thread or many.
 
 mod cgpso;
+mod cmaes;
 mod de;
+mod jade;
+mod lshade;
 mod pattern;
 mod pso;
 mod spso;
@@ -18,8 +21,11 @@ use rand::SeedableRng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use cgpso::{Cgpso, CgpsoParams, MutationMode};
+pub use cgpso::{Cgpso, CgpsoParams, MutationMode, MutationTarget};
+pub use cmaes::{CmaEs, CmaesParams};
 pub use de::{De, DeParams, DE_CR, DE_F};
+pub use jade::{Jade, JadeParams};
+pub use lshade::{LShade, LShadeParams};
 pub use pattern::{PatternParams, PatternSearch};
 pub use pso::{Pso, PsoParams};
 pub use spso::{Spso, SpsoParams, SPSO_C, SPSO_VELOCITY_LIMIT, SPSO_W0, SPSO_W_DAMP};
@@ -42,16 +48,27 @@ pub enum Algorithm {
     /// cost model, its path fitted with control points, then a warm-started global stage
     /// and a local polish under feasibility rules.
     Auto,
+    /// JADE (Zhang and Sanderson 2009): DE/current-to-pbest/1 with an archive and adaptive
+    /// F and CR.
+    Jade,
+    /// L-SHADE (Tanabe and Fukunaga 2014): success-history adaptation, an archive and a
+    /// linearly shrinking population; the winner of CEC 2014.
+    Lshade,
+    /// CMA-ES with IPOP restarts (Hansen 2016; Auger and Hansen 2005).
+    Cmaes,
 }
 
 impl Algorithm {
     /// Every algorithm, in a stable order.
-    pub const ALL: [Algorithm; 5] = [
+    pub const ALL: [Algorithm; 8] = [
         Algorithm::Pso,
         Algorithm::Cgpso,
         Algorithm::Spso,
         Algorithm::De,
         Algorithm::Auto,
+        Algorithm::Jade,
+        Algorithm::Lshade,
+        Algorithm::Cmaes,
     ];
 
     /// The name used in files and on the command line.
@@ -62,6 +79,9 @@ impl Algorithm {
             Algorithm::Spso => "spso",
             Algorithm::De => "de",
             Algorithm::Auto => "auto",
+            Algorithm::Jade => "jade",
+            Algorithm::Lshade => "lshade",
+            Algorithm::Cmaes => "cmaes",
         }
     }
 
@@ -89,6 +109,12 @@ pub struct Settings {
     pub spso: SpsoParams,
     /// DE's.
     pub de: DeParams,
+    /// JADE's.
+    pub jade: JadeParams,
+    /// L-SHADE's.
+    pub lshade: LShadeParams,
+    /// CMA-ES's.
+    pub cmaes: CmaesParams,
 }
 
 /// The random number generator of every run.
@@ -167,6 +193,7 @@ pub fn place_initial(flat: &mut [f64], bounds: &Bounds, initial: &[Vec<f64>]) {
 pub struct Evaluator<'a> {
     objective: &'a dyn Objective,
     evaluations: u64,
+    budget: Option<u64>,
 }
 
 impl<'a> Evaluator<'a> {
@@ -175,7 +202,17 @@ impl<'a> Evaluator<'a> {
         Self {
             objective,
             evaluations: 0,
+            budget: None,
         }
+    }
+    /// The same, with the run's evaluation budget known to the optimizer.
+    pub fn with_budget(mut self, budget: Option<u64>) -> Self {
+        self.budget = budget;
+        self
+    }
+    /// The run's evaluation budget, if it has one.
+    pub fn budget(&self) -> Option<u64> {
+        self.budget
     }
     /// The objective's bounds.
     pub fn bounds(&self) -> &Bounds {
@@ -226,23 +263,55 @@ pub trait Optimizer {
     }
 }
 
-/// Evaluations `algorithm` spends on its initial population and on each iteration, with a
-/// swarm or population of `particles`.
-pub fn evaluation_plan(algorithm: Algorithm, particles: usize) -> (u64, u64) {
-    let m = particles as u64;
+/// Evaluations `algorithm` spends on its initial population and on each iteration under
+/// `settings`. For the [`budget_driven`] algorithms, whose populations change, the least:
+/// L-SHADE's smallest population (its first is `18 D` or half the budget, whichever is
+/// less), CMA-ES's first run's.
+pub fn evaluation_plan(algorithm: Algorithm, settings: &Settings) -> (u64, u64) {
+    let m = settings.pso.particles as u64;
     match algorithm {
-        Algorithm::Cgpso => (m, m + 1),
+        Algorithm::Cgpso => match settings.cgpso.mutation_target {
+            MutationTarget::GlobalBest => (m, m + 1),
+            MutationTarget::EachParticle => (m, 2 * m),
+        },
         Algorithm::Pso | Algorithm::Spso => (m, m),
         // Auto spends its budget as it decides (crate::auto); counted like PSO.
         Algorithm::Auto => (m, m),
         Algorithm::De => (m.max(4), m.max(4)),
+        Algorithm::Jade => {
+            let n = settings.jade.size.max(4) as u64;
+            (n, n)
+        }
+        Algorithm::Lshade => {
+            let n = settings.lshade.min_size.max(4) as u64;
+            (n, n)
+        }
+        Algorithm::Cmaes => {
+            let l = settings.cmaes.lambda(settings.cmaes.dim) as u64;
+            (l, l)
+        }
     }
 }
 
-/// The number of iterations `algorithm` can run within `budget` evaluations.
-pub fn iterations_for_budget(algorithm: Algorithm, particles: usize, budget: u64) -> usize {
-    let (init, per) = evaluation_plan(algorithm, particles);
-    (budget.saturating_sub(init) / per.max(1)) as usize
+/// Whether `algorithm` plans its run by the evaluation budget rather than by iterations
+/// (L-SHADE's population shrinks towards the budget's end; CMA-ES restarts with larger
+/// populations): it always runs with one, the scenario's `particles x (iterations + 1)`
+/// when none is given.
+pub fn budget_driven(algorithm: Algorithm) -> bool {
+    matches!(algorithm, Algorithm::Lshade | Algorithm::Cmaes)
+}
+
+/// The number of iterations `algorithm` can run within `budget` evaluations under
+/// `settings` (for a [`budget_driven`] algorithm, an upper bound: the run stops at the
+/// budget).
+pub fn iterations_for_budget(algorithm: Algorithm, settings: &Settings, budget: u64) -> usize {
+    let (init, per) = evaluation_plan(algorithm, settings);
+    let per = if budget_driven(algorithm) {
+        1
+    } else {
+        per.max(1)
+    };
+    (budget.saturating_sub(init) / per) as usize
 }
 
 /// Builds the optimizer named by `algorithm` with its parameters from `settings`; for
@@ -254,6 +323,9 @@ pub fn build(algorithm: Algorithm, settings: &Settings) -> Box<dyn Optimizer + S
         Algorithm::Cgpso => Box::new(Cgpso::new(settings.cgpso)),
         Algorithm::Spso => Box::new(Spso::new(settings.spso)),
         Algorithm::De => Box::new(De::new(settings.de)),
+        Algorithm::Jade => Box::new(Jade::new(settings.jade)),
+        Algorithm::Lshade => Box::new(LShade::new(settings.lshade)),
+        Algorithm::Cmaes => Box::new(CmaEs::new(settings.cmaes)),
     }
 }
 
@@ -369,7 +441,7 @@ pub fn run_warm(
 ) -> RunResult {
     let t0 = Instant::now();
     let mut rng = Rng::seed_from_u64(seed);
-    let mut eval = Evaluator::new(objective);
+    let mut eval = Evaluator::new(objective).with_budget(limits.max_evaluations);
     optimizer.init(&mut eval, &mut rng, initial);
     let mut history = Vec::with_capacity(limits.iterations);
     let mut evaluations_at = Vec::with_capacity(limits.iterations);
@@ -571,6 +643,9 @@ impl Swarm {
         self.cost.iter().sum::<f64>() / self.n as f64
     }
 }
+
+#[cfg(test)]
+mod benchmarks;
 
 #[cfg(test)]
 mod tests {

@@ -429,7 +429,7 @@ pub struct ThreatSpec {
     pub cylinders: Vec<Cylinder>,
 }
 
-pub use crate::optim::{Algorithm, MutationMode};
+pub use crate::optim::{Algorithm, MutationMode, MutationTarget};
 
 /// Optimizer settings. Defaults are the paper's Table 1 where it gives a value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -465,6 +465,8 @@ pub struct PlannerSpec {
     pub mutation_sigma: f64,
     /// How the mutation is applied.
     pub mutation: MutationMode,
+    /// Which position CGPSO's mutation perturbs: `global-best` or `each-particle`.
+    pub mutation_target: MutationTarget,
     /// Scale of the Gaussian local-search step of stagnant particles, normalised units.
     pub local_search_sigma: f64,
     /// Largest spacing between samples of the flown path, metres.
@@ -513,6 +515,7 @@ impl PlannerSpec {
                 stagnation_window: self.stagnation_window,
                 mutation_sigma: self.mutation_sigma,
                 mutation: self.mutation,
+                mutation_target: self.mutation_target,
                 local_search_sigma: self.local_search_sigma,
             },
             spso: SpsoParams {
@@ -521,6 +524,9 @@ impl PlannerSpec {
             de: DeParams {
                 size: self.particles,
             },
+            jade: crate::optim::JadeParams::with_size(self.particles),
+            lshade: crate::optim::LShadeParams::published(3 * self.control_points),
+            cmaes: crate::optim::CmaesParams::published(3 * self.control_points),
         }
     }
 }
@@ -543,6 +549,7 @@ impl Default for PlannerSpec {
             stagnation_window: 5,
             mutation_sigma: 0.1,
             mutation: MutationMode::Additive,
+            mutation_target: MutationTarget::GlobalBest,
             local_search_sigma: 0.02,
             sample_spacing_m: 50.0,
             convergence_tol: 1e-3,
