@@ -282,3 +282,37 @@ fn a_shard_loads_only_its_own_jobs() {
         .fails();
     assert!(err.contains("bad.jsonl:4"), "{err}");
 }
+
+/// The research baselines, `auto` and CGPSO's second reading run from a jobs file as from
+/// `plan`, within their budgets.
+#[test]
+fn batch_runs_every_algorithm() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let algos = ["jade", "lshade", "cmaes", "auto", "cgpso"];
+    let jobs: String = algos
+        .iter()
+        .enumerate()
+        .map(|(i, algo)| {
+            let target = if *algo == "cgpso" { ", \"planner.mutation_target=each-particle\"" } else { "" };
+            format!(
+                "{{\"id\": \"{algo}\", \"scenario\": \"paper\", \"algorithm\": \"{algo}\", \"seed\": {i}, \"set\": [\"planner.particles=20\", \"planner.iterations=10\"{target}]}}\n"
+            )
+        })
+        .collect();
+    let jobs_file = write(dir.path(), "jobs.jsonl", &jobs);
+    let out = dir.path().join("out.jsonl");
+    let o = agripath(&["batch", &jobs_file, "-o", out.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let all = results(&out);
+    assert_eq!(all.len(), algos.len());
+    for (algo, line) in &all {
+        let v: Value = serde_json::from_str(line).expect("JSON");
+        let plan = &v;
+        assert_eq!(plan["algorithm"], algo.as_str(), "{line}");
+        let evals = plan["evaluations"].as_u64().expect("evaluations");
+        // 20 particles x (10 + 1) for the budget-driven ones and auto, 20 + 10 x 40 for
+        // CGPSO's each-particle reading.
+        let most = if algo == "cgpso" { 420 } else { 220 };
+        assert!(evals <= most && evals > 20, "{algo}: {evals}");
+    }
+}
