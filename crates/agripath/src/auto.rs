@@ -21,9 +21,10 @@
 //!    remaining budget. When a fit is feasible it is skipped: measured on four scenarios
 //!    (docs/results.md), a warm-started PSO or DE on 20 or 50 % of the budget never did
 //!    better than the compass search given all of it.
-//! 4. **Polish.** A compass search ([`crate::optim::PatternSearch`]) from the best so far, on
-//!    the rest of the budget. It draws no random numbers: when the lattice finds a path,
-//!    the plan does not depend on the seed.
+//! 4. **Polish.** A compass search ([`crate::optim::PatternSearch`]) from the best so far,
+//!    until its steps all reach their floor or the budget is spent; then, on whatever is
+//!    left, a local CMA-ES ([`crate::optim::CmaEs`], first step [`POLISH_SIGMA`], restarts
+//!    at the best point with the same population) from the compass search's best.
 //!
 //! Every stage ranks candidates by feasibility rules ([`rank`]): any feasible path beats any
 //! infeasible one, feasible ones by their cost, infeasible ones by how far they break the
@@ -68,6 +69,8 @@ pub const LATTICE_SECONDS: f64 = 20.0;
 const EXPLAIN_SECONDS: std::time::Duration = std::time::Duration::from_secs(5);
 /// Share of the evaluation budget left after the fit that the global stage spends.
 pub const GLOBAL_SHARE: f64 = 0.5;
+/// First step size of the polish's CMA-ES, as a fraction of each variable's range.
+pub const POLISH_SIGMA: f64 = 0.003;
 /// Standard deviation of the perturbed copies of the warm start in the global stage, as a
 /// fraction of each variable's range.
 pub const SPREAD: f64 = 0.02;
@@ -489,26 +492,43 @@ pub(crate) fn plan(
             ),
         );
     }
-    let t_polish = Instant::now();
-    let polish_budget = budget.saturating_sub(spent);
-    if termination != Termination::TimeLimit
-        && polish_budget > 2 * subject.bounds().dim() as u64 + 1
-    {
-        let mut opt = PatternSearch::new(PatternParams::default());
+    // The polish: the compass search until its steps all reach their floor, then a local
+    // CMA-ES from its best on whatever budget is left (measured in docs/algorithms.md).
+    for use_cma in [false, true] {
+        let t_polish = Instant::now();
+        let polish_budget = budget.saturating_sub(spent);
+        let dim = subject.bounds().dim() as u64;
+        if termination == Termination::TimeLimit || polish_budget <= 2 * dim + 1 {
+            break;
+        }
+        let mut opt: Box<dyn optim::Optimizer> = if use_cma {
+            Box::new(optim::CmaEs::new(optim::CmaesParams {
+                dim: dim as usize,
+                sigma0: POLISH_SIGMA,
+                growth: 1.0,
+                restart_at_best: true,
+            }))
+        } else {
+            Box::new(PatternSearch::new(PatternParams::default()))
+        };
         let limits = RunLimits {
-            iterations: (polish_budget / (2 * subject.bounds().dim() as u64 + 1)) as usize,
+            iterations: if use_cma {
+                polish_budget as usize
+            } else {
+                (polish_budget / (2 * dim + 1)) as usize
+            },
             max_evaluations: Some(polish_budget),
             convergence_tol: spec.convergence_tol,
             time_limit_s: remaining(t0),
         };
-        let start_x: Vec<Vec<f64>> = global_x.into_iter().collect();
+        let start_x: Vec<Vec<f64>> = global_x.clone().into_iter().collect();
         let mut shifted = Shifted {
             inner: &mut *observer,
             iterations,
             evaluations: spent,
         };
         let run = optim::run_warm(
-            &mut opt,
+            opt.as_mut(),
             &objective,
             limits,
             job.seed,
@@ -523,13 +543,18 @@ pub(crate) fn plan(
         spent += run.evaluations;
         termination = run.termination;
         Best::offer_x(&mut best, &subject, &run.best_x, StageKind::Polish);
+        global_x = Some(run.best_x.clone());
         push_stage(
             &mut stages,
             &best,
             StageKind::Polish,
             run.evaluations,
             t_polish.elapsed().as_secs_f64(),
-            format!("compass search, {} iterations", run.iterations),
+            format!(
+                "{}, {} iterations",
+                if use_cma { "CMA-ES" } else { "compass search" },
+                run.iterations
+            ),
         );
     }
 

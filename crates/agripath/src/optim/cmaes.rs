@@ -25,6 +25,9 @@ pub struct CmaesParams {
     pub sigma0: f64,
     /// Population growth at each restart (2, IPOP).
     pub growth: f64,
+    /// Whether a restart starts at the best point so far (a local search) rather than at a
+    /// uniform random point (IPOP's global restarts).
+    pub restart_at_best: bool,
 }
 
 impl CmaesParams {
@@ -34,6 +37,7 @@ impl CmaesParams {
             dim,
             sigma0: 0.3,
             growth: 2.0,
+            restart_at_best: false,
         }
     }
 
@@ -272,7 +276,11 @@ impl Optimizer for CmaEs {
         let ill = broken || max_ev / min_ev.max(f64::MIN_POSITIVE) > 1e14;
         if stalled || tiny || ill || !r.sigma.is_finite() {
             self.restarts += 1;
-            let mean = DVector::from_fn(n, |_, _| rng.gen::<f64>());
+            let mean = if self.spec.restart_at_best {
+                normalise(&b, &self.best_x)
+            } else {
+                DVector::from_fn(n, |_, _| rng.gen::<f64>())
+            };
             self.run = Some(Run::new(n, self.lambda(n), mean, self.spec.sigma0));
         } else {
             self.run = Some(r);

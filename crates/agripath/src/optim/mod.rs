@@ -261,6 +261,11 @@ pub trait Optimizer {
     fn step_evaluations(&self) -> Option<u64> {
         None
     }
+    /// Whether the optimizer has stopped by its own rule (the run then ends with
+    /// [`Termination::Converged`]); never, for the population methods.
+    fn converged(&self) -> bool {
+        false
+    }
 }
 
 /// Evaluations `algorithm` spends on its initial population and on each iteration under
@@ -372,6 +377,9 @@ pub enum Termination {
     MaxEvaluations,
     /// The wall-clock limit passed: the result is the best found so far.
     TimeLimit,
+    /// The optimizer's own stopping rule held (the compass search's steps all reached
+    /// their floor): more evaluations would not move it.
+    Converged,
 }
 
 /// Limits of one run.
@@ -456,6 +464,10 @@ pub fn run_warm(
             .is_some_and(|t| t0.elapsed().as_secs_f64() >= t)
         {
             termination = Termination::TimeLimit;
+            break;
+        }
+        if optimizer.converged() {
+            termination = Termination::Converged;
             break;
         }
         if let Some(n) = optimizer.step_evaluations() {
@@ -863,6 +875,27 @@ mod tests {
         assert_eq!(
             flat,
             [5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        );
+    }
+
+    #[test]
+    fn the_compass_search_stops_by_its_own_rule() {
+        let obj = sphere(6);
+        let mut opt = PatternSearch::new(PatternParams::default());
+        let limits = RunLimits {
+            iterations: 100_000,
+            max_evaluations: Some(1_000_000),
+            convergence_tol: 1e-3,
+            time_limit_s: None,
+        };
+        let r = run(&mut opt, &obj, limits, 1, &mut ());
+        assert_eq!(r.termination, Termination::Converged);
+        assert!(r.evaluations < 1_000_000);
+        // Steps of 1e-6 of the range 10: within about 1e-5 of the optimum per variable.
+        assert!(r.best_cost < 1e-9, "{}", r.best_cost);
+        assert!(
+            r.evaluations % 13 == 1,
+            "whole polls of 2 d + 1 = 13 after the start"
         );
     }
 

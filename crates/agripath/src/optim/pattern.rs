@@ -35,6 +35,7 @@ pub struct PatternSearch {
     step: Vec<f64>,
     poll: Vec<f64>,
     poll_cost: Vec<f64>,
+    stalled: bool,
 }
 
 impl PatternSearch {
@@ -47,6 +48,7 @@ impl PatternSearch {
             step: Vec::new(),
             poll: Vec::new(),
             poll_cost: Vec::new(),
+            stalled: false,
         }
     }
 }
@@ -115,6 +117,12 @@ impl Optimizer for PatternSearch {
             self.step[i] = (self.step[i] * 1.5).min(0.25 * b.range(i));
         } else {
             let floor = self.params.min_step;
+            let at_floor = self
+                .step
+                .iter()
+                .zip(0..)
+                .all(|(s, i)| *s <= floor * b.range(i));
+            self.stalled = at_floor;
             for (s, i) in self.step.iter_mut().zip(0..) {
                 *s = (*s * 0.5).max(floor * b.range(i));
             }
@@ -131,5 +139,11 @@ impl Optimizer for PatternSearch {
 
     fn step_evaluations(&self) -> Option<u64> {
         Some(2 * self.x.len() as u64 + 1)
+    }
+
+    /// Every step has reached its floor (`min_step` of its range) and the last poll found
+    /// nothing better.
+    fn converged(&self) -> bool {
+        self.stalled
     }
 }
