@@ -204,15 +204,57 @@ impl Subject<'_> {
 }
 
 /// A subject's cost under the feasibility rule: what the optimizers of `auto` minimise.
-struct Ruled<'a, 'b>(&'a Subject<'b>);
+/// It remembers the model's cost of the best-ranked point it has scored, so that a plan's
+/// history is in the model's units rather than in ranks.
+struct Ruled<'a, 'b> {
+    subject: &'a Subject<'b>,
+    /// Rank and model cost of the best point scored so far.
+    best: std::sync::Mutex<(f64, f64)>,
+    /// The bits of that rank (ranks are never negative, so their bits order as they do),
+    /// read without the lock: only a point at least as good takes it.
+    best_rank: std::sync::atomic::AtomicU64,
+}
+
+impl<'a, 'b> Ruled<'a, 'b> {
+    fn new(subject: &'a Subject<'b>) -> Self {
+        Self {
+            subject,
+            best: std::sync::Mutex::new((f64::INFINITY, f64::INFINITY)),
+            best_rank: std::sync::atomic::AtomicU64::new(f64::INFINITY.to_bits()),
+        }
+    }
+
+    /// The model's cost of the best-ranked point scored so far.
+    fn best_cost(&self) -> f64 {
+        match self.best.lock() {
+            Ok(b) => b.1,
+            Err(poisoned) => poisoned.into_inner().1,
+        }
+    }
+}
 
 impl Objective for Ruled<'_, '_> {
     fn bounds(&self) -> &Bounds {
-        self.0.bounds()
+        self.subject.bounds()
     }
     fn cost(&self, x: &[f64]) -> f64 {
-        let (c, v) = self.0.graded(x);
-        rank(optim::finite_cost(c), v)
+        let (c, v) = self.subject.graded(x);
+        let c = optim::finite_cost(c);
+        let r = rank(c, v);
+        use std::sync::atomic::Ordering::Relaxed;
+        if r.to_bits() <= self.best_rank.load(Relaxed) {
+            let mut b = match self.best.lock() {
+                Ok(b) => b,
+                Err(poisoned) => poisoned.into_inner(),
+            };
+            // Ties by the model's cost, so that the result does not depend on the order in
+            // which parallel evaluations arrive.
+            if r < b.0 || (r == b.0 && c < b.1) {
+                *b = (r, c);
+                self.best_rank.store(r.to_bits(), Relaxed);
+            }
+        }
+        r
     }
 }
 
@@ -245,7 +287,7 @@ impl Best {
 
     /// [`Best::offer`] of the decision vector `x` of `subject`.
     fn offer_x(slot: &mut Option<Best>, subject: &Subject<'_>, x: &[f64], stage: StageKind) {
-        let r = Ruled(subject).cost(x);
+        let r = Ruled::new(subject).cost(x);
         Best::offer(slot, r, subject.measure(x), x.to_vec(), stage);
     }
 }
@@ -428,7 +470,7 @@ pub(crate) fn plan(
     );
 
     // 3. Global, then 4. polish, on what is left of the budget.
-    let objective = Ruled(&subject);
+    let objective = Ruled::new(&subject);
     let left = budget.saturating_sub(fit_evals);
     let global_budget = (left as f64 * GLOBAL_SHARE) as u64;
     let settings = spec.optimizer_settings();
@@ -462,6 +504,8 @@ pub(crate) fn plan(
             inner: &mut *observer,
             iterations: 0,
             evaluations: spent,
+            objective: &objective,
+            history: Vec::new(),
         };
         let run = optim::run_warm(
             opt.as_mut(),
@@ -472,7 +516,7 @@ pub(crate) fn plan(
             &mut shifted,
         );
         let offset = t_global.duration_since(t0).as_secs_f64();
-        history.extend(&run.history);
+        history.extend(std::mem::take(&mut shifted.history));
         evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
         elapsed_at.extend(run.elapsed_at.iter().map(|e| e + offset));
         iterations += run.iterations;
@@ -526,6 +570,8 @@ pub(crate) fn plan(
             inner: &mut *observer,
             iterations,
             evaluations: spent,
+            objective: &objective,
+            history: Vec::new(),
         };
         let run = optim::run_warm(
             opt.as_mut(),
@@ -536,7 +582,7 @@ pub(crate) fn plan(
             &mut shifted,
         );
         let offset = t_polish.duration_since(t0).as_secs_f64();
-        history.extend(&run.history);
+        history.extend(std::mem::take(&mut shifted.history));
         evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
         elapsed_at.extend(run.elapsed_at.iter().map(|e| e + offset));
         iterations += run.iterations;
@@ -627,19 +673,25 @@ pub(crate) fn plan(
 }
 
 /// An observer that sees the global and polish stages as one run: iterations and
-/// evaluations counted from the start of the plan.
-struct Shifted<'a> {
+/// evaluations counted from the start of the plan, and the best cost in the model's units
+/// (recorded as the plan's history).
+struct Shifted<'a, 'o, 's> {
     inner: &'a mut dyn Observer,
     iterations: usize,
     evaluations: u64,
+    objective: &'o Ruled<'o, 's>,
+    history: Vec<f64>,
 }
 
-impl Observer for Shifted<'_> {
+impl Observer for Shifted<'_, '_, '_> {
     fn observe(&mut self, s: &optim::IterationState) {
+        let best = self.objective.best_cost();
+        self.history.push(best);
         self.inner.observe(&optim::IterationState {
             iteration: s.iteration + self.iterations,
             max_iterations: s.max_iterations + self.iterations,
             evaluations: s.evaluations + self.evaluations,
+            best_cost: best,
             ..*s
         });
     }
