@@ -324,3 +324,34 @@ fn a_mission_split_into_flights_exports_one_file_per_flight() {
         );
     }
 }
+
+/// A mission whose scenario names no algorithm plans every leg with `auto`, each leg
+/// reporting its stages, and the whole flight is feasible.
+#[test]
+fn a_mission_naming_no_algorithm_plans_every_leg_with_auto() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path().to_str().expect("utf-8");
+    let o = agripath(&["scenario", "show", "inspection", "--out", d]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let file = dir.path().join("inspection.toml");
+    let text = std::fs::read_to_string(&file).expect("written");
+    assert!(text.contains("algorithm = \"cgpso\""));
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("algorithm = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&file, text).expect("rewrite");
+    let v = cmd("plan")
+        .args([file.to_str().expect("utf-8"), "--quiet"])
+        .args(["--particles", "10", "--iterations", "5"])
+        .json();
+    assert_eq!(v["algorithm"], "auto");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let legs = v["legs"].as_array().expect("legs");
+    assert!(legs.len() >= 6);
+    for leg in legs {
+        assert_eq!(leg["plan"]["algorithm"], "auto");
+        assert!(leg["plan"]["auto"]["stages"].is_array(), "{}", leg["plan"]);
+    }
+}
