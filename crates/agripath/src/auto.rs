@@ -285,9 +285,15 @@ impl Best {
         }
     }
 
-    /// [`Best::offer`] of the decision vector `x` of `subject`.
-    fn offer_x(slot: &mut Option<Best>, subject: &Subject<'_>, x: &[f64], stage: StageKind) {
-        let r = Ruled::new(subject).cost(x);
+    /// [`Best::offer`] of the decision vector `x` of `subject`, whose rank `r` the stage
+    /// has already computed (no evaluation is repeated).
+    fn offer_x(
+        slot: &mut Option<Best>,
+        subject: &Subject<'_>,
+        x: &[f64],
+        r: f64,
+        stage: StageKind,
+    ) {
         Best::offer(slot, r, subject.measure(x), x.to_vec(), stage);
     }
 }
@@ -433,24 +439,25 @@ pub(crate) fn plan(
     };
     let (subject, mut warm) = match chosen {
         Some(i) => {
-            let (s, x) = candidates.swap_remove(i);
-            let n = s.control_points();
-            // Other fits of the same count join the warm start.
-            let mut warm = vec![x];
-            for (r, j) in &scored {
-                if *j != i && *j < candidates.len() && *r < RANK_BASE {
-                    let (t, y) = &candidates[*j];
-                    if t.control_points() == n && warm.len() < 8 {
-                        warm.push(y.clone());
-                    }
+            let n = candidates[i].0.control_points();
+            // Other feasible fits of the same count join the warm start.
+            let mut warm = vec![candidates[i].1.clone()];
+            for &(r, j) in &scored {
+                let (t, y) = &candidates[j];
+                if j != i && r < RANK_BASE && t.control_points() == n && warm.len() < 8 {
+                    warm.push(y.clone());
                 }
             }
-            (s, warm)
+            (candidates[i].0.clone(), warm)
         }
         None => (base.clone(), Vec::new()),
     };
-    if let (Some(x), false) = (warm.first(), candidates.is_empty() && chosen.is_none()) {
-        Best::offer_x(&mut best, &subject, x, StageKind::Fit);
+    if let Some(i) = chosen {
+        let r = scored
+            .iter()
+            .find(|s| s.1 == i)
+            .map_or(f64::INFINITY, |s| s.0);
+        Best::offer_x(&mut best, &subject, &candidates[i].1, r, StageKind::Fit);
     }
     // A mission leg's own warm start (paths of the flight model).
     if let Subject::Flight(p) = &subject {
@@ -522,7 +529,13 @@ pub(crate) fn plan(
         iterations += run.iterations;
         spent += run.evaluations;
         termination = run.termination;
-        Best::offer_x(&mut best, &subject, &run.best_x, StageKind::Global);
+        Best::offer_x(
+            &mut best,
+            &subject,
+            &run.best_x,
+            run.best_cost,
+            StageKind::Global,
+        );
         global_x = Some(run.best_x);
         push_stage(
             &mut stages,
@@ -588,7 +601,13 @@ pub(crate) fn plan(
         iterations += run.iterations;
         spent += run.evaluations;
         termination = run.termination;
-        Best::offer_x(&mut best, &subject, &run.best_x, StageKind::Polish);
+        Best::offer_x(
+            &mut best,
+            &subject,
+            &run.best_x,
+            run.best_cost,
+            StageKind::Polish,
+        );
         global_x = Some(run.best_x.clone());
         push_stage(
             &mut stages,
