@@ -333,12 +333,7 @@ pub(crate) fn plan(
         let path = grid::sample_polyline(&f.waypoints, problem.sample_spacing());
         let corners = f.waypoints[1..f.waypoints.len() - 1].to_vec();
         let m = problem.measure_path(path, corners);
-        let violation = if m.feasible {
-            0.0
-        } else {
-            (m.cost_terms.collision + m.cost_terms.violation).max(f64::MIN_POSITIVE)
-        };
-        let r = rank(m.cost.total, violation);
+        let r = rank(m.cost.total, m.cost_terms.violation_degree());
         Best::offer(&mut best, r, m, Vec::new(), StageKind::Lattice);
     }
     // The fit follows the margin's path, which leaves the spline room.
@@ -478,28 +473,25 @@ pub(crate) fn plan(
 
     // 3. Global, then 4. polish, on what is left of the budget.
     let objective = Ruled::new(&subject);
-    let left = budget.saturating_sub(fit_evals);
-    let global_budget = (left as f64 * GLOBAL_SHARE) as u64;
     let settings = spec.optimizer_settings();
-    let mut history = Vec::new();
-    let mut evaluations_at = Vec::new();
-    let mut elapsed_at = Vec::new();
-    let mut termination = Termination::MaxEvaluations;
-    let mut iterations = 0;
-    let mut spent = fit_evals;
-    let t_global = Instant::now();
+    let mut run = Summary::empty(fit_evals);
     // The global stage runs only while no fit is feasible: measured on paper, the hard
     // field, spso-christmas and spso-christmas-metres (docs/results.md), a warm-started PSO
     // or DE on 20 or 50 % of the budget never beat the compass search given all of it.
     let fit_feasible = scored.iter().any(|&(r, _)| r < RANK_BASE);
-    let global_budget = if fit_feasible { 0 } else { global_budget };
+    let global_budget = if fit_feasible {
+        0
+    } else {
+        (budget.saturating_sub(fit_evals) as f64 * GLOBAL_SHARE) as u64
+    };
     let global_iters =
         optim::iterations_for_budget(optim::Algorithm::Pso, &settings, global_budget);
-    let mut global_x = warm.first().cloned();
-    if global_iters > 0 && !warm.is_empty() {
-        spread_warm(&mut warm, subject.bounds(), spec.particles / 2, job.seed);
-    }
+    let mut start = warm.first().cloned();
     if global_iters > 0 {
+        if !warm.is_empty() {
+            spread_warm(&mut warm, subject.bounds(), spec.particles / 2, job.seed);
+        }
+        let t = Instant::now();
         let mut opt = optim::build(optim::Algorithm::Pso, &settings);
         let limits = RunLimits {
             iterations: global_iters,
@@ -507,120 +499,92 @@ pub(crate) fn plan(
             convergence_tol: spec.convergence_tol,
             time_limit_s: remaining(t0),
         };
-        let mut shifted = Shifted {
-            inner: &mut *observer,
-            iterations: 0,
-            evaluations: spent,
-            objective: &objective,
-            history: Vec::new(),
-        };
-        let run = optim::run_warm(
+        let r = run.stage(
             opt.as_mut(),
             &objective,
             limits,
             job.seed,
             &warm,
-            &mut shifted,
+            observer,
+            t0,
         );
-        let offset = t_global.duration_since(t0).as_secs_f64();
-        history.extend(std::mem::take(&mut shifted.history));
-        evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
-        elapsed_at.extend(run.elapsed_at.iter().map(|e| e + offset));
-        iterations += run.iterations;
-        spent += run.evaluations;
-        termination = run.termination;
         Best::offer_x(
             &mut best,
             &subject,
-            &run.best_x,
-            run.best_cost,
+            &r.best_x,
+            r.best_cost,
             StageKind::Global,
         );
-        global_x = Some(run.best_x);
         push_stage(
             &mut stages,
             &best,
             StageKind::Global,
-            run.evaluations,
-            t_global.elapsed().as_secs_f64(),
+            r.evaluations,
+            t.elapsed().as_secs_f64(),
             format!(
                 "PSO, {} particles, {} iterations",
-                spec.particles, run.iterations
+                spec.particles, r.iterations
             ),
         );
+        start = Some(r.best_x);
     }
     // The polish: the compass search until its steps all reach their floor, then a local
     // CMA-ES from its best on whatever budget is left (measured in docs/algorithms.md).
     for use_cma in [false, true] {
-        let t_polish = Instant::now();
-        let polish_budget = budget.saturating_sub(spent);
+        let t = Instant::now();
+        let polish_budget = budget.saturating_sub(run.evaluations);
         let dim = subject.bounds().dim() as u64;
-        if termination == Termination::TimeLimit || polish_budget <= 2 * dim + 1 {
+        if run.termination == Termination::TimeLimit || polish_budget <= 2 * dim + 1 {
             break;
         }
-        let mut opt: Box<dyn optim::Optimizer> = if use_cma {
-            Box::new(optim::CmaEs::new(optim::CmaesParams {
+        let (mut opt, iterations): (Box<dyn optim::Optimizer>, u64) = if use_cma {
+            let params = optim::CmaesParams {
                 dim: dim as usize,
                 sigma0: POLISH_SIGMA,
                 growth: 1.0,
                 restart_at_best: true,
-            }))
+            };
+            (Box::new(optim::CmaEs::new(params)), polish_budget)
         } else {
-            Box::new(PatternSearch::new(PatternParams::default()))
+            let opt = PatternSearch::new(PatternParams::default());
+            (Box::new(opt), polish_budget / (2 * dim + 1))
         };
         let limits = RunLimits {
-            iterations: if use_cma {
-                polish_budget as usize
-            } else {
-                (polish_budget / (2 * dim + 1)) as usize
-            },
+            iterations: iterations as usize,
             max_evaluations: Some(polish_budget),
             convergence_tol: spec.convergence_tol,
             time_limit_s: remaining(t0),
         };
-        let start_x: Vec<Vec<f64>> = global_x.clone().into_iter().collect();
-        let mut shifted = Shifted {
-            inner: &mut *observer,
-            iterations,
-            evaluations: spent,
-            objective: &objective,
-            history: Vec::new(),
-        };
-        let run = optim::run_warm(
+        let initial: Vec<Vec<f64>> = start.take().into_iter().collect();
+        let r = run.stage(
             opt.as_mut(),
             &objective,
             limits,
             job.seed,
-            &start_x,
-            &mut shifted,
+            &initial,
+            observer,
+            t0,
         );
-        let offset = t_polish.duration_since(t0).as_secs_f64();
-        history.extend(std::mem::take(&mut shifted.history));
-        evaluations_at.extend(run.evaluations_at.iter().map(|e| e + spent));
-        elapsed_at.extend(run.elapsed_at.iter().map(|e| e + offset));
-        iterations += run.iterations;
-        spent += run.evaluations;
-        termination = run.termination;
         Best::offer_x(
             &mut best,
             &subject,
-            &run.best_x,
-            run.best_cost,
+            &r.best_x,
+            r.best_cost,
             StageKind::Polish,
         );
-        global_x = Some(run.best_x.clone());
         push_stage(
             &mut stages,
             &best,
             StageKind::Polish,
-            run.evaluations,
-            t_polish.elapsed().as_secs_f64(),
+            r.evaluations,
+            t.elapsed().as_secs_f64(),
             format!(
                 "{}, {} iterations",
                 if use_cma { "CMA-ES" } else { "compass search" },
-                run.iterations
+                r.iterations
             ),
         );
+        start = Some(r.best_x);
     }
 
     let Some(best) = best else {
@@ -635,7 +599,7 @@ pub(crate) fn plan(
             t0,
             subject.measure(&x),
             x,
-            Summary::empty(spent),
+            run,
             AutoReport {
                 produced_by: StageKind::Fit,
                 control_points: subject.control_points(),
@@ -666,21 +630,13 @@ pub(crate) fn plan(
         StageKind::Lattice => best.measured.control_points.len(),
         _ => subject.control_points(),
     };
-    let summary = Summary {
-        iterations,
-        evaluations: spent,
-        termination,
-        history,
-        evaluations_at,
-        elapsed_at,
-    };
     finish(
         planner,
         job,
         t0,
         best.measured,
         best.decision,
-        summary,
+        run,
         AutoReport {
             produced_by: best.stage,
             control_points,
@@ -727,6 +683,7 @@ struct Summary {
 }
 
 impl Summary {
+    /// Nothing run yet, `evaluations` spent (on the fit).
     fn empty(evaluations: u64) -> Self {
         Summary {
             iterations: 0,
@@ -736,6 +693,41 @@ impl Summary {
             evaluations_at: Vec::new(),
             elapsed_at: Vec::new(),
         }
+    }
+
+    /// Runs one optimizer stage on `objective` and appends it to the plan's run: its
+    /// iterations, evaluations and times counted from the plan's start (`t0`), its history
+    /// in the model's units.
+    #[allow(clippy::too_many_arguments)]
+    fn stage(
+        &mut self,
+        opt: &mut dyn optim::Optimizer,
+        objective: &Ruled<'_, '_>,
+        limits: RunLimits,
+        seed: u64,
+        initial: &[Vec<f64>],
+        observer: &mut dyn Observer,
+        t0: Instant,
+    ) -> optim::RunResult {
+        let offset = t0.elapsed().as_secs_f64();
+        let mut shifted = Shifted {
+            inner: observer,
+            iterations: self.iterations,
+            evaluations: self.evaluations,
+            objective,
+            history: Vec::new(),
+        };
+        let r = optim::run_warm(opt, objective, limits, seed, initial, &mut shifted);
+        self.history.append(&mut shifted.history);
+        let spent = self.evaluations;
+        self.evaluations_at
+            .extend(r.evaluations_at.iter().map(|e| e + spent));
+        self.elapsed_at
+            .extend(r.elapsed_at.iter().map(|e| e + offset));
+        self.iterations += r.iterations;
+        self.evaluations += r.evaluations;
+        self.termination = r.termination;
+        r
     }
 }
 

@@ -52,6 +52,19 @@ pub struct RawTerms {
     pub infeasible: bool,
 }
 
+impl RawTerms {
+    /// How far the path breaks the rules, as one number: 0 when feasible, else the
+    /// collision integral plus the violation magnitudes (then > 0). The measure by which
+    /// `auto`'s feasibility rules rank infeasible paths.
+    pub fn violation_degree(&self) -> f64 {
+        if self.infeasible {
+            (self.collision + self.violation).max(f64::MIN_POSITIVE)
+        } else {
+            0.0
+        }
+    }
+}
+
 /// What kind of rule a violation breaks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "snake_case")]

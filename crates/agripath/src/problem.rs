@@ -198,19 +198,13 @@ impl Problem {
         (self.start, self.goal)
     }
 
-    /// The cost of `x` and how far its path breaks the rules: 0 when feasible, else the sum
-    /// of the unit-free collision integral and constraint violations (both > 0 then), the
-    /// measure `auto`'s feasibility rules rank infeasible paths by.
+    /// The cost of `x` and how far its path breaks the rules
+    /// ([`RawTerms::violation_degree`]).
     pub fn graded(&self, x: &[f64]) -> (f64, f64) {
         WORKSPACE.with(|w| {
             let w = &mut *w.borrow_mut();
             let (total, raw) = hot_eval(self, &mut w.sampler, &mut w.scratch, x);
-            let violation = if raw.infeasible {
-                (raw.collision + raw.violation).max(f64::MIN_POSITIVE)
-            } else {
-                0.0
-            };
-            (total, violation)
+            (total, raw.violation_degree())
         })
     }
 
