@@ -7,7 +7,8 @@
 
 use serde::Serialize;
 
-use crate::path::Point;
+use crate::lanes;
+use crate::path::{Point, Samples};
 use crate::uav::Uav;
 use crate::world::World;
 
@@ -296,11 +297,26 @@ impl CostModel {
         self.evaluate_in(path, &mut Scratch::default(), sink)
     }
 
-    /// [`CostModel::evaluate`] with caller-owned buffers, for the hot path.
+    /// [`CostModel::evaluate`] with caller-owned buffers.
     #[inline(always)]
     pub fn evaluate_in<S: ViolationSink>(
         &self,
         path: &[Point],
+        scratch: &mut Scratch,
+        sink: &mut S,
+    ) -> (Breakdown, RawTerms, PathStats) {
+        let mut samples = std::mem::take(&mut scratch.samples);
+        samples.set_points(path);
+        let out = self.evaluate_samples(&samples, scratch, sink);
+        scratch.samples = samples;
+        out
+    }
+
+    /// [`CostModel::evaluate`] of samples already in coordinate arrays: the hot path.
+    #[inline(always)]
+    pub fn evaluate_samples<S: ViolationSink>(
+        &self,
+        path: &Samples,
         scratch: &mut Scratch,
         sink: &mut S,
     ) -> (Breakdown, RawTerms, PathStats) {
@@ -309,182 +325,360 @@ impl CostModel {
     }
 
     /// The passes over the path; see `docs/cost.md` for each term.
+    ///
+    /// Vectorised over samples in blocks of [`BLOCK`] segments. Every sum is taken in the
+    /// order of the segments, one segment after another, so the result does not depend on
+    /// the vector width: what is skipped (a block no radar or cylinder can reach, a block
+    /// whose violation terms are all zero) would have added exact zeros.
     #[inline(always)]
     fn totals<S: ViolationSink>(
         &self,
-        path: &[Point],
+        path: &Samples,
         scratch: &mut Scratch,
         sink: &mut S,
     ) -> Totals {
         let field = &self.world.field;
-        let min_agl = self.uav.min_agl_m;
-        let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
-        let ceiling = self.uav.max_alt_m;
         let sp = &self.space;
+        let n = path.len();
+        let mut t = Totals::default();
+        if n == 0 {
+            return t;
+        }
 
+        let Scratch {
+            agl,
+            exposure,
+            seg_len,
+            boxes,
+            exposed,
+            samples: _,
+        } = scratch;
+        let segments = n - 1;
+        let blocks = segments.div_ceil(BLOCK);
         // The path's bounding box decides which threats can matter at all, and whether the
-        // per-sample space check is needed.
-        let (lo, hi) = bounding_box(path);
+        // per-sample space check is needed; each block's box, which of those it can meet.
+        boxes.clear();
+        for b in 0..blocks {
+            let j0 = b * BLOCK;
+            boxes.push(bounding_box(path, j0, (j0 + BLOCK).min(segments) + 1));
+        }
+        let (lo, hi) = if blocks == 0 {
+            bounding_box(path, 0, n)
+        } else {
+            boxes.iter().fold(
+                ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                |(lo, hi), (blo, bhi)| {
+                    (
+                        [0, 1, 2].map(|k| lanes::min(lo[k], blo[k])),
+                        [0, 1, 2].map(|k| lanes::max(hi[k], bhi[k])),
+                    )
+                },
+            )
+        };
         let inside_space = lo[0] >= sp.x[0]
             && hi[0] <= sp.x[1]
             && lo[1] >= sp.y[0]
             && hi[1] <= sp.y[1]
             && lo[2] >= sp.z[0]
             && hi[2] <= sp.z[1];
-        let mut cyl = Shortlist::default();
-        for (i, c) in self.world.cylinders.iter().enumerate() {
+        let cylinders = &self.world.cylinders;
+        let cyl_reaches = |c: &crate::world::Cylinder, lo: Point, hi: Point| {
             let r = c.radius_m;
-            let reach = c.center[0] + r >= lo[0]
+            c.center[0] + r >= lo[0]
                 && c.center[0] - r <= hi[0]
                 && c.center[1] + r >= lo[1]
                 && c.center[1] - r <= hi[1]
-                && c.top_m.is_none_or(|t| t >= lo[2]);
-            if reach {
+                && c.top_m.is_none_or(|t| t >= lo[2])
+        };
+        let radars = &self.world.radars;
+        let radar_reaches = |r: &crate::world::Radar, lo: Point, hi: Point| {
+            r.center[0] + r.range_m >= lo[0]
+                && r.center[0] - r.range_m <= hi[0]
+                && r.center[1] + r.range_m >= lo[1]
+                && r.center[1] - r.range_m <= hi[1]
+                && r.peak() > lo[2]
+        };
+        let mut cyl = Shortlist::default();
+        for (i, c) in cylinders.iter().enumerate() {
+            if cyl_reaches(c, lo, hi) {
                 cyl.push(i);
             }
         }
         let mut rad = Shortlist::default();
-        for (i, r) in self.world.radars.iter().enumerate() {
-            let reach = r.center[0] + r.range_m >= lo[0]
-                && r.center[0] - r.range_m <= hi[0]
-                && r.center[1] + r.range_m >= lo[1]
-                && r.center[1] - r.range_m <= hi[1]
-                && r.peak() > lo[2];
-            if reach {
+        for (i, r) in radars.iter().enumerate() {
+            if radar_reaches(r, lo, hi) {
                 rad.push(i);
             }
         }
 
-        {
-            let Scratch {
-                agl,
-                exposure,
-                seg_len,
-            } = scratch;
-            // Pass 1, per sample: height above the terrain, and radar exposure if any radar
-            // can see the path. Plain loops, so that they inline into the hot path's
-            // CPU-specific clone.
-            agl.clear();
-            agl.resize(path.len(), 0.0);
-            for (a, p) in agl.iter_mut().zip(path) {
-                *a = p[2] - field.height(p[0], p[1]);
+        // Pass 1, per sample: height above the terrain, and radar exposure if any radar
+        // can see the path.
+        // (Every element is written before it is read: no clearing.)
+        agl.resize(n, 0.0);
+        field.agl_into(&path.x, &path.y, &path.z, agl);
+        let any_radar = rad.len > 0 || rad.overflow;
+        exposed.clear();
+        exposed.resize(blocks, false);
+        if any_radar {
+            exposure.resize(n, 0.0);
+            for (b, &(blo, bhi)) in boxes.iter().enumerate() {
+                let mut near = Shortlist::default();
+                let mut consider = |i: usize| {
+                    if radar_reaches(&radars[i], blo, bhi) {
+                        near.push(i);
+                    }
+                };
+                match rad.slice() {
+                    Some(ids) => ids.iter().for_each(|&i| consider(i as usize)),
+                    None => (0..radars.len()).for_each(consider),
+                }
+                if near.len == 0 && !near.overflow {
+                    continue;
+                }
+                exposed[b] = true;
+                let (i0, i1) = (b * BLOCK, ((b + 1) * BLOCK).min(segments) + 1);
+                let e = &mut exposure[i0..i1];
+                e.fill(0.0);
+                let (x, y, z) = (&path.x[i0..i1], &path.y[i0..i1], &path.z[i0..i1]);
+                let mut add = |r: &crate::world::Radar| {
+                    for k in 0..e.len() {
+                        e[k] += r.exposure_branchless(x[k], y[k], z[k]);
+                    }
+                };
+                match near.slice() {
+                    Some(ids) => ids.iter().for_each(|&i| add(&radars[i as usize])),
+                    None => radars.iter().for_each(add),
+                }
             }
-            let radars = &self.world.radars;
-            let any_radar = rad.len > 0 || rad.overflow;
-            if any_radar {
-                exposure.clear();
-                exposure.resize(path.len(), 0.0);
-                for (e, &p) in exposure.iter_mut().zip(path) {
-                    let mut sum = 0.0;
-                    match rad.slice() {
-                        Some(ids) => {
-                            for &i in ids {
-                                sum += radars[i as usize].exposure(p);
-                            }
-                        }
-                        None => {
-                            for r in radars {
-                                sum += r.exposure(p);
-                            }
+        }
+
+        // Pass 2, per segment, in blocks: every term that needs only the two ends, each
+        // block's terms side by side, then summed in segment order.
+        seg_len.resize(segments, 0.0);
+        let (mut length, mut min_clr, mut collision, mut clearance_def) =
+            (0.0, f64::INFINITY, 0.0, 0.0);
+        let (mut agl_excess, mut ceiling_excess, mut pitch_excess, mut elevation) =
+            (0.0, 0.0, 0.0, 0.0);
+        let mut threat = 0.0;
+        for b in 0..blocks {
+            let j0 = b * BLOCK;
+            let m = (j0 + BLOCK).min(segments) - j0;
+            // The block's samples; the last block is padded with copies of the path's last
+            // sample, segments of length zero whose every term is an exact zero.
+            fn whole(v: &[f64], j0: usize) -> Option<&[f64; B1]> {
+                v.get(j0..j0 + B1)?.try_into().ok()
+            }
+            let bt = if let (Some(x), Some(y), Some(z), Some(g)) = (
+                whole(&path.x, j0),
+                whole(&path.y, j0),
+                whole(&path.z, j0),
+                whole(agl, j0),
+            ) {
+                self.block_terms(x, y, z, g)
+            } else {
+                let view = |v: &[f64]| -> [f64; B1] {
+                    let tail = &v[j0..];
+                    let mut a = [tail[tail.len() - 1]; B1];
+                    a[..tail.len()].copy_from_slice(tail);
+                    a
+                };
+                self.block_terms(&view(&path.x), &view(&path.y), &view(&path.z), &view(agl))
+            };
+            min_clr = lanes::min(min_clr, bt.min_clr);
+            seg_len[j0..j0 + m].copy_from_slice(&bt.len[..m]);
+            for k in 0..m {
+                length += bt.len[k];
+                elevation += bt.elev[k];
+            }
+            if bt.any {
+                for k in 0..m {
+                    collision += bt.viol[0][k];
+                    clearance_def += bt.viol[1][k];
+                    agl_excess += bt.viol[2][k];
+                    ceiling_excess += bt.viol[3][k];
+                    pitch_excess += bt.viol[4][k];
+                }
+            }
+            // A block no radar reaches has exposure 0 at each of its samples.
+            if exposed[b] {
+                let e = &exposure[j0..j0 + m + 1];
+                if e.iter().any(|&v| v != 0.0) {
+                    for k in 0..m {
+                        threat += bt.len[k] * 0.5 * (e[k] + e[k + 1]);
+                    }
+                }
+            }
+        }
+        t.length = length;
+        t.min_clr = min_clr;
+        t.collision = collision;
+        t.clearance_def = clearance_def;
+        t.agl_excess = agl_excess;
+        t.ceiling_excess = ceiling_excess;
+        t.pitch_excess = pitch_excess;
+        t.elevation = elevation;
+        if any_radar {
+            t.threat = threat;
+        }
+        // Objects and the space boundary, only where the boxes say they can matter.
+        if cyl.len > 0 || cyl.overflow {
+            let mut along = 0.0;
+            for (b, &(blo, bhi)) in boxes.iter().enumerate() {
+                let j0 = b * BLOCK;
+                let j1 = (j0 + BLOCK).min(segments);
+                let mut near = Shortlist::default();
+                if let Some(ids) = cyl.slice() {
+                    for &ci in ids {
+                        if cyl_reaches(&cylinders[ci as usize], blo, bhi) {
+                            near.push(ci as usize);
                         }
                     }
-                    *e = sum;
+                    if !S::DETAILED && near.len == 0 {
+                        continue;
+                    }
                 }
-            }
-
-            // Pass 2, per segment, without branches: every term that needs only the two ends.
-            let mut t = Totals::default();
-            seg_len.clear();
-            seg_len.resize(path.len().saturating_sub(1), 0.0);
-            // Local accumulators: kept in registers, written back once.
-            let (mut length, mut min_clr, mut collision, mut clearance_def) =
-                (0.0, f64::INFINITY, 0.0, 0.0);
-            let (mut agl_excess, mut ceiling_excess, mut pitch_excess, mut elevation) =
-                (0.0, 0.0, 0.0, 0.0);
-            for (j, (w, len)) in path.windows(2).zip(seg_len.iter_mut()).enumerate() {
-                let (agl_a, agl_b) = (agl[j], agl[j + 1]);
-                let seg = self.segment(w[0], w[1], agl_a, agl_b);
-                *len = seg.l;
-                length += seg.l;
-                min_clr = min_clr.min(seg.clr);
-                collision += seg.l * (-seg.clr).max(0.0);
-                clearance_def += seg.l * (min_agl - seg.clr.max(0.0)).max(0.0);
-                agl_excess += seg.l * (seg.agl_hi - max_agl).max(0.0);
-                ceiling_excess += seg.l * (seg.top - ceiling).max(0.0);
-                pitch_excess += seg.climb_excess;
-                elevation +=
-                    seg.l * 0.5 * ((agl_a - min_agl).max(0.0) + (agl_b - min_agl).max(0.0));
-            }
-            t.length = length;
-            t.min_clr = min_clr;
-            t.collision = collision;
-            t.clearance_def = clearance_def;
-            t.agl_excess = agl_excess;
-            t.ceiling_excess = ceiling_excess;
-            t.pitch_excess = pitch_excess;
-            t.elevation = elevation;
-            if any_radar {
-                let mut threat = 0.0;
-                for (l, e) in seg_len.iter().zip(exposure.windows(2)) {
-                    threat += l * 0.5 * (e[0] + e[1]);
-                }
-                t.threat = threat;
-            }
-            // Objects and the space boundary, only where the bounding box says they can matter.
-            let cylinders = &self.world.cylinders;
-            if cyl.len > 0 || cyl.overflow {
-                let mut along = 0.0;
-                for (j, w) in path.windows(2).enumerate() {
-                    let (a, b) = (w[0], w[1]);
+                for j in j0..j1 {
+                    let (a, bp) = (path.point(j), path.point(j + 1));
                     let l = seg_len[j];
                     let mut check = |ci: usize| {
-                        let d = cylinders[ci].segment_penetration(a, b);
+                        let d = cylinders[ci].segment_penetration(a, bp);
                         if d > 0.0 {
                             t.collision += l * d;
                             sink.record(ViolationKind::CylinderCollision, j, along, a, d, Some(ci));
                         }
                     };
                     match cyl.slice() {
-                        Some(ids) => ids.iter().for_each(|&ci| check(ci as usize)),
+                        Some(_) => near
+                            .slice()
+                            .unwrap_or_default()
+                            .iter()
+                            .for_each(|&ci| check(ci as usize)),
                         // Many cylinders near the path: only those in the segment's cells.
-                        None => self.world.cylinder_index.near(a, b, check),
+                        None => self.world.cylinder_index.near(a, bp, check),
                     }
                     along += l;
                 }
             }
-            // Scanned obstacles, only where the path's box meets theirs.
-            if let Some(g) = &self.world.obstacles {
-                let (glo, ghi) = g.bounds();
-                let meets = (0..3).all(|k| lo[k] <= ghi[k] && hi[k] >= glo[k]);
-                if meets {
-                    let mut along = 0.0;
-                    for (j, (w, l)) in path.windows(2).zip(seg_len.iter()).enumerate() {
-                        let (pen, worst) = g.segment_penetration(w[0], w[1]);
-                        if pen > 0.0 {
-                            t.collision += pen;
-                            sink.record(
-                                ViolationKind::ObstacleCollision,
-                                j,
-                                along,
-                                w[0],
-                                worst,
-                                None,
-                            );
-                        }
-                        along += l;
+        }
+        // Scanned obstacles, only where the path's box meets theirs.
+        if let Some(g) = &self.world.obstacles {
+            let (glo, ghi) = g.bounds();
+            let meets = (0..3).all(|k| lo[k] <= ghi[k] && hi[k] >= glo[k]);
+            if meets {
+                let mut along = 0.0;
+                for (j, l) in seg_len.iter().enumerate() {
+                    let (a, bp) = (path.point(j), path.point(j + 1));
+                    let (pen, worst) = g.segment_penetration(a, bp);
+                    if pen > 0.0 {
+                        t.collision += pen;
+                        sink.record(ViolationKind::ObstacleCollision, j, along, a, worst, None);
                     }
+                    along += l;
                 }
             }
-            if !inside_space {
-                for (w, l) in path.windows(2).zip(seg_len.iter()) {
-                    let out = outside_distance(sp, w[0]).max(outside_distance(sp, w[1]));
-                    t.outside += l * out;
-                }
+        }
+        if !inside_space {
+            for (j, l) in seg_len.iter().enumerate() {
+                let out = outside_distance(sp, path.point(j))
+                    .max(outside_distance(sp, path.point(j + 1)));
+                t.outside += l * out;
             }
-            if S::DETAILED {
-                self.record(path, agl, sink, &mut t);
+        }
+        if S::DETAILED {
+            self.record(path, agl, sink, &mut t);
+        }
+        t
+    }
+
+    /// The per-segment terms of one block of [`BLOCK`] segments (samples `x[k]`-`x[k + 1]`),
+    /// with the same operations as [`CostModel::segment`]: constant trip counts, no
+    /// branches, so that the compiler vectorises them.
+    #[inline(always)]
+    fn block_terms(
+        &self,
+        x: &[f64; B1],
+        y: &[f64; B1],
+        z: &[f64; B1],
+        g: &[f64; B1],
+    ) -> BlockTerms {
+        let min_agl = self.uav.min_agl_m;
+        let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
+        let ceiling = self.uav.max_alt_m;
+        let err = self.world.field.error_bound();
+        let mut h2s = [0.0f64; BLOCK];
+        for k in 0..BLOCK {
+            let (dx, dy) = (x[k + 1] - x[k], y[k + 1] - y[k]);
+            h2s[k] = dx * dx + dy * dy;
+        }
+        // Guaranteed clearance and highest possible height above the terrain along each
+        // segment (see `bounds_along`).
+        let mut clr = [0.0f64; BLOCK];
+        let mut high = [0.0f64; BLOCK];
+        if self.world.field.has_blocks() {
+            for k in 0..BLOCK {
+                let (a, b) = ([x[k], y[k], z[k]], [x[k + 1], y[k + 1], z[k + 1]]);
+                (clr[k], high[k]) = self.bounds_along(a, b, g[k], g[k + 1], h2s[k]);
             }
-            t
+        } else {
+            for k in 0..BLOCK {
+                let bend = self.curvature * h2s[k] / 8.0 + err;
+                clr[k] = lanes::min(g[k], g[k + 1]) - bend;
+                high[k] = lanes::max(g[k], g[k + 1]) + bend;
+            }
+        }
+        let mut t = BlockTerms {
+            len: [0.0; BLOCK],
+            elev: [0.0; BLOCK],
+            viol: [[0.0; BLOCK]; 5],
+            min_clr: f64::INFINITY,
+            any: false,
+        };
+        for k in 0..BLOCK {
+            let h2 = h2s[k];
+            let dz = z[k + 1] - z[k];
+            let l = (h2 + dz * dz).sqrt();
+            t.len[k] = l;
+            // Eq. 6 without an arctangent, as in `segment`.
+            let excess = dz.abs() - self.tan_pitch * h2.sqrt();
+            t.viol[4][k] = if dz * dz > self.tan2_pitch * h2 {
+                excess
+            } else {
+                0.0
+            };
+            t.viol[0][k] = l * lanes::pos(-clr[k]);
+            t.viol[1][k] = l * lanes::pos(min_agl - lanes::pos(clr[k]));
+            t.viol[2][k] = l * lanes::pos(high[k] - max_agl);
+            t.viol[3][k] = l * lanes::pos(lanes::max(z[k], z[k + 1]) - ceiling);
+            t.elev[k] = l * 0.5 * (lanes::pos(g[k] - min_agl) + lanes::pos(g[k + 1] - min_agl));
+        }
+        // Extremes lane by lane (the same value in any order), then across the lanes.
+        let mut low = [f64::INFINITY; 4];
+        for k in 0..BLOCK {
+            low[k % 4] = lanes::min(low[k % 4], clr[k]);
+        }
+        t.min_clr = lanes::min(lanes::min(low[0], low[1]), lanes::min(low[2], low[3]));
+        // NaN != 0 too: a NaN term is summed like any other.
+        let mut any = [false; BLOCK];
+        for row in &t.viol {
+            for k in 0..BLOCK {
+                any[k] |= row[k] != 0.0;
+            }
+        }
+        t.any = any.iter().any(|&a| a);
+        t
+    }
+
+    /// Clearance bound and highest possible height above the terrain along `a`-`b` from
+    /// the blocks' extremes under it (DEM terrain), or from the curvature bound.
+    #[inline(always)]
+    fn bounds_along(&self, a: Point, b: Point, agl_a: f64, agl_b: f64, h2: f64) -> (f64, f64) {
+        let err = self.world.field.error_bound();
+        match self.world.field.range_under(a, b) {
+            None => {
+                let bend = self.curvature * h2 / 8.0 + err;
+                (agl_a.min(agl_b) - bend, agl_a.max(agl_b) + bend)
+            }
+            Some((lo, hi)) => (a[2].min(b[2]) - hi - err, a[2].max(b[2]) - lo + err),
         }
     }
 
@@ -497,14 +691,7 @@ impl CostModel {
         // Analytic terrain may depart from the chord between the ends by the curvature
         // bound, and the height field from the terrain by its error bound; DEM terrain stays
         // within the extremes of the blocks under the segment (docs/cost.md).
-        let err = self.world.field.error_bound();
-        let (clr, agl_hi) = match self.world.field.range_under(a, b) {
-            None => {
-                let bend = self.curvature * h2 / 8.0 + err;
-                (agl_a.min(agl_b) - bend, agl_a.max(agl_b) + bend)
-            }
-            Some((lo, hi)) => (a[2].min(b[2]) - hi - err, a[2].max(b[2]) - lo + err),
-        };
+        let (clr, agl_hi) = self.bounds_along(a, b, agl_a, agl_b, h2);
         Segment {
             l,
             h2,
@@ -524,13 +711,13 @@ impl CostModel {
 
     /// The report pass: every violation with where and by how much, and the statistics
     /// only reports need. Reads the same [`Segment`] values as the hot pass.
-    fn record<S: ViolationSink>(&self, path: &[Point], agl: &[f64], sink: &mut S, t: &mut Totals) {
+    fn record<S: ViolationSink>(&self, path: &Samples, agl: &[f64], sink: &mut S, t: &mut Totals) {
         let min_agl = self.uav.min_agl_m;
         let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
         let ceiling = self.uav.max_alt_m;
         let mut along = 0.0;
-        for (j, w) in path.windows(2).enumerate() {
-            let (a, b) = (w[0], w[1]);
+        for j in 0..path.len().saturating_sub(1) {
+            let (a, b) = (path.point(j), path.point(j + 1));
             let seg = self.segment(a, b, agl[j], agl[j + 1]);
             let low = if agl[j] < agl[j + 1] { a } else { b };
             if seg.clr < 0.0 {
@@ -581,7 +768,7 @@ impl CostModel {
             t.max_pitch = t.max_pitch.max(pitch);
             along += seg.l;
         }
-        t.max_alt = path.iter().map(|p| p[2]).fold(f64::NEG_INFINITY, f64::max);
+        t.max_alt = path.z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     }
 }
 
@@ -639,6 +826,28 @@ pub struct Scratch {
     agl: Vec<f64>,
     exposure: Vec<f64>,
     seg_len: Vec<f64>,
+    /// Bounding box of each block of segments.
+    boxes: Vec<(Point, Point)>,
+    /// Whether a radar reaches each block.
+    exposed: Vec<bool>,
+    /// A polyline given as points, in coordinate arrays.
+    samples: Samples,
+}
+
+/// Segments per block of the vectorised passes: what one bounding box culls.
+pub const BLOCK: usize = 16;
+/// Samples per block.
+const B1: usize = BLOCK + 1;
+
+/// See [`CostModel::block_terms`].
+struct BlockTerms {
+    len: [f64; BLOCK],
+    elev: [f64; BLOCK],
+    /// Collision, clearance deficit, height excess, ceiling excess, climb excess.
+    viol: [[f64; BLOCK]; 5],
+    min_clr: f64,
+    /// Whether any violation term is not zero.
+    any: bool,
 }
 
 impl CostModel {
@@ -646,7 +855,7 @@ impl CostModel {
     #[inline(always)]
     fn finish<S: ViolationSink>(
         &self,
-        path: &[Point],
+        path: &Samples,
         t: Totals,
         sink: &mut S,
     ) -> (Breakdown, RawTerms, PathStats) {
@@ -658,13 +867,12 @@ impl CostModel {
             t.outside,
             t.pitch_excess,
         );
-        let first = path[0];
         let sp = &self.space;
         let z_extent = (sp.z[1] - sp.z[0]).max(1.0);
         let mut length_excess = 0.0;
         if length > self.uav.max_path_m {
             length_excess = (length - self.uav.max_path_m) / self.uav.max_path_m;
-            let last = *path.last().unwrap_or(&first);
+            let last = path.point(path.len().saturating_sub(1));
             sink.record(
                 ViolationKind::Length,
                 path.len(),
@@ -739,16 +947,29 @@ impl Shortlist {
     }
 }
 
-/// Smallest box holding every point.
+/// Smallest box holding samples `i0..i1`.
 #[inline(always)]
-fn bounding_box(path: &[Point]) -> (Point, Point) {
+fn bounding_box(path: &Samples, i0: usize, i1: usize) -> (Point, Point) {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for p in path {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+    for (k, v) in [&path.x, &path.y, &path.z].into_iter().enumerate() {
+        // Four lanes at a time: an extreme is the same in any order.
+        let v = &v[i0..i1];
+        let mut low = [f64::INFINITY; 4];
+        let mut high = [f64::NEG_INFINITY; 4];
+        let mut chunks = v.chunks_exact(4);
+        for c in &mut chunks {
+            for l in 0..4 {
+                low[l] = lanes::min(low[l], c[l]);
+                high[l] = lanes::max(high[l], c[l]);
+            }
         }
+        for &c in chunks.remainder() {
+            low[0] = lanes::min(low[0], c);
+            high[0] = lanes::max(high[0], c);
+        }
+        lo[k] = lanes::min(lanes::min(low[0], low[1]), lanes::min(low[2], low[3]));
+        hi[k] = lanes::max(lanes::max(high[0], high[1]), lanes::max(high[2], high[3]));
     }
     (lo, hi)
 }

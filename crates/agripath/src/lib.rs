@@ -63,6 +63,7 @@ pub mod cost;
 pub mod error;
 pub mod geo;
 pub mod grid;
+mod lanes;
 pub mod mission;
 pub mod optim;
 pub mod path;

@@ -7,6 +7,71 @@
 /// A point in the local frame: x east, y north, z altitude, metres.
 pub type Point = [f64; 3];
 
+/// Path samples as three coordinate arrays (structure of arrays), the layout the cost
+/// model's vectorised passes read.
+#[derive(Debug, Default, Clone, PartialEq)]
+pub struct Samples {
+    /// East coordinates, metres.
+    pub x: Vec<f64>,
+    /// North coordinates, metres.
+    pub y: Vec<f64>,
+    /// Altitudes, metres.
+    pub z: Vec<f64>,
+}
+
+impl Samples {
+    /// Number of samples.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Sample `i` as a point.
+    #[inline(always)]
+    pub fn point(&self, i: usize) -> Point {
+        [self.x[i], self.y[i], self.z[i]]
+    }
+
+    /// Empties the arrays, keeping their capacity.
+    pub fn clear(&mut self) {
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+    }
+
+    /// Appends one point.
+    #[inline]
+    pub fn push(&mut self, p: Point) {
+        self.x.push(p[0]);
+        self.y.push(p[1]);
+        self.z.push(p[2]);
+    }
+
+    fn truncate(&mut self, n: usize) {
+        self.x.truncate(n);
+        self.y.truncate(n);
+        self.z.truncate(n);
+    }
+
+    /// Replaces the samples with `points`.
+    pub fn set_points(&mut self, points: &[Point]) {
+        self.clear();
+        for &p in points {
+            self.push(p);
+        }
+    }
+
+    /// The samples as points, in order.
+    pub fn to_points(&self) -> Vec<Point> {
+        (0..self.len()).map(|i| self.point(i)).collect()
+    }
+}
+
 /// Reusable buffers for building and sampling a spline without allocating per call.
 #[derive(Debug, Default, Clone)]
 pub struct Sampler {
@@ -14,7 +79,10 @@ pub struct Sampler {
     m: Vec<Point>,
     c: Vec<f64>,
     d: Vec<Point>,
-    samples: Vec<Point>,
+    /// Spline parameters of a piece's samples.
+    params: Vec<f64>,
+    samples: Samples,
+    points: Vec<Point>,
 }
 
 /// Chords per spline piece used to estimate and even out arc length.
@@ -32,8 +100,23 @@ impl Sampler {
     /// Samples the spline through `knots` (at least 2) so that consecutive samples are at
     /// most `spacing` apart. The knots themselves are samples; the first sample is
     /// `knots[0]` and the last is the last knot.
-    #[inline(always)]
     pub fn sample(&mut self, knots: &[Point], spacing: f64) -> &[Point] {
+        self.sample_arrays(knots, spacing);
+        let s = &self.samples;
+        self.points.clear();
+        self.points
+            .extend((0..s.len()).map(|i| [s.x[i], s.y[i], s.z[i]]));
+        &self.points
+    }
+
+    /// The samples of the last [`Sampler::sample_arrays`] (or [`Sampler::sample`]).
+    pub fn samples(&self) -> &Samples {
+        &self.samples
+    }
+
+    /// [`Sampler::sample`] into coordinate arrays, the hot path's layout: the same samples.
+    #[inline(always)]
+    pub fn sample_arrays(&mut self, knots: &[Point], spacing: f64) -> &Samples {
         self.fit(knots);
         self.samples.clear();
         self.samples.push(knots[0]);
@@ -67,29 +150,67 @@ impl Sampler {
             let arc = cum[ARC_CHORDS];
             let mut n = ((arc * 1.04 / spacing).ceil() as usize).max(1);
             let start = self.samples.len();
-            let first = knots[i];
             loop {
                 self.samples.truncate(start);
-                let mut prev = first;
-                let mut longest: f64 = 0.0;
-                let mut seg = 1;
+                // The parameters of samples 1..n-1, chord by chord: sample j lies on the
+                // first chord whose end is not short of its target length (the last chord
+                // takes the rest).
                 let step = arc / n as f64;
-                self.samples.reserve(n);
-                for j in 1..=n {
-                    let p = if j == n {
-                        knots[i + 1]
+                self.params.clear();
+                let mut j = 1;
+                for seg in 1..=ARC_CHORDS {
+                    let mut end = j;
+                    if seg == ARC_CHORDS {
+                        end = n.max(j);
                     } else {
-                        let target = step * j as f64;
-                        while seg < ARC_CHORDS && cum[seg] < target {
-                            seg += 1;
+                        while end < n && !(cum[seg] < step * end as f64) {
+                            end += 1;
                         }
-                        let b0 = (seg - 1) as f64 / ARC_CHORDS as f64;
-                        at(b0 + (target - cum[seg - 1]) * slope[seg])
-                    };
-                    longest = longest.max(dist2(prev, p));
-                    self.samples.push(p);
-                    prev = p;
+                    }
+                    let b0 = (seg - 1) as f64 / ARC_CHORDS as f64;
+                    let (c0, sl) = (cum[seg - 1], slope[seg]);
+                    self.params
+                        .extend((j..end).map(|j| b0 + (step * j as f64 - c0) * sl));
+                    j = end;
                 }
+                // ...then the cubic at all of them, one coordinate at a time (vectorised),
+                // and the piece's end knot exactly.
+                let s = &mut self.samples;
+                for (c, out) in poly.iter().zip([&mut s.x, &mut s.y, &mut s.z]) {
+                    out.extend(
+                        self.params
+                            .iter()
+                            .map(|&b| c[0] + b * (c[1] + b * (c[2] + b * c[3]))),
+                    );
+                }
+                s.push(knots[i + 1]);
+                // The longest gap, from the knot before the piece on, four lanes at a time
+                // (a maximum is the same in any order).
+                let from = start - 1;
+                let (x, y, z) = (
+                    &s.x[from..from + n + 1],
+                    &s.y[from..from + n + 1],
+                    &s.z[from..from + n + 1],
+                );
+                let gap = |k: usize| {
+                    (x[k] - x[k + 1]).powi(2)
+                        + (y[k] - y[k + 1]).powi(2)
+                        + (z[k] - z[k + 1]).powi(2)
+                };
+                let mut lanes = [0.0f64; 4];
+                let full = n / 4 * 4;
+                for k0 in (0..full).step_by(4) {
+                    for (l, lane) in lanes.iter_mut().enumerate() {
+                        *lane = crate::lanes::max(*lane, gap(k0 + l));
+                    }
+                }
+                for k in full..n {
+                    lanes[0] = crate::lanes::max(lanes[0], gap(k));
+                }
+                let longest = crate::lanes::max(
+                    crate::lanes::max(lanes[0], lanes[1]),
+                    crate::lanes::max(lanes[2], lanes[3]),
+                );
                 if longest <= spacing * spacing || n > 1_000_000 {
                     break;
                 }

@@ -428,13 +428,12 @@ impl Objective for Problem {
     }
 }
 
-/// The hot path: sample the spline of `x` and score it. Compiled twice, for the baseline
-/// CPU and for x86-64 with AVX2 and FMA, and dispatched at run time, so one portable binary
-/// uses the wider instruction set where the CPU has it. The results are bit-identical:
-/// Rust never contracts `a * b + c` into a fused multiply-add on its own, so both clones
-/// perform the same IEEE operations (plans from a baseline-only build and from this one were
-/// compared byte for byte).
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+/// The hot path: sample the spline of `x` and score it. Each stage is compiled twice, for
+/// the baseline CPU and for x86-64 with AVX2 and FMA, and dispatched at run time, so one
+/// portable binary uses the wider instruction set where the CPU has it. The results are
+/// bit-identical: Rust never contracts `a * b + c` into a fused multiply-add on its own, so
+/// both clones perform the same IEEE operations (plans from a baseline-only build and from
+/// this one were compared byte for byte).
 fn hot_eval(
     problem: &Problem,
     sampler: &mut Sampler,
@@ -445,7 +444,23 @@ fn hot_eval(
         [[0.0; 3]; crate::scenario::MAX_CONTROL_POINTS + 2];
     let n = problem.control_points + 2;
     problem.decode_into(x, &mut knots[..n]);
-    let path = sampler.sample(&knots[..n], problem.spacing);
-    let (bd, raw, _) = problem.cost.evaluate_in(path, scratch, &mut ());
+    sample_stage(sampler, &knots[..n], problem.spacing);
+    let (bd, raw, _) = cost_stage(&problem.cost, sampler.samples(), scratch);
     (bd.total, raw)
+}
+
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+#[inline(never)]
+fn sample_stage(sampler: &mut Sampler, knots: &[Point], spacing: f64) {
+    sampler.sample_arrays(knots, spacing);
+}
+
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+#[inline(never)]
+fn cost_stage(
+    cost: &CostModel,
+    samples: &crate::path::Samples,
+    scratch: &mut Scratch,
+) -> (Breakdown, RawTerms, crate::cost::PathStats) {
+    cost.evaluate_samples(samples, scratch, &mut ())
 }

@@ -408,6 +408,64 @@ impl HeightField {
         offset + (a + (b - a) * ty)
     }
 
+    /// `out[i] = z[i] - height(x[i], y[i])` for every sample: the heights above the field,
+    /// [`HeightField::height`]'s values, with the cell arithmetic vectorised across samples
+    /// (cell indices computed exactly in `f64`, so no lane needs an integer conversion).
+    #[inline(always)]
+    pub fn agl_into(&self, x: &[f64], y: &[f64], z: &[f64], out: &mut [f64]) {
+        const LANES: usize = 8;
+        let n = out.len().min(x.len()).min(y.len()).min(z.len());
+        let (nodes, row, base, tiled) = match &self.nodes {
+            Nodes::Tiled { tiles_x, data } => (&data[..], *tiles_x, 0.0, true),
+            Nodes::Dem { grid, base } => (&grid.heights[..], self.nx, *base, false),
+        };
+        let stride = if tiled { TILE_NODES } else { row };
+        let (tile, tile_area) = (TILE as f64, (TILE_NODES * TILE_NODES) as f64);
+        let full = n / LANES * LANES;
+        for start in (0..full).step_by(LANES) {
+            let mut tx = [0.0f64; LANES];
+            let mut ty = [0.0f64; LANES];
+            let mut at = [0.0f64; LANES];
+            let (xs, ys) = (&x[start..start + LANES], &y[start..start + LANES]);
+            for k in 0..LANES {
+                let fx = crate::lanes::pos((xs[k] - self.x0) * self.inv_dx);
+                let fx = crate::lanes::min(fx, self.max_fx);
+                let fy = crate::lanes::pos((ys[k] - self.y0) * self.inv_dy);
+                let fy = crate::lanes::min(fy, self.max_fy);
+                // Non-negative after the clamp: the floor is `height`'s truncation.
+                let (ix, iy) = (fx.floor(), fy.floor());
+                tx[k] = fx - ix;
+                ty[k] = fy - iy;
+                // Whole numbers far below 2^53: exact in f64.
+                at[k] = if tiled {
+                    let (bx, by) = ((ix / tile).floor(), (iy / tile).floor());
+                    (by * row as f64 + bx) * tile_area
+                        + (iy - by * tile) * TILE_NODES as f64
+                        + (ix - bx * tile)
+                } else {
+                    iy * row as f64 + ix
+                };
+            }
+            for k in 0..LANES {
+                let i = at[k] as usize;
+                let (Some(row0), Some(row1)) =
+                    (nodes.get(i..i + 2), nodes.get(i + stride..i + stride + 2))
+                else {
+                    out[start + k] = z[start + k];
+                    continue;
+                };
+                let (z00, z10) = (row0[0] as f64, row0[1] as f64);
+                let (z01, z11) = (row1[0] as f64, row1[1] as f64);
+                let a = z00 + (z10 - z00) * tx[k];
+                let b = z01 + (z11 - z01) * tx[k];
+                out[start + k] = z[start + k] - (base + (a + (b - a) * ty[k]));
+            }
+        }
+        for i in full..n {
+            out[i] = z[i] - self.height(x[i], y[i]);
+        }
+    }
+
     /// Whether the field reads the elevation model's own rows (no copy was made).
     pub fn shares_dem(&self) -> bool {
         matches!(self.nodes, Nodes::Dem { .. })

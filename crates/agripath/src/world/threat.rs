@@ -53,6 +53,26 @@ impl Radar {
     }
 }
 
+impl Radar {
+    /// [`Radar::exposure`] of `(x, y, z)` without branches, for vectorised loops: the same
+    /// operations, so the same value.
+    #[inline(always)]
+    pub fn exposure_branchless(&self, x: f64, y: f64, z: f64) -> f64 {
+        let dx = x - self.center[0];
+        let dy = y - self.center[1];
+        let r2 = self.range_m * self.range_m;
+        let d2 = dx * dx + dy * dy;
+        let dome = self.k_h * (r2 - d2);
+        let peak = self.peak();
+        let outside = z >= peak || dx.abs() >= self.range_m || dy.abs() >= self.range_m;
+        if !outside && d2 < r2 && z < dome {
+            (dome - z) / peak
+        } else {
+            0.0
+        }
+    }
+}
+
 /// A vertical keep-out cylinder from the ground up to `top_m` (unbounded if `None`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
