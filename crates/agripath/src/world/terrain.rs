@@ -262,13 +262,35 @@ impl HeightField {
             }
             // Written straight into the tiled layout (no row-major copy of the grid), tiles
             // in parallel: each node's height depends on nothing else, so on no thread count.
+            // Eq. 8 is separable: `h exp(-u^2 - v^2) = h exp(-u^2) exp(-v^2)`, so each
+            // mountain's factors along its columns and rows are computed once (two
+            // exponentials per column and row instead of one per node). The product differs
+            // from the direct form by an ulp or two of f64, far below the f32 rounding the
+            // error bound already counts.
+            let factors: Vec<(Vec<f64>, Vec<f64>)> = ranges
+                .iter()
+                .map(|&(mt, (ix0, ix1), (iy0, iy1))| {
+                    let along = |i0: usize, i1: usize, o: f64, d: f64, c: f64, s: f64| {
+                        (i0..=i1)
+                            .map(|i| {
+                                let u = (o + i as f64 * d - c) / s;
+                                (-(u * u)).exp()
+                            })
+                            .collect::<Vec<f64>>()
+                    };
+                    (
+                        along(ix0, ix1, x0, dx, mt.center[0], mt.spread_m[0]),
+                        along(iy0, iy1, y0, dy, mt.center[1], mt.spread_m[1]),
+                    )
+                })
+                .collect();
             let (tiles_x, tiled, top) = tile_with(nx, ny, |ix, iy| {
-                let (px, py) = (x0 + ix as f64 * dx, y0 + iy as f64 * dy);
                 let mut m = 0.0;
                 for &k in &buckets[(iy / BUCKET) * nbx + ix / BUCKET] {
                     let (mt, (ix0, ix1), (iy0, iy1)) = ranges[k as usize];
                     if (ix0..=ix1).contains(&ix) && (iy0..=iy1).contains(&iy) {
-                        m += mt.height(px, py);
+                        let (fx, fy) = &factors[k as usize];
+                        m += mt.height_m * (fx[ix - ix0] * fy[iy - iy0]);
                     }
                 }
                 let ground = terrain.dem().map_or(0.0, |g| {
@@ -677,6 +699,73 @@ mod tests {
         assert!((p - by_hand).abs() < 1e-9);
         // Far away: just the base.
         assert!((t.height(-50_000.0, -50_000.0) - 10.0).abs() < 1e-12);
+    }
+
+    /// The separable build gives the nodes of the direct form of eq. 8 once rounded to f32
+    /// (the paper's eleven mountains on its 20 m grid): never more than one f32 ulp apart,
+    /// and here not apart at all.
+    #[test]
+    fn separable_nodes_match_the_direct_form() {
+        let peaks: [(f64, f64, f64, f64, f64); 11] = [
+            (13000.0, 5000.0, 2500.0, 1500.0, 1500.0),
+            (13600.0, 7000.0, 2500.0, 1500.0, 1500.0),
+            (13200.0, 9000.0, 2600.0, 1500.0, 1500.0),
+            (15200.0, 11000.0, 2600.0, 1500.0, 1500.0),
+            (15200.0, 13000.0, 2600.0, 1500.0, 1500.0),
+            (13200.0, 15000.0, 2600.0, 1500.0, 1500.0),
+            (13800.0, 17000.0, 2500.0, 1500.0, 1300.0),
+            (10000.0, 13600.0, 1100.0, 1100.0, 900.0),
+            (7500.0, 18600.0, 900.0, 1000.0, 1000.0),
+            (4000.0, 6000.0, 1200.0, 1500.0, 1500.0),
+            (19800.0, 9200.0, 600.0, 1600.0, 1600.0),
+        ];
+        let mountains: Vec<Mountain> = peaks
+            .iter()
+            .map(|&(x, y, h, sx, sy)| Mountain {
+                center: [x, y],
+                height_m: h,
+                spread_m: [sx, sy],
+            })
+            .collect();
+        let t = Terrain::new(AnalyticTerrain::new(0.0, mountains.clone()), None);
+        let f = HeightField::from_terrain(&t, [0.0, 20000.0], [0.0, 20000.0], 20.0, 50.0);
+        let Nodes::Tiled { tiles_x, data } = &f.nodes else {
+            panic!("mountains are tiled");
+        };
+        let (nx, ny) = f.dims();
+        let mut differ = 0;
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let (px, py) = (ix as f64 * 20.0, iy as f64 * 20.0);
+                // The direct form, culled as the build culls.
+                let mut m = 0.0;
+                for mt in &mountains {
+                    let reach = (mt.height_m / CULL_M).ln().sqrt();
+                    let inside = |c: f64, s: f64, p: f64, o: f64, n: usize| {
+                        let (lo, hi) = index_range(c, reach * s, o, 20.0, n);
+                        let i = ((p - o) / 20.0).round() as usize;
+                        lo <= i && i <= hi
+                    };
+                    if inside(mt.center[0], mt.spread_m[0], px, 0.0, nx)
+                        && inside(mt.center[1], mt.spread_m[1], py, 0.0, ny)
+                    {
+                        m += mt.height(px, py);
+                    }
+                }
+                let want = m as f32;
+                let got = data[tiled_index(*tiles_x, ix, iy)];
+                if got != want {
+                    differ += 1;
+                    let ulp = (want.abs() * f32::EPSILON).max(f32::MIN_POSITIVE);
+                    assert!(
+                        (got - want).abs() <= ulp,
+                        "node ({ix}, {iy}): {got} vs {want}"
+                    );
+                }
+            }
+        }
+        // On these mountains no node differs at all (the paper's plans are unchanged).
+        assert_eq!(differ, 0, "{differ} of {} nodes differ by an ulp", nx * ny);
     }
 
     #[test]
