@@ -24,6 +24,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import agripath_numpy  # noqa: E402
+import agripath_swarm  # noqa: E402
 
 DETOUR = [9869.2, 7565.0, 793.6, 11658.3, 3569.0, 1207.2, 15894.7, 5416.8, 1290.3]
 TERMS = ["total", "length", "collision", "threat", "elevation", "penalty"]
@@ -67,6 +68,46 @@ def check_port(binary, scenario_name, model, count):
         file=sys.stderr,
     )
     return worst
+
+
+def check_swarm(binary, scenario_name, model, peer, name, count):
+    """Asserts that a whole-swarm peer's terms equal agripath's on the port's fixed vectors."""
+    rng = np.random.default_rng(20261212)
+    n = model.planner["control_points"]
+    s, g = model.start, model.goal
+    vectors = [[float(v) for i in range(1, n + 1) for v in s + (g - s) * i / (n + 1)]]
+    if n == 3:
+        vectors.append(DETOUR)
+    while len(vectors) < count:
+        vectors.append([float(v) for v in rng.uniform(model.lo, model.hi)])
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump(vectors, f)
+        path = f.name
+    try:
+        theirs = agripath_json(binary, "evaluate", scenario_name, "--vectors", path)
+    finally:
+        os.unlink(path)
+    ours = peer.terms(np.array(vectors))
+    worst = 0.0
+    for i, ref in enumerate(theirs):
+        for k in TERMS:
+            a, b = float(ours[k][i]), ref["cost"][k]
+            diff = abs(a - b) / max(1.0, abs(b))
+            worst = max(worst, diff)
+            assert diff < 1e-9, f"{name}, vector {i}, term {k}: {a!r} vs agripath {b!r}"
+    print(
+        f"{name} agrees with `agripath evaluate` on {len(vectors)} vectors: "
+        f"largest relative difference {worst:.2e}",
+        file=sys.stderr,
+    )
+
+
+def run_swarm_peer(peer, model, seed, particles, iterations, p):
+    t0 = time.perf_counter()
+    cost = agripath_swarm.pso(
+        peer.costs, model.lo, model.hi, particles, iterations, p["c1"], p["c2"], p["w_max"], p["w_min"], seed
+    )
+    return time.perf_counter() - t0, cost, particles * (iterations + 1)
 
 
 def run_agripath(binary, scenario_name, algo, seed, threads):
@@ -127,6 +168,10 @@ def main():
     scenario = agripath_json(args.agripath, "scenario", "show", args.scenario, "--format", "json")
     model = agripath_numpy.CostModel(scenario)
     check_port(args.agripath, args.scenario, model, args.vectors)
+    swarm_np = agripath_swarm.SwarmNumpy(model)
+    check_swarm(args.agripath, args.scenario, model, swarm_np, "NumPy swarm", args.vectors)
+    swarm_nb = agripath_swarm.SwarmNumba(model)
+    check_swarm(args.agripath, args.scenario, model, swarm_nb, "Numba swarm", args.vectors)
     if args.check_only:
         return
 
@@ -143,6 +188,18 @@ def main():
                 for seed in range(1, args.runs + 1)
             ]
             rows.append((f"agripath {algo}", f"{threads} thread{'s' if threads > 1 else ''}", results))
+    # The strongest peers: the whole swarm per cost call, in NumPy and in Numba.
+    peers = [("NumPy swarm-vectorised PSO", "1 thread (NumPy)", swarm_np)]
+    for threads in [1, os.cpu_count() or 1]:
+        label = f"{threads} thread{'s' if threads > 1 else ''} (Numba)"
+        peers.append(("Numba parallel PSO", label, agripath_swarm.SwarmNumba(model, threads)))
+    for name, label, peer in peers:
+        results = [
+            run_swarm_peer(peer, model, seed, particles, p["iterations"], p)
+            for seed in range(1, args.python_runs + 1)
+        ]
+        print(f"{name} {label}: {statistics.median(r[0] for r in results):.3f} s a run", file=sys.stderr)
+        rows.append((name, label, results))
     for name, fn in [("pyswarms GlobalBestPSO", run_pyswarms), ("mealpy OriginalPSO", run_mealpy)]:
         results = []
         for seed in range(1, args.python_runs + 1):
@@ -150,24 +207,36 @@ def main():
             print(f"{name} seed {seed}: {results[-1][0]:.1f} s, cost {results[-1][1]:.4f}", file=sys.stderr)
         rows.append((name, "1 thread (NumPy)", results))
 
-    t_pyswarms = statistics.median(r[0] for r in rows[-2][2])
-    t_mealpy = statistics.median(r[0] for r in rows[-1][2])
+    def median_time(name, label=None):
+        return statistics.median(
+            r[0] for n, l, res in rows if n == name and (label is None or l == label) for r in res
+        )
+
+    t_pyswarms = median_time("pyswarms GlobalBestPSO")
+    t_mealpy = median_time("mealpy OriginalPSO")
+    t_numpy = median_time("NumPy swarm-vectorised PSO")
     lines = [
         f"Scenario `{args.scenario}`, {particles} particles, {p['control_points']} control points, "
-        f"sample spacing {p['sample_spacing_m']} m; medians over the seeds.",
+        f"sample spacing {p['sample_spacing_m']} m; medians over the seeds. The Numba column "
+        "compares with Numba on the same number of threads.",
         "",
-        "| tool | threads | runs | evaluations | time per run | time per evaluation | best cost (median) | best cost (best) | faster than pyswarms | faster than mealpy |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| tool | threads | runs | evaluations | time per run | time per evaluation | best cost (median) "
+        "| best cost (best) | faster than NumPy swarm | faster than Numba | faster than pyswarms "
+        "| faster than mealpy |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, threads, results in rows:
         t = statistics.median(r[0] for r in results)
         costs = [r[1] for r in results]
         evals = results[0][2]
-        ups = (
-            f"{t_pyswarms / t:.0f} x | {t_mealpy / t:.0f} x"
-            if name.startswith("agripath")
-            else " | "
-        )
+        if name.startswith("agripath"):
+            n_threads = threads.split()[0]
+            t_numba = median_time(
+                "Numba parallel PSO", f"{n_threads} thread{'s' if n_threads != '1' else ''} (Numba)"
+            )
+            ups = f"{t_numpy / t:.0f} x | {t_numba / t:.1f} x | {t_pyswarms / t:.0f} x | {t_mealpy / t:.0f} x"
+        else:
+            ups = " | | | "
         lines.append(
             f"| {name} | {threads} | {len(results)} | {evals:,} | {t:.3f} s | {t / evals * 1e6:.1f} µs "
             f"| {statistics.median(costs):.4f} | {min(costs):.4f} | {ups} |"
