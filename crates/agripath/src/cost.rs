@@ -657,14 +657,15 @@ impl CostModel {
             low[k % 4] = lanes::min(low[k % 4], clr[k]);
         }
         t.min_clr = lanes::min(lanes::min(low[0], low[1]), lanes::min(low[2], low[3]));
-        // NaN != 0 too: a NaN term is summed like any other.
-        let mut any = [false; BLOCK];
+        // Whether any term is not zero, from the bits without the sign: a NaN term is
+        // summed like any other, a negative zero is a zero.
+        let mut bits = [0u64; 4];
         for row in &t.viol {
             for k in 0..BLOCK {
-                any[k] |= row[k] != 0.0;
+                bits[k % 4] |= row[k].to_bits() & !(1 << 63);
             }
         }
-        t.any = any.iter().any(|&a| a);
+        t.any = (bits[0] | bits[1] | bits[2] | bits[3]) != 0;
         t
     }
 

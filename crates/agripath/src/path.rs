@@ -79,8 +79,6 @@ pub struct Sampler {
     m: Vec<Point>,
     c: Vec<f64>,
     d: Vec<Point>,
-    /// Spline parameters of a piece's samples.
-    params: Vec<f64>,
     samples: Samples,
     points: Vec<Point>,
 }
@@ -151,39 +149,53 @@ impl Sampler {
             let mut n = ((arc * 1.04 / spacing).ceil() as usize).max(1);
             let start = self.samples.len();
             loop {
-                self.samples.truncate(start);
-                // The parameters of samples 1..n-1, chord by chord: sample j lies on the
-                // first chord whose end is not short of its target length (the last chord
-                // takes the rest).
+                // Samples 1..n-1 of the piece, chord by chord: sample j lies on the first
+                // chord whose end is not short of its target length (the last chord takes
+                // the rest); then the piece's end knot exactly. Counters are kept as floats
+                // (whole numbers, exact) so that the loops vectorise.
                 let step = arc / n as f64;
-                self.params.clear();
+                let s = &mut self.samples;
+                for v in [&mut s.x, &mut s.y, &mut s.z] {
+                    v.resize(start + n, 0.0);
+                }
+                let (xs, ys, zs) = (
+                    &mut s.x[start..start + n - 1],
+                    &mut s.y[start..start + n - 1],
+                    &mut s.z[start..start + n - 1],
+                );
                 let mut j = 1;
                 for seg in 1..=ARC_CHORDS {
                     let mut end = j;
                     if seg == ARC_CHORDS {
                         end = n.max(j);
                     } else {
-                        while end < n && !(cum[seg] < step * end as f64) {
+                        let mut e = end as f64;
+                        while end < n && !(cum[seg] < step * e) {
                             end += 1;
+                            e += 1.0;
                         }
                     }
                     let b0 = (seg - 1) as f64 / ARC_CHORDS as f64;
                     let (c0, sl) = (cum[seg - 1], slope[seg]);
-                    self.params
-                        .extend((j..end).map(|j| b0 + (step * j as f64 - c0) * sl));
+                    let first = j as f64;
+                    let (px, py, pz) = (&poly[0], &poly[1], &poly[2]);
+                    for (k, ((x, y), z)) in xs[j - 1..end - 1]
+                        .iter_mut()
+                        .zip(ys[j - 1..end - 1].iter_mut())
+                        .zip(zs[j - 1..end - 1].iter_mut())
+                        .enumerate()
+                    {
+                        // Fewer than 2^31 samples a piece (at most about a million).
+                        let b = b0 + (step * (first + k as i32 as f64) - c0) * sl;
+                        *x = px[0] + b * (px[1] + b * (px[2] + b * px[3]));
+                        *y = py[0] + b * (py[1] + b * (py[2] + b * py[3]));
+                        *z = pz[0] + b * (pz[1] + b * (pz[2] + b * pz[3]));
+                    }
                     j = end;
                 }
-                // ...then the cubic at all of them, one coordinate at a time (vectorised),
-                // and the piece's end knot exactly.
-                let s = &mut self.samples;
-                for (c, out) in poly.iter().zip([&mut s.x, &mut s.y, &mut s.z]) {
-                    out.extend(
-                        self.params
-                            .iter()
-                            .map(|&b| c[0] + b * (c[1] + b * (c[2] + b * c[3]))),
-                    );
-                }
-                s.push(knots[i + 1]);
+                let last = start + n - 1;
+                (s.x[last], s.y[last], s.z[last]) =
+                    (knots[i + 1][0], knots[i + 1][1], knots[i + 1][2]);
                 // The longest gap, from the knot before the piece on, four lanes at a time
                 // (a maximum is the same in any order).
                 let from = start - 1;
@@ -214,6 +226,7 @@ impl Sampler {
                 if longest <= spacing * spacing || n > 1_000_000 {
                     break;
                 }
+                self.samples.truncate(start);
                 // Grow by the overshoot of the longest gap, and at least by one.
                 let grow = (n as f64 * (longest.sqrt() / spacing) * 1.01).ceil() as usize;
                 n = grow.max(n + 1);

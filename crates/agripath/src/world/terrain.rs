@@ -435,7 +435,7 @@ impl HeightField {
     /// (cell indices computed exactly in `f64`, so no lane needs an integer conversion).
     #[inline(always)]
     pub fn agl_into(&self, x: &[f64], y: &[f64], z: &[f64], out: &mut [f64]) {
-        const LANES: usize = 8;
+        const LANES: usize = 16;
         let n = out.len().min(x.len()).min(y.len()).min(z.len());
         let (nodes, row, base, tiled) = match &self.nodes {
             Nodes::Tiled { tiles_x, data } => (&data[..], *tiles_x, 0.0, true),
@@ -443,11 +443,23 @@ impl HeightField {
         };
         let stride = if tiled { TILE_NODES } else { row };
         let (tile, tile_area) = (TILE as f64, (TILE_NODES * TILE_NODES) as f64);
+        // The highest first index of a cell's corners: every index the clamped fractions
+        // give is at most this (the clamp keeps a whole cell to the right and above), so
+        // `min` with it changes no index and proves every read in bounds.
+        let Some(last) = nodes.len().checked_sub(stride + 2) else {
+            for i in 0..n {
+                out[i] = z[i] - self.height(x[i], y[i]);
+            }
+            return;
+        };
+        // 2^52: adding it to a whole number below it puts the number in the low mantissa
+        // bits, an exact float-to-integer conversion that vectorises.
+        const MAGIC: f64 = 4_503_599_627_370_496.0;
         let full = n / LANES * LANES;
         for start in (0..full).step_by(LANES) {
             let mut tx = [0.0f64; LANES];
             let mut ty = [0.0f64; LANES];
-            let mut at = [0.0f64; LANES];
+            let mut at = [0u64; LANES];
             let (xs, ys) = (&x[start..start + LANES], &y[start..start + LANES]);
             for k in 0..LANES {
                 let fx = crate::lanes::pos((xs[k] - self.x0) * self.inv_dx);
@@ -458,8 +470,8 @@ impl HeightField {
                 let (ix, iy) = (fx.floor(), fy.floor());
                 tx[k] = fx - ix;
                 ty[k] = fy - iy;
-                // Whole numbers far below 2^53: exact in f64.
-                at[k] = if tiled {
+                // Whole numbers far below 2^52: exact in f64.
+                let i = if tiled {
                     let (bx, by) = ((ix / tile).floor(), (iy / tile).floor());
                     (by * row as f64 + bx) * tile_area
                         + (iy - by * tile) * TILE_NODES as f64
@@ -467,20 +479,24 @@ impl HeightField {
                 } else {
                     iy * row as f64 + ix
                 };
+                at[k] = (i + MAGIC).to_bits() - MAGIC.to_bits();
             }
+            let mut c = [[0.0f32; LANES]; 4];
             for k in 0..LANES {
-                let i = at[k] as usize;
-                let (Some(row0), Some(row1)) =
-                    (nodes.get(i..i + 2), nodes.get(i + stride..i + stride + 2))
-                else {
-                    out[start + k] = z[start + k];
-                    continue;
-                };
-                let (z00, z10) = (row0[0] as f64, row0[1] as f64);
-                let (z01, z11) = (row1[0] as f64, row1[1] as f64);
+                let i = (at[k] as usize).min(last);
+                debug_assert_eq!(i, at[k] as usize, "a cell index past the grid");
+                c[0][k] = nodes[i];
+                c[1][k] = nodes[i + 1];
+                c[2][k] = nodes[i + stride];
+                c[3][k] = nodes[i + stride + 1];
+            }
+            let (zs, o) = (&z[start..start + LANES], &mut out[start..start + LANES]);
+            for k in 0..LANES {
+                let (z00, z10) = (c[0][k] as f64, c[1][k] as f64);
+                let (z01, z11) = (c[2][k] as f64, c[3][k] as f64);
                 let a = z00 + (z10 - z00) * tx[k];
                 let b = z01 + (z11 - z01) * tx[k];
-                out[start + k] = z[start + k] - (base + (a + (b - a) * ty[k]));
+                o[k] = zs[k] - (base + (a + (b - a) * ty[k]));
             }
         }
         for i in full..n {
