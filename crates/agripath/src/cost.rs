@@ -490,7 +490,7 @@ impl CostModel {
                 length += bt.len[k];
                 elevation += bt.elev[k];
             }
-            if bt.any {
+            {
                 for k in 0..m {
                     collision += bt.viol[0][k];
                     clearance_def += bt.viol[1][k];
@@ -631,7 +631,6 @@ impl CostModel {
             elev: [0.0; BLOCK],
             viol: [[0.0; BLOCK]; 5],
             min_clr: f64::INFINITY,
-            any: false,
         };
         for k in 0..BLOCK {
             let h2 = h2s[k];
@@ -657,15 +656,6 @@ impl CostModel {
             low[k % 4] = lanes::min(low[k % 4], clr[k]);
         }
         t.min_clr = lanes::min(lanes::min(low[0], low[1]), lanes::min(low[2], low[3]));
-        // Whether any term is not zero, from the bits without the sign: a NaN term is
-        // summed like any other, a negative zero is a zero.
-        let mut bits = [0u64; 4];
-        for row in &t.viol {
-            for k in 0..BLOCK {
-                bits[k % 4] |= row[k].to_bits() & !(1 << 63);
-            }
-        }
-        t.any = (bits[0] | bits[1] | bits[2] | bits[3]) != 0;
         t
     }
 
@@ -847,8 +837,6 @@ struct BlockTerms {
     /// Collision, clearance deficit, height excess, ceiling excess, climb excess.
     viol: [[f64; BLOCK]; 5],
     min_clr: f64,
-    /// Whether any violation term is not zero.
-    any: bool,
 }
 
 impl CostModel {

@@ -120,8 +120,9 @@ impl Terrain {
 /// amount left out is counted in the field's error bound.
 const CULL_M: f64 = 1e-6;
 
-/// Nodes per bucket side of the index of mountains by where they reach.
-const BUCKET: usize = 32;
+/// Nodes per bucket side of the index of mountains by where they reach (the tile size, so
+/// that a tile's first columns share a bucket).
+const BUCKET: usize = TILE;
 
 /// Cells per tile side of the [`HeightField`] layout.
 const TILE: usize = 32;
@@ -284,7 +285,18 @@ impl HeightField {
                     )
                 })
                 .collect();
-            let (tiles_x, tiled, top) = tile_with(nx, ny, |ix, iy| {
+            let ground = |ix: usize, iy: usize| {
+                terrain.dem().map_or(0.0, |g| {
+                    let h = g.heights[iy * nx + ix] as f64;
+                    if h.is_finite() {
+                        h
+                    } else {
+                        dem_top
+                    }
+                })
+            };
+            // One node: the mountains of its bucket that reach it, in file order.
+            let node = |ix: usize, iy: usize| {
                 let mut m = 0.0;
                 for &k in &buckets[(iy / BUCKET) * nbx + ix / BUCKET] {
                     let (mt, (ix0, ix1), (iy0, iy1)) = ranges[k as usize];
@@ -293,16 +305,33 @@ impl HeightField {
                         m += mt.height_m * (fx[ix - ix0] * fy[iy - iy0]);
                     }
                 }
-                let ground = terrain.dem().map_or(0.0, |g| {
-                    let h = g.heights[iy * nx + ix] as f64;
-                    if h.is_finite() {
-                        h
-                    } else {
-                        dem_top
+                base + m + ground(ix, iy)
+            };
+            // A run of nodes of one row in one bucket: the same sums, mountain by mountain
+            // over the run (each node still adds its mountains in file order), vectorised.
+            let run = |iy: usize, ix_start: usize, out: &mut [f64]| {
+                out.fill(0.0);
+                let ix_end = ix_start + out.len() - 1;
+                for &k in &buckets[(iy / BUCKET) * nbx + ix_start / BUCKET] {
+                    let (mt, (ix0, ix1), (iy0, iy1)) = ranges[k as usize];
+                    let (lo, hi) = (ix0.max(ix_start), ix1.min(ix_end));
+                    if !(iy0..=iy1).contains(&iy) || lo > hi {
+                        continue;
                     }
-                });
-                base + m + ground
-            });
+                    let (fx, fy) = &factors[k as usize];
+                    let f = fy[iy - iy0];
+                    for (o, &g) in out[lo - ix_start..=hi - ix_start]
+                        .iter_mut()
+                        .zip(&fx[lo - ix0..=hi - ix0])
+                    {
+                        *o += mt.height_m * (g * f);
+                    }
+                }
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = base + *o + ground(ix_start + i, iy);
+                }
+            };
+            let (tiles_x, tiled, top) = tile_with(nx, ny, node, run);
             max_abs = max_abs.max(top);
             let blocks = terrain
                 .dem()
@@ -549,6 +578,7 @@ fn tile_with(
     nx: usize,
     ny: usize,
     node: impl Fn(usize, usize) -> f64 + Sync,
+    run: impl Fn(usize, usize, &mut [f64]) + Sync,
 ) -> (usize, Vec<f32>, f64) {
     use rayon::prelude::*;
     let cells_x = nx - 1;
@@ -562,11 +592,19 @@ fn tile_with(
         .map(|(t, tile)| {
             let (tx, ty) = (t % tiles_x, t / tiles_x);
             let mut top = 0.0f64;
+            let mut buf = [0.0f64; TILE];
             for j in 0..TILE_NODES {
                 let gy = (ty * TILE + j).min(ny - 1);
+                // The tile's first columns lie in one bucket (TILE == BUCKET): one run.
+                let x0 = tx * TILE;
+                let len = TILE.min(nx - x0);
+                run(gy, x0, &mut buf[..len]);
                 for i in 0..TILE_NODES {
-                    let gx = (tx * TILE + i).min(nx - 1);
-                    let h = node(gx, gy);
+                    let h = if i < len {
+                        buf[i]
+                    } else {
+                        node((x0 + i).min(nx - 1), gy)
+                    };
                     top = top.max(h.abs());
                     tile[j * TILE_NODES + i] = h as f32;
                 }
