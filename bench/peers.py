@@ -110,6 +110,17 @@ def run_swarm_peer(peer, model, seed, particles, iterations, p):
     return time.perf_counter() - t0, cost, particles * (iterations + 1)
 
 
+def fresh_plan_wall(binary, scenario_name, runs):
+    """Wall time of a fresh `agripath plan NAME` as a new user runs it: process start,
+    scenario, world, optimisation and the JSON on standard output (seconds, sorted)."""
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        subprocess.run([binary, "plan", scenario_name, "--format", "json"], check=True, capture_output=True)
+        times.append(time.perf_counter() - t0)
+    return sorted(times)
+
+
 def run_agripath(binary, scenario_name, algo, seed, threads):
     plan = agripath_json(
         binary, "plan", scenario_name, "--algo", algo, "--seed", str(seed),
@@ -241,6 +252,13 @@ def main():
             f"| {name} | {threads} | {len(results)} | {evals:,} | {t:.3f} s | {t / evals * 1e6:.1f} µs "
             f"| {statistics.median(costs):.4f} | {min(costs):.4f} | {ups} |"
         )
+    walls = fresh_plan_wall(args.agripath, args.scenario, 20)
+    lines += [
+        "",
+        f"A fresh `agripath plan {args.scenario} --format json` (process start to the last byte of "
+        f"output, all cores), 20 runs: median {statistics.median(walls) * 1e3:.0f} ms, fastest "
+        f"{walls[0] * 1e3:.0f} ms, slowest {walls[-1] * 1e3:.0f} ms.",
+    ]
     table = "\n".join(lines)
     print(table)
     if args.out:

@@ -68,14 +68,15 @@ fn build_problem(bencher: Bencher) {
     bencher.bench(|| Planner::new(s.clone()).expect("valid"));
 }
 
-/// Sampling the spline of the detour alone (no cost).
+/// Sampling the spline of the detour alone (no cost), into the hot path's coordinate
+/// arrays (baseline instruction set: the hot path's own copy is compiled for AVX2 too).
 #[divan::bench]
 fn sample_detour(bencher: Bencher) {
     let planner = planner();
     let knots = planner.problem().expect("flight model").knots(&DETOUR);
     let spacing = planner.problem().expect("flight model").sample_spacing();
     let mut sampler = agripath::path::Sampler::new();
-    bencher.bench_local(|| sampler.sample(divan::black_box(&knots), spacing).len());
+    bencher.bench_local(|| sampler.sample_arrays(divan::black_box(&knots), spacing).len());
 }
 
 /// One SPSO run on the SPSO scenario at the SPSO budget (500 particles x
