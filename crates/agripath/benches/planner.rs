@@ -76,7 +76,11 @@ fn sample_detour(bencher: Bencher) {
     let knots = planner.problem().expect("flight model").knots(&DETOUR);
     let spacing = planner.problem().expect("flight model").sample_spacing();
     let mut sampler = agripath::path::Sampler::new();
-    bencher.bench_local(|| sampler.sample_arrays(divan::black_box(&knots), spacing).len());
+    bencher.bench_local(|| {
+        sampler
+            .sample_arrays(divan::black_box(&knots), spacing)
+            .len()
+    });
 }
 
 /// One SPSO run on the SPSO scenario at the SPSO budget (500 particles x

@@ -591,8 +591,9 @@ impl CostModel {
     }
 
     /// The per-segment terms of one block of [`BLOCK`] segments (samples `x[k]`-`x[k + 1]`),
-    /// with the same operations as [`CostModel::segment`]: constant trip counts, no
-    /// branches, so that the compiler vectorises them.
+    /// from the same helpers as [`CostModel::segment`] (`bounds_along`, `bent_bounds`,
+    /// `climb_excess`): constant trip counts and no branches, so that the compiler
+    /// vectorises them.
     #[inline(always)]
     fn block_terms(
         &self,
@@ -604,7 +605,6 @@ impl CostModel {
         let min_agl = self.uav.min_agl_m;
         let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
         let ceiling = self.uav.max_alt_m;
-        let err = self.world.field.error_bound();
         let mut h2s = [0.0f64; BLOCK];
         for k in 0..BLOCK {
             let (dx, dy) = (x[k + 1] - x[k], y[k + 1] - y[k]);
@@ -621,9 +621,7 @@ impl CostModel {
             }
         } else {
             for k in 0..BLOCK {
-                let bend = self.curvature * h2s[k] / 8.0 + err;
-                clr[k] = lanes::min(g[k], g[k + 1]) - bend;
-                high[k] = lanes::max(g[k], g[k + 1]) + bend;
+                (clr[k], high[k]) = self.bent_bounds(g[k], g[k + 1], h2s[k]);
             }
         }
         let mut t = BlockTerms {
@@ -637,13 +635,7 @@ impl CostModel {
             let dz = z[k + 1] - z[k];
             let l = (h2 + dz * dz).sqrt();
             t.len[k] = l;
-            // Eq. 6 without an arctangent, as in `segment`.
-            let excess = dz.abs() - self.tan_pitch * h2.sqrt();
-            t.viol[4][k] = if dz * dz > self.tan2_pitch * h2 {
-                excess
-            } else {
-                0.0
-            };
+            t.viol[4][k] = self.climb_excess(dz, h2);
             t.viol[0][k] = l * lanes::pos(-clr[k]);
             t.viol[1][k] = l * lanes::pos(min_agl - lanes::pos(clr[k]));
             t.viol[2][k] = l * lanes::pos(high[k] - max_agl);
@@ -665,11 +657,11 @@ impl CostModel {
     fn bounds_along(&self, a: Point, b: Point, agl_a: f64, agl_b: f64, h2: f64) -> (f64, f64) {
         let err = self.world.field.error_bound();
         match self.world.field.range_under(a, b) {
-            None => {
-                let bend = self.curvature * h2 / 8.0 + err;
-                (agl_a.min(agl_b) - bend, agl_a.max(agl_b) + bend)
-            }
-            Some((lo, hi)) => (a[2].min(b[2]) - hi - err, a[2].max(b[2]) - lo + err),
+            None => self.bent_bounds(agl_a, agl_b, h2),
+            Some((lo, hi)) => (
+                lanes::min(a[2], b[2]) - hi - err,
+                lanes::max(a[2], b[2]) - lo + err,
+            ),
         }
     }
 
@@ -689,15 +681,34 @@ impl CostModel {
             dz,
             clr,
             agl_hi,
-            top: a[2].max(b[2]),
-            // Eq. 6 without an arctangent: metres climbed beyond what the limit allows (the
-            // root only where the limit is broken).
-            climb_excess: if dz * dz > self.tan2_pitch * h2 {
-                dz.abs() - self.tan_pitch * h2.sqrt()
-            } else {
-                0.0
-            },
+            top: lanes::max(a[2], b[2]),
+            climb_excess: self.climb_excess(dz, h2),
         }
+    }
+
+    /// Eq. 6 without an arctangent: metres climbed beyond what the pitch limit allows over
+    /// a segment of horizontal length `sqrt(h2)` and climb `dz` (the root only where the
+    /// limit is broken), else 0.
+    #[inline(always)]
+    fn climb_excess(&self, dz: f64, h2: f64) -> f64 {
+        if dz * dz > self.tan2_pitch * h2 {
+            dz.abs() - self.tan_pitch * h2.sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// Clearance bound and highest possible height above the terrain along a segment of
+    /// analytic terrain with end heights `agl_a`, `agl_b` above the field: the terrain may
+    /// depart from the chord between the ends by the curvature bound, the field from the
+    /// terrain by its error bound.
+    #[inline(always)]
+    fn bent_bounds(&self, agl_a: f64, agl_b: f64, h2: f64) -> (f64, f64) {
+        let bend = self.curvature * h2 / 8.0 + self.world.field.error_bound();
+        (
+            lanes::min(agl_a, agl_b) - bend,
+            lanes::max(agl_a, agl_b) + bend,
+        )
     }
 
     /// The report pass: every violation with where and by how much, and the statistics
