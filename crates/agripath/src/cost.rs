@@ -328,8 +328,8 @@ impl CostModel {
     ///
     /// Vectorised over samples in blocks of [`BLOCK`] segments. Every sum is taken in the
     /// order of the segments, one segment after another, so the result does not depend on
-    /// the vector width: what is skipped (a block no radar or cylinder can reach, a block
-    /// whose violation terms are all zero) would have added exact zeros.
+    /// the vector width: what is skipped (a block no radar or cylinder can reach) would have
+    /// added exact zeros.
     #[inline(always)]
     fn totals<S: ViolationSink>(
         &self,
@@ -460,7 +460,7 @@ impl CostModel {
         let (mut agl_excess, mut ceiling_excess, mut pitch_excess, mut elevation) =
             (0.0, 0.0, 0.0, 0.0);
         let mut threat = 0.0;
-        for b in 0..blocks {
+        for (b, &reached) in exposed.iter().enumerate() {
             let j0 = b * BLOCK;
             let m = (j0 + BLOCK).min(segments) - j0;
             // The block's samples; the last block is padded with copies of the path's last
@@ -500,7 +500,7 @@ impl CostModel {
                 }
             }
             // A block no radar reaches has exposure 0 at each of its samples.
-            if exposed[b] {
+            if reached {
                 let e = &exposure[j0..j0 + m + 1];
                 if e.iter().any(|&v| v != 0.0) {
                     for k in 0..m {
@@ -537,9 +537,8 @@ impl CostModel {
                         continue;
                     }
                 }
-                for j in j0..j1 {
+                for (j, &l) in seg_len.iter().enumerate().take(j1).skip(j0) {
                     let (a, bp) = (path.point(j), path.point(j + 1));
-                    let l = seg_len[j];
                     let mut check = |ci: usize| {
                         let d = cylinders[ci].segment_penetration(a, bp);
                         if d > 0.0 {

@@ -170,6 +170,9 @@ impl Sampler {
                         end = n.max(j);
                     } else {
                         let mut e = end as f64;
+                        // "Not short of", not "at least": a NaN length stays on its chord,
+                        // as the sample-by-sample walk kept it.
+                        #[allow(clippy::neg_cmp_op_on_partial_ord)]
                         while end < n && !(cum[seg] < step * e) {
                             end += 1;
                             e += 1.0;
