@@ -670,6 +670,10 @@ impl Observer for Shifted<'_, '_, '_> {
             ..*s
         });
     }
+
+    fn interrupted(&mut self) -> bool {
+        self.inner.interrupted()
+    }
 }
 
 /// The run-level part of an auto plan.

@@ -355,6 +355,12 @@ pub struct IterationState {
 pub trait Observer {
     /// One iteration finished.
     fn observe(&mut self, state: &IterationState);
+
+    /// Asked after every iteration: `true` stops the run there, with
+    /// [`Termination::Interrupted`] (a library caller's Ctrl-C). Never, by default.
+    fn interrupted(&mut self) -> bool {
+        false
+    }
 }
 
 impl Observer for () {
@@ -380,6 +386,9 @@ pub enum Termination {
     /// The optimizer's own stopping rule held (the compass search's steps all reached
     /// their floor): more evaluations would not move it.
     Converged,
+    /// The caller's observer asked to stop (a library user's Ctrl-C); the command line
+    /// never stops this way.
+    Interrupted,
 }
 
 /// Limits of one run.
@@ -496,6 +505,10 @@ pub fn run_warm(
             mean_cost: optimizer.mean_cost(),
             elapsed_s: elapsed,
         });
+        if observer.interrupted() {
+            termination = Termination::Interrupted;
+            break;
+        }
         if limits
             .max_evaluations
             .is_some_and(|m| eval.evaluations() >= m)

@@ -1,0 +1,216 @@
+"""agripath from Python: plan, compare and score UAV inspection paths.
+
+    import agripath
+    plan = agripath.plan("paper", algo="cgpso", seed=1, particles=50)
+    plan.feasible, plan.cost["total"], plan.path.shape
+    problem = agripath.Problem("paper")
+    problem.cost(X)            # X: (n, problem.dim) -> (n,), in parallel
+
+A scenario is a built-in name ("paper", "inspection", ...), a path to a TOML file, or a
+dict with the keys of such a file. Results are the JSON of the command line's contract
+(docs/contract.md); `Plan.to_dict()` gives exactly `agripath plan --format json`.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+from typing import TYPE_CHECKING, Any, Dict, Iterable, Mapping, Optional, Tuple, Union
+
+from . import _core
+from ._core import ScenarioError
+
+__all__ = ["Plan", "Problem", "ScenarioError", "builtin_names", "compare", "plan", "__version__"]
+__version__: str = _core.__version__
+
+if TYPE_CHECKING:
+    import numpy as np
+
+
+def _np():
+    """NumPy, imported on first use: `import agripath` stays fast (NumPy alone takes
+    longer to import than the whole package)."""
+    import numpy
+
+    return numpy
+
+Scenario = Union[str, "os.PathLike[str]", Mapping[str, Any]]
+
+# Planner-table keys that `plan(..., key=value)` may set, as `--set planner.key=value`.
+_PLANNER_KEYS = (
+    "particles",
+    "iterations",
+    "control_points",
+    "sample_spacing_m",
+    "time_limit_s",
+)
+
+
+def builtin_names() -> list:
+    """The built-in scenario names."""
+    return list(_core.builtin_names())
+
+
+def _literal(value: Any) -> str:
+    """A Python value as the TOML literal `--set` parses."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"{value!r} is not a finite number")
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_literal(v) for v in value) + "]"
+    raise TypeError(f"cannot set a value of type {type(value).__name__}")
+
+
+def _source(scenario: Scenario) -> Tuple[str, str, Optional[str]]:
+    if isinstance(scenario, Mapping):
+        return json.dumps(scenario, allow_nan=False), "json", os.getcwd()
+    return os.fspath(scenario), "ref", None
+
+
+def _overrides(settings: Mapping[str, Any], set: Optional[Mapping[str, Any]]) -> list:
+    """`--set` lines: `set`'s first, then the planner settings in the command line's order,
+    so that a plan records the same overrides as the same command."""
+    out = [f"{key}={_literal(value)}" for key, value in (set or {}).items()]
+    for key in settings:
+        if key not in _PLANNER_KEYS:
+            raise TypeError(
+                f"unknown setting {key!r} (planner settings: {', '.join(_PLANNER_KEYS)}; "
+                "any other scenario key goes in set={...})"
+            )
+    for key in _PLANNER_KEYS:
+        if key in settings:
+            out.append(f"planner.{key}={_literal(settings[key])}")
+    return out
+
+
+class Plan:
+    """A plan: the keys of `agripath plan --format json` as attributes.
+
+    `path` and `control_points` are NumPy arrays of shape (n, 3), `history` a 1-D array;
+    `cost` and `cost_terms` are dicts. `to_dict()` returns the JSON object itself.
+    """
+
+    def __init__(self, data: Dict[str, Any]):
+        self._data = data
+        np = _np()
+        for key, value in data.items():
+            if key in ("path", "control_points"):
+                value = np.asarray(value, dtype=np.float64).reshape(-1, 3)
+            elif key == "history":
+                value = np.asarray(value, dtype=np.float64)
+            setattr(self, key, value)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """The plan as the JSON object of `agripath plan --format json`."""
+        return copy.deepcopy(self._data)
+
+    def __repr__(self) -> str:
+        d = self._data
+        return (
+            f"Plan(algorithm={d.get('algorithm')!r}, feasible={d.get('feasible')}, "
+            f"cost={d.get('cost', {}).get('total')}, length_m={d.get('length_m')})"
+        )
+
+
+def plan(
+    scenario: Scenario = "paper",
+    algo: Optional[str] = None,
+    seed: Optional[int] = None,
+    *,
+    set: Optional[Mapping[str, Any]] = None,
+    threads: Optional[int] = None,
+    progress: bool = False,
+    **settings: Any,
+) -> Plan:
+    """Plans `scenario` (a mission too, for a scenario with inspection points).
+
+    `algo` and `seed` override the scenario's; `settings` are planner keys
+    (`particles=50`, `iterations=200`, ...); `set={"uav.min_agl_m": 60}` changes any key,
+    checked like `--set`. Raises `ScenarioError` for a bad scenario, `KeyboardInterrupt` on
+    Ctrl-C (checked between iterations).
+    """
+    source, kind, base = _source(scenario)
+    text = _core.plan_json(
+        source, kind, base, _overrides(settings, set), algo, seed, threads, progress
+    )
+    return Plan(json.loads(text))
+
+
+def compare(
+    scenario: Scenario = "paper",
+    algos: Iterable[str] = ("pso", "cgpso"),
+    runs: int = 30,
+    seed: Optional[int] = None,
+    *,
+    baseline: str = "pso",
+    budget: Optional[int] = None,
+    reference: bool = True,
+    set: Optional[Mapping[str, Any]] = None,
+    threads: Optional[int] = None,
+    progress: bool = False,
+    **settings: Any,
+) -> Dict[str, Any]:
+    """`agripath compare`: `runs` seeded runs of each algorithm at equal evaluation budgets,
+    with statistics and the rank-sum verdict; returns the JSON of `agripath compare
+    --format json` as a dict."""
+    source, kind, base = _source(scenario)
+    text = _core.compare_json(
+        source,
+        kind,
+        base,
+        _overrides(settings, set),
+        list(algos),
+        runs,
+        baseline,
+        seed,
+        budget,
+        reference,
+        threads,
+        progress,
+    )
+    return json.loads(text)
+
+
+class Problem:
+    """A scenario's objective for any optimiser: decision vectors of `dim` numbers (x, y, z
+    of each control point), within `bounds`.
+
+    `cost(X)` scores the rows of `X` (shape (n, dim)) in parallel with the GIL released and
+    returns shape (n,): exactly `agripath evaluate`'s totals. `evaluate(x)` gives every cost
+    term, the violations and the path of one vector.
+    """
+
+    def __init__(self, scenario: Scenario = "paper", *, set: Optional[Mapping[str, Any]] = None, **settings: Any):
+        source, kind, base = _source(scenario)
+        self._inner = _core.Problem(source, kind, base, _overrides(settings, set))
+        self.dim: int = self._inner.dim
+        lo, hi = self._inner.bounds
+        self.bounds: Tuple[np.ndarray, np.ndarray] = (lo, hi)
+
+    def cost(self, X: Any, threads: Optional[int] = None) -> np.ndarray:
+        """Total cost of each row of `X`; a single vector gives an array of one."""
+        np = _np()
+        X = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=np.float64)))
+        return self._inner.cost(X, threads)
+
+    def __call__(self, X: Any) -> np.ndarray:
+        return self.cost(X)
+
+    def evaluate(self, x: Any) -> Dict[str, Any]:
+        """Every cost term, the violations and the path of one decision vector (the shape of
+        a plan's measurements: `cost`, `cost_terms`, `feasible`, `violations`, `path`, ...)."""
+        np = _np()
+        x = [float(v) for v in np.asarray(x, dtype=np.float64).reshape(-1)]
+        out = json.loads(self._inner.evaluate_json(x))
+        out["path"] = np.asarray(out["path"], dtype=np.float64).reshape(-1, 3)
+        out["control_points"] = np.asarray(out["control_points"], dtype=np.float64).reshape(-1, 3)
+        return out

@@ -1,0 +1,428 @@
+//! `agripath._core`: the Rust side of the Python package. It resolves scenarios and runs the
+//! planner through the library's front door (`agripath::Planner`) exactly as the command line
+//! does, and hands results over as the JSON of the command line's contract
+//! (docs/contract.md); `python/agripath/__init__.py` builds the Python objects on top.
+//!
+//! No Rust panic crosses into Python: every entry point catches it and raises
+//! `RuntimeError`. Long runs release the GIL and check for signals between iterations, so
+//! Ctrl-C stops them and raises `KeyboardInterrupt`.
+
+// The code pyo3 0.22's macros generate trips these lints of newer compilers.
+#![allow(unexpected_cfgs, clippy::useless_conversion)]
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use agripath::optim::{IterationState, Objective, Observer};
+use agripath::{Algorithm, Job, Planner};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+create_exception!(
+    agripath,
+    ScenarioError,
+    PyValueError,
+    "A scenario that cannot be loaded or is invalid; the message names the file, line and key."
+);
+
+/// Runs `f`, turning a Rust panic into `RuntimeError`.
+fn guarded<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(p) => {
+            let what = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(PyRuntimeError::new_err(format!(
+                "agripath: internal error (a Rust panic): {what}"
+            )))
+        }
+    }
+}
+
+fn scenario_error(message: impl std::fmt::Display) -> PyErr {
+    ScenarioError::new_err(message.to_string())
+}
+
+/// The scenario as the command line resolves it: `source` is a built-in name or a path
+/// (`kind == "ref"`), or a JSON object with the keys of the TOML file (`kind == "json"`,
+/// relative data paths from `base`). `overrides` are `KEY=VALUE` like `--set`.
+fn planner_for(
+    source: &str,
+    kind: &str,
+    base: Option<&str>,
+    overrides: &[String],
+    algo: Option<&str>,
+    seed: Option<u64>,
+) -> PyResult<Planner> {
+    let (name, loaded) = match kind {
+        "ref" => (
+            source.to_string(),
+            agripath_scenario::resolve_sourced(source).map_err(scenario_error)?,
+        ),
+        "json" => {
+            let value: serde_json::Value =
+                serde_json::from_str(source).map_err(|e| scenario_error(format!("<dict>: {e}")))?;
+            let table = toml::Value::try_from(value)
+                .map_err(|e| scenario_error(format!("<dict>: not a TOML table: {e}")))?;
+            let text = toml::to_string(&table)
+                .map_err(|e| scenario_error(format!("<dict>: not a TOML table: {e}")))?;
+            let base = base.map(std::path::Path::new);
+            (
+                "<dict>".to_string(),
+                agripath_scenario::parse_in(&text, "<dict>", base).map_err(scenario_error)?,
+            )
+        }
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "unknown scenario kind {other}"
+            )))
+        }
+    };
+    let mut scenario =
+        agripath_scenario::apply_overrides(&loaded, overrides).map_err(scenario_error)?;
+    if let Some(a) = algo {
+        scenario.planner.algorithm = algorithm(a, "algo")?;
+    }
+    if let Some(s) = seed {
+        scenario.planner.seed = s;
+    }
+    if let Some(source) = &mut scenario.source {
+        source.overrides = overrides.to_vec();
+    }
+    Planner::new(scenario).map_err(|e| {
+        let lines: Vec<String> = e.errors.iter().map(|x| x.to_string()).collect();
+        scenario_error(format!("{name}: {}", lines.join("\n")))
+    })
+}
+
+fn algorithm(name: &str, arg: &str) -> PyResult<Algorithm> {
+    Algorithm::from_name(name.trim()).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "{arg}: unknown algorithm `{name}` (known: {})",
+            Algorithm::ALL.map(Algorithm::name).join(", ")
+        ))
+    })
+}
+
+/// Runs `f` on `threads` worker threads (all cores if `None`), the GIL released.
+fn on_threads<T: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    f: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    match threads {
+        Some(0) => Err(PyValueError::new_err("threads: must be at least 1")),
+        Some(n) => {
+            let pool = pool(n)?;
+            Ok(py.allow_threads(|| pool.install(f)))
+        }
+        None => Ok(py.allow_threads(f)),
+    }
+}
+
+/// A pool of `n` worker threads, made once per count and kept: starting threads on every
+/// `Problem.cost` call would cost more than a batch's evaluations.
+fn pool(n: usize) -> PyResult<std::sync::Arc<rayon::ThreadPool>> {
+    use std::sync::{Arc, Mutex, OnceLock};
+    type Pools = Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>;
+    static POOLS: OnceLock<Pools> = OnceLock::new();
+    let mut pools = POOLS
+        .get_or_init(|| Mutex::new(Vec::new()))
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some((_, p)) = pools.iter().find(|(k, _)| *k == n) {
+        return Ok(p.clone());
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?,
+    );
+    pools.push((n, p.clone()));
+    Ok(p)
+}
+
+/// Prints progress when asked and checks for signals between iterations.
+struct Watch {
+    progress: bool,
+    label: String,
+    interrupted: bool,
+}
+
+impl Observer for Watch {
+    fn observe(&mut self, s: &IterationState) {
+        if self.progress {
+            let done = s.iteration.min(s.max_iterations);
+            let width = 30;
+            let filled = (done * width)
+                .checked_div(s.max_iterations)
+                .unwrap_or(width);
+            eprint!(
+                "\r{} [{}{}] {}/{} it  best {:.5}  {:.1} s",
+                self.label,
+                "=".repeat(filled),
+                " ".repeat(width - filled.min(width)),
+                s.iteration,
+                s.max_iterations,
+                s.best_cost,
+                s.elapsed_s
+            );
+        }
+    }
+
+    fn interrupted(&mut self) -> bool {
+        if !self.interrupted {
+            self.interrupted = Python::with_gil(|py| py.check_signals().is_err());
+        }
+        self.interrupted
+    }
+}
+
+/// `agripath plan` as JSON text (the command line's `--format json`).
+#[pyfunction]
+#[pyo3(signature = (source, kind, base, overrides, algo=None, seed=None, threads=None, progress=false))]
+#[allow(clippy::too_many_arguments)]
+fn plan_json(
+    py: Python<'_>,
+    source: &str,
+    kind: &str,
+    base: Option<&str>,
+    overrides: Vec<String>,
+    algo: Option<&str>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    progress: bool,
+) -> PyResult<String> {
+    guarded(|| {
+        let planner = planner_for(source, kind, base, &overrides, algo, seed)?;
+        let job = Job::of(planner.scenario());
+        let mut watch = Watch {
+            progress,
+            label: planner.scenario().planner.algorithm.name().to_string(),
+            interrupted: false,
+        };
+        let outcome = on_threads(py, threads, || planner.run(&job, &mut watch))?;
+        if progress {
+            eprintln!();
+        }
+        if watch.interrupted {
+            // The signal handler's own exception when it raised one, else KeyboardInterrupt.
+            py.check_signals()?;
+            return Err(PyKeyboardInterrupt::new_err("agripath: plan interrupted"));
+        }
+        serde_json::to_string_pretty(&outcome)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot encode the plan: {e}")))
+    })
+}
+
+/// `agripath compare` as JSON text.
+#[pyfunction]
+#[pyo3(signature = (source, kind, base, overrides, algos, runs, baseline, seed=None, budget=None, reference=true, threads=None, progress=false))]
+#[allow(clippy::too_many_arguments)]
+fn compare_json(
+    py: Python<'_>,
+    source: &str,
+    kind: &str,
+    base: Option<&str>,
+    overrides: Vec<String>,
+    algos: Vec<String>,
+    runs: usize,
+    baseline: &str,
+    seed: Option<u64>,
+    budget: Option<u64>,
+    reference: bool,
+    threads: Option<usize>,
+    progress: bool,
+) -> PyResult<String> {
+    guarded(|| {
+        let mut algorithms = Vec::new();
+        for a in &algos {
+            let alg = algorithm(a, "algos")?;
+            if algorithms.contains(&alg) {
+                return Err(PyValueError::new_err(format!(
+                    "algos: `{a}` is listed twice"
+                )));
+            }
+            algorithms.push(alg);
+        }
+        if algorithms.is_empty() {
+            return Err(PyValueError::new_err("algos: name at least one algorithm"));
+        }
+        let baseline = algorithm(baseline, "baseline")?;
+        if !algorithms.contains(&baseline) {
+            algorithms.insert(0, baseline);
+        }
+        if runs == 0 || runs > 100_000 {
+            return Err(PyValueError::new_err(format!(
+                "runs: must be between 1 and 100000, got {runs}"
+            )));
+        }
+        let planner = planner_for(source, kind, base, &overrides, None, seed)?;
+        let settings = planner.scenario().planner;
+        let budget =
+            budget.unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
+        let optimizer_settings = settings.optimizer_settings();
+        let smallest = algorithms
+            .iter()
+            .map(|&a| agripath::optim::evaluation_plan(a, &optimizer_settings))
+            .map(|(init, per)| init + per)
+            .max()
+            .unwrap_or(0);
+        if budget < smallest {
+            return Err(PyValueError::new_err(format!(
+                "budget: {budget} evaluations do not cover one iteration of every algorithm (at least {smallest} at {} particles)",
+                settings.particles
+            )));
+        }
+        let spec = agripath::compare::CompareSpec {
+            algorithms,
+            runs,
+            base_seed: settings.seed,
+            budget,
+            baseline,
+            reference: reference.then(agripath::grid::GridSpec::default),
+        };
+        let total = spec.algorithms.len() * spec.runs;
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        let tick = || {
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            if progress {
+                eprint!("\rcompare {k}/{total} runs");
+            }
+        };
+        let result = on_threads(py, threads, || {
+            agripath::compare::compare(&planner, &spec, &tick)
+        })?;
+        if progress {
+            eprintln!();
+        }
+        py.check_signals()?;
+        serde_json::to_string_pretty(&result)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot encode the comparison: {e}")))
+    })
+}
+
+/// A scenario's flight-model objective over Cartesian control points.
+#[pyclass(module = "agripath._core", name = "Problem")]
+struct PyProblem {
+    planner: Planner,
+}
+
+#[pymethods]
+impl PyProblem {
+    #[new]
+    #[pyo3(signature = (source, kind, base, overrides))]
+    fn new(source: &str, kind: &str, base: Option<&str>, overrides: Vec<String>) -> PyResult<Self> {
+        guarded(|| {
+            let planner = planner_for(source, kind, base, &overrides, None, None)?;
+            if planner.problem().is_none() {
+                return Err(ScenarioError::new_err(
+                    "this scenario is scored by the spso2021 cost model; Problem covers agripath's flight model",
+                ));
+            }
+            Ok(Self { planner })
+        })
+    }
+
+    /// Length of a decision vector: 3 x control points.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.problem().bounds().lo().len()
+    }
+
+    /// Lower and upper bounds of each coordinate.
+    #[getter]
+    fn bounds<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let b = self.problem().bounds();
+        (
+            b.lo().to_vec().into_pyarray_bound(py),
+            b.hi().to_vec().into_pyarray_bound(py),
+        )
+    }
+
+    /// Total cost of each row of `x` (n x dim), in parallel with the GIL released.
+    #[pyo3(signature = (x, threads=None))]
+    fn cost<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let view = x.as_array();
+        let dim = self.dim();
+        if view.ncols() != dim {
+            return Err(PyValueError::new_err(format!(
+                "x: needs {dim} columns (3 x planner.control_points), got {}",
+                view.ncols()
+            )));
+        }
+        let rows: Vec<Vec<f64>> = view.outer_iter().map(|r| r.to_vec()).collect();
+        let problem = self.problem();
+        let out = guarded(|| {
+            on_threads(py, threads, || {
+                rows.par_iter()
+                    .map(|r| problem.cost(r))
+                    .collect::<Vec<f64>>()
+            })
+        })?;
+        Ok(out.into_pyarray_bound(py))
+    }
+
+    /// Every cost term, the violations and the path of one decision vector, as JSON text.
+    fn evaluate_json(&self, x: Vec<f64>) -> PyResult<String> {
+        guarded(|| {
+            let dim = self.dim();
+            if x.len() != dim || x.iter().any(|v| !v.is_finite()) {
+                return Err(PyValueError::new_err(format!(
+                    "x: needs {dim} finite numbers (3 x planner.control_points), got {}",
+                    x.len()
+                )));
+            }
+            let m = self
+                .planner
+                .measure(agripath::problem::Encoding::Cartesian, &x);
+            serde_json::to_string(&m)
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot encode: {e}")))
+        })
+    }
+}
+
+impl PyProblem {
+    fn problem(&self) -> &agripath::problem::Problem {
+        // Checked in `new`.
+        self.planner.problem().expect("a flight-model scenario")
+    }
+}
+
+/// The built-in scenario names.
+#[pyfunction]
+fn builtin_names() -> Vec<&'static str> {
+    agripath_scenario::builtin_names()
+}
+
+/// Panics on purpose: the test that a Rust panic reaches Python as `RuntimeError`.
+#[pyfunction]
+fn _panic_for_test() -> PyResult<()> {
+    guarded(|| panic!("a panic raised on purpose"))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ScenarioError", m.py().get_type_bound::<ScenarioError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(plan_json, m)?)?;
+    m.add_function(wrap_pyfunction!(compare_json, m)?)?;
+    m.add_function(wrap_pyfunction!(builtin_names, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
+    m.add_class::<PyProblem>()?;
+    Ok(())
+}

@@ -1,0 +1,165 @@
+"""The Python package against the command line: same plans, same costs, clear errors.
+
+Needs the `agripath` binary of the same checkout: $AGRIPATH_BIN, else target/debug/agripath.
+"""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import agripath
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = os.environ.get("AGRIPATH_BIN", str(ROOT / "target" / "debug" / "agripath"))
+
+
+def cli(*args):
+    out = subprocess.run([BIN, *args], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+def timeless(v):
+    """The JSON without what depends on the clock."""
+    if isinstance(v, dict):
+        return {k: timeless(x) for k, x in v.items() if "time" not in k and k != "elapsed_at"}
+    if isinstance(v, list):
+        return [timeless(x) for x in v]
+    return v
+
+
+def test_plan_equals_the_command_line_json():
+    ours = agripath.plan("paper", algo="pso", seed=2, particles=20, iterations=10)
+    theirs = cli("plan", "paper", "--algo", "pso", "--seed", "2", "--particles", "20",
+                 "--iterations", "10", "--format", "json", "--quiet")
+    assert timeless(ours.to_dict()) == timeless(theirs)
+    assert ours.path.shape == (len(theirs["path"]), 3)
+    assert ours.control_points.shape == (3, 3)
+    assert ours.history.ndim == 1 and len(ours.history) == 10
+    assert ours.cost["total"] == theirs["cost"]["total"]
+
+
+def test_auto_and_missions_plan_as_the_command_line():
+    ours = agripath.plan("inspection", seed=1, particles=10, iterations=5)
+    theirs = cli("plan", "inspection", "--seed", "1", "--particles", "10", "--iterations", "5",
+                 "--format", "json", "--quiet")
+    assert timeless(ours.to_dict()) == timeless(theirs)
+
+
+def test_a_dict_scenario_plans_like_its_file():
+    text = subprocess.run([BIN, "scenario", "show", "paper"], check=True, capture_output=True,
+                          text=True).stdout
+    table = tomllib.loads(text)
+    a = agripath.plan(table, seed=3, particles=10, iterations=5)
+    b = agripath.plan("paper", seed=3, particles=10, iterations=5)
+    assert a.cost == b.cost and np.array_equal(a.path, b.path)
+
+
+def test_problem_cost_equals_agripath_evaluate():
+    problem = agripath.Problem("paper")
+    assert problem.dim == 9
+    lo, hi = problem.bounds
+    X = np.random.default_rng(7).uniform(lo, hi, size=(40, problem.dim))
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump(X.tolist(), f)
+    try:
+        ref = cli("evaluate", "paper", "--vectors", f.name)
+    finally:
+        os.unlink(f.name)
+    got = problem.cost(X)
+    assert got.shape == (40,)
+    assert [float(c) for c in got] == [r["cost"]["total"] for r in ref]
+    e = problem.evaluate(X[0])
+    assert e["cost"]["total"] == ref[0]["cost"]["total"]
+    assert e["feasible"] == ref[0]["feasible"] and len(e["violations"]) == ref[0]["violations"]
+    assert e["path"].shape[1] == 3
+
+
+def test_thread_count_does_not_change_results():
+    a = agripath.plan("paper", seed=4, particles=16, iterations=8, threads=1)
+    b = agripath.plan("paper", seed=4, particles=16, iterations=8, threads=2)
+    assert timeless(a.to_dict()) == timeless(b.to_dict())
+    problem = agripath.Problem("paper")
+    X = np.random.default_rng(1).uniform(*problem.bounds, size=(64, problem.dim))
+    assert np.array_equal(problem.cost(X, threads=1), problem.cost(X, threads=2))
+
+
+def test_pyswarms_runs_on_problem_cost():
+    import pyswarms as ps
+
+    problem = agripath.Problem("paper", set={"planner.control_points": 3})
+    np.random.seed(5)
+    opt = ps.single.GlobalBestPSO(n_particles=40, dimensions=problem.dim,
+                                  options={"c1": 1.5, "c2": 1.5, "w": 0.6}, bounds=problem.bounds)
+    best, pos = opt.optimize(problem.cost, iters=60, verbose=False)
+    e = problem.evaluate(pos)
+    assert e["cost"]["total"] == pytest.approx(best, rel=0, abs=0)
+    # Feasible exactly when nothing is broken, and then clear of the terrain along every segment.
+    assert e["feasible"] == (len(e["violations"]) == 0)
+    if e["feasible"]:
+        assert e["min_clearance_bound_m"] >= 50.0
+
+
+def test_scipy_differential_evolution_runs_on_problem():
+    from scipy.optimize import differential_evolution
+
+    problem = agripath.Problem("paper")
+    lo, hi = problem.bounds
+    r = differential_evolution(lambda x: float(problem.cost(x)[0]), list(zip(lo, hi)),
+                               maxiter=3, popsize=5, seed=1, polish=False)
+    assert r.fun == problem.evaluate(r.x)["cost"]["total"]
+
+
+def test_bad_scenarios_raise_with_the_key():
+    with pytest.raises(agripath.ScenarioError, match="uav.min_agl_m"):
+        agripath.plan("paper", set={"uav.min_agl_m": -5})
+    with pytest.raises(agripath.ScenarioError, match="no-such-file.toml"):
+        agripath.plan("no-such-file.toml")
+    with pytest.raises(agripath.ScenarioError, match="spead_m|spread_m|unknown"):
+        agripath.plan({"name": "x", "terrain": {"base_m": 0, "mountains": [{"spead_m": 1}]}})
+    with pytest.raises(ValueError):  # ScenarioError is a ValueError
+        agripath.Problem("paper", set={"planner.control_points": 0})
+    with pytest.raises(TypeError, match="unknown setting"):
+        agripath.plan("paper", partciles=5)
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        agripath.plan("paper", algo="nope")
+
+
+def test_a_rust_panic_becomes_an_exception():
+    with pytest.raises(RuntimeError, match="internal error"):
+        agripath._core._panic_for_test()
+
+
+def test_compare_returns_the_command_line_json():
+    ours = agripath.compare("paper", algos=["pso", "cgpso"], runs=2, particles=10, iterations=4,
+                            reference=False)
+    theirs = cli("compare", "paper", "--algos", "pso,cgpso", "--runs", "2", "--particles", "10",
+                 "--iterations", "4", "--no-reference", "--format", "json", "--quiet")
+    assert timeless(ours) == timeless(theirs)
+
+
+def test_ctrl_c_stops_a_long_plan():
+    code = "import agripath; agripath.plan('paper', particles=200, iterations=1000000)"
+    p = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    time.sleep(3)
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode != 0
+    assert "KeyboardInterrupt" in err
+    assert time.monotonic() - t0 < 30
+
+
+def test_progress_only_when_asked(capfd):
+    agripath.plan("paper", particles=8, iterations=3)
+    assert capfd.readouterr().err == ""
+    agripath.plan("paper", particles=8, iterations=3, progress=True)
+    assert "3/3 it" in capfd.readouterr().err
