@@ -11,6 +11,7 @@
 #![allow(unexpected_cfgs, clippy::useless_conversion)]
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use agripath::optim::{IterationState, Objective, Observer};
 use agripath::{Algorithm, Job, Planner};
@@ -148,14 +149,59 @@ fn pool(n: usize) -> PyResult<std::sync::Arc<rayon::ThreadPool>> {
     Ok(p)
 }
 
-/// Prints progress when asked and checks for signals between iterations.
-struct Watch {
-    progress: bool,
-    label: String,
-    interrupted: bool,
+/// Runs `f` with the GIL released on a worker thread (on `threads` workers, all cores if
+/// `None`) while this thread, the caller's, checks for signals every 20 ms: Python runs its
+/// signal handlers only there. A signal sets the flag `f` is given (runs stop at their next
+/// iteration) and comes back as `true`.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    f: impl FnOnce(&AtomicBool) -> T + Send,
+) -> PyResult<(T, bool)> {
+    let pool = match threads {
+        Some(0) => return Err(PyValueError::new_err("threads: must be at least 1")),
+        Some(n) => Some(pool(n)?),
+        None => None,
+    };
+    let stop = AtomicBool::new(false);
+    let mut signalled = false;
+    let out = py.allow_threads(|| {
+        std::thread::scope(|s| {
+            let (tx, rx) = std::sync::mpsc::channel();
+            let stop = &stop;
+            let worker = s.spawn(move || {
+                let out = match &pool {
+                    Some(p) => p.install(|| f(stop)),
+                    None => f(stop),
+                };
+                let _ = tx.send(());
+                out
+            });
+            while let Err(std::sync::mpsc::RecvTimeoutError::Timeout) =
+                rx.recv_timeout(std::time::Duration::from_millis(20))
+            {
+                if !signalled && Python::with_gil(|py| py.check_signals().is_err()) {
+                    signalled = true;
+                    stop.store(true, Ordering::Relaxed);
+                }
+            }
+            worker.join()
+        })
+    });
+    match out {
+        Ok(v) => Ok((v, signalled)),
+        Err(p) => std::panic::resume_unwind(p),
+    }
 }
 
-impl Observer for Watch {
+/// Prints progress when asked; stops the run once `stop` is set.
+struct Watch<'a> {
+    progress: bool,
+    label: String,
+    stop: &'a AtomicBool,
+}
+
+impl Observer for Watch<'_> {
     fn observe(&mut self, s: &IterationState) {
         if self.progress {
             let done = s.iteration.min(s.max_iterations);
@@ -177,10 +223,7 @@ impl Observer for Watch {
     }
 
     fn interrupted(&mut self) -> bool {
-        if !self.interrupted {
-            self.interrupted = Python::with_gil(|py| py.check_signals().is_err());
-        }
-        self.interrupted
+        self.stop.load(Ordering::Relaxed)
     }
 }
 
@@ -202,18 +245,19 @@ fn plan_json(
     guarded(|| {
         let planner = planner_for(source, kind, base, &overrides, algo, seed)?;
         let job = Job::of(planner.scenario());
-        let mut watch = Watch {
-            progress,
-            label: planner.scenario().planner.algorithm.name().to_string(),
-            interrupted: false,
-        };
-        let outcome = on_threads(py, threads, || planner.run(&job, &mut watch))?;
+        let label = planner.scenario().planner.algorithm.name().to_string();
+        let (outcome, signalled) = interruptible(py, threads, |stop| {
+            let mut watch = Watch {
+                progress,
+                label,
+                stop,
+            };
+            planner.run(&job, &mut watch)
+        })?;
         if progress {
             eprintln!();
         }
-        if watch.interrupted {
-            // The signal handler's own exception when it raised one, else KeyboardInterrupt.
-            py.check_signals()?;
+        if signalled {
             return Err(PyKeyboardInterrupt::new_err("agripath: plan interrupted"));
         }
         serde_json::to_string_pretty(&outcome)
@@ -296,13 +340,17 @@ fn compare_json(
                 eprint!("\rcompare {k}/{total} runs");
             }
         };
-        let result = on_threads(py, threads, || {
-            agripath::compare::compare(&planner, &spec, &tick)
+        let (result, signalled) = interruptible(py, threads, |stop| {
+            agripath::compare::compare_until(&planner, &spec, &tick, stop)
         })?;
         if progress {
             eprintln!();
         }
-        py.check_signals()?;
+        if signalled {
+            return Err(PyKeyboardInterrupt::new_err(
+                "agripath: compare interrupted",
+            ));
+        }
         serde_json::to_string_pretty(&result)
             .map_err(|e| PyRuntimeError::new_err(format!("cannot encode the comparison: {e}")))
     })

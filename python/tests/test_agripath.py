@@ -146,8 +146,16 @@ def test_compare_returns_the_command_line_json():
     assert timeless(ours) == timeless(theirs)
 
 
-def test_ctrl_c_stops_a_long_plan():
-    code = "import agripath; agripath.plan('paper', particles=200, iterations=1000000)"
+@pytest.mark.parametrize(
+    "call",
+    [
+        "agripath.plan('paper', particles=200, iterations=1000000)",
+        "agripath.plan('paper', particles=200, iterations=1000000, threads=2)",
+        "agripath.compare('paper', runs=50, particles=200, iterations=100000, reference=False)",
+    ],
+)
+def test_ctrl_c_stops_a_long_run(call):
+    code = "import agripath; " + call
     p = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
     time.sleep(3)
     t0 = time.monotonic()

@@ -2,6 +2,7 @@
 //! the paper's Table 2 done with a distribution instead of one run.
 
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -151,10 +152,22 @@ pub struct Comparison {
 /// warm-started as `mission.warm_start` says, alike for every algorithm. There is no grid
 /// reference for a mission.
 pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Sync)) -> Comparison {
+    compare_until(planner, spec, progress, &AtomicBool::new(false))
+}
+
+/// [`compare`] that a caller can cut short: once `stop` is set, every run stops at its next
+/// iteration boundary ([`crate::optim::Termination::Interrupted`]) and the comparison is of
+/// no use (a Python caller's Ctrl-C).
+pub fn compare_until(
+    planner: &Planner,
+    spec: &CompareSpec,
+    progress: &(dyn Fn() + Sync),
+    stop: &AtomicBool,
+) -> Comparison {
     let mission = planner.is_mission();
     let records = run_all(spec, progress, |algorithm, run, seed| {
         let job = Job::new(algorithm, seed).with_budget(spec.budget);
-        let outcome = planner.run(&job, &mut ());
+        let outcome = planner.run(&job, &mut Until(stop));
         let order = outcome
             .mission()
             .map(|m| m.mission.order.clone())
@@ -190,6 +203,17 @@ pub fn compare(planner: &Planner, spec: &CompareSpec, progress: &(dyn Fn() + Syn
     let mut c = summarise(planner.scenario(), spec, records, reference, mission);
     c.source = planner.source().cloned();
     c
+}
+
+/// Stops a run once the flag is set.
+struct Until<'a>(&'a AtomicBool);
+
+impl crate::optim::Observer for Until<'_> {
+    fn observe(&mut self, _: &crate::optim::IterationState) {}
+
+    fn interrupted(&mut self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
 }
 
 /// Runs `one(algorithm, run, seed)` for every algorithm and run of `spec`, in parallel on
