@@ -33,6 +33,15 @@ class Plan:
     iterations: int
     time_s: float
     termination: str
+    converged_iteration: int
+    converge_evaluations: int
+    converge_time_s: float
+    convergence_tol: float
+    particles: int
+    sample_spacing_m: float
+    terrain_error_bound_m: float
+    scenario: str
+    source: Dict[str, Any]
     def __init__(self, data: Dict[str, Any]) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
     def __getattr__(self, name: str) -> Any: ...

@@ -101,13 +101,9 @@ fn planner_for(
     })
 }
 
-fn algorithm(name: &str, arg: &str) -> PyResult<Algorithm> {
-    Algorithm::from_name(name.trim()).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "{arg}: unknown algorithm `{name}` (known: {})",
-            Algorithm::ALL.map(Algorithm::name).join(", ")
-        ))
-    })
+fn algorithm(name: &str, arg: &'static str) -> PyResult<Algorithm> {
+    agripath::compare::algorithm_named(arg, name)
+        .map_err(|e| PyValueError::new_err(format!("{}: {}", e.argument, e.message)))
 }
 
 /// Runs `f` on `threads` worker threads (all cores if `None`), the GIL released.
@@ -285,45 +281,15 @@ fn compare_json(
     progress: bool,
 ) -> PyResult<String> {
     guarded(|| {
-        let mut algorithms = Vec::new();
-        for a in &algos {
-            let alg = algorithm(a, "algos")?;
-            if algorithms.contains(&alg) {
-                return Err(PyValueError::new_err(format!(
-                    "algos: `{a}` is listed twice"
-                )));
-            }
-            algorithms.push(alg);
-        }
-        if algorithms.is_empty() {
-            return Err(PyValueError::new_err("algos: name at least one algorithm"));
-        }
-        let baseline = algorithm(baseline, "baseline")?;
-        if !algorithms.contains(&baseline) {
-            algorithms.insert(0, baseline);
-        }
-        if runs == 0 || runs > 100_000 {
-            return Err(PyValueError::new_err(format!(
-                "runs: must be between 1 and 100000, got {runs}"
-            )));
-        }
+        let plain = |e: agripath::compare::BadArgument| {
+            PyValueError::new_err(format!("{}: {}", e.argument, e.message))
+        };
+        let (algorithms, baseline) =
+            agripath::compare::algorithms_named(&algos, baseline).map_err(plain)?;
+        agripath::compare::check_runs(runs).map_err(plain)?;
         let planner = planner_for(source, kind, base, &overrides, None, seed)?;
         let settings = planner.scenario().planner;
-        let budget =
-            budget.unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
-        let optimizer_settings = settings.optimizer_settings();
-        let smallest = algorithms
-            .iter()
-            .map(|&a| agripath::optim::evaluation_plan(a, &optimizer_settings))
-            .map(|(init, per)| init + per)
-            .max()
-            .unwrap_or(0);
-        if budget < smallest {
-            return Err(PyValueError::new_err(format!(
-                "budget: {budget} evaluations do not cover one iteration of every algorithm (at least {smallest} at {} particles)",
-                settings.particles
-            )));
-        }
+        let budget = agripath::compare::budget_for(&planner, &algorithms, budget).map_err(plain)?;
         let spec = agripath::compare::CompareSpec {
             algorithms,
             runs,

@@ -447,24 +447,11 @@ fn emit(
 }
 
 fn compare(args: CompareArgs) -> Result<()> {
-    let mut algorithms = Vec::new();
-    for a in &args.algos {
-        let alg = parse_algorithm("--algos", a)?;
-        if algorithms.contains(&alg) {
-            bail!("--algos: `{a}` is listed twice");
-        }
-        algorithms.push(alg);
-    }
-    if algorithms.is_empty() {
-        bail!("--algos: name at least one algorithm");
-    }
-    let baseline = parse_algorithm("--baseline", &args.baseline)?;
-    if !algorithms.contains(&baseline) {
-        algorithms.insert(0, baseline);
-    }
-    if args.runs == 0 || args.runs > 100_000 {
-        bail!("--runs: must be between 1 and 100000, got {}", args.runs);
-    }
+    use agripath::compare::BadArgument;
+    let flag = |e: BadArgument| anyhow::anyhow!("--{}: {}", e.argument, e.message);
+    let (algorithms, baseline) =
+        agripath::compare::algorithms_named(&args.algos, &args.baseline).map_err(flag)?;
+    agripath::compare::check_runs(args.runs).map_err(flag)?;
     let planner = planner_from(&args.common, |s| {
         if let Some(seed) = args.seed {
             s.planner.seed = seed;
@@ -472,19 +459,7 @@ fn compare(args: CompareArgs) -> Result<()> {
         Ok(())
     })?;
     let settings = planner.scenario().planner;
-    let budget = args
-        .budget
-        .unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
-    let optimizer_settings = settings.optimizer_settings();
-    let smallest = algorithms
-        .iter()
-        .map(|&a| agripath::optim::evaluation_plan(a, &optimizer_settings))
-        .map(|(init, per)| init + per)
-        .max()
-        .unwrap_or(0);
-    if budget < smallest {
-        bail!("--budget: {budget} evaluations do not cover one iteration of every algorithm (at least {smallest} at {} particles)", settings.particles);
-    }
+    let budget = agripath::compare::budget_for(&planner, &algorithms, args.budget).map_err(flag)?;
     let mut out = output::Outputs::new();
     if let Some(dir) = &args.out {
         out.reserve(dir)?;

@@ -30,6 +30,96 @@ pub struct CompareSpec {
     pub reference: Option<GridSpec>,
 }
 
+/// A bad argument of a comparison: which one (`algos`, `baseline`, `runs`, `budget`) and
+/// why; front ends name it their way (`--algos` on the command line).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BadArgument {
+    /// The argument.
+    pub argument: &'static str,
+    /// Why it is refused.
+    pub message: String,
+}
+
+fn bad(argument: &'static str, message: String) -> BadArgument {
+    BadArgument { argument, message }
+}
+
+/// The algorithm called `name`, or why not (`argument` names where it was given).
+pub fn algorithm_named(argument: &'static str, name: &str) -> Result<Algorithm, BadArgument> {
+    Algorithm::from_name(name.trim()).ok_or_else(|| {
+        bad(
+            argument,
+            format!(
+                "unknown algorithm `{name}` (known: {})",
+                Algorithm::ALL.map(Algorithm::name).join(", ")
+            ),
+        )
+    })
+}
+
+/// The algorithms of a comparison, by name: none twice, at least one, the baseline first
+/// when it is not listed; and the baseline.
+pub fn algorithms_named(
+    names: &[impl AsRef<str>],
+    baseline: &str,
+) -> Result<(Vec<Algorithm>, Algorithm), BadArgument> {
+    let mut algorithms = Vec::new();
+    for a in names {
+        let alg = algorithm_named("algos", a.as_ref())?;
+        if algorithms.contains(&alg) {
+            return Err(bad("algos", format!("`{}` is listed twice", a.as_ref())));
+        }
+        algorithms.push(alg);
+    }
+    if algorithms.is_empty() {
+        return Err(bad("algos", "name at least one algorithm".into()));
+    }
+    let baseline = algorithm_named("baseline", baseline)?;
+    if !algorithms.contains(&baseline) {
+        algorithms.insert(0, baseline);
+    }
+    Ok((algorithms, baseline))
+}
+
+/// Runs per algorithm: 1 to 100,000.
+pub fn check_runs(runs: usize) -> Result<(), BadArgument> {
+    if runs == 0 || runs > 100_000 {
+        return Err(bad(
+            "runs",
+            format!("must be between 1 and 100000, got {runs}"),
+        ));
+    }
+    Ok(())
+}
+
+/// Each run's evaluation budget: `budget`, or the scenario's particles x (iterations + 1);
+/// refused when it does not cover one iteration of every algorithm.
+pub fn budget_for(
+    planner: &Planner,
+    algorithms: &[Algorithm],
+    budget: Option<u64>,
+) -> Result<u64, BadArgument> {
+    let settings = planner.scenario().planner;
+    let budget = budget.unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
+    let optimizer_settings = settings.optimizer_settings();
+    let smallest = algorithms
+        .iter()
+        .map(|&a| crate::optim::evaluation_plan(a, &optimizer_settings))
+        .map(|(init, per)| init + per)
+        .max()
+        .unwrap_or(0);
+    if budget < smallest {
+        return Err(bad(
+            "budget",
+            format!(
+                "{budget} evaluations do not cover one iteration of every algorithm (at least {smallest} at {} particles)",
+                settings.particles
+            ),
+        ));
+    }
+    Ok(budget)
+}
+
 /// One run's outcome.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunRecord {
