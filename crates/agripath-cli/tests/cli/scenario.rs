@@ -70,7 +70,9 @@ fn every_scenario_file_in_the_repository_checks_where_it_lies() {
         .expect("git runs");
     let files: Vec<String> = String::from_utf8_lossy(&listed.stdout)
         .lines()
-        .filter(|f| !f.ends_with("Cargo.toml") && !f.starts_with("fuzz/"))
+        .filter(|f| {
+            !f.ends_with("Cargo.toml") && !f.ends_with("pyproject.toml") && !f.starts_with("fuzz/")
+        })
         .map(str::to_string)
         .collect();
     assert!(files.len() >= 4, "{files:?}");
