@@ -380,6 +380,11 @@ impl PyProblem {
             )));
         }
         let rows: Vec<Vec<f64>> = view.outer_iter().map(|r| r.to_vec()).collect();
+        if let Some(i) = rows.iter().position(|r| r.iter().any(|v| !v.is_finite())) {
+            return Err(PyValueError::new_err(format!(
+                "x: row {i} has a number that is not finite"
+            )));
+        }
         let problem = self.problem();
         let out = guarded(|| {
             on_threads(py, threads, || {

@@ -133,6 +133,18 @@ def test_bad_scenarios_raise_with_the_key():
         agripath.plan("paper", algo="nope")
 
 
+def test_bad_vectors_are_refused():
+    problem = agripath.Problem("paper")
+    X = np.zeros((3, problem.dim))
+    X[1, 4] = np.nan
+    with pytest.raises(ValueError, match="row 1"):
+        problem.cost(X)
+    with pytest.raises(ValueError, match="columns"):
+        problem.cost(np.zeros((2, problem.dim + 1)))
+    with pytest.raises(ValueError, match="finite numbers"):
+        problem.evaluate([1.0, 2.0])
+
+
 def test_a_rust_panic_becomes_an_exception():
     with pytest.raises(RuntimeError, match="internal error"):
         agripath._core._panic_for_test()
