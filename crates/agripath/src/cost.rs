@@ -577,10 +577,28 @@ impl CostModel {
             }
         }
         if !inside_space {
-            for (j, l) in seg_len.iter().enumerate() {
-                let out = outside_distance(sp, path.point(j))
-                    .max(outside_distance(sp, path.point(j + 1)));
-                t.outside += l * out;
+            // Block by block: a block whose box lies inside the space adds exact zeros; the
+            // others get their samples' distances side by side, then the sum in order.
+            for (b, &(blo, bhi)) in boxes.iter().enumerate() {
+                let inside = blo[0] >= sp.x[0]
+                    && bhi[0] <= sp.x[1]
+                    && blo[1] >= sp.y[0]
+                    && bhi[1] <= sp.y[1]
+                    && blo[2] >= sp.z[0]
+                    && bhi[2] <= sp.z[1];
+                if inside {
+                    continue;
+                }
+                let j0 = b * BLOCK;
+                let m = (j0 + BLOCK).min(segments) - j0;
+                let mut d = [0.0f64; B1];
+                for (k, d) in d.iter_mut().enumerate().take(m + 1) {
+                    let i = j0 + k;
+                    *d = outside_distance_lanes(sp, path.x[i], path.y[i], path.z[i]);
+                }
+                for k in 0..m {
+                    t.outside += seg_len[j0 + k] * lanes::max(d[k], d[k + 1]);
+                }
             }
         }
         if S::DETAILED {
@@ -971,6 +989,16 @@ fn bounding_box(path: &Samples, i0: usize, i1: usize) -> (Point, Point) {
         hi[k] = lanes::max(lanes::max(high[0], high[1]), lanes::max(high[2], high[3]));
     }
     (lo, hi)
+}
+
+/// [`outside_distance`] of `(x, y, z)` by compare-and-select: the same value for any finite
+/// point, and a vectorisable loop body.
+#[inline(always)]
+fn outside_distance_lanes(sp: &crate::scenario::Space, x: f64, y: f64, z: f64) -> f64 {
+    let ox = lanes::pos(lanes::max(sp.x[0] - x, x - sp.x[1]));
+    let oy = lanes::pos(lanes::max(sp.y[0] - y, y - sp.y[1]));
+    let oz = lanes::pos(lanes::max(sp.z[0] - z, z - sp.z[1]));
+    lanes::max(lanes::max(ox, oy), oz)
 }
 
 /// Horizontal or vertical distance of a point outside the planning box, 0 inside.

@@ -116,8 +116,20 @@ impl Sampler {
     #[inline(always)]
     pub fn sample_arrays(&mut self, knots: &[Point], spacing: f64) -> &Samples {
         self.fit(knots);
-        self.samples.clear();
-        self.samples.push(knots[0]);
+        // The arrays keep their length from call to call (stale values past `len` are never
+        // read): growing them fills zeros, so they only grow, and are cut to `len` at the end.
+        let mut len = 1;
+        for (v, c) in [
+            &mut self.samples.x,
+            &mut self.samples.y,
+            &mut self.samples.z,
+        ]
+        .into_iter()
+        .zip(knots[0])
+        {
+            grow_to(v, 1);
+            v[0] = c;
+        }
         for i in 0..knots.len() - 1 {
             let poly = self.power_basis(knots, i);
             let at = |b: f64| -> Point {
@@ -147,7 +159,7 @@ impl Sampler {
             }
             let arc = cum[ARC_CHORDS];
             let mut n = ((arc * 1.04 / spacing).ceil() as usize).max(1);
-            let start = self.samples.len();
+            let start = len;
             loop {
                 // Samples 1..n-1 of the piece, chord by chord: sample j lies on the first
                 // chord whose end is not short of its target length (the last chord takes
@@ -156,7 +168,7 @@ impl Sampler {
                 let step = arc / n as f64;
                 let s = &mut self.samples;
                 for v in [&mut s.x, &mut s.y, &mut s.z] {
-                    v.resize(start + n, 0.0);
+                    grow_to(v, start + n);
                 }
                 let (xs, ys, zs) = (
                     &mut s.x[start..start + n - 1],
@@ -227,14 +239,15 @@ impl Sampler {
                     crate::lanes::max(lanes[2], lanes[3]),
                 );
                 if longest <= spacing * spacing || n > 1_000_000 {
+                    len = start + n;
                     break;
                 }
-                self.samples.truncate(start);
                 // Grow by the overshoot of the longest gap, and at least by one.
                 let grow = (n as f64 * (longest.sqrt() / spacing) * 1.01).ceil() as usize;
                 n = grow.max(n + 1);
             }
         }
+        self.samples.truncate(len);
         &self.samples
     }
 
@@ -295,6 +308,14 @@ impl Sampler {
             *o = [p0, p1 - p0 - 2.0 * m0 - m1, 3.0 * m0, -m0 + m1];
         }
         out
+    }
+}
+
+/// Lengthens `v` to at least `n` elements (zeros), never shortens it.
+#[inline(always)]
+fn grow_to(v: &mut Vec<f64>, n: usize) {
+    if v.len() < n {
+        v.resize(n, 0.0);
     }
 }
 
