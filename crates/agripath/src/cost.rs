@@ -537,23 +537,55 @@ impl CostModel {
                         continue;
                     }
                 }
-                for (j, &l) in seg_len.iter().enumerate().take(j1).skip(j0) {
-                    let (a, bp) = (path.point(j), path.point(j + 1));
-                    let mut check = |ci: usize| {
-                        let d = cylinders[ci].segment_penetration(a, bp);
+                if cyl.overflow {
+                    // Many cylinders near the path: only those in each segment's cells.
+                    for (j, &l) in seg_len.iter().enumerate().take(j1).skip(j0) {
+                        let (a, bp) = (path.point(j), path.point(j + 1));
+                        self.world.cylinder_index.near(a, bp, |ci| {
+                            let d = cylinders[ci].segment_penetration(a, bp);
+                            if d > 0.0 {
+                                t.collision += l * d;
+                                sink.record(
+                                    ViolationKind::CylinderCollision,
+                                    j,
+                                    along,
+                                    a,
+                                    d,
+                                    Some(ci),
+                                );
+                            }
+                        });
+                        along += l;
+                    }
+                    continue;
+                }
+                // The block's depths for each cylinder near it, side by side; then summed in
+                // segment order, cylinder by cylinder, as one segment after another would.
+                let near = near.slice().unwrap_or_default();
+                let (x, y, z) = (
+                    block_view(&path.x, j0),
+                    block_view(&path.y, j0),
+                    block_view(&path.z, j0),
+                );
+                let mut depth = [[0.0f64; BLOCK]; 16];
+                for (d, &ci) in depth.iter_mut().zip(near) {
+                    *d = cylinder_block(&cylinders[ci as usize], &x, &y, &z);
+                }
+                for k in 0..j1 - j0 {
+                    let (j, l) = (j0 + k, seg_len[j0 + k]);
+                    for (d, &ci) in depth.iter().zip(near) {
+                        let d = d[k];
                         if d > 0.0 {
                             t.collision += l * d;
-                            sink.record(ViolationKind::CylinderCollision, j, along, a, d, Some(ci));
+                            sink.record(
+                                ViolationKind::CylinderCollision,
+                                j,
+                                along,
+                                path.point(j),
+                                d,
+                                Some(ci as usize),
+                            );
                         }
-                    };
-                    match cyl.slice() {
-                        Some(_) => near
-                            .slice()
-                            .unwrap_or_default()
-                            .iter()
-                            .for_each(|&ci| check(ci as usize)),
-                        // Many cylinders near the path: only those in the segment's cells.
-                        None => self.world.cylinder_index.near(a, bp, check),
                     }
                     along += l;
                 }
@@ -989,6 +1021,71 @@ fn bounding_box(path: &Samples, i0: usize, i1: usize) -> (Point, Point) {
         hi[k] = lanes::max(lanes::max(high[0], high[1]), lanes::max(high[2], high[3]));
     }
     (lo, hi)
+}
+
+/// Samples `j0..j0 + B1` of one coordinate, padded past the path's end with its last value
+/// (segments of length zero).
+#[inline(always)]
+fn block_view(v: &[f64], j0: usize) -> [f64; B1] {
+    let tail = &v[j0..v.len().min(j0 + B1)];
+    let mut a = [tail[tail.len() - 1]; B1];
+    a[..tail.len()].copy_from_slice(tail);
+    a
+}
+
+/// [`Cylinder::segment_penetration`](crate::world::Cylinder::segment_penetration) of the
+/// block's segments `k`-`k + 1`, without branches: the same operations, so the same values,
+/// with every early exit turned into a select.
+#[inline(always)]
+fn cylinder_block(
+    c: &crate::world::Cylinder,
+    x: &[f64; B1],
+    y: &[f64; B1],
+    z: &[f64; B1],
+) -> [f64; BLOCK] {
+    let r = c.radius_m;
+    let (cx, cy) = (c.center[0], c.center[1]);
+    let (has_top, top) = match c.top_m {
+        Some(t) => (true, t),
+        None => (false, 0.0),
+    };
+    let mut out = [0.0f64; BLOCK];
+    for k in 0..BLOCK {
+        let (ax, ay, az) = (x[k], y[k], z[k]);
+        let (bx, by, bz) = (x[k + 1], y[k + 1], z[k + 1]);
+        let off = lanes::min(ax, bx) > cx + r
+            || lanes::max(ax, bx) < cx - r
+            || lanes::min(ay, by) > cy + r
+            || lanes::max(ay, by) < cy - r;
+        // The part of the segment at or below the top.
+        let dz = bz - az;
+        let flat = dz.abs() < 1e-12;
+        let t_top = (top - az) / dz;
+        let sloped = has_top && !flat;
+        // Rising, or else (falling, or NaN) as the branch in `segment_penetration` splits.
+        let rising = dz > 0.0;
+        let t1 = if sloped && rising {
+            lanes::min(1.0, t_top)
+        } else {
+            1.0
+        };
+        let t0 = if sloped && !rising {
+            lanes::max(0.0, t_top)
+        } else {
+            0.0
+        };
+        let above = (has_top && flat && az > top) || (sloped && t0 > t1);
+        let (ex, ey) = (bx - ax, by - ay);
+        let (fx, fy) = (cx - ax, cy - ay);
+        let len2 = ex * ex + ey * ey;
+        // `clamp(t0, t1)` as two selects (no assertion, the same value).
+        let along = lanes::min(lanes::max((fx * ex + fy * ey) / len2, t0), t1);
+        let t = if len2 > 0.0 { along } else { t0 };
+        let (px, py) = (ax + t * ex - cx, ay + t * ey - cy);
+        let d = lanes::pos(r - (px * px + py * py).sqrt());
+        out[k] = if off || above { 0.0 } else { d };
+    }
+    out
 }
 
 /// [`outside_distance`] of `(x, y, z)` by compare-and-select: the same value for any finite

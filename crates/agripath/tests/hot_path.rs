@@ -199,3 +199,43 @@ fn the_benchmark_detour_and_the_straight_line() {
         assert_eq!(bits(&fast_b, &fast_r), bits(&ref_b, &ref_r));
     }
 }
+
+/// Paths straight through each keep-out cylinder, level, climbing across its top and
+/// descending into it: the branch-free cylinder test against the plain one.
+#[test]
+fn paths_through_every_cylinder() {
+    let problem = planners()[0].problem().expect("flight model");
+    let cylinders = problem.cost.world.cylinders.clone();
+    assert!(cylinders.iter().any(|c| c.top_m.is_some()));
+    let mut crossed = 0;
+    for c in &cylinders {
+        let top = c.top_m.unwrap_or(1000.0);
+        for (z0, z1, z2) in [
+            (top - 300.0, top - 300.0, top - 300.0),
+            (top - 400.0, top, top + 400.0),
+            (top + 400.0, top, top - 400.0),
+            (top + 10.0, top + 10.0, top + 10.0),
+        ] {
+            let x = [
+                c.center[0] - 1500.0,
+                c.center[1] + 100.0,
+                z0,
+                c.center[0],
+                c.center[1],
+                z1,
+                c.center[0] + 1500.0,
+                c.center[1] - 100.0,
+                z2,
+            ];
+            let path = problem.path(&x);
+            let (fast_b, fast_r, _) = problem.cost.evaluate(&path, &mut ());
+            let (ref_b, ref_r) = reference(&problem.cost, &path);
+            assert_eq!(bits(&fast_b, &fast_r), bits(&ref_b, &ref_r), "{c:?} {x:?}");
+            crossed += usize::from(fast_r.collision > 0.0);
+        }
+    }
+    assert!(
+        crossed >= cylinders.len(),
+        "the paths must hit the cylinders: {crossed}"
+    );
+}
