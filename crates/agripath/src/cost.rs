@@ -375,12 +375,7 @@ impl CostModel {
                 },
             )
         };
-        let inside_space = lo[0] >= sp.x[0]
-            && hi[0] <= sp.x[1]
-            && lo[1] >= sp.y[0]
-            && hi[1] <= sp.y[1]
-            && lo[2] >= sp.z[0]
-            && hi[2] <= sp.z[1];
+        let inside_space = box_inside(sp, lo, hi);
         let cylinders = &self.world.cylinders;
         let cyl_reaches = |c: &crate::world::Cylinder, lo: Point, hi: Point| {
             let r = c.radius_m;
@@ -612,13 +607,7 @@ impl CostModel {
             // Block by block: a block whose box lies inside the space adds exact zeros; the
             // others get their samples' distances side by side, then the sum in order.
             for (b, &(blo, bhi)) in boxes.iter().enumerate() {
-                let inside = blo[0] >= sp.x[0]
-                    && bhi[0] <= sp.x[1]
-                    && blo[1] >= sp.y[0]
-                    && bhi[1] <= sp.y[1]
-                    && blo[2] >= sp.z[0]
-                    && bhi[2] <= sp.z[1];
-                if inside {
+                if box_inside(sp, blo, bhi) {
                     continue;
                 }
                 let j0 = b * BLOCK;
@@ -626,7 +615,7 @@ impl CostModel {
                 let mut d = [0.0f64; B1];
                 for (k, d) in d.iter_mut().enumerate().take(m + 1) {
                     let i = j0 + k;
-                    *d = outside_distance_lanes(sp, path.x[i], path.y[i], path.z[i]);
+                    *d = outside_distance(sp, path.x[i], path.y[i], path.z[i]);
                 }
                 for k in 0..m {
                     t.outside += seg_len[j0 + k] * lanes::max(d[k], d[k + 1]);
@@ -807,7 +796,10 @@ impl CostModel {
                     None,
                 );
             }
-            let out = outside_distance(&self.space, a).max(outside_distance(&self.space, b));
+            let out = lanes::max(
+                outside_distance(&self.space, a[0], a[1], a[2]),
+                outside_distance(&self.space, b[0], b[1], b[2]),
+            );
             if out > 0.0 {
                 sink.record(ViolationKind::OutsideSpace, j, along, a, out, None);
             }
@@ -1033,9 +1025,8 @@ fn block_view(v: &[f64], j0: usize) -> [f64; B1] {
     a
 }
 
-/// [`Cylinder::segment_penetration`](crate::world::Cylinder::segment_penetration) of the
-/// block's segments `k`-`k + 1`, without branches: the same operations, so the same values,
-/// with every early exit turned into a select.
+/// [`Cylinder::segment_penetration`](crate::world::Cylinder::segment_penetration) of each of
+/// the block's segments `k`-`k + 1` (branch-free, so the loop vectorises).
 #[inline(always)]
 fn cylinder_block(
     c: &crate::world::Cylinder,
@@ -1043,66 +1034,30 @@ fn cylinder_block(
     y: &[f64; B1],
     z: &[f64; B1],
 ) -> [f64; BLOCK] {
-    let r = c.radius_m;
-    let (cx, cy) = (c.center[0], c.center[1]);
-    let (has_top, top) = match c.top_m {
-        Some(t) => (true, t),
-        None => (false, 0.0),
-    };
     let mut out = [0.0f64; BLOCK];
-    for k in 0..BLOCK {
-        let (ax, ay, az) = (x[k], y[k], z[k]);
-        let (bx, by, bz) = (x[k + 1], y[k + 1], z[k + 1]);
-        let off = lanes::min(ax, bx) > cx + r
-            || lanes::max(ax, bx) < cx - r
-            || lanes::min(ay, by) > cy + r
-            || lanes::max(ay, by) < cy - r;
-        // The part of the segment at or below the top.
-        let dz = bz - az;
-        let flat = dz.abs() < 1e-12;
-        let t_top = (top - az) / dz;
-        let sloped = has_top && !flat;
-        // Rising, or else (falling, or NaN) as the branch in `segment_penetration` splits.
-        let rising = dz > 0.0;
-        let t1 = if sloped && rising {
-            lanes::min(1.0, t_top)
-        } else {
-            1.0
-        };
-        let t0 = if sloped && !rising {
-            lanes::max(0.0, t_top)
-        } else {
-            0.0
-        };
-        let above = (has_top && flat && az > top) || (sloped && t0 > t1);
-        let (ex, ey) = (bx - ax, by - ay);
-        let (fx, fy) = (cx - ax, cy - ay);
-        let len2 = ex * ex + ey * ey;
-        // `clamp(t0, t1)` as two selects (no assertion, the same value).
-        let along = lanes::min(lanes::max((fx * ex + fy * ey) / len2, t0), t1);
-        let t = if len2 > 0.0 { along } else { t0 };
-        let (px, py) = (ax + t * ex - cx, ay + t * ey - cy);
-        let d = lanes::pos(r - (px * px + py * py).sqrt());
-        out[k] = if off || above { 0.0 } else { d };
+    for (k, o) in out.iter_mut().enumerate() {
+        *o = c.segment_penetration([x[k], y[k], z[k]], [x[k + 1], y[k + 1], z[k + 1]]);
     }
     out
 }
 
-/// [`outside_distance`] of `(x, y, z)` by compare-and-select: the same value for any finite
-/// point, and a vectorisable loop body.
+/// Whether the box `lo`-`hi` lies inside the planning space.
 #[inline(always)]
-fn outside_distance_lanes(sp: &crate::scenario::Space, x: f64, y: f64, z: f64) -> f64 {
+fn box_inside(sp: &crate::scenario::Space, lo: Point, hi: Point) -> bool {
+    lo[0] >= sp.x[0]
+        && hi[0] <= sp.x[1]
+        && lo[1] >= sp.y[0]
+        && hi[1] <= sp.y[1]
+        && lo[2] >= sp.z[0]
+        && hi[2] <= sp.z[1]
+}
+
+/// Horizontal or vertical distance of `(x, y, z)` outside the planning box, 0 inside; by
+/// compare-and-select, so that loops over samples vectorise.
+#[inline(always)]
+fn outside_distance(sp: &crate::scenario::Space, x: f64, y: f64, z: f64) -> f64 {
     let ox = lanes::pos(lanes::max(sp.x[0] - x, x - sp.x[1]));
     let oy = lanes::pos(lanes::max(sp.y[0] - y, y - sp.y[1]));
     let oz = lanes::pos(lanes::max(sp.z[0] - z, z - sp.z[1]));
     lanes::max(lanes::max(ox, oy), oz)
-}
-
-/// Horizontal or vertical distance of a point outside the planning box, 0 inside.
-#[inline(always)]
-fn outside_distance(sp: &crate::scenario::Space, p: Point) -> f64 {
-    let ox = (sp.x[0] - p[0]).max(p[0] - sp.x[1]).max(0.0);
-    let oy = (sp.y[0] - p[1]).max(p[1] - sp.y[1]).max(0.0);
-    let oz = (sp.z[0] - p[2]).max(p[2] - sp.z[1]).max(0.0);
-    ox.max(oy).max(oz)
 }

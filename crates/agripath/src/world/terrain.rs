@@ -295,20 +295,9 @@ impl HeightField {
                     }
                 })
             };
-            // One node: the mountains of its bucket that reach it, in file order.
-            let node = |ix: usize, iy: usize| {
-                let mut m = 0.0;
-                for &k in &buckets[(iy / BUCKET) * nbx + ix / BUCKET] {
-                    let (mt, (ix0, ix1), (iy0, iy1)) = ranges[k as usize];
-                    if (ix0..=ix1).contains(&ix) && (iy0..=iy1).contains(&iy) {
-                        let (fx, fy) = &factors[k as usize];
-                        m += mt.height_m * (fx[ix - ix0] * fy[iy - iy0]);
-                    }
-                }
-                base + m + ground(ix, iy)
-            };
-            // A run of nodes of one row in one bucket: the same sums, mountain by mountain
-            // over the run (each node still adds its mountains in file order), vectorised.
+            // A run of nodes of one row in one bucket: each node adds the mountains of its
+            // bucket that reach it, in file order, mountain by mountain over the run
+            // (vectorised).
             let run = |iy: usize, ix_start: usize, out: &mut [f64]| {
                 out.fill(0.0);
                 let ix_end = ix_start + out.len() - 1;
@@ -331,7 +320,7 @@ impl HeightField {
                     *o = base + *o + ground(ix_start + i, iy);
                 }
             };
-            let (tiles_x, tiled, top) = tile_with(nx, ny, node, run);
+            let (tiles_x, tiled, top) = tile_with(nx, ny, run);
             max_abs = max_abs.max(top);
             let blocks = terrain
                 .dem()
@@ -571,13 +560,13 @@ impl Blocks {
     }
 }
 
-/// Fills overlapping tiles of `TILE_NODES` x `TILE_NODES` nodes of an `nx` x `ny` grid with
-/// `node(ix, iy)` (nodes past the edge repeat the edge), tiles in parallel; returns tiles per
-/// row, the data and the largest magnitude of a node.
+/// Fills overlapping tiles of `TILE_NODES` x `TILE_NODES` nodes of an `nx` x `ny` grid,
+/// tiles in parallel: `run(iy, ix, out)` gives the heights of nodes `ix..ix + out.len()` of
+/// row `iy`, all in one bucket (nodes past the edge repeat the edge); returns tiles per row,
+/// the data and the largest magnitude of a node.
 fn tile_with(
     nx: usize,
     ny: usize,
-    node: impl Fn(usize, usize) -> f64 + Sync,
     run: impl Fn(usize, usize, &mut [f64]) + Sync,
 ) -> (usize, Vec<f32>, f64) {
     use rayon::prelude::*;
@@ -603,7 +592,10 @@ fn tile_with(
                     let h = if i < len {
                         buf[i]
                     } else {
-                        node((x0 + i).min(nx - 1), gy)
+                        // The far edge (the next bucket's first column) or past the grid.
+                        let mut one = [0.0];
+                        run(gy, (x0 + i).min(nx - 1), &mut one);
+                        one[0]
                     };
                     top = top.max(h.abs());
                     tile[j * TILE_NODES + i] = h as f32;

@@ -40,22 +40,13 @@ impl Radar {
     /// or above altitude 0; 0 outside.
     #[inline(always)]
     pub fn exposure(&self, p: [f64; 3]) -> f64 {
-        let dx = p[0] - self.center[0];
-        let dy = p[1] - self.center[1];
-        // Above the peak or outside the bounding square: nothing to compute.
-        if p[2] >= self.peak() || dx.abs() >= self.range_m || dy.abs() >= self.range_m {
-            return 0.0;
-        }
-        match self.dome_altitude_sq(dx * dx + dy * dy) {
-            Some(z) if p[2] < z => (z - p[2]) / self.peak(),
-            _ => 0.0,
-        }
+        self.exposure_branchless(p[0], p[1], p[2])
     }
 }
 
 impl Radar {
-    /// [`Radar::exposure`] of `(x, y, z)` without branches, for vectorised loops: the same
-    /// operations, so the same value.
+    /// [`Radar::exposure`] of `(x, y, z)`, without branches (a select at the end) so that
+    /// it vectorises in the cost model's loops.
     #[inline(always)]
     pub fn exposure_branchless(&self, x: f64, y: f64, z: f64) -> f64 {
         let dx = x - self.center[0];
@@ -112,49 +103,54 @@ impl Cylinder {
 
     /// Depth to which the straight segment `a`-`b` enters the cylinder: radius minus the
     /// horizontal distance from the axis to the part of the segment below the top; 0 when
-    /// it stays outside. Exact, not sampled.
+    /// it stays outside. Exact, not sampled. Written without branches (every early exit is
+    /// a select at the end), so that the cost model's loop over a block of segments
+    /// vectorises it.
     #[inline(always)]
     pub fn segment_penetration(&self, a: [f64; 3], b: [f64; 3]) -> f64 {
+        use crate::lanes;
         let r = self.radius_m;
-        // Cheap reject on the bounding box.
         let (cx, cy) = (self.center[0], self.center[1]);
-        if a[0].min(b[0]) > cx + r
-            || a[0].max(b[0]) < cx - r
-            || a[1].min(b[1]) > cy + r
-            || a[1].max(b[1]) < cy - r
-        {
-            return 0.0;
-        }
-        // Restrict the segment to its part at or below the top.
-        let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        if let Some(top) = self.top_m {
-            let dz = b[2] - a[2];
-            if dz.abs() < 1e-12 {
-                if a[2] > top {
-                    return 0.0;
-                }
-            } else {
-                let t_top = (top - a[2]) / dz;
-                if dz > 0.0 {
-                    t1 = t1.min(t_top);
-                } else {
-                    t0 = t0.max(t_top);
-                }
-                if t0 > t1 {
-                    return 0.0;
-                }
-            }
-        }
+        let (has_top, top) = match self.top_m {
+            Some(t) => (true, t),
+            None => (false, 0.0),
+        };
+        // Outside the bounding box.
+        let off = lanes::min(a[0], b[0]) > cx + r
+            || lanes::max(a[0], b[0]) < cx - r
+            || lanes::min(a[1], b[1]) > cy + r
+            || lanes::max(a[1], b[1]) < cy - r;
+        // The part of the segment at or below the top: parameters t0..t1.
+        let dz = b[2] - a[2];
+        let flat = dz.abs() < 1e-12;
+        let t_top = (top - a[2]) / dz;
+        let sloped = has_top && !flat;
+        let rising = dz > 0.0;
+        let t1 = if sloped && rising {
+            lanes::min(1.0, t_top)
+        } else {
+            1.0
+        };
+        let t0 = if sloped && !rising {
+            lanes::max(0.0, t_top)
+        } else {
+            0.0
+        };
+        let above = (has_top && flat && a[2] > top) || (sloped && t0 > t1);
+        // The point of that part nearest the axis.
         let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
         let (fx, fy) = (cx - a[0], cy - a[1]);
         let len2 = ex * ex + ey * ey;
-        let t = if len2 > 0.0 {
-            ((fx * ex + fy * ey) / len2).clamp(t0, t1)
-        } else {
-            t0
-        };
+        // `clamp(t0, t1)` as two selects (no assertion; t0 > t1 is selected away below).
+        let along = lanes::min(lanes::max((fx * ex + fy * ey) / len2, t0), t1);
+        let t = if len2 > 0.0 { along } else { t0 };
         let (px, py) = (a[0] + t * ex - cx, a[1] + t * ey - cy);
-        (r - (px * px + py * py).sqrt()).max(0.0)
+        let d = lanes::pos(r - (px * px + py * py).sqrt());
+        if off || above {
+            0.0
+        } else {
+            d
+        }
     }
 }
 
