@@ -35,43 +35,9 @@ def agripath_json(binary, *args):
     return json.loads(out.stdout)
 
 
-def check_port(binary, scenario_name, model, count):
-    """Asserts that the port's breakdown equals agripath's on fixed vectors; returns them."""
-    rng = np.random.default_rng(20261212)
-    n = model.planner["control_points"]
-    s, g = model.start, model.goal
-    straight = [float(v) for i in range(1, n + 1) for v in s + (g - s) * i / (n + 1)]
-    vectors = [straight]
-    if n == 3:
-        vectors.append(DETOUR)
-    while len(vectors) < count:
-        vectors.append([float(v) for v in rng.uniform(model.lo, model.hi)])
-    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-        json.dump(vectors, f)
-        path = f.name
-    try:
-        theirs = agripath_json(binary, "evaluate", scenario_name, "--vectors", path)
-    finally:
-        os.unlink(path)
-    worst = 0.0
-    for i, (x, ref) in enumerate(zip(vectors, theirs)):
-        ours = model.breakdown(x)
-        for k in TERMS:
-            a, b = ours[k], ref["cost"][k]
-            diff = abs(a - b) / max(1.0, abs(b))
-            worst = max(worst, diff)
-            assert diff < 1e-9, f"vector {i}, term {k}: port {a!r} vs agripath {b!r}"
-    feasible = sum(1 for r in theirs if r["feasible"])
-    print(
-        f"port agrees with `agripath evaluate` on {len(vectors)} vectors ({feasible} feasible): "
-        f"largest relative difference {worst:.2e} over {len(TERMS)} terms",
-        file=sys.stderr,
-    )
-    return worst
-
-
-def check_swarm(binary, scenario_name, model, peer, name, count):
-    """Asserts that a whole-swarm peer's terms equal agripath's on the port's fixed vectors."""
+def fixed_vectors(model, count):
+    """The agreement checks' decision vectors: the straight line, the known detour (3 control
+    points) and seeded random ones."""
     rng = np.random.default_rng(20261212)
     n = model.planner["control_points"]
     s, g = model.start, model.goal
@@ -80,26 +46,49 @@ def check_swarm(binary, scenario_name, model, peer, name, count):
         vectors.append(DETOUR)
     while len(vectors) < count:
         vectors.append([float(v) for v in rng.uniform(model.lo, model.hi)])
+    return vectors
+
+
+def agripath_evaluate(binary, scenario_name, vectors):
+    """`agripath evaluate` of the vectors: one result per vector."""
     with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
         json.dump(vectors, f)
         path = f.name
     try:
-        theirs = agripath_json(binary, "evaluate", scenario_name, "--vectors", path)
+        return agripath_json(binary, "evaluate", scenario_name, "--vectors", path)
     finally:
         os.unlink(path)
-    ours = peer.terms(np.array(vectors))
+
+
+def check_terms(name, theirs, term):
+    """Asserts that `term(i, k)` equals agripath's term `k` of vector `i`; returns the largest
+    relative difference."""
     worst = 0.0
     for i, ref in enumerate(theirs):
         for k in TERMS:
-            a, b = float(ours[k][i]), ref["cost"][k]
+            a, b = float(term(i, k)), ref["cost"][k]
             diff = abs(a - b) / max(1.0, abs(b))
             worst = max(worst, diff)
             assert diff < 1e-9, f"{name}, vector {i}, term {k}: {a!r} vs agripath {b!r}"
+    feasible = sum(1 for r in theirs if r["feasible"])
     print(
-        f"{name} agrees with `agripath evaluate` on {len(vectors)} vectors: "
-        f"largest relative difference {worst:.2e}",
+        f"{name} agrees with `agripath evaluate` on {len(theirs)} vectors ({feasible} feasible): "
+        f"largest relative difference {worst:.2e} over {len(TERMS)} terms",
         file=sys.stderr,
     )
+    return worst
+
+
+def check_port(model, vectors, theirs):
+    """The per-path NumPy port against agripath."""
+    ours = [model.breakdown(x) for x in vectors]
+    return check_terms("port", theirs, lambda i, k: ours[i][k])
+
+
+def check_swarm(peer, name, vectors, theirs):
+    """A whole-swarm peer against agripath, all vectors in one call."""
+    ours = peer.terms(np.array(vectors))
+    return check_terms(name, theirs, lambda i, k: ours[k][i])
 
 
 def run_swarm_peer(peer, model, seed, particles, iterations, p):
@@ -178,11 +167,13 @@ def main():
 
     scenario = agripath_json(args.agripath, "scenario", "show", args.scenario, "--format", "json")
     model = agripath_numpy.CostModel(scenario)
-    check_port(args.agripath, args.scenario, model, args.vectors)
+    vectors = fixed_vectors(model, args.vectors)
+    theirs = agripath_evaluate(args.agripath, args.scenario, vectors)
+    check_port(model, vectors, theirs)
     swarm_np = agripath_swarm.SwarmNumpy(model)
-    check_swarm(args.agripath, args.scenario, model, swarm_np, "NumPy swarm", args.vectors)
+    check_swarm(swarm_np, "NumPy swarm", vectors, theirs)
     swarm_nb = agripath_swarm.SwarmNumba(model)
-    check_swarm(args.agripath, args.scenario, model, swarm_nb, "Numba swarm", args.vectors)
+    check_swarm(swarm_nb, "Numba swarm", vectors, theirs)
     if args.check_only:
         return
 

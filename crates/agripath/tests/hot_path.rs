@@ -2,7 +2,9 @@
 //!
 //! The reference below is the cost pass written the simplest way, one segment after
 //! another, every radar and every cylinder tested at every sample and segment, no bounding
-//! boxes, no blocks, no lanes: what the cost model computed before it was vectorised. The
+//! boxes, no blocks, no lanes: what the cost model computed before it was vectorised (a
+//! single radar's exposure and a single segment's cylinder depth are the library's own
+//! functions, checked by hand in `world::threat`). The
 //! fast pass (culling by block, branch-free lanes, sums in segment order) must give the same
 //! bits on any path: random decision vectors over the whole box, on analytic terrain and on a
 //! DEM, with and without a height limit.
