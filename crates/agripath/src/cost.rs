@@ -88,6 +88,10 @@ pub enum ViolationKind {
     Pitch,
     /// Longer than the longest path.
     Length,
+    /// A mission's flight needs more energy than the battery holds above its reserve.
+    Energy,
+    /// A mission's flight sprays or drops more than the cargo it takes off with.
+    Tank,
 }
 
 impl ViolationKind {
@@ -95,6 +99,8 @@ impl ViolationKind {
     pub fn unit(self) -> &'static str {
         match self {
             ViolationKind::Pitch => "deg",
+            ViolationKind::Energy => "Wh",
+            ViolationKind::Tank => "kg",
             _ => "m",
         }
     }
@@ -216,6 +222,8 @@ impl ViolationLog {
                 ViolationKind::OutsideSpace => "outside the planning space by".to_string(),
                 ViolationKind::Pitch => "steeper than the pitch limit by".to_string(),
                 ViolationKind::Length => "longer than the longest path by".to_string(),
+                ViolationKind::Energy => "short of the battery's reserve by".to_string(),
+                ViolationKind::Tank => "short of cargo by".to_string(),
             };
             v.message = format!(
                 "{what} {:.2} {} at ({:.0}, {:.0}, {:.0}), {:.0}-{:.0} m along the path",

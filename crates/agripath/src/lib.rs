@@ -25,6 +25,7 @@
 //!     uav: UavSpec {
 //!         mass_kg: 20.0, cargo_kg: 5.0, max_cargo_kg: 10.0, max_path_m: 10_000.0,
 //!         min_agl_m: 30.0, max_alt_m: 1000.0, max_agl_m: None, max_pitch_deg: 35.0,
+//!         energy: None,
 //!     },
 //!     terrain: Default::default(),
 //!     threats: Default::default(),
@@ -35,6 +36,7 @@
 //!     obstacles: None,
 //!     inspection_points: Vec::new(),
 //!     mission: Default::default(),
+//!     wind: None,
 //! };
 //! // A 600 m hill right on the straight line.
 //! scenario.terrain.mountains.push(Mountain {
@@ -60,6 +62,7 @@
 pub mod auto;
 pub mod compare;
 pub mod cost;
+pub mod energy;
 pub mod error;
 pub mod geo;
 pub mod grid;

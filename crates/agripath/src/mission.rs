@@ -54,6 +54,75 @@ pub struct Flight {
     pub range_used_m: f64,
     /// Whether it stays within the range.
     pub within_range: bool,
+    /// Energy, battery and cargo, with `[uav.energy]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<FlightEnergy>,
+    /// Where a flight after the first picks the mission up: its first inspection point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resumes_at: Option<String>,
+}
+
+/// A flight's energy, battery and cargo (with `[uav.energy]`).
+#[derive(Debug, Clone, Serialize)]
+pub struct FlightEnergy {
+    /// Energy flown and hovered, Wh.
+    pub energy_wh: f64,
+    /// Of it, hovering at the points, Wh.
+    pub hover_wh: f64,
+    /// Battery left at landing, % of the usable capacity.
+    pub landing_battery_pct: f64,
+    /// Battery that must be left at landing, % of the usable capacity.
+    pub reserve_pct: f64,
+    /// Whether the landing battery keeps the reserve.
+    pub within_battery: bool,
+    /// Cargo sprayed or dropped, kg.
+    pub payload_used_kg: f64,
+    /// Cargo taken off with, kg (`uav.cargo_kg`: the tank is filled for every flight).
+    pub payload_kg: f64,
+    /// Whether the cargo suffices.
+    pub within_tank: bool,
+    /// Mass at take-off and at landing, kg.
+    pub mass_kg: [f64; 2],
+    /// Highest airspeed flown, m/s.
+    pub max_airspeed_mps: f64,
+    /// Flight time, seconds.
+    pub time_s: f64,
+}
+
+/// A leg's energy (with `[uav.energy]`).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LegEnergy {
+    /// Energy of flying the leg, Wh.
+    pub energy_wh: f64,
+    /// Energy of hovering at its end (the point's loiter), Wh.
+    pub hover_wh: f64,
+    /// Mass at the leg's start, kg.
+    pub mass_kg: f64,
+    /// Cargo sprayed on the leg and dropped at its end, kg.
+    pub payload_used_kg: f64,
+    /// Battery left after the leg and its hover, % of the usable capacity.
+    pub battery_left_pct: f64,
+    /// Highest airspeed flown, m/s.
+    pub max_airspeed_mps: f64,
+    /// Time flying and hovering, seconds.
+    pub time_s: f64,
+}
+
+/// The energy side of a mission report (with `[uav.energy]`).
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionEnergy {
+    /// Usable battery energy, Wh.
+    pub usable_wh: f64,
+    /// Energy that must be left at landing, Wh.
+    pub reserve_wh: f64,
+    /// Estimated energy of the chosen order as one flight (no refills), Wh.
+    pub estimated_tour_wh: f64,
+    /// Estimated energy of the shortest order (by length) as one flight, Wh.
+    pub shortest_order_wh: f64,
+    /// The shortest order by the estimates (the order flown if energy were ignored).
+    pub shortest_order: Vec<usize>,
+    /// Energy of the whole mission as planned, Wh.
+    pub energy_wh: f64,
 }
 
 /// One leg: a plan between two places.
@@ -71,6 +140,9 @@ pub struct Leg {
     pub estimate: EstimateKind,
     /// Whether the leg's optimizer started with one member on the estimate path.
     pub warm_start: bool,
+    /// Energy, mass and battery (with `[uav.energy]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<LegEnergy>,
     /// The leg's plan, in the plan JSON contract.
     pub plan: Plan,
 }
@@ -114,6 +186,9 @@ pub struct MissionReport {
     pub order: Vec<usize>,
     /// How the order was found.
     pub ordering: Ordering,
+    /// What the order minimises: `length` (the estimated tour), or `energy` with
+    /// `[uav.energy]` (the estimated tour's energy as one flight, mass falling as it sprays).
+    pub ordered_by: &'static str,
     /// Free points up to which the order is exact.
     pub exact_max: usize,
     /// Sum of estimated leg lengths of the chosen order (one flight), metres.
@@ -124,6 +199,9 @@ pub struct MissionReport {
     pub split: bool,
     /// The flights.
     pub flights: Vec<Flight>,
+    /// Energy totals (with `[uav.energy]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<MissionEnergy>,
     /// Why the mission cannot be flown, if it cannot.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub problem: Option<String>,
@@ -215,8 +293,29 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
     // A leg starts warm when asked and its estimate has a path to start from.
     let warm =
         |a: usize, b: usize| sc.mission.warm_start && !estimated.borrow()[a][b].path.is_empty();
-    let (order, ordering) = order_points(&est, &pins, sc.mission.exact_max);
+    let (shortest, ordering) = order_points(&est, &pins, sc.mission.exact_max);
+    // With an energy model the order minimises the estimated tour's energy instead.
+    let fuel = Fuel::of(sc, &points);
+    let table = fuel
+        .as_ref()
+        .map(|f| EnergyTable::new(f, &estimated.borrow(), &places));
+    let order = match (&fuel, &table) {
+        (Some(f), Some(t)) if ordering != Ordering::Fixed => {
+            let order = if ordering == Ordering::Exact {
+                held_karp_by(&pins, n + 1, f.takeoff_kg, &|a, b, m| t.step(f, a, b, m))
+            } else {
+                shortest.clone()
+            };
+            if n <= POLISH_MAX {
+                polish(order, &pins, &|o| t.tour(f, o), 20)
+            } else {
+                order
+            }
+        }
+        _ => shortest.clone(),
+    };
     let tour_estimate = tour_length(&est, &order);
+    let cargo = sc.uav.cargo_kg;
 
     // Legs are planned once per pair of places; a flight's check reads their lengths and
     // the assembly below takes each plan out (no pair is flown twice).
@@ -246,11 +345,62 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
             .length_m
     };
 
-    // Split into flights along the order: estimates first, then the planned lengths.
+    // Split into flights along the order: estimates first, then the planned legs. Range
+    // used is the length plus, without an energy model, loiter time at cruise speed.
     let used = |leg_len: f64, pts: &[usize]| -> f64 {
-        leg_len + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
+        if fuel.is_some() {
+            leg_len
+        } else {
+            leg_len + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
+        }
     };
-    let mut flights: Vec<Vec<usize>> = greedy_split(&est, &order, &loiter, cruise, range, n);
+    // Whether a flight over `pts` fits by the estimates.
+    let fits_estimated = |pts: &[usize], last: bool| -> bool {
+        let seq = flight_places(pts, last, n);
+        let length: f64 = seq.windows(2).map(|w| est[w[0]][w[1]]).sum();
+        match &fuel {
+            None => estimated_use(&est, pts, last, &loiter, cruise, n) <= range,
+            Some(f) => {
+                let e = estimated.borrow();
+                let shape = |a: usize, b: usize| estimate_shape(&e[a][b], places[a], places[b]);
+                length <= range && f.fits(&f.fly(&seq, &shape), cargo)
+            }
+        }
+    };
+    // Why a flight over `pts` does not fit by its planned legs' `length` and paths, if not.
+    let over = |planned: &Planned, pts: &[usize], last: bool, length: f64| -> Option<String> {
+        if used(length, pts) > range {
+            return Some(format!(
+                "needs {:.0} m of range (flight there and back plus loiter), more than the {:.0} m the UAV has with {} kg of cargo",
+                used(length, pts),
+                range,
+                cargo
+            ));
+        }
+        let f = fuel.as_ref()?;
+        let seq = flight_places(pts, last, n);
+        let shape = |a: usize, b: usize| -> Shape {
+            planned
+                .get(&(a, b))
+                .map_or((Vec::new(), 1.0), |p| (p.path.clone(), 1.0))
+        };
+        let u = f.fly(&seq, &shape);
+        if u.energy_wh > f.usable_wh - f.reserve_wh {
+            return Some(format!(
+                "needs {:.0} Wh (flight there and back plus hover), more than the {:.0} Wh the battery gives above its {:.0} % reserve",
+                u.energy_wh,
+                f.usable_wh - f.reserve_wh,
+                100.0 * f.reserve_wh / f.usable_wh
+            ));
+        }
+        (u.payload_kg > cargo + 1e-9).then(|| {
+            format!(
+                "sprays or drops {:.2} kg, more than the {} kg of cargo it takes off with",
+                u.payload_kg, cargo
+            )
+        })
+    };
+    let mut flights: Vec<Vec<usize>> = greedy_split(&order, &fits_estimated);
     // A large mission plans the legs of its first split side by side (each leg's plan is
     // fixed by its seed, so the same as one by one); the observer sees only legs planned
     // after them. Up to `exact_max` points legs are planned one by one, observed.
@@ -290,7 +440,7 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                 .windows(2)
                 .map(|w| plan_leg(&mut planned, w[0], w[1], observer))
                 .sum();
-            if used(len, &flights[f]) > range {
+            if let Some(why) = over(&planned, &flights[f], f + 1 == flights.len(), len) {
                 if flights[f].len() > 1 {
                     // Move the last point to the front of the next flight if that still fits
                     // by the estimates, else to a flight of its own right after this one.
@@ -298,9 +448,8 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                     let last = flights[f].pop().unwrap_or_default();
                     let mut with = vec![last];
                     with.extend_from_slice(flights.get(f + 1).map_or(&[][..], |v| v));
-                    let fits = f + 1 < flights.len()
-                        && estimated_use(&est, &with, f + 2 == flights.len(), &loiter, cruise, n)
-                            <= range;
+                    let fits =
+                        f + 1 < flights.len() && fits_estimated(&with, f + 2 == flights.len());
                     if fits {
                         flights[f + 1] = with;
                     } else {
@@ -309,13 +458,7 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                     moved = true;
                     break;
                 }
-                problem = Some(format!(
-                    "{} alone needs {:.0} m of range (flight there and back plus loiter), more than the {:.0} m the UAV has with {} kg of cargo",
-                    names[flights[f][0] + 1],
-                    used(len, &flights[f]),
-                    range,
-                    sc.uav.cargo_kg
-                ));
+                problem = Some(format!("{} alone {why}", names[flights[f][0] + 1]));
             }
         }
         if !moved {
@@ -330,12 +473,30 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
         let seq = flight_places(pts, f + 1 == flights.len(), n);
         let mut idx = Vec::new();
         let mut length = 0.0;
+        let mut flown = FlightUse::default();
+        let mut mass = fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
         for w in seq.windows(2) {
             plan_leg(&mut planned, w[0], w[1], observer);
             let Some(p) = planned.remove(&(w[0], w[1])) else {
                 continue;
             };
             length += p.length_m;
+            let energy = fuel.as_ref().map(|f| {
+                let (st, m) = f.step(&(p.path.clone(), 1.0), w[1], mass);
+                mass = m;
+                flown.energy_wh += st.fly.energy_wh + st.hover.energy_wh;
+                flown.payload_kg += st.payload_kg;
+                flown.steps.push(st);
+                LegEnergy {
+                    energy_wh: st.fly.energy_wh,
+                    hover_wh: st.hover.energy_wh,
+                    mass_kg: st.mass_kg,
+                    payload_used_kg: st.payload_kg,
+                    battery_left_pct: f.pct(f.usable_wh - flown.energy_wh),
+                    max_airspeed_mps: st.fly.max_airspeed_mps.max(st.hover.max_airspeed_mps),
+                    time_s: st.fly.time_s + st.hover.time_s,
+                }
+            });
             idx.push(legs.len());
             legs.push(Leg {
                 from: names[w[0]].clone(),
@@ -344,11 +505,34 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                 estimate_m: est[w[0]][w[1]],
                 estimate: estimated.borrow()[w[0]][w[1]].kind,
                 warm_start: warm(w[0], w[1]),
+                energy,
                 plan: p,
             });
         }
+        flown.landing_kg = mass;
         let loiter_s: f64 = pts.iter().map(|&p| loiter[p]).sum();
         let range_used_m = used(length, pts);
+        let energy = fuel.as_ref().map(|fl| FlightEnergy {
+            energy_wh: flown.energy_wh,
+            hover_wh: flown.steps.iter().map(|s| s.hover.energy_wh).sum(),
+            landing_battery_pct: fl.pct(fl.usable_wh - flown.energy_wh),
+            reserve_pct: fl.pct(fl.reserve_wh),
+            within_battery: flown.energy_wh <= fl.usable_wh - fl.reserve_wh,
+            payload_used_kg: flown.payload_kg,
+            payload_kg: cargo,
+            within_tank: flown.payload_kg <= cargo + 1e-9,
+            mass_kg: [fl.takeoff_kg, flown.landing_kg],
+            max_airspeed_mps: flown
+                .steps
+                .iter()
+                .map(|s| s.fly.max_airspeed_mps.max(s.hover.max_airspeed_mps))
+                .fold(0.0, f64::max),
+            time_s: flown
+                .steps
+                .iter()
+                .map(|s| s.fly.time_s + s.hover.time_s)
+                .sum(),
+        });
         report_flights.push(Flight {
             legs: idx,
             points: pts.clone(),
@@ -356,19 +540,40 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
             loiter_s,
             range_used_m,
             within_range: range_used_m <= range,
+            energy,
+            resumes_at: (f > 0)
+                .then(|| pts.first().map(|&p| names[p + 1].clone()))
+                .flatten(),
         });
     }
     let plan = join(planner, job, &legs, &report_flights, range);
+    let energy = fuel
+        .as_ref()
+        .zip(table.as_ref())
+        .map(|(f, t)| MissionEnergy {
+            usable_wh: f.usable_wh,
+            reserve_wh: f.reserve_wh,
+            estimated_tour_wh: t.tour(f, &order),
+            shortest_order_wh: t.tour(f, &shortest),
+            shortest_order: shortest.clone(),
+            energy_wh: report_flights
+                .iter()
+                .filter_map(|x| x.energy.as_ref())
+                .map(|e| e.energy_wh)
+                .sum(),
+        });
     MissionPlan {
         plan,
         mission: MissionReport {
             order,
             ordering,
+            ordered_by: if fuel.is_some() { "energy" } else { "length" },
             exact_max: sc.mission.exact_max,
             estimated_tour_m: tour_estimate,
             range_m: range,
             split: report_flights.len() > 1,
             flights: report_flights,
+            energy,
             problem,
         },
         legs,
@@ -492,7 +697,10 @@ fn lazy_estimates(
             .map(|row| row.iter().map(|e| e.length_m).collect())
             .collect();
         let (order, _) = order_points(&lengths, pins, exact_max);
-        let flights = greedy_split(&lengths, &order, loiter, cruise, range, n);
+        let fits = |pts: &[usize], last: bool| {
+            estimated_use(&lengths, pts, last, loiter, cruise, n) <= range
+        };
+        let flights = greedy_split(&order, &fits);
         let mut need: Vec<(usize, usize)> = Vec::new();
         for (f, pts) in flights.iter().enumerate() {
             let seq = flight_places(pts, f + 1 == flights.len(), n);
@@ -568,8 +776,21 @@ pub fn order_points(
 /// Exact minimum of the estimated tour (start, every point, end) over the orders that
 /// respect the pins: dynamic programming over subsets, O(2^n n^2).
 fn held_karp(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
+    held_karp_by(pins, est.len() - 1, 0.0, &|a, b, _| (est[a][b], 0.0))
+}
+
+/// [`held_karp`] over steps: `step(a, b, state)` is the cost of going from place `a` to
+/// place `b` and the state after it (the mass on board, for energy), `start` the state at
+/// the start, `end` the last place. Each subset and last point keeps its cheapest way and
+/// that way's state: exact when the state after a subset does not depend on the way (length;
+/// energy with doses only), a heuristic otherwise (leg spraying).
+fn held_karp_by(
+    pins: &[Option<usize>],
+    end: usize,
+    start: f64,
+    step: &dyn Fn(usize, usize, f64) -> (f64, f64),
+) -> Vec<usize> {
     let n = pins.len();
-    let end = n + 1;
     // The point pinned at each position, if any.
     let mut at_pos = vec![None; n + 1];
     for (p, o) in pins.iter().enumerate() {
@@ -579,6 +800,7 @@ fn held_karp(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
     }
     let full = 1usize << n;
     let mut best = vec![f64::INFINITY; full * n];
+    let mut state = vec![start; full * n];
     let mut from = vec![usize::MAX; full * n];
     let allowed = |p: usize, pos: usize| match (pins[p], at_pos[pos]) {
         (Some(o), _) => o == pos,
@@ -587,7 +809,9 @@ fn held_karp(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
     };
     for p in 0..n {
         if allowed(p, 1) {
-            best[(1 << p) * n + p] = est[0][p + 1];
+            let (c, st) = step(0, p + 1, start);
+            best[(1 << p) * n + p] = c;
+            state[(1 << p) * n + p] = st;
         }
     }
     for mask in 1..full {
@@ -597,25 +821,26 @@ fn held_karp(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
             if mask & (1 << last) == 0 || !cur.is_finite() {
                 continue;
             }
+            let here = state[mask * n + last];
             for next in 0..n {
                 if mask & (1 << next) != 0 || !allowed(next, pos + 1) {
                     continue;
                 }
                 let m2 = mask | (1 << next);
-                let c = cur + est[last + 1][next + 1];
+                let (d, st) = step(last + 1, next + 1, here);
+                let c = cur + d;
                 if c < best[m2 * n + next] {
                     best[m2 * n + next] = c;
+                    state[m2 * n + next] = st;
                     from[m2 * n + next] = last;
                 }
             }
         }
     }
     let mask = full - 1;
+    let total = |a: usize| best[mask * n + a] + step(a + 1, end, state[mask * n + a]).0;
     let mut last = (0..n)
-        .min_by(|&a, &b| {
-            (best[mask * n + a] + est[a + 1][end])
-                .total_cmp(&(best[mask * n + b] + est[b + 1][end]))
-        })
+        .min_by(|&a, &b| total(a).total_cmp(&total(b)))
         .unwrap_or(0);
     let mut order = Vec::with_capacity(n);
     let mut m = mask;
@@ -729,24 +954,16 @@ fn heuristic(est: &[Vec<f64>], pins: &[Option<usize>]) -> Vec<usize> {
     order
 }
 
-/// Splits the order into flights that return to the start, each within the range by the
-/// estimates (the last one ends at the end place).
-fn greedy_split(
-    est: &[Vec<f64>],
-    order: &[usize],
-    loiter: &[f64],
-    cruise: f64,
-    range: f64,
-    n: usize,
-) -> Vec<Vec<usize>> {
+/// Splits the order into flights that return to the start, each one that `fits` (given
+/// its points and whether it is the last flight, which ends at the end place).
+fn greedy_split(order: &[usize], fits: &dyn Fn(&[usize], bool) -> bool) -> Vec<Vec<usize>> {
     let mut flights: Vec<Vec<usize>> = Vec::new();
     let mut cur: Vec<usize> = Vec::new();
-    let cost = |pts: &[usize], last: bool| estimated_use(est, pts, last, loiter, cruise, n);
     for (k, &p) in order.iter().enumerate() {
         let last = k + 1 == order.len();
         let mut with = cur.clone();
         with.push(p);
-        if cur.is_empty() || cost(&with, last) <= range {
+        if cur.is_empty() || fits(&with, last) {
             cur = with;
         } else {
             flights.push(std::mem::take(&mut cur));
@@ -770,6 +987,260 @@ fn estimated_use(
     seq.windows(2).map(|w| est[w[0]][w[1]]).sum::<f64>()
         + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
 }
+
+/// A leg's shape for energy: its path and a factor on its energy (20 for an unreachable
+/// pair, as its estimated length; see the module docs).
+type Shape = (Vec<Point>, f64);
+
+/// The shape of a pair's estimate from `p` to `q`.
+fn estimate_shape(e: &Estimate, p: Point, q: Point) -> Shape {
+    match e.kind {
+        EstimateKind::Zero => (Vec::new(), 1.0),
+        EstimateKind::Unreachable => (vec![p, q], 20.0),
+        EstimateKind::Distance => (vec![p, q], 1.0),
+        _ => (e.path.clone(), 1.0),
+    }
+}
+
+/// The energy side of a mission (with `[uav.energy]`): what each leg and stop costs with
+/// the mass the UAV carries there.
+struct Fuel {
+    model: crate::energy::EnergyModel,
+    /// Usable battery energy and what must be left at landing, Wh.
+    usable_wh: f64,
+    reserve_wh: f64,
+    /// Mass empty and at take-off (the tank filled for every flight), kg.
+    empty_kg: f64,
+    takeoff_kg: f64,
+    /// Per point: dose, spray rate on the leg to it (kg/m), loiter, altitude.
+    dose: Vec<f64>,
+    spray: Vec<f64>,
+    loiter: Vec<f64>,
+    z: Vec<f64>,
+}
+
+/// What one leg and the stop at its end take.
+#[derive(Debug, Clone, Copy, Default)]
+struct Step {
+    fly: crate::energy::Use,
+    hover: crate::energy::Use,
+    /// Mass at the leg's start, kg.
+    mass_kg: f64,
+    /// Cargo sprayed on the leg and dropped at the stop, as asked (not clamped), kg.
+    payload_kg: f64,
+}
+
+/// What a flight takes, step by step.
+#[derive(Debug, Clone, Default)]
+struct FlightUse {
+    steps: Vec<Step>,
+    energy_wh: f64,
+    payload_kg: f64,
+    landing_kg: f64,
+}
+
+impl Fuel {
+    fn of(sc: &crate::Scenario, points: &[Point]) -> Option<Self> {
+        let model = crate::energy::EnergyModel::of(sc)?;
+        let spec = model.spec;
+        Some(Self {
+            usable_wh: spec.usable_wh(),
+            reserve_wh: spec.reserve_wh(),
+            empty_kg: sc.uav.mass_kg,
+            takeoff_kg: sc.uav.mass_kg + sc.uav.cargo_kg,
+            dose: sc.inspection_points.iter().map(|p| p.payload_kg).collect(),
+            spray: sc
+                .inspection_points
+                .iter()
+                .map(|p| p.spray_kg_per_km / 1000.0)
+                .collect(),
+            loiter: sc.inspection_points.iter().map(|p| p.loiter_s).collect(),
+            z: points.iter().map(|p| p[2]).collect(),
+            model,
+        })
+    }
+
+    /// Flying to place `to` over `shape` from mass `mass`, then its stop (hover, dose).
+    /// Returns the step and the mass after it.
+    fn step(&self, shape: &Shape, to: usize, mass: f64) -> (Step, f64) {
+        let point = (1..=self.dose.len()).contains(&to).then(|| to - 1);
+        let rate = point.map_or(0.0, |p| self.spray[p]);
+        let (mut fly, mut m) = self.model.path(&shape.0, mass, rate, self.empty_kg);
+        fly.energy_wh *= shape.1;
+        fly.time_s *= shape.1;
+        let mut payload = rate * crate::path::length(&shape.0);
+        let mut hover = crate::energy::Use::default();
+        if let Some(p) = point {
+            hover = self.model.hover(self.loiter[p], self.z[p], m);
+            payload += self.dose[p];
+            m = (m - self.dose[p]).max(self.empty_kg);
+        }
+        (
+            Step {
+                fly,
+                hover,
+                mass_kg: mass,
+                payload_kg: payload,
+            },
+            m,
+        )
+    }
+
+    /// A flight over the places `seq` (start first), each leg's shape from `shape`.
+    fn fly(&self, seq: &[usize], shape: &dyn Fn(usize, usize) -> Shape) -> FlightUse {
+        let mut u = FlightUse {
+            landing_kg: self.takeoff_kg,
+            ..Default::default()
+        };
+        for w in seq.windows(2) {
+            let (st, m) = self.step(&shape(w[0], w[1]), w[1], u.landing_kg);
+            u.energy_wh += st.fly.energy_wh + st.hover.energy_wh;
+            u.payload_kg += st.payload_kg;
+            u.landing_kg = m;
+            u.steps.push(st);
+        }
+        u
+    }
+
+    /// Whether a flight's use keeps the reserve and the cargo.
+    fn fits(&self, u: &FlightUse, cargo_kg: f64) -> bool {
+        u.energy_wh <= self.usable_wh - self.reserve_wh && u.payload_kg <= cargo_kg + 1e-9
+    }
+
+    fn pct(&self, wh: f64) -> f64 {
+        100.0 * wh / self.usable_wh
+    }
+}
+
+/// Leg energies by the estimates as functions of the mass at the leg's start, for ordering:
+/// each pair's energy at the take-off, mid and empty mass, interpolated by the quadratic
+/// through them (exact at those masses; the final numbers are computed along the paths).
+struct EnergyTable {
+    masses: [f64; 3],
+    /// `[a][b]`: energy at each of `masses`, Wh, and the spray on the leg, kg.
+    legs: Vec<Vec<([f64; 3], f64)>>,
+}
+
+impl EnergyTable {
+    fn new(fuel: &Fuel, est: &[Vec<Estimate>], places: &[Point]) -> Self {
+        let (hi, lo) = (fuel.takeoff_kg, fuel.empty_kg);
+        let masses = [hi, 0.5 * (hi + lo), lo];
+        let legs = (0..places.len())
+            .map(|a| {
+                (0..places.len())
+                    .map(|b| {
+                        let shape = estimate_shape(&est[a][b], places[a], places[b]);
+                        let rate = (1..=fuel.dose.len())
+                            .contains(&b)
+                            .then(|| fuel.spray[b - 1])
+                            .unwrap_or(0.0);
+                        let e = masses
+                            .map(|m| fuel.model.path(&shape.0, m, rate, lo).0.energy_wh * shape.1);
+                        (e, rate * crate::path::length(&shape.0))
+                    })
+                    .collect()
+            })
+            .collect();
+        Self { masses, legs }
+    }
+
+    /// Energy from `a` to `b` starting with `mass`, and the mass on arrival.
+    fn leg(&self, a: usize, b: usize, mass: f64, empty: f64) -> (f64, f64) {
+        let (e, sprayed) = self.legs[a][b];
+        let [m0, m1, m2] = self.masses;
+        let wh = if m0 - m2 > 1e-9 {
+            let l0 = (mass - m1) * (mass - m2) / ((m0 - m1) * (m0 - m2));
+            let l1 = (mass - m0) * (mass - m2) / ((m1 - m0) * (m1 - m2));
+            let l2 = (mass - m0) * (mass - m1) / ((m2 - m0) * (m2 - m1));
+            e[0] * l0 + e[1] * l1 + e[2] * l2
+        } else {
+            e[0]
+        };
+        (wh, (mass - sprayed).max(empty))
+    }
+
+    /// One step of the tour, place `a` to place `b` with `mass` (for [`held_karp`] and the
+    /// local search): leg, hover and dose at `b`.
+    fn step(&self, fuel: &Fuel, a: usize, b: usize, mass: f64) -> (f64, f64) {
+        let (mut wh, mut m) = self.leg(a, b, mass, fuel.empty_kg);
+        if (1..=fuel.dose.len()).contains(&b) {
+            let p = b - 1;
+            wh += fuel.model.hover(fuel.loiter[p], fuel.z[p], m).energy_wh;
+            m = (m - fuel.dose[p]).max(fuel.empty_kg);
+        }
+        (wh, m)
+    }
+
+    /// The estimated energy of visiting `order` as one flight (no refills).
+    fn tour(&self, fuel: &Fuel, order: &[usize]) -> f64 {
+        let end = self.legs.len() - 1;
+        let (mut at, mut mass, mut total) = (0, fuel.takeoff_kg, 0.0);
+        for &p in order.iter().chain(std::iter::once(&usize::MAX)) {
+            let to = if p == usize::MAX { end } else { p + 1 };
+            let (wh, m) = self.step(fuel, at, to, mass);
+            total += wh;
+            mass = m;
+            at = to;
+        }
+        total
+    }
+}
+
+/// Improves `order` by 2-opt and Or-opt moves (chains of 1-3 points) while one lowers
+/// `cost` of the whole order and keeps the pins, each move scored by the whole order (the
+/// energy of a leg depends on what was sprayed before it, so moves are not scored by the
+/// edges they change). At most `passes` passes.
+fn polish(
+    mut order: Vec<usize>,
+    pins: &[Option<usize>],
+    cost: &dyn Fn(&[usize]) -> f64,
+    passes: usize,
+) -> Vec<usize> {
+    let n = order.len();
+    let mut best = cost(&order);
+    for _ in 0..passes {
+        let mut improved = false;
+        let try_move = |cand: Vec<usize>, order: &mut Vec<usize>, best: &mut f64| {
+            if respects(&cand, pins) {
+                let c = cost(&cand);
+                if c < *best - 1e-9 {
+                    *order = cand;
+                    *best = c;
+                    return true;
+                }
+            }
+            false
+        };
+        for i in 0..n {
+            for j in i + 1..n {
+                let mut cand = order.clone();
+                cand[i..=j].reverse();
+                improved |= try_move(cand, &mut order, &mut best);
+            }
+        }
+        for len in 1..=3.min(n) {
+            for i in 0..=n - len {
+                for j in 0..=n - len {
+                    if j == i {
+                        continue;
+                    }
+                    let mut cand = order.clone();
+                    let chain: Vec<usize> = cand.drain(i..i + len).collect();
+                    let at = j.min(cand.len());
+                    cand.splice(at..at, chain);
+                    improved |= try_move(cand, &mut order, &mut best);
+                }
+            }
+        }
+        if !improved {
+            break;
+        }
+    }
+    order
+}
+
+/// Most points whose energy order is polished by [`polish`] (a pass costs O(n³)).
+const POLISH_MAX: usize = 120;
 
 /// The whole flight as one plan: legs joined in order, terms summed.
 fn join(planner: &Planner, job: &Job, legs: &[Leg], flights: &[Flight], range: f64) -> Plan {
@@ -875,6 +1346,46 @@ fn join(planner: &Planner, job: &Job, legs: &[Leg], flights: &[Flight], range: f
                     f.range_used_m,
                     f.range_used_m - range,
                     range
+                ),
+            });
+            terms.infeasible = true;
+        }
+        let Some(e) = &f.energy else { continue };
+        let at = path.last().copied().unwrap_or(sc.start.position);
+        if !e.within_battery {
+            let short = e.reserve_pct - e.landing_battery_pct;
+            let wh = sc.uav.energy.map_or(0.0, |s| s.usable_wh()) * short / 100.0;
+            violations.push(Violation {
+                kind: ViolationKind::Energy,
+                object: None,
+                from_m: 0.0,
+                to_m: length,
+                at,
+                amount: wh,
+                unit: "Wh",
+                message: format!(
+                    "flight {} lands with {:.1} % of the battery, below the {:.0} % reserve ({wh:.0} Wh short)",
+                    i + 1,
+                    e.landing_battery_pct,
+                    e.reserve_pct
+                ),
+            });
+            terms.infeasible = true;
+        }
+        if !e.within_tank {
+            violations.push(Violation {
+                kind: ViolationKind::Tank,
+                object: None,
+                from_m: 0.0,
+                to_m: length,
+                at,
+                amount: e.payload_used_kg - e.payload_kg,
+                unit: "kg",
+                message: format!(
+                    "flight {} sprays or drops {:.2} kg, more than the {} kg of cargo it takes off with",
+                    i + 1,
+                    e.payload_used_kg,
+                    e.payload_kg
                 ),
             });
             terms.infeasible = true;
@@ -1042,15 +1553,19 @@ mod tests {
     fn split_keeps_each_flight_within_range() {
         let est = plane(&[[1000.0, 0.0], [2000.0, 0.0], [0.0, 3000.0]]);
         let order = [0, 1, 2];
-        let f = greedy_split(&est, &order, &[0.0; 3], 10.0, 6500.0, 3);
+        let split = |loiter: &[f64], range: f64| {
+            greedy_split(&order, &|pts: &[usize], last: bool| {
+                estimated_use(&est, pts, last, loiter, 10.0, 3) <= range
+            })
+        };
         // 0 -> 1000 -> 2000 -> 0 is 4000; adding the third point makes 2000 + 3606 + 3000.
-        assert_eq!(f, vec![vec![0, 1], vec![2]]);
+        assert_eq!(split(&[0.0; 3], 6500.0), vec![vec![0, 1], vec![2]]);
         // Loiter uses range too: 300 s at 10 m/s at the second point makes 7000 m.
-        let f = greedy_split(&est, &order, &[0.0, 300.0, 0.0], 10.0, 6500.0, 3);
-        assert_eq!(f, vec![vec![0], vec![1], vec![2]]);
-        let f = greedy_split(&est, &order, &[0.0, 300.0, 0.0], 10.0, 7500.0, 3);
-        assert_eq!(f, vec![vec![0, 1], vec![2]]);
-        let f = greedy_split(&est, &order, &[0.0; 3], 10.0, 100_000.0, 3);
-        assert_eq!(f, vec![vec![0, 1, 2]]);
+        assert_eq!(
+            split(&[0.0, 300.0, 0.0], 6500.0),
+            vec![vec![0], vec![1], vec![2]]
+        );
+        assert_eq!(split(&[0.0, 300.0, 0.0], 7500.0), vec![vec![0, 1], vec![2]]);
+        assert_eq!(split(&[0.0; 3], 100_000.0), vec![vec![0, 1, 2]]);
     }
 }

@@ -150,6 +150,7 @@ fn random_field(hills: &[(f64, f64, f64, f64)], towers: &[(f64, f64, f64)]) -> a
             max_alt_m: 1200.0,
             max_agl_m: None,
             max_pitch_deg: 30.0,
+            energy: None,
         },
         terrain: Default::default(),
         threats: Default::default(),
@@ -160,6 +161,7 @@ fn random_field(hills: &[(f64, f64, f64, f64)], towers: &[(f64, f64, f64)]) -> a
         obstacles: None,
         inspection_points: Vec::new(),
         mission: Default::default(),
+        wind: None,
     };
     for &(x, y, h, spread) in hills {
         s.terrain.mountains.push(Mountain {

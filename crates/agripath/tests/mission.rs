@@ -289,6 +289,8 @@ fn a_long_tour_is_split_into_no_more_flights_than_its_length_needs() {
         .iter()
         .enumerate()
         .map(|(i, p)| agripath::scenario::InspectionPoint {
+            payload_kg: 0.0,
+            spray_kg_per_km: 0.0,
             name: Some(format!("p{i}")),
             position: p.to_vec(),
             agl_m: Some(30.0),

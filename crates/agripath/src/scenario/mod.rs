@@ -67,6 +67,9 @@ pub struct Scenario {
     /// How a flight over inspection points is ordered and split.
     #[serde(default, skip_serializing_if = "is_default")]
     pub mission: MissionSpec,
+    /// A constant wind (energy only: with `[uav.energy]` it sets what each leg costs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<crate::energy::WindSpec>,
 }
 
 /// Obstacles from radar pre-inspection scans: the detections of every scan binned into one
@@ -223,6 +226,13 @@ pub struct InspectionPoint {
     /// Fixed place in the visiting order (1 = first after the start); none: free.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub order: Option<usize>,
+    /// A dose sprayed or dropped here while the UAV holds (`loiter_s`), kg of the cargo.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub payload_kg: f64,
+    /// Spray rate on the leg flown to this point (from wherever the UAV comes), kg of the
+    /// cargo per km.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub spray_kg_per_km: f64,
 }
 
 impl InspectionPoint {
@@ -344,6 +354,9 @@ pub struct UavSpec {
     pub max_agl_m: Option<f64>,
     /// Largest pitch angle b (eq. 6), degrees.
     pub max_pitch_deg: f64,
+    /// The battery and the rotorcraft's power model; none: range by length only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy: Option<crate::energy::EnergySpec>,
 }
 
 /// Ground model: a base elevation plus Gaussian mountains (eq. 8).

@@ -170,6 +170,9 @@ fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
             );
         }
     }
+    if let Some(e) = &u.energy {
+        energy(e, c);
+    }
     if c.finite("uav.max_pitch_deg", u.max_pitch_deg)
         && !(u.max_pitch_deg > 0.0 && u.max_pitch_deg < 90.0)
     {
@@ -179,6 +182,86 @@ fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
                 "must be between 0 and 90 degrees (exclusive), got {}",
                 u.max_pitch_deg
             ),
+        );
+    }
+}
+
+/// `[uav.energy]`: the battery and the power model's constants.
+fn energy(e: &crate::energy::EnergySpec, c: &mut Checker) {
+    for (key, v) in [
+        ("battery_wh", e.battery_wh),
+        ("rotor_radius_m", e.rotor_radius_m),
+        ("solidity", e.solidity),
+        ("profile_drag", e.profile_drag),
+        ("tip_speed_mps", e.tip_speed_mps),
+        ("air_density", e.air_density),
+        ("max_airspeed_mps", e.max_airspeed_mps),
+    ] {
+        c.positive(&format!("uav.energy.{key}"), v);
+    }
+    for (key, v) in [
+        ("induced_correction", e.induced_correction),
+        ("drag_area_m2", e.drag_area_m2),
+    ] {
+        c.non_negative(&format!("uav.energy.{key}"), v);
+    }
+    // Shares: the reserve may be 0 but not all of the battery; the others above 0, at most 1.
+    for (key, v, reserve) in [
+        ("usable_fraction", e.usable_fraction, false),
+        ("efficiency", e.efficiency, false),
+        ("reserve_fraction", e.reserve_fraction, true),
+    ] {
+        let key = format!("uav.energy.{key}");
+        if c.finite(&key, v) {
+            let (ok, range) = if reserve {
+                ((0.0..1.0).contains(&v), "[0, 1)")
+            } else {
+                (v > 0.0 && v <= 1.0, "(0, 1]")
+            };
+            if !ok {
+                c.fail(key, format!("must be a fraction in {range}, got {v}"));
+            }
+        }
+    }
+    if e.solidity.is_finite() && e.solidity >= 1.0 {
+        c.fail(
+            "uav.energy.solidity",
+            format!(
+                "blade area over disc area must be below 1, got {}",
+                e.solidity
+            ),
+        );
+    }
+    c.count("uav.energy.rotors", e.rotors as usize, 1, 64);
+}
+
+/// `[wind]`: speeds, directions and the altitude layers in rising order.
+fn wind(s: &Scenario, c: &mut Checker) {
+    let Some(w) = &s.wind else { return };
+    c.non_negative("wind.speed_mps", w.speed_mps);
+    c.finite("wind.from_deg", w.from_deg);
+    let mut below = f64::NEG_INFINITY;
+    for (i, l) in w.layers.iter().enumerate() {
+        let key = format!("wind.layers[{i}]");
+        c.non_negative(&format!("{key}.speed_mps"), l.speed_mps);
+        c.finite(&format!("{key}.from_deg"), l.from_deg);
+        if c.finite(&format!("{key}.above_m"), l.above_m) {
+            if l.above_m <= below {
+                c.fail(
+                    format!("{key}.above_m"),
+                    format!(
+                        "layers must rise: {} m is not above the previous layer's {below} m",
+                        l.above_m
+                    ),
+                );
+            }
+            below = l.above_m;
+        }
+    }
+    if s.uav.energy.is_none() {
+        c.fail(
+            "wind",
+            "wind only changes energy: give [uav.energy] too (or remove [wind])",
         );
     }
 }
@@ -509,7 +592,14 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
     c.positive("mission.cruise_speed_mps", m.cruise_speed_mps);
     if let Some(r) = m.range_empty_m {
         c.positive("mission.range_empty_m", r);
+        if s.uav.energy.is_some() {
+            c.fail(
+                "mission.range_empty_m",
+                "give one range model: range_empty_m (by length) or [uav.energy] (by energy), not both",
+            );
+        }
     }
+    wind(s, c);
     if m.exact_max > 13 {
         c.fail(
             "mission.exact_max",
@@ -548,6 +638,25 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
             ),
         }
         c.non_negative(&format!("{key}.loiter_s"), p.loiter_s);
+        c.non_negative(&format!("{key}.spray_kg_per_km"), p.spray_kg_per_km);
+        if c.finite(&format!("{key}.payload_kg"), p.payload_kg) {
+            if p.payload_kg < 0.0 {
+                c.fail(
+                    format!("{key}.payload_kg"),
+                    format!("must be 0 or more, got {}", p.payload_kg),
+                );
+            } else if p.payload_kg > s.uav.cargo_kg {
+                c.fail(
+                    format!("{key}.payload_kg"),
+                    format!("a dose of {} kg is more than the {} kg of cargo the UAV takes off with (uav.cargo_kg)", p.payload_kg, s.uav.cargo_kg),
+                );
+            } else if p.payload_kg > 0.0 && p.loiter_s <= 0.0 {
+                c.fail(
+                    format!("{key}.payload_kg"),
+                    "a dose is sprayed while the UAV holds at the point: give loiter_s too",
+                );
+            }
+        }
         if let Some(o) = p.order {
             if o == 0 || o > n {
                 c.fail(
@@ -698,6 +807,7 @@ mod tests {
                 max_alt_m: 1000.0,
                 max_agl_m: None,
                 max_pitch_deg: 35.0,
+                energy: None,
             },
             terrain: Default::default(),
             threats: Default::default(),
@@ -708,6 +818,7 @@ mod tests {
             obstacles: None,
             inspection_points: Vec::new(),
             mission: Default::default(),
+            wind: None,
         }
     }
 
@@ -858,6 +969,8 @@ mod tests {
         assert_eq!(keys(reach, &s), ["goal.position"]);
         // A mission that returns to the start never flies to the goal.
         s.inspection_points.push(InspectionPoint {
+            payload_kg: 0.0,
+            spray_kg_per_km: 0.0,
             position: vec![1000.0, 1000.0, 200.0],
             agl_m: None,
             loiter_s: 0.0,
@@ -886,6 +999,8 @@ mod tests {
         let mut s = base();
         s.mission.exact_max = 14;
         s.inspection_points.push(InspectionPoint {
+            payload_kg: 0.0,
+            spray_kg_per_km: 0.0,
             position: vec![1000.0, 1000.0],
             agl_m: None,
             loiter_s: -1.0,
