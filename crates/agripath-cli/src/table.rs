@@ -189,6 +189,33 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
             .join(" -> "),
         r.estimated_tour_m / 1000.0
     );
+    let order_names = |o: &[usize]| {
+        o.iter()
+            .map(|&i| names[i].as_str())
+            .collect::<Vec<_>>()
+            .join(" -> ")
+    };
+    if let Some(e) = &r.energy {
+        let _ = writeln!(
+            s,
+            "energy        ordered by energy: estimated {:.0} Wh as one flight{}",
+            e.estimated_tour_wh,
+            if e.shortest_order == r.order {
+                " (the shortest order too)".to_string()
+            } else {
+                format!(
+                    "; the shortest order {} would take {:.0} Wh",
+                    order_names(&e.shortest_order),
+                    e.shortest_order_wh
+                )
+            }
+        );
+        let _ = writeln!(
+            s,
+            "battery       {:.0} Wh usable, {:.0} Wh reserve at landing; the mission takes {:.0} Wh",
+            e.usable_wh, e.reserve_wh, e.energy_wh
+        );
+    }
     let _ = writeln!(
         s,
         "range         {:.1} km for {} kg of cargo; {} flight{}",
@@ -202,26 +229,64 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
         }
     );
     for (i, f) in r.flights.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "  flight {}: {} point{}, {:.1} km flown + {:.0} s loiter = {:.1} km of range{}",
-            i + 1,
-            f.points.len(),
-            if f.points.len() == 1 { "" } else { "s" },
-            f.length_m / 1000.0,
-            f.loiter_s,
-            f.range_used_m / 1000.0,
-            if f.within_range {
-                ""
-            } else {
-                "  OVER THE RANGE"
-            }
-        );
+        if f.energy.is_some() {
+            // With the energy model loiter costs energy, not range.
+            let _ = writeln!(
+                s,
+                "  flight {}: {} point{}, {:.1} km flown{}, {:.0} s hovering",
+                i + 1,
+                f.points.len(),
+                if f.points.len() == 1 { "" } else { "s" },
+                f.length_m / 1000.0,
+                if f.within_range {
+                    ""
+                } else {
+                    "  OVER THE RANGE"
+                },
+                f.loiter_s
+            );
+        } else {
+            let _ = writeln!(
+                s,
+                "  flight {}: {} point{}, {:.1} km flown + {:.0} s loiter = {:.1} km of range{}",
+                i + 1,
+                f.points.len(),
+                if f.points.len() == 1 { "" } else { "s" },
+                f.length_m / 1000.0,
+                f.loiter_s,
+                f.range_used_m / 1000.0,
+                if f.within_range {
+                    ""
+                } else {
+                    "  OVER THE RANGE"
+                }
+            );
+        }
+        if let Some(e) = &f.energy {
+            let _ = writeln!(
+                s,
+                "            {:.0} Wh ({:.0} Wh hovering), lands with {:.1} % of the battery (reserve {:.0} %){}; {:.1} of {} kg of cargo used{}; {:.1} min, airspeed up to {:.1} m/s",
+                e.energy_wh,
+                e.hover_wh,
+                e.landing_battery_pct,
+                e.reserve_pct,
+                if e.within_battery { "" } else { "  BELOW THE RESERVE" },
+                e.payload_used_kg,
+                e.payload_kg,
+                if e.within_tank { "" } else { "  MORE THAN THE TANK" },
+                e.time_s / 60.0,
+                e.max_airspeed_mps
+            );
+        }
+        if let Some(at) = &f.resumes_at {
+            let _ = writeln!(s, "            resumes the mission at {at}");
+        }
     }
     let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "leg  flight  from -> to                               length   estimate (of)       cost  feasible  min clearance  swarm started"
+        "leg  flight  from -> to                               length   estimate (of)       cost  feasible  min clearance  swarm started{}",
+        if r.energy.is_some() { "       energy  mass at start  battery after" } else { "" }
     );
     for (i, l) in m.legs.iter().enumerate() {
         use agripath::mission::EstimateKind;
@@ -250,6 +315,16 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
             if l.plan.feasible { "yes" } else { "NO" },
             l.plan.min_clearance_bound_m
         );
+        if let Some(e) = &l.energy {
+            s.pop();
+            let _ = writeln!(
+                s,
+                "{:>13.0} Wh {:>11.1} kg {:>12.1} %",
+                e.energy_wh + e.hover_wh,
+                e.mass_kg,
+                e.battery_left_pct
+            );
+        }
     }
     let _ = writeln!(s);
     let _ = writeln!(

@@ -306,10 +306,16 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
             } else {
                 shortest.clone()
             };
-            if n <= POLISH_MAX {
+            let order = if n <= POLISH_MAX {
                 polish(order, &pins, &|o| t.tour(f, o), 20)
             } else {
                 order
+            };
+            // Never worse by energy than the shortest order.
+            if t.tour(f, &order) <= t.tour(f, &shortest) {
+                order
+            } else {
+                shortest.clone()
             }
         }
         _ => shortest.clone(),

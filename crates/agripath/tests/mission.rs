@@ -319,3 +319,99 @@ fn a_long_tour_is_split_into_no_more_flights_than_its_length_needs() {
     visited.sort_unstable();
     assert_eq!(visited, (0..40).collect::<Vec<_>>());
 }
+
+/// The spraying mission of docs/missions.md (energy model, wind, doses and spraying).
+fn spraying() -> agripath::Loaded {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/spraying.toml");
+    agripath_scenario::load(std::path::Path::new(path)).expect("scenarios/spraying.toml")
+}
+
+#[test]
+fn spraying_changes_the_order_and_every_flight_keeps_battery_and_tank() {
+    let planner = quick(spraying());
+    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 2), &mut ());
+    let r = &m.mission;
+    assert_eq!(r.ordered_by, "energy");
+    let e = r.energy.as_ref().expect("energy report");
+    // Heavy doses early lighten every later leg: the energy-best order is not the shortest.
+    assert_ne!(r.order, e.shortest_order);
+    assert!(e.estimated_tour_wh < e.shortest_order_wh, "{e:?}");
+    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    let sc = planner.scenario();
+    let spec = sc.uav.energy.expect("energy");
+    let mut total = 0.0;
+    for f in &r.flights {
+        let fe = f.energy.as_ref().expect("flight energy");
+        assert!(fe.within_battery && fe.within_tank, "{fe:?}");
+        assert!(fe.landing_battery_pct >= 100.0 * spec.reserve_fraction);
+        assert!(fe.payload_used_kg <= sc.uav.cargo_kg + 1e-9);
+        // The flight's energy is the sum of its legs' flying and hovering.
+        let legs: f64 = f
+            .legs
+            .iter()
+            .map(|&l| m.legs[l].energy.map_or(0.0, |e| e.energy_wh + e.hover_wh))
+            .sum();
+        assert!((legs - fe.energy_wh).abs() < 1e-9 * fe.energy_wh);
+        // Mass falls along the flight by exactly what was sprayed and dropped.
+        assert!((fe.mass_kg[0] - fe.mass_kg[1] - fe.payload_used_kg).abs() < 1e-9);
+        total += fe.energy_wh;
+    }
+    assert!((total - e.energy_wh).abs() < 1e-9 * total);
+    // Each flight after the first resumes at its first point.
+    for f in r.flights.iter().skip(1) {
+        let first = &m.legs[f.legs[0]].to;
+        assert_eq!(f.resumes_at.as_ref(), Some(first));
+    }
+}
+
+#[test]
+fn a_calm_wind_gives_the_still_air_mission_to_the_bit() {
+    let mut still = spraying();
+    still.wind = None;
+    let mut calm = spraying();
+    if let Some(w) = calm.wind.as_mut() {
+        w.speed_mps = 0.0;
+        w.layers.clear();
+    }
+    let job = agripath::Job::new(Algorithm::Pso, 1);
+    let a = mission::plan(&quick(still), &job, &mut ());
+    let b = mission::plan(&quick(calm), &job, &mut ());
+    let (ea, eb) = (a.mission.energy.expect("energy"), b.mission.energy.expect("energy"));
+    assert_eq!(ea.energy_wh.to_bits(), eb.energy_wh.to_bits());
+    assert_eq!(a.mission.order, b.mission.order);
+    // And the wind of the scenario costs energy over the same order.
+    let windy = mission::plan(&quick(spraying()), &job, &mut ());
+    let ew = windy.mission.energy.expect("energy");
+    assert!(ew.estimated_tour_wh > ea.estimated_tour_wh, "{ew:?} vs {ea:?}");
+}
+
+#[test]
+fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
+    let mut s = spraying();
+    let spec = s.uav.energy.as_mut().expect("energy");
+    spec.battery_wh = 700.0;
+    let planner = quick(s.clone());
+    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Pso, 1), &mut ());
+    // 700 Wh x 0.9 usable x 0.8 above the reserve = 504 Wh a flight.
+    let budget = 700.0 * 0.9 * 0.8;
+    if m.plan.feasible {
+        for f in &m.mission.flights {
+            assert!(f.energy.as_ref().expect("energy").energy_wh <= budget + 1e-9);
+        }
+    } else {
+        let why = m.mission.problem.as_deref().expect("a reason");
+        assert!(why.contains("Wh"), "{why}");
+        assert!(m
+            .plan
+            .violations
+            .iter()
+            .any(|v| v.kind == ViolationKind::Energy));
+    }
+    assert!(m.mission.flights.len() >= 3, "{:?}", m.mission.flights.len());
+    // A battery too small for any point alone: infeasible, with the point named.
+    s.uav.energy.as_mut().expect("energy").battery_wh = 100.0;
+    let m = mission::plan(&quick(s), &agripath::Job::new(Algorithm::Pso, 1), &mut ());
+    assert!(!m.plan.feasible);
+    let why = m.mission.problem.as_deref().expect("a reason");
+    assert!(why.contains("alone needs") && why.contains("Wh"), "{why}");
+}
