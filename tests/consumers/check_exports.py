@@ -2,8 +2,9 @@
 
 Usage: check_exports.py WPL PLAN KML GEOJSON WAYPOINTS
 
-- the WPL file loads in pymavlink's MAVWPLoader (what MAVProxy and many tools use) with home
-  plus WAYPOINTS items, each a NAV_WAYPOINT in one MAVLink frame;
+- the WPL file loads in pymavlink's MAVWPLoader (what MAVProxy and many tools use) with home,
+  a takeoff, WAYPOINTS NAV_WAYPOINT items with the yaw unset (NaN, not 0 = north) and a
+  landing at the goal, every positioned item in one MAVLink frame;
 - the .plan file carries every key QGroundControl's plan loader requires;
 - the KML parses as XML in the KML 2.2 namespace with an absolute-altitude LineString;
 - the GeoJSON is an RFC 7946 FeatureCollection with [longitude, latitude] positions.
@@ -11,6 +12,7 @@ Prints 'N passed, M failed' and exits non-zero on any failure.
 """
 
 import json
+import math
 import sys
 import xml.etree.ElementTree as ET
 
@@ -24,11 +26,16 @@ count = int(count)
 
 loader = mavwp.MAVWPLoader()
 n = loader.load(wpl)
-check(n == count + 1, f"pymavlink loaded {n} items, expected {count + 1}")
-frames = {loader.wp(i).frame for i in range(1, loader.count())}
+L = mavutil.mavlink
+check(n == count + 3, f"pymavlink loaded {n} items, expected {count + 3} (home, takeoff, waypoints, land)")
+items = [loader.wp(i) for i in range(1, loader.count())]
+frames = {w.frame for w in items}
 check(len(frames) == 1, f"one altitude frame expected, got {frames}")
-commands = {loader.wp(i).command for i in range(1, loader.count())}
-check(commands == {mavutil.mavlink.MAV_CMD_NAV_WAYPOINT}, f"commands {commands}")
+check(items[0].command == L.MAV_CMD_NAV_TAKEOFF, f"first item {items[0].command}, want a takeoff")
+check(items[-1].command == L.MAV_CMD_NAV_LAND, f"last item {items[-1].command}, want a landing at the goal")
+commands = {w.command for w in items[1:-1]}
+check(commands == {L.MAV_CMD_NAV_WAYPOINT}, f"commands {commands}")
+check(all(math.isnan(w.param4) for w in items[1:-1]), f"yaw left unset: {[w.param4 for w in items[1:-1]][:5]}")
 check(all(-90 <= loader.wp(i).x <= 90 and -180 <= loader.wp(i).y <= 180 for i in range(loader.count())), "lat/lon ranges")
 
 p = json.load(open(plan))

@@ -2,9 +2,10 @@
 
 Usage: check_holds.py MULTIROTOR_WPL FIXED_WING_WPL SECONDS...
 
-In the multirotor file every item is a NAV_WAYPOINT and the non-zero hold times (param 1)
-are exactly SECONDS; in the fixed-wing file the same times are NAV_LOITER_TIME items (param
-1) and every other item is a NAV_WAYPOINT. Prints 'holds: N passed, M failed'.
+In the multirotor file every item between the takeoff and the return-to-launch is a
+NAV_WAYPOINT and the non-zero hold times (param 1) are exactly SECONDS; in the fixed-wing file
+the same times are NAV_LOITER_TIME items (param 1) and every other item is a NAV_WAYPOINT.
+Prints 'holds: N passed, M failed'.
 """
 
 import sys
@@ -21,6 +22,9 @@ for path, hold_cmd in [(multi, L.MAV_CMD_NAV_WAYPOINT), (fixed, L.MAV_CMD_NAV_LO
     loader = mavwp.MAVWPLoader()
     n = loader.load(path)
     items = [loader.wp(i) for i in range(1, n)]
+    check(items[0].command == L.MAV_CMD_NAV_TAKEOFF, f"{path}: first item {items[0].command}")
+    check(items[-1].command == L.MAV_CMD_NAV_RETURN_TO_LAUNCH, f"{path}: last item {items[-1].command}")
+    items = items[1:-1]
     held = [w for w in items if w.param1 > 0]
     check(sorted(w.param1 for w in held) == want, f"{path}: holds {[w.param1 for w in held]}, want {want}")
     check(all(w.command == hold_cmd for w in held), f"{path}: hold commands {[w.command for w in held]}")

@@ -13,7 +13,7 @@ trap 'rm -rf "$dir"' EXIT
 scenario=scenarios/spso-christmas-metres.toml
 "$bin" plan "$scenario" -q --format json > "$dir/plan.json"
 for f in wpl qgc-plan kml geojson csv; do
-  "$bin" export "$dir/plan.json" --scenario "$scenario" --to "$f" -o "$dir/mission.$f" --altitude relative 2> "$dir/log.$f"
+  "$bin" export "$dir/plan.json" --scenario "$scenario" --to "$f" -o "$dir/mission.$f" --altitude relative --home start 2> "$dir/log.$f"
 done
 count=$(grep -o '[0-9]* waypoints' "$dir/log.wpl" | cut -d' ' -f1)
 "$python" tests/consumers/check_exports.py "$dir/mission.wpl" "$dir/mission.qgc-plan" "$dir/mission.kml" "$dir/mission.geojson" "$count"
@@ -27,6 +27,28 @@ for v in multirotor fixed-wing; do
 done
 mapfile -t holds < <(grep '^loiter_s' "$dir/inspection.toml" | awk '$3 > 0 {print $3}')
 "$python" tests/consumers/check_holds.py "$dir/inspection-multirotor.wpl" "$dir/inspection-fixed-wing.wpl" "${holds[@]}"
+
+# Every .plan a ground station would load, through MAVSDK's own plan parser and mission
+# protocol to a simulated vehicle (tests/consumers/check_mavsdk.py): the spraying mission's
+# flights for ArduPilot (DO_SPRAYER) and for PX4 (a servo), the inspection mission with its
+# holds, and the single plan above in relative altitudes.
+"$bin" plan scenarios/spraying.toml -q --format json > "$dir/spray.json"
+"$bin" export "$dir/spray.json" --to qgc-plan -o "$dir/spray.plan" 2> /dev/null
+"$bin" export "$dir/spray.json" --to qgc-plan -o "$dir/spray-px4.plan" --firmware px4 --sprayer servo --servo-channel 10 2> /dev/null
+"$bin" export "$dir/spray.json" --to wpl -o "$dir/spray.wpl" 2> /dev/null
+"$bin" plan "$dir/inspection.toml" -q --export qgc-plan --export-file "$dir/inspection.plan" > /dev/null 2>&1
+"$python" tests/consumers/check_mavsdk.py "$dir"/spray-flight-*.plan "$dir"/spray-px4-flight-*.plan "$dir/inspection.plan" "$dir/mission.qgc-plan" 2> /dev/null
+# pymavlink reads the sprayer items of the WPL flights too.
+"$python" - "$dir"/spray-flight-*.wpl <<'PY'
+import sys
+from pymavlink import mavwp
+for path in sys.argv[1:]:
+    loader = mavwp.MAVWPLoader()
+    n = loader.load(path)
+    sprays = [loader.wp(i).param1 for i in range(n) if loader.wp(i).command == 216]
+    assert sprays and sprays[0] == 1.0 and sprays[-1] == 0.0, (path, sprays)
+    print(f"{path}: {n} items, sprayer {sprays}")
+PY
 
 if [ -n "$chromium" ]; then
   "$bin" plan "$scenario" -q --out "$dir/plan" > /dev/null

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use agripath::path::Point;
 use agripath::{Outcome, Planner, SourceKind};
-use agripath_export::{AltitudeFrame, ExportOptions, FileOptions, Firmware, Rendered, Vehicle};
+use agripath_export::{
+    AltitudeFrame, End, ExportOptions, FileOptions, Firmware, Rendered, Sprayer, Vehicle,
+};
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 
@@ -46,6 +48,22 @@ enum Autopilot {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum EndArg {
+    Auto,
+    Rtl,
+    Land,
+    None,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum SprayerArg {
+    Auto,
+    DoSprayer,
+    Servo,
+    None,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Airframe {
     Multirotor,
     FixedWing,
@@ -75,12 +93,31 @@ pub struct FileArgs {
     /// Hover speed, m/s.
     #[arg(long, default_value_t = 5.0)]
     hover_speed: f64,
-    /// Start with a takeoff item.
+    /// Leave out the takeoff item that starts every flight file.
     #[arg(long)]
-    takeoff: bool,
-    /// End with return-to-launch.
+    no_takeoff: bool,
+    /// What follows the last waypoint: `auto` (return-to-launch where the flight ends over
+    /// its start, else land), `rtl`, `land` or `none`.
+    #[arg(long, value_enum, default_value = "auto")]
+    end: EndArg,
+    /// The sprayer's commands where the mission sprays: `auto` (DO_SPRAYER on ArduPilot;
+    /// PX4 has none and is refused), `do-sprayer`, `servo` (DO_SET_SERVO on
+    /// --servo-channel) or `none`.
+    #[arg(long, value_enum, default_value = "auto")]
+    sprayer: SprayerArg,
+    /// Servo output of `--sprayer servo`.
+    #[arg(long, default_value_t = 9)]
+    servo_channel: u16,
+    /// PWM that opens the sprayer, µs (`--sprayer servo`).
+    #[arg(long, default_value_t = 1900)]
+    servo_on_pwm: u16,
+    /// PWM that closes the sprayer, µs (`--sprayer servo`).
+    #[arg(long, default_value_t = 1100)]
+    servo_off_pwm: u16,
+    /// Write relative altitudes even when the ground under the start is not at home's
+    /// altitude (refused otherwise: every item would be flown off by the difference).
     #[arg(long)]
-    rtl: bool,
+    allow_home_offset: bool,
     /// Largest distance of a dropped path sample from the waypoint line, metres.
     #[arg(long, default_value_t = 5.0)]
     tolerance: f64,
@@ -141,8 +178,23 @@ impl FileArgs {
                 },
                 cruise_speed: self.cruise_speed,
                 hover_speed: self.hover_speed,
-                takeoff: self.takeoff,
-                rtl: self.rtl,
+                takeoff: !self.no_takeoff,
+                end: match self.end {
+                    EndArg::Auto => End::Auto,
+                    EndArg::Rtl => End::Rtl,
+                    EndArg::Land => End::Land,
+                    EndArg::None => End::None,
+                },
+                sprayer: match self.sprayer {
+                    SprayerArg::Auto => Sprayer::Auto,
+                    SprayerArg::DoSprayer => Sprayer::DoSprayer,
+                    SprayerArg::Servo => Sprayer::Servo {
+                        channel: self.servo_channel,
+                        on_pwm: self.servo_on_pwm,
+                        off_pwm: self.servo_off_pwm,
+                    },
+                    SprayerArg::None => Sprayer::None,
+                },
             },
             home: match self.home {
                 Home::Geo => agripath_export::Home::Geo,
@@ -150,6 +202,7 @@ impl FileArgs {
             },
             tolerance_m: self.tolerance,
             max_waypoints: self.max_waypoints,
+            allow_home_offset: self.allow_home_offset,
         }
     }
 }

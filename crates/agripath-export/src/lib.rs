@@ -51,6 +51,51 @@ pub struct FlightFile<'a> {
     pub sample_ground: &'a [f64],
     /// Keep-out cylinders, local frame.
     pub cylinders: &'a [Cylinder],
+    /// The sprayer at each waypoint, one per waypoint; empty: the mission sprays nothing.
+    pub spray: &'a [Spray],
+}
+
+/// The sprayer at a waypoint.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Spray {
+    /// A dose is sprayed while the UAV holds here (the sprayer on for the hold).
+    pub during_hold: bool,
+    /// The segment from here to the next waypoint is sprayed.
+    pub after: bool,
+}
+
+/// How a flight file ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum End {
+    /// Return-to-launch where the flight ends over its start, land where it ends elsewhere.
+    Auto,
+    /// Return-to-launch (MAV_CMD_NAV_RETURN_TO_LAUNCH, 20).
+    Rtl,
+    /// Land at the last waypoint (MAV_CMD_NAV_LAND, 21).
+    Land,
+    /// Nothing after the last waypoint (the vehicle holds there).
+    None,
+}
+
+/// The sprayer's commands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sprayer {
+    /// ArduPilot's `MAV_CMD_DO_SPRAYER` (216) for ArduPilot; refused for PX4, which has no
+    /// sprayer command (give a servo).
+    Auto,
+    /// `MAV_CMD_DO_SPRAYER` (216), param 1 = 1 on, 0 off (ArduPilot's sprayer library).
+    DoSprayer,
+    /// `MAV_CMD_DO_SET_SERVO` (183) on output `channel` with `on_pwm` or `off_pwm` µs.
+    Servo {
+        /// The servo output.
+        channel: u16,
+        /// PWM that opens the sprayer, µs.
+        on_pwm: u16,
+        /// PWM that closes it, µs.
+        off_pwm: u16,
+    },
+    /// No sprayer commands (the operator works the sprayer).
+    None,
 }
 
 /// Which altitude a mission item carries.
@@ -117,8 +162,10 @@ pub struct FileOptions {
     pub hover_speed: f64,
     /// Start with a takeoff to the first waypoint's altitude.
     pub takeoff: bool,
-    /// End with return-to-launch.
-    pub rtl: bool,
+    /// What follows the last waypoint.
+    pub end: End,
+    /// The sprayer's commands, where the mission sprays.
+    pub sprayer: Sprayer,
 }
 
 impl Default for FileOptions {
@@ -129,8 +176,9 @@ impl Default for FileOptions {
             altitude: AltitudeFrame::Amsl,
             cruise_speed: 10.0,
             hover_speed: 5.0,
-            takeoff: false,
-            rtl: false,
+            takeoff: true,
+            end: End::Auto,
+            sprayer: Sprayer::Auto,
         }
     }
 }
@@ -144,12 +192,20 @@ pub enum ExportError {
     /// Nothing to write.
     #[error("the mission has no waypoints")]
     Empty,
+    /// PX4 has no sprayer command.
+    #[error("the mission sprays, and PX4 has no sprayer command: give a servo output (--sprayer servo --servo-channel N), or --sprayer none to work the sprayer by hand")]
+    NoSprayerOnPx4,
 }
 
 const MAV_CMD_NAV_WAYPOINT: u16 = 16;
 const MAV_CMD_NAV_LOITER_TIME: u16 = 19;
 const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
+const MAV_CMD_NAV_LAND: u16 = 21;
 const MAV_CMD_NAV_TAKEOFF: u16 = 22;
+const MAV_CMD_DO_SET_SERVO: u16 = 183;
+const MAV_CMD_DO_SPRAYER: u16 = 216;
+/// MAV_FRAME_MISSION: an item without a position.
+const FRAME_MISSION: u8 = 2;
 
 /// One mission item: command, frame, the seven parameters (NaN written as null in .plan).
 struct Item {
@@ -158,7 +214,17 @@ struct Item {
     params: [f64; 7],
 }
 
+/// The mission item number (1-based: the `.plan`'s `doJumpId`, the WPL's sequence number
+/// after home's 0) of each waypoint's arrival, as [`qgc_plan`] and [`wpl`] write them.
+pub fn waypoint_items(m: &FlightFile<'_>, o: &FileOptions) -> Result<Vec<usize>, ExportError> {
+    Ok(items_at(m, o)?.1)
+}
+
 fn items(m: &FlightFile<'_>, o: &FileOptions) -> Result<Vec<Item>, ExportError> {
+    Ok(items_at(m, o)?.0)
+}
+
+fn items_at(m: &FlightFile<'_>, o: &FileOptions) -> Result<(Vec<Item>, Vec<usize>), ExportError> {
     if m.waypoints.is_empty() {
         return Err(ExportError::Empty);
     }
@@ -184,10 +250,45 @@ fn items(m: &FlightFile<'_>, o: &FileOptions) -> Result<Vec<Item>, ExportError> 
             params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], alt(0)],
         });
     }
-    for (i, p) in m.waypoints.iter().enumerate() {
-        let g = m.frame.to_wgs84(*p);
-        let hold = m.hold_s.get(i).copied().unwrap_or(0.0);
-        out.push(match o.vehicle {
+    let sprays = m.spray.iter().any(|s| s.during_hold || s.after);
+    let sprayer = match (o.sprayer, o.firmware) {
+        (Sprayer::Auto, Firmware::Px4) if sprays => return Err(ExportError::NoSprayerOnPx4),
+        (Sprayer::Auto, _) => Sprayer::DoSprayer,
+        (s, _) => s,
+    };
+    let switch = |on: bool| -> Option<Item> {
+        let params = match sprayer {
+            Sprayer::Auto | Sprayer::DoSprayer => {
+                [f64::from(u8::from(on)), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+            }
+            Sprayer::Servo {
+                channel,
+                on_pwm,
+                off_pwm,
+            } => [
+                f64::from(channel),
+                f64::from(if on { on_pwm } else { off_pwm }),
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ],
+            Sprayer::None => return None,
+        };
+        Some(Item {
+            command: if matches!(sprayer, Sprayer::Servo { .. }) {
+                MAV_CMD_DO_SET_SERVO
+            } else {
+                MAV_CMD_DO_SPRAYER
+            },
+            frame: FRAME_MISSION,
+            params,
+        })
+    };
+    let nav = |i: usize, hold: f64| -> Item {
+        let g = m.frame.to_wgs84(m.waypoints[i]);
+        match o.vehicle {
             // A fixed wing ignores a waypoint's hold time: it circles instead, at the
             // autopilot's default radius.
             Vehicle::FixedWing if hold > 0.0 => Item {
@@ -195,22 +296,57 @@ fn items(m: &FlightFile<'_>, o: &FileOptions) -> Result<Vec<Item>, ExportError> 
                 frame,
                 params: [hold, 0.0, 0.0, 0.0, g[0], g[1], alt(i)],
             },
-            // Param 1 of a waypoint: seconds to hold there (rotary wing).
+            // Param 1 of a waypoint: seconds to hold there (rotary wing); param 4, the yaw,
+            // unset (the autopilot's own heading behaviour).
             _ => Item {
                 command: MAV_CMD_NAV_WAYPOINT,
                 frame,
                 params: [hold, 0.0, 0.0, f64::NAN, g[0], g[1], alt(i)],
             },
-        });
+        }
+    };
+    // The sprayer is off at take-off. A hold whose sprayer differs from the way in is
+    // flown as a waypoint without hold, the switch, then the hold at the same place (a
+    // command between two navigation items runs once the first is done).
+    let mut on = false;
+    let mut at = Vec::with_capacity(m.waypoints.len());
+    for i in 0..m.waypoints.len() {
+        let hold = m.hold_s.get(i).copied().unwrap_or(0.0);
+        let sp = m.spray.get(i).copied().unwrap_or_default();
+        if hold > 0.0 && sp.during_hold != on {
+            out.push(nav(i, 0.0));
+            out.extend(switch(sp.during_hold));
+            on = sp.during_hold;
+        }
+        out.push(nav(i, hold));
+        at.push(out.len());
+        if sp.after != on {
+            out.extend(switch(sp.after));
+            on = sp.after;
+        }
     }
-    if o.rtl {
-        out.push(Item {
+    if on {
+        out.extend(switch(false));
+    }
+    let (first, last) = (m.waypoints[0], m.waypoints[m.waypoints.len() - 1]);
+    let back = (first[0] - last[0]).hypot(first[1] - last[1]) <= 1.0;
+    match (o.end, back) {
+        (End::Rtl, _) | (End::Auto, true) => out.push(Item {
             command: MAV_CMD_NAV_RETURN_TO_LAUNCH,
-            frame: 2,
+            frame: FRAME_MISSION,
             params: [0.0; 7],
-        });
+        }),
+        (End::Land, _) | (End::Auto, false) => {
+            let g = m.frame.to_wgs84(last);
+            out.push(Item {
+                command: MAV_CMD_NAV_LAND,
+                frame,
+                params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], 0.0],
+            });
+        }
+        (End::None, _) => {}
     }
-    Ok(out)
+    Ok((out, at))
 }
 
 fn num(v: f64) -> Value {
@@ -278,17 +414,26 @@ pub fn wpl(m: &FlightFile<'_>, o: &FileOptions) -> Result<String, ExportError> {
         home[0], home[1], home[2]
     );
     for (i, it) in items.iter().enumerate() {
-        let p = it.params.map(|v| if v.is_finite() { v } else { 0.0 });
+        // An unset parameter (NaN; null in a .plan) is written `nan`, as QGroundControl
+        // writes it: not 0, which is a heading (north) for the yaw of a waypoint.
+        let p = it.params;
+        let text = |v: f64| {
+            if v.is_finite() {
+                v.to_string()
+            } else {
+                "nan".to_string()
+            }
+        };
         let _ = writeln!(
             s,
             "{}\t0\t{}\t{}\t{}\t{}\t{}\t{}\t{:.8}\t{:.8}\t{:.3}\t1",
             i + 1,
             it.frame,
             it.command,
-            p[0],
-            p[1],
-            p[2],
-            p[3],
+            text(p[0]),
+            text(p[1]),
+            text(p[2]),
+            text(p[3]),
             p[4],
             p[5],
             p[6]
@@ -455,6 +600,7 @@ mod tests {
             samples: wps,
             sample_ground: ground,
             cylinders: cyl,
+            spray: &[],
         }
     }
 
@@ -484,8 +630,7 @@ mod tests {
         ] {
             let o = FileOptions {
                 altitude: alt,
-                takeoff: true,
-                rtl: true,
+                end: End::Rtl,
                 ..Default::default()
             };
             let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
@@ -534,6 +679,7 @@ mod tests {
         };
         let o = FileOptions {
             altitude: AltitudeFrame::RelativeHome,
+            takeoff: false,
             ..Default::default()
         };
         let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
@@ -564,6 +710,8 @@ mod tests {
         for (vehicle, command) in [(Vehicle::Multirotor, 16), (Vehicle::FixedWing, 19)] {
             let o = FileOptions {
                 vehicle,
+                takeoff: false,
+                end: End::None,
                 ..Default::default()
             };
             let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
@@ -580,5 +728,133 @@ mod tests {
             let line: Vec<&str> = w.lines().nth(3).unwrap().split('\t').collect();
             assert_eq!((line[3], line[4]), (command.to_string().as_str(), "45"));
         }
+    }
+
+    #[test]
+    fn flights_take_off_and_end_by_default_and_yaw_is_left_unset() {
+        let f = frame();
+        let back = [[0.0, 0.0, 350.0], [1000.0, 500.0, 420.0], [0.0, 0.0, 350.0]];
+        let away = [[0.0, 0.0, 350.0], [1000.0, 500.0, 420.0]];
+        let ground = [300.0, 310.0, 300.0];
+        for (wps, end) in [(&back[..], 20), (&away[..], 21)] {
+            let m = mission(&f, wps, &ground[..wps.len()], &[]);
+            let o = FileOptions::default();
+            let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
+            let items = v["mission"]["items"].as_array().unwrap();
+            assert_eq!(items.len(), wps.len() + 2);
+            assert_eq!(items[0]["command"], 22);
+            assert_eq!(items[items.len() - 1]["command"], end);
+            // The WPL writes the unset yaw as nan, like the .plan's null, never 0 (north).
+            let w = wpl(&m, &o).unwrap();
+            for line in w.lines().skip(3).take(wps.len()) {
+                let fields: Vec<&str> = line.split('\t').collect();
+                assert_eq!((fields[3], fields[7]), ("16", "nan"), "{line}");
+            }
+            let none = FileOptions {
+                takeoff: false,
+                end: End::None,
+                ..o
+            };
+            let v: Value = serde_json::from_str(&qgc_plan(&m, &none).unwrap()).unwrap();
+            assert_eq!(v["mission"]["items"].as_array().unwrap().len(), wps.len());
+        }
+    }
+
+    #[test]
+    fn the_sprayer_is_switched_at_the_right_items() {
+        let f = frame();
+        // Start, A (a dose while holding 30 s), B (sprayed on the way in from A), start.
+        let wps = [
+            [0.0, 0.0, 350.0],
+            [1000.0, 0.0, 350.0],
+            [1500.0, 0.0, 350.0],
+            [2000.0, 0.0, 350.0],
+            [0.0, 0.0, 350.0],
+        ];
+        let ground = [300.0; 5];
+        let hold = [0.0, 30.0, 0.0, 0.0, 0.0];
+        let spray = [
+            Spray::default(),
+            Spray {
+                during_hold: true,
+                after: true,
+            },
+            Spray {
+                during_hold: false,
+                after: true,
+            },
+            Spray::default(),
+            Spray::default(),
+        ];
+        let m = FlightFile {
+            hold_s: &hold,
+            spray: &spray,
+            ..mission(&f, &wps, &ground, &[])
+        };
+        let o = FileOptions::default();
+        let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
+        let got: Vec<(u64, f64)> = v["mission"]["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|it| {
+                (
+                    it["command"].as_u64().unwrap(),
+                    it["params"][0].as_f64().unwrap_or(f64::NAN),
+                )
+            })
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (22, 0.0),
+                (16, 0.0),
+                // Arrive at A, sprayer on, hold 30 s spraying, fly on spraying to B.
+                (16, 0.0),
+                (216, 1.0),
+                (16, 30.0),
+                (16, 0.0),
+                (16, 0.0),
+                // At B the sprayer goes off.
+                (216, 0.0),
+                (16, 0.0),
+                (20, 0.0),
+            ]
+        );
+        assert_eq!(waypoint_items(&m, &o).unwrap(), vec![2, 5, 6, 7, 9]);
+        // A servo instead, on output 10 at 1950 / 1050 µs.
+        let servo = FileOptions {
+            sprayer: Sprayer::Servo {
+                channel: 10,
+                on_pwm: 1950,
+                off_pwm: 1050,
+            },
+            ..o
+        };
+        let v: Value = serde_json::from_str(&qgc_plan(&m, &servo).unwrap()).unwrap();
+        let items = v["mission"]["items"].as_array().unwrap();
+        assert_eq!(items[3]["command"], 183);
+        assert_eq!(
+            (
+                items[3]["params"][0].as_f64(),
+                items[3]["params"][1].as_f64()
+            ),
+            (Some(10.0), Some(1950.0))
+        );
+        assert_eq!(items[7]["params"][1].as_f64(), Some(1050.0));
+        // PX4 has no sprayer command: refused unless a servo (or none) is given.
+        let px4 = FileOptions {
+            firmware: Firmware::Px4,
+            ..o
+        };
+        assert_eq!(qgc_plan(&m, &px4), Err(ExportError::NoSprayerOnPx4));
+        assert!(qgc_plan(
+            &m,
+            &FileOptions {
+                sprayer: Sprayer::None,
+                ..px4
+            }
+        )
+        .is_ok());
     }
 }

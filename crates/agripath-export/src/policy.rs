@@ -53,6 +53,9 @@ pub struct ExportOptions {
     pub tolerance_m: f64,
     /// Most waypoints per flight.
     pub max_waypoints: usize,
+    /// Write relative altitudes even when the ground under the start is not at home's
+    /// altitude (the vehicle, armed there, then flies every item that much off).
+    pub allow_home_offset: bool,
 }
 
 impl Default for ExportOptions {
@@ -63,6 +66,7 @@ impl Default for ExportOptions {
             home: Home::Geo,
             tolerance_m: 5.0,
             max_waypoints: 500,
+            allow_home_offset: false,
         }
     }
 }
@@ -350,6 +354,28 @@ fn render_one(
         .iter()
         .map(|w| holds.iter().find(|(p, _)| p == w).map_or(0.0, |&(_, s)| s))
         .collect();
+    // The sprayer: on for a point's hold where it takes a dose, and along a leg flown to a
+    // point that is sprayed on the way in (from the waypoint before, up to the next place).
+    let positions = sc.inspection_positions();
+    let point_at = |w: &Point| positions.iter().position(|p| p == w);
+    let spray: Vec<crate::Spray> = (0..thinned.points.len())
+        .map(|i| {
+            let w = &thinned.points[i];
+            let next_place = thinned.points[i + 1..]
+                .iter()
+                .find(|q| marks.contains(q))
+                .and_then(point_at);
+            crate::Spray {
+                during_hold: point_at(w).is_some_and(|p| sc.inspection_points[p].payload_kg > 0.0),
+                after: next_place.is_some_and(|p| sc.inspection_points[p].spray_kg_per_km > 0.0),
+            }
+        })
+        .collect();
+    let spray = if spray.iter().any(|s| s.during_hold || s.after) {
+        spray
+    } else {
+        Vec::new()
+    };
     let start = sc.start.position;
     let home = match o.home {
         Home::Geo => frame.spec().home,
@@ -365,7 +391,24 @@ fn render_one(
         samples: path,
         sample_ground: &sample_ground,
         cylinders: &keep_out,
+        spray: &spray,
     };
+    // Relative altitudes are above home's altitude: an autopilot armed on ground at
+    // another altitude flies every item that much higher or lower. Refused unless asked.
+    let relative = o.file.altitude == AltitudeFrame::RelativeHome
+        && matches!(o.format, Format::QgcPlan | Format::Wpl);
+    let launch_amsl = frame.amsl(ground(&start));
+    let offset = launch_amsl - home[2];
+    if relative && offset.abs() > 1.0 && !o.allow_home_offset {
+        return Err(Refused::Option(format!(
+            "--altitude relative: the altitudes would be above [geo] home at {:.1} m AMSL, but the vehicle is armed on the ground under the start at {launch_amsl:.1} m AMSL, {:.1} m {}: every item would be flown {:.1} m {} than planned; use --home start (relative to the start's ground), --altitude amsl or terrain, or --allow-home-offset to write it anyway",
+            home[2],
+            offset.abs(),
+            if offset > 0.0 { "higher" } else { "lower" },
+            offset.abs(),
+            if offset > 0.0 { "higher" } else { "lower" },
+        )));
+    }
     let text = match o.format {
         Format::QgcPlan => crate::qgc_plan(&file, &o.file)?,
         Format::Wpl => crate::wpl(&file, &o.file)?,
@@ -379,19 +422,27 @@ fn render_one(
         path.len(),
         thinned.added_for_safety
     );
-    // Relative altitudes are above home's altitude: an autopilot armed on ground at
-    // another altitude flies them that much higher or lower. Say so when the launch point
-    // under the start is not at home's altitude.
-    if o.file.altitude == AltitudeFrame::RelativeHome
-        && matches!(o.format, Format::QgcPlan | Format::Wpl)
+    if relative && offset.abs() > 1.0 {
+        let _ = write!(
+            summary,
+            "; WARNING (--allow-home-offset): altitudes are relative to [geo] home at {:.1} m AMSL, but the ground under the start is at {launch_amsl:.1} m AMSL: arm the vehicle at home's altitude",
+            home[2]
+        );
+    }
+    // Where this flight picks the mission up: the item of its first inspection point.
+    if let Some((k, first)) = thinned
+        .points
+        .iter()
+        .enumerate()
+        .find_map(|(k, w)| point_at(w).map(|p| (k, p)))
     {
-        let launch_amsl = frame.amsl(ground(&start));
-        let home_amsl = home[2];
-        if (launch_amsl - home_amsl).abs() > 1.0 {
-            let _ = write!(
-                summary,
-                "; note: altitudes are relative to [geo] home at {home_amsl:.1} m AMSL, but the ground under the start is at {launch_amsl:.1} m AMSL: arm the vehicle at home's altitude, or use --home start, --altitude amsl or terrain"
-            );
+        if matches!(o.format, Format::QgcPlan | Format::Wpl) {
+            let item = crate::waypoint_items(&file, &o.file)?[k];
+            let name = sc.inspection_points[first]
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("inspection_points[{first}]"));
+            let _ = write!(summary, "; picks the mission up at item {item} ({name})");
         }
     }
     Ok(Rendered { text, summary })

@@ -376,13 +376,19 @@ fn a_calm_wind_gives_the_still_air_mission_to_the_bit() {
     let job = agripath::Job::new(Algorithm::Pso, 1);
     let a = mission::plan(&quick(still), &job, &mut ());
     let b = mission::plan(&quick(calm), &job, &mut ());
-    let (ea, eb) = (a.mission.energy.expect("energy"), b.mission.energy.expect("energy"));
+    let (ea, eb) = (
+        a.mission.energy.expect("energy"),
+        b.mission.energy.expect("energy"),
+    );
     assert_eq!(ea.energy_wh.to_bits(), eb.energy_wh.to_bits());
     assert_eq!(a.mission.order, b.mission.order);
     // And the wind of the scenario costs energy over the same order.
     let windy = mission::plan(&quick(spraying()), &job, &mut ());
     let ew = windy.mission.energy.expect("energy");
-    assert!(ew.estimated_tour_wh > ea.estimated_tour_wh, "{ew:?} vs {ea:?}");
+    assert!(
+        ew.estimated_tour_wh > ea.estimated_tour_wh,
+        "{ew:?} vs {ea:?}"
+    );
 }
 
 #[test]
@@ -407,7 +413,11 @@ fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
             .iter()
             .any(|v| v.kind == ViolationKind::Energy));
     }
-    assert!(m.mission.flights.len() >= 3, "{:?}", m.mission.flights.len());
+    assert!(
+        m.mission.flights.len() >= 3,
+        "{:?}",
+        m.mission.flights.len()
+    );
     // A battery too small for any point alone: infeasible, with the point named.
     s.uav.energy.as_mut().expect("energy").battery_wh = 100.0;
     let m = mission::plan(&quick(s), &agripath::Job::new(Algorithm::Pso, 1), &mut ());

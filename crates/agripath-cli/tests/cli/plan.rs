@@ -347,8 +347,8 @@ fn plans_and_exports_over_an_srtm_tile() {
         "qgc-plan",
         "--export-file",
         out.to_str().expect("utf-8"),
-        "--takeoff",
-        "--rtl",
+        "--end",
+        "rtl",
     ]);
     assert_eq!(v["feasible"], true, "{}", v["violations"]);
     let plan: Value =
