@@ -179,8 +179,8 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::write(&plan, &o.stdout).expect("write");
-    let export = |altitude: &str, home: &str, out: &Path| {
-        agripath(&[
+    let export = |altitude: &str, home: &str, out: &Path, more: &[&str]| {
+        let mut args = vec![
             "export",
             plan.to_str().expect("utf-8"),
             "--scenario",
@@ -193,32 +193,47 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
             altitude,
             "--home",
             home,
-        ])
+        ];
+        args.extend_from_slice(more);
+        agripath(&args)
     };
-    // Home is at 82.4 m AMSL; the ground under the start at 216.9 m.
-    for (altitude, noted) in [("relative", true), ("amsl", false), ("terrain", false)] {
+    // Home is at 82.4 m AMSL; the ground under the start at 216.9 m: relative altitudes
+    // would all be flown 134.5 m off. Refused, no file, unless asked for.
+    let refused = dir.path().join("refused.wpl");
+    let o = export("relative", "geo", &refused, &[]);
+    let err = stderr(&o);
+    assert!(!o.status.success() && !refused.exists(), "{err}");
+    assert!(
+        err.contains("above [geo] home at 82.4 m AMSL")
+            && err.contains("216.9 m AMSL, 134.5 m higher")
+            && err.contains("--allow-home-offset"),
+        "{err}"
+    );
+    for (altitude, warned) in [("relative", true), ("amsl", false), ("terrain", false)] {
         let out = dir.path().join(format!("{altitude}.wpl"));
-        let o = export(altitude, "geo", &out);
+        let o = export(altitude, "geo", &out, &["--allow-home-offset"]);
         assert!(o.status.success(), "{}", stderr(&o));
         let err = stderr(&o);
         assert_eq!(
-            err.contains("relative to [geo] home at 82.4 m AMSL")
+            err.contains("WARNING (--allow-home-offset): altitudes are relative to [geo] home at 82.4 m AMSL")
                 && err.contains("ground under the start is at 216.9 m AMSL"),
-            noted,
+            warned,
             "{altitude}: {err}"
         );
         assert!(out.exists());
     }
-    // Home at the launch point: no note, and the altitudes measured from there.
+    // Home at the launch point: no warning, and the altitudes measured from there.
     let out = dir.path().join("start.wpl");
-    let o = export("relative", "start", &out);
+    let o = export("relative", "start", &out, &[]);
     assert!(
-        o.status.success() && !stderr(&o).contains("note:"),
+        o.status.success() && !stderr(&o).contains("WARNING"),
         "{}",
         stderr(&o)
     );
     let geo = dir.path().join("geo.wpl");
-    assert!(export("relative", "geo", &geo).status.success());
+    assert!(export("relative", "geo", &geo, &["--allow-home-offset"])
+        .status
+        .success());
     let rows = |f: &Path| -> Vec<Vec<f64>> {
         std::fs::read_to_string(f)
             .expect("written")
@@ -238,7 +253,8 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
         s[0]
     );
     assert!((g[0][10] - 82.4).abs() < 1e-9);
-    for (a, b) in s[1..].iter().zip(&g[1..]) {
+    // The positioned items (not the landing, whose altitude is not used).
+    for (a, b) in s[1..].iter().zip(&g[1..]).filter(|(a, _)| a[3] != 21.0) {
         // The same waypoints, 134.5 m lower relative to the higher home (3 decimals each).
         assert!(
             (b[10] - a[10] - (s[0][10] - 82.4)).abs() < 2e-3,

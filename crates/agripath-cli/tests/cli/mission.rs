@@ -236,7 +236,10 @@ fn a_mission_export_holds_at_each_inspection_point_for_its_loiter_time() {
         want.sort_by(f64::total_cmp);
         assert_eq!(got, want, "{vehicle}");
         assert!(held.iter().all(|h| h.0 == command), "{vehicle}: {held:?}");
-        assert!(items
+        // A takeoff first, return-to-launch last, waypoints between.
+        assert_eq!(items[0]["command"], 22);
+        assert_eq!(items[items.len() - 1]["command"], 20);
+        assert!(items[1..items.len() - 1]
             .iter()
             .filter(|it| it["params"][0].as_f64() == Some(0.0))
             .all(|it| it["command"] == 16));
@@ -288,7 +291,13 @@ fn a_mission_split_into_flights_exports_one_file_per_flight() {
     let mut first_and_last = Vec::new();
     for k in 1..=flights {
         let w = std::fs::read_to_string(out.join(format!("m-flight-{k}.wpl"))).expect("a flight");
-        let rows: Vec<Vec<&str>> = w.lines().skip(2).map(|l| l.split('\t').collect()).collect();
+        // The waypoints (command 16), between the takeoff and the return-to-launch.
+        let rows: Vec<Vec<&str>> = w
+            .lines()
+            .skip(2)
+            .map(|l| l.split('\t').collect::<Vec<_>>())
+            .filter(|r| r[3] == "16")
+            .collect();
         holds += rows
             .iter()
             .map(|r| r[4].parse::<f64>().unwrap_or(0.0))
