@@ -33,9 +33,27 @@ pub fn plan(
     dir: &Path,
     planner: &Planner,
     plan: &Plan,
-    order: Option<&[usize]>,
+    mission: Option<&agripath::mission::MissionPlan>,
 ) -> Result<()> {
     let sc = planner.scenario();
+    let order = mission.map(|m| m.mission.order.as_slice());
+    // With the energy model: the battery over the mission, each flight from a full one.
+    let mut battery: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut reserve = 0.0;
+    if let Some(m) = mission.filter(|m| m.mission.energy.is_some()) {
+        let mut t = 0.0;
+        for f in &m.mission.flights {
+            reserve = f.energy.as_ref().map_or(0.0, |e| e.reserve_pct);
+            let mut line = vec![(t, 100.0)];
+            for &l in &f.legs {
+                if let Some(e) = &m.legs[l].energy {
+                    t += e.time_s / 60.0;
+                    line.push((t, e.battery_left_pct));
+                }
+            }
+            battery.push(line);
+        }
+    }
     // Inspection points, numbered in visiting order.
     let positions = sc.inspection_positions();
     let marks: Vec<(String, agripath::path::Point)> = match order {
@@ -66,45 +84,47 @@ pub fn plan(
             .map(|(i, &c)| ((i + 1) as f64, c, c, c))
             .collect(),
     }];
-    publish(
-        out,
-        dir,
-        &[
-            "environment",
-            "path-3d",
-            "top-view",
-            "profile",
-            "convergence",
-        ],
-        |name, stem| {
-            Ok(match name {
-                "environment" => agripath_plot::view_3d(
-                    stem,
-                    &format!("{}: environment", sc.name),
-                    world,
-                    &sc.space,
-                    start,
-                    goal,
-                    &[],
-                )?,
-                "path-3d" => {
-                    agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &track)?
-                }
-                "top-view" => agripath_plot::top_view(
-                    stem, &title, world, &sc.space, start, goal, &track, &marks,
-                )?,
-                "profile" => agripath_plot::profile(
-                    stem,
-                    &format!("{title}: altitude profile"),
-                    world,
-                    &plan.path,
-                    sc.uav.min_agl_m,
-                    sc.uav.max_alt_m,
-                )?,
-                _ => agripath_plot::convergence(stem, &format!("{title}: convergence"), &conv)?,
-            })
-        },
-    )
+    let mut names = vec![
+        "environment",
+        "path-3d",
+        "top-view",
+        "profile",
+        "convergence",
+    ];
+    if !battery.is_empty() {
+        names.push("battery");
+    }
+    publish(out, dir, &names, |name, stem| {
+        Ok(match name {
+            "environment" => agripath_plot::view_3d(
+                stem,
+                &format!("{}: environment", sc.name),
+                world,
+                &sc.space,
+                start,
+                goal,
+                &[],
+            )?,
+            "path-3d" => {
+                agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &track)?
+            }
+            "top-view" => agripath_plot::top_view(
+                stem, &title, world, &sc.space, start, goal, &track, &marks,
+            )?,
+            "profile" => agripath_plot::profile(
+                stem,
+                &format!("{title}: altitude profile"),
+                world,
+                &plan.path,
+                sc.uav.min_agl_m,
+                sc.uav.max_alt_m,
+            )?,
+            "battery" => {
+                agripath_plot::battery(stem, &format!("{title}: battery"), &battery, reserve)?
+            }
+            _ => agripath_plot::convergence(stem, &format!("{title}: convergence"), &conv)?,
+        })
+    })
 }
 
 /// Quantile `q` of sorted values.

@@ -382,8 +382,7 @@ fn plan(args: PlanArgs) -> Result<()> {
         None => None,
     };
     if let (Some(dir), Some(_)) = (&args.out, planner.problem()) {
-        let order = outcome.mission().map(|m| m.mission.order.as_slice());
-        figures::plan(&mut out, dir, &planner, plan, order)?;
+        figures::plan(&mut out, dir, &planner, plan, outcome.mission())?;
         let shown = [view::Shown {
             name: plan.algorithm.to_string(),
             summary: view::summary(plan),

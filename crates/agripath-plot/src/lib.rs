@@ -399,6 +399,73 @@ pub fn convergence(
     })
 }
 
+/// Battery over a mission: one line per flight, the share of the usable battery left
+/// against the mission's flight time (minutes, flights back to back, each from a full
+/// battery), and the reserve as a dashed line.
+pub fn battery(
+    stem: &Path,
+    title: &str,
+    flights: &[Vec<(f64, f64)>],
+    reserve_pct: f64,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let t_max = flights
+        .iter()
+        .flat_map(|f| f.iter().map(|p| p.0))
+        .fold(1.0, f64::max);
+    let lo = flights
+        .iter()
+        .flat_map(|f| f.iter().map(|p| p.1))
+        .fold(0.0, f64::min);
+    figure!(stem, |area| {
+        area.fill(&WHITE).map_err(e)?;
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 28))
+            .margin(20)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0.0..t_max * 1.02, lo..105.0)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("flight time (min)")
+            .y_desc("battery left (% of usable)")
+            .label_style(("sans-serif", 18))
+            .draw()
+            .map_err(e)?;
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(0.0, reserve_pct), (t_max * 1.02, reserve_pct)],
+                10,
+                6,
+                RED.stroke_width(2),
+            ))
+            .map_err(e)?
+            .label("reserve")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 25, y)], RED.stroke_width(2)));
+        for (k, f) in flights.iter().enumerate() {
+            let color = TRACK_COLORS[k % TRACK_COLORS.len()];
+            chart
+                .draw_series(LineSeries::new(f.iter().copied(), color.stroke_width(3)))
+                .map_err(e)?
+                .label(format!("flight {}", k + 1))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 25, y)], color.stroke_width(3))
+                });
+            chart
+                .draw_series(f.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                .map_err(e)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 18))
+            .draw()
+            .map_err(e)?;
+        Ok(())
+    })
+}
+
 /// Altitude along the distance flown: the path, the terrain under it, the minimum clearance
 /// line and the ceiling; samples closer to the terrain than the minimum are marked red.
 pub fn profile(

@@ -1136,10 +1136,11 @@ impl EnergyTable {
                 (0..places.len())
                     .map(|b| {
                         let shape = estimate_shape(&est[a][b], places[a], places[b]);
-                        let rate = (1..=fuel.dose.len())
-                            .contains(&b)
-                            .then(|| fuel.spray[b - 1])
-                            .unwrap_or(0.0);
+                        let rate = if (1..=fuel.dose.len()).contains(&b) {
+                            fuel.spray[b - 1]
+                        } else {
+                            0.0
+                        };
                         let e = masses
                             .map(|m| fuel.model.path(&shape.0, m, rate, lo).0.energy_wh * shape.1);
                         (e, rate * crate::path::length(&shape.0))
