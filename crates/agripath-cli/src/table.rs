@@ -81,6 +81,18 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         "pitch         max {:.2} deg (limit {:.1} deg)",
         p.max_pitch_deg, u.max_pitch_deg
     );
+    if let Some(e) = &p.energy {
+        let _ = writeln!(
+            s,
+            "energy        {:.0} Wh over {:.1} min, lands with {:.1} % of the battery (reserve {:.0} %){}; airspeed up to {:.1} m/s",
+            e.energy_wh,
+            e.time_s / 60.0,
+            e.landing_battery_pct,
+            e.reserve_pct,
+            if e.within_battery { "" } else { "  BELOW THE RESERVE" },
+            e.max_airspeed_mps
+        );
+    }
     if spso {
         let _ = writeln!(
             s,
@@ -277,6 +289,9 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
                 e.time_s / 60.0,
                 e.max_airspeed_mps
             );
+            if !e.within_airspeed {
+                let _ = writeln!(s, "            ABOVE THE UAV'S LARGEST AIRSPEED");
+            }
         }
         if let Some(at) = &f.resumes_at {
             let _ = writeln!(s, "            resumes the mission at {at}");

@@ -85,6 +85,9 @@ pub struct FlightEnergy {
     pub mass_kg: [f64; 2],
     /// Highest airspeed flown, m/s.
     pub max_airspeed_mps: f64,
+    /// Whether it stays within the UAV's largest airspeed (`uav.energy.max_airspeed_mps`:
+    /// above it the UAV cannot hold its ground track against the wind).
+    pub within_airspeed: bool,
     /// Flight time, seconds.
     pub time_s: f64,
 }
@@ -399,6 +402,13 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                 100.0 * f.reserve_wh / f.usable_wh
             ));
         }
+        let e = f.report(&u, cargo);
+        if !e.within_airspeed {
+            return Some(format!(
+                "needs an airspeed of {:.1} m/s against the wind, more than the UAV's {:.1} m/s",
+                e.max_airspeed_mps, f.model.spec.max_airspeed_mps
+            ));
+        }
         (u.payload_kg > cargo + 1e-9).then(|| {
             format!(
                 "sprays or drops {:.2} kg, more than the {} kg of cargo it takes off with",
@@ -518,27 +528,7 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
         flown.landing_kg = mass;
         let loiter_s: f64 = pts.iter().map(|&p| loiter[p]).sum();
         let range_used_m = used(length, pts);
-        let energy = fuel.as_ref().map(|fl| FlightEnergy {
-            energy_wh: flown.energy_wh,
-            hover_wh: flown.steps.iter().map(|s| s.hover.energy_wh).sum(),
-            landing_battery_pct: fl.pct(fl.usable_wh - flown.energy_wh),
-            reserve_pct: fl.pct(fl.reserve_wh),
-            within_battery: flown.energy_wh <= fl.usable_wh - fl.reserve_wh,
-            payload_used_kg: flown.payload_kg,
-            payload_kg: cargo,
-            within_tank: flown.payload_kg <= cargo + 1e-9,
-            mass_kg: [fl.takeoff_kg, flown.landing_kg],
-            max_airspeed_mps: flown
-                .steps
-                .iter()
-                .map(|s| s.fly.max_airspeed_mps.max(s.hover.max_airspeed_mps))
-                .fold(0.0, f64::max),
-            time_s: flown
-                .steps
-                .iter()
-                .map(|s| s.fly.time_s + s.hover.time_s)
-                .sum(),
-        });
+        let energy = fuel.as_ref().map(|fl| fl.report(&flown, cargo));
         report_flights.push(Flight {
             legs: idx,
             points: pts.clone(),
@@ -994,6 +984,68 @@ fn estimated_use(
         + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
 }
 
+/// With `[uav.energy]`, a single plan's energy: its path flown from start to goal with the
+/// take-off mass; a landing below the reserve is an `energy` violation (the plan is then
+/// not feasible).
+pub fn flight_energy(planner: &Planner, plan: &mut Plan) {
+    let sc = planner.scenario();
+    let Some(fuel) = Fuel::of(sc, &[]) else {
+        return;
+    };
+    if planner.problem().is_none() || plan.path.len() < 2 {
+        return;
+    }
+    let shape = |_: usize, _: usize| -> Shape { (plan.path.clone(), 1.0) };
+    let u = fuel.fly(&[0, 1], &shape);
+    let e = fuel.report(&u, sc.uav.cargo_kg);
+    if !e.within_battery {
+        let wh = u.energy_wh - (fuel.usable_wh - fuel.reserve_wh);
+        plan.violations.push(Violation {
+            kind: ViolationKind::Energy,
+            object: None,
+            from_m: 0.0,
+            to_m: plan.length_m,
+            at: plan.path[plan.path.len() - 1],
+            amount: wh,
+            unit: "Wh",
+            message: format!(
+                "the flight lands with {:.1} % of the battery, below the {:.0} % reserve ({wh:.0} Wh short)",
+                e.landing_battery_pct, e.reserve_pct
+            ),
+        });
+        plan.feasible = false;
+        plan.cost_terms.infeasible = true;
+    }
+    if !e.within_airspeed {
+        plan.violations.push(airspeed_violation(
+            "the flight".into(),
+            e.max_airspeed_mps,
+            fuel.model.spec.max_airspeed_mps,
+            plan.length_m,
+            plan.path[plan.path.len() - 1],
+        ));
+        plan.feasible = false;
+        plan.cost_terms.infeasible = true;
+    }
+    plan.energy = Some(e);
+}
+
+/// A flight (`who`) that needs more airspeed than the UAV has.
+fn airspeed_violation(who: String, needed: f64, max: f64, length: f64, at: Point) -> Violation {
+    Violation {
+        kind: ViolationKind::Energy,
+        object: None,
+        from_m: 0.0,
+        to_m: length,
+        at,
+        amount: needed - max,
+        unit: "m/s",
+        message: format!(
+            "{who} needs an airspeed of {needed:.1} m/s to hold its track against the wind, more than the UAV's {max:.1} m/s"
+        ),
+    }
+}
+
 /// A leg's shape for energy: its path and a factor on its energy (20 for an unreachable
 /// pair, as its estimated length; see the module docs).
 type Shape = (Vec<Point>, f64);
@@ -1108,13 +1160,37 @@ impl Fuel {
         u
     }
 
-    /// Whether a flight's use keeps the reserve and the cargo.
+    /// Whether a flight's use keeps the reserve, the cargo and the largest airspeed.
     fn fits(&self, u: &FlightUse, cargo_kg: f64) -> bool {
-        u.energy_wh <= self.usable_wh - self.reserve_wh && u.payload_kg <= cargo_kg + 1e-9
+        let e = self.report(u, cargo_kg);
+        e.within_battery && e.within_tank && e.within_airspeed
     }
 
     fn pct(&self, wh: f64) -> f64 {
         100.0 * wh / self.usable_wh
+    }
+
+    /// A flight's report of what it took.
+    fn report(&self, u: &FlightUse, cargo_kg: f64) -> FlightEnergy {
+        let airspeed = u
+            .steps
+            .iter()
+            .map(|s| s.fly.max_airspeed_mps.max(s.hover.max_airspeed_mps))
+            .fold(0.0, f64::max);
+        FlightEnergy {
+            energy_wh: u.energy_wh,
+            hover_wh: u.steps.iter().map(|s| s.hover.energy_wh).sum(),
+            landing_battery_pct: self.pct(self.usable_wh - u.energy_wh),
+            reserve_pct: self.pct(self.reserve_wh),
+            within_battery: u.energy_wh <= self.usable_wh - self.reserve_wh,
+            payload_used_kg: u.payload_kg,
+            payload_kg: cargo_kg,
+            within_tank: u.payload_kg <= cargo_kg + 1e-9,
+            mass_kg: [self.takeoff_kg, u.landing_kg],
+            max_airspeed_mps: airspeed,
+            within_airspeed: airspeed <= self.model.spec.max_airspeed_mps,
+            time_s: u.steps.iter().map(|s| s.fly.time_s + s.hover.time_s).sum(),
+        }
     }
 }
 
@@ -1125,6 +1201,8 @@ struct EnergyTable {
     masses: [f64; 3],
     /// `[a][b]`: energy at each of `masses`, Wh, and the spray on the leg, kg.
     legs: Vec<Vec<([f64; 3], f64)>>,
+    /// Per point: the energy of its hover at each of `masses`, Wh.
+    hover: Vec<[f64; 3]>,
 }
 
 impl EnergyTable {
@@ -1148,22 +1226,33 @@ impl EnergyTable {
                     .collect()
             })
             .collect();
-        Self { masses, legs }
+        let hover = (0..fuel.dose.len())
+            .map(|p| masses.map(|m| fuel.model.hover(fuel.loiter[p], fuel.z[p], m).energy_wh))
+            .collect();
+        Self {
+            masses,
+            legs,
+            hover,
+        }
     }
 
-    /// Energy from `a` to `b` starting with `mass`, and the mass on arrival.
-    fn leg(&self, a: usize, b: usize, mass: f64, empty: f64) -> (f64, f64) {
-        let (e, sprayed) = self.legs[a][b];
+    /// The quadratic through `e` at `masses`, at `mass`.
+    fn at(&self, e: [f64; 3], mass: f64) -> f64 {
         let [m0, m1, m2] = self.masses;
-        let wh = if m0 - m2 > 1e-9 {
+        if m0 - m2 > 1e-9 {
             let l0 = (mass - m1) * (mass - m2) / ((m0 - m1) * (m0 - m2));
             let l1 = (mass - m0) * (mass - m2) / ((m1 - m0) * (m1 - m2));
             let l2 = (mass - m0) * (mass - m1) / ((m2 - m0) * (m2 - m1));
             e[0] * l0 + e[1] * l1 + e[2] * l2
         } else {
             e[0]
-        };
-        (wh, (mass - sprayed).max(empty))
+        }
+    }
+
+    /// Energy from `a` to `b` starting with `mass`, and the mass on arrival.
+    fn leg(&self, a: usize, b: usize, mass: f64, empty: f64) -> (f64, f64) {
+        let (e, sprayed) = self.legs[a][b];
+        (self.at(e, mass), (mass - sprayed).max(empty))
     }
 
     /// One step of the tour, place `a` to place `b` with `mass` (for [`held_karp`] and the
@@ -1172,7 +1261,7 @@ impl EnergyTable {
         let (mut wh, mut m) = self.leg(a, b, mass, fuel.empty_kg);
         if (1..=fuel.dose.len()).contains(&b) {
             let p = b - 1;
-            wh += fuel.model.hover(fuel.loiter[p], fuel.z[p], m).energy_wh;
+            wh += self.at(self.hover[p], m);
             m = (m - fuel.dose[p]).max(fuel.empty_kg);
         }
         (wh, m)
@@ -1246,8 +1335,9 @@ fn polish(
     order
 }
 
-/// Most points whose energy order is polished by [`polish`] (a pass costs O(n³)).
-const POLISH_MAX: usize = 120;
+/// Most points whose energy order is polished by [`polish`] (a pass costs O(n³) steps:
+/// 60 points, 13 million).
+const POLISH_MAX: usize = 60;
 
 /// The whole flight as one plan: legs joined in order, terms summed.
 fn join(planner: &Planner, job: &Job, legs: &[Leg], flights: &[Flight], range: f64) -> Plan {
@@ -1377,6 +1467,17 @@ fn join(planner: &Planner, job: &Job, legs: &[Leg], flights: &[Flight], range: f
                     e.reserve_pct
                 ),
             });
+            terms.infeasible = true;
+        }
+        if !e.within_airspeed {
+            let max = sc.uav.energy.map_or(0.0, |s| s.max_airspeed_mps);
+            violations.push(airspeed_violation(
+                format!("flight {}", i + 1),
+                e.max_airspeed_mps,
+                max,
+                length,
+                at,
+            ));
             terms.infeasible = true;
         }
         if !e.within_tank {

@@ -243,6 +243,10 @@ pub struct Plan {
     /// found, why; absent for the other algorithms.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub auto: Option<crate::auto::AutoReport>,
+    /// With `[uav.energy]`, a single flight's energy, battery and cargo (a mission reports
+    /// them per leg and flight instead).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<crate::mission::FlightEnergy>,
 }
 
 /// What a path measures under a cost model: the part of a [`Plan`] that depends on the
@@ -371,6 +375,7 @@ impl Plan {
             path: m.path,
             decision,
             auto: None,
+            energy: None,
         }
     }
 }
@@ -551,7 +556,9 @@ impl Planner {
         if self.is_mission() {
             Outcome::Mission(Box::new(crate::mission::plan(self, job, observer)))
         } else {
-            Outcome::Plan(Box::new(self.plan_leg(job, observer)))
+            let mut plan = self.plan_leg(job, observer);
+            crate::mission::flight_energy(self, &mut plan);
+            Outcome::Plan(Box::new(plan))
         }
     }
 

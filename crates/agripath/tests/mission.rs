@@ -425,3 +425,22 @@ fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(why.contains("alone needs") && why.contains("Wh"), "{why}");
 }
+
+#[test]
+fn a_wind_stronger_than_the_uav_can_fly_against_is_refused() {
+    let mut s = spraying();
+    // 8 m/s ground speed into a 6 m/s wind needs 14 m/s of airspeed.
+    s.uav.energy.as_mut().expect("energy").max_airspeed_mps = 12.0;
+    let m = mission::plan(&quick(s), &agripath::Job::new(Algorithm::Pso, 1), &mut ());
+    assert!(!m.plan.feasible);
+    let why = m.mission.problem.as_deref().expect("a reason");
+    assert!(
+        why.contains("airspeed") && why.contains("12.0 m/s"),
+        "{why}"
+    );
+    assert!(m
+        .plan
+        .violations
+        .iter()
+        .any(|v| v.kind == ViolationKind::Energy && v.unit == "m/s"));
+}

@@ -364,3 +364,136 @@ fn a_mission_naming_no_algorithm_plans_every_leg_with_auto() {
         assert!(leg["plan"]["auto"]["stages"].is_array(), "{}", leg["plan"]);
     }
 }
+
+/// The spraying mission of docs/missions.md through the binary: energy in the JSON and
+/// the figures, sprayer items in every flight file, PX4 refused without a servo.
+#[test]
+fn a_spraying_mission_reports_energy_and_exports_sprayer_items() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/spraying.toml");
+    let file = file.to_str().expect("utf-8");
+    let out = dir.path().join("run");
+    let plan = dir.path().join("plan.json");
+    let o = agripath(&[
+        "plan",
+        file,
+        "-q",
+        "--particles",
+        "30",
+        "--iterations",
+        "30",
+        "--format",
+        "json",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(&plan, &o.stdout).expect("write");
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["mission"]["ordered_by"], "energy");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let flights = v["mission"]["flights"].as_array().expect("flights");
+    for f in flights {
+        let e = &f["energy"];
+        assert!(e["energy_wh"].as_f64().expect("Wh") > 0.0);
+        assert!(e["landing_battery_pct"].as_f64() >= e["reserve_pct"].as_f64());
+    }
+    for leg in v["legs"].as_array().expect("legs") {
+        assert!(
+            leg["energy"]["battery_left_pct"].as_f64().is_some(),
+            "{leg}"
+        );
+    }
+    assert!(out.join("battery.svg").exists() && out.join("battery.png").exists());
+    let export = |name: &str, more: &[&str]| {
+        let mut args = vec![
+            "export",
+            plan.to_str().expect("utf-8"),
+            "--to",
+            "qgc-plan",
+            "-o",
+        ];
+        let target = dir.path().join(name);
+        let target = target.to_str().expect("utf-8").to_string();
+        args.push(&target);
+        args.extend_from_slice(more);
+        agripath(&args)
+    };
+    let o = export("spray.plan", &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut sprayer = 0;
+    for k in 1..=flights.len() {
+        let name = if flights.len() == 1 {
+            "spray.plan".to_string()
+        } else {
+            format!("spray-flight-{k}.plan")
+        };
+        let p: Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.path().join(&name)).expect("a flight file"),
+        )
+        .expect("JSON");
+        let items = p["mission"]["items"].as_array().expect("items");
+        assert_eq!(items[0]["command"], 22, "{name}: takeoff first");
+        assert_eq!(items[items.len() - 1]["command"], 20, "{name}: RTL last");
+        // The sprayer alternates on and off, and ends off.
+        let states: Vec<f64> = items
+            .iter()
+            .filter(|it| it["command"] == 216)
+            .map(|it| it["params"][0].as_f64().expect("param 1"))
+            .collect();
+        assert!(
+            states.chunks(2).all(|c| c == [1.0, 0.0]),
+            "{name}: {states:?}"
+        );
+        sprayer += states.len();
+    }
+    assert!(sprayer >= 2, "the mission sprays");
+    assert!(
+        stderr(&o).contains("picks the mission up at item"),
+        "{}",
+        stderr(&o)
+    );
+    // PX4 has no sprayer command: refused, no file.
+    let o = export("px4.plan", &["--firmware", "px4"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("PX4 has no sprayer command"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(std::fs::read_dir(dir.path()).expect("dir").all(|e| !e
+        .expect("entry")
+        .file_name()
+        .to_string_lossy()
+        .starts_with("px4")));
+    let o = export("servo.plan", &["--firmware", "px4", "--sprayer", "servo"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// A single flight (no inspection points) with the energy model reports its energy, and a
+/// battery too small for it makes the plan infeasible with an energy violation.
+#[test]
+fn a_single_flight_reports_energy_and_a_small_battery_fails_it() {
+    let base = [
+        "paper",
+        "--particles",
+        "20",
+        "--iterations",
+        "20",
+        "--set",
+        "uav.energy.battery_wh=3000",
+    ];
+    let v = plan_json(&base);
+    let e = &v["energy"];
+    assert!(e["energy_wh"].as_f64().expect("Wh") > 0.0, "{v}");
+    assert_eq!(e["within_battery"], true);
+    let mut small = base.to_vec();
+    small[6] = "uav.energy.battery_wh=100";
+    let v = plan_json(&small);
+    assert_eq!(v["feasible"], false);
+    assert!(v["violations"]
+        .as_array()
+        .expect("violations")
+        .iter()
+        .any(|x| x["kind"] == "energy"));
+}

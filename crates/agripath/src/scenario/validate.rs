@@ -1020,6 +1020,78 @@ mod tests {
     }
 
     #[test]
+    fn energy_wind_and_payload_name_each_bad_key() {
+        let mut s = base();
+        let mut e = crate::energy::EnergySpec::with_battery(0.0);
+        e.usable_fraction = 1.5;
+        e.reserve_fraction = 1.0;
+        e.efficiency = 0.0;
+        e.rotors = 0;
+        e.solidity = 1.2;
+        e.drag_area_m2 = -0.1;
+        s.uav.energy = Some(e);
+        assert_eq!(
+            keys(|s, c| uav(s, true, c), &s),
+            [
+                "uav.energy.battery_wh",
+                "uav.energy.drag_area_m2",
+                "uav.energy.usable_fraction",
+                "uav.energy.efficiency",
+                "uav.energy.reserve_fraction",
+                "uav.energy.solidity",
+                "uav.energy.rotors"
+            ]
+        );
+        // A good spec passes; the two range models together do not; wind needs energy and
+        // rising layers; a dose needs a hold and fits the cargo.
+        s.uav.energy = Some(crate::energy::EnergySpec::with_battery(1500.0));
+        assert!(keys(|s, c| uav(s, true, c), &s).is_empty());
+        s.mission.range_empty_m = Some(10_000.0);
+        s.wind = Some(crate::energy::WindSpec {
+            speed_mps: -1.0,
+            from_deg: f64::NAN,
+            layers: vec![
+                crate::energy::WindLayer {
+                    above_m: 100.0,
+                    speed_mps: 5.0,
+                    from_deg: 0.0,
+                },
+                crate::energy::WindLayer {
+                    above_m: 100.0,
+                    speed_mps: 5.0,
+                    from_deg: 0.0,
+                },
+            ],
+        });
+        for (payload, loiter, spray) in [(1.0, 0.0, -1.0), (6.0, 10.0, 0.0)] {
+            s.inspection_points.push(InspectionPoint {
+                payload_kg: payload,
+                spray_kg_per_km: spray,
+                position: vec![1000.0, 1000.0, 100.0],
+                agl_m: None,
+                loiter_s: loiter,
+                order: None,
+                name: None,
+            });
+        }
+        assert_eq!(
+            keys(|s, c| mission(s, &Data::default(), c), &s),
+            [
+                "mission.range_empty_m",
+                "wind.speed_mps",
+                "wind.from_deg",
+                "wind.layers[1].above_m",
+                "inspection_points[0].spray_kg_per_km",
+                "inspection_points[0].payload_kg",
+                "inspection_points[1].payload_kg"
+            ]
+        );
+        s.uav.energy = None;
+        s.mission.range_empty_m = None;
+        assert!(keys(|s, c| mission(s, &Data::default(), c), &s).contains(&"wind".to_string()));
+    }
+
+    #[test]
     fn spso2021_needs_its_dem_and_band() {
         let mut s = base();
         s.cost.model = CostKind::Spso2021;
