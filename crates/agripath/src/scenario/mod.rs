@@ -257,7 +257,8 @@ pub struct MissionSpec {
     /// by nearest neighbour improved with 2-opt and Or-opt.
     #[serde(default = "default_exact_max")]
     pub exact_max: usize,
-    /// Cruise speed, m/s: converts loiter time into range used.
+    /// Cruise speed, m/s: converts loiter time into range used; with `[uav.energy]`, the
+    /// ground speed every segment is flown at (what its energy is computed for).
     #[serde(default = "default_cruise")]
     pub cruise_speed_mps: f64,
     /// Range with no cargo on a full battery, metres; none: `uav.max_path_m` whatever the
