@@ -323,14 +323,28 @@ pub fn run(args: ExportArgs) -> Result<()> {
         bail!("{}: key `path`: fewer than two points", args.plan.display());
     }
     let feasible = plan["feasible"].as_bool().unwrap_or(false);
-    // A mission split into flights: each flight's legs, joined.
-    let flights: Vec<Vec<Point>> = match plan["mission"]["flights"].as_array() {
-        Some(fl) if fl.len() > 1 => {
-            let legs: Vec<Vec<Point>> = plan["legs"]
+    // A mission split into flights (or a coverage mission): each flight's legs, joined,
+    // with their spray ranges and kept waypoints.
+    let coverage = plan.get("coverage").is_some_and(|c| !c.is_null());
+    let flights: Vec<agripath::mission::FlightPath> = match plan["mission"]["flights"].as_array() {
+        Some(fl) if fl.len() > 1 || coverage => {
+            type Part = (Vec<Point>, Vec<[usize; 2]>, Vec<usize>);
+            let legs: Vec<Part> = plan["legs"]
                 .as_array()
                 .map(|ls| {
                     ls.iter()
-                        .map(|l| serde_json::from_value(l["plan"]["path"].clone()))
+                        .map(|l| -> Result<Part, serde_json::Error> {
+                            let path: Vec<Point> = serde_json::from_value(l["plan"]["path"].clone())?;
+                            let spray: Vec<[usize; 2]> = match l.get("spray_segments") {
+                                Some(v) => serde_json::from_value(v.clone())?,
+                                None => Vec::new(),
+                            };
+                            let keep: Vec<usize> = match l.get("keep") {
+                                Some(v) => serde_json::from_value(v.clone())?,
+                                None => Vec::new(),
+                            };
+                            Ok((path, spray, keep))
+                        })
                         .collect::<Result<_, _>>()
                 })
                 .transpose()
@@ -338,10 +352,21 @@ pub fn run(args: ExportArgs) -> Result<()> {
                 .flatten()
                 .with_context(|| {
                     format!(
-                        "{}: key `legs`: each leg needs `plan.path`, a list of [x, y, z] points",
+                        "{}: key `legs`: each leg needs `plan.path`, a list of [x, y, z] points (and `spray_segments`, `keep` lists of indices where given)",
                         args.plan.display()
                     )
                 })?;
+            for (i, (p, spray, keep)) in legs.iter().enumerate() {
+                let bad = spray.iter().flatten().chain(keep).any(|&k| k >= p.len())
+                    || spray.iter().any(|r| r[0] > r[1]);
+                if bad {
+                    bail!(
+                        "{}: key `legs[{i}]`: `spray_segments` or `keep` names a point past the leg's {} points",
+                        args.plan.display(),
+                        p.len()
+                    );
+                }
+            }
             let mut out = Vec::new();
             for (k, f) in fl.iter().enumerate() {
                 let key = format!("{}: key `mission.flights[{k}].legs`", args.plan.display());
@@ -352,13 +377,17 @@ pub fn run(args: ExportArgs) -> Result<()> {
                 if let Some(i) = idx.iter().find(|&&i| i >= legs.len()) {
                     bail!("{key}: names leg {i}, but `legs` holds {}", legs.len());
                 }
-                out.push(agripath::path::join(
-                    idx.iter().map(|&i| legs[i].as_slice()),
-                ));
+                out.push(agripath::mission::join_parts(idx.iter().map(|&i| {
+                    let (p, s, k) = &legs[i];
+                    (p.as_slice(), s.as_slice(), k.as_slice())
+                })));
             }
             out
         }
-        _ => vec![path],
+        _ => vec![agripath::mission::FlightPath {
+            path,
+            ..Default::default()
+        }],
     };
     let planner = saved_planner(&args.plan, &plan, args.scenario.as_deref())?;
     agripath_export::check_exportable(planner.scenario())?;

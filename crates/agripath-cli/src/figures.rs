@@ -57,12 +57,12 @@ pub fn plan(
     // Inspection points, numbered in visiting order.
     let positions = sc.inspection_positions();
     let marks: Vec<(String, agripath::path::Point)> = match order {
-        Some(order) => order
+        Some(order) if sc.fields.is_empty() => order
             .iter()
             .enumerate()
             .map(|(k, &i)| (format!("{}", k + 1), positions[i]))
             .collect(),
-        None => Vec::new(),
+        _ => Vec::new(),
     };
     let world = &planner
         .problem()
@@ -75,6 +75,22 @@ pub fn plan(
         name: plan.algorithm,
         path: &plan.path,
     }];
+    // On a coverage mission the top view also outlines every field and its holes.
+    let outlines: Vec<(String, Vec<agripath::path::Point>)> = agripath::fieldwork::fields(planner)
+        .iter()
+        .flat_map(|f| {
+            let ring = |poly: &[[f64; 2]]| -> Vec<agripath::path::Point> {
+                let mut r: Vec<_> = poly.iter().map(|p| [p[0], p[1], 0.0]).collect();
+                r.extend(r.first().copied());
+                r
+            };
+            let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
+            v.extend(f.holes.iter().map(|h| (format!("{} hole", f.spec.name), ring(h))));
+            v
+        })
+        .collect();
+    let mut top_tracks = track.to_vec();
+    top_tracks.extend(outlines.iter().map(|(n, p)| Track { name: n, path: p }));
     let conv = [Convergence {
         name: plan.algorithm,
         points: plan
@@ -109,7 +125,7 @@ pub fn plan(
                 agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &track)?
             }
             "top-view" => agripath_plot::top_view(
-                stem, &title, world, &sc.space, start, goal, &track, &marks,
+                stem, &title, world, &sc.space, start, goal, &top_tracks, &marks,
             )?,
             "profile" => agripath_plot::profile(
                 stem,

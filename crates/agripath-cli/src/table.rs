@@ -179,13 +179,22 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
     if let Some(why) = &r.problem {
         let _ = writeln!(s, "cannot be flown: {why}");
     }
-    let names: Vec<String> = scenario
-        .inspection_points
-        .iter()
-        .enumerate()
-        .map(|(i, ip)| ip.name.clone().unwrap_or_else(|| format!("point {i}")))
-        .collect();
+    // The order is of fields on a coverage mission, of inspection points otherwise.
+    let names: Vec<String> = if scenario.fields.is_empty() {
+        scenario
+            .inspection_points
+            .iter()
+            .enumerate()
+            .map(|(i, ip)| ip.name.clone().unwrap_or_else(|| format!("point {i}")))
+            .collect()
+    } else {
+        scenario.fields.iter().map(|f| f.name.clone()).collect()
+    };
     let how = match r.ordering {
+        agripath::mission::Ordering::Exact if m.coverage.is_some() => {
+            "exact (every order and direction of the fields)"
+        }
+        agripath::mission::Ordering::Heuristic if m.coverage.is_some() => "nearest field first",
         agripath::mission::Ordering::Exact => "exact (Held-Karp over the leg estimates)",
         agripath::mission::Ordering::Heuristic => "nearest neighbour + 2-opt + Or-opt",
         agripath::mission::Ordering::Fixed => "fixed",
@@ -296,6 +305,41 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
         if let Some(at) = &f.resumes_at {
             let _ = writeln!(s, "            resumes the mission at {at}");
         }
+    }
+    if let Some(c) = &m.coverage {
+        let _ = writeln!(s);
+        let _ = writeln!(
+            s,
+            "field         area      covered  overlap (asked)  heading  swaths  turns  cells  sprayed         flights"
+        );
+        for f in &c.fields {
+            let _ = writeln!(
+                s,
+                "  {:<11} {:>6.2} ha  {:>6.2} %  {:>5.1} % ({:>4.1} %)  {:>5.1}°  {:>6}  {:>5}  {:>5}  {:>5.2} km {:>5.1} kg  {}",
+                f.name,
+                f.area_m2 / 10_000.0,
+                100.0 * f.covered_fraction,
+                100.0 * f.overlap_fraction,
+                100.0 * f.requested_overlap,
+                f.heading_deg,
+                f.swaths,
+                f.turns,
+                f.cells,
+                f.spray_length_m / 1000.0,
+                f.sprayed_kg,
+                f.flights
+                    .iter()
+                    .map(|k| (k + 1).to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        let _ = writeln!(
+            s,
+            "              every swath {:.0} m above the ground (within {:.1} m)",
+            c.fields.first().map_or(0.0, |f| f.agl_m),
+            c.fields.first().map_or(0.0, |f| f.tolerance_m)
+        );
     }
     let _ = writeln!(s);
     let _ = writeln!(

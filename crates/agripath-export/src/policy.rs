@@ -12,6 +12,7 @@ use std::fmt::Write as _;
 use agripath::geo::GeoFrame;
 use agripath::path::Point;
 use agripath::waypoints::{self, ThinError, ThinSpec};
+use agripath::mission::FlightPath;
 use agripath::{Outcome, Planner, Scenario};
 
 use crate::{AltitudeFrame, ExportError, FileOptions, FlightFile};
@@ -133,7 +134,7 @@ pub fn render(
     outcome: &Outcome,
     o: &ExportOptions,
 ) -> Result<Vec<Rendered>, Refused> {
-    render_flights(planner, &outcome.flight_paths(), outcome.plan().feasible, o)
+    render_flights(planner, &outcome.flights(), outcome.plan().feasible, o)
 }
 
 /// Renders the given flights' paths of a plan whose feasibility is `feasible` (a saved
@@ -141,7 +142,7 @@ pub fn render(
 /// every flight, before any file is written.
 pub fn render_flights(
     planner: &Planner,
-    flights: &[Vec<Point>],
+    flights: &[FlightPath],
     feasible: bool,
     o: &ExportOptions,
 ) -> Result<Vec<Rendered>, Refused> {
@@ -153,17 +154,17 @@ pub fn render_flights(
     // A mission's flights must visit every inspection point between them.
     let sc = planner.scenario();
     for (i, p) in sc.inspection_positions().iter().enumerate() {
-        if !flights.iter().any(|f| f.contains(p)) {
+        if !flights.iter().any(|f| f.path.contains(p)) {
             return Err(Refused::Path(format!(
                 "does not pass through inspection_points[{i}] at ({:.1}, {:.1}, {:.1})",
                 p[0], p[1], p[2]
             )));
         }
     }
-    for (k, path) in flights.iter().enumerate() {
+    for (k, flight) in flights.iter().enumerate() {
         let last = k + 1 == flights.len();
-        let r = check_flight(planner, path, last)
-            .and_then(|()| render_one(planner, path, feasible, o))
+        let r = check_flight(planner, &flight.path, last)
+            .and_then(|()| render_one(planner, flight, feasible, o))
             .map_err(|e| {
                 if flights.len() > 1 {
                     Refused::Flight {
@@ -280,10 +281,11 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
 
 fn render_one(
     planner: &Planner,
-    path: &[Point],
+    flight: &FlightPath,
     feasible: bool,
     o: &ExportOptions,
 ) -> Result<Rendered, Refused> {
+    let path = flight.path.as_slice();
     let sc = planner.scenario();
     check_exportable(sc)?;
     let Some(problem) = planner.problem() else {
@@ -311,9 +313,16 @@ fn render_one(
     // A mission's inspection points and returns to the start stay waypoints.
     let mut marks = sc.inspection_positions();
     marks.push(sc.start.position);
-    let pinned: Vec<usize> = (0..path.len())
+    // So do a coverage pattern's points (swath ends, the points that follow the terrain).
+    let mut pinned: Vec<usize> = (0..path.len())
         .filter(|&i| marks.contains(&path[i]))
         .collect();
+    pinned.extend(flight.keep.iter().copied().filter(|&i| i < path.len()));
+    for r in &flight.spray {
+        pinned.extend(r.iter().copied().filter(|&i| i < path.len()));
+    }
+    pinned.sort_unstable();
+    pinned.dedup();
     let thinned = waypoints::thin_keeping(
         cost,
         path,
@@ -365,9 +374,15 @@ fn render_one(
                 .iter()
                 .find(|q| marks.contains(q))
                 .and_then(point_at);
+            // A coverage swath: the path from this waypoint to the next lies in a spray range.
+            let swath = i + 1 < thinned.indices.len() && {
+                let (a, b) = (thinned.indices[i], thinned.indices[i + 1]);
+                flight.spray.iter().any(|r| r[0] <= a && b <= r[1])
+            };
             crate::Spray {
                 during_hold: point_at(w).is_some_and(|p| sc.inspection_points[p].payload_kg > 0.0),
-                after: next_place.is_some_and(|p| sc.inspection_points[p].spray_kg_per_km > 0.0),
+                after: swath
+                    || next_place.is_some_and(|p| sc.inspection_points[p].spray_kg_per_km > 0.0),
             }
         })
         .collect();

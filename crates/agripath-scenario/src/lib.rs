@@ -125,6 +125,11 @@ const BUILTINS: &[Builtin] = &[
         )],
     },
     Builtin {
+        name: "fields",
+        text: include_str!("../scenarios/fields.toml"),
+        files: &[],
+    },
+    Builtin {
         name: "spso-christmas",
         text: include_str!("../scenarios/spso-christmas.toml"),
         files: &[(

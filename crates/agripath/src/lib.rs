@@ -37,6 +37,7 @@
 //!     inspection_points: Vec::new(),
 //!     mission: Default::default(),
 //!     wind: None,
+//!     fields: Vec::new(),
 //! };
 //! // A 600 m hill right on the straight line.
 //! scenario.terrain.mountains.push(Mountain {
@@ -62,8 +63,10 @@
 pub mod auto;
 pub mod compare;
 pub mod cost;
+pub mod coverage;
 pub mod energy;
 pub mod error;
+pub mod fieldwork;
 pub mod geo;
 pub mod grid;
 mod lanes;

@@ -146,6 +146,17 @@ pub struct Leg {
     /// Energy, mass and battery (with `[uav.energy]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy: Option<LegEnergy>,
+    /// On a coverage mission, the field this leg covers (none: a transit).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<String>,
+    /// Index ranges `[first, last]` into the leg's `plan.path` where the sprayer is on (the
+    /// segments between them sprayed).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub spray_segments: Vec<[usize; 2]>,
+    /// Indices into `plan.path` that an export keeps as waypoints (a coverage pattern's
+    /// points: swath ends and the points that follow the terrain).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub keep: Vec<usize>,
     /// The leg's plan, in the plan JSON contract.
     pub plan: Plan,
 }
@@ -221,6 +232,38 @@ pub struct MissionPlan {
     pub mission: MissionReport,
     /// Every leg, in flying order.
     pub legs: Vec<Leg>,
+    /// On a coverage mission, what each field's pattern covers.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<crate::fieldwork::CoverageReport>,
+}
+
+/// One flight's path with what an export must know of it: where the sprayer is on and
+/// which samples stay waypoints.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FlightPath {
+    /// The path, start first.
+    pub path: Vec<Point>,
+    /// Index ranges `[first, last]` into `path` sprayed.
+    pub spray: Vec<[usize; 2]>,
+    /// Indices into `path` kept as waypoints.
+    pub keep: Vec<usize>,
+}
+
+/// Joins consecutive parts (a path, its spray ranges and kept indices) into one flight, the
+/// shared points once (as [`crate::path::join`]).
+pub fn join_parts<'a>(
+    parts: impl IntoIterator<Item = (&'a [Point], &'a [[usize; 2]], &'a [usize])>,
+) -> FlightPath {
+    let mut out = FlightPath::default();
+    for (p, spray, keep) in parts {
+        let skip = usize::from(!out.path.is_empty() && out.path.last() == p.first());
+        let base = out.path.len() - skip;
+        out.path.extend_from_slice(&p[skip..]);
+        out.spray
+            .extend(spray.iter().map(|r| [r[0] + base, r[1] + base]));
+        out.keep.extend(keep.iter().map(|&i| i + base));
+    }
+    out
 }
 
 /// The flight range for the scenario's cargo, metres (module docs).
@@ -522,6 +565,9 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                 estimate: estimated.borrow()[w[0]][w[1]].kind,
                 warm_start: warm(w[0], w[1]),
                 energy,
+                field: None,
+                spray_segments: Vec::new(),
+                keep: Vec::new(),
                 plan: p,
             });
         }
@@ -573,6 +619,7 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
             problem,
         },
         legs,
+        coverage: None,
     }
 }
 
@@ -1062,14 +1109,14 @@ fn estimate_shape(e: &Estimate, p: Point, q: Point) -> Shape {
 
 /// The energy side of a mission (with `[uav.energy]`): what each leg and stop costs with
 /// the mass the UAV carries there.
-struct Fuel {
-    model: crate::energy::EnergyModel,
+pub(crate) struct Fuel {
+    pub(crate) model: crate::energy::EnergyModel,
     /// Usable battery energy and what must be left at landing, Wh.
-    usable_wh: f64,
-    reserve_wh: f64,
+    pub(crate) usable_wh: f64,
+    pub(crate) reserve_wh: f64,
     /// Mass empty and at take-off (the tank filled for every flight), kg.
-    empty_kg: f64,
-    takeoff_kg: f64,
+    pub(crate) empty_kg: f64,
+    pub(crate) takeoff_kg: f64,
     /// Per point: dose, spray rate on the leg to it (kg/m), loiter, altitude.
     dose: Vec<f64>,
     spray: Vec<f64>,
@@ -1079,26 +1126,26 @@ struct Fuel {
 
 /// What one leg and the stop at its end take.
 #[derive(Debug, Clone, Copy, Default)]
-struct Step {
-    fly: crate::energy::Use,
-    hover: crate::energy::Use,
+pub(crate) struct Step {
+    pub(crate) fly: crate::energy::Use,
+    pub(crate) hover: crate::energy::Use,
     /// Mass at the leg's start, kg.
-    mass_kg: f64,
+    pub(crate) mass_kg: f64,
     /// Cargo sprayed on the leg and dropped at the stop, as asked (not clamped), kg.
-    payload_kg: f64,
+    pub(crate) payload_kg: f64,
 }
 
 /// What a flight takes, step by step.
 #[derive(Debug, Clone, Default)]
-struct FlightUse {
-    steps: Vec<Step>,
-    energy_wh: f64,
-    payload_kg: f64,
-    landing_kg: f64,
+pub(crate) struct FlightUse {
+    pub(crate) steps: Vec<Step>,
+    pub(crate) energy_wh: f64,
+    pub(crate) payload_kg: f64,
+    pub(crate) landing_kg: f64,
 }
 
 impl Fuel {
-    fn of(sc: &crate::Scenario, points: &[Point]) -> Option<Self> {
+    pub(crate) fn of(sc: &crate::Scenario, points: &[Point]) -> Option<Self> {
         let model = crate::energy::EnergyModel::of(sc)?;
         let spec = model.spec;
         Some(Self {
@@ -1161,17 +1208,17 @@ impl Fuel {
     }
 
     /// Whether a flight's use keeps the reserve, the cargo and the largest airspeed.
-    fn fits(&self, u: &FlightUse, cargo_kg: f64) -> bool {
+    pub(crate) fn fits(&self, u: &FlightUse, cargo_kg: f64) -> bool {
         let e = self.report(u, cargo_kg);
         e.within_battery && e.within_tank && e.within_airspeed
     }
 
-    fn pct(&self, wh: f64) -> f64 {
+    pub(crate) fn pct(&self, wh: f64) -> f64 {
         100.0 * wh / self.usable_wh
     }
 
     /// A flight's report of what it took.
-    fn report(&self, u: &FlightUse, cargo_kg: f64) -> FlightEnergy {
+    pub(crate) fn report(&self, u: &FlightUse, cargo_kg: f64) -> FlightEnergy {
         let airspeed = u
             .steps
             .iter()
@@ -1340,7 +1387,13 @@ fn polish(
 const POLISH_MAX: usize = 60;
 
 /// The whole flight as one plan: legs joined in order, terms summed.
-fn join(planner: &Planner, job: &Job, legs: &[Leg], flights: &[Flight], range: f64) -> Plan {
+pub(crate) fn join(
+    planner: &Planner,
+    job: &Job,
+    legs: &[Leg],
+    flights: &[Flight],
+    range: f64,
+) -> Plan {
     let sc = planner.scenario();
     let mut path: Vec<Point> = Vec::new();
     let mut control_points = Vec::new();

@@ -121,21 +121,33 @@ impl Outcome {
     /// The paths of the flights (one file each when exported): a single plan is one
     /// flight; a mission split into flights gives each flight's legs joined.
     pub fn flight_paths(&self) -> Vec<Vec<Point>> {
+        self.flights().into_iter().map(|f| f.path).collect()
+    }
+
+    /// Each flight's path with its spray ranges and the samples an export keeps (a single
+    /// plan is one flight).
+    pub fn flights(&self) -> Vec<crate::mission::FlightPath> {
         match self {
-            Outcome::Mission(m) if m.mission.flights.len() > 1 => m
+            Outcome::Mission(m) if m.mission.flights.len() > 1 || m.coverage.is_some() => m
                 .mission
                 .flights
                 .iter()
                 .map(|f| {
-                    crate::path::join(
-                        f.legs
-                            .iter()
-                            .filter_map(|&i| m.legs.get(i))
-                            .map(|l| l.plan.path.as_slice()),
-                    )
+                    crate::mission::join_parts(f.legs.iter().filter_map(|&i| m.legs.get(i)).map(
+                        |l| {
+                            (
+                                l.plan.path.as_slice(),
+                                l.spray_segments.as_slice(),
+                                l.keep.as_slice(),
+                            )
+                        },
+                    ))
                 })
                 .collect(),
-            _ => vec![self.plan().path.clone()],
+            _ => vec![crate::mission::FlightPath {
+                path: self.plan().path.clone(),
+                ..Default::default()
+            }],
         }
     }
 }
@@ -313,6 +325,24 @@ pub struct RunSummary {
 }
 
 impl RunSummary {
+    /// The summary of a path no optimizer searched (a coverage pattern): no iterations, no
+    /// evaluations.
+    pub fn none(scenario: &Scenario) -> Self {
+        Self {
+            particles: 0,
+            iterations: 0,
+            evaluations: 0,
+            termination: Termination::MaxIterations,
+            converged_iteration: 0,
+            converge_evaluations: 0,
+            convergence_tol: scenario.planner.convergence_tol,
+            time_s: 0.0,
+            converge_time_s: 0.0,
+            history: Vec::new(),
+            evaluations_at: Vec::new(),
+        }
+    }
+
     /// The summary of one optimizer run under `scenario`'s settings.
     pub fn of(run: &RunResult, scenario: &Scenario) -> Self {
         Self {
@@ -497,7 +527,13 @@ impl Planner {
 
     /// Whether planning the scenario plans an inspection mission.
     pub fn is_mission(&self) -> bool {
-        self.problem().is_some() && !self.scenario.inspection_points.is_empty()
+        self.problem().is_some()
+            && !(self.scenario.inspection_points.is_empty() && self.scenario.fields.is_empty())
+    }
+
+    /// Whether the scenario covers fields (a coverage mission, [`crate::fieldwork`]).
+    pub fn is_coverage(&self) -> bool {
+        self.problem().is_some() && !self.scenario.fields.is_empty()
     }
 
     /// The model in `encoding`.
@@ -553,7 +589,9 @@ impl Planner {
     /// Runs a job: the whole mission when the scenario has inspection points, else one
     /// plan from start to goal. `observer` sees every iteration (of every leg in turn).
     pub fn run(&self, job: &Job, observer: &mut dyn Observer) -> Outcome {
-        if self.is_mission() {
+        if self.is_coverage() {
+            Outcome::Mission(Box::new(crate::fieldwork::plan(self, job, observer)))
+        } else if self.is_mission() {
             Outcome::Mission(Box::new(crate::mission::plan(self, job, observer)))
         } else {
             let mut plan = self.plan_leg(job, observer);

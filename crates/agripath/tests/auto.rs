@@ -162,6 +162,7 @@ fn random_field(hills: &[(f64, f64, f64, f64)], towers: &[(f64, f64, f64)]) -> a
         inspection_points: Vec::new(),
         mission: Default::default(),
         wind: None,
+        fields: Vec::new(),
     };
     for &(x, y, h, spread) in hills {
         s.terrain.mountains.push(Mountain {

@@ -70,6 +70,9 @@ pub struct Scenario {
     /// A constant wind (energy only: with `[uav.energy]` it sets what each leg costs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<crate::energy::WindSpec>,
+    /// Fields to cover with parallel swaths (docs/coverage.md); none: no coverage.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fields: Vec<crate::coverage::FieldSpec>,
 }
 
 /// Obstacles from radar pre-inspection scans: the detections of every scan binned into one

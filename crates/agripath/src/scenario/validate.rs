@@ -266,6 +266,192 @@ fn wind(s: &Scenario, c: &mut Checker) {
     }
 }
 
+/// `[[fields]]`: outlines (simple polygons inside the space, holes inside them), swath,
+/// overlap, height band, speed, heading, rate.
+fn fields(s: &Scenario, c: &mut Checker) {
+    use crate::coverage::{self, Heading};
+    if s.fields.is_empty() {
+        return;
+    }
+    if s.fields.len() > coverage::MAX_FIELDS {
+        c.fail(
+            "fields",
+            format!("at most {} fields, got {}", coverage::MAX_FIELDS, s.fields.len()),
+        );
+        return;
+    }
+    if !s.inspection_points.is_empty() {
+        c.fail(
+            "fields",
+            "a scenario covers fields or visits inspection points, not both (yet)",
+        );
+    }
+    if !s.mission.return_to_start {
+        c.fail(
+            "mission.return_to_start",
+            "a coverage mission returns to the start after every flight",
+        );
+    }
+    let frame = s.geo.clone().map(crate::geo::GeoFrame::new);
+    for (i, f) in s.fields.iter().enumerate() {
+        let key = format!("fields[{i}]");
+        if f.name.trim().is_empty() {
+            c.fail(format!("{key}.name"), "must not be empty");
+        }
+        let vertices = f.polygon.len()
+            + f.polygon_lonlat.len()
+            + f.holes.iter().map(Vec::len).sum::<usize>();
+        if vertices > coverage::MAX_FIELD_VERTICES {
+            c.fail(
+                key.clone(),
+                format!(
+                    "at most {} vertices (outline and holes), got {vertices}",
+                    coverage::MAX_FIELD_VERTICES
+                ),
+            );
+            continue;
+        }
+        let (outline, okey) = match (f.polygon.is_empty(), f.polygon_lonlat.is_empty()) {
+            (false, true) => (f.polygon.clone(), format!("{key}.polygon")),
+            (true, false) => {
+                let okey = format!("{key}.polygon_lonlat");
+                let Some(fr) = &frame else {
+                    c.fail(okey, "longitude/latitude outlines need a [geo] table");
+                    continue;
+                };
+                (
+                    f.polygon_lonlat
+                        .iter()
+                        .map(|p| {
+                            let l = fr.to_local([p[1], p[0], 0.0]);
+                            [l[0], l[1]]
+                        })
+                        .collect(),
+                    okey,
+                )
+            }
+            (true, true) => {
+                c.fail(
+                    format!("{key}.polygon"),
+                    "give the outline: polygon = [[x, y], ...] or polygon_lonlat = [[lon, lat], ...]",
+                );
+                continue;
+            }
+            (false, false) => {
+                c.fail(
+                    format!("{key}.polygon_lonlat"),
+                    "give polygon or polygon_lonlat, not both",
+                );
+                continue;
+            }
+        };
+        let shape_ok = |poly: &[[f64; 2]], key: &str, c: &mut Checker| -> bool {
+            if poly.len() < 3 {
+                c.fail(key, format!("needs at least 3 vertices, got {}", poly.len()));
+                return false;
+            }
+            for (j, p) in poly.iter().enumerate() {
+                if !c.all_finite(&format!("{key}[{j}]"), p) {
+                    return false;
+                }
+                if !(p[0] >= s.space.x[0]
+                    && p[0] <= s.space.x[1]
+                    && p[1] >= s.space.y[0]
+                    && p[1] <= s.space.y[1])
+                {
+                    c.fail(
+                        format!("{key}[{j}]"),
+                        format!("({:.1}, {:.1}) lies outside the planning space", p[0], p[1]),
+                    );
+                    return false;
+                }
+            }
+            if let Some((a, b)) = coverage::self_crossing(poly) {
+                c.fail(key, format!("edges {a} and {b} cross: not a simple polygon"));
+                return false;
+            }
+            if coverage::signed_area(poly).abs() < 1.0 {
+                c.fail(key, "encloses no area");
+                return false;
+            }
+            true
+        };
+        if !shape_ok(&outline, &okey, c) {
+            continue;
+        }
+        for (h, hole) in f.holes.iter().enumerate() {
+            let hkey = format!("{key}.holes[{h}]");
+            let hole: Vec<[f64; 2]> = if f.polygon_lonlat.is_empty() {
+                hole.clone()
+            } else {
+                let Some(fr) = &frame else { continue };
+                hole.iter()
+                    .map(|p| {
+                        let l = fr.to_local([p[1], p[0], 0.0]);
+                        [l[0], l[1]]
+                    })
+                    .collect()
+            };
+            if shape_ok(&hole, &hkey, c) && !hole.iter().all(|p| coverage::inside(*p, &outline)) {
+                c.fail(hkey, "lies (partly) outside the field's outline");
+            }
+        }
+        c.positive(&format!("{key}.swath_m"), f.swath_m);
+        if c.finite(&format!("{key}.overlap"), f.overlap) && !(0.0..=0.9).contains(&f.overlap) {
+            c.fail(
+                format!("{key}.overlap"),
+                format!("must be between 0 and 0.9, got {}", f.overlap),
+            );
+        }
+        c.positive(&format!("{key}.tolerance_m"), f.tolerance_m);
+        c.non_negative(&format!("{key}.margin_m"), f.margin_m);
+        c.non_negative(&format!("{key}.rate_l_per_ha"), f.rate_l_per_ha);
+        c.positive(&format!("{key}.density_kg_per_l"), f.density_kg_per_l);
+        if let Some(v) = f.speed_mps {
+            c.positive(&format!("{key}.speed_mps"), v);
+        }
+        match &f.heading_deg {
+            Heading::Degrees(d) => {
+                c.finite(&format!("{key}.heading_deg"), *d);
+            }
+            Heading::Named(n) if n == "auto" => {}
+            Heading::Named(n) => c.fail(
+                format!("{key}.heading_deg"),
+                format!("must be degrees clockwise from north or \"auto\", got \"{n}\""),
+            ),
+        }
+        if c.finite(&format!("{key}.agl_m"), f.agl_m) && f.tolerance_m.is_finite() {
+            let low = f.agl_m - f.tolerance_m;
+            if low < s.uav.min_agl_m {
+                c.fail(
+                    format!("{key}.agl_m"),
+                    format!(
+                        "{} m less the {} m tolerance is below uav.min_agl_m ({} m)",
+                        f.agl_m, f.tolerance_m, s.uav.min_agl_m
+                    ),
+                );
+            }
+            if let Some(m) = s.uav.max_agl_m {
+                if f.agl_m + f.tolerance_m > m {
+                    c.fail(
+                        format!("{key}.agl_m"),
+                        format!(
+                            "{} m plus the {} m tolerance is above uav.max_agl_m ({m} m)",
+                            f.agl_m, f.tolerance_m
+                        ),
+                    );
+                }
+            }
+        }
+        if f.rate_l_per_ha > 0.0 && f.rate_l_per_ha.is_finite() && s.uav.cargo_kg <= 0.0 {
+            c.fail(
+                format!("{key}.rate_l_per_ha"),
+                "spraying needs a tank: uav.cargo_kg is 0",
+            );
+        }
+    }
+}
+
 /// `[terrain]`: base, height-field grid, the elevation model and the mountains.
 fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
     let t = &s.terrain;
@@ -482,7 +668,8 @@ fn weights(s: &Scenario, c: &mut Checker) {
 fn reach(s: &Scenario, c: &mut Checker) {
     let u = &s.uav;
     // A mission that returns to the start never flies to the goal.
-    let goal_flown = s.inspection_points.is_empty() || !s.mission.return_to_start;
+    let goal_flown =
+        (s.inspection_points.is_empty() && s.fields.is_empty()) || !s.mission.return_to_start;
     if goal_flown {
         let (a, g) = (s.start.position, s.goal.position);
         let straight =
@@ -600,6 +787,7 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
         }
     }
     wind(s, c);
+    fields(s, c);
     if m.exact_max > 13 {
         c.fail(
             "mission.exact_max",
@@ -819,6 +1007,7 @@ mod tests {
             inspection_points: Vec::new(),
             mission: Default::default(),
             wind: None,
+            fields: Vec::new(),
         }
     }
 

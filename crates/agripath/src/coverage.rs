@@ -1,0 +1,746 @@
+//! Field coverage: the parallel-swath (boustrophedon) pattern that sprays or surveys a field
+//! polygon, its cellular decomposition around concavities, holes and obstacles, the sweep
+//! direction, and terrain following along every swath and turn (docs/coverage.md).
+//!
+//! Geometry is in the horizontal plane of the local frame. A pattern is computed in a frame
+//! turned to the sweep direction: `u` along the swaths, `v` across them. Sweep lines lie
+//! `swath_m x (1 - overlap)` apart, the outermost half a swath inside the field's extent
+//! across. On each line the **spray intervals** are where the swath's strip (the line ± half
+//! a swath) meets the sprayable area (the polygon less its holes and the cut-outs around
+//! obstacles), less where the line itself crosses a hole or a cut-out. Intervals on a line
+//! joined by short gaps (at most two swaths, no cut-out between) form one **run**, flown
+//! with the sprayer off over the gap. Runs of consecutive lines that overlap one to one form
+//! a **cell** (the boustrophedon decomposition), flown back and forth; cells are visited
+//! nearest first. Turns are stop-and-turn (a multirotor's), a straight segment from one
+//! run's end to the next run's start.
+//!
+//! **Terrain following.** Every horizontal piece is sampled densely (`FOLLOW_STEP_M`) at
+//! `agl_m` above the terrain and simplified, keeping a point wherever the straight segment
+//! between kept points would leave the band `agl_m ± tolerance_m / 2` at a dense sample.
+
+use serde::{Deserialize, Serialize};
+
+use crate::path::Point;
+
+/// A 2D point, metres.
+pub type P2 = [f64; 2];
+
+/// Dense sampling step of terrain following, metres.
+pub const FOLLOW_STEP_M: f64 = 1.0;
+
+/// Most fields a scenario may hold.
+pub const MAX_FIELDS: usize = 50;
+/// Most vertices of one field (outline and holes together).
+pub const MAX_FIELD_VERTICES: usize = 5_000;
+
+/// The sweep direction of a field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Heading {
+    /// Degrees clockwise from north (+y) along the swaths.
+    Degrees(f64),
+    /// `"auto"`: the direction with the fewest turns, then the shortest pattern.
+    Named(String),
+}
+
+impl Default for Heading {
+    fn default() -> Self {
+        Heading::Named("auto".into())
+    }
+}
+
+/// `[[fields]]`: a field to cover.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldSpec {
+    /// Label in reports.
+    pub name: String,
+    /// Outline `[[x, y], ...]`, local metres (or give `polygon_lonlat`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon: Vec<P2>,
+    /// Outline `[[longitude, latitude], ...]`, degrees (needs `[geo]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon_lonlat: Vec<P2>,
+    /// Areas inside the outline not to spray (a pond, a yard), in the outline's units.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub holes: Vec<Vec<P2>>,
+    /// Spray or sensor width, metres.
+    pub swath_m: f64,
+    /// Share of a swath its neighbour covers again.
+    #[serde(default = "default_overlap")]
+    pub overlap: f64,
+    /// Height above the ground while covering, metres.
+    pub agl_m: f64,
+    /// Ground speed while covering, m/s (none: `mission.cruise_speed_mps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_mps: Option<f64>,
+    /// Sweep direction, degrees clockwise from north, or `"auto"`.
+    #[serde(default)]
+    pub heading_deg: Heading,
+    /// Application rate, litres per hectare of swath flown (0: a survey, nothing sprayed).
+    #[serde(default)]
+    pub rate_l_per_ha: f64,
+    /// The liquid's density, kg per litre.
+    #[serde(default = "one")]
+    pub density_kg_per_l: f64,
+    /// Terrain following: the height above the terrain stays within `agl_m ± tolerance_m`.
+    #[serde(default = "one")]
+    pub tolerance_m: f64,
+    /// Clearance kept around keep-out cylinders and scanned obstacles inside the field,
+    /// metres (their cut-outs are not sprayed, and no swath flies through them).
+    #[serde(default = "default_margin")]
+    pub margin_m: f64,
+}
+
+fn default_overlap() -> f64 {
+    0.1
+}
+fn one() -> f64 {
+    1.0
+}
+fn default_margin() -> f64 {
+    5.0
+}
+
+impl FieldSpec {
+    /// Cargo sprayed per metre of swath, kg.
+    pub fn kg_per_m(&self) -> f64 {
+        self.rate_l_per_ha * self.density_kg_per_l * self.swath_m / 10_000.0
+    }
+
+    /// Distance between neighbouring swaths, metres.
+    pub fn spacing_m(&self) -> f64 {
+        self.swath_m * (1.0 - self.overlap)
+    }
+}
+
+/// A field in the local frame, ready to cover.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Field {
+    /// Its scenario entry.
+    pub spec: FieldSpec,
+    /// Outline, local metres.
+    pub outer: Vec<P2>,
+    /// Holes, local metres.
+    pub holes: Vec<Vec<P2>>,
+    /// Cut-outs: centre and radius (obstacle plus margin).
+    pub cutouts: Vec<(P2, f64)>,
+}
+
+/// Whether `p` lies inside `poly` (even-odd rule).
+pub fn inside(p: P2, poly: &[P2]) -> bool {
+    let mut c = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if p[0] < x {
+                c = !c;
+            }
+        }
+    }
+    c
+}
+
+/// Signed area of `poly` (shoelace), m².
+pub fn signed_area(poly: &[P2]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+fn cross(o: P2, a: P2, b: P2) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Whether segments `a`-`b` and `c`-`d` cross or touch.
+pub fn segments_meet(a: P2, b: P2, c: P2, d: P2) -> bool {
+    let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+    let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let on = |p: P2, q: P2, r: P2| {
+        cross(p, q, r).abs() <= 1e-12
+            && r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
+    };
+    on(c, d, a) || on(c, d, b) || on(a, b, c) || on(a, b, d)
+}
+
+/// The first two edges of `poly` that cross (not neighbours), if any.
+pub fn self_crossing(poly: &[P2]) -> Option<(usize, usize)> {
+    let n = poly.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            if j == i + 1 || (i == 0 && j == n - 1) {
+                continue;
+            }
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            let (c, d) = (poly[j], poly[(j + 1) % n]);
+            if segments_meet(a, b, c, d) {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+impl Field {
+    /// Whether `p` is sprayable: inside the outline, outside every hole and cut-out.
+    pub fn sprayable(&self, p: P2) -> bool {
+        inside(p, &self.outer)
+            && !self.holes.iter().any(|h| inside(p, h))
+            && !self
+                .cutouts
+                .iter()
+                .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) < *r)
+    }
+}
+
+/// The frame of a sweep direction: `u` along the swaths, `v` across.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// Unit vector along the swaths.
+    pub along: P2,
+    /// Unit vector across them.
+    pub across: P2,
+}
+
+impl Frame {
+    /// The frame of swaths heading `deg` clockwise from north.
+    pub fn new(deg: f64) -> Self {
+        let (s, c) = deg.to_radians().sin_cos();
+        Self {
+            along: [s, c],
+            across: [c, -s],
+        }
+    }
+
+    /// `(u, v)` of a local point.
+    pub fn to_uv(&self, p: P2) -> P2 {
+        [
+            p[0] * self.along[0] + p[1] * self.along[1],
+            p[0] * self.across[0] + p[1] * self.across[1],
+        ]
+    }
+
+    /// The local point of `(u, v)`.
+    pub fn to_xy(&self, u: f64, v: f64) -> P2 {
+        [
+            u * self.along[0] + v * self.across[0],
+            u * self.along[1] + v * self.across[1],
+        ]
+    }
+}
+
+/// Where the line `v = c` (in `frame`) runs inside the polygons `polys` by the even-odd
+/// rule (the outline and its holes together): sorted `(u0, u1)` intervals.
+fn line_inside(polys: &[&[P2]], frame: &Frame, c: f64) -> Vec<(f64, f64)> {
+    let mut us: Vec<f64> = Vec::new();
+    for poly in polys {
+        let n = poly.len();
+        for i in 0..n {
+            let (a, b) = (frame.to_uv(poly[i]), frame.to_uv(poly[(i + 1) % n]));
+            if (a[1] > c) != (b[1] > c) {
+                us.push(a[0] + (c - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+            }
+        }
+    }
+    us.sort_by(f64::total_cmp);
+    us.chunks(2)
+        .filter(|p| p.len() == 2 && p[1] > p[0])
+        .map(|p| (p[0], p[1]))
+        .collect()
+}
+
+/// `a` less the intervals of `cut` (both sorted, disjoint).
+fn subtract(a: &[(f64, f64)], cut: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for &(mut s, e) in a {
+        for &(cs, ce) in cut {
+            if ce <= s || cs >= e {
+                continue;
+            }
+            if cs > s {
+                out.push((s, cs));
+            }
+            s = s.max(ce);
+            if s >= e {
+                break;
+            }
+        }
+        if s < e {
+            out.push((s, e));
+        }
+    }
+    out
+}
+
+/// The union of intervals, merged and sorted.
+fn union(mut a: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    a.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for (s, e) in a {
+        match out.last_mut() {
+            Some(l) if s <= l.1 => l.1 = l.1.max(e),
+            _ => out.push((s, e)),
+        }
+    }
+    out
+}
+
+/// Where the line `v = c` crosses the cut-out discs: sorted, merged intervals.
+fn line_cutouts(field: &Field, frame: &Frame, c: f64) -> Vec<(f64, f64)> {
+    union(
+        field
+            .cutouts
+            .iter()
+            .filter_map(|(center, r)| {
+                let q = frame.to_uv(*center);
+                let dv = c - q[1];
+                (dv.abs() < *r).then(|| {
+                    let h = (r * r - dv * dv).sqrt();
+                    (q[0] - h, q[0] + h)
+                })
+            })
+            .collect(),
+    )
+}
+
+/// One sweep line's run: spray intervals flown in one pass (the gaps between them with the
+/// sprayer off), along `u` at `v`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// The line's position across, metres.
+    pub v: f64,
+    /// Spray intervals along, sorted.
+    pub spray: Vec<(f64, f64)>,
+    /// The line's index in the field's sweep.
+    pub line: usize,
+}
+
+impl Run {
+    fn start(&self) -> f64 {
+        self.spray[0].0
+    }
+    fn end(&self) -> f64 {
+        self.spray[self.spray.len() - 1].1
+    }
+}
+
+/// A swath flown: a run in a direction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Swath {
+    /// The run.
+    pub run: Run,
+    /// Flown towards decreasing `u`.
+    pub reversed: bool,
+}
+
+impl Swath {
+    /// The horizontal points where it starts and ends (local frame).
+    pub fn ends(&self, frame: &Frame) -> (P2, P2) {
+        let (a, b) = (
+            frame.to_xy(self.run.start(), self.run.v),
+            frame.to_xy(self.run.end(), self.run.v),
+        );
+        if self.reversed {
+            (b, a)
+        } else {
+            (a, b)
+        }
+    }
+
+    /// Spray intervals in flying order, as horizontal point pairs (local frame).
+    pub fn spray_pieces(&self, frame: &Frame) -> Vec<(P2, P2)> {
+        let mut p: Vec<(P2, P2)> = self
+            .run
+            .spray
+            .iter()
+            .map(|&(s, e)| (frame.to_xy(s, self.run.v), frame.to_xy(e, self.run.v)))
+            .collect();
+        if self.reversed {
+            p.reverse();
+            for x in &mut p {
+                *x = (x.1, x.0);
+            }
+        }
+        p
+    }
+
+    /// Length along, metres.
+    pub fn length(&self) -> f64 {
+        self.run.end() - self.run.start()
+    }
+
+    /// Sprayed length, metres.
+    pub fn spray_length(&self) -> f64 {
+        self.run.spray.iter().map(|(s, e)| e - s).sum()
+    }
+}
+
+/// The coverage pattern of a field.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pattern {
+    /// The sweep direction, degrees clockwise from north.
+    pub heading_deg: f64,
+    /// The frame of that direction.
+    pub frame: Frame,
+    /// The swaths in flying order.
+    pub swaths: Vec<Swath>,
+    /// Cells of the decomposition.
+    pub cells: usize,
+    /// Turns: from one swath's end to the next swath's start.
+    pub turns: usize,
+    /// Horizontal length of swaths and turns, metres.
+    pub length_m: f64,
+}
+
+/// The runs of every sweep line of `field` in `frame` (module docs).
+pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
+    let s = &field.spec;
+    let (w, spacing) = (s.swath_m, s.spacing_m());
+    let (vmin, vmax) = field
+        .outer
+        .iter()
+        .map(|p| frame.to_uv(*p)[1])
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let height = vmax - vmin;
+    let n = if height <= w {
+        1
+    } else {
+        ((height - w) / spacing).ceil() as usize + 1
+    };
+    let span = (n - 1) as f64 * spacing + w;
+    let first = vmin + (height - span) / 2.0 + w / 2.0;
+    let mut polys: Vec<&[P2]> = vec![&field.outer];
+    polys.extend(field.holes.iter().map(Vec::as_slice));
+    let holes: Vec<&[P2]> = field.holes.iter().map(Vec::as_slice).collect();
+    (0..n)
+        .map(|k| {
+            let c = first + k as f64 * spacing;
+            // The strip's extent: the sprayable area met by sub-lines across the strip.
+            let mut all = Vec::new();
+            for t in [-0.999, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.999] {
+                let cv = c + t * w / 2.0;
+                let inside = line_inside(&polys, frame, cv);
+                all.extend(subtract(&inside, &line_cutouts(field, frame, cv)));
+            }
+            let strip = union(all);
+            // Not over the holes or cut-outs the line itself crosses.
+            let mut off = line_inside(&holes, frame, c);
+            off.extend(line_cutouts(field, frame, c));
+            let spray: Vec<(f64, f64)> = subtract(&strip, &union(off))
+                .into_iter()
+                .filter(|(a, b)| b - a > 1e-6)
+                .collect();
+            // Runs: intervals joined by gaps of at most two swaths with no cut-out between.
+            let blocked = line_cutouts(field, frame, c);
+            let mut out: Vec<Run> = Vec::new();
+            for iv in spray {
+                let join = out.last().is_some_and(|r| {
+                    let gap = (r.end(), iv.0);
+                    gap.1 - gap.0 <= 2.0 * w
+                        && !blocked.iter().any(|&(bs, be)| be > gap.0 && bs < gap.1)
+                });
+                match out.last_mut() {
+                    Some(r) if join => r.spray.push(iv),
+                    _ => out.push(Run {
+                        v: c,
+                        spray: vec![iv],
+                        line: k,
+                    }),
+                }
+            }
+            out
+        })
+        .collect()
+}
+
+/// The cells of the boustrophedon decomposition: runs of consecutive lines that overlap one
+/// to one, each cell its runs line by line.
+pub fn cells(lines: &[Vec<Run>]) -> Vec<Vec<Run>> {
+    let overlaps = |a: &Run, b: &Run| a.start() < b.end() && b.start() < a.end();
+    let mut cells: Vec<Vec<Run>> = Vec::new();
+    // For each run of the previous line, the cell it ends (if still open).
+    let mut open: Vec<Option<usize>> = Vec::new();
+    let mut prev: &[Run] = &[];
+    for line in lines {
+        let mut next_open = vec![None; line.len()];
+        for (j, r) in line.iter().enumerate() {
+            let ups: Vec<usize> = (0..prev.len()).filter(|&i| overlaps(&prev[i], r)).collect();
+            let linked = match ups.as_slice() {
+                [i] => {
+                    let downs = line.iter().filter(|q| overlaps(&prev[*i], q)).count();
+                    (downs == 1).then_some(open[*i]).flatten()
+                }
+                _ => None,
+            };
+            let cell = match linked {
+                Some(c) => {
+                    cells[c].push(r.clone());
+                    c
+                }
+                None => {
+                    cells.push(vec![r.clone()]);
+                    cells.len() - 1
+                }
+            };
+            next_open[j] = Some(cell);
+        }
+        open = next_open;
+        prev = line;
+    }
+    cells
+}
+
+fn dist(a: P2, b: P2) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// The swaths of `cells` flown back and forth, cells nearest first from `from`: each cell
+/// entered at whichever of its four corners is nearest.
+pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
+    let mut left: Vec<usize> = (0..cells.len()).collect();
+    let mut at = from;
+    let mut out = Vec::new();
+    while !left.is_empty() {
+        // (distance, position in `left`, from the last line, reversed first).
+        let mut best = (f64::INFINITY, 0, false, false);
+        for (k, &c) in left.iter().enumerate() {
+            let cell = &cells[c];
+            for bottom_up in [true, false] {
+                let first = if bottom_up { &cell[0] } else { &cell[cell.len() - 1] };
+                for rev in [false, true] {
+                    let start = if rev { first.end() } else { first.start() };
+                    let d = dist(at, frame.to_xy(start, first.v));
+                    if d < best.0 {
+                        best = (d, k, !bottom_up, rev);
+                    }
+                }
+            }
+        }
+        let c = left.remove(best.1);
+        let mut runs = cells[c].clone();
+        if best.2 {
+            runs.reverse();
+        }
+        let mut rev = best.3;
+        for r in runs {
+            let s = Swath { run: r, reversed: rev };
+            at = s.ends(frame).1;
+            out.push(s);
+            rev = !rev;
+        }
+    }
+    out
+}
+
+/// The pattern of `field` in direction `heading_deg`, entered nearest `from`.
+pub fn pattern_at(field: &Field, heading_deg: f64, from: P2) -> Pattern {
+    let frame = Frame::new(heading_deg);
+    let cs = cells(&runs(field, &frame));
+    let swaths = order_cells(&cs, &frame, from);
+    let mut length = 0.0;
+    for (i, s) in swaths.iter().enumerate() {
+        length += s.length();
+        if i > 0 {
+            length += dist(swaths[i - 1].ends(&frame).1, s.ends(&frame).0);
+        }
+    }
+    Pattern {
+        heading_deg,
+        frame,
+        turns: swaths.len().saturating_sub(1),
+        cells: cs.len(),
+        swaths,
+        length_m: length,
+    }
+}
+
+/// The pattern of `field`: its heading, or with `"auto"` the fewest turns, then the
+/// shortest, over every 5 degrees and every outline edge's direction.
+pub fn pattern(field: &Field, from: P2) -> Pattern {
+    if let Heading::Degrees(d) = field.spec.heading_deg {
+        return pattern_at(field, d, from);
+    }
+    let mut headings: Vec<f64> = (0..36).map(|k| k as f64 * 5.0).collect();
+    let n = field.outer.len();
+    for i in 0..n {
+        let (a, b) = (field.outer[i], field.outer[(i + 1) % n]);
+        let d = (b[0] - a[0]).atan2(b[1] - a[1]).to_degrees().rem_euclid(180.0);
+        headings.push(d);
+    }
+    let mut best: Option<Pattern> = None;
+    for h in headings {
+        let p = pattern_at(field, h, from);
+        let better = best.as_ref().is_none_or(|b| {
+            p.turns < b.turns || (p.turns == b.turns && p.length_m < b.length_m - 1e-9)
+        });
+        if better {
+            best = Some(p);
+        }
+    }
+    best.unwrap_or_else(|| pattern_at(field, 0.0, from))
+}
+
+/// `agl_m` above `height` along the horizontal segment `a`-`b`, within `tol` at every
+/// dense sample (module docs): the points after `a` (the caller has `a` already).
+pub fn follow(a: P2, b: P2, agl: f64, tol: f64, height: &dyn Fn(f64, f64) -> f64) -> Vec<Point> {
+    let len = dist(a, b);
+    let n = ((len / FOLLOW_STEP_M).ceil() as usize).max(1);
+    let dense: Vec<Point> = (0..=n)
+        .map(|i| {
+            let t = i as f64 / n as f64;
+            let (x, y) = (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
+            [x, y, height(x, y) + agl]
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut anchor = 0;
+    while anchor < n {
+        // The farthest end whose chord keeps every dense sample in between within tol.
+        let mut end = anchor + 1;
+        while end < n {
+            let next = end + 1;
+            let ok = (anchor + 1..next).all(|i| {
+                let t = (i - anchor) as f64 / (next - anchor) as f64;
+                let z = dense[anchor][2] + t * (dense[next][2] - dense[anchor][2]);
+                (z - dense[i][2]).abs() <= tol
+            });
+            if !ok {
+                break;
+            }
+            end = next;
+        }
+        out.push(dense[end]);
+        anchor = end;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> FieldSpec {
+        FieldSpec {
+            name: "t".into(),
+            polygon: Vec::new(),
+            polygon_lonlat: Vec::new(),
+            holes: Vec::new(),
+            swath_m: 10.0,
+            overlap: 0.1,
+            agl_m: 5.0,
+            speed_mps: None,
+            heading_deg: Heading::default(),
+            rate_l_per_ha: 0.0,
+            density_kg_per_l: 1.0,
+            tolerance_m: 1.0,
+            margin_m: 5.0,
+        }
+    }
+
+    fn field(outer: Vec<P2>) -> Field {
+        Field {
+            spec: spec(),
+            outer,
+            holes: Vec::new(),
+            cutouts: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn polygon_basics() {
+        let sq = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+        assert_eq!(signed_area(&sq), 100.0);
+        assert!(inside([5.0, 5.0], &sq) && !inside([15.0, 5.0], &sq));
+        assert_eq!(self_crossing(&sq), None);
+        let bow = vec![[0.0, 0.0], [10.0, 10.0], [10.0, 0.0], [0.0, 10.0]];
+        assert!(self_crossing(&bow).is_some());
+    }
+
+    #[test]
+    fn a_rectangle_is_one_cell_of_evenly_spaced_swaths() {
+        // 200 m along x, 95 m across: swaths heading east (90 degrees).
+        let f = field(vec![[0.0, 0.0], [200.0, 0.0], [200.0, 95.0], [0.0, 95.0]]);
+        let p = pattern_at(&f, 90.0, [0.0, 0.0]);
+        assert_eq!(p.cells, 1);
+        // ceil((95 - 10) / 9) + 1 = 11 lines, 9 m apart.
+        assert_eq!(p.swaths.len(), 11);
+        for w in p.swaths.windows(2) {
+            assert!(((w[1].run.v - w[0].run.v).abs() - 9.0).abs() < 1e-9);
+            assert_ne!(w[0].reversed, w[1].reversed, "back and forth");
+        }
+        // Each swath spans the field along.
+        for s in &p.swaths {
+            assert!((s.length() - 200.0).abs() < 1e-6, "{}", s.length());
+        }
+        // Auto picks the long direction: fewer turns.
+        let a = pattern(&f, [0.0, 0.0]);
+        assert_eq!(a.turns, 10);
+        assert!((a.heading_deg - 90.0).abs() < 1e-9 || (a.heading_deg - 270.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_hole_or_an_obstacle_splits_the_swaths() {
+        let mut f = field(vec![[0.0, 0.0], [300.0, 0.0], [300.0, 100.0], [0.0, 100.0]]);
+        f.cutouts.push(([150.0, 50.0], 20.0));
+        let p = pattern_at(&f, 90.0, [0.0, 0.0]);
+        // Lines through the disc are split: no swath's flown line enters the cut-out.
+        for s in &p.swaths {
+            for (x, y) in s.spray_pieces(&p.frame) {
+                for t in 0..=100 {
+                    let t = t as f64 / 100.0;
+                    let q = [x[0] + t * (y[0] - x[0]), x[1] + t * (y[1] - x[1])];
+                    assert!(dist(q, [150.0, 50.0]) >= 20.0 - 1e-6, "{q:?}");
+                }
+            }
+        }
+        assert!(p.cells >= 3, "{} cells", p.cells);
+        // A hole: the sprayer is off over it, the swath flies on across a small one.
+        let mut g = field(vec![[0.0, 0.0], [300.0, 0.0], [300.0, 100.0], [0.0, 100.0]]);
+        g.holes
+            .push(vec![[140.0, 40.0], [155.0, 40.0], [155.0, 60.0], [140.0, 60.0]]);
+        let q = pattern_at(&g, 90.0, [0.0, 0.0]);
+        assert_eq!(q.cells, 1, "a 15 m hole is crossed");
+        assert!(q.swaths.iter().any(|s| s.run.spray.len() == 2));
+    }
+
+    #[test]
+    fn following_keeps_the_band_at_every_sample() {
+        let h = |x: f64, y: f64| 20.0 * (x / 50.0).sin() + 0.1 * y;
+        let pts = follow([0.0, 0.0], [400.0, 30.0], 5.0, 0.5, &h);
+        let mut prev = [0.0, 0.0, h(0.0, 0.0) + 5.0];
+        for p in &pts {
+            for k in 0..=40 {
+                let t = k as f64 / 40.0;
+                let q = [
+                    prev[0] + t * (p[0] - prev[0]),
+                    prev[1] + t * (p[1] - prev[1]),
+                    prev[2] + t * (p[2] - prev[2]),
+                ];
+                let agl = q[2] - h(q[0], q[1]);
+                assert!((agl - 5.0).abs() <= 0.5 + 0.01, "{agl} at {q:?}");
+            }
+            prev = *p;
+        }
+        // Far fewer points than dense samples on gentle stretches.
+        assert!(pts.len() < 200, "{}", pts.len());
+        let flat = follow([0.0, 0.0], [400.0, 0.0], 5.0, 0.5, &|_, _| 10.0);
+        assert_eq!(flat, vec![[400.0, 0.0, 15.0]]);
+    }
+}

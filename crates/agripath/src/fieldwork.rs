@@ -1,0 +1,983 @@
+//! Coverage missions: the fields of a scenario covered by their patterns
+//! ([`crate::coverage`]) at their height above the terrain, joined by transits that the
+//! scenario's algorithm (`auto` by default) plans in 3D, split into flights by battery, tank
+//! and range (docs/coverage.md).
+//!
+//! 1. **Fields** in the local frame (outlines given in longitude/latitude converted through
+//!    `[geo]`); keep-out cylinders and scanned obstacles within `margin_m` of a field become
+//!    its cut-outs (their radius plus the margin).
+//! 2. **Patterns**, each entered nearest the start; every swath and turn follows the terrain.
+//!    A turn whose straight segment breaks a rule (a keep-out, the terrain) is planned like a
+//!    transit instead.
+//! 3. **Order** of the fields and the direction each is flown: exhaustive over orders and
+//!    directions up to [`EXACT_FIELDS`] fields (the estimated energy of the whole mission as
+//!    one flight with `[uav.energy]`, else the transits' straight-line length), nearest first
+//!    beyond.
+//! 4. **Flights**: swaths are added to a flight while its energy (flown so far, plus the swath,
+//!    plus the straight way home), its length and its cargo fit; then the transits are planned
+//!    and every flight checked with them: a flight that no longer fits hands its last swath to
+//!    the next flight. A flight after the first resumes at the next swath.
+//! 5. **Report**: each field's sprayable area, covered and overlap fractions (a raster of the
+//!    sprayed strips, [`coverage_stats`]), swaths, turns, sprayed length and the index ranges
+//!    of `path` where the sprayer is on.
+
+use serde::Serialize;
+
+use crate::coverage::{self, Field, Pattern, P2};
+use crate::energy::Use;
+use crate::mission::{
+    Flight, FlightUse, Fuel, Leg, MissionEnergy, MissionPlan, MissionReport, Ordering, Step,
+};
+use crate::optim::Observer;
+use crate::path::Point;
+use crate::plan::{Job, Plan, Planner, RunSummary};
+
+/// Up to this many fields the order is found by trying every order and direction.
+pub const EXACT_FIELDS: usize = 6;
+
+/// What the coverage of every field achieved.
+#[derive(Debug, Clone, Serialize)]
+pub struct CoverageReport {
+    /// One entry per field, in the scenario's order.
+    pub fields: Vec<FieldCoverage>,
+}
+
+/// One field's coverage.
+#[derive(Debug, Clone, Serialize)]
+pub struct FieldCoverage {
+    /// The field's name.
+    pub name: String,
+    /// Sprayable area: the outline less holes and cut-outs, m².
+    pub area_m2: f64,
+    /// Share of the sprayable area under a sprayed strip.
+    pub covered_fraction: f64,
+    /// Share of the sprayed strips' area (within the field) sprayed a second time.
+    pub overlap_fraction: f64,
+    /// The overlap asked for.
+    pub requested_overlap: f64,
+    /// Sweep direction, degrees clockwise from north.
+    pub heading_deg: f64,
+    /// Swaths flown.
+    pub swaths: usize,
+    /// Turns from one swath to the next.
+    pub turns: usize,
+    /// Cells of the decomposition.
+    pub cells: usize,
+    /// Length flown with the sprayer on, metres.
+    pub spray_length_m: f64,
+    /// Cargo sprayed, kg.
+    pub sprayed_kg: f64,
+    /// Height above the terrain while covering, and its tolerance, metres.
+    pub agl_m: f64,
+    /// See `agl_m`.
+    pub tolerance_m: f64,
+    /// Index ranges `[first, last]` of the mission's `path` where the sprayer is on.
+    pub spray_segments: Vec<[usize; 2]>,
+    /// The flights (0-based) that cover it.
+    pub flights: Vec<usize>,
+}
+
+/// The scenario's fields in the local frame with their cut-outs (module docs, step 1).
+pub fn fields(planner: &Planner) -> Vec<Field> {
+    let sc = planner.scenario();
+    let frame = sc.geo.clone().map(crate::geo::GeoFrame::new);
+    let mut obstacles: Vec<(P2, f64)> = sc
+        .threats
+        .cylinders
+        .iter()
+        .map(|c| (c.center, c.radius_m))
+        .collect();
+    if let Some(g) = &sc.data.obstacles {
+        obstacles.extend(g.report().clusters.iter().map(|c| (c.center, c.radius_m)));
+    }
+    sc.fields
+        .iter()
+        .map(|f| {
+            let local = |pts: &[P2]| -> Vec<P2> {
+                if f.polygon_lonlat.is_empty() {
+                    pts.to_vec()
+                } else {
+                    pts.iter()
+                        .map(|p| {
+                            let l = frame
+                                .as_ref()
+                                .map_or([p[0], p[1], 0.0], |fr| fr.to_local([p[1], p[0], 0.0]));
+                            [l[0], l[1]]
+                        })
+                        .collect()
+                }
+            };
+            let outer = if f.polygon_lonlat.is_empty() {
+                f.polygon.clone()
+            } else {
+                local(&f.polygon_lonlat)
+            };
+            let holes: Vec<Vec<P2>> = f.holes.iter().map(|h| local(h)).collect();
+            let cutouts = obstacles
+                .iter()
+                .filter(|(c, r)| {
+                    coverage::inside(*c, &outer) || edge_distance(*c, &outer) < r + f.margin_m
+                })
+                .map(|&(c, r)| (c, r + f.margin_m))
+                .collect();
+            Field {
+                spec: f.clone(),
+                outer,
+                holes,
+                cutouts,
+            }
+        })
+        .collect()
+}
+
+/// Distance from `p` to the outline of `poly`.
+fn edge_distance(p: P2, poly: &[P2]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            let ab = [b[0] - a[0], b[1] - a[1]];
+            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+            let t = if l2 > 0.0 {
+                (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// One swath ready to fly: its 3D path (start first) and where the sprayer is on.
+#[derive(Debug, Clone)]
+struct Work {
+    field: usize,
+    /// The swath's number in its field's flying order (0-based).
+    swath: usize,
+    path: Vec<Point>,
+    /// Index ranges into `path` sprayed.
+    spray: Vec<[usize; 2]>,
+    /// The way here from the previous swath of the same field (its points after that
+    /// swath's end, this swath's start last); empty for a field's first swath.
+    turn: Vec<Point>,
+}
+
+impl Work {
+    fn start(&self) -> Point {
+        self.path[0]
+    }
+    fn end(&self) -> Point {
+        self.path[self.path.len() - 1]
+    }
+}
+
+/// Cargo sprayed along `path` where `spray` says, flown from `mass`: the energy use (with
+/// the model), the mass after and the cargo sprayed as asked.
+fn fly_sprayed(
+    fuel: Option<&Fuel>,
+    path: &[Point],
+    spray: &[[usize; 2]],
+    kg_per_m: f64,
+    mass: f64,
+) -> (Use, f64, f64) {
+    let mut u = Use::default();
+    let mut m = mass;
+    let mut asked = 0.0;
+    for i in 0..path.len().saturating_sub(1) {
+        let on = spray.iter().any(|r| r[0] <= i && i < r[1]);
+        let rate = if on { kg_per_m } else { 0.0 };
+        asked += rate * crate::path::length(&path[i..i + 2]);
+        if let Some(f) = fuel {
+            let (s, after) = f.model.path(&path[i..i + 2], m, rate, f.empty_kg);
+            u.energy_wh += s.energy_wh;
+            u.time_s += s.time_s;
+            u.max_airspeed_mps = u.max_airspeed_mps.max(s.max_airspeed_mps);
+            m = after;
+        }
+    }
+    (u, m, asked)
+}
+
+/// The swaths of one field's pattern, terrain-followed (module docs, step 2).
+fn works(planner: &Planner, field: &Field, index: usize, p: &Pattern) -> Vec<Work> {
+    let terrain = &planner
+        .problem()
+        .map(|pr| pr.cost.world.clone())
+        .expect("coverage is planned with the flight model");
+    let height = |x: f64, y: f64| terrain.terrain.height(x, y);
+    let s = &field.spec;
+    // Follow within half the tolerance at the dense samples: the rest is the terrain's
+    // curvature between them.
+    let (agl, tol) = (s.agl_m, s.tolerance_m / 2.0);
+    let at = |q: P2| -> Point { [q[0], q[1], height(q[0], q[1]) + agl] };
+    let mut out: Vec<Work> = Vec::new();
+    for (k, sw) in p.swaths.iter().enumerate() {
+        let pieces = sw.spray_pieces(&p.frame);
+        let mut path = vec![at(pieces[0].0)];
+        let mut spray = Vec::new();
+        let mut last = pieces[0].0;
+        for (a, b) in pieces {
+            if a != last {
+                path.extend(coverage::follow(last, a, agl, tol, &height));
+            }
+            let first = path.len() - 1;
+            path.extend(coverage::follow(a, b, agl, tol, &height));
+            spray.push([first, path.len() - 1]);
+            last = b;
+        }
+        let turn = match out.last() {
+            Some(prev) => {
+                let e = prev.end();
+                coverage::follow([e[0], e[1]], [path[0][0], path[0][1]], agl, tol, &height)
+            }
+            None => Vec::new(),
+        };
+        out.push(Work {
+            field: index,
+            swath: k,
+            path,
+            spray,
+            turn,
+        });
+    }
+    out
+}
+
+/// The same pattern flown from its end: swaths in reverse order, each reversed.
+fn reversed(mut p: Pattern) -> Pattern {
+    p.swaths.reverse();
+    for s in &mut p.swaths {
+        s.reversed = !s.reversed;
+    }
+    p
+}
+
+/// The fields' order and directions (module docs, step 3): indices and whether each is flown
+/// reversed; how it was found.
+fn order_fields(
+    patterns: &[(Pattern, Pattern)],
+    home: P2,
+    cost: &dyn Fn(&[(usize, bool)]) -> f64,
+) -> (Vec<(usize, bool)>, Ordering) {
+    let n = patterns.len();
+    if n == 0 {
+        return (Vec::new(), Ordering::Fixed);
+    }
+    if n <= EXACT_FIELDS {
+        let mut best: (f64, Vec<(usize, bool)>) = (f64::INFINITY, Vec::new());
+        let mut perm: Vec<usize> = (0..n).collect();
+        permutations(&mut perm, 0, &mut |order: &[usize]| {
+            for dirs in 0..(1usize << n) {
+                let cand: Vec<(usize, bool)> = order
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &f)| (f, dirs >> k & 1 == 1))
+                    .collect();
+                let c = cost(&cand);
+                if c < best.0 - 1e-9 {
+                    best = (c, cand);
+                }
+            }
+        });
+        let how = if n == 1 {
+            Ordering::Fixed
+        } else {
+            Ordering::Exact
+        };
+        return (best.1, how);
+    }
+    // Nearest first.
+    let ends = |f: usize, rev: bool| -> (P2, P2) {
+        let p = if rev { &patterns[f].1 } else { &patterns[f].0 };
+        let (a, b) = (
+            p.swaths[0].ends(&p.frame).0,
+            p.swaths[p.swaths.len() - 1].ends(&p.frame).1,
+        );
+        (a, b)
+    };
+    let mut left: Vec<usize> = (0..n).collect();
+    let mut at = home;
+    let mut out = Vec::new();
+    while !left.is_empty() {
+        let mut best = (f64::INFINITY, 0, false);
+        for (k, &f) in left.iter().enumerate() {
+            for rev in [false, true] {
+                let d = dist2(at, ends(f, rev).0);
+                if d < best.0 {
+                    best = (d, k, rev);
+                }
+            }
+        }
+        let f = left.remove(best.1);
+        at = ends(f, best.2).1;
+        out.push((f, best.2));
+    }
+    (out, Ordering::Heuristic)
+}
+
+fn permutations(v: &mut Vec<usize>, k: usize, visit: &mut dyn FnMut(&[usize])) {
+    if k == v.len() {
+        visit(v);
+        return;
+    }
+    for i in k..v.len() {
+        v.swap(k, i);
+        permutations(v, k + 1, visit);
+        v.swap(k, i);
+    }
+}
+
+fn dist2(a: P2, b: P2) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Plans a coverage mission (module docs).
+pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> MissionPlan {
+    let sc = planner.scenario();
+    let home = sc.start.position;
+    let range = crate::mission::range_m(sc);
+    let cargo = sc.uav.cargo_kg;
+    let fuel = Fuel::of(sc, &[]);
+    let fields = fields(planner);
+    let h2 = [home[0], home[1]];
+    // Patterns entered nearest the start, and the same flown from their end.
+    let patterns: Vec<(Pattern, Pattern)> = fields
+        .iter()
+        .map(|f| {
+            let p = coverage::pattern(f, h2);
+            (p.clone(), reversed(p))
+        })
+        .collect();
+    // Every field's swaths in both directions, with the model's ground speed of the field.
+    let field_fuel: Vec<Option<Fuel>> = fields
+        .iter()
+        .map(|f| {
+            Fuel::of(sc, &[]).map(|mut fu| {
+                fu.model.ground_speed_mps =
+                    f.spec.speed_mps.unwrap_or(sc.mission.cruise_speed_mps);
+                fu
+            })
+        })
+        .collect();
+    let built: Vec<(Vec<Work>, Vec<Work>)> = fields
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            (
+                works(planner, f, i, &patterns[i].0),
+                works(planner, f, i, &patterns[i].1),
+            )
+        })
+        .collect();
+    let straight = |a: Point, b: Point| crate::path::length(&[a, b]);
+    // The estimated energy (or transit length) of flying the fields in `order` as one flight.
+    let estimate = |order: &[(usize, bool)]| -> f64 {
+        let mut at = home;
+        let mut total = 0.0;
+        let mut mass = fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
+        for &(f, rev) in order {
+            let w = if rev { &built[f].1 } else { &built[f].0 };
+            let (first, last) = (w[0].start(), w[w.len() - 1].end());
+            match &fuel {
+                None => total += straight(at, first),
+                Some(fu) => {
+                    let (u, m) = fu.model.path(&[at, first], mass, 0.0, fu.empty_kg);
+                    total += u.energy_wh;
+                    mass = m;
+                    let ff = field_fuel[f].as_ref();
+                    let kg = fields[f].spec.kg_per_m();
+                    for (k, x) in w.iter().enumerate() {
+                        if k > 0 {
+                            let turn = x.turn_path_from(w[k - 1].end());
+                            let (u1, m1, _) = fly_sprayed(ff, &turn, &[], 0.0, mass);
+                            total += u1.energy_wh;
+                            mass = m1;
+                        }
+                        let (u2, m2, _) = fly_sprayed(ff, &x.path, &x.spray, kg, mass);
+                        total += u2.energy_wh;
+                        mass = m2;
+                    }
+                }
+            }
+            at = last;
+        }
+        total
+            + match &fuel {
+                None => straight(at, home),
+                Some(fu) => fu.model.path(&[at, home], mass, 0.0, fu.empty_kg).0.energy_wh,
+            }
+    };
+    let (order, ordering) = order_fields(&patterns, h2, &estimate);
+    let shortest = if fuel.is_some() {
+        let length_only = |o: &[(usize, bool)]| -> f64 {
+            let mut at = home;
+            let mut t = 0.0;
+            for &(f, rev) in o {
+                let w = if rev { &built[f].1 } else { &built[f].0 };
+                t += straight(at, w[0].start());
+                at = w[w.len() - 1].end();
+            }
+            t + straight(at, home)
+        };
+        order_fields(&patterns, h2, &length_only).0
+    } else {
+        order.clone()
+    };
+    // The swaths in flying order.
+    let all: Vec<Work> = order
+        .iter()
+        .flat_map(|&(f, rev)| if rev { built[f].1.clone() } else { built[f].0.clone() })
+        .collect();
+
+    // Transits, planned once per pair of ends (None: the start).
+    type Key = (Option<usize>, Option<usize>);
+    let mut transits: std::collections::BTreeMap<Key, Plan> = std::collections::BTreeMap::new();
+    let end_of = |k: Option<usize>| k.map_or(home, |i| all[i].end());
+    let start_of = |k: Option<usize>| k.map_or(home, |i| all[i].start());
+    let mut transit = |key: Key, observer: &mut dyn Observer| -> Plan {
+        transits
+            .entry(key)
+            .or_insert_with(|| {
+                let (a, b) = (end_of(key.0), start_of(key.1));
+                let salt = key.0.map_or(0, |i| i + 1) as u64 * 100_003
+                    + key.1.map_or(0, |i| i + 1) as u64;
+                let j = Job {
+                    algorithm: job.algorithm,
+                    seed: job.seed.wrapping_add(salt.wrapping_mul(7919)),
+                    budget: job.budget,
+                    initial_paths: Vec::new(),
+                };
+                planner.leg(a, b, range).plan_leg(&j, observer)
+            })
+            .clone()
+    };
+    // Whether a swath follows its field's previous swath in the same flight.
+    let same_field = |i: usize| i > 0 && all[i - 1].field == all[i].field;
+    // The way from swath `i - 1` to swath `i` within a field: the turn, unless a straight
+    // segment of it breaks a rule, then a transit.
+    let problem = planner.problem().expect("flight model");
+    let spacing = sc.planner.sample_spacing_m;
+    let turn_ok: Vec<bool> = (0..all.len())
+        .map(|i| {
+            if !same_field(i) {
+                return true;
+            }
+            let mut scratch = crate::cost::Scratch::default();
+            let p = all[i].turn_path_from(all[i - 1].end());
+            p.windows(2).all(|w| {
+                crate::waypoints::segment_ok(&problem.cost, w[0], w[1], spacing, &mut scratch)
+            })
+        })
+        .collect();
+
+    // Greedy flights by the estimates (module docs, step 4).
+    let kg_of = |i: usize| fields[all[i].field].spec.kg_per_m();
+    let ff = |i: usize| field_fuel[all[i].field].as_ref();
+    // What flying swaths `from..=to` (one flight) takes, with the ways between them:
+    // turns, or the given transits; the way out and home from `way`.
+    let fly = |seq: &[usize], way: &mut dyn FnMut(Key) -> Vec<Point>| -> (FlightUse, f64) {
+        let mut u = FlightUse {
+            landing_kg: fuel.as_ref().map_or(0.0, |f| f.takeoff_kg),
+            ..Default::default()
+        };
+        let mut length = 0.0;
+        let mut step = |path: &[Point], spray: &[[usize; 2]], kg: f64, fu: Option<&Fuel>, u: &mut FlightUse| {
+            let (e, m, asked) = fly_sprayed(fu, path, spray, kg, u.landing_kg);
+            length += crate::path::length(path);
+            u.steps.push(Step {
+                fly: e,
+                hover: Use::default(),
+                mass_kg: u.landing_kg,
+                payload_kg: asked,
+            });
+            u.energy_wh += e.energy_wh;
+            u.payload_kg += asked;
+            if fu.is_some() {
+                u.landing_kg = m;
+            }
+        };
+        let mut prev: Option<usize> = None;
+        for &i in seq {
+            let joined = prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i]);
+            if joined {
+                step(&all[i].turn_path_from(all[i - 1].end()), &[], 0.0, ff(i), &mut u);
+            } else {
+                step(&way((prev, Some(i))), &[], 0.0, fuel.as_ref(), &mut u);
+            }
+            step(&all[i].path, &all[i].spray, kg_of(i), ff(i), &mut u);
+            prev = Some(i);
+        }
+        step(&way((prev, None)), &[], 0.0, fuel.as_ref(), &mut u);
+        (u, length)
+    };
+    let fits = |u: &FlightUse, length: f64| -> bool {
+        length <= range * (1.0 + 1e-9)
+            && u.payload_kg <= cargo + 1e-9
+            && fuel.as_ref().is_none_or(|f| f.fits(u, cargo))
+    };
+    let mut by_line = |key: Key| vec![end_of(key.0), start_of(key.1)];
+    let mut flights: Vec<Vec<usize>> = Vec::new();
+    let mut cur: Vec<usize> = Vec::new();
+    let mut problem_text: Option<String> = None;
+    for i in 0..all.len() {
+        let mut with = cur.clone();
+        with.push(i);
+        let (u, l) = fly(&with, &mut by_line);
+        if cur.is_empty() || fits(&u, l) {
+            cur = with;
+        } else {
+            flights.push(std::mem::take(&mut cur));
+            cur.push(i);
+        }
+    }
+    if !cur.is_empty() {
+        flights.push(cur);
+    }
+    // Plan the transits and check every flight with them; a flight that does not fit
+    // hands its last swath to the next flight.
+    let ways = |f: &[usize]| -> Vec<Key> {
+        let mut keys = Vec::new();
+        let mut prev: Option<usize> = None;
+        for &i in f {
+            let joined = prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i]);
+            if !joined {
+                keys.push((prev, Some(i)));
+            }
+            prev = Some(i);
+        }
+        keys.push((prev, None));
+        keys
+    };
+    let mut rounds = 0;
+    loop {
+        rounds += 1;
+        let mut moved = false;
+        for k in 0..flights.len() {
+            for key in ways(&flights[k]) {
+                transit(key, observer);
+            }
+            let (u, l) = fly(&flights[k], &mut |key| transit(key, &mut ()).path);
+            if fits(&u, l) {
+                continue;
+            }
+            if flights[k].len() > 1 && rounds < 4 * all.len() + 4 {
+                let last = flights[k].pop().unwrap_or_default();
+                if k + 1 < flights.len() {
+                    flights[k + 1].insert(0, last);
+                } else {
+                    flights.push(vec![last]);
+                }
+                moved = true;
+                break;
+            }
+            let w = &all[flights[k][0]];
+            problem_text.get_or_insert_with(|| {
+                format!(
+                    "swath {} of {} alone does not fit one flight (there and back: {:.0} m of {:.0} m range, {:.2} kg of {} kg cargo{})",
+                    w.swath + 1,
+                    fields[w.field].spec.name,
+                    l,
+                    range,
+                    u.payload_kg,
+                    cargo,
+                    fuel.as_ref().map_or(String::new(), |f| format!(
+                        ", {:.0} Wh of the {:.0} Wh above the reserve",
+                        u.energy_wh,
+                        f.usable_wh - f.reserve_wh
+                    ))
+                )
+            });
+        }
+        if !moved {
+            break;
+        }
+    }
+
+    // Assemble the legs (module docs, step 5).
+    let names = |i: Option<usize>| -> String {
+        i.map_or("start".to_string(), |i| {
+            format!("{} swath {}", fields[all[i].field].spec.name, all[i].swath + 1)
+        })
+    };
+    let mut legs: Vec<Leg> = Vec::new();
+    let mut report_flights: Vec<Flight> = Vec::new();
+    let mut flight_payload: Vec<f64> = Vec::new();
+    for (k, f) in flights.iter().enumerate() {
+        let mut idx = Vec::new();
+        let mut u = FlightUse {
+            landing_kg: fuel.as_ref().map_or(0.0, |f| f.takeoff_kg),
+            ..Default::default()
+        };
+        let mut length = 0.0;
+        let mut push = |leg: Leg, u: &mut FlightUse, legs: &mut Vec<Leg>| {
+            length += leg.plan.length_m;
+            if let Some(e) = &leg.energy {
+                u.energy_wh += e.energy_wh;
+            }
+            idx.push(legs.len());
+            legs.push(leg);
+        };
+        let energy_leg = |path: &[Point], spray: &[[usize; 2]], kg: f64, fu: Option<&Fuel>, u: &mut FlightUse| {
+            let (e, m, asked) = fly_sprayed(fu, path, spray, kg, u.landing_kg);
+            let st = Step {
+                fly: e,
+                hover: Use::default(),
+                mass_kg: u.landing_kg,
+                payload_kg: asked,
+            };
+            u.steps.push(st);
+            u.payload_kg += asked;
+            if fu.is_some() {
+                u.landing_kg = m;
+            }
+            fuel.as_ref().map(|fl| crate::mission::LegEnergy {
+                energy_wh: e.energy_wh,
+                hover_wh: 0.0,
+                mass_kg: st.mass_kg,
+                payload_used_kg: asked,
+                battery_left_pct: fl.pct(fl.usable_wh - u.energy_wh - e.energy_wh),
+                max_airspeed_mps: e.max_airspeed_mps,
+                time_s: e.time_s,
+            })
+        };
+        let mut prev: Option<usize> = None;
+        let mut chunk: Vec<usize> = Vec::new();
+        let flush = |chunk: &mut Vec<usize>, u: &mut FlightUse, legs: &mut Vec<Leg>, push: &mut dyn FnMut(Leg, &mut FlightUse, &mut Vec<Leg>)| {
+            if chunk.is_empty() {
+                return;
+            }
+            let mut path: Vec<Point> = all[chunk[0]].path.clone();
+            let mut spray: Vec<[usize; 2]> = all[chunk[0]].spray.clone();
+            for &i in &chunk[1..] {
+                path.extend(all[i].turn_path_from(all[i - 1].end()).into_iter().skip(1));
+                let off = path.len() - 1;
+                spray.extend(all[i].spray.iter().map(|r| [r[0] + off, r[1] + off]));
+                path.extend(all[i].path.iter().skip(1).copied());
+            }
+            let fi = all[chunk[0]].field;
+            // The flown path: the pattern's points sampled at the scenario's spacing (the
+            // cost model's bounds hold between samples that close); the pattern's points stay
+            // the waypoints an export keeps.
+            let (path, keep) = sampled(&path, spacing);
+            let spray: Vec<[usize; 2]> = spray.iter().map(|r| [keep[r[0]], keep[r[1]]]).collect();
+            let energy = energy_leg(&path, &spray, fields[fi].spec.kg_per_m(), field_fuel[fi].as_ref(), u);
+            let leg_planner = planner.leg(path[0], path[path.len() - 1], range);
+            let measured = leg_planner
+                .problem()
+                .expect("flight model")
+                .measure_path(path.clone(), Vec::new());
+            let plan = Plan::assemble(
+                leg_planner.scenario(),
+                planner.source().cloned(),
+                job,
+                measured,
+                RunSummary::none(sc),
+                Vec::new(),
+            );
+            push(
+                Leg {
+                    from: names(Some(chunk[0])),
+                    to: format!(
+                        "{} swath {}",
+                        fields[fi].spec.name,
+                        all[chunk[chunk.len() - 1]].swath + 1
+                    ),
+                    flight: k,
+                    estimate_m: plan.length_m,
+                    estimate: crate::mission::EstimateKind::Distance,
+                    warm_start: false,
+                    energy,
+                    field: Some(fields[fi].spec.name.clone()),
+                    spray_segments: spray,
+                    keep,
+                    plan,
+                },
+                u,
+                legs,
+            );
+            chunk.clear();
+        };
+        for &i in f {
+            let joined = prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i]);
+            if !joined {
+                flush(&mut chunk, &mut u, &mut legs, &mut push);
+                let p = transit((prev, Some(i)), &mut ());
+                let energy = energy_leg(&p.path, &[], 0.0, fuel.as_ref(), &mut u);
+                push(
+                    Leg {
+                        from: prev.map_or("start".to_string(), |q| names(Some(q))),
+                        to: names(Some(i)),
+                        flight: k,
+                        estimate_m: straight(end_of(prev), start_of(Some(i))),
+                        estimate: crate::mission::EstimateKind::Distance,
+                        warm_start: false,
+                        energy,
+                        field: None,
+                        spray_segments: Vec::new(),
+                        keep: Vec::new(),
+                        plan: p,
+                    },
+                    &mut u,
+                    &mut legs,
+                );
+            }
+            chunk.push(i);
+            prev = Some(i);
+        }
+        flush(&mut chunk, &mut u, &mut legs, &mut push);
+        let p = transit((prev, None), &mut ());
+        let energy = energy_leg(&p.path, &[], 0.0, fuel.as_ref(), &mut u);
+        push(
+            Leg {
+                from: names(prev),
+                to: "start".into(),
+                flight: k,
+                estimate_m: straight(end_of(prev), home),
+                estimate: crate::mission::EstimateKind::Distance,
+                warm_start: false,
+                energy,
+                field: None,
+                spray_segments: Vec::new(),
+                keep: Vec::new(),
+                plan: p,
+            },
+            &mut u,
+            &mut legs,
+        );
+        let energy = fuel.as_ref().map(|fl| fl.report(&u, cargo));
+        flight_payload.push(u.payload_kg);
+        report_flights.push(Flight {
+            legs: idx,
+            points: Vec::new(),
+            length_m: length,
+            loiter_s: 0.0,
+            range_used_m: length,
+            within_range: length <= range * (1.0 + 1e-9),
+            energy,
+            resumes_at: (k > 0).then(|| names(f.first().copied())),
+        });
+    }
+    let mut plan = crate::mission::join(planner, job, &legs, &report_flights, range);
+    // Spray ranges in the joined path, by field.
+    let mut by_field: Vec<Vec<[usize; 2]>> = vec![Vec::new(); fields.len()];
+    let mut in_flights: Vec<Vec<usize>> = vec![Vec::new(); fields.len()];
+    let mut joined = 0usize;
+    let mut last: Option<Point> = None;
+    for leg in &legs {
+        let p = &leg.plan.path;
+        // `join` drops a leg's first point where it repeats the previous leg's last.
+        let base = if last.is_some() && last == p.first().copied() {
+            joined - 1
+        } else {
+            joined
+        };
+        if let Some(name) = &leg.field {
+            if let Some(fi) = fields.iter().position(|f| &f.spec.name == name) {
+                by_field[fi].extend(leg.spray_segments.iter().map(|r| [r[0] + base, r[1] + base]));
+                if !in_flights[fi].contains(&leg.flight) {
+                    in_flights[fi].push(leg.flight);
+                }
+            }
+        }
+        joined = base + p.len();
+        last = p.last().copied();
+    }
+    // Without an energy model the tank is checked here (with one, `join` does).
+    for (k, kg) in flight_payload.iter().enumerate() {
+        if fuel.is_none() && *kg > cargo + 1e-9 {
+            plan.violations.push(crate::cost::Violation {
+                kind: crate::cost::ViolationKind::Tank,
+                object: None,
+                from_m: 0.0,
+                to_m: plan.length_m,
+                at: home,
+                amount: kg - cargo,
+                unit: "kg",
+                message: format!(
+                    "flight {} sprays {kg:.2} kg, more than the {cargo} kg of cargo it takes off with",
+                    k + 1
+                ),
+            });
+            plan.feasible = false;
+            plan.cost_terms.infeasible = true;
+        }
+    }
+    let reports: Vec<FieldCoverage> = fields
+        .iter()
+        .enumerate()
+        .map(|(fi, f)| {
+            let (p, _) = &patterns[fi];
+            let pieces: Vec<(P2, P2)> = p
+                .swaths
+                .iter()
+                .flat_map(|s| s.spray_pieces(&p.frame))
+                .collect();
+            let (area, covered, overlap) = coverage_stats(f, &pieces);
+            let spray_length: f64 = p.swaths.iter().map(|s| s.spray_length()).sum();
+            FieldCoverage {
+                name: f.spec.name.clone(),
+                area_m2: area,
+                covered_fraction: covered,
+                overlap_fraction: overlap,
+                requested_overlap: f.spec.overlap,
+                heading_deg: p.heading_deg,
+                swaths: p.swaths.len(),
+                turns: p.turns,
+                cells: p.cells,
+                spray_length_m: spray_length,
+                sprayed_kg: spray_length * f.spec.kg_per_m(),
+                agl_m: f.spec.agl_m,
+                tolerance_m: f.spec.tolerance_m,
+                spray_segments: by_field[fi].clone(),
+                flights: in_flights[fi].clone(),
+            }
+        })
+        .collect();
+    let energy = fuel.as_ref().map(|f| MissionEnergy {
+        usable_wh: f.usable_wh,
+        reserve_wh: f.reserve_wh,
+        estimated_tour_wh: estimate(&order),
+        shortest_order_wh: estimate(&shortest),
+        shortest_order: shortest.iter().map(|x| x.0).collect(),
+        energy_wh: report_flights
+            .iter()
+            .filter_map(|x| x.energy.as_ref())
+            .map(|e| e.energy_wh)
+            .sum(),
+    });
+    let estimated_tour_m = {
+        let mut at = home;
+        let mut t = 0.0;
+        for w in &all {
+            t += straight(at, w.start()) + crate::path::length(&w.path);
+            at = w.end();
+        }
+        t + straight(at, home)
+    };
+    MissionPlan {
+        plan,
+        mission: MissionReport {
+            order: order.iter().map(|x| x.0).collect(),
+            ordering,
+            ordered_by: if fuel.is_some() { "energy" } else { "length" },
+            exact_max: EXACT_FIELDS,
+            estimated_tour_m,
+            range_m: range,
+            split: report_flights.len() > 1,
+            flights: report_flights,
+            energy,
+            problem: problem_text,
+        },
+        legs,
+        coverage: Some(CoverageReport { fields: reports }),
+    }
+}
+
+/// `points` sampled so that no two samples are more than `spacing` apart, and the index of
+/// each point among the samples.
+fn sampled(points: &[Point], spacing: f64) -> (Vec<Point>, Vec<usize>) {
+    let mut out = vec![points[0]];
+    let mut at = vec![0];
+    for w in points.windows(2) {
+        let n = ((crate::path::length(w) / spacing).ceil() as usize).max(1);
+        for k in 1..=n {
+            let t = k as f64 / n as f64;
+            out.push([
+                w[0][0] + t * (w[1][0] - w[0][0]),
+                w[0][1] + t * (w[1][1] - w[0][1]),
+                w[0][2] + t * (w[1][2] - w[0][2]),
+            ]);
+        }
+        // The last sample is the point itself, exactly.
+        let last = out.len() - 1;
+        out[last] = w[1];
+        at.push(last);
+    }
+    (out, at)
+}
+
+impl Work {
+    /// The turn from the previous swath's end `from` to this swath's start, `from` first.
+    fn turn_path_from(&self, from: Point) -> Vec<Point> {
+        let mut p = vec![from];
+        p.extend(self.turn.iter().copied());
+        p
+    }
+}
+
+/// A field's sprayable area (m²), the share of it under the sprayed strips `pieces` (each
+/// a centre line, `swath_m` wide), and the share of the strips' area within the field that
+/// is sprayed twice: a raster of at most about 4 million cells.
+pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &field.outer {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let area_box = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+    let cell = (area_box / 4.0e6).sqrt().max(0.25);
+    let (nx, ny) = (
+        ((hi[0] - lo[0]) / cell).ceil() as usize,
+        ((hi[1] - lo[1]) / cell).ceil() as usize,
+    );
+    let mut count = vec![0u16; nx * ny];
+    let half = field.spec.swath_m / 2.0;
+    for &(a, b) in pieces {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = d[0].hypot(d[1]);
+        if len <= 0.0 {
+            continue;
+        }
+        let (t, nrm) = ([d[0] / len, d[1] / len], [-d[1] / len, d[0] / len]);
+        let bx = [
+            a[0].min(b[0]) - half,
+            a[0].max(b[0]) + half,
+            a[1].min(b[1]) - half,
+            a[1].max(b[1]) + half,
+        ];
+        let i0 = (((bx[0] - lo[0]) / cell).floor().max(0.0)) as usize;
+        let i1 = (((bx[1] - lo[0]) / cell).ceil() as usize).min(nx);
+        let j0 = (((bx[2] - lo[1]) / cell).floor().max(0.0)) as usize;
+        let j1 = (((bx[3] - lo[1]) / cell).ceil() as usize).min(ny);
+        for j in j0..j1 {
+            for i in i0..i1 {
+                let c = [lo[0] + (i as f64 + 0.5) * cell, lo[1] + (j as f64 + 0.5) * cell];
+                let r = [c[0] - a[0], c[1] - a[1]];
+                let along = r[0] * t[0] + r[1] * t[1];
+                let across = r[0] * nrm[0] + r[1] * nrm[1];
+                if (0.0..=len).contains(&along) && across.abs() <= half {
+                    count[j * nx + i] = count[j * nx + i].saturating_add(1);
+                }
+            }
+        }
+    }
+    let (mut area, mut covered, mut strips) = (0usize, 0usize, 0usize);
+    for j in 0..ny {
+        for i in 0..nx {
+            let c = [lo[0] + (i as f64 + 0.5) * cell, lo[1] + (j as f64 + 0.5) * cell];
+            if !field.sprayable(c) {
+                continue;
+            }
+            area += 1;
+            let k = count[j * nx + i] as usize;
+            if k > 0 {
+                covered += 1;
+                strips += k;
+            }
+        }
+    }
+    let a = area as f64 * cell * cell;
+    let covered_fraction = if area > 0 {
+        covered as f64 / area as f64
+    } else {
+        0.0
+    };
+    let overlap = if strips > 0 {
+        1.0 - covered as f64 / strips as f64
+    } else {
+        0.0
+    };
+    (a, covered_fraction, overlap)
+}
