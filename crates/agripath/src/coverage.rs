@@ -447,14 +447,15 @@ pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
                 .into_iter()
                 .filter(|(a, b)| b - a > 1e-6)
                 .collect();
-            // Runs: intervals joined by gaps of at most two swaths with no cut-out between.
-            let blocked = line_cutouts(field, frame, c);
+            // Runs: intervals joined across a gap of at most two swaths, or across a hole or
+            // a cut-out inside the outline (flown over, or around, with the sprayer off);
+            // a longer gap outside the outline (a concavity) starts another run.
             let mut out: Vec<Run> = Vec::new();
             for iv in spray {
                 let join = out.last().is_some_and(|r| {
                     let gap = (r.end(), iv.0);
-                    gap.1 - gap.0 <= 2.0 * w
-                        && !blocked.iter().any(|&(bs, be)| be > gap.0 && bs < gap.1)
+                    let middle = frame.to_xy(0.5 * (gap.0 + gap.1), c);
+                    gap.1 - gap.0 <= 2.0 * w || inside(middle, &field.outer)
                 });
                 match out.last_mut() {
                     Some(r) if join => r.spray.push(iv),
@@ -595,6 +596,61 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
         }
     }
     best.unwrap_or_else(|| pattern_at(field, 0.0, from))
+}
+
+/// The horizontal way from `a` to `b` (its points after `a`, `b` last) around every disc
+/// `(centre, radius)` the straight segment would enter: an arc at the radius, on the side of
+/// the disc the segment passes (chords of 10 degrees: within 0.4 % of the radius inside it).
+pub fn detour(a: P2, b: P2, discs: &[(P2, f64)]) -> Vec<P2> {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len = d[0].hypot(d[1]);
+    if len <= 0.0 {
+        return vec![b];
+    }
+    let t = [d[0] / len, d[1] / len];
+    let n = [-t[1], t[0]];
+    // Discs the segment enters, by where along it.
+    let mut hit: Vec<(f64, P2, f64)> = discs
+        .iter()
+        .filter_map(|&(c, r)| {
+            let rel = [c[0] - a[0], c[1] - a[1]];
+            let along = rel[0] * t[0] + rel[1] * t[1];
+            let off = rel[0] * n[0] + rel[1] * n[1];
+            (off.abs() < r && along > -r && along < len + r).then_some((along, c, r))
+        })
+        .collect();
+    hit.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out = Vec::new();
+    for (along, c, rr) in hit {
+        let off = (c[0] - a[0]) * n[0] + (c[1] - a[1]) * n[1];
+        let h = (rr * rr - off * off).sqrt();
+        // A segment that starts or ends on the circle (a swath piece ends there) enters it
+        // at its end.
+        let (u_in, u_out) = ((along - h).max(0.0), (along + h).min(len));
+        // Angles of the entry and exit points around the centre, in the (t, n) frame.
+        let ang = |u: f64| -> f64 {
+            let rel = [u - along, -off];
+            rel[1].atan2(rel[0])
+        };
+        let (th0, th1) = (ang(u_in), ang(u_out));
+        // Around the side the line passes (the line lies at -off from the centre).
+        let side = if off > 0.0 { -1.0 } else { 1.0 };
+        let mut sweep = th1 - th0;
+        if side > 0.0 && sweep < 0.0 {
+            sweep += std::f64::consts::TAU;
+        }
+        if side < 0.0 && sweep > 0.0 {
+            sweep -= std::f64::consts::TAU;
+        }
+        let steps = ((sweep.abs() / 10f64.to_radians()).ceil() as usize).max(1);
+        for k in 0..=steps {
+            let th = th0 + sweep * k as f64 / steps as f64;
+            let (cu, cn) = (along + rr * th.cos(), off + rr * th.sin());
+            out.push([a[0] + cu * t[0] + cn * n[0], a[1] + cu * t[1] + cn * n[1]]);
+        }
+    }
+    out.push(b);
+    out
 }
 
 /// `agl_m` above `height` along the horizontal segment `a`-`b`, within `tol` at every

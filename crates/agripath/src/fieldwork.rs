@@ -31,6 +31,7 @@ use crate::mission::{
 use crate::optim::Observer;
 use crate::path::Point;
 use crate::plan::{Job, Plan, Planner, RunSummary};
+use crate::problem::Problem;
 
 /// Up to this many fields the order is found by trying every order and direction.
 pub const EXACT_FIELDS: usize = 6;
@@ -63,7 +64,7 @@ pub struct FieldCoverage {
     pub turns: usize,
     /// Cells of the decomposition.
     pub cells: usize,
-    /// Length flown with the sprayer on, metres.
+    /// Length flown with the sprayer on (along the terrain), metres.
     pub spray_length_m: f64,
     /// Cargo sprayed, kg.
     pub sprayed_kg: f64,
@@ -199,12 +200,9 @@ fn fly_sprayed(
 }
 
 /// The swaths of one field's pattern, terrain-followed (module docs, step 2).
-fn works(planner: &Planner, field: &Field, index: usize, p: &Pattern) -> Vec<Work> {
-    let terrain = &planner
-        .problem()
-        .map(|pr| pr.cost.world.clone())
-        .expect("coverage is planned with the flight model");
-    let height = |x: f64, y: f64| terrain.terrain.height(x, y);
+fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern) -> Vec<Work> {
+    let terrain = &problem.cost.world.terrain;
+    let height = |x: f64, y: f64| terrain.height(x, y);
     let s = &field.spec;
     // Follow within half the tolerance at the dense samples: the rest is the terrain's
     // curvature between them.
@@ -218,7 +216,12 @@ fn works(planner: &Planner, field: &Field, index: usize, p: &Pattern) -> Vec<Wor
         let mut last = pieces[0].0;
         for (a, b) in pieces {
             if a != last {
-                path.extend(coverage::follow(last, a, agl, tol, &height));
+                // The gap, with the sprayer off: straight, or around the cut-outs on the way.
+                let mut from = last;
+                for q in coverage::detour(last, a, &field.cutouts) {
+                    path.extend(coverage::follow(from, q, agl, tol, &height));
+                    from = q;
+                }
             }
             let first = path.len() - 1;
             path.extend(coverage::follow(a, b, agl, tol, &height));
@@ -252,23 +255,26 @@ fn reversed(mut p: Pattern) -> Pattern {
     p
 }
 
+/// A field and whether it is flown from its pattern's end.
+type Choice = (usize, bool);
+
 /// The fields' order and directions (module docs, step 3): indices and whether each is flown
 /// reversed; how it was found.
 fn order_fields(
     patterns: &[(Pattern, Pattern)],
     home: P2,
-    cost: &dyn Fn(&[(usize, bool)]) -> f64,
-) -> (Vec<(usize, bool)>, Ordering) {
+    cost: &dyn Fn(&[Choice]) -> f64,
+) -> (Vec<Choice>, Ordering) {
     let n = patterns.len();
     if n == 0 {
         return (Vec::new(), Ordering::Fixed);
     }
     if n <= EXACT_FIELDS {
-        let mut best: (f64, Vec<(usize, bool)>) = (f64::INFINITY, Vec::new());
+        let mut best: (f64, Vec<Choice>) = (f64::INFINITY, Vec::new());
         let mut perm: Vec<usize> = (0..n).collect();
         permutations(&mut perm, 0, &mut |order: &[usize]| {
             for dirs in 0..(1usize << n) {
-                let cand: Vec<(usize, bool)> = order
+                let cand: Vec<Choice> = order
                     .iter()
                     .enumerate()
                     .map(|(k, &f)| (f, dirs >> k & 1 == 1))
@@ -331,8 +337,13 @@ fn dist2(a: P2, b: P2) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
-/// Plans a coverage mission (module docs).
-pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> MissionPlan {
+/// Plans a coverage mission (module docs) with `problem`, the planner's flight model.
+pub fn plan(
+    planner: &Planner,
+    problem: &Problem,
+    job: &Job,
+    observer: &mut dyn Observer,
+) -> MissionPlan {
     let sc = planner.scenario();
     let home = sc.start.position;
     let range = crate::mission::range_m(sc);
@@ -364,14 +375,14 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
         .enumerate()
         .map(|(i, f)| {
             (
-                works(planner, f, i, &patterns[i].0),
-                works(planner, f, i, &patterns[i].1),
+                works(problem, f, i, &patterns[i].0),
+                works(problem, f, i, &patterns[i].1),
             )
         })
         .collect();
     let straight = |a: Point, b: Point| crate::path::length(&[a, b]);
     // The estimated energy (or transit length) of flying the fields in `order` as one flight.
-    let estimate = |order: &[(usize, bool)]| -> f64 {
+    let estimate = |order: &[Choice]| -> f64 {
         let mut at = home;
         let mut total = 0.0;
         let mut mass = fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
@@ -409,7 +420,7 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
     };
     let (order, ordering) = order_fields(&patterns, h2, &estimate);
     let shortest = if fuel.is_some() {
-        let length_only = |o: &[(usize, bool)]| -> f64 {
+        let length_only = |o: &[Choice]| -> f64 {
             let mut at = home;
             let mut t = 0.0;
             for &(f, rev) in o {
@@ -455,7 +466,6 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
     let same_field = |i: usize| i > 0 && all[i - 1].field == all[i].field;
     // The way from swath `i - 1` to swath `i` within a field: the turn, unless a straight
     // segment of it breaks a rule, then a transit.
-    let problem = planner.problem().expect("flight model");
     let spacing = sc.planner.sample_spacing_m;
     let turn_ok: Vec<bool> = (0..all.len())
         .map(|i| {
@@ -661,13 +671,11 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
             let (path, keep) = sampled(&path, spacing);
             let spray: Vec<[usize; 2]> = spray.iter().map(|r| [keep[r[0]], keep[r[1]]]).collect();
             let energy = energy_leg(&path, &spray, fields[fi].spec.kg_per_m(), field_fuel[fi].as_ref(), u);
-            let leg_planner = planner.leg(path[0], path[path.len() - 1], range);
-            let measured = leg_planner
-                .problem()
-                .expect("flight model")
+            let measured = problem
+                .with_endpoints(path[0], path[path.len() - 1], range)
                 .measure_path(path.clone(), Vec::new());
             let plan = Plan::assemble(
-                leg_planner.scenario(),
+                sc,
                 planner.source().cloned(),
                 job,
                 measured,
@@ -813,7 +821,11 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                 .flat_map(|s| s.spray_pieces(&p.frame))
                 .collect();
             let (area, covered, overlap) = coverage_stats(f, &pieces);
-            let spray_length: f64 = p.swaths.iter().map(|s| s.spray_length()).sum();
+            // Flown with the sprayer on (3D, along the terrain).
+            let spray_length: f64 = by_field[fi]
+                .iter()
+                .map(|r| crate::path::length(&plan.path[r[0]..=r[1]]))
+                .sum();
             FieldCoverage {
                 name: f.spec.name.clone(),
                 area_m2: area,

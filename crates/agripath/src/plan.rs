@@ -589,8 +589,10 @@ impl Planner {
     /// Runs a job: the whole mission when the scenario has inspection points, else one
     /// plan from start to goal. `observer` sees every iteration (of every leg in turn).
     pub fn run(&self, job: &Job, observer: &mut dyn Observer) -> Outcome {
-        if self.is_coverage() {
-            Outcome::Mission(Box::new(crate::fieldwork::plan(self, job, observer)))
+        if let (true, Some(problem)) = (self.is_coverage(), self.problem()) {
+            Outcome::Mission(Box::new(crate::fieldwork::plan(
+                self, problem, job, observer,
+            )))
         } else if self.is_mission() {
             Outcome::Mission(Box::new(crate::mission::plan(self, job, observer)))
         } else {

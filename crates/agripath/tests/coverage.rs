@@ -1,0 +1,256 @@
+//! Coverage missions on the built-in `fields` scenario, checked independently of the
+//! planner's own report: a raster of each field against the spray-on segments of the flown
+//! path, the height above the exact terrain along every sprayed segment, the keep-outs along
+//! every segment, flights within battery and tank, and the pattern against a plain
+//! single-direction lawnmower.
+
+use agripath::coverage::{self, Field, P2};
+use agripath::{Algorithm, Job, Planner};
+
+fn fields_scenario() -> agripath::Loaded {
+    agripath_scenario::builtin("fields").expect("built-in")
+}
+
+fn planned() -> (Planner, agripath::mission::MissionPlan) {
+    let mut s = fields_scenario();
+    s.planner.particles = 30;
+    s.planner.iterations = 30;
+    let planner = Planner::new(s).expect("valid");
+    let out = planner.run(&Job::new(Algorithm::Auto, 1), &mut ());
+    let m = out.mission().expect("a coverage mission").clone();
+    (planner, m)
+}
+
+/// Whether `p` is sprayable in `f` (the test's own even-odd rule and discs).
+fn sprayable(f: &Field, p: P2) -> bool {
+    let inside = |poly: &[P2]| {
+        let mut c = false;
+        for i in 0..poly.len() {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            if (a[1] > p[1]) != (b[1] > p[1])
+                && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+            {
+                c = !c;
+            }
+        }
+        c
+    };
+    inside(&f.outer)
+        && !f.holes.iter().any(|h| inside(h))
+        && !f
+            .cutouts
+            .iter()
+            .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) < *r)
+}
+
+#[test]
+fn every_field_is_covered_followed_and_kept_out_of_the_keep_outs() {
+    let (planner, m) = planned();
+    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    let sc = planner.scenario();
+    let fields = agripath::fieldwork::fields(&planner);
+    let report = m.coverage.as_ref().expect("coverage report");
+    let path = &m.plan.path;
+    let terrain = &planner.problem().expect("flight model").cost.world.terrain;
+    for (f, r) in fields.iter().zip(&report.fields) {
+        let half = f.spec.swath_m / 2.0;
+        // The spray-on segments of the flown path (horizontal).
+        let segs: Vec<(P2, P2)> = r
+            .spray_segments
+            .iter()
+            .flat_map(|s| (s[0]..s[1]).map(|i| (i, i + 1)))
+            .map(|(i, j)| ([path[i][0], path[i][1]], [path[j][0], path[j][1]]))
+            .collect();
+        assert!(!segs.is_empty(), "{}", f.spec.name);
+        // A 1 m raster: each sprayable cell under how many strips.
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for p in &f.outer {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let (nx, ny) = ((hi[0] - lo[0]).ceil() as usize, (hi[1] - lo[1]).ceil() as usize);
+        let mut count = vec![0u32; nx * ny];
+        for (a, b) in &segs {
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let len = d[0].hypot(d[1]);
+            if len == 0.0 {
+                continue;
+            }
+            let (t, n) = ([d[0] / len, d[1] / len], [-d[1] / len, d[0] / len]);
+            let x0 = ((a[0].min(b[0]) - half - lo[0]).floor().max(0.0)) as usize;
+            let x1 = ((a[0].max(b[0]) + half - lo[0]).ceil() as usize).min(nx);
+            let y0 = ((a[1].min(b[1]) - half - lo[1]).floor().max(0.0)) as usize;
+            let y1 = ((a[1].max(b[1]) + half - lo[1]).ceil() as usize).min(ny);
+            for j in y0..y1 {
+                for i in x0..x1 {
+                    let c = [lo[0] + i as f64 + 0.5 - a[0], lo[1] + j as f64 + 0.5 - a[1]];
+                    let along = c[0] * t[0] + c[1] * t[1];
+                    // Half-open along, so that consecutive samples count a cell once.
+                    if (0.0..len).contains(&along) && (c[0] * n[0] + c[1] * n[1]).abs() <= half {
+                        count[j * nx + i] += 1;
+                    }
+                }
+            }
+        }
+        let (mut area, mut covered, mut strips) = (0u64, 0u64, 0u64);
+        for j in 0..ny {
+            for i in 0..nx {
+                if sprayable(f, [lo[0] + i as f64 + 0.5, lo[1] + j as f64 + 0.5]) {
+                    area += 1;
+                    let k = u64::from(count[j * nx + i]);
+                    covered += u64::from(k > 0);
+                    strips += k;
+                }
+            }
+        }
+        let fraction = covered as f64 / area as f64;
+        let overlap = 1.0 - covered as f64 / strips as f64;
+        assert!(fraction >= 0.99, "{}: covered {fraction}", f.spec.name);
+        assert!(
+            (overlap - f.spec.overlap).abs() <= 0.05 * f.spec.overlap,
+            "{}: overlap {overlap}, asked {}",
+            f.spec.name,
+            f.spec.overlap
+        );
+        // The report agrees with the independent raster.
+        assert!((r.covered_fraction - fraction).abs() < 0.005, "{r:?}");
+        assert!((r.area_m2 - area as f64).abs() < 0.01 * area as f64);
+        // Along every sprayed segment, at 0.5 m steps: agl_m within the tolerance above the
+        // exact terrain.
+        for s in &r.spray_segments {
+            for i in s[0]..s[1] {
+                let (a, b) = (path[i], path[i + 1]);
+                let n = ((agripath::path::length(&[a, b]) / 0.5).ceil() as usize).max(1);
+                for k in 0..=n {
+                    let t = k as f64 / n as f64;
+                    let q = [
+                        a[0] + t * (b[0] - a[0]),
+                        a[1] + t * (b[1] - a[1]),
+                        a[2] + t * (b[2] - a[2]),
+                    ];
+                    let agl = q[2] - terrain.height(q[0], q[1]);
+                    assert!(
+                        (agl - f.spec.agl_m).abs() <= f.spec.tolerance_m + 1e-9,
+                        "{}: {agl} m above the ground at {q:?}",
+                        f.spec.name
+                    );
+                }
+            }
+        }
+    }
+    // No segment of the whole path enters a keep-out cylinder (below its top).
+    for w in path.windows(2) {
+        for c in &sc.threats.cylinders {
+            let n = 200;
+            for k in 0..=n {
+                let t = k as f64 / n as f64;
+                let q = [
+                    w[0][0] + t * (w[1][0] - w[0][0]),
+                    w[0][1] + t * (w[1][1] - w[0][1]),
+                    w[0][2] + t * (w[1][2] - w[0][2]),
+                ];
+                let below = c.top_m.is_none_or(|top| q[2] <= top);
+                assert!(
+                    !below || (q[0] - c.center[0]).hypot(q[1] - c.center[1]) >= c.radius_m,
+                    "{q:?} inside a keep-out"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_mission_that_needs_a_refill_splits_into_flights_within_battery_and_tank() {
+    let (planner, m) = planned();
+    let sc = planner.scenario();
+    let r = &m.mission;
+    let sprayed: f64 = m
+        .coverage
+        .as_ref()
+        .expect("coverage")
+        .fields
+        .iter()
+        .map(|f| f.sprayed_kg)
+        .sum();
+    assert!(sprayed > sc.uav.cargo_kg, "the scenario must need a refill");
+    assert!(r.split && r.flights.len() >= 2);
+    let mut total = 0.0;
+    for (k, f) in r.flights.iter().enumerate() {
+        let e = f.energy.as_ref().expect("energy");
+        assert!(e.within_battery && e.within_tank, "flight {k}: {e:?}");
+        assert!(e.payload_used_kg <= sc.uav.cargo_kg + 1e-9);
+        total += e.payload_used_kg;
+        // Each flight starts and ends at the start; a later one resumes at a swath.
+        let first = &m.legs[f.legs[0]];
+        let last = &m.legs[f.legs[f.legs.len() - 1]];
+        assert_eq!((first.from.as_str(), last.to.as_str()), ("start", "start"));
+        if k > 0 {
+            assert!(f.resumes_at.as_deref().is_some_and(|s| s.contains("swath")));
+        }
+    }
+    assert!((total - sprayed).abs() < 1e-6 * sprayed, "{total} vs {sprayed}");
+}
+
+/// A plain lawnmower: transects north-south (QGroundControl's Survey default angle), each
+/// sweep line flown from the outline's first crossing to its last, holes and notches
+/// crossed: its turns and horizontal length (swaths plus turns).
+fn lawnmower(f: &Field) -> (usize, f64) {
+    let frame = coverage::Frame::new(0.0);
+    let w = f.spec.swath_m;
+    let s = f.spec.spacing_m();
+    let us: Vec<P2> = f.outer.iter().map(|p| frame.to_uv(*p)).collect();
+    let (vmin, vmax) = us
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+    let n = ((vmax - vmin - w) / s).ceil() as usize + 1;
+    let first = vmin + (vmax - vmin - ((n - 1) as f64 * s + w)) / 2.0 + w / 2.0;
+    let mut ends: Vec<(f64, f64, f64)> = Vec::new();
+    for k in 0..n {
+        let c = first + k as f64 * s;
+        let mut xs: Vec<f64> = Vec::new();
+        for i in 0..us.len() {
+            let (a, b) = (us[i], us[(i + 1) % us.len()]);
+            if (a[1] > c) != (b[1] > c) {
+                xs.push(a[0] + (c - a[1]) * (b[0] - a[0]) / (b[1] - a[1]));
+            }
+        }
+        if let (Some(lo), Some(hi)) = (
+            xs.iter().copied().reduce(f64::min),
+            xs.iter().copied().reduce(f64::max),
+        ) {
+            ends.push((c, lo, hi));
+        }
+    }
+    let mut length = 0.0;
+    let mut at: Option<P2> = None;
+    for (k, &(c, lo, hi)) in ends.iter().enumerate() {
+        let (a, b) = if k % 2 == 0 { (lo, hi) } else { (hi, lo) };
+        if let Some(p) = at {
+            length += (p[0] - a).hypot(p[1] - c);
+        }
+        length += hi - lo;
+        at = Some([b, c]);
+    }
+    (ends.len() - 1, length)
+}
+
+#[test]
+fn the_concave_field_takes_fewer_turns_and_no_more_length_than_a_lawnmower() {
+    let planner = Planner::new(fields_scenario()).expect("valid");
+    let fields = agripath::fieldwork::fields(&planner);
+    let east = fields
+        .iter()
+        .find(|f| f.spec.name == "east")
+        .expect("the concave field");
+    assert!(coverage::signed_area(&east.outer).abs() < 500.0 * 450.0, "concave: less than its box");
+    let p = coverage::pattern(east, [200.0, 1300.0]);
+    let (turns, length) = lawnmower(east);
+    eprintln!(
+        "east: {} turns, {:.0} m (heading {}, {} cells) against the lawnmower's {turns} turns, {length:.0} m",
+        p.turns, p.length_m, p.heading_deg, p.cells
+    );
+    assert!(p.turns < turns, "{} turns against {turns}", p.turns);
+    assert!(p.length_m <= length, "{} m against {length} m", p.length_m);
+}
