@@ -85,7 +85,11 @@ pub fn plan(
                 r
             };
             let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
-            v.extend(f.holes.iter().map(|h| (format!("{} hole", f.spec.name), ring(h))));
+            v.extend(
+                f.holes
+                    .iter()
+                    .map(|h| (format!("{} hole", f.spec.name), ring(h))),
+            );
             v
         })
         .collect();
@@ -125,7 +129,14 @@ pub fn plan(
                 agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &track)?
             }
             "top-view" => agripath_plot::top_view(
-                stem, &title, world, &sc.space, start, goal, &top_tracks, &marks,
+                stem,
+                &title,
+                world,
+                &sc.space,
+                start,
+                goal,
+                &top_tracks,
+                &marks,
             )?,
             "profile" => agripath_plot::profile(
                 stem,

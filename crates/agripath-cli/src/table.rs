@@ -250,7 +250,27 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
         }
     );
     for (i, f) in r.flights.iter().enumerate() {
-        if f.energy.is_some() {
+        if m.coverage.is_some() {
+            let stretches = f
+                .legs
+                .iter()
+                .filter(|&&l| m.legs[l].field.is_some())
+                .map(|&l| m.legs[l].spray_segments.len())
+                .sum::<usize>();
+            let _ = writeln!(
+                s,
+                "  flight {}: {} sprayed stretches over {} legs, {:.1} km flown{}",
+                i + 1,
+                stretches,
+                f.legs.len(),
+                f.length_m / 1000.0,
+                if f.within_range {
+                    ""
+                } else {
+                    "  OVER THE RANGE"
+                }
+            );
+        } else if f.energy.is_some() {
             // With the energy model loiter costs energy, not range.
             let _ = writeln!(
                 s,

@@ -10,9 +10,9 @@
 use std::fmt::Write as _;
 
 use agripath::geo::GeoFrame;
+use agripath::mission::FlightPath;
 use agripath::path::Point;
 use agripath::waypoints::{self, ThinError, ThinSpec};
-use agripath::mission::FlightPath;
 use agripath::{Outcome, Planner, Scenario};
 
 use crate::{AltitudeFrame, ExportError, FileOptions, FlightFile};

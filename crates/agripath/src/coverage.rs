@@ -524,7 +524,11 @@ pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
         for (k, &c) in left.iter().enumerate() {
             let cell = &cells[c];
             for bottom_up in [true, false] {
-                let first = if bottom_up { &cell[0] } else { &cell[cell.len() - 1] };
+                let first = if bottom_up {
+                    &cell[0]
+                } else {
+                    &cell[cell.len() - 1]
+                };
                 for rev in [false, true] {
                     let start = if rev { first.end() } else { first.start() };
                     let d = dist(at, frame.to_xy(start, first.v));
@@ -541,7 +545,10 @@ pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
         }
         let mut rev = best.3;
         for r in runs {
-            let s = Swath { run: r, reversed: rev };
+            let s = Swath {
+                run: r,
+                reversed: rev,
+            };
             at = s.ends(frame).1;
             out.push(s);
             rev = !rev;
@@ -582,7 +589,10 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
     let n = field.outer.len();
     for i in 0..n {
         let (a, b) = (field.outer[i], field.outer[(i + 1) % n]);
-        let d = (b[0] - a[0]).atan2(b[1] - a[1]).to_degrees().rem_euclid(180.0);
+        let d = (b[0] - a[0])
+            .atan2(b[1] - a[1])
+            .to_degrees()
+            .rem_euclid(180.0);
         headings.push(d);
     }
     let mut best: Option<Pattern> = None;
@@ -769,8 +779,12 @@ mod tests {
         assert!(p.cells >= 3, "{} cells", p.cells);
         // A hole: the sprayer is off over it, the swath flies on across a small one.
         let mut g = field(vec![[0.0, 0.0], [300.0, 0.0], [300.0, 100.0], [0.0, 100.0]]);
-        g.holes
-            .push(vec![[140.0, 40.0], [155.0, 40.0], [155.0, 60.0], [140.0, 60.0]]);
+        g.holes.push(vec![
+            [140.0, 40.0],
+            [155.0, 40.0],
+            [155.0, 60.0],
+            [140.0, 60.0],
+        ]);
         let q = pattern_at(&g, 90.0, [0.0, 0.0]);
         assert_eq!(q.cells, 1, "a 15 m hole is crossed");
         assert!(q.swaths.iter().any(|s| s.run.spray.len() == 2));

@@ -364,8 +364,7 @@ pub fn plan(
         .iter()
         .map(|f| {
             Fuel::of(sc, &[]).map(|mut fu| {
-                fu.model.ground_speed_mps =
-                    f.spec.speed_mps.unwrap_or(sc.mission.cruise_speed_mps);
+                fu.model.ground_speed_mps = f.spec.speed_mps.unwrap_or(sc.mission.cruise_speed_mps);
                 fu
             })
         })
@@ -415,7 +414,12 @@ pub fn plan(
         total
             + match &fuel {
                 None => straight(at, home),
-                Some(fu) => fu.model.path(&[at, home], mass, 0.0, fu.empty_kg).0.energy_wh,
+                Some(fu) => {
+                    fu.model
+                        .path(&[at, home], mass, 0.0, fu.empty_kg)
+                        .0
+                        .energy_wh
+                }
             }
     };
     let (order, ordering) = order_fields(&patterns, h2, &estimate);
@@ -437,7 +441,13 @@ pub fn plan(
     // The swaths in flying order.
     let all: Vec<Work> = order
         .iter()
-        .flat_map(|&(f, rev)| if rev { built[f].1.clone() } else { built[f].0.clone() })
+        .flat_map(|&(f, rev)| {
+            if rev {
+                built[f].1.clone()
+            } else {
+                built[f].0.clone()
+            }
+        })
         .collect();
 
     // Transits, planned once per pair of ends (None: the start).
@@ -450,8 +460,8 @@ pub fn plan(
             .entry(key)
             .or_insert_with(|| {
                 let (a, b) = (end_of(key.0), start_of(key.1));
-                let salt = key.0.map_or(0, |i| i + 1) as u64 * 100_003
-                    + key.1.map_or(0, |i| i + 1) as u64;
+                let salt =
+                    key.0.map_or(0, |i| i + 1) as u64 * 100_003 + key.1.map_or(0, |i| i + 1) as u64;
                 let j = Job {
                     algorithm: job.algorithm,
                     seed: job.seed.wrapping_add(salt.wrapping_mul(7919)),
@@ -491,7 +501,11 @@ pub fn plan(
             ..Default::default()
         };
         let mut length = 0.0;
-        let mut step = |path: &[Point], spray: &[[usize; 2]], kg: f64, fu: Option<&Fuel>, u: &mut FlightUse| {
+        let mut step = |path: &[Point],
+                        spray: &[[usize; 2]],
+                        kg: f64,
+                        fu: Option<&Fuel>,
+                        u: &mut FlightUse| {
             let (e, m, asked) = fly_sprayed(fu, path, spray, kg, u.landing_kg);
             length += crate::path::length(path);
             u.steps.push(Step {
@@ -510,7 +524,13 @@ pub fn plan(
         for &i in seq {
             let joined = prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i]);
             if joined {
-                step(&all[i].turn_path_from(all[i - 1].end()), &[], 0.0, ff(i), &mut u);
+                step(
+                    &all[i].turn_path_from(all[i - 1].end()),
+                    &[],
+                    0.0,
+                    ff(i),
+                    &mut u,
+                );
             } else {
                 step(&way((prev, Some(i))), &[], 0.0, fuel.as_ref(), &mut u);
             }
@@ -606,7 +626,11 @@ pub fn plan(
     // Assemble the legs (module docs, step 5).
     let names = |i: Option<usize>| -> String {
         i.map_or("start".to_string(), |i| {
-            format!("{} swath {}", fields[all[i].field].spec.name, all[i].swath + 1)
+            format!(
+                "{} swath {}",
+                fields[all[i].field].spec.name,
+                all[i].swath + 1
+            )
         })
     };
     let mut legs: Vec<Leg> = Vec::new();
@@ -627,7 +651,11 @@ pub fn plan(
             idx.push(legs.len());
             legs.push(leg);
         };
-        let energy_leg = |path: &[Point], spray: &[[usize; 2]], kg: f64, fu: Option<&Fuel>, u: &mut FlightUse| {
+        let energy_leg = |path: &[Point],
+                          spray: &[[usize; 2]],
+                          kg: f64,
+                          fu: Option<&Fuel>,
+                          u: &mut FlightUse| {
             let (e, m, asked) = fly_sprayed(fu, path, spray, kg, u.landing_kg);
             let st = Step {
                 fly: e,
@@ -652,7 +680,10 @@ pub fn plan(
         };
         let mut prev: Option<usize> = None;
         let mut chunk: Vec<usize> = Vec::new();
-        let flush = |chunk: &mut Vec<usize>, u: &mut FlightUse, legs: &mut Vec<Leg>, push: &mut dyn FnMut(Leg, &mut FlightUse, &mut Vec<Leg>)| {
+        let flush = |chunk: &mut Vec<usize>,
+                     u: &mut FlightUse,
+                     legs: &mut Vec<Leg>,
+                     push: &mut dyn FnMut(Leg, &mut FlightUse, &mut Vec<Leg>)| {
             if chunk.is_empty() {
                 return;
             }
@@ -670,7 +701,13 @@ pub fn plan(
             // the waypoints an export keeps.
             let (path, keep) = sampled(&path, spacing);
             let spray: Vec<[usize; 2]> = spray.iter().map(|r| [keep[r[0]], keep[r[1]]]).collect();
-            let energy = energy_leg(&path, &spray, fields[fi].spec.kg_per_m(), field_fuel[fi].as_ref(), u);
+            let energy = energy_leg(
+                &path,
+                &spray,
+                fields[fi].spec.kg_per_m(),
+                field_fuel[fi].as_ref(),
+                u,
+            );
             let measured = problem
                 .with_endpoints(path[0], path[path.len() - 1], range)
                 .measure_path(path.clone(), Vec::new());
@@ -781,7 +818,11 @@ pub fn plan(
         };
         if let Some(name) = &leg.field {
             if let Some(fi) = fields.iter().position(|f| &f.spec.name == name) {
-                by_field[fi].extend(leg.spray_segments.iter().map(|r| [r[0] + base, r[1] + base]));
+                by_field[fi].extend(
+                    leg.spray_segments
+                        .iter()
+                        .map(|r| [r[0] + base, r[1] + base]),
+                );
                 if !in_flights[fi].contains(&leg.flight) {
                     in_flights[fi].push(leg.flight);
                 }
@@ -955,7 +996,10 @@ pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
         let j1 = (((bx[3] - lo[1]) / cell).ceil() as usize).min(ny);
         for j in j0..j1 {
             for i in i0..i1 {
-                let c = [lo[0] + (i as f64 + 0.5) * cell, lo[1] + (j as f64 + 0.5) * cell];
+                let c = [
+                    lo[0] + (i as f64 + 0.5) * cell,
+                    lo[1] + (j as f64 + 0.5) * cell,
+                ];
                 let r = [c[0] - a[0], c[1] - a[1]];
                 let along = r[0] * t[0] + r[1] * t[1];
                 let across = r[0] * nrm[0] + r[1] * nrm[1];
@@ -968,7 +1012,10 @@ pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
     let (mut area, mut covered, mut strips) = (0usize, 0usize, 0usize);
     for j in 0..ny {
         for i in 0..nx {
-            let c = [lo[0] + (i as f64 + 0.5) * cell, lo[1] + (j as f64 + 0.5) * cell];
+            let c = [
+                lo[0] + (i as f64 + 0.5) * cell,
+                lo[1] + (j as f64 + 0.5) * cell,
+            ];
             if !field.sprayable(c) {
                 continue;
             }

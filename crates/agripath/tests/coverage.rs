@@ -70,7 +70,10 @@ fn every_field_is_covered_followed_and_kept_out_of_the_keep_outs() {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        let (nx, ny) = ((hi[0] - lo[0]).ceil() as usize, (hi[1] - lo[1]).ceil() as usize);
+        let (nx, ny) = (
+            (hi[0] - lo[0]).ceil() as usize,
+            (hi[1] - lo[1]).ceil() as usize,
+        );
         let mut count = vec![0u32; nx * ny];
         for (a, b) in &segs {
             let d = [b[0] - a[0], b[1] - a[1]];
@@ -190,7 +193,10 @@ fn a_mission_that_needs_a_refill_splits_into_flights_within_battery_and_tank() {
             assert!(f.resumes_at.as_deref().is_some_and(|s| s.contains("swath")));
         }
     }
-    assert!((total - sprayed).abs() < 1e-6 * sprayed, "{total} vs {sprayed}");
+    assert!(
+        (total - sprayed).abs() < 1e-6 * sprayed,
+        "{total} vs {sprayed}"
+    );
 }
 
 /// A plain lawnmower: transects north-south (QGroundControl's Survey default angle), each
@@ -203,7 +209,9 @@ fn lawnmower(f: &Field) -> (usize, f64) {
     let us: Vec<P2> = f.outer.iter().map(|p| frame.to_uv(*p)).collect();
     let (vmin, vmax) = us
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p[1]), b.max(p[1]))
+        });
     let n = ((vmax - vmin - w) / s).ceil() as usize + 1;
     let first = vmin + (vmax - vmin - ((n - 1) as f64 * s + w)) / 2.0 + w / 2.0;
     let mut ends: Vec<(f64, f64, f64)> = Vec::new();
@@ -244,7 +252,10 @@ fn the_concave_field_takes_fewer_turns_and_no_more_length_than_a_lawnmower() {
         .iter()
         .find(|f| f.spec.name == "east")
         .expect("the concave field");
-    assert!(coverage::signed_area(&east.outer).abs() < 500.0 * 450.0, "concave: less than its box");
+    assert!(
+        coverage::signed_area(&east.outer).abs() < 500.0 * 450.0,
+        "concave: less than its box"
+    );
     let p = coverage::pattern(east, [200.0, 1300.0]);
     let (turns, length) = lawnmower(east);
     eprintln!(
@@ -253,4 +264,37 @@ fn the_concave_field_takes_fewer_turns_and_no_more_length_than_a_lawnmower() {
     );
     assert!(p.turns < turns, "{} turns against {turns}", p.turns);
     assert!(p.length_m <= length, "{} m against {length} m", p.length_m);
+}
+
+#[test]
+fn an_outline_in_longitude_and_latitude_is_the_same_field() {
+    let mut s = fields_scenario();
+    let frame = agripath::geo::GeoFrame::new(s.geo.clone().expect("[geo]"));
+    let local = s.fields[0].polygon.clone();
+    s.fields[0].polygon_lonlat = local
+        .iter()
+        .map(|p| {
+            let g = frame.to_wgs84([p[0], p[1], 0.0]);
+            [g[1], g[0]]
+        })
+        .collect();
+    s.fields[0].polygon.clear();
+    let planner = Planner::new(s).expect("valid");
+    let outer = &agripath::fieldwork::fields(&planner)[0].outer;
+    for (a, b) in outer.iter().zip(&local) {
+        assert!(
+            (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6,
+            "{a:?} vs {b:?}"
+        );
+    }
+    // Without [geo] a longitude/latitude outline is refused, naming the key.
+    let mut t = fields_scenario();
+    t.fields[0].polygon_lonlat = vec![[10.4, 52.3], [10.41, 52.3], [10.41, 52.31]];
+    t.fields[0].polygon.clear();
+    t.geo = None;
+    let e = Planner::new(t).expect_err("refused").to_string();
+    assert!(
+        e.contains("fields[0].polygon_lonlat") && e.contains("[geo]"),
+        "{e}"
+    );
 }

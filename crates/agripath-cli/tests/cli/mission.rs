@@ -497,3 +497,93 @@ fn a_single_flight_reports_energy_and_a_small_battery_fails_it() {
         .iter()
         .any(|x| x["kind"] == "energy"));
 }
+
+/// The built-in coverage mission through the binary: the coverage report, one flight file
+/// per flight with the sprayer switched at every sprayed stretch, the same files from the
+/// saved plan.
+#[test]
+fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let files = dir.path().join("files");
+    let o = agripath(&[
+        "plan",
+        "fields",
+        "-q",
+        "--particles",
+        "20",
+        "--iterations",
+        "20",
+        "--format",
+        "json",
+        "--out",
+        out.to_str().expect("utf-8"),
+        "--export",
+        "qgc-plan",
+        "--export-file",
+        files.join("f.plan").to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let fields = v["coverage"]["fields"].as_array().expect("coverage");
+    assert_eq!(fields.len(), 2);
+    let mut stretches = 0;
+    for f in fields {
+        assert!(f["covered_fraction"].as_f64() >= Some(0.99), "{f}");
+        stretches += f["spray_segments"].as_array().expect("ranges").len();
+    }
+    let flights = v["mission"]["flights"].as_array().expect("flights").len();
+    assert!(flights >= 2, "the tank needs a refill");
+    let mut on = 0;
+    for k in 1..=flights {
+        let p: Value = serde_json::from_str(
+            &std::fs::read_to_string(files.join(format!("f-flight-{k}.plan"))).expect("a flight"),
+        )
+        .expect("JSON");
+        let items = p["mission"]["items"].as_array().expect("items");
+        assert_eq!(items[0]["command"], 22);
+        assert_eq!(items[items.len() - 1]["command"], 20);
+        let states: Vec<f64> = items
+            .iter()
+            .filter(|it| it["command"] == 216)
+            .map(|it| it["params"][0].as_f64().expect("param 1"))
+            .collect();
+        assert!(
+            states.chunks(2).all(|c| c == [1.0, 0.0]),
+            "flight {k}: {states:?}"
+        );
+        on += states.len() / 2;
+    }
+    // The sprayer goes on once per sprayed stretch (joined stretches excepted).
+    assert!(on >= 1 && on <= stretches, "{on} of {stretches}");
+    for name in ["plan.json", "top-view.png", "battery.svg", "view.html"] {
+        assert!(out.join(name).exists(), "{name}");
+    }
+    // The saved plan exports to the same files.
+    let again = dir.path().join("again");
+    let o = agripath(&[
+        "export",
+        out.join("plan.json").to_str().expect("utf-8"),
+        "--to",
+        "qgc-plan",
+        "-o",
+        again.join("f.plan").to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for k in 1..=flights {
+        let name = format!("f-flight-{k}.plan");
+        assert_eq!(
+            std::fs::read(files.join(&name)).expect("first"),
+            std::fs::read(again.join(&name)).expect("again"),
+            "{name}"
+        );
+    }
+    // The table shows the coverage.
+    let o = agripath(&["plan", "fields", "--particles", "20", "--iterations", "20"]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        table.contains("covered") && table.contains("east"),
+        "{table}"
+    );
+}

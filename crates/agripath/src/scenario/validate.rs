@@ -276,7 +276,11 @@ fn fields(s: &Scenario, c: &mut Checker) {
     if s.fields.len() > coverage::MAX_FIELDS {
         c.fail(
             "fields",
-            format!("at most {} fields, got {}", coverage::MAX_FIELDS, s.fields.len()),
+            format!(
+                "at most {} fields, got {}",
+                coverage::MAX_FIELDS,
+                s.fields.len()
+            ),
         );
         return;
     }
@@ -298,9 +302,8 @@ fn fields(s: &Scenario, c: &mut Checker) {
         if f.name.trim().is_empty() {
             c.fail(format!("{key}.name"), "must not be empty");
         }
-        let vertices = f.polygon.len()
-            + f.polygon_lonlat.len()
-            + f.holes.iter().map(Vec::len).sum::<usize>();
+        let vertices =
+            f.polygon.len() + f.polygon_lonlat.len() + f.holes.iter().map(Vec::len).sum::<usize>();
         if vertices > coverage::MAX_FIELD_VERTICES {
             c.fail(
                 key.clone(),
@@ -347,7 +350,10 @@ fn fields(s: &Scenario, c: &mut Checker) {
         };
         let shape_ok = |poly: &[[f64; 2]], key: &str, c: &mut Checker| -> bool {
             if poly.len() < 3 {
-                c.fail(key, format!("needs at least 3 vertices, got {}", poly.len()));
+                c.fail(
+                    key,
+                    format!("needs at least 3 vertices, got {}", poly.len()),
+                );
                 return false;
             }
             for (j, p) in poly.iter().enumerate() {
@@ -367,7 +373,10 @@ fn fields(s: &Scenario, c: &mut Checker) {
                 }
             }
             if let Some((a, b)) = coverage::self_crossing(poly) {
-                c.fail(key, format!("edges {a} and {b} cross: not a simple polygon"));
+                c.fail(
+                    key,
+                    format!("edges {a} and {b} cross: not a simple polygon"),
+                );
                 return false;
             }
             if coverage::signed_area(poly).abs() < 1.0 {
@@ -1278,6 +1287,58 @@ mod tests {
         s.uav.energy = None;
         s.mission.range_empty_m = None;
         assert!(keys(|s, c| mission(s, &Data::default(), c), &s).contains(&"wind".to_string()));
+    }
+
+    #[test]
+    fn fields_name_each_bad_key() {
+        use crate::coverage::{FieldSpec, Heading};
+        let mut s = base();
+        let good = FieldSpec {
+            name: "f".into(),
+            polygon: vec![
+                [100.0, 100.0],
+                [400.0, 100.0],
+                [400.0, 300.0],
+                [100.0, 300.0],
+            ],
+            polygon_lonlat: Vec::new(),
+            holes: Vec::new(),
+            swath_m: 10.0,
+            overlap: 0.1,
+            agl_m: 40.0,
+            speed_mps: None,
+            heading_deg: Heading::default(),
+            rate_l_per_ha: 0.0,
+            density_kg_per_l: 1.0,
+            tolerance_m: 1.0,
+            margin_m: 5.0,
+        };
+        s.fields.push(good.clone());
+        assert!(keys(fields, &s).is_empty(), "{:?}", keys(fields, &s));
+        let mut bad = good.clone();
+        bad.polygon = vec![
+            [100.0, 100.0],
+            [400.0, 300.0],
+            [400.0, 100.0],
+            [100.0, 300.0],
+        ];
+        let mut low = good.clone();
+        low.agl_m = 30.5;
+        low.overlap = 0.95;
+        low.heading_deg = Heading::Named("north".into());
+        let mut hole = good.clone();
+        hole.holes = vec![vec![[350.0, 150.0], [450.0, 150.0], [450.0, 250.0]]];
+        s.fields = vec![bad, low, hole];
+        assert_eq!(
+            keys(fields, &s),
+            [
+                "fields[0].polygon",
+                "fields[1].overlap",
+                "fields[1].heading_deg",
+                "fields[1].agl_m",
+                "fields[2].holes[0]"
+            ]
+        );
     }
 
     #[test]
