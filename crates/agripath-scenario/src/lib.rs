@@ -193,7 +193,8 @@ pub fn resolve_sourced(arg: &str) -> Result<Loaded, LoadError> {
 
 /// Where `arg` (a scenario file, else a built-in name) comes from, with the SHA-256 of its
 /// text followed by every data file it names (`terrain.dem.path`, then each
-/// `obstacles.scans[i].path`, read relative to the scenario's folder).
+/// `obstacles.scans[i].path`, then each `fields[i].file`, read relative to the scenario's
+/// folder).
 pub fn source_of(arg: &str) -> Result<ScenarioSource, LoadError> {
     let path = Path::new(arg);
     if path.exists() {
@@ -272,6 +273,14 @@ fn data_files(text: &str) -> Vec<String> {
             scans
                 .iter()
                 .filter_map(|s| s.get("path").and_then(|p| p.as_str()))
+                .map(str::to_string),
+        );
+    }
+    if let Some(fields) = doc.get("fields").and_then(|f| f.as_array()) {
+        out.extend(
+            fields
+                .iter()
+                .filter_map(|f| f.get("file").and_then(|p| p.as_str()))
                 .map(str::to_string),
         );
     }
@@ -559,6 +568,25 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
         }
         data.detections = Some(detections);
     }
+    // Field outlines from GeoJSON files.
+    if scenario.fields.iter().any(|f| f.file.is_some()) {
+        for (i, f) in scenario.fields.iter().enumerate() {
+            let Some(name) = &f.file else {
+                data.field_outlines.push(None);
+                continue;
+            };
+            let key = format!("fields[{i}].file");
+            let file = files.path(name);
+            let text = match files.embedded(name) {
+                Some(b) => String::from_utf8_lossy(b).into_owned(),
+                None => agripath_dem::read_text_limited(&file, MAX_OUTLINE_BYTES, "a GeoJSON file")
+                    .map_err(|e| at(&key, e.to_string()))?,
+            };
+            let outline = geojson_outline(&text)
+                .map_err(|why| at(&key, format!("{}: {why}", file.display())))?;
+            data.field_outlines.push(Some(outline));
+        }
+    }
     let loaded = Loaded {
         scenario,
         data,
@@ -583,6 +611,61 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
         )
     })?;
     Ok(loaded)
+}
+
+/// Largest GeoJSON outline file read, bytes.
+pub const MAX_OUTLINE_BYTES: u64 = 16 * 1024 * 1024;
+
+/// The first Polygon of a GeoJSON text (RFC 7946): a Polygon geometry, a Feature whose
+/// geometry is one, or the first such Feature of a FeatureCollection; `[longitude,
+/// latitude]` rings, the first the outline, the others holes, each closed (its last position
+/// repeating its first, dropped here).
+pub fn geojson_outline(text: &str) -> Result<agripath::coverage::Outline, String> {
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON ({e})"))?;
+    fn polygon(v: &serde_json::Value) -> Option<&serde_json::Value> {
+        match v.get("type")?.as_str()? {
+            "Polygon" => v.get("coordinates"),
+            "Feature" => polygon(v.get("geometry")?),
+            "FeatureCollection" => v.get("features")?.as_array()?.iter().find_map(polygon),
+            _ => None,
+        }
+    }
+    let rings = polygon(&v)
+        .and_then(serde_json::Value::as_array)
+        .ok_or("holds no Polygon (a Polygon geometry, a Feature or a FeatureCollection of them)")?;
+    let mut out: Vec<Vec<[f64; 2]>> = Vec::new();
+    for (r, ring) in rings.iter().enumerate() {
+        let pts = ring
+            .as_array()
+            .ok_or_else(|| format!("ring {r} is not a list of positions"))?;
+        let mut ps: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
+        for (k, p) in pts.iter().enumerate() {
+            let c = p
+                .as_array()
+                .filter(|c| c.len() >= 2)
+                .and_then(|c| Some([c[0].as_f64()?, c[1].as_f64()?]))
+                .ok_or_else(|| format!("ring {r}, position {k} is not [longitude, latitude]"))?;
+            if !(c[0].abs() <= 180.0 && c[1].abs() <= 90.0) {
+                return Err(format!(
+                    "ring {r}, position {k}: ({}, {}) is not a longitude and latitude",
+                    c[0], c[1]
+                ));
+            }
+            ps.push(c);
+        }
+        if ps.len() < 4 || ps.first() != ps.last() {
+            return Err(format!(
+                "ring {r} is not a closed ring of at least 4 positions (RFC 7946 3.1.6)"
+            ));
+        }
+        ps.pop();
+        out.push(ps);
+    }
+    if out.is_empty() {
+        return Err("the Polygon has no ring".into());
+    }
+    let outer = out.remove(0);
+    Ok(agripath::coverage::Outline { outer, holes: out })
 }
 
 /// Reads the DEM a scenario names (GeoTIFF, ESRI ASCII grid or SRTM tile, by extension),

@@ -61,6 +61,11 @@ pub struct FieldSpec {
     /// Outline `[[longitude, latitude], ...]`, degrees (needs `[geo]`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub polygon_lonlat: Vec<P2>,
+    /// A GeoJSON file (RFC 7946) holding the outline: its first Polygon (a geometry, a
+    /// Feature or the first such Feature of a FeatureCollection), longitude and latitude,
+    /// the first ring the outline and the others holes; needs `[geo]`. Read by the loader.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
     /// Areas inside the outline not to spray (a pond, a yard), in the outline's units.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub holes: Vec<Vec<P2>>,
@@ -112,6 +117,15 @@ impl FieldSpec {
     pub fn spacing_m(&self) -> f64 {
         self.swath_m * (1.0 - self.overlap)
     }
+}
+
+/// An outline read from a file: longitude/latitude rings, the outline and its holes.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Outline {
+    /// The outline, `[longitude, latitude]`.
+    pub outer: Vec<P2>,
+    /// Holes, `[longitude, latitude]`.
+    pub holes: Vec<Vec<P2>>,
 }
 
 /// A field in the local frame, ready to cover.
@@ -707,6 +721,7 @@ mod tests {
             name: "t".into(),
             polygon: Vec::new(),
             polygon_lonlat: Vec::new(),
+            file: None,
             holes: Vec::new(),
             swath_m: 10.0,
             overlap: 0.1,

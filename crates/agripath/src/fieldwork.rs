@@ -93,9 +93,12 @@ pub fn fields(planner: &Planner) -> Vec<Field> {
     }
     sc.fields
         .iter()
-        .map(|f| {
+        .enumerate()
+        .map(|(i, f)| {
+            let read = sc.data.field_outlines.get(i).and_then(Option::as_ref);
+            let lonlat = !f.polygon_lonlat.is_empty() || read.is_some();
             let local = |pts: &[P2]| -> Vec<P2> {
-                if f.polygon_lonlat.is_empty() {
+                if !lonlat {
                     pts.to_vec()
                 } else {
                     pts.iter()
@@ -108,12 +111,14 @@ pub fn fields(planner: &Planner) -> Vec<Field> {
                         .collect()
                 }
             };
-            let outer = if f.polygon_lonlat.is_empty() {
-                f.polygon.clone()
-            } else {
-                local(&f.polygon_lonlat)
+            let (outer, holes): (Vec<P2>, Vec<Vec<P2>>) = match read {
+                Some(o) => (local(&o.outer), o.holes.iter().map(|h| local(h)).collect()),
+                None if lonlat => (
+                    local(&f.polygon_lonlat),
+                    f.holes.iter().map(|h| local(h)).collect(),
+                ),
+                None => (f.polygon.clone(), f.holes.clone()),
             };
-            let holes: Vec<Vec<P2>> = f.holes.iter().map(|h| local(h)).collect();
             let cutouts = obstacles
                 .iter()
                 .filter(|(c, r)| {

@@ -587,3 +587,84 @@ fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
         "{table}"
     );
 }
+
+/// A field outline from a GeoJSON file: the same field as its local polygon; a broken file
+/// is refused naming the key and the file.
+#[test]
+fn a_field_outline_reads_from_a_geojson_file() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let o = agripath(&[
+        "scenario",
+        "show",
+        "fields",
+        "--out",
+        dir.path().to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = dir.path().join("fields.toml");
+    let text = std::fs::read_to_string(&toml).expect("written");
+    let line = "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]";
+    assert!(text.contains(line), "{text}");
+    let frame = agripath::geo::GeoFrame::new(agripath::geo::GeoSpec {
+        home: [52.3, 10.4, 60.0],
+        datum_amsl_m: 0.0,
+        vertical_datum: "EGM96".into(),
+    });
+    let mut ring: Vec<Value> = [
+        [700.0, 1600.0],
+        [1050.0, 1600.0],
+        [1050.0, 1800.0],
+        [700.0, 1800.0],
+    ]
+    .iter()
+    .map(|p| {
+        let g = frame.to_wgs84([p[0], p[1], 0.0]);
+        serde_json::json!([g[1], g[0]])
+    })
+    .collect();
+    ring.push(ring[0].clone());
+    let doc = serde_json::json!({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "north"},
+         "geometry": {"type": "Polygon", "coordinates": [ring]}}]});
+    std::fs::write(dir.path().join("north.geojson"), doc.to_string()).expect("write");
+    std::fs::write(&toml, text.replace(line, "file = \"north.geojson\"")).expect("write");
+    let plan = |extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            toml.to_str().expect("utf-8"),
+            "-q",
+            "--particles",
+            "10",
+            "--iterations",
+            "10",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        agripath(&args)
+    };
+    let o = plan(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let north = &v["coverage"]["fields"][0];
+    assert!(
+        (north["area_m2"].as_f64().expect("area") - 70_000.0).abs() < 100.0,
+        "{north}"
+    );
+    // An open ring: refused with the key, the file and the reason.
+    let mut open = doc.clone();
+    open["features"][0]["geometry"]["coordinates"][0]
+        .as_array_mut()
+        .expect("ring")
+        .pop();
+    std::fs::write(dir.path().join("north.geojson"), open.to_string()).expect("write");
+    let o = plan(&[]);
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("fields[0].file")
+            && err.contains("north.geojson")
+            && err.contains("closed ring"),
+        "{err}"
+    );
+}

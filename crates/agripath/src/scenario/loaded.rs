@@ -18,6 +18,8 @@ pub struct Data {
     pub detections: Option<Arc<Vec<Detection>>>,
     /// The occupancy grid built from the detections under `[obstacles]`' settings.
     pub obstacles: Option<Arc<VoxelGrid>>,
+    /// Outlines read from `fields[i].file`, by field (none where a field has no file).
+    pub field_outlines: Vec<Option<crate::coverage::Outline>>,
 }
 
 impl Data {

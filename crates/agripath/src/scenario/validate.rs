@@ -268,7 +268,7 @@ fn wind(s: &Scenario, c: &mut Checker) {
 
 /// `[[fields]]`: outlines (simple polygons inside the space, holes inside them), swath,
 /// overlap, height band, speed, heading, rate.
-fn fields(s: &Scenario, c: &mut Checker) {
+fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
     use crate::coverage::{self, Heading};
     if s.fields.is_empty() {
         return;
@@ -314,38 +314,67 @@ fn fields(s: &Scenario, c: &mut Checker) {
             );
             continue;
         }
-        let (outline, okey) = match (f.polygon.is_empty(), f.polygon_lonlat.is_empty()) {
-            (false, true) => (f.polygon.clone(), format!("{key}.polygon")),
-            (true, false) => {
-                let okey = format!("{key}.polygon_lonlat");
+        let given = [
+            !f.polygon.is_empty(),
+            !f.polygon_lonlat.is_empty(),
+            f.file.is_some(),
+        ];
+        if given.iter().filter(|&&g| g).count() != 1 {
+            c.fail(
+                format!("{key}.polygon"),
+                "give the outline once: polygon = [[x, y], ...], polygon_lonlat = [[lon, lat], ...] or file = \"outline.geojson\"",
+            );
+            continue;
+        }
+        type Rings = (Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>, String);
+        let lonlat: Option<Rings> = if given[1] {
+            Some((
+                f.polygon_lonlat.clone(),
+                f.holes.clone(),
+                format!("{key}.polygon_lonlat"),
+            ))
+        } else if given[2] {
+            let fkey = format!("{key}.file");
+            if !f.holes.is_empty() {
+                c.fail(
+                    format!("{key}.holes"),
+                    "with a file, the holes are the file's inner rings",
+                );
+                continue;
+            }
+            match d.field_outlines.get(i).and_then(Option::as_ref) {
+                Some(o) => Some((o.outer.clone(), o.holes.clone(), fkey)),
+                None => {
+                    c.fail(
+                        fkey,
+                        "the outline file was not read (load the scenario from its file)",
+                    );
+                    continue;
+                }
+            }
+        } else {
+            None
+        };
+        let (outline, holes, okey) = match lonlat {
+            None => (f.polygon.clone(), f.holes.clone(), format!("{key}.polygon")),
+            Some((outer, holes, okey)) => {
                 let Some(fr) = &frame else {
                     c.fail(okey, "longitude/latitude outlines need a [geo] table");
                     continue;
                 };
-                (
-                    f.polygon_lonlat
-                        .iter()
+                let local = |pts: &[[f64; 2]]| -> Vec<[f64; 2]> {
+                    pts.iter()
                         .map(|p| {
                             let l = fr.to_local([p[1], p[0], 0.0]);
                             [l[0], l[1]]
                         })
-                        .collect(),
+                        .collect()
+                };
+                (
+                    local(&outer),
+                    holes.iter().map(|h| local(h)).collect(),
                     okey,
                 )
-            }
-            (true, true) => {
-                c.fail(
-                    format!("{key}.polygon"),
-                    "give the outline: polygon = [[x, y], ...] or polygon_lonlat = [[lon, lat], ...]",
-                );
-                continue;
-            }
-            (false, false) => {
-                c.fail(
-                    format!("{key}.polygon_lonlat"),
-                    "give polygon or polygon_lonlat, not both",
-                );
-                continue;
             }
         };
         let shape_ok = |poly: &[[f64; 2]], key: &str, c: &mut Checker| -> bool {
@@ -388,18 +417,11 @@ fn fields(s: &Scenario, c: &mut Checker) {
         if !shape_ok(&outline, &okey, c) {
             continue;
         }
-        for (h, hole) in f.holes.iter().enumerate() {
-            let hkey = format!("{key}.holes[{h}]");
-            let hole: Vec<[f64; 2]> = if f.polygon_lonlat.is_empty() {
-                hole.clone()
+        for (h, hole) in holes.iter().enumerate() {
+            let hkey = if given[2] {
+                format!("{key}.file")
             } else {
-                let Some(fr) = &frame else { continue };
-                hole.iter()
-                    .map(|p| {
-                        let l = fr.to_local([p[1], p[0], 0.0]);
-                        [l[0], l[1]]
-                    })
-                    .collect()
+                format!("{key}.holes[{h}]")
             };
             if shape_ok(&hole, &hkey, c) && !hole.iter().all(|p| coverage::inside(*p, &outline)) {
                 c.fail(hkey, "lies (partly) outside the field's outline");
@@ -796,7 +818,7 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
         }
     }
     wind(s, c);
-    fields(s, c);
+    fields(s, d, c);
     if m.exact_max > 13 {
         c.fail(
             "mission.exact_max",
@@ -1295,6 +1317,7 @@ mod tests {
         let mut s = base();
         let good = FieldSpec {
             name: "f".into(),
+            file: None,
             polygon: vec![
                 [100.0, 100.0],
                 [400.0, 100.0],
@@ -1314,7 +1337,8 @@ mod tests {
             margin_m: 5.0,
         };
         s.fields.push(good.clone());
-        assert!(keys(fields, &s).is_empty(), "{:?}", keys(fields, &s));
+        let check = |s: &Scenario| keys(|s, c| fields(s, &Data::default(), c), s);
+        assert!(check(&s).is_empty(), "{:?}", check(&s));
         let mut bad = good.clone();
         bad.polygon = vec![
             [100.0, 100.0],
@@ -1330,7 +1354,7 @@ mod tests {
         hole.holes = vec![vec![[350.0, 150.0], [450.0, 150.0], [450.0, 250.0]]];
         s.fields = vec![bad, low, hole];
         assert_eq!(
-            keys(fields, &s),
+            check(&s),
             [
                 "fields[0].polygon",
                 "fields[1].overlap",
