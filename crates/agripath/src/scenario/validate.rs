@@ -423,7 +423,7 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
             } else {
                 format!("{key}.holes[{h}]")
             };
-            if shape_ok(&hole, &hkey, c) && !hole.iter().all(|p| coverage::inside(*p, &outline)) {
+            if shape_ok(hole, &hkey, c) && !hole.iter().all(|p| coverage::inside(*p, &outline)) {
                 c.fail(hkey, "lies (partly) outside the field's outline");
             }
         }
