@@ -91,6 +91,11 @@ pub struct FieldSpec {
     /// Terrain following: the height above the terrain stays within `agl_m ± tolerance_m`.
     #[serde(default = "one")]
     pub tolerance_m: f64,
+    /// Smallest turn radius, metres: 0 (the default) turns on the spot (stop-and-turn, a
+    /// multirotor's); more flies each turn as arcs of this radius beyond the swath ends (a
+    /// U-turn where the swaths lie at least two radii apart, else a bulb turn).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub turn_radius_m: f64,
     /// Clearance kept around keep-out cylinders and scanned obstacles inside the field,
     /// metres (their cut-outs are not sprayed, and no swath flies through them).
     #[serde(default = "default_margin")]
@@ -105,6 +110,9 @@ fn one() -> f64 {
 }
 fn default_margin() -> f64 {
     5.0
+}
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl FieldSpec {
@@ -677,6 +685,73 @@ pub fn detour(a: P2, b: P2, discs: &[(P2, f64)]) -> Vec<P2> {
     out
 }
 
+/// A turn of radius at least `r` from `e`, heading along the unit vector `t`, to `s`, where
+/// the next swath leaves heading `-t`: its horizontal points after `e`, `s` last (module
+/// docs of `FieldSpec::turn_radius_m`). With `r = 0`, the straight segment.
+pub fn turn(e: P2, t: P2, s: P2, r: f64) -> Vec<P2> {
+    if r <= 0.0 {
+        return vec![s];
+    }
+    let n0 = [-t[1], t[0]];
+    let rel = [s[0] - e[0], s[1] - e[1]];
+    let along = rel[0] * t[0] + rel[1] * t[1];
+    let off = rel[0] * n0[0] + rel[1] * n0[1];
+    let side = if off < 0.0 { -1.0 } else { 1.0 };
+    let n = [n0[0] * side, n0[1] * side];
+    let d = off.abs();
+    let at = |x: f64, y: f64| -> P2 { [e[0] + x * t[0] + y * n[0], e[1] + x * t[1] + y * n[1]] };
+    // Both swath ends reach the apex line.
+    let a = along.max(0.0);
+    let mut out: Vec<P2> = Vec::new();
+    if a > 0.0 {
+        out.push(at(a, 0.0));
+    }
+    // An arc around `c` from angle `from` to `to` (radians, signed sweep), its points after
+    // the first, in chords of at most 10 degrees.
+    let arc = |c: [f64; 2], from: f64, to: f64, out: &mut Vec<P2>| {
+        let steps = (((to - from).abs() / 10f64.to_radians()).ceil() as usize).max(1);
+        for k in 1..=steps {
+            let th = from + (to - from) * k as f64 / steps as f64;
+            out.push(at(c[0] + r * th.cos(), c[1] + r * th.sin()));
+        }
+    };
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    if d >= 2.0 * r {
+        // U-turn: a quarter circle, straight across, a quarter circle.
+        arc([a, r], -FRAC_PI_2, 0.0, &mut out);
+        arc([a, d - r], 0.0, FRAC_PI_2, &mut out);
+    } else {
+        // Bulb: away from the next swath, round a circle tangent to both, back in.
+        let (c1, c3) = ([a, -r], [a, d + r]);
+        let x = (4.0 * r * r - (d / 2.0 + r).powi(2)).max(0.0).sqrt();
+        let c2 = [a + x, d / 2.0];
+        let t1 = [(c1[0] + c2[0]) / 2.0, (c1[1] + c2[1]) / 2.0];
+        let t2 = [(c3[0] + c2[0]) / 2.0, (c3[1] + c2[1]) / 2.0];
+        let th1 = (t1[1] - c1[1]).atan2(t1[0] - c1[0]);
+        arc(c1, FRAC_PI_2, th1, &mut out);
+        let th2s = th1 + PI;
+        let mut th2e = (t2[1] - c2[1]).atan2(t2[0] - c2[0]);
+        while th2e <= th2s {
+            th2e += TAU;
+        }
+        arc(c2, th2s, th2e, &mut out);
+        let mut th3s = th2e + PI;
+        while th3s > -FRAC_PI_2 + TAU {
+            th3s -= TAU;
+        }
+        while th3s < -FRAC_PI_2 {
+            th3s += TAU;
+        }
+        arc(c3, th3s, -FRAC_PI_2, &mut out);
+    }
+    if a > along + 1e-9 {
+        out.push(s);
+    } else if let Some(last) = out.last_mut() {
+        *last = s;
+    }
+    out
+}
+
 /// `agl_m` above `height` along the horizontal segment `a`-`b`, within `tol` at every
 /// dense sample (module docs): the points after `a` (the caller has `a` already).
 pub fn follow(a: P2, b: P2, agl: f64, tol: f64, height: &dyn Fn(f64, f64) -> f64) -> Vec<Point> {
@@ -731,6 +806,7 @@ mod tests {
             rate_l_per_ha: 0.0,
             density_kg_per_l: 1.0,
             tolerance_m: 1.0,
+            turn_radius_m: 0.0,
             margin_m: 5.0,
         }
     }
@@ -777,11 +853,11 @@ mod tests {
     }
 
     #[test]
-    fn a_hole_or_an_obstacle_splits_the_swaths() {
+    fn a_hole_or_an_obstacle_stops_the_spray_not_the_swath() {
         let mut f = field(vec![[0.0, 0.0], [300.0, 0.0], [300.0, 100.0], [0.0, 100.0]]);
         f.cutouts.push(([150.0, 50.0], 20.0));
         let p = pattern_at(&f, 90.0, [0.0, 0.0]);
-        // Lines through the disc are split: no swath's flown line enters the cut-out.
+        // No spray interval enters the cut-out; the lines through it spray on both sides.
         for s in &p.swaths {
             for (x, y) in s.spray_pieces(&p.frame) {
                 for t in 0..=100 {
@@ -791,18 +867,93 @@ mod tests {
                 }
             }
         }
-        assert!(p.cells >= 3, "{} cells", p.cells);
-        // A hole: the sprayer is off over it, the swath flies on across a small one.
+        assert_eq!(p.cells, 1, "flown around, not split");
+        assert!(p.swaths.iter().any(|s| s.run.spray.len() == 2));
+        // The way around: on the circle (within its chords' sagitta), never inside it.
+        let around = detour([100.0, 55.0], [200.0, 55.0], &f.cutouts);
+        assert_eq!(*around.last().unwrap(), [200.0, 55.0]);
+        let mut prev = [100.0, 55.0];
+        for q in &around {
+            for k in 0..=20 {
+                let t = k as f64 / 20.0;
+                let m = [
+                    prev[0] + t * (q[0] - prev[0]),
+                    prev[1] + t * (q[1] - prev[1]),
+                ];
+                assert!(dist(m, [150.0, 50.0]) >= 20.0 * 0.996, "{m:?}");
+            }
+            prev = *q;
+        }
+        // A hole: the sprayer is off over it, the swath flies on across it.
         let mut g = field(vec![[0.0, 0.0], [300.0, 0.0], [300.0, 100.0], [0.0, 100.0]]);
         g.holes.push(vec![
             [140.0, 40.0],
-            [155.0, 40.0],
-            [155.0, 60.0],
+            [195.0, 40.0],
+            [195.0, 60.0],
             [140.0, 60.0],
         ]);
         let q = pattern_at(&g, 90.0, [0.0, 0.0]);
-        assert_eq!(q.cells, 1, "a 15 m hole is crossed");
+        assert_eq!(q.cells, 1, "a hole is crossed");
         assert!(q.swaths.iter().any(|s| s.run.spray.len() == 2));
+        // A notch wider than two swaths outside the outline starts cells of their own.
+        let u = field(vec![
+            [0.0, 0.0],
+            [300.0, 0.0],
+            [300.0, 200.0],
+            [200.0, 200.0],
+            [200.0, 60.0],
+            [100.0, 60.0],
+            [100.0, 200.0],
+            [0.0, 200.0],
+        ]);
+        assert_eq!(pattern_at(&u, 90.0, [0.0, 0.0]).cells, 3);
+    }
+
+    /// The radius of the circle through three points (infinite when they are in line).
+    fn circumradius(a: P2, b: P2, c: P2) -> f64 {
+        let (ab, bc, ca) = (dist(a, b), dist(b, c), dist(c, a));
+        let area2 = cross(a, b, c).abs();
+        if area2 < 1e-12 {
+            f64::INFINITY
+        } else {
+            ab * bc * ca / (2.0 * area2)
+        }
+    }
+
+    #[test]
+    fn turns_keep_their_radius_and_join_the_swaths() {
+        // Swaths heading east; the next one 10.8 m (bulb) or 40 m (U-turn) north, its start
+        // 7 m short of or 12 m past this one's end.
+        for (d, shift) in [
+            (10.8, -7.0),
+            (10.8, 12.0),
+            (40.0, 0.0),
+            (40.0, 5.0),
+            (-25.0, 3.0),
+        ] {
+            let e = [100.0, 50.0];
+            let s = [100.0 + shift, 50.0 + d];
+            let r = 15.0;
+            let pts = turn(e, [1.0, 0.0], s, r);
+            let mut all = vec![[e[0] - 1.0, e[1]], e];
+            all.extend(pts.iter().copied());
+            all.push([s[0] - 1.0, s[1]]);
+            assert_eq!(*pts.last().unwrap(), s);
+            for w in all.windows(3) {
+                let rad = circumradius(w[0], w[1], w[2]);
+                assert!(
+                    rad >= r * 0.99,
+                    "radius {rad} at {w:?} (d {d}, shift {shift})"
+                );
+            }
+            // Never closer to the swath's side than the turn needs: the apex beyond both ends.
+            let apex = pts.iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
+            assert!(apex >= e[0].max(s[0]) + r * 0.99, "{apex}");
+        }
+        assert_eq!(
+            turn([0.0, 0.0], [1.0, 0.0], [0.0, 10.0], 0.0),
+            vec![[0.0, 10.0]]
+        );
     }
 
     #[test]

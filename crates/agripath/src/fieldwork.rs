@@ -233,12 +233,22 @@ fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern) -> Vec<Wor
             spray.push([first, path.len() - 1]);
             last = b;
         }
-        let turn = match out.last() {
-            Some(prev) => {
+        // From the previous swath's end, turning on the spot or on arcs of the turn radius.
+        let turn = match (out.last(), k.checked_sub(1).map(|j| &p.swaths[j])) {
+            (Some(prev), Some(prev_swath)) => {
                 let e = prev.end();
-                coverage::follow([e[0], e[1]], [path[0][0], path[0][1]], agl, tol, &height)
+                let (a, b) = prev_swath.ends(&p.frame);
+                let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-9);
+                let heading = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+                let mut from = [e[0], e[1]];
+                let mut pts = Vec::new();
+                for q in coverage::turn(from, heading, [path[0][0], path[0][1]], s.turn_radius_m) {
+                    pts.extend(coverage::follow(from, q, agl, tol, &height));
+                    from = q;
+                }
+                pts
             }
-            None => Vec::new(),
+            _ => Vec::new(),
         };
         out.push(Work {
             field: index,

@@ -436,6 +436,7 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
         }
         c.positive(&format!("{key}.tolerance_m"), f.tolerance_m);
         c.non_negative(&format!("{key}.margin_m"), f.margin_m);
+        c.non_negative(&format!("{key}.turn_radius_m"), f.turn_radius_m);
         c.non_negative(&format!("{key}.rate_l_per_ha"), f.rate_l_per_ha);
         c.positive(&format!("{key}.density_kg_per_l"), f.density_kg_per_l);
         if let Some(v) = f.speed_mps {
@@ -1334,6 +1335,7 @@ mod tests {
             rate_l_per_ha: 0.0,
             density_kg_per_l: 1.0,
             tolerance_m: 1.0,
+            turn_radius_m: 0.0,
             margin_m: 5.0,
         };
         s.fields.push(good.clone());
