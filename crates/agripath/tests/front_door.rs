@@ -55,7 +55,7 @@ fn a_budget_is_never_overrun() {
 
 #[test]
 fn a_run_does_not_depend_on_the_thread_count() {
-    for name in ["paper", "inspection", "spso-christmas"] {
+    for name in ["paper", "inspection", "spso-christmas", "fields"] {
         let planner = Planner::new(small(name, 12, 6)).expect("valid");
         let job = Job::new(Algorithm::Cgpso, 5);
         let run = |threads: usize| {
