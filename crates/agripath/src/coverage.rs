@@ -32,6 +32,10 @@ pub const FOLLOW_STEP_M: f64 = 1.0;
 pub const MAX_FIELDS: usize = 50;
 /// Most vertices of one field (outline and holes together).
 pub const MAX_FIELD_VERTICES: usize = 5_000;
+/// Most swath length of one field (its area over the swath spacing), metres.
+pub const MAX_SWATH_M: f64 = 1.0e6;
+/// Most sweep lines of one field times its vertices (the work of one pattern).
+pub const MAX_LINE_VERTICES: f64 = 2.0e6;
 
 /// The sweep direction of a field.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -608,8 +612,13 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
         return pattern_at(field, d, from);
     }
     let mut headings: Vec<f64> = (0..36).map(|k| k as f64 * 5.0).collect();
+    // The directions of the 36 longest outline edges.
     let n = field.outer.len();
-    for i in 0..n {
+    let mut edges: Vec<usize> = (0..n).collect();
+    let edge_len = |i: usize| dist(field.outer[i], field.outer[(i + 1) % n]);
+    edges.sort_by(|&x, &y| edge_len(y).total_cmp(&edge_len(x)));
+    edges.truncate(36);
+    for i in edges {
         let (a, b) = (field.outer[i], field.outer[(i + 1) % n]);
         let d = (b[0] - a[0])
             .atan2(b[1] - a[1])
@@ -767,16 +776,19 @@ pub fn follow(a: P2, b: P2, agl: f64, tol: f64, height: &dyn Fn(f64, f64) -> f64
     let mut out = Vec::new();
     let mut anchor = 0;
     while anchor < n {
-        // The farthest end whose chord keeps every dense sample in between within tol.
+        // The farthest end whose chord keeps every dense sample in between within tol: the
+        // chord's slope (per sample) must lie in every sample's allowed interval, kept as
+        // their intersection as the end moves on (linear in the samples).
+        let za = dense[anchor][2];
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut end = anchor + 1;
         while end < n {
+            let k = (end - anchor) as f64;
+            lo = lo.max((dense[end][2] - tol - za) / k);
+            hi = hi.min((dense[end][2] + tol - za) / k);
             let next = end + 1;
-            let ok = (anchor + 1..next).all(|i| {
-                let t = (i - anchor) as f64 / (next - anchor) as f64;
-                let z = dense[anchor][2] + t * (dense[next][2] - dense[anchor][2]);
-                (z - dense[i][2]).abs() <= tol
-            });
-            if !ok {
+            let slope = (dense[next][2] - za) / (next - anchor) as f64;
+            if slope < lo || slope > hi {
                 break;
             }
             end = next;

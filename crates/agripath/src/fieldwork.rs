@@ -437,7 +437,18 @@ pub fn plan(
                 }
             }
     };
-    let (order, ordering) = order_fields(&patterns, h2, &estimate);
+    // Only fields with something to spray take part (a field wholly cut out has no swath).
+    let active: Vec<usize> = (0..fields.len())
+        .filter(|&i| !built[i].0.is_empty())
+        .collect();
+    let active_patterns: Vec<(Pattern, Pattern)> =
+        active.iter().map(|&i| patterns[i].clone()).collect();
+    let to_fields =
+        |o: &[Choice]| -> Vec<Choice> { o.iter().map(|&(k, r)| (active[k], r)).collect() };
+    let (order, ordering) = order_fields(&active_patterns, h2, &|o: &[Choice]| {
+        estimate(&to_fields(o))
+    });
+    let order = to_fields(&order);
     let shortest = if fuel.is_some() {
         let length_only = |o: &[Choice]| -> f64 {
             let mut at = home;
@@ -449,7 +460,12 @@ pub fn plan(
             }
             t + straight(at, home)
         };
-        order_fields(&patterns, h2, &length_only).0
+        to_fields(
+            &order_fields(&active_patterns, h2, &|o: &[Choice]| {
+                length_only(&to_fields(o))
+            })
+            .0,
+        )
     } else {
         order.clone()
     };
@@ -563,7 +579,9 @@ pub fn plan(
     let mut by_line = |key: Key| vec![end_of(key.0), start_of(key.1)];
     let mut flights: Vec<Vec<usize>> = Vec::new();
     let mut cur: Vec<usize> = Vec::new();
-    let mut problem_text: Option<String> = None;
+    let mut problem_text: Option<String> = all
+        .is_empty()
+        .then(|| "no field has anything to spray (every swath is cut out)".to_string());
     for i in 0..all.len() {
         let mut with = cur.clone();
         with.push(i);
@@ -845,6 +863,10 @@ pub fn plan(
         }
         joined = base + p.len();
         last = p.last().copied();
+    }
+    if all.is_empty() {
+        plan.feasible = false;
+        plan.cost_terms.infeasible = true;
     }
     // Without an energy model the tank is checked here (with one, `join` does).
     for (k, kg) in flight_payload.iter().enumerate() {

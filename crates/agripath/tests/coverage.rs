@@ -298,3 +298,26 @@ fn an_outline_in_longitude_and_latitude_is_the_same_field() {
         "{e}"
     );
 }
+
+#[test]
+fn a_field_wholly_cut_out_is_reported_and_the_others_still_flown() {
+    let mut s = fields_scenario();
+    // A keep-out over the whole north field (and its margin).
+    s.threats.cylinders.push(agripath::world::Cylinder {
+        center: [875.0, 1700.0],
+        radius_m: 220.0,
+        top_m: Some(200.0),
+    });
+    s.planner.particles = 20;
+    s.planner.iterations = 20;
+    let planner = Planner::new(s).expect("valid");
+    let out = planner.run(&Job::new(Algorithm::Auto, 1), &mut ());
+    let m = out.mission().expect("mission");
+    let c = m.coverage.as_ref().expect("coverage");
+    assert_eq!(
+        (c.fields[0].swaths, c.fields[0].spray_segments.len()),
+        (0, 0)
+    );
+    assert!(c.fields[1].covered_fraction >= 0.99);
+    assert_eq!(m.mission.order, vec![1]);
+}

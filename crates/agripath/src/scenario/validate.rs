@@ -428,6 +428,36 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
             }
         }
         c.positive(&format!("{key}.swath_m"), f.swath_m);
+        // Bounded work: the swaths' length and the sweep lines times the vertices.
+        let spacing = f.spacing_m();
+        if spacing.is_finite() && spacing > 0.0 {
+            let area = coverage::signed_area(&outline).abs();
+            let extent = {
+                let (lo, hi) = outline.iter().fold(
+                    ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+                    |(lo, hi), p| {
+                        (
+                            [lo[0].min(p[0]), lo[1].min(p[1])],
+                            [hi[0].max(p[0]), hi[1].max(p[1])],
+                        )
+                    },
+                );
+                (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+            };
+            let swaths = area / spacing;
+            let work = extent / spacing * vertices as f64;
+            if swaths > coverage::MAX_SWATH_M || work > coverage::MAX_LINE_VERTICES {
+                c.fail(
+                    format!("{key}.swath_m"),
+                    format!(
+                        "{:.0} km of swaths over {vertices} vertices: more than a field may hold (at most {:.0} km, and sweep lines times vertices at most {:.0}); use a wider swath or split the field",
+                        swaths / 1000.0,
+                        coverage::MAX_SWATH_M / 1000.0,
+                        coverage::MAX_LINE_VERTICES
+                    ),
+                );
+            }
+        }
         if c.finite(&format!("{key}.overlap"), f.overlap) && !(0.0..=0.9).contains(&f.overlap) {
             c.fail(
                 format!("{key}.overlap"),
@@ -1354,7 +1384,18 @@ mod tests {
         low.heading_deg = Heading::Named("north".into());
         let mut hole = good.clone();
         hole.holes = vec![vec![[350.0, 150.0], [450.0, 150.0], [450.0, 250.0]]];
-        s.fields = vec![bad, low, hole];
+        // A 20 km field in 0.1 m swaths: far more work than a field may ask for.
+        let mut huge = good.clone();
+        huge.polygon = vec![
+            [0.0, 0.0],
+            [20_000.0, 0.0],
+            [20_000.0, 20_000.0],
+            [0.0, 20_000.0],
+        ];
+        huge.swath_m = 0.1;
+        s.space.x = [0.0, 20_000.0];
+        s.space.y = [0.0, 20_000.0];
+        s.fields = vec![bad, low, hole, huge];
         assert_eq!(
             check(&s),
             [
@@ -1362,7 +1403,8 @@ mod tests {
                 "fields[1].overlap",
                 "fields[1].heading_deg",
                 "fields[1].agl_m",
-                "fields[2].holes[0]"
+                "fields[2].holes[0]",
+                "fields[3].swath_m"
             ]
         );
     }
