@@ -259,9 +259,10 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
                 .sum::<usize>();
             let _ = writeln!(
                 s,
-                "  flight {}: {} sprayed stretches over {} legs, {:.1} km flown{}",
+                "  flight {}: {} sprayed stretch{} over {} legs, {:.1} km flown{}",
                 i + 1,
                 stretches,
+                if stretches == 1 { "" } else { "es" },
                 f.legs.len(),
                 f.length_m / 1000.0,
                 if f.within_range {
