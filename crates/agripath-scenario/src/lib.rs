@@ -582,8 +582,17 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
                 None => agripath_dem::read_text_limited(&file, MAX_OUTLINE_BYTES, "a GeoJSON file")
                     .map_err(|e| at(&key, e.to_string()))?,
             };
-            let outline = geojson_outline(&text)
-                .map_err(|why| at(&key, format!("{}: {why}", file.display())))?;
+            let ext = Path::new(name)
+                .extension()
+                .and_then(|e| e.to_str())
+                .map(str::to_ascii_lowercase)
+                .unwrap_or_default();
+            let outline = match ext.as_str() {
+                "geojson" | "json" => geojson_outline(&text),
+                "kml" => kml_outline(&text),
+                _ => Err("an outline file is GeoJSON (.geojson, .json) or KML (.kml)".to_string()),
+            }
+            .map_err(|why| at(&key, format!("{}: {why}", file.display())))?;
             data.field_outlines.push(Some(outline));
         }
     }
@@ -653,19 +662,105 @@ pub fn geojson_outline(text: &str) -> Result<agripath::coverage::Outline, String
             }
             ps.push(c);
         }
-        if ps.len() < 4 || ps.first() != ps.last() {
-            return Err(format!(
-                "ring {r} is not a closed ring of at least 4 positions (RFC 7946 3.1.6)"
-            ));
-        }
-        ps.pop();
-        out.push(ps);
+        out.push(closed_ring(ps, r, "RFC 7946 3.1.6")?);
     }
     if out.is_empty() {
         return Err("the Polygon has no ring".into());
     }
     let outer = out.remove(0);
     Ok(agripath::coverage::Outline { outer, holes: out })
+}
+
+/// A ring's positions, closed (its last repeating its first, dropped here), at least 4.
+fn closed_ring(mut ps: Vec<[f64; 2]>, r: usize, spec: &str) -> Result<Vec<[f64; 2]>, String> {
+    if ps.len() < 4 || ps.first() != ps.last() {
+        return Err(format!(
+            "ring {r} is not a closed ring of at least 4 positions ({spec})"
+        ));
+    }
+    ps.pop();
+    Ok(ps)
+}
+
+/// The first Polygon of a KML 2.2 text: `outerBoundaryIs` the outline, each
+/// `innerBoundaryIs` a hole, `coordinates` as `longitude,latitude[,altitude]` tuples.
+pub fn kml_outline(text: &str) -> Result<agripath::coverage::Outline, String> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    reader.config_mut().trim_text(true);
+    // Where we are: inside the first Polygon, and in which boundary.
+    let (mut in_polygon, mut done) = (false, false);
+    let mut boundary: Option<bool> = None; // Some(true): outer.
+    let mut in_coords = false;
+    let mut rings: Vec<(bool, Vec<[f64; 2]>)> = Vec::new();
+    loop {
+        let ev = reader.read_event().map_err(|e| {
+            format!(
+                "not KML (XML error at byte {}: {e})",
+                reader.buffer_position()
+            )
+        })?;
+        match ev {
+            Event::Start(e) => match e.local_name().as_ref() {
+                b"Polygon" if !done => in_polygon = true,
+                b"outerBoundaryIs" if in_polygon => boundary = Some(true),
+                b"innerBoundaryIs" if in_polygon => boundary = Some(false),
+                b"coordinates" if boundary.is_some() => in_coords = true,
+                _ => {}
+            },
+            Event::End(e) => match e.local_name().as_ref() {
+                b"Polygon" if in_polygon => {
+                    in_polygon = false;
+                    done = true;
+                }
+                b"outerBoundaryIs" | b"innerBoundaryIs" => boundary = None,
+                b"coordinates" => in_coords = false,
+                _ => {}
+            },
+            Event::Text(t) if in_coords => {
+                let s = t
+                    .unescape()
+                    .map_err(|e| format!("not KML (bad text in coordinates: {e})"))?;
+                let r = rings.len();
+                let mut ps = Vec::new();
+                for (k, tuple) in s.split_whitespace().enumerate() {
+                    let mut it = tuple.split(',').map(|v| v.trim().parse::<f64>());
+                    let c = match (it.next(), it.next()) {
+                        (Some(Ok(lon)), Some(Ok(lat))) => [lon, lat],
+                        _ => {
+                            return Err(format!(
+                                "ring {r}, position {k}: `{tuple}` is not longitude,latitude"
+                            ))
+                        }
+                    };
+                    if !(c[0].abs() <= 180.0 && c[1].abs() <= 90.0) {
+                        return Err(format!(
+                            "ring {r}, position {k}: ({}, {}) is not a longitude and latitude",
+                            c[0], c[1]
+                        ));
+                    }
+                    ps.push(c);
+                }
+                rings.push((
+                    boundary == Some(true),
+                    closed_ring(ps, r, "KML 2.2 LinearRing")?,
+                ));
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    let mut outer = None;
+    let mut holes = Vec::new();
+    for (is_outer, ring) in rings {
+        if is_outer && outer.is_none() {
+            outer = Some(ring);
+        } else {
+            holes.push(ring);
+        }
+    }
+    let outer = outer.ok_or("holds no Polygon with an outerBoundaryIs")?;
+    Ok(agripath::coverage::Outline { outer, holes })
 }
 
 /// Reads the DEM a scenario names (GeoTIFF, ESRI ASCII grid or SRTM tile, by extension),

@@ -65,9 +65,10 @@ pub struct FieldSpec {
     /// Outline `[[longitude, latitude], ...]`, degrees (needs `[geo]`).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub polygon_lonlat: Vec<P2>,
-    /// A GeoJSON file (RFC 7946) holding the outline: its first Polygon (a geometry, a
-    /// Feature or the first such Feature of a FeatureCollection), longitude and latitude,
-    /// the first ring the outline and the others holes; needs `[geo]`. Read by the loader.
+    /// A file holding the outline, longitude and latitude (needs `[geo]`), read by the
+    /// loader: GeoJSON (RFC 7946, `.geojson`/`.json`: the first Polygon of a geometry, a
+    /// Feature or a FeatureCollection; the first ring the outline, the others holes) or KML
+    /// (`.kml`: the first Polygon, `outerBoundaryIs` and `innerBoundaryIs`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub file: Option<String>,
     /// Areas inside the outline not to spray (a pond, a yard), in the outline's units.

@@ -588,8 +588,8 @@ fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
     );
 }
 
-/// A field outline from a GeoJSON file: the same field as its local polygon; a broken file
-/// is refused naming the key and the file.
+/// A field outline from a GeoJSON or a KML file: the same field as its local polygon; a
+/// broken file is refused naming the key and the file.
 #[test]
 fn a_field_outline_reads_from_a_geojson_file() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -667,4 +667,25 @@ fn a_field_outline_reads_from_a_geojson_file() {
             && err.contains("closed ring"),
         "{err}"
     );
+    // The same outline as KML.
+    let coords: Vec<String> = doc["features"][0]["geometry"]["coordinates"][0]
+        .as_array()
+        .expect("ring")
+        .iter()
+        .map(|p| format!("{},{}", p[0], p[1]))
+        .collect();
+    let kml = format!(
+        "<?xml version=\"1.0\"?><kml xmlns=\"http://www.opengis.net/kml/2.2\"><Placemark><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark></kml>",
+        coords.join(" ")
+    );
+    std::fs::write(dir.path().join("north.kml"), kml).expect("write");
+    let text = std::fs::read_to_string(&toml).expect("toml");
+    std::fs::write(&toml, text.replace("north.geojson", "north.kml")).expect("write");
+    let o = plan(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let area = v["coverage"]["fields"][0]["area_m2"]
+        .as_f64()
+        .expect("area");
+    assert!((area - 70_000.0).abs() < 100.0, "{area}");
 }
