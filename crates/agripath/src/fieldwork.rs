@@ -204,6 +204,31 @@ fn fly_sprayed(
     (u, m, asked)
 }
 
+/// [`fly_sprayed`] onto a flight's use: the step recorded, its energy, cargo and (with the
+/// model) the mass after it.
+fn fly_onto(
+    u: &mut FlightUse,
+    fuel: Option<&Fuel>,
+    path: &[Point],
+    spray: &[[usize; 2]],
+    kg_per_m: f64,
+) -> Step {
+    let (e, m, asked) = fly_sprayed(fuel, path, spray, kg_per_m, u.landing_kg);
+    let st = Step {
+        fly: e,
+        hover: Use::default(),
+        mass_kg: u.landing_kg,
+        payload_kg: asked,
+    };
+    u.steps.push(st);
+    u.energy_wh += e.energy_wh;
+    u.payload_kg += asked;
+    if fuel.is_some() {
+        u.landing_kg = m;
+    }
+    st
+}
+
 /// The swaths of one field's pattern, terrain-followed (module docs, step 2).
 fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern) -> Vec<Work> {
     let terrain = &problem.cost.world.terrain;
@@ -524,51 +549,51 @@ pub fn plan(
     // Greedy flights by the estimates (module docs, step 4).
     let kg_of = |i: usize| fields[all[i].field].spec.kg_per_m();
     let ff = |i: usize| field_fuel[all[i].field].as_ref();
-    // What flying swaths `from..=to` (one flight) takes, with the ways between them:
-    // turns, or the given transits; the way out and home from `way`.
+    // Whether swath `i` is reached from swath `prev` of the same flight by its turn (else by
+    // a transit).
+    let joined = |prev: Option<usize>, i: usize| {
+        prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i])
+    };
+    // Swath `i` flown after `prev` onto a flight's use and length: the turn there, or the
+    // way `way` gives, then the swath.
+    let add_swath = |u: &mut FlightUse,
+                     length: &mut f64,
+                     prev: Option<usize>,
+                     i: usize,
+                     way: &mut dyn FnMut(Key) -> Vec<Point>| {
+        let (p, fu) = if joined(prev, i) {
+            (all[i].turn_path_from(all[i - 1].end()), ff(i))
+        } else {
+            (way((prev, Some(i))), fuel.as_ref())
+        };
+        fly_onto(u, fu, &p, &[], 0.0);
+        *length += crate::path::length(&p);
+        fly_onto(u, ff(i), &all[i].path, &all[i].spray, kg_of(i));
+        *length += crate::path::length(&all[i].path);
+    };
+    // The way home from `prev` onto a flight's use and length.
+    let add_home = |u: &mut FlightUse,
+                    length: &mut f64,
+                    prev: Option<usize>,
+                    way: &mut dyn FnMut(Key) -> Vec<Point>| {
+        let p = way((prev, None));
+        fly_onto(u, fuel.as_ref(), &p, &[], 0.0);
+        *length += crate::path::length(&p);
+    };
+    let fresh = || FlightUse {
+        landing_kg: fuel.as_ref().map_or(0.0, |f| f.takeoff_kg),
+        ..Default::default()
+    };
+    // What flying the swaths `seq` (one flight) takes, the ways out, between fields and home
+    // from `way`.
     let fly = |seq: &[usize], way: &mut dyn FnMut(Key) -> Vec<Point>| -> (FlightUse, f64) {
-        let mut u = FlightUse {
-            landing_kg: fuel.as_ref().map_or(0.0, |f| f.takeoff_kg),
-            ..Default::default()
-        };
-        let mut length = 0.0;
-        let mut step = |path: &[Point],
-                        spray: &[[usize; 2]],
-                        kg: f64,
-                        fu: Option<&Fuel>,
-                        u: &mut FlightUse| {
-            let (e, m, asked) = fly_sprayed(fu, path, spray, kg, u.landing_kg);
-            length += crate::path::length(path);
-            u.steps.push(Step {
-                fly: e,
-                hover: Use::default(),
-                mass_kg: u.landing_kg,
-                payload_kg: asked,
-            });
-            u.energy_wh += e.energy_wh;
-            u.payload_kg += asked;
-            if fu.is_some() {
-                u.landing_kg = m;
-            }
-        };
+        let (mut u, mut length) = (fresh(), 0.0);
         let mut prev: Option<usize> = None;
         for &i in seq {
-            let joined = prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i]);
-            if joined {
-                step(
-                    &all[i].turn_path_from(all[i - 1].end()),
-                    &[],
-                    0.0,
-                    ff(i),
-                    &mut u,
-                );
-            } else {
-                step(&way((prev, Some(i))), &[], 0.0, fuel.as_ref(), &mut u);
-            }
-            step(&all[i].path, &all[i].spray, kg_of(i), ff(i), &mut u);
+            add_swath(&mut u, &mut length, prev, i, way);
             prev = Some(i);
         }
-        step(&way((prev, None)), &[], 0.0, fuel.as_ref(), &mut u);
+        add_home(&mut u, &mut length, prev, way);
         (u, length)
     };
     let fits = |u: &FlightUse, length: f64| -> bool {
@@ -578,18 +603,31 @@ pub fn plan(
     };
     let mut by_line = |key: Key| vec![end_of(key.0), start_of(key.1)];
     let mut flights: Vec<Vec<usize>> = Vec::new();
+    // The current flight: its swaths, and what they take without the way home (extended a
+    // swath at a time, not flown again from the start).
     let mut cur: Vec<usize> = Vec::new();
+    let (mut cur_use, mut cur_len) = (fresh(), 0.0);
     let mut problem_text: Option<String> = all
         .is_empty()
         .then(|| "no field has anything to spray (every swath is cut out)".to_string());
     for i in 0..all.len() {
-        let mut with = cur.clone();
-        with.push(i);
-        let (u, l) = fly(&with, &mut by_line);
-        if cur.is_empty() || fits(&u, l) {
-            cur = with;
+        let (mut with, mut with_len) = (cur_use.clone(), cur_len);
+        add_swath(
+            &mut with,
+            &mut with_len,
+            cur.last().copied(),
+            i,
+            &mut by_line,
+        );
+        let (mut back, mut back_len) = (with.clone(), with_len);
+        add_home(&mut back, &mut back_len, Some(i), &mut by_line);
+        if cur.is_empty() || fits(&back, back_len) {
+            cur.push(i);
+            (cur_use, cur_len) = (with, with_len);
         } else {
             flights.push(std::mem::take(&mut cur));
+            (cur_use, cur_len) = (fresh(), 0.0);
+            add_swath(&mut cur_use, &mut cur_len, None, i, &mut by_line);
             cur.push(i);
         }
     }
@@ -602,8 +640,7 @@ pub fn plan(
         let mut keys = Vec::new();
         let mut prev: Option<usize> = None;
         for &i in f {
-            let joined = prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i]);
-            if !joined {
+            if !joined(prev, i) {
                 keys.push((prev, Some(i)));
             }
             prev = Some(i);
@@ -676,11 +713,8 @@ pub fn plan(
             ..Default::default()
         };
         let mut length = 0.0;
-        let mut push = |leg: Leg, u: &mut FlightUse, legs: &mut Vec<Leg>| {
+        let mut push = |leg: Leg, legs: &mut Vec<Leg>| {
             length += leg.plan.length_m;
-            if let Some(e) = &leg.energy {
-                u.energy_wh += e.energy_wh;
-            }
             idx.push(legs.len());
             legs.push(leg);
         };
@@ -689,26 +723,16 @@ pub fn plan(
                           kg: f64,
                           fu: Option<&Fuel>,
                           u: &mut FlightUse| {
-            let (e, m, asked) = fly_sprayed(fu, path, spray, kg, u.landing_kg);
-            let st = Step {
-                fly: e,
-                hover: Use::default(),
-                mass_kg: u.landing_kg,
-                payload_kg: asked,
-            };
-            u.steps.push(st);
-            u.payload_kg += asked;
-            if fu.is_some() {
-                u.landing_kg = m;
-            }
+            let before = u.energy_wh;
+            let st = fly_onto(u, fu, path, spray, kg);
             fuel.as_ref().map(|fl| crate::mission::LegEnergy {
-                energy_wh: e.energy_wh,
+                energy_wh: st.fly.energy_wh,
                 hover_wh: 0.0,
                 mass_kg: st.mass_kg,
-                payload_used_kg: asked,
-                battery_left_pct: fl.pct(fl.usable_wh - u.energy_wh - e.energy_wh),
-                max_airspeed_mps: e.max_airspeed_mps,
-                time_s: e.time_s,
+                payload_used_kg: st.payload_kg,
+                battery_left_pct: fl.pct(fl.usable_wh - before - st.fly.energy_wh),
+                max_airspeed_mps: st.fly.max_airspeed_mps,
+                time_s: st.fly.time_s,
             })
         };
         let mut prev: Option<usize> = None;
@@ -716,7 +740,7 @@ pub fn plan(
         let flush = |chunk: &mut Vec<usize>,
                      u: &mut FlightUse,
                      legs: &mut Vec<Leg>,
-                     push: &mut dyn FnMut(Leg, &mut FlightUse, &mut Vec<Leg>)| {
+                     push: &mut dyn FnMut(Leg, &mut Vec<Leg>)| {
             if chunk.is_empty() {
                 return;
             }
@@ -770,47 +794,19 @@ pub fn plan(
                     keep,
                     plan,
                 },
-                u,
                 legs,
             );
             chunk.clear();
         };
-        for &i in f {
-            let joined = prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i]);
-            if !joined {
-                flush(&mut chunk, &mut u, &mut legs, &mut push);
-                let p = transit((prev, Some(i)), &mut ());
-                let energy = energy_leg(&p.path, &[], 0.0, fuel.as_ref(), &mut u);
-                push(
-                    Leg {
-                        from: prev.map_or("start".to_string(), |q| names(Some(q))),
-                        to: names(Some(i)),
-                        flight: k,
-                        estimate_m: straight(end_of(prev), start_of(Some(i))),
-                        estimate: crate::mission::EstimateKind::Distance,
-                        warm_start: false,
-                        energy,
-                        field: None,
-                        spray_segments: Vec::new(),
-                        keep: Vec::new(),
-                        plan: p,
-                    },
-                    &mut u,
-                    &mut legs,
-                );
-            }
-            chunk.push(i);
-            prev = Some(i);
-        }
-        flush(&mut chunk, &mut u, &mut legs, &mut push);
-        let p = transit((prev, None), &mut ());
-        let energy = energy_leg(&p.path, &[], 0.0, fuel.as_ref(), &mut u);
-        push(
+        // The transit from swath `from` (none: the start) to swath `to` (none: home).
+        let mut transit_leg = |from: Option<usize>, to: Option<usize>, u: &mut FlightUse| {
+            let p = transit((from, to), &mut ());
+            let energy = energy_leg(&p.path, &[], 0.0, fuel.as_ref(), u);
             Leg {
-                from: names(prev),
-                to: "start".into(),
+                from: names(from),
+                to: names(to),
                 flight: k,
-                estimate_m: straight(end_of(prev), home),
+                estimate_m: straight(end_of(from), start_of(to)),
                 estimate: crate::mission::EstimateKind::Distance,
                 warm_start: false,
                 energy,
@@ -818,10 +814,20 @@ pub fn plan(
                 spray_segments: Vec::new(),
                 keep: Vec::new(),
                 plan: p,
-            },
-            &mut u,
-            &mut legs,
-        );
+            }
+        };
+        for &i in f {
+            if !joined(prev, i) {
+                flush(&mut chunk, &mut u, &mut legs, &mut push);
+                let leg = transit_leg(prev, Some(i), &mut u);
+                push(leg, &mut legs);
+            }
+            chunk.push(i);
+            prev = Some(i);
+        }
+        flush(&mut chunk, &mut u, &mut legs, &mut push);
+        let leg = transit_leg(prev, None, &mut u);
+        push(leg, &mut legs);
         let energy = fuel.as_ref().map(|fl| fl.report(&u, cargo));
         flight_payload.push(u.payload_kg);
         report_flights.push(Flight {
@@ -839,15 +845,15 @@ pub fn plan(
     // Spray ranges in the joined path, by field.
     let mut by_field: Vec<Vec<[usize; 2]>> = vec![Vec::new(); fields.len()];
     let mut in_flights: Vec<Vec<usize>> = vec![Vec::new(); fields.len()];
-    let mut joined = 0usize;
+    let mut joined_len = 0usize;
     let mut last: Option<Point> = None;
     for leg in &legs {
         let p = &leg.plan.path;
         // `join` drops a leg's first point where it repeats the previous leg's last.
         let base = if last.is_some() && last == p.first().copied() {
-            joined - 1
+            joined_len - 1
         } else {
-            joined
+            joined_len
         };
         if let Some(name) = &leg.field {
             if let Some(fi) = fields.iter().position(|f| &f.spec.name == name) {
@@ -861,7 +867,7 @@ pub fn plan(
                 }
             }
         }
-        joined = base + p.len();
+        joined_len = base + p.len();
         last = p.last().copied();
     }
     if all.is_empty() {
