@@ -437,22 +437,22 @@ pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> Missio
                 .map_or((Vec::new(), 1.0), |p| (p.path.clone(), 1.0))
         };
         let u = f.fly(&seq, &shape);
-        if u.energy_wh > f.usable_wh - f.reserve_wh {
+        let e = f.report(&u, cargo);
+        if !e.within_battery {
             return Some(format!(
                 "needs {:.0} Wh (flight there and back plus hover), more than the {:.0} Wh the battery gives above its {:.0} % reserve",
                 u.energy_wh,
                 f.usable_wh - f.reserve_wh,
-                100.0 * f.reserve_wh / f.usable_wh
+                e.reserve_pct
             ));
         }
-        let e = f.report(&u, cargo);
         if !e.within_airspeed {
             return Some(format!(
                 "needs an airspeed of {:.1} m/s against the wind, more than the UAV's {:.1} m/s",
                 e.max_airspeed_mps, f.model.spec.max_airspeed_mps
             ));
         }
-        (u.payload_kg > cargo + 1e-9).then(|| {
+        (!e.within_tank).then(|| {
             format!(
                 "sprays or drops {:.2} kg, more than the {} kg of cargo it takes off with",
                 u.payload_kg, cargo
