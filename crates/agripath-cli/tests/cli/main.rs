@@ -10,6 +10,7 @@ mod evaluate;
 mod export;
 mod figures;
 mod hostile;
+mod json_pins;
 mod mission;
 mod pins;
 mod plan;

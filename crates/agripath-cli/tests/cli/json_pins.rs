@@ -1,0 +1,76 @@
+//! Pins the whole `plan --format json` text of the built-in kinds of job (a leg, an
+//! inspection mission, the `spso2021` model, a coverage mission, a mission with energy):
+//! a refactor keeps every key, its order and every number, to the byte. Only wall times
+//! and the scenario file's absolute location are blanked, since they differ from run to
+//! run and from checkout to checkout.
+
+use crate::common::cmd;
+
+/// The JSON text with every `..time_s` value and every `location` replaced by `0`.
+fn normalised(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let blank = line.split_once("\": ").filter(|(key, _)| {
+            let key = key.trim_start();
+            key.ends_with("time_s") || key == "\"location"
+        });
+        match blank {
+            Some((key, value)) => {
+                out.push_str(key);
+                out.push_str("\": 0");
+                if value.ends_with(',') {
+                    out.push(',');
+                }
+            }
+            None => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// FNV-1a over the bytes of `text`.
+fn fnv(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+#[test]
+fn normalising_blanks_only_times_and_locations() {
+    let text = "{\n  \"time_s\": 1.5,\n  \"converge_time_s\": 2e-3,\n  \"location\": \"/a/b\",\n  \"length_m\": 3.0\n}";
+    assert_eq!(
+        normalised(text),
+        "{\n  \"time_s\": 0,\n  \"converge_time_s\": 0,\n  \"location\": 0,\n  \"length_m\": 3.0\n}\n"
+    );
+}
+
+#[test]
+fn plan_json_is_pinned() {
+    let spraying = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/spraying.toml");
+    let cases: &[(&str, &str)] = &[
+        ("paper", "5fb1027470f3e103"),
+        ("inspection", "bf89f1a9bedd30a6"),
+        ("spso-christmas", "1e62f4604dc12be8"),
+        ("fields", "faa6680f6df44f06"),
+        (spraying, "a80b866af1fb1a43"),
+    ];
+    let mut got = Vec::new();
+    for (name, want) in cases {
+        let o = cmd("plan")
+            .args([name, "--seed", "1", "--quiet", "--format", "json"])
+            .args(["--particles", "10", "--iterations", "5"])
+            .ok();
+        let text = String::from_utf8(o.stdout).expect("UTF-8");
+        let d = fnv(&normalised(&text));
+        got.push(format!("{name}: {d}"));
+        if d != *want {
+            got.push("  ^ differs".into());
+        }
+    }
+    let text = got.join("\n");
+    assert!(!text.contains("differs"), "{text}");
+}
