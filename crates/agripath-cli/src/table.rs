@@ -3,8 +3,8 @@
 use std::fmt::Write as _;
 
 use agripath::compare::Comparison;
+use agripath::optim::stats::Summary;
 use agripath::optim::Objective;
-use agripath::stats::Summary;
 use agripath::{Plan, Planner, Scenario};
 
 /// The plan report: breakdown, path figures, convergence, violations.

@@ -310,9 +310,7 @@ pub(crate) fn plan(
     let spec = &sc.planner;
     let time_limit = spec.time_limit_s;
     let remaining = |t0: Instant| time_limit.map(|l| (l - t0.elapsed().as_secs_f64()).max(0.0));
-    let budget = job
-        .budget
-        .unwrap_or((spec.particles as u64).saturating_mul(spec.iterations as u64 + 1));
+    let budget = job.budget.unwrap_or_else(|| spec.default_budget());
     let mut stages = Vec::new();
     let mut best: Option<Best> = None;
 
@@ -484,15 +482,14 @@ pub(crate) fn plan(
     } else {
         (budget.saturating_sub(fit_evals) as f64 * GLOBAL_SHARE) as u64
     };
-    let global_iters =
-        optim::iterations_for_budget(optim::Algorithm::Pso, &settings, global_budget);
+    let global_iters = optim::iterations_for_budget(optim::Method::Pso, &settings, global_budget);
     let mut start = warm.first().cloned();
     if global_iters > 0 {
         if !warm.is_empty() {
             spread_warm(&mut warm, subject.bounds(), spec.particles / 2, job.seed);
         }
         let t = Instant::now();
-        let mut opt = optim::build(optim::Algorithm::Pso, &settings);
+        let mut opt = optim::build(optim::Method::Pso, &settings);
         let limits = RunLimits {
             iterations: global_iters,
             max_evaluations: Some(global_budget),

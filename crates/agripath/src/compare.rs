@@ -8,9 +8,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::grid::{GridPlan, GridSpec};
+use crate::optim::stats::{rank_sum, Summary};
 use crate::plan::{Job, Planner};
 use crate::scenario::Algorithm;
-use crate::stats::{rank_sum, Summary};
 
 /// What to compare.
 #[derive(Debug, Clone)]
@@ -100,11 +100,11 @@ pub fn budget_for(
     budget: Option<u64>,
 ) -> Result<u64, BadArgument> {
     let settings = planner.scenario().planner;
-    let budget = budget.unwrap_or((settings.particles as u64) * (settings.iterations as u64 + 1));
+    let budget = budget.unwrap_or_else(|| settings.default_budget());
     let optimizer_settings = settings.optimizer_settings();
     let smallest = algorithms
         .iter()
-        .map(|&a| crate::optim::evaluation_plan(a, &optimizer_settings))
+        .map(|&a| a.evaluation_plan(&optimizer_settings))
         .map(|(init, per)| init + per)
         .max()
         .unwrap_or(0);

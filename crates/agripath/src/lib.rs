@@ -60,6 +60,7 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+pub mod algorithm;
 pub mod auto;
 pub mod compare;
 pub mod cost;
@@ -71,13 +72,12 @@ pub mod geo;
 pub mod grid;
 mod lanes;
 pub mod mission;
-pub mod optim;
+pub use agripath_optim as optim;
 pub mod path;
 pub mod plan;
 pub mod problem;
 pub mod scenario;
 pub mod spso2021;
-pub mod stats;
 pub mod uav;
 pub mod waypoints;
 pub mod world;

@@ -609,7 +609,7 @@ impl Planner {
 
     /// One plan from start to goal (inspection points aside).
     pub(crate) fn plan_leg(&self, job: &Job, observer: &mut dyn Observer) -> Plan {
-        if job.algorithm == Algorithm::Auto {
+        let Some(method) = job.algorithm.optimizer() else {
             let base = match &self.model {
                 Model::Flight { cartesian, .. } => {
                     crate::auto::Subject::Flight(Problem::clone(cartesian))
@@ -617,22 +617,18 @@ impl Planner {
                 Model::Spso2021 { cartesian, .. } => crate::auto::Subject::Spso(cartesian),
             };
             return crate::auto::plan(self, base, job, observer);
-        }
+        };
         let spec = &self.scenario.planner;
         let algorithm = job.algorithm;
         let settings = spec.optimizer_settings();
-        let mut opt = optim::build(algorithm, &settings);
-        // Budget-driven optimizers always run to a budget: the scenario's particles x
-        // (iterations + 1) evaluations when the job gives none.
-        let budget = job.budget.or_else(|| {
-            optim::budget_driven(algorithm)
-                .then(|| (spec.particles as u64).saturating_mul(spec.iterations as u64 + 1))
-        });
+        let mut opt = optim::build(method, &settings);
+        // Budget-driven optimizers always run to a budget: the scenario's default budget
+        // when the job gives none.
+        let budget = job
+            .budget
+            .or_else(|| optim::budget_driven(method).then(|| spec.default_budget()));
         let limits = match budget {
-            Some(b) => spec.run_limits(
-                optim::iterations_for_budget(algorithm, &settings, b),
-                Some(b),
-            ),
+            Some(b) => spec.run_limits(optim::iterations_for_budget(method, &settings, b), Some(b)),
             None => spec.run_limits(spec.iterations, None),
         };
         let encoding = encoding_of(algorithm);

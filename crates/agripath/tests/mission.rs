@@ -215,8 +215,7 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
         // The record is the mission's plan for that algorithm and seed.
         let alg = Algorithm::from_name(a.algorithm).expect("an algorithm");
         let mut sc = planner.scenario().clone();
-        sc.planner.iterations = agripath::optim::iterations_for_budget(
-            alg,
+        sc.planner.iterations = alg.iterations_for_budget(
             &agripath::PlannerSpec {
                 particles: 20,
                 ..sc.planner

@@ -1,7 +1,7 @@
 //! The paper's experiment at its Table 1 settings on the built-in `paper` scenario, over 10
 //! seeds: what holds for this implementation (see docs/results.md for 30 seeds).
 
-use agripath::stats::Summary;
+use agripath::optim::stats::Summary;
 use agripath::{Algorithm, Planner};
 
 #[test]

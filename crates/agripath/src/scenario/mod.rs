@@ -446,7 +446,8 @@ pub struct ThreatSpec {
     pub cylinders: Vec<Cylinder>,
 }
 
-pub use crate::optim::{Algorithm, MutationMode, MutationTarget};
+pub use crate::algorithm::Algorithm;
+pub use crate::optim::{MutationMode, MutationTarget};
 
 /// Optimizer settings. Defaults are the paper's Table 1 where it gives a value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -512,7 +513,14 @@ impl PlannerSpec {
         }
     }
 
-    /// Every optimizer's parameters, as these settings give them.
+    /// The evaluation budget of a run when the job gives none: `particles x (iterations +
+    /// 1)`, the initial population and every iteration of a PSO (the one place this rule is
+    /// written).
+    pub fn default_budget(&self) -> u64 {
+        (self.particles as u64).saturating_mul(self.iterations as u64 + 1)
+    }
+
+    /// Every optimizer's parameters under these keys.
     pub fn optimizer_settings(&self) -> crate::optim::Settings {
         use crate::optim::{CgpsoParams, DeParams, PsoParams, Settings, SpsoParams};
         let pso = PsoParams {
@@ -550,24 +558,26 @@ impl PlannerSpec {
 
 impl Default for PlannerSpec {
     fn default() -> Self {
+        // The optimizers' own defaults (Table 1 of the paper).
+        let cg = crate::optim::CgpsoParams::default();
         Self {
             algorithm: Algorithm::Auto,
-            particles: 100,
+            particles: cg.pso.particles,
             iterations: 100,
             control_points: 3,
             seed: 1,
-            w_max: 1.1,
-            w_min: 0.4,
-            w0: 1.0,
-            velocity_limit: 0.2,
-            c1: 2.2,
-            c2: 1.8,
-            alpha: 1e-4,
-            stagnation_window: 5,
-            mutation_sigma: 0.1,
-            mutation: MutationMode::Additive,
-            mutation_target: MutationTarget::GlobalBest,
-            local_search_sigma: 0.02,
+            w_max: cg.pso.w_max,
+            w_min: cg.pso.w_min,
+            w0: cg.w0,
+            velocity_limit: cg.pso.velocity_limit,
+            c1: cg.pso.c1,
+            c2: cg.pso.c2,
+            alpha: cg.alpha,
+            stagnation_window: cg.stagnation_window,
+            mutation_sigma: cg.mutation_sigma,
+            mutation: cg.mutation,
+            mutation_target: cg.mutation_target,
+            local_search_sigma: cg.local_search_sigma,
             sample_spacing_m: 50.0,
             convergence_tol: 1e-3,
             time_limit_s: None,

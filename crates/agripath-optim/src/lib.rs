@@ -1,10 +1,20 @@
-//! Optimizers and the loop that runs them.
+//! # agripath-optim
+//!
+//! Derivative-free optimizers over a box and the loop that runs them: PSO, the
+//! Cauchy-Gaussian PSO (CGPSO), SPSO's PSO, DE, JADE, L-SHADE, IPOP-CMA-ES and a compass
+//! search, with exact evaluation budgets, convergence records and run [`stats`].
 //!
 //! Optimizers see a box of decision variables and a cost function ([`Objective`]); they know
 //! nothing about UAVs. Every evaluation goes through an [`Evaluator`], which counts them and
 //! spreads a batch over threads with rayon. Randomness comes only from the [`Rng`] the
 //! executor passes in, drawn in a fixed order on the calling thread, so a seed gives the
 //! same run on one thread or many.
+
+#![warn(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
 
 mod cgpso;
 mod cmaes;
@@ -14,6 +24,7 @@ mod lshade;
 mod pattern;
 mod pso;
 mod spso;
+pub mod stats;
 
 use std::time::Instant;
 
@@ -35,7 +46,7 @@ use serde::Deserialize;
 /// Which optimizer runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Algorithm {
+pub enum Method {
     /// Standard PSO (eq. 10-12).
     Pso,
     /// Cauchy-Gaussian PSO (eq. 13-17).
@@ -44,10 +55,6 @@ pub enum Algorithm {
     Spso,
     /// Differential evolution, DE/rand/1/bin.
     De,
-    /// The planner a user gets by default (`crate::auto`): a lattice search over the real
-    /// cost model, its path fitted with control points, then a warm-started global stage
-    /// and a local polish under feasibility rules.
-    Auto,
     /// JADE (Zhang and Sanderson 2009): DE/current-to-pbest/1 with an archive and adaptive
     /// F and CR.
     Jade,
@@ -58,47 +65,68 @@ pub enum Algorithm {
     Cmaes,
 }
 
-impl Algorithm {
-    /// Every algorithm, in a stable order.
-    pub const ALL: [Algorithm; 8] = [
-        Algorithm::Pso,
-        Algorithm::Cgpso,
-        Algorithm::Spso,
-        Algorithm::De,
-        Algorithm::Auto,
-        Algorithm::Jade,
-        Algorithm::Lshade,
-        Algorithm::Cmaes,
+impl Method {
+    /// Every method, in a stable order.
+    pub const ALL: [Method; 7] = [
+        Method::Pso,
+        Method::Cgpso,
+        Method::Spso,
+        Method::De,
+        Method::Jade,
+        Method::Lshade,
+        Method::Cmaes,
     ];
 
     /// The name used in files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
-            Algorithm::Pso => "pso",
-            Algorithm::Cgpso => "cgpso",
-            Algorithm::Spso => "spso",
-            Algorithm::De => "de",
-            Algorithm::Auto => "auto",
-            Algorithm::Jade => "jade",
-            Algorithm::Lshade => "lshade",
-            Algorithm::Cmaes => "cmaes",
+            Method::Pso => "pso",
+            Method::Cgpso => "cgpso",
+            Method::Spso => "spso",
+            Method::De => "de",
+            Method::Jade => "jade",
+            Method::Lshade => "lshade",
+            Method::Cmaes => "cmaes",
         }
     }
 
-    /// Parses a name as written by [`Algorithm::name`].
+    /// Parses a name as written by [`Method::name`].
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|a| a.name() == name)
     }
+
+    /// The method named `name`, or an error that lists the names there are.
+    pub fn named(name: &str) -> Result<Self, UnknownMethod> {
+        Self::from_name(name).ok_or_else(|| UnknownMethod(name.to_string()))
+    }
 }
 
-impl std::fmt::Display for Algorithm {
+/// A name [`Method::named`] does not know.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownMethod(pub String);
+
+impl std::fmt::Display for UnknownMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        write!(
+            f,
+            "no optimizer is called `{}`; there are {}",
+            self.0,
+            names.join(", ")
+        )
+    }
+}
+
+impl std::error::Error for UnknownMethod {}
+
+impl std::fmt::Display for Method {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
 }
 
 /// The parameters of every optimizer, each owned by its optimizer's module; [`build`] picks
-/// the one an algorithm needs.
+/// the one an method needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {
     /// PSO's.
@@ -115,6 +143,30 @@ pub struct Settings {
     pub lshade: LShadeParams,
     /// CMA-ES's.
     pub cmaes: CmaesParams,
+}
+
+impl Settings {
+    /// Every optimizer's published defaults, with `particles` as the population size of
+    /// the population methods (PSO, CGPSO, SPSO, DE, JADE) and L-SHADE's and CMA-ES's
+    /// sizes from the problem's dimension `dim`.
+    pub fn published(particles: usize, dim: usize) -> Self {
+        let pso = PsoParams {
+            particles,
+            ..PsoParams::default()
+        };
+        Self {
+            pso,
+            cgpso: CgpsoParams {
+                pso,
+                ..CgpsoParams::default()
+            },
+            spso: SpsoParams { particles },
+            de: DeParams { size: particles },
+            jade: JadeParams::with_size(particles),
+            lshade: LShadeParams::published(dim),
+            cmaes: CmaesParams::published(dim),
+        }
+    }
 }
 
 /// The random number generator of every run.
@@ -268,69 +320,61 @@ pub trait Optimizer {
     }
 }
 
-/// Evaluations `algorithm` spends on its initial population and on each iteration under
-/// `settings`. For the [`budget_driven`] algorithms, whose populations change, the least:
+/// Evaluations `method` spends on its initial population and on each iteration under
+/// `settings`. For the [`budget_driven`] methods, whose populations change, the least:
 /// L-SHADE's smallest population (its first is `18 D` or half the budget, whichever is
 /// less), CMA-ES's first run's.
-pub fn evaluation_plan(algorithm: Algorithm, settings: &Settings) -> (u64, u64) {
+pub fn evaluation_plan(method: Method, settings: &Settings) -> (u64, u64) {
     let m = settings.pso.particles as u64;
-    match algorithm {
-        Algorithm::Cgpso => match settings.cgpso.mutation_target {
+    match method {
+        Method::Cgpso => match settings.cgpso.mutation_target {
             MutationTarget::GlobalBest => (m, m + 1),
             MutationTarget::EachParticle => (m, 2 * m),
         },
-        Algorithm::Pso | Algorithm::Spso => (m, m),
-        // Auto spends its budget as it decides (crate::auto); counted like PSO.
-        Algorithm::Auto => (m, m),
-        Algorithm::De => (m.max(4), m.max(4)),
-        Algorithm::Jade => {
+        Method::Pso | Method::Spso => (m, m),
+        Method::De => (m.max(4), m.max(4)),
+        Method::Jade => {
             let n = settings.jade.size.max(4) as u64;
             (n, n)
         }
-        Algorithm::Lshade => {
+        Method::Lshade => {
             let n = settings.lshade.min_size.max(4) as u64;
             (n, n)
         }
-        Algorithm::Cmaes => {
+        Method::Cmaes => {
             let l = settings.cmaes.lambda(settings.cmaes.dim) as u64;
             (l, l)
         }
     }
 }
 
-/// Whether `algorithm` plans its run by the evaluation budget rather than by iterations
+/// Whether `method` plans its run by the evaluation budget rather than by iterations
 /// (L-SHADE's population shrinks towards the budget's end; CMA-ES restarts with larger
-/// populations): it always runs with one, the scenario's `particles x (iterations + 1)`
-/// when none is given.
-pub fn budget_driven(algorithm: Algorithm) -> bool {
-    matches!(algorithm, Algorithm::Lshade | Algorithm::Cmaes)
+/// populations): it always runs with one (the planner gives it its default budget when
+/// the caller gives none).
+pub fn budget_driven(method: Method) -> bool {
+    matches!(method, Method::Lshade | Method::Cmaes)
 }
 
-/// The number of iterations `algorithm` can run within `budget` evaluations under
-/// `settings` (for a [`budget_driven`] algorithm, an upper bound: the run stops at the
+/// The number of iterations `method` can run within `budget` evaluations under
+/// `settings` (for a [`budget_driven`] method, an upper bound: the run stops at the
 /// budget).
-pub fn iterations_for_budget(algorithm: Algorithm, settings: &Settings, budget: u64) -> usize {
-    let (init, per) = evaluation_plan(algorithm, settings);
-    let per = if budget_driven(algorithm) {
-        1
-    } else {
-        per.max(1)
-    };
+pub fn iterations_for_budget(method: Method, settings: &Settings, budget: u64) -> usize {
+    let (init, per) = evaluation_plan(method, settings);
+    let per = if budget_driven(method) { 1 } else { per.max(1) };
     (budget.saturating_sub(init) / per) as usize
 }
 
-/// Builds the optimizer named by `algorithm` with its parameters from `settings`; for
-/// [`Algorithm::Auto`], a pipeline rather than one optimizer, the optimizer of its global
-/// stage.
-pub fn build(algorithm: Algorithm, settings: &Settings) -> Box<dyn Optimizer + Send> {
-    match algorithm {
-        Algorithm::Pso | Algorithm::Auto => Box::new(Pso::new(settings.pso)),
-        Algorithm::Cgpso => Box::new(Cgpso::new(settings.cgpso)),
-        Algorithm::Spso => Box::new(Spso::new(settings.spso)),
-        Algorithm::De => Box::new(De::new(settings.de)),
-        Algorithm::Jade => Box::new(Jade::new(settings.jade)),
-        Algorithm::Lshade => Box::new(LShade::new(settings.lshade)),
-        Algorithm::Cmaes => Box::new(CmaEs::new(settings.cmaes)),
+/// Builds the optimizer `method` names with its parameters from `settings`.
+pub fn build(method: Method, settings: &Settings) -> Box<dyn Optimizer + Send> {
+    match method {
+        Method::Pso => Box::new(Pso::new(settings.pso)),
+        Method::Cgpso => Box::new(Cgpso::new(settings.cgpso)),
+        Method::Spso => Box::new(Spso::new(settings.spso)),
+        Method::De => Box::new(De::new(settings.de)),
+        Method::Jade => Box::new(Jade::new(settings.jade)),
+        Method::Lshade => Box::new(LShade::new(settings.lshade)),
+        Method::Cmaes => Box::new(CmaEs::new(settings.cmaes)),
     }
 }
 
@@ -675,7 +719,6 @@ mod benchmarks;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::PlannerSpec;
 
     /// A shifted sphere: minimum 0 at (0.3, -0.2, 0.7, ...).
     struct Sphere {
@@ -703,9 +746,9 @@ mod tests {
     #[test]
     fn both_optimizers_solve_a_sphere() {
         let obj = sphere(6);
-        let spec = PlannerSpec::default();
-        for alg in Algorithm::ALL {
-            let mut opt = build(alg, &spec.optimizer_settings());
+        let spec = Settings::published(100, 9);
+        for alg in Method::ALL {
+            let mut opt = build(alg, &spec);
             let limits = RunLimits {
                 iterations: 200,
                 max_evaluations: None,
@@ -722,11 +765,8 @@ mod tests {
     #[test]
     fn evaluation_counts_and_budget() {
         let obj = sphere(3);
-        let spec = PlannerSpec {
-            particles: 10,
-            ..PlannerSpec::default()
-        };
-        let mut opt = build(Algorithm::Pso, &spec.optimizer_settings());
+        let spec = Settings::published(10, 9);
+        let mut opt = build(Method::Pso, &spec);
         let limits = RunLimits {
             iterations: 50,
             max_evaluations: Some(105),
@@ -760,8 +800,8 @@ mod tests {
     #[test]
     fn non_finite_costs_never_win() {
         let obj = Poisoned(sphere(4));
-        for alg in Algorithm::ALL {
-            let mut opt = build(alg, &PlannerSpec::default().optimizer_settings());
+        for alg in Method::ALL {
+            let mut opt = build(alg, &Settings::published(100, 9));
             let limits = RunLimits {
                 iterations: 30,
                 max_evaluations: None,
@@ -795,11 +835,8 @@ mod tests {
     #[test]
     fn a_time_limit_returns_the_best_so_far() {
         let obj = Slow(sphere(3));
-        let spec = PlannerSpec {
-            particles: 10,
-            ..PlannerSpec::default()
-        };
-        let mut opt = build(Algorithm::Pso, &spec.optimizer_settings());
+        let spec = Settings::published(10, 9);
+        let mut opt = build(Method::Pso, &spec);
         let limits = RunLimits {
             iterations: 100_000,
             max_evaluations: None,
@@ -816,10 +853,7 @@ mod tests {
     #[test]
     fn zero_iterations_return_the_initial_best() {
         let obj = sphere(3);
-        let mut opt = build(
-            Algorithm::Cgpso,
-            &PlannerSpec::default().optimizer_settings(),
-        );
+        let mut opt = build(Method::Cgpso, &Settings::published(100, 9));
         let limits = RunLimits {
             iterations: 0,
             max_evaluations: None,
@@ -836,7 +870,7 @@ mod tests {
     #[test]
     fn a_warm_start_is_never_lost_and_changes_nothing_else() {
         let obj = sphere(6);
-        let spec = PlannerSpec::default();
+        let spec = Settings::published(100, 9);
         let limits = RunLimits {
             iterations: 3,
             max_evaluations: None,
@@ -848,25 +882,12 @@ mod tests {
         let good = vec![0.31, -0.2, 0.7, 0.3, -0.21, 0.7];
         let far = vec![9.0; 6];
         let initial = [vec![1.0; 4], far, good.clone()];
-        for alg in Algorithm::ALL {
-            let cold = run(
-                build(alg, &spec.optimizer_settings()).as_mut(),
-                &obj,
-                limits,
-                5,
-                &mut (),
-            );
-            let none = run_warm(
-                build(alg, &spec.optimizer_settings()).as_mut(),
-                &obj,
-                limits,
-                5,
-                &[],
-                &mut (),
-            );
+        for alg in Method::ALL {
+            let cold = run(build(alg, &spec).as_mut(), &obj, limits, 5, &mut ());
+            let none = run_warm(build(alg, &spec).as_mut(), &obj, limits, 5, &[], &mut ());
             assert_eq!(cold.best_x, none.best_x, "{}", alg.name());
             let warm = run_warm(
-                build(alg, &spec.optimizer_settings()).as_mut(),
+                build(alg, &spec).as_mut(),
                 &obj,
                 limits,
                 5,

@@ -19,6 +19,21 @@ pub struct PsoParams {
     pub velocity_limit: f64,
 }
 
+impl Default for PsoParams {
+    /// Table 1 of the paper: 100 particles, inertia 1.1 down to 0.4, `c1 = 2.2`,
+    /// `c2 = 1.8`, velocities at most 0.2 of each variable's range.
+    fn default() -> Self {
+        Self {
+            particles: 100,
+            w_max: 1.1,
+            w_min: 0.4,
+            c1: 2.2,
+            c2: 1.8,
+            velocity_limit: 0.2,
+        }
+    }
+}
+
 /// Global-best PSO with inertia decreasing linearly from `w_max` to `w_min` (eq. 12),
 /// velocity clamping and positions kept in the box.
 #[derive(Debug, Clone)]

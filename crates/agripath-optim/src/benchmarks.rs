@@ -45,17 +45,14 @@ impl Objective for Function {
     }
 }
 
-fn best_of(alg: Algorithm, f: F, budget: u64, seed: u64) -> f64 {
+fn best_of(alg: Method, f: F, budget: u64, seed: u64) -> f64 {
     let obj = Function {
         f,
         b: Bounds::new(vec![-5.0; 10], vec![5.0; 10]),
     };
-    let spec = crate::scenario::PlannerSpec {
-        // 10 variables: the published population sizes follow from the dimension.
-        control_points: 10usize.div_ceil(3),
-        ..Default::default()
-    };
-    let settings = spec.optimizer_settings();
+    // 10 variables, read as 4 control points of 3 (as the planner sizes L-SHADE and
+    // CMA-ES): the published population sizes follow from the dimension.
+    let settings = Settings::published(100, 3 * 10usize.div_ceil(3));
     let mut opt = build(alg, &settings);
     let limits = RunLimits {
         iterations: iterations_for_budget(alg, &settings, budget),
@@ -72,7 +69,7 @@ fn best_of(alg: Algorithm, f: F, budget: u64, seed: u64) -> f64 {
     r.best_cost
 }
 
-fn check(alg: Algorithm, f: F, budget: u64, below: f64) {
+fn check(alg: Method, f: F, budget: u64, below: f64) {
     for seed in 1..=3 {
         let c = best_of(alg, f, budget, seed);
         assert!(
@@ -86,31 +83,31 @@ fn check(alg: Algorithm, f: F, budget: u64, below: f64) {
 fn cmaes_is_fast_on_smooth_functions_and_restarts_on_rastrigin() {
     // The tutorial's CMA-ES reaches 1e-10 on the 10-D sphere in about 1,500 evaluations
     // and on Rosenbrock in under 10,000 (Hansen 2016, Fig. 4 and its tables).
-    check(Algorithm::Cmaes, F::Sphere, 3_000, 1e-10);
-    check(Algorithm::Cmaes, F::Rosenbrock, 20_000, 1e-8);
+    check(Method::Cmaes, F::Sphere, 3_000, 1e-10);
+    check(Method::Cmaes, F::Rosenbrock, 20_000, 1e-8);
     // IPOP's growing populations find Rastrigin's global basin (Auger and Hansen 2005).
-    check(Algorithm::Cmaes, F::Rastrigin, 100_000, 1e-6);
+    check(Method::Cmaes, F::Rastrigin, 100_000, 1e-6);
 }
 
 #[test]
 fn lshade_solves_the_three_at_the_cec_budget() {
     // CEC 2014 budget: 10,000 x D evaluations; L-SHADE's reported errors on the sphere
     // and Rastrigin in 10 D are 0.
-    check(Algorithm::Lshade, F::Sphere, 100_000, 1e-8);
-    check(Algorithm::Lshade, F::Rastrigin, 100_000, 1e-6);
-    check(Algorithm::Lshade, F::Rosenbrock, 100_000, 1e-6);
+    check(Method::Lshade, F::Sphere, 100_000, 1e-8);
+    check(Method::Lshade, F::Rastrigin, 100_000, 1e-6);
+    check(Method::Lshade, F::Rosenbrock, 100_000, 1e-6);
 }
 
 #[test]
 fn jade_solves_sphere_and_rastrigin() {
-    check(Algorithm::Jade, F::Sphere, 50_000, 1e-8);
-    check(Algorithm::Jade, F::Rastrigin, 100_000, 1e-6);
-    check(Algorithm::Jade, F::Rosenbrock, 100_000, 1e-6);
+    check(Method::Jade, F::Sphere, 50_000, 1e-8);
+    check(Method::Jade, F::Rastrigin, 100_000, 1e-6);
+    check(Method::Jade, F::Rosenbrock, 100_000, 1e-6);
 }
 
 #[test]
 fn every_baseline_is_deterministic_and_counts_every_evaluation() {
-    for alg in [Algorithm::Jade, Algorithm::Lshade, Algorithm::Cmaes] {
+    for alg in [Method::Jade, Method::Lshade, Method::Cmaes] {
         let a = best_of(alg, F::Rastrigin, 5_000, 9);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)

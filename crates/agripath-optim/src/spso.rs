@@ -3,7 +3,7 @@
 //!
 //! SPSO's strength is its encoding: each path node is a spherical vector (length, elevation,
 //! azimuth) relative to the previous node, with the angles kept near the start-goal
-//! direction. That encoding lives in [`crate::problem::Encoding::Spherical`], outside the
+//! direction. That encoding lives in the planning problem (agripath's `Encoding::Spherical`), outside the
 //! optimizer; the optimizer itself is a global-best PSO with the SPSO code's settings.
 
 use super::{Evaluator, Optimizer, Rng, Swarm};

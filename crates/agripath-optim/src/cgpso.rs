@@ -54,6 +54,23 @@ pub struct CgpsoParams {
     pub local_search_sigma: f64,
 }
 
+impl Default for CgpsoParams {
+    /// The paper's: PSO's defaults, `w0 = 1`, `alpha = 1e-4` over 5 generations, mutation
+    /// scale 0.1 added to the global best, local-search scale 0.02.
+    fn default() -> Self {
+        Self {
+            pso: PsoParams::default(),
+            w0: 1.0,
+            alpha: 1e-4,
+            stagnation_window: 5,
+            mutation_sigma: 0.1,
+            mutation: MutationMode::Additive,
+            mutation_target: MutationTarget::GlobalBest,
+            local_search_sigma: 0.02,
+        }
+    }
+}
+
 /// The improved PSO of the paper.
 #[derive(Debug, Clone)]
 pub struct Cgpso {
