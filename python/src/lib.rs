@@ -296,7 +296,7 @@ fn compare_json(
             base_seed: settings.seed,
             budget,
             baseline,
-            reference: reference.then(agripath::grid::GridSpec::default),
+            reference: reference.then(agripath::report::auto::GridSpec::default),
         };
         let total = spec.algorithms.len() * spec.runs;
         let done = std::sync::atomic::AtomicUsize::new(0);
@@ -408,7 +408,7 @@ impl PyProblem {
             }
             let m = self
                 .planner
-                .measure(agripath::problem::Encoding::Cartesian, &x);
+                .measure(agripath::model::problem::Encoding::Cartesian, &x);
             serde_json::to_string(&m)
                 .map_err(|e| PyRuntimeError::new_err(format!("cannot encode: {e}")))
         })
@@ -416,7 +416,7 @@ impl PyProblem {
 }
 
 impl PyProblem {
-    fn problem(&self) -> &agripath::problem::Problem {
+    fn problem(&self) -> &agripath::model::problem::Problem {
         // Checked in `new`.
         self.planner.problem().expect("a flight-model scenario")
     }

@@ -326,7 +326,9 @@ pub fn run(args: ExportArgs) -> Result<()> {
     // A mission split into flights (or a coverage mission): each flight's legs, joined,
     // with their spray ranges and kept waypoints.
     let coverage = plan.get("coverage").is_some_and(|c| !c.is_null());
-    let flights: Vec<agripath::mission::FlightPath> = match plan["mission"]["flights"].as_array() {
+    let flights: Vec<agripath::report::mission::FlightPath> = match plan["mission"]["flights"]
+        .as_array()
+    {
         Some(fl) if fl.len() > 1 || coverage => {
             type Part = (Vec<Point>, Vec<[usize; 2]>, Vec<usize>);
             let legs: Vec<Part> = plan["legs"]
@@ -377,14 +379,16 @@ pub fn run(args: ExportArgs) -> Result<()> {
                 if let Some(i) = idx.iter().find(|&&i| i >= legs.len()) {
                     bail!("{key}: names leg {i}, but `legs` holds {}", legs.len());
                 }
-                out.push(agripath::mission::join_parts(idx.iter().map(|&i| {
-                    let (p, s, k) = &legs[i];
-                    (p.as_slice(), s.as_slice(), k.as_slice())
-                })));
+                out.push(agripath::report::mission::join_parts(idx.iter().map(
+                    |&i| {
+                        let (p, s, k) = &legs[i];
+                        (p.as_slice(), s.as_slice(), k.as_slice())
+                    },
+                )));
             }
             out
         }
-        _ => vec![agripath::mission::FlightPath {
+        _ => vec![agripath::report::mission::FlightPath {
             path,
             ..Default::default()
         }],

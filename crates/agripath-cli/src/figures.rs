@@ -33,7 +33,7 @@ pub fn plan(
     dir: &Path,
     planner: &Planner,
     plan: &Plan,
-    mission: Option<&agripath::mission::MissionPlan>,
+    mission: Option<&agripath::report::mission::MissionPlan>,
 ) -> Result<()> {
     let sc = planner.scenario();
     let order = mission.map(|m| m.mission.order.as_slice());
@@ -76,23 +76,24 @@ pub fn plan(
         path: &plan.path,
     }];
     // On a coverage mission the top view also outlines every field and its holes.
-    let outlines: Vec<(String, Vec<agripath::path::Point>)> = agripath::fieldwork::fields(planner)
-        .iter()
-        .flat_map(|f| {
-            let ring = |poly: &[[f64; 2]]| -> Vec<agripath::path::Point> {
-                let mut r: Vec<_> = poly.iter().map(|p| [p[0], p[1], 0.0]).collect();
-                r.extend(r.first().copied());
-                r
-            };
-            let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
-            v.extend(
-                f.holes
-                    .iter()
-                    .map(|h| (format!("{} hole", f.spec.name), ring(h))),
-            );
-            v
-        })
-        .collect();
+    let outlines: Vec<(String, Vec<agripath::path::Point>)> =
+        agripath::mission::fields::fields(planner.legs())
+            .iter()
+            .flat_map(|f| {
+                let ring = |poly: &[[f64; 2]]| -> Vec<agripath::path::Point> {
+                    let mut r: Vec<_> = poly.iter().map(|p| [p[0], p[1], 0.0]).collect();
+                    r.extend(r.first().copied());
+                    r
+                };
+                let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
+                v.extend(
+                    f.holes
+                        .iter()
+                        .map(|h| (format!("{} hole", f.spec.name), ring(h))),
+                );
+                v
+            })
+            .collect();
     let mut top_tracks = track.to_vec();
     top_tracks.extend(outlines.iter().map(|(n, p)| Track { name: n, path: p }));
     let conv = [Convergence {

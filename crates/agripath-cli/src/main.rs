@@ -227,7 +227,7 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
                 x.len()
             );
         }
-        let m = planner.measure(agripath::problem::Encoding::Cartesian, x);
+        let m = planner.measure(agripath::model::problem::Encoding::Cartesian, x);
         out.push(serde_json::json!({
             "cost": m.cost,
             "cost_terms": m.cost_terms,
@@ -470,7 +470,7 @@ fn compare(args: CompareArgs) -> Result<()> {
     if !lattice_ok {
         bail!("--reference-cell must be at least 10 m and --reference-level at least 5 m");
     }
-    let reference = (!args.no_reference).then_some(agripath::grid::GridSpec {
+    let reference = (!args.no_reference).then_some(agripath::report::auto::GridSpec {
         cell_m: args.reference_cell,
         level_m: args.reference_level,
     });

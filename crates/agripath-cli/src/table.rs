@@ -128,12 +128,12 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
 }
 
 /// The stages of an `auto` plan, and why no feasible path was found when none was.
-fn auto_stages(s: &mut String, a: &agripath::auto::AutoReport) {
-    let name = |k: agripath::auto::StageKind| match k {
-        agripath::auto::StageKind::Lattice => "lattice",
-        agripath::auto::StageKind::Fit => "fit",
-        agripath::auto::StageKind::Global => "global",
-        agripath::auto::StageKind::Polish => "polish",
+fn auto_stages(s: &mut String, a: &agripath::report::auto::AutoReport) {
+    let name = |k: agripath::report::auto::StageKind| match k {
+        agripath::report::auto::StageKind::Lattice => "lattice",
+        agripath::report::auto::StageKind::Fit => "fit",
+        agripath::report::auto::StageKind::Global => "global",
+        agripath::report::auto::StageKind::Polish => "polish",
     };
     let _ = writeln!(
         s,
@@ -166,7 +166,7 @@ fn auto_stages(s: &mut String, a: &agripath::auto::AutoReport) {
 }
 
 /// The report of an inspection mission: order, flights, every leg, totals, violations.
-pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> String {
+pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) -> String {
     let mut s = String::new();
     let p = &m.plan;
     let r = &m.mission;
@@ -191,13 +191,15 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
         scenario.fields.iter().map(|f| f.name.clone()).collect()
     };
     let how = match r.ordering {
-        agripath::mission::Ordering::Exact if m.coverage.is_some() => {
+        agripath::report::mission::Ordering::Exact if m.coverage.is_some() => {
             "exact (every order and direction of the fields)"
         }
-        agripath::mission::Ordering::Heuristic if m.coverage.is_some() => "nearest field first",
-        agripath::mission::Ordering::Exact => "exact (Held-Karp over the leg estimates)",
-        agripath::mission::Ordering::Heuristic => "nearest neighbour + 2-opt + Or-opt",
-        agripath::mission::Ordering::Fixed => "fixed",
+        agripath::report::mission::Ordering::Heuristic if m.coverage.is_some() => {
+            "nearest field first"
+        }
+        agripath::report::mission::Ordering::Exact => "exact (Held-Karp over the leg estimates)",
+        agripath::report::mission::Ordering::Heuristic => "nearest neighbour + 2-opt + Or-opt",
+        agripath::report::mission::Ordering::Fixed => "fixed",
     };
     let _ = writeln!(s);
     let _ = writeln!(
@@ -369,7 +371,7 @@ pub fn mission(m: &agripath::mission::MissionPlan, scenario: &Scenario) -> Strin
         if r.energy.is_some() { "       energy  mass at start  battery after" } else { "" }
     );
     for (i, l) in m.legs.iter().enumerate() {
-        use agripath::mission::EstimateKind;
+        use agripath::report::mission::EstimateKind;
         let kind = match l.estimate {
             EstimateKind::Zero => "same",
             EstimateKind::StraightLine => "line",
@@ -576,7 +578,7 @@ pub fn check(planner: &Planner) -> String {
             } else {
                 "then to the goal"
             },
-            agripath::mission::range_m(sc),
+            agripath::mission::inspection::range_m(sc),
             sc.uav.cargo_kg,
             if sc.inspection_points.len() > sc.mission.exact_max {
                 format!(
@@ -641,7 +643,7 @@ pub fn check(planner: &Planner) -> String {
 }
 
 /// Costs at or above this are the spso2021 model's infinities (`spso2021::INFEASIBLE`).
-const INFINITE: f64 = agripath::spso2021::INFEASIBLE / 10.0;
+const INFINITE: f64 = agripath::model::spso2021::INFEASIBLE / 10.0;
 
 fn pm(s: &Summary, digits: usize) -> String {
     if s.worst >= INFINITE {

@@ -10,9 +10,10 @@
 use std::fmt::Write as _;
 
 use agripath::geo::GeoFrame;
-use agripath::mission::FlightPath;
+use agripath::model::waypoints;
+use agripath::model::waypoints::{ThinError, ThinSpec};
 use agripath::path::Point;
-use agripath::waypoints::{self, ThinError, ThinSpec};
+use agripath::report::mission::FlightPath;
 use agripath::{Outcome, Planner, Scenario};
 
 use crate::{AltitudeFrame, ExportError, FileOptions, FlightFile};
@@ -253,7 +254,7 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
     }
     let length = agripath::path::length(path);
     let range = if mission {
-        agripath::mission::range_m(sc)
+        agripath::mission::inspection::range_m(sc)
     } else {
         sc.uav.max_path_m
     };
@@ -266,7 +267,7 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
         return Err(Refused::PixelUnits);
     };
     let spacing = sc.planner.sample_spacing_m;
-    let mut scratch = agripath::cost::Scratch::default();
+    let mut scratch = agripath::model::cost::Scratch::default();
     for (i, w) in path.windows(2).enumerate() {
         // Inside the space, a segment holds at most diagonal / spacing samples.
         if !waypoints::segment_ok(&problem.cost, w[0], w[1], spacing, &mut scratch) {

@@ -629,7 +629,7 @@ pub const MAX_OUTLINE_BYTES: u64 = 16 * 1024 * 1024;
 /// geometry is one, or the first such Feature of a FeatureCollection; `[longitude,
 /// latitude]` rings, the first the outline, the others holes, each closed (its last position
 /// repeating its first, dropped here).
-pub fn geojson_outline(text: &str) -> Result<agripath::coverage::Outline, String> {
+pub fn geojson_outline(text: &str) -> Result<agripath::world::field::Outline, String> {
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON ({e})"))?;
     fn polygon(v: &serde_json::Value) -> Option<&serde_json::Value> {
         match v.get("type")?.as_str()? {
@@ -668,7 +668,7 @@ pub fn geojson_outline(text: &str) -> Result<agripath::coverage::Outline, String
         return Err("the Polygon has no ring".into());
     }
     let outer = out.remove(0);
-    Ok(agripath::coverage::Outline { outer, holes: out })
+    Ok(agripath::world::field::Outline { outer, holes: out })
 }
 
 /// A ring's positions, closed (its last repeating its first, dropped here), at least 4.
@@ -684,7 +684,7 @@ fn closed_ring(mut ps: Vec<[f64; 2]>, r: usize, spec: &str) -> Result<Vec<[f64; 
 
 /// The first Polygon of a KML 2.2 text: `outerBoundaryIs` the outline, each
 /// `innerBoundaryIs` a hole, `coordinates` as `longitude,latitude[,altitude]` tuples.
-pub fn kml_outline(text: &str) -> Result<agripath::coverage::Outline, String> {
+pub fn kml_outline(text: &str) -> Result<agripath::world::field::Outline, String> {
     use quick_xml::events::Event;
     let mut reader = quick_xml::Reader::from_str(text);
     reader.config_mut().trim_text(true);
@@ -760,7 +760,7 @@ pub fn kml_outline(text: &str) -> Result<agripath::coverage::Outline, String> {
         }
     }
     let outer = outer.ok_or("holds no Polygon with an outerBoundaryIs")?;
-    Ok(agripath::coverage::Outline { outer, holes })
+    Ok(agripath::world::field::Outline { outer, holes })
 }
 
 /// Reads the DEM a scenario names (GeoTIFF, ESRI ASCII grid or SRTM tile, by extension),

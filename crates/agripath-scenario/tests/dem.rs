@@ -113,11 +113,11 @@ fn thinned_waypoints_clear_the_dem() {
     let terrain = &cost.world.terrain;
     let sc = planner.scenario();
     for tol in [5.0, 50.0, 500.0] {
-        let t = agripath::waypoints::thin(
+        let t = agripath::model::waypoints::thin(
             cost,
             &plan.path,
             sc.planner.sample_spacing_m,
-            agripath::waypoints::ThinSpec {
+            agripath::model::waypoints::ThinSpec {
                 tolerance_m: tol,
                 max_waypoints: 1000,
             },

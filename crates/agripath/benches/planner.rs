@@ -165,7 +165,7 @@ fn scaling_particles(bencher: Bencher, n: usize) {
 
 /// The inspection scenario's start-to-pump-station leg with the scan replaced by `n`
 /// detections on 30 towers along the leg (the same voxels whatever `n`).
-fn with_detections(n: usize) -> (Planner, Vec<f64>) {
+fn with_detections(n: usize) -> (agripath::leg::LegPlanner, Vec<f64>) {
     let mut s = agripath_scenario::builtin("inspection").expect("built-in scenario");
     let (a, b) = (s.start.position, s.inspection_positions()[1]);
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;

@@ -7,10 +7,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::grid::{GridPlan, GridSpec};
+use crate::leg::lattice::GridPlan;
+
 use crate::optim::stats::{rank_sum, Summary};
-use crate::plan::{Job, Planner};
+use crate::planner::Planner;
+use crate::report::auto::GridSpec;
 use crate::scenario::Algorithm;
+use crate::scenario::Job;
 
 /// What to compare.
 #[derive(Debug, Clone)]
@@ -207,7 +210,7 @@ pub struct Comparison {
     pub scenario: String,
     /// Where the scenario came from, when the loader said.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub source: Option<crate::plan::ScenarioSource>,
+    pub source: Option<crate::scenario::ScenarioSource>,
     /// Runs per algorithm.
     pub runs: usize,
     /// Seed of run 0.

@@ -60,33 +60,38 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+// The layers, bottom to top; a module imports only from its own layer or below
+// (`tests/layers.rs` checks it). Foundation: errors, the algorithm choice, geodesy, curves.
 pub mod algorithm;
-pub mod auto;
-pub mod compare;
-pub mod cost;
-pub mod coverage;
-pub mod energy;
 pub mod error;
-pub mod fieldwork;
 pub mod geo;
-pub mod grid;
 mod lanes;
-pub mod mission;
 pub use agripath_optim as optim;
 pub mod path;
-pub mod plan;
-pub mod problem;
-pub mod scenario;
-pub mod spso2021;
-pub mod uav;
-pub mod waypoints;
+// The physical world: terrain, threats, obstacles, fields, air and flight energy.
 pub mod world;
+// The scenario document, its data, where it came from, and jobs on it.
+pub mod scenario;
+// What planning reports, as plain data.
+pub mod report;
+// The cost models and their encodings.
+pub mod model;
+// Planning one leg: an optimizer or `auto`, and the lattice search.
+pub mod leg;
+// Missions: inspection tours and field coverage, made of legs.
+pub mod mission;
+// The front door, and experiments over it.
+pub mod compare;
+pub mod planner;
 
-pub use cost::{Breakdown, RawTerms, Violation, ViolationKind};
 pub use error::{Invalid, InvalidScenario};
-pub use plan::{Job, Measured, Outcome, Plan, Planner, RunSummary, ScenarioSource, SourceKind};
-pub use problem::{Evaluation, Problem};
+pub use model::problem::{Evaluation, Problem};
+pub use planner::Planner;
+pub use report::{
+    Breakdown, Measured, Outcome, Plan, RawTerms, RunSummary, Violation, ViolationKind,
+};
 pub use scenario::{
-    Algorithm, CostKind, CostSpec, Data, DemSpec, Endpoint, Loaded, MutationMode, MutationTarget,
-    PlannerSpec, Scenario, Space, TerrainSpec, ThreatSpec, UavSpec, VoidFill, Weights,
+    Algorithm, CostKind, CostSpec, Data, DemSpec, Endpoint, Job, Loaded, MutationMode,
+    MutationTarget, PlannerSpec, Scenario, ScenarioSource, SourceKind, Space, TerrainSpec,
+    ThreatSpec, UavSpec, VoidFill, Weights,
 };

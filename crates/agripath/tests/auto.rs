@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use agripath::auto::StageKind;
+use agripath::report::auto::StageKind;
 use agripath::{Algorithm, Job, Loaded, Planner, ViolationKind};
 
 fn hard_field() -> Loaded {

@@ -4,14 +4,16 @@
 //! every segment, flights within battery and tank, and the pattern against a plain
 //! single-direction lawnmower.
 
-use agripath::coverage::{self, Field, P2};
+use agripath::mission::pattern;
+
+use agripath::world::field::{Field, P2};
 use agripath::{Algorithm, Job, Planner};
 
 fn fields_scenario() -> agripath::Loaded {
     agripath_scenario::builtin("fields").expect("built-in")
 }
 
-fn planned() -> (Planner, agripath::mission::MissionPlan) {
+fn planned() -> (Planner, agripath::report::mission::MissionPlan) {
     let mut s = fields_scenario();
     s.planner.particles = 30;
     s.planner.iterations = 30;
@@ -48,7 +50,7 @@ fn every_field_is_covered_followed_and_kept_out_of_the_keep_outs() {
     let (planner, m) = planned();
     assert!(m.plan.feasible, "{:?}", m.plan.violations);
     let sc = planner.scenario();
-    let fields = agripath::fieldwork::fields(&planner);
+    let fields = agripath::mission::fields::fields(planner.legs());
     let report = m.coverage.as_ref().expect("coverage report");
     let path = &m.plan.path;
     let terrain = &planner.problem().expect("flight model").cost.world.terrain;
@@ -203,7 +205,7 @@ fn a_mission_that_needs_a_refill_splits_into_flights_within_battery_and_tank() {
 /// sweep line flown from the outline's first crossing to its last, holes and notches
 /// crossed: its turns and horizontal length (swaths plus turns).
 fn lawnmower(f: &Field) -> (usize, f64) {
-    let frame = coverage::Frame::new(0.0);
+    let frame = pattern::Frame::new(0.0);
     let w = f.spec.swath_m;
     let s = f.spec.spacing_m();
     let us: Vec<P2> = f.outer.iter().map(|p| frame.to_uv(*p)).collect();
@@ -247,16 +249,16 @@ fn lawnmower(f: &Field) -> (usize, f64) {
 #[test]
 fn the_concave_field_takes_fewer_turns_and_no_more_length_than_a_lawnmower() {
     let planner = Planner::new(fields_scenario()).expect("valid");
-    let fields = agripath::fieldwork::fields(&planner);
+    let fields = agripath::mission::fields::fields(planner.legs());
     let east = fields
         .iter()
         .find(|f| f.spec.name == "east")
         .expect("the concave field");
     assert!(
-        coverage::signed_area(&east.outer).abs() < 500.0 * 450.0,
+        agripath::world::field::signed_area(&east.outer).abs() < 500.0 * 450.0,
         "concave: less than its box"
     );
-    let p = coverage::pattern(east, [200.0, 1300.0]);
+    let p = pattern::pattern(east, [200.0, 1300.0]);
     let (turns, length) = lawnmower(east);
     eprintln!(
         "east: {} turns, {:.0} m (heading {}, {} cells) against the lawnmower's {turns} turns, {length:.0} m",
@@ -280,7 +282,7 @@ fn an_outline_in_longitude_and_latitude_is_the_same_field() {
         .collect();
     s.fields[0].polygon.clear();
     let planner = Planner::new(s).expect("valid");
-    let outer = &agripath::fieldwork::fields(&planner)[0].outer;
+    let outer = &agripath::mission::fields::fields(planner.legs())[0].outer;
     for (a, b) in outer.iter().zip(&local) {
         assert!(
             (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6,

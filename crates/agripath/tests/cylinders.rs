@@ -1,7 +1,7 @@
 //! Many keep-out cylinders go through a spatial index; it must find exactly what a check of
 //! every cylinder finds.
 
-use agripath::cost::REF_DEPTH_M;
+use agripath::model::cost::REF_DEPTH_M;
 use agripath::world::Cylinder;
 use agripath::Planner;
 

@@ -2,8 +2,8 @@
 
 use std::f64::consts::FRAC_PI_4;
 
+use agripath::model::problem::{Encoding, Problem};
 use agripath::optim::Objective;
-use agripath::problem::{Encoding, Problem};
 
 fn paper() -> Problem {
     Problem::new(&agripath_scenario::builtin("paper").expect("built-in")).expect("valid")

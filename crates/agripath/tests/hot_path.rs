@@ -9,7 +9,9 @@
 //! bits on any path: random decision vectors over the whole box, on analytic terrain and on a
 //! DEM, with and without a height limit.
 
-use agripath::cost::{Breakdown, CostModel, RawTerms, REF_DEPTH_M};
+use agripath::report::{Breakdown, RawTerms};
+
+use agripath::model::cost::{CostModel, REF_DEPTH_M};
 use agripath::optim::Objective;
 use agripath::path::Point;
 use agripath::Planner;

@@ -2,7 +2,7 @@
 //! point and is feasible along every segment; too little range splits the tour; the scanned
 //! obstacles are avoided where the straight line would hit them.
 
-use agripath::mission;
+use agripath::mission::inspection;
 use agripath::{Algorithm, Planner, ViolationKind};
 
 fn scenario() -> agripath::Loaded {
@@ -18,10 +18,17 @@ fn quick(mut s: agripath::Loaded) -> Planner {
 #[test]
 fn joined_path_passes_every_point_and_is_feasible_everywhere() {
     let planner = quick(scenario());
-    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 3), &mut ());
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Cgpso, 3),
+        &mut (),
+    );
     assert!(m.plan.feasible, "{:?}", m.plan.violations);
     assert_eq!(m.mission.order.len(), 6);
-    assert_eq!(m.mission.ordering, mission::Ordering::Exact);
+    assert_eq!(
+        m.mission.ordering,
+        agripath::report::mission::Ordering::Exact
+    );
     let path = &m.plan.path;
     for p in planner.scenario().inspection_positions() {
         assert!(path.contains(&p), "the path misses {p:?}");
@@ -50,10 +57,14 @@ fn heavier_cargo_splits_the_tour_into_feasible_flights() {
     let mut s = scenario();
     s.uav.cargo_kg = 10.0;
     let planner = quick(s);
-    let range = mission::range_m(planner.scenario());
+    let range = inspection::range_m(planner.scenario());
     // 60 km x (25 / 35)^1.5.
     assert!((range - 60_000.0 * (25.0f64 / 35.0).powf(1.5)).abs() < 1e-6);
-    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 3), &mut ());
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Cgpso, 3),
+        &mut (),
+    );
     assert!(m.mission.split && m.mission.flights.len() >= 2);
     assert!(m.plan.feasible, "{:?}", m.plan.violations);
     let mut visited: Vec<usize> = Vec::new();
@@ -74,7 +85,11 @@ fn a_point_out_of_range_is_reported_not_hidden() {
     let mut s = scenario();
     s.mission.range_empty_m = Some(12_000.0);
     let planner = quick(s);
-    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Pso, 1), &mut ());
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Pso, 1),
+        &mut (),
+    );
     assert!(!m.plan.feasible);
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(why.contains("alone needs"), "{why}");
@@ -95,7 +110,7 @@ fn scanned_obstacles_are_avoided_where_the_straight_line_hits_them() {
     let line = agripath::path::Sampler::new()
         .sample(&[sc.start.position, pump], 50.0)
         .to_vec();
-    let mut log = agripath::cost::ViolationLog::default();
+    let mut log = agripath::model::cost::ViolationLog::default();
     leg.problem()
         .expect("flight model")
         .cost
@@ -106,9 +121,7 @@ fn scanned_obstacles_are_avoided_where_the_straight_line_hits_them() {
             .any(|v| v.kind == ViolationKind::ObstacleCollision),
         "{hit:?}"
     );
-    let plan = leg
-        .run(&agripath::Job::new(Algorithm::Cgpso, 5), &mut ())
-        .into_plan();
+    let plan = leg.plan_leg(&agripath::Job::new(Algorithm::Cgpso, 5), &mut ());
     assert!(plan.feasible, "{:?}", plan.violations);
     let grid = sc.data.obstacles.as_ref().expect("grid");
     for w in plan.path.windows(2) {
@@ -122,7 +135,11 @@ fn pinned_points_keep_their_place() {
     s.inspection_points[5].order = Some(1); // north plot first
     s.inspection_points[0].order = Some(6); // south field last
     let planner = quick(s);
-    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Pso, 2), &mut ());
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Pso, 2),
+        &mut (),
+    );
     assert_eq!(m.mission.order[0], 5);
     assert_eq!(m.mission.order[5], 0);
 }
@@ -130,18 +147,22 @@ fn pinned_points_keep_their_place() {
 #[test]
 fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
     let planner = quick(scenario());
-    let warm = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 2), &mut ());
+    let warm = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Cgpso, 2),
+        &mut (),
+    );
     let mut cold_sc = planner.scenario().clone();
     cold_sc.mission.warm_start = false;
-    let cold = mission::plan(
-        &Planner::new(cold_sc).expect("valid"),
+    let cold = inspection::plan(
+        Planner::new(cold_sc).expect("valid").legs(),
         &agripath::Job::new(Algorithm::Cgpso, 2),
         &mut (),
     );
     let mut straight_legs = 0;
     for leg in &warm.legs {
         assert!(leg.warm_start, "{} -> {}", leg.from, leg.to);
-        if leg.estimate != mission::EstimateKind::StraightLine {
+        if leg.estimate != agripath::report::mission::EstimateKind::StraightLine {
             continue;
         }
         straight_legs += 1;
@@ -166,7 +187,9 @@ fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
     }
     assert!(straight_legs >= 3);
     assert!(cold.legs.iter().all(|l| !l.warm_start));
-    let total = |m: &mission::MissionPlan| m.legs.iter().map(|l| l.plan.cost.total).sum::<f64>();
+    let total = |m: &agripath::report::mission::MissionPlan| {
+        m.legs.iter().map(|l| l.plan.cost.total).sum::<f64>()
+    };
     assert!(
         total(&warm) < total(&cold),
         "{} vs {}",
@@ -224,8 +247,8 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
             spec.budget,
         );
         // Built afresh: the shared-world copy the comparison uses plans exactly as this.
-        let m = mission::plan(
-            &Planner::new(sc).expect("valid"),
+        let m = inspection::plan(
+            Planner::new(sc).expect("valid").legs(),
             &agripath::Job::new(alg, a.seed),
             &mut (),
         );
@@ -300,8 +323,15 @@ fn a_long_tour_is_split_into_no_more_flights_than_its_length_needs() {
     sc.planner.particles = 20;
     sc.planner.iterations = 20;
     let planner = Planner::new(sc).expect("valid");
-    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 1), &mut ());
-    assert_eq!(m.mission.ordering, mission::Ordering::Heuristic);
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Cgpso, 1),
+        &mut (),
+    );
+    assert_eq!(
+        m.mission.ordering,
+        agripath::report::mission::Ordering::Heuristic
+    );
     let r = &m.mission;
     assert!(r.split && r.problem.is_none());
     let used: f64 = r.flights.iter().map(|f| f.range_used_m).sum();
@@ -328,7 +358,11 @@ fn spraying() -> agripath::Loaded {
 #[test]
 fn spraying_changes_the_order_and_every_flight_keeps_battery_and_tank() {
     let planner = quick(spraying());
-    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Cgpso, 2), &mut ());
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Cgpso, 2),
+        &mut (),
+    );
     let r = &m.mission;
     assert_eq!(r.ordered_by, "energy");
     let e = r.energy.as_ref().expect("energy report");
@@ -373,8 +407,8 @@ fn a_calm_wind_gives_the_still_air_mission_to_the_bit() {
         w.layers.clear();
     }
     let job = agripath::Job::new(Algorithm::Pso, 1);
-    let a = mission::plan(&quick(still), &job, &mut ());
-    let b = mission::plan(&quick(calm), &job, &mut ());
+    let a = inspection::plan(quick(still).legs(), &job, &mut ());
+    let b = inspection::plan(quick(calm).legs(), &job, &mut ());
     let (ea, eb) = (
         a.mission.energy.expect("energy"),
         b.mission.energy.expect("energy"),
@@ -382,7 +416,7 @@ fn a_calm_wind_gives_the_still_air_mission_to_the_bit() {
     assert_eq!(ea.energy_wh.to_bits(), eb.energy_wh.to_bits());
     assert_eq!(a.mission.order, b.mission.order);
     // And the wind of the scenario costs energy over the same order.
-    let windy = mission::plan(&quick(spraying()), &job, &mut ());
+    let windy = inspection::plan(quick(spraying()).legs(), &job, &mut ());
     let ew = windy.mission.energy.expect("energy");
     assert!(
         ew.estimated_tour_wh > ea.estimated_tour_wh,
@@ -396,7 +430,11 @@ fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
     let spec = s.uav.energy.as_mut().expect("energy");
     spec.battery_wh = 700.0;
     let planner = quick(s.clone());
-    let m = mission::plan(&planner, &agripath::Job::new(Algorithm::Pso, 1), &mut ());
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Pso, 1),
+        &mut (),
+    );
     // 700 Wh x 0.9 usable x 0.8 above the reserve = 504 Wh a flight.
     let budget = 700.0 * 0.9 * 0.8;
     if m.plan.feasible {
@@ -419,7 +457,11 @@ fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
     );
     // A battery too small for any point alone: infeasible, with the point named.
     s.uav.energy.as_mut().expect("energy").battery_wh = 100.0;
-    let m = mission::plan(&quick(s), &agripath::Job::new(Algorithm::Pso, 1), &mut ());
+    let m = inspection::plan(
+        quick(s).legs(),
+        &agripath::Job::new(Algorithm::Pso, 1),
+        &mut (),
+    );
     assert!(!m.plan.feasible);
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(why.contains("alone needs") && why.contains("Wh"), "{why}");
@@ -430,7 +472,11 @@ fn a_wind_stronger_than_the_uav_can_fly_against_is_refused() {
     let mut s = spraying();
     // 8 m/s ground speed into a 6 m/s wind needs 14 m/s of airspeed.
     s.uav.energy.as_mut().expect("energy").max_airspeed_mps = 12.0;
-    let m = mission::plan(&quick(s), &agripath::Job::new(Algorithm::Pso, 1), &mut ());
+    let m = inspection::plan(
+        quick(s).legs(),
+        &agripath::Job::new(Algorithm::Pso, 1),
+        &mut (),
+    );
     assert!(!m.plan.feasible);
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(

@@ -50,10 +50,10 @@ fn grid_reference_is_feasible_and_beats_the_straight_line_detours() {
     let scenario = agripath_scenario::builtin("paper").expect("built-in");
     let planner = Planner::new(scenario).expect("valid");
     let r = planner
-        .grid_plan(agripath::grid::GridSpec::default())
+        .grid_plan(agripath::report::auto::GridSpec::default())
         .expect("flight model");
     assert!(r.found);
-    let mut log = agripath::cost::ViolationLog::default();
+    let mut log = agripath::model::cost::ViolationLog::default();
     let (bd, raw, stats) = planner
         .problem()
         .expect("flight model")

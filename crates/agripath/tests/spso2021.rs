@@ -1,8 +1,8 @@
 //! The SPSO reference cost of fixed node lists against values worked out by hand.
 
+use agripath::model::problem::Encoding;
+use agripath::model::spso2021::{Spso2021Model, INFEASIBLE};
 use agripath::optim::Objective;
-use agripath::problem::Encoding;
-use agripath::spso2021::{Spso2021Model, INFEASIBLE};
 use agripath::world::DemGrid;
 
 /// 10 columns x 8 rows with H(row, col) = 10 col + row (rows from the top, from 1).

@@ -1,7 +1,7 @@
 //! Thinned waypoints keep what made the path feasible, along every straight segment.
 
+use agripath::model::waypoints::{thin, ThinError, ThinSpec};
 use agripath::path::pitch_deg;
-use agripath::waypoints::{thin, ThinError, ThinSpec};
 use agripath::{Algorithm, Planner};
 
 #[test]

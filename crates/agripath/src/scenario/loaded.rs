@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use super::Scenario;
 use crate::error::InvalidScenario;
-use crate::plan::ScenarioSource;
+use crate::scenario::ScenarioSource;
 use crate::world::{AnalyticTerrain, DemGrid, Detection, Terrain, VoxelGrid};
 
 /// What a scenario's files hold, read by the loader (`agripath-scenario`): kept beside the
@@ -19,7 +19,7 @@ pub struct Data {
     /// The occupancy grid built from the detections under `[obstacles]`' settings.
     pub obstacles: Option<Arc<VoxelGrid>>,
     /// Outlines read from `fields[i].file`, by field (none where a field has no file).
-    pub field_outlines: Vec<Option<crate::coverage::Outline>>,
+    pub field_outlines: Vec<Option<crate::world::field::Outline>>,
 }
 
 impl Data {

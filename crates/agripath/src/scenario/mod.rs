@@ -9,10 +9,14 @@
 //! TOML, reads the files they name into [`Data`], and maps the key paths of [`Invalid`]
 //! errors to file lines.
 
+mod job;
 mod loaded;
+mod source;
 mod validate;
 
+pub use job::Job;
 pub use loaded::{Data, Loaded};
+pub use source::{ScenarioSource, SourceKind};
 pub use validate::{
     MAX_CONTROL_POINTS, MAX_CYLINDERS, MAX_GRID_CELLS, MAX_ITERATIONS, MAX_MOUNTAINS,
     MAX_PARTICLES, MAX_RADARS, MIN_SAMPLE_SPACING_M,
@@ -69,10 +73,10 @@ pub struct Scenario {
     pub mission: MissionSpec,
     /// A constant wind (energy only: with `[uav.energy]` it sets what each leg costs).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wind: Option<crate::energy::WindSpec>,
+    pub wind: Option<crate::world::energy::WindSpec>,
     /// Fields to cover with parallel swaths (docs/coverage.md); none: no coverage.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub fields: Vec<crate::coverage::FieldSpec>,
+    pub fields: Vec<crate::world::field::FieldSpec>,
 }
 
 /// Obstacles from radar pre-inspection scans: the detections of every scan binned into one
@@ -360,7 +364,7 @@ pub struct UavSpec {
     pub max_pitch_deg: f64,
     /// The battery and the rotorcraft's power model; none: range by length only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub energy: Option<crate::energy::EnergySpec>,
+    pub energy: Option<crate::world::energy::EnergySpec>,
 }
 
 /// Ground model: a base elevation plus Gaussian mountains (eq. 8).

@@ -187,7 +187,7 @@ fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
 }
 
 /// `[uav.energy]`: the battery and the power model's constants.
-fn energy(e: &crate::energy::EnergySpec, c: &mut Checker) {
+fn energy(e: &crate::world::energy::EnergySpec, c: &mut Checker) {
     for (key, v) in [
         ("battery_wh", e.battery_wh),
         ("rotor_radius_m", e.rotor_radius_m),
@@ -269,16 +269,17 @@ fn wind(s: &Scenario, c: &mut Checker) {
 /// `[[fields]]`: outlines (simple polygons inside the space, holes inside them), swath,
 /// overlap, height band, speed, heading, rate.
 fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
-    use crate::coverage::{self, Heading};
+    use crate::world::field;
+    use crate::world::field::Heading;
     if s.fields.is_empty() {
         return;
     }
-    if s.fields.len() > coverage::MAX_FIELDS {
+    if s.fields.len() > field::MAX_FIELDS {
         c.fail(
             "fields",
             format!(
                 "at most {} fields, got {}",
-                coverage::MAX_FIELDS,
+                field::MAX_FIELDS,
                 s.fields.len()
             ),
         );
@@ -304,12 +305,12 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
         }
         let vertices =
             f.polygon.len() + f.polygon_lonlat.len() + f.holes.iter().map(Vec::len).sum::<usize>();
-        if vertices > coverage::MAX_FIELD_VERTICES {
+        if vertices > crate::world::field::MAX_FIELD_VERTICES {
             c.fail(
                 key.clone(),
                 format!(
                     "at most {} vertices (outline and holes), got {vertices}",
-                    coverage::MAX_FIELD_VERTICES
+                    crate::world::field::MAX_FIELD_VERTICES
                 ),
             );
             continue;
@@ -401,14 +402,14 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
                     return false;
                 }
             }
-            if let Some((a, b)) = coverage::self_crossing(poly) {
+            if let Some((a, b)) = crate::world::field::self_crossing(poly) {
                 c.fail(
                     key,
                     format!("edges {a} and {b} cross: not a simple polygon"),
                 );
                 return false;
             }
-            if coverage::signed_area(poly).abs() < 1.0 {
+            if crate::world::field::signed_area(poly).abs() < 1.0 {
                 c.fail(key, "encloses no area");
                 return false;
             }
@@ -423,7 +424,11 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
             } else {
                 format!("{key}.holes[{h}]")
             };
-            if shape_ok(hole, &hkey, c) && !hole.iter().all(|p| coverage::inside(*p, &outline)) {
+            if shape_ok(hole, &hkey, c)
+                && !hole
+                    .iter()
+                    .all(|p| crate::world::field::inside(*p, &outline))
+            {
                 c.fail(hkey, "lies (partly) outside the field's outline");
             }
         }
@@ -431,7 +436,7 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
         // Bounded work: the swaths' length and the sweep lines times the vertices.
         let spacing = f.spacing_m();
         if spacing.is_finite() && spacing > 0.0 {
-            let area = coverage::signed_area(&outline).abs();
+            let area = crate::world::field::signed_area(&outline).abs();
             let extent = {
                 let (lo, hi) = outline.iter().fold(
                     ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
@@ -446,14 +451,16 @@ fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
             };
             let swaths = area / spacing;
             let work = extent / spacing * vertices as f64;
-            if swaths > coverage::MAX_SWATH_M || work > coverage::MAX_LINE_VERTICES {
+            if swaths > crate::world::field::MAX_SWATH_M
+                || work > crate::world::field::MAX_LINE_VERTICES
+            {
                 c.fail(
                     format!("{key}.swath_m"),
                     format!(
                         "{:.0} km of swaths over {vertices} vertices: more than a field may hold (at most {:.0} km, and sweep lines times vertices at most {:.0}); use a wider swath or split the field",
                         swaths / 1000.0,
-                        coverage::MAX_SWATH_M / 1000.0,
-                        coverage::MAX_LINE_VERTICES
+                        crate::world::field::MAX_SWATH_M / 1000.0,
+                        crate::world::field::MAX_LINE_VERTICES
                     ),
                 );
             }
@@ -1273,7 +1280,7 @@ mod tests {
     #[test]
     fn energy_wind_and_payload_name_each_bad_key() {
         let mut s = base();
-        let mut e = crate::energy::EnergySpec::with_battery(0.0);
+        let mut e = crate::world::energy::EnergySpec::with_battery(0.0);
         e.usable_fraction = 1.5;
         e.reserve_fraction = 1.0;
         e.efficiency = 0.0;
@@ -1295,19 +1302,19 @@ mod tests {
         );
         // A good spec passes; the two range models together do not; wind needs energy and
         // rising layers; a dose needs a hold and fits the cargo.
-        s.uav.energy = Some(crate::energy::EnergySpec::with_battery(1500.0));
+        s.uav.energy = Some(crate::world::energy::EnergySpec::with_battery(1500.0));
         assert!(keys(|s, c| uav(s, true, c), &s).is_empty());
         s.mission.range_empty_m = Some(10_000.0);
-        s.wind = Some(crate::energy::WindSpec {
+        s.wind = Some(crate::world::energy::WindSpec {
             speed_mps: -1.0,
             from_deg: f64::NAN,
             layers: vec![
-                crate::energy::WindLayer {
+                crate::world::energy::WindLayer {
                     above_m: 100.0,
                     speed_mps: 5.0,
                     from_deg: 0.0,
                 },
-                crate::energy::WindLayer {
+                crate::world::energy::WindLayer {
                     above_m: 100.0,
                     speed_mps: 5.0,
                     from_deg: 0.0,
@@ -1344,7 +1351,7 @@ mod tests {
 
     #[test]
     fn fields_name_each_bad_key() {
-        use crate::coverage::{FieldSpec, Heading};
+        use crate::world::field::{FieldSpec, Heading};
         let mut s = base();
         let good = FieldSpec {
             name: "f".into(),

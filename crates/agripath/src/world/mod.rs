@@ -4,6 +4,8 @@
 //! The world knows nothing about optimizers or paths beyond point and segment queries.
 
 mod dem;
+pub mod energy;
+pub mod field;
 mod index;
 mod terrain;
 mod threat;

@@ -3,7 +3,7 @@
 //!
 //! 1. **Leg estimates.** For every pair of places (start, the points, the goal), the length
 //!    of the straight line if the cost model finds it feasible, else of the deterministic A*
-//!    grid reference path ([`crate::grid`]); 20 x the straight line if neither exists.
+//!    grid reference path ([`crate::leg::lattice`]); 20 x the straight line if neither exists.
 //! 2. **Order.** The visiting order minimising the sum of estimated lengths, respecting
 //!    points pinned to a place (`order`): exact (Held-Karp dynamic programming) for up to
 //!    `mission.exact_max` points, else nearest neighbour improved by 2-opt and Or-opt moves.
@@ -20,163 +20,16 @@
 //!    the next flight, or to a new one); a point whose
 //!    out-and-back flight alone exceeds it makes the mission infeasible, said so.
 
-use serde::Serialize;
-
-use crate::cost::{Breakdown, RawTerms, Violation, ViolationKind};
+use crate::leg::LegPlanner;
 use crate::optim::{Observer, Termination};
 use crate::path::Point;
-use crate::plan::{Job, Measured, Plan, Planner, RunSummary};
-
-/// How the visiting order was found.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Ordering {
-    /// Every point pinned by `order` (or just one point).
-    Fixed,
-    /// Held-Karp: the optimum of the estimates.
-    Exact,
-    /// Nearest neighbour, then 2-opt and Or-opt.
-    Heuristic,
-}
-
-/// One flight: from the start over some points and back (or on to the goal).
-#[derive(Debug, Clone, Serialize)]
-pub struct Flight {
-    /// Indices into `legs`.
-    pub legs: Vec<usize>,
-    /// Inspection points visited, as indices into the scenario's `inspection_points`.
-    pub points: Vec<usize>,
-    /// Flown length, metres.
-    pub length_m: f64,
-    /// Loiter time at its points, seconds.
-    pub loiter_s: f64,
-    /// Range used: length plus loiter time at cruise speed, metres.
-    pub range_used_m: f64,
-    /// Whether it stays within the range.
-    pub within_range: bool,
-    /// Energy, battery and cargo, with `[uav.energy]`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub energy: Option<FlightEnergy>,
-    /// Where a flight after the first picks the mission up: its first inspection point.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub resumes_at: Option<String>,
-}
-
-/// A flight's energy, battery and cargo (with `[uav.energy]`).
-#[derive(Debug, Clone, Serialize)]
-pub struct FlightEnergy {
-    /// Energy flown and hovered, Wh.
-    pub energy_wh: f64,
-    /// Of it, hovering at the points, Wh.
-    pub hover_wh: f64,
-    /// Battery left at landing, % of the usable capacity.
-    pub landing_battery_pct: f64,
-    /// Battery that must be left at landing, % of the usable capacity.
-    pub reserve_pct: f64,
-    /// Whether the landing battery keeps the reserve.
-    pub within_battery: bool,
-    /// Cargo sprayed or dropped, kg.
-    pub payload_used_kg: f64,
-    /// Cargo taken off with, kg (`uav.cargo_kg`: the tank is filled for every flight).
-    pub payload_kg: f64,
-    /// Whether the cargo suffices.
-    pub within_tank: bool,
-    /// Mass at take-off and at landing, kg.
-    pub mass_kg: [f64; 2],
-    /// Highest airspeed flown, m/s.
-    pub max_airspeed_mps: f64,
-    /// Whether it stays within the UAV's largest airspeed (`uav.energy.max_airspeed_mps`:
-    /// above it the UAV cannot hold its ground track against the wind).
-    pub within_airspeed: bool,
-    /// Flight time, seconds.
-    pub time_s: f64,
-}
-
-/// A leg's energy (with `[uav.energy]`).
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct LegEnergy {
-    /// Energy of flying the leg, Wh.
-    pub energy_wh: f64,
-    /// Energy of hovering at its end (the point's loiter), Wh.
-    pub hover_wh: f64,
-    /// Mass at the leg's start, kg.
-    pub mass_kg: f64,
-    /// Cargo sprayed on the leg and dropped at its end, kg.
-    pub payload_used_kg: f64,
-    /// Battery left after the leg and its hover, % of the usable capacity.
-    pub battery_left_pct: f64,
-    /// Highest airspeed flown, m/s.
-    pub max_airspeed_mps: f64,
-    /// Time flying and hovering, seconds.
-    pub time_s: f64,
-}
-
-/// The energy side of a mission report (with `[uav.energy]`).
-#[derive(Debug, Clone, Serialize)]
-pub struct MissionEnergy {
-    /// Usable battery energy, Wh.
-    pub usable_wh: f64,
-    /// Energy that must be left at landing, Wh.
-    pub reserve_wh: f64,
-    /// Estimated energy of the chosen order as one flight (no refills), Wh.
-    pub estimated_tour_wh: f64,
-    /// Estimated energy of the shortest order (by length) as one flight, Wh.
-    pub shortest_order_wh: f64,
-    /// The shortest order by the estimates (the order flown if energy were ignored).
-    pub shortest_order: Vec<usize>,
-    /// Energy of the whole mission as planned, Wh.
-    pub energy_wh: f64,
-}
-
-/// One leg: a plan between two places.
-#[derive(Debug, Clone, Serialize)]
-pub struct Leg {
-    /// Where it starts: `start` or the point's name (or `inspection_points[i]`).
-    pub from: String,
-    /// Where it ends: a point, `start` or `goal`.
-    pub to: String,
-    /// Which flight it belongs to.
-    pub flight: usize,
-    /// Estimated length used for ordering, metres.
-    pub estimate_m: f64,
-    /// What the estimate is.
-    pub estimate: EstimateKind,
-    /// Whether the leg's optimizer started with one member on the estimate path.
-    pub warm_start: bool,
-    /// Energy, mass and battery (with `[uav.energy]`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub energy: Option<LegEnergy>,
-    /// On a coverage mission, the field this leg covers (none: a transit).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub field: Option<String>,
-    /// Index ranges `[first, last]` into the leg's `plan.path` where the sprayer is on (the
-    /// segments between them sprayed).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub spray_segments: Vec<[usize; 2]>,
-    /// Indices into `plan.path` that an export keeps as waypoints (a coverage pattern's
-    /// points: swath ends and the points that follow the terrain).
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub keep: Vec<usize>,
-    /// The leg's plan, in the plan JSON contract.
-    pub plan: Plan,
-}
-
-/// What a leg's estimate is (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EstimateKind {
-    /// The two places are the same.
-    Zero,
-    /// The straight line, feasible by the cost model.
-    StraightLine,
-    /// The A* grid reference path.
-    GridReference,
-    /// Neither exists: 20 x the straight line, and no path to start from.
-    Unreachable,
-    /// Not estimated: the straight-line distance, unchecked (a large mission estimates only
-    /// the pairs its tour and flights use; a planned leg always has a real estimate).
-    Distance,
-}
+use crate::report::mission::{
+    EstimateKind, Flight, FlightEnergy, Leg, LegEnergy, MissionEnergy, MissionPlan, MissionReport,
+    Ordering,
+};
+use crate::report::{Breakdown, RawTerms, Violation, ViolationKind};
+use crate::report::{Measured, Plan, RunSummary};
+use crate::scenario::Job;
 
 /// One pairwise estimate: length, kind and path (start first; empty when unreachable).
 #[derive(Debug, Clone)]
@@ -193,81 +46,8 @@ const SAME_PLACE: Estimate = Estimate {
     path: Vec::new(),
 };
 
-/// What a mission adds to the plan JSON contract.
-#[derive(Debug, Clone, Serialize)]
-pub struct MissionReport {
-    /// The visiting order, as indices into the scenario's `inspection_points`.
-    pub order: Vec<usize>,
-    /// How the order was found.
-    pub ordering: Ordering,
-    /// What the order minimises: `length` (the estimated tour), or `energy` with
-    /// `[uav.energy]` (the estimated tour's energy as one flight, mass falling as it sprays).
-    pub ordered_by: &'static str,
-    /// Free points up to which the order is exact.
-    pub exact_max: usize,
-    /// Sum of estimated leg lengths of the chosen order (one flight), metres.
-    pub estimated_tour_m: f64,
-    /// The flight range for the cargo carried, metres.
-    pub range_m: f64,
-    /// Whether the tour had to be split into several flights.
-    pub split: bool,
-    /// The flights.
-    pub flights: Vec<Flight>,
-    /// Energy totals (with `[uav.energy]`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub energy: Option<MissionEnergy>,
-    /// Why the mission cannot be flown, if it cannot.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub problem: Option<String>,
-}
-
-/// A planned mission: the whole flight in the plan contract (`path` joins every leg),
-/// with the mission report and every leg.
-#[derive(Debug, Clone, Serialize)]
-pub struct MissionPlan {
-    /// The joined flight: totals over the legs (cost terms summed, extremes over legs).
-    #[serde(flatten)]
-    pub plan: Plan,
-    /// Order, flights and range.
-    pub mission: MissionReport,
-    /// Every leg, in flying order.
-    pub legs: Vec<Leg>,
-    /// On a coverage mission, what each field's pattern covers.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub coverage: Option<crate::fieldwork::CoverageReport>,
-}
-
-/// One flight's path with what an export must know of it: where the sprayer is on and
-/// which samples stay waypoints.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct FlightPath {
-    /// The path, start first.
-    pub path: Vec<Point>,
-    /// Index ranges `[first, last]` into `path` sprayed.
-    pub spray: Vec<[usize; 2]>,
-    /// Indices into `path` kept as waypoints.
-    pub keep: Vec<usize>,
-}
-
-/// Joins consecutive parts (a path, its spray ranges and kept indices) into one flight, the
-/// shared points once (as [`crate::path::join`]).
-pub fn join_parts<'a>(
-    parts: impl IntoIterator<Item = (&'a [Point], &'a [[usize; 2]], &'a [usize])>,
-) -> FlightPath {
-    let mut out = FlightPath::default();
-    for (p, spray, keep) in parts {
-        let skip = usize::from(!out.path.is_empty() && out.path.last() == p.first());
-        let base = out.path.len() - skip;
-        out.path.extend_from_slice(&p[skip..]);
-        out.spray
-            .extend(spray.iter().map(|r| [r[0] + base, r[1] + base]));
-        out.keep.extend(keep.iter().map(|&i| i + base));
-    }
-    out
-}
-
 /// The flight range for the scenario's cargo, metres (module docs).
-pub fn range_m(s: &crate::Scenario) -> f64 {
+pub fn range_m(s: &crate::scenario::Scenario) -> f64 {
     let u = &s.uav;
     match s.mission.range_empty_m {
         Some(r) => u
@@ -279,7 +59,7 @@ pub fn range_m(s: &crate::Scenario) -> f64 {
 
 /// Plans the scenario's inspection mission with `algorithm` from `seed`; `observer` sees
 /// every leg's iterations in turn.
-pub fn plan(planner: &Planner, job: &Job, observer: &mut dyn Observer) -> MissionPlan {
+pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> MissionPlan {
     let (algorithm, seed) = (job.algorithm, job.seed);
     let sc = planner.scenario();
     let points = sc.inspection_positions();
@@ -634,7 +414,7 @@ fn flight_places(points: &[usize], last: bool, n: usize) -> Vec<usize> {
 
 /// Estimates between every two places (see the module docs): `[a][b]` runs from place `a`
 /// to place `b`, its path the reverse of `[b][a]`'s.
-fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimate>> {
+fn estimates(planner: &LegPlanner, places: &[Point], range: f64) -> Vec<Vec<Estimate>> {
     use rayon::prelude::*;
     let m = places.len();
     let pairs: Vec<(usize, usize)> = (0..m)
@@ -657,7 +437,13 @@ fn estimates(planner: &Planner, places: &[Point], range: f64) -> Vec<Vec<Estimat
 }
 
 /// The estimate from place `a` to place `b` (see the module docs).
-fn estimate_pair(planner: &Planner, places: &[Point], range: f64, a: usize, b: usize) -> Estimate {
+fn estimate_pair(
+    planner: &LegPlanner,
+    places: &[Point],
+    range: f64,
+    a: usize,
+    b: usize,
+) -> Estimate {
     let spacing = planner.scenario().planner.sample_spacing_m;
     let (p, q) = (places[a], places[b]);
     let straight = crate::path::length(&[p, q]);
@@ -679,7 +465,7 @@ fn estimate_pair(planner: &Planner, places: &[Point], range: f64, a: usize, b: u
         };
     }
     match leg
-        .grid_plan(crate::grid::GridSpec::default())
+        .grid_plan(crate::report::auto::GridSpec::default())
         .filter(|g| g.found)
     {
         Some(g) => Estimate {
@@ -704,7 +490,7 @@ const LAZY_ROUNDS: usize = 8;
 /// use no pair left unestimated (or after [`LAZY_ROUNDS`]). Work grows with the points the
 /// tour visits, not with the square of their number.
 fn lazy_estimates(
-    planner: &Planner,
+    planner: &LegPlanner,
     places: &[Point],
     range: f64,
     pins: &[Option<usize>],
@@ -1034,7 +820,7 @@ fn estimated_use(
 /// With `[uav.energy]`, a single plan's energy: its path flown from start to goal with the
 /// take-off mass; a landing below the reserve is an `energy` violation (the plan is then
 /// not feasible).
-pub fn flight_energy(planner: &Planner, plan: &mut Plan) {
+pub fn flight_energy(planner: &LegPlanner, plan: &mut Plan) {
     let sc = planner.scenario();
     let Some(fuel) = Fuel::of(sc, &[]) else {
         return;
@@ -1110,7 +896,7 @@ fn estimate_shape(e: &Estimate, p: Point, q: Point) -> Shape {
 /// The energy side of a mission (with `[uav.energy]`): what each leg and stop costs with
 /// the mass the UAV carries there.
 pub(crate) struct Fuel {
-    pub(crate) model: crate::energy::EnergyModel,
+    pub(crate) model: crate::world::energy::EnergyModel,
     /// Usable battery energy and what must be left at landing, Wh.
     pub(crate) usable_wh: f64,
     pub(crate) reserve_wh: f64,
@@ -1127,8 +913,8 @@ pub(crate) struct Fuel {
 /// What one leg and the stop at its end take.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct Step {
-    pub(crate) fly: crate::energy::Use,
-    pub(crate) hover: crate::energy::Use,
+    pub(crate) fly: crate::world::energy::Use,
+    pub(crate) hover: crate::world::energy::Use,
     /// Mass at the leg's start, kg.
     pub(crate) mass_kg: f64,
     /// Cargo sprayed on the leg and dropped at the stop, as asked (not clamped), kg.
@@ -1145,8 +931,12 @@ pub(crate) struct FlightUse {
 }
 
 impl Fuel {
-    pub(crate) fn of(sc: &crate::Scenario, points: &[Point]) -> Option<Self> {
-        let model = crate::energy::EnergyModel::of(sc)?;
+    pub(crate) fn of(sc: &crate::scenario::Scenario, points: &[Point]) -> Option<Self> {
+        let model = crate::world::energy::EnergyModel::new(
+            sc.uav.energy?,
+            sc.wind.clone(),
+            sc.mission.cruise_speed_mps,
+        );
         let spec = model.spec;
         Some(Self {
             usable_wh: spec.usable_wh(),
@@ -1174,7 +964,7 @@ impl Fuel {
         fly.energy_wh *= shape.1;
         fly.time_s *= shape.1;
         let mut payload = rate * crate::path::length(&shape.0);
-        let mut hover = crate::energy::Use::default();
+        let mut hover = crate::world::energy::Use::default();
         if let Some(p) = point {
             hover = self.model.hover(self.loiter[p], self.z[p], m);
             payload += self.dose[p];
@@ -1388,7 +1178,7 @@ const POLISH_MAX: usize = 60;
 
 /// The whole flight as one plan: legs joined in order, terms summed.
 pub(crate) fn join(
-    planner: &Planner,
+    planner: &LegPlanner,
     job: &Job,
     legs: &[Leg],
     flights: &[Flight],

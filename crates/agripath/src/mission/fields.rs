@@ -1,5 +1,5 @@
 //! Coverage missions: the fields of a scenario covered by their patterns
-//! ([`crate::coverage`]) at their height above the terrain, joined by transits that the
+//! ([`crate::mission::pattern`]) at their height above the terrain, joined by transits that the
 //! scenario's algorithm (`auto` by default) plans in 3D, split into flights by battery, tank
 //! and range (docs/coverage.md).
 //!
@@ -21,65 +21,27 @@
 //!    sprayed strips, [`coverage_stats`]), swaths, turns, sprayed length and the index ranges
 //!    of `path` where the sprayer is on.
 
-use serde::Serialize;
+use crate::mission::pattern;
 
-use crate::coverage::{self, Field, Pattern, P2};
-use crate::energy::Use;
-use crate::mission::{
-    Flight, FlightUse, Fuel, Leg, MissionEnergy, MissionPlan, MissionReport, Ordering, Step,
-};
+use crate::world::field::{Field, P2};
+
+use crate::leg::LegPlanner;
+use crate::mission::inspection::{FlightUse, Fuel, Step};
+use crate::mission::pattern::Pattern;
+use crate::model::problem::Problem;
 use crate::optim::Observer;
 use crate::path::Point;
-use crate::plan::{Job, Plan, Planner, RunSummary};
-use crate::problem::Problem;
+use crate::report::coverage::{CoverageReport, FieldCoverage};
+use crate::report::mission::{Flight, Leg, MissionEnergy, MissionPlan, MissionReport, Ordering};
+use crate::report::{Plan, RunSummary};
+use crate::scenario::Job;
+use crate::world::energy::Use;
 
 /// Up to this many fields the order is found by trying every order and direction.
 pub const EXACT_FIELDS: usize = 6;
 
-/// What the coverage of every field achieved.
-#[derive(Debug, Clone, Serialize)]
-pub struct CoverageReport {
-    /// One entry per field, in the scenario's order.
-    pub fields: Vec<FieldCoverage>,
-}
-
-/// One field's coverage.
-#[derive(Debug, Clone, Serialize)]
-pub struct FieldCoverage {
-    /// The field's name.
-    pub name: String,
-    /// Sprayable area: the outline less holes and cut-outs, m².
-    pub area_m2: f64,
-    /// Share of the sprayable area under a sprayed strip.
-    pub covered_fraction: f64,
-    /// Share of the sprayed strips' area (within the field) sprayed a second time.
-    pub overlap_fraction: f64,
-    /// The overlap asked for.
-    pub requested_overlap: f64,
-    /// Sweep direction, degrees clockwise from north.
-    pub heading_deg: f64,
-    /// Swaths flown.
-    pub swaths: usize,
-    /// Turns from one swath to the next.
-    pub turns: usize,
-    /// Cells of the decomposition.
-    pub cells: usize,
-    /// Length flown with the sprayer on (along the terrain), metres.
-    pub spray_length_m: f64,
-    /// Cargo sprayed, kg.
-    pub sprayed_kg: f64,
-    /// Height above the terrain while covering, and its tolerance, metres.
-    pub agl_m: f64,
-    /// See `agl_m`.
-    pub tolerance_m: f64,
-    /// Index ranges `[first, last]` of the mission's `path` where the sprayer is on.
-    pub spray_segments: Vec<[usize; 2]>,
-    /// The flights (0-based) that cover it.
-    pub flights: Vec<usize>,
-}
-
 /// The scenario's fields in the local frame with their cut-outs (module docs, step 1).
-pub fn fields(planner: &Planner) -> Vec<Field> {
+pub fn fields(planner: &LegPlanner) -> Vec<Field> {
     let sc = planner.scenario();
     let frame = sc.geo.clone().map(crate::geo::GeoFrame::new);
     let mut obstacles: Vec<(P2, f64)> = sc
@@ -122,7 +84,8 @@ pub fn fields(planner: &Planner) -> Vec<Field> {
             let cutouts = obstacles
                 .iter()
                 .filter(|(c, r)| {
-                    coverage::inside(*c, &outer) || edge_distance(*c, &outer) < r + f.margin_m
+                    crate::world::field::inside(*c, &outer)
+                        || edge_distance(*c, &outer) < r + f.margin_m
                 })
                 .map(|&(c, r)| (c, r + f.margin_m))
                 .collect();
@@ -248,13 +211,13 @@ fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern) -> Vec<Wor
             if a != last {
                 // The gap, with the sprayer off: straight, or around the cut-outs on the way.
                 let mut from = last;
-                for q in coverage::detour(last, a, &field.cutouts) {
-                    path.extend(coverage::follow(from, q, agl, tol, &height));
+                for q in pattern::detour(last, a, &field.cutouts) {
+                    path.extend(pattern::follow(from, q, agl, tol, &height));
                     from = q;
                 }
             }
             let first = path.len() - 1;
-            path.extend(coverage::follow(a, b, agl, tol, &height));
+            path.extend(pattern::follow(a, b, agl, tol, &height));
             spray.push([first, path.len() - 1]);
             last = b;
         }
@@ -267,8 +230,8 @@ fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern) -> Vec<Wor
                 let heading = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
                 let mut from = [e[0], e[1]];
                 let mut pts = Vec::new();
-                for q in coverage::turn(from, heading, [path[0][0], path[0][1]], s.turn_radius_m) {
-                    pts.extend(coverage::follow(from, q, agl, tol, &height));
+                for q in pattern::turn(from, heading, [path[0][0], path[0][1]], s.turn_radius_m) {
+                    pts.extend(pattern::follow(from, q, agl, tol, &height));
                     from = q;
                 }
                 pts
@@ -379,14 +342,14 @@ fn dist2(a: P2, b: P2) -> f64 {
 
 /// Plans a coverage mission (module docs) with `problem`, the planner's flight model.
 pub fn plan(
-    planner: &Planner,
+    planner: &LegPlanner,
     problem: &Problem,
     job: &Job,
     observer: &mut dyn Observer,
 ) -> MissionPlan {
     let sc = planner.scenario();
     let home = sc.start.position;
-    let range = crate::mission::range_m(sc);
+    let range = crate::mission::inspection::range_m(sc);
     let cargo = sc.uav.cargo_kg;
     let fuel = Fuel::of(sc, &[]);
     let fields = fields(planner);
@@ -395,7 +358,7 @@ pub fn plan(
     let patterns: Vec<(Pattern, Pattern)> = fields
         .iter()
         .map(|f| {
-            let p = coverage::pattern(f, h2);
+            let p = pattern::pattern(f, h2);
             (p.clone(), reversed(p))
         })
         .collect();
@@ -538,10 +501,16 @@ pub fn plan(
             if !same_field(i) {
                 return true;
             }
-            let mut scratch = crate::cost::Scratch::default();
+            let mut scratch = crate::model::cost::Scratch::default();
             let p = all[i].turn_path_from(all[i - 1].end());
             p.windows(2).all(|w| {
-                crate::waypoints::segment_ok(&problem.cost, w[0], w[1], spacing, &mut scratch)
+                crate::model::waypoints::segment_ok(
+                    &problem.cost,
+                    w[0],
+                    w[1],
+                    spacing,
+                    &mut scratch,
+                )
             })
         })
         .collect();
@@ -725,7 +694,7 @@ pub fn plan(
                           u: &mut FlightUse| {
             let before = u.energy_wh;
             let st = fly_onto(u, fu, path, spray, kg);
-            fuel.as_ref().map(|fl| crate::mission::LegEnergy {
+            fuel.as_ref().map(|fl| crate::report::mission::LegEnergy {
                 energy_wh: st.fly.energy_wh,
                 hover_wh: 0.0,
                 mass_kg: st.mass_kg,
@@ -786,7 +755,7 @@ pub fn plan(
                     ),
                     flight: k,
                     estimate_m: plan.length_m,
-                    estimate: crate::mission::EstimateKind::Distance,
+                    estimate: crate::report::mission::EstimateKind::Distance,
                     warm_start: false,
                     energy,
                     field: Some(fields[fi].spec.name.clone()),
@@ -807,7 +776,7 @@ pub fn plan(
                 to: names(to),
                 flight: k,
                 estimate_m: straight(end_of(from), start_of(to)),
-                estimate: crate::mission::EstimateKind::Distance,
+                estimate: crate::report::mission::EstimateKind::Distance,
                 warm_start: false,
                 energy,
                 field: None,
@@ -841,7 +810,7 @@ pub fn plan(
             resumes_at: (k > 0).then(|| names(f.first().copied())),
         });
     }
-    let mut plan = crate::mission::join(planner, job, &legs, &report_flights, range);
+    let mut plan = crate::mission::inspection::join(planner, job, &legs, &report_flights, range);
     // Spray ranges in the joined path, by field.
     let mut by_field: Vec<Vec<[usize; 2]>> = vec![Vec::new(); fields.len()];
     let mut in_flights: Vec<Vec<usize>> = vec![Vec::new(); fields.len()];
@@ -877,8 +846,8 @@ pub fn plan(
     // Without an energy model the tank is checked here (with one, `join` does).
     for (k, kg) in flight_payload.iter().enumerate() {
         if fuel.is_none() && *kg > cargo + 1e-9 {
-            plan.violations.push(crate::cost::Violation {
-                kind: crate::cost::ViolationKind::Tank,
+            plan.violations.push(crate::report::Violation {
+                kind: crate::report::ViolationKind::Tank,
                 object: None,
                 from_m: 0.0,
                 to_m: plan.length_m,

@@ -9,7 +9,7 @@
 //! segment between two consecutive samples is a segment of the feasible flown path, so this
 //! ends.
 
-use crate::cost::{CostModel, Scratch};
+use crate::model::cost::{CostModel, Scratch};
 use crate::path::Point;
 
 /// How to thin.

@@ -27,12 +27,12 @@
 
 use std::f64::consts::FRAC_PI_4;
 
-use crate::cost::{Breakdown, RawTerms, Violation, ViolationKind};
 use crate::error::{Invalid, InvalidScenario};
+use crate::model::problem::Encoding;
 use crate::optim::{Bounds, Objective};
 use crate::path::Point;
-use crate::plan::Measured;
-use crate::problem::Encoding;
+use crate::report::Measured;
+use crate::report::{Breakdown, RawTerms, Violation, ViolationKind};
 use crate::scenario::{CostKind, Loaded};
 use crate::world::DemGrid;
 
@@ -309,7 +309,7 @@ impl Spso2021Model {
 /// `5 J1 + J2` of that segment (J4, of turns, is left to the later stages).
 pub(crate) struct SpsoSegments<'a>(pub &'a Spso2021Model);
 
-impl crate::grid::Segments for SpsoSegments<'_> {
+impl crate::model::segments::Segments for SpsoSegments<'_> {
     fn frame(&self) -> (Point, Point) {
         let m = self.0;
         let h = m.mid_height();

@@ -8,12 +8,14 @@ use std::cell::RefCell;
 use std::f64::consts::FRAC_PI_4;
 use std::sync::Arc;
 
-use crate::cost::{Breakdown, CostModel, PathStats, RawTerms, Scratch, Violation, ViolationLog};
+use crate::report::{Breakdown, RawTerms, Violation};
+
 use crate::error::InvalidScenario;
+use crate::model::cost::{CostModel, PathStats, Scratch, ViolationLog};
+use crate::model::uav::Uav;
 use crate::optim::{Bounds, Objective};
 use crate::path::{Point, Sampler};
 use crate::scenario::Loaded;
-use crate::uav::Uav;
 use crate::world::World;
 
 /// Whether `a` and `b` describe the same world (space, terrain and its elevation model,
@@ -325,7 +327,7 @@ impl Problem {
     }
 
     /// What the path of `x` measures: [`Problem::evaluate_full`] in the shape of a plan.
-    pub fn measure(&self, x: &[f64]) -> crate::plan::Measured {
+    pub fn measure(&self, x: &[f64]) -> crate::report::Measured {
         self.measured(self.evaluate_full(x))
     }
 
@@ -334,12 +336,12 @@ impl Problem {
         &self,
         path: Vec<Point>,
         control_points: Vec<Point>,
-    ) -> crate::plan::Measured {
+    ) -> crate::report::Measured {
         self.measured(self.evaluate_path(path, control_points))
     }
 
-    fn measured(&self, e: Evaluation) -> crate::plan::Measured {
-        crate::plan::Measured {
+    fn measured(&self, e: Evaluation) -> crate::report::Measured {
+        crate::report::Measured {
             feasible: !e.raw.infeasible,
             violations: e.violations,
             cost: e.breakdown,
@@ -461,6 +463,6 @@ fn cost_stage(
     cost: &CostModel,
     samples: &crate::path::Samples,
     scratch: &mut Scratch,
-) -> (Breakdown, RawTerms, crate::cost::PathStats) {
+) -> (Breakdown, RawTerms, crate::model::cost::PathStats) {
     cost.evaluate_samples(samples, scratch, &mut ())
 }

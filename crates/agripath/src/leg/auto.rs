@@ -1,12 +1,12 @@
 //! `--algo auto`: the planner a user gets by default. It finds a feasible path whenever the
 //! lattice holds one, then improves it, in four stages:
 //!
-//! 1. **Lattice.** A* over the real cost model ([`crate::grid`]) on a coarse lattice (the
+//! 1. **Lattice.** A* over the real cost model ([`crate::leg::lattice`]) on a coarse lattice (the
 //!    longer horizontal side in [`COARSE_CELLS`] cells, the height range in
 //!    [`COARSE_LEVELS`] levels), refined by halving both spacings while it finds no
 //!    feasible path, down to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
 //!    Bounded: the node arrays take at most 18 bytes a node (38 MB at the finest), the open
-//!    list at most [`grid::MAX_OPEN`] entries (16 bytes each), and the stage stops at
+//!    list at most [`lattice::MAX_OPEN`] entries (16 bytes each), and the stage stops at
 //!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Each lattice is searched with a
 //!    vertical safety margin (the path the fit follows) and without (a candidate of its
 //!    own). Lattice edges are not path evaluations and do not count against the evaluation
@@ -44,17 +44,20 @@
 
 use std::time::Instant;
 
-use serde::Serialize;
-
-use crate::cost::ViolationKind;
-use crate::grid::{self, FlightSegments, GridSpec, Segments, Waived};
+use crate::leg::lattice;
+use crate::leg::LegPlanner;
+use crate::model::problem::Problem;
+use crate::model::segments::{FlightSegments, Segments, Waived};
+use crate::model::spso2021::{Spso2021Model, SpsoSegments};
 use crate::optim::{
     self, Bounds, Objective, Observer, PatternParams, PatternSearch, RunLimits, Termination,
 };
 use crate::path::Point;
-use crate::plan::{Job, Measured, Plan, Planner, RunSummary};
-use crate::problem::Problem;
-use crate::spso2021::{Spso2021Model, SpsoSegments};
+use crate::report::auto::GridSpec;
+use crate::report::auto::{AutoReport, LatticeTry, NoFeasiblePath, Stage, StageKind};
+use crate::report::ViolationKind;
+use crate::report::{Measured, Plan, RunSummary};
+use crate::scenario::Job;
 
 /// Cells along the longer horizontal side of the coarsest lattice.
 pub const COARSE_CELLS: f64 = 80.0;
@@ -87,85 +90,6 @@ pub fn rank(cost: f64, violation: f64) -> f64 {
     } else {
         cost.min(0.5 * RANK_BASE)
     }
-}
-
-/// A stage of [`Algorithm::Auto`](crate::Algorithm::Auto).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum StageKind {
-    /// The lattice search.
-    Lattice,
-    /// The lattice path fitted with control points.
-    Fit,
-    /// The warm-started global optimizer.
-    Global,
-    /// The local compass search.
-    Polish,
-}
-
-/// How one stage went.
-#[derive(Debug, Clone, Serialize)]
-pub struct Stage {
-    /// Which stage.
-    pub stage: StageKind,
-    /// Whether the best path after this stage (of this and every earlier stage) is
-    /// feasible.
-    pub feasible: bool,
-    /// Its cost by the scenario's model.
-    pub best_cost: f64,
-    /// Path evaluations the stage spent (lattice edges aside).
-    pub evaluations: u64,
-    /// Seconds the stage took.
-    pub time_s: f64,
-    /// What the stage did, for a person.
-    pub detail: String,
-}
-
-/// Why no feasible path was found, from the lattice search itself.
-#[derive(Debug, Clone, Serialize)]
-pub struct NoFeasiblePath {
-    /// Rules each of which, waived alone, opens a route through the finest lattice; empty
-    /// when no single rule does.
-    pub blocking: Vec<ViolationKind>,
-    /// Where the cheapest route that breaks only a waived rule breaks it worst.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub at: Option<Point>,
-    /// The explanation, for a person.
-    pub message: String,
-}
-
-/// What `auto` adds to a plan.
-#[derive(Debug, Clone, Serialize)]
-pub struct AutoReport {
-    /// The stage whose path the plan is.
-    pub produced_by: StageKind,
-    /// Every stage in order.
-    pub stages: Vec<Stage>,
-    /// The lattices searched, coarsest first.
-    pub lattices: Vec<LatticeTry>,
-    /// Control points of the plan's encoding (the scenario's count, or more when the
-    /// fitted lattice path needed more).
-    pub control_points: usize,
-    /// Set when no stage found a feasible path.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub no_feasible_path: Option<NoFeasiblePath>,
-}
-
-/// One lattice the first stage searched.
-#[derive(Debug, Clone, Serialize)]
-pub struct LatticeTry {
-    /// Its spacing.
-    pub grid: GridSpec,
-    /// Its nodes.
-    pub nodes: usize,
-    /// Nodes A* expanded.
-    pub expanded: usize,
-    /// Whether it held a feasible path.
-    pub found: bool,
-    /// Whether the stage's time ran out during it.
-    pub timed_out: bool,
-    /// Seconds.
-    pub time_s: f64,
 }
 
 /// The model a stage works on: the flight model with some number of control points, or the
@@ -300,7 +224,7 @@ impl Best {
 
 /// Plans one leg with `auto`; see the module documentation.
 pub(crate) fn plan(
-    planner: &Planner,
+    planner: &LegPlanner,
     base: Subject<'_>,
     job: &Job,
     observer: &mut dyn Observer,
@@ -328,7 +252,7 @@ pub(crate) fn plan(
         let Subject::Flight(problem) = &base else {
             break;
         };
-        let path = grid::sample_polyline(&f.waypoints, problem.sample_spacing());
+        let path = lattice::sample_polyline(&f.waypoints, problem.sample_spacing());
         let corners = f.waypoints[1..f.waypoints.len() - 1].to_vec();
         let m = problem.measure_path(path, corners);
         let r = rank(m.cost.total, m.cost_terms.violation_degree());
@@ -733,7 +657,7 @@ impl Summary {
 }
 
 fn finish(
-    planner: &Planner,
+    planner: &LegPlanner,
     job: &Job,
     t0: Instant,
     measured: Measured,
@@ -844,7 +768,11 @@ fn refine(
     start: Point,
     goal: Point,
     deadline: Instant,
-) -> (Vec<LatticeTry>, Option<grid::Found>, Option<grid::Found>) {
+) -> (
+    Vec<LatticeTry>,
+    Option<lattice::Found>,
+    Option<lattice::Found>,
+) {
     let frame = base.segments(Waived::NONE).frame();
     let (lo, hi) = frame;
     let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
@@ -859,7 +787,7 @@ fn refine(
     };
     let mut tries: Vec<LatticeTry> = Vec::new();
     loop {
-        let nodes = grid::lattice_nodes(frame, spec);
+        let nodes = lattice::lattice_nodes(frame, spec);
         if nodes > MAX_LATTICE_NODES && !tries.is_empty() {
             return (tries, None, None);
         }
@@ -873,11 +801,17 @@ fn refine(
             let mut uav = c.uav;
             uav.min_agl_m += margin;
             uav.max_alt_m -= margin;
-            let strict =
-                crate::cost::CostModel::new(c.world.clone(), uav, c.weights, c.space, start, goal);
+            let strict = crate::model::cost::CostModel::new(
+                c.world.clone(),
+                uav,
+                c.weights,
+                c.space,
+                start,
+                goal,
+            );
             let mut seg = FlightSegments::new(&strict, p.sample_spacing(), Waived::NONE)
                 .relaxed_at(c, start, goal);
-            let s = grid::search(&mut seg, start, goal, spec, Some(deadline));
+            let s = lattice::search(&mut seg, start, goal, spec, Some(deadline));
             expanded += s.expanded;
             timed_out |= s.timed_out;
             margined = s.found;
@@ -887,7 +821,7 @@ fn refine(
         let mut plain = None;
         if !timed_out {
             let mut seg = base.segments(Waived::NONE);
-            let s = grid::search(seg.as_mut(), start, goal, spec, Some(deadline));
+            let s = lattice::search(seg.as_mut(), start, goal, spec, Some(deadline));
             expanded += s.expanded;
             timed_out |= s.timed_out;
             plain = s.found;
@@ -977,9 +911,9 @@ fn explain(
     let mut timed_out = false;
     let route_of = |kinds: &[ViolationKind]| {
         let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::of(kinds));
-        let s = grid::search(&mut seg, start, goal, spec, Some(deadline));
+        let s = lattice::search(&mut seg, start, goal, spec, Some(deadline));
         let measured = s.found.as_ref().map(|f| {
-            let path = grid::sample_polyline(&f.waypoints, p.sample_spacing());
+            let path = lattice::sample_polyline(&f.waypoints, p.sample_spacing());
             p.measure_path(path, f.waypoints[1..f.waypoints.len() - 1].to_vec())
         });
         (s, measured)
@@ -1073,7 +1007,7 @@ fn fit_candidates<'a>(base: &Subject<'a>, waypoints: &[Point]) -> Vec<(Subject<'
                 let pts = corners_with(waypoints, between);
                 if !pts.is_empty() && pts.len() <= max {
                     let q = p.with_control_points(pts.len());
-                    if q.encoding() == crate::problem::Encoding::Cartesian {
+                    if q.encoding() == crate::model::problem::Encoding::Cartesian {
                         out.push((Subject::Flight(q), pts.concat()));
                     }
                 }

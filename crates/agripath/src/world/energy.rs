@@ -276,13 +276,14 @@ impl Use {
 }
 
 impl EnergyModel {
-    /// The model of a scenario, if it has `[uav.energy]`.
-    pub fn of(s: &crate::Scenario) -> Option<Self> {
-        s.uav.energy.map(|spec| Self {
+    /// The model of a UAV of `spec` flying at `ground_speed_mps` in `wind` (`None`: still
+    /// air).
+    pub fn new(spec: EnergySpec, wind: Option<WindSpec>, ground_speed_mps: f64) -> Self {
+        Self {
             spec,
-            wind: s.wind.clone(),
-            ground_speed_mps: s.mission.cruise_speed_mps,
-        })
+            wind,
+            ground_speed_mps,
+        }
     }
 
     fn wind_at(&self, z: f64) -> [f64; 2] {

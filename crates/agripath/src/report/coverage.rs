@@ -1,0 +1,45 @@
+//! A coverage mission's report per field.
+
+use serde::Serialize;
+
+/// What the coverage of every field achieved.
+#[derive(Debug, Clone, Serialize)]
+pub struct CoverageReport {
+    /// One entry per field, in the scenario's order.
+    pub fields: Vec<FieldCoverage>,
+}
+
+/// One field's coverage.
+#[derive(Debug, Clone, Serialize)]
+pub struct FieldCoverage {
+    /// The field's name.
+    pub name: String,
+    /// Sprayable area: the outline less holes and cut-outs, m².
+    pub area_m2: f64,
+    /// Share of the sprayable area under a sprayed strip.
+    pub covered_fraction: f64,
+    /// Share of the sprayed strips' area (within the field) sprayed a second time.
+    pub overlap_fraction: f64,
+    /// The overlap asked for.
+    pub requested_overlap: f64,
+    /// Sweep direction, degrees clockwise from north.
+    pub heading_deg: f64,
+    /// Swaths flown.
+    pub swaths: usize,
+    /// Turns from one swath to the next.
+    pub turns: usize,
+    /// Cells of the decomposition.
+    pub cells: usize,
+    /// Length flown with the sprayer on (along the terrain), metres.
+    pub spray_length_m: f64,
+    /// Cargo sprayed, kg.
+    pub sprayed_kg: f64,
+    /// Height above the terrain while covering, and its tolerance, metres.
+    pub agl_m: f64,
+    /// See `agl_m`.
+    pub tolerance_m: f64,
+    /// Index ranges `[first, last]` of the mission's `path` where the sprayer is on.
+    pub spray_segments: Vec<[usize; 2]>,
+    /// The flights (0-based) that cover it.
+    pub flights: Vec<usize>,
+}

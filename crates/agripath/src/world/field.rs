@@ -1,0 +1,223 @@
+//! Field outlines as 2D geometry: the `[[fields]]` document ([`FieldSpec`]), an outline
+//! read from a file ([`Outline`]), a field in the local frame ([`Field`]), the even-odd
+//! inside test, areas and the simple-polygon check, and the bounds that keep a field's work
+//! finite.
+
+use serde::{Deserialize, Serialize};
+
+/// A 2D point, metres.
+pub type P2 = [f64; 2];
+
+/// Most fields a scenario may hold.
+pub const MAX_FIELDS: usize = 50;
+
+/// Most vertices of one field (outline and holes together).
+pub const MAX_FIELD_VERTICES: usize = 5_000;
+
+/// Most swath length of one field (its area over the swath spacing), metres.
+pub const MAX_SWATH_M: f64 = 1.0e6;
+
+/// Most sweep lines of one field times its vertices (the work of one pattern).
+pub const MAX_LINE_VERTICES: f64 = 2.0e6;
+
+/// The sweep direction of a field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Heading {
+    /// Degrees clockwise from north (+y) along the swaths.
+    Degrees(f64),
+    /// `"auto"`: the direction with the fewest turns, then the shortest pattern.
+    Named(String),
+}
+
+impl Default for Heading {
+    fn default() -> Self {
+        Heading::Named("auto".into())
+    }
+}
+
+/// `[[fields]]`: a field to cover.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldSpec {
+    /// Label in reports.
+    pub name: String,
+    /// Outline `[[x, y], ...]`, local metres (or give `polygon_lonlat`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon: Vec<P2>,
+    /// Outline `[[longitude, latitude], ...]`, degrees (needs `[geo]`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub polygon_lonlat: Vec<P2>,
+    /// A file holding the outline, longitude and latitude (needs `[geo]`), read by the
+    /// loader: GeoJSON (RFC 7946, `.geojson`/`.json`: the first Polygon of a geometry, a
+    /// Feature or a FeatureCollection; the first ring the outline, the others holes) or KML
+    /// (`.kml`: the first Polygon, `outerBoundaryIs` and `innerBoundaryIs`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// Areas inside the outline not to spray (a pond, a yard), in the outline's units.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub holes: Vec<Vec<P2>>,
+    /// Spray or sensor width, metres.
+    pub swath_m: f64,
+    /// Share of a swath its neighbour covers again.
+    #[serde(default = "default_overlap")]
+    pub overlap: f64,
+    /// Height above the ground while covering, metres.
+    pub agl_m: f64,
+    /// Ground speed while covering, m/s (none: `mission.cruise_speed_mps`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_mps: Option<f64>,
+    /// Sweep direction, degrees clockwise from north, or `"auto"`.
+    #[serde(default)]
+    pub heading_deg: Heading,
+    /// Application rate, litres per hectare of swath flown (0: a survey, nothing sprayed).
+    #[serde(default)]
+    pub rate_l_per_ha: f64,
+    /// The liquid's density, kg per litre.
+    #[serde(default = "one")]
+    pub density_kg_per_l: f64,
+    /// Terrain following: the height above the terrain stays within `agl_m ± tolerance_m`.
+    #[serde(default = "one")]
+    pub tolerance_m: f64,
+    /// Smallest turn radius, metres: 0 (the default) turns on the spot (stop-and-turn, a
+    /// multirotor's); more flies each turn as arcs of this radius beyond the swath ends (a
+    /// U-turn where the swaths lie at least two radii apart, else a bulb turn).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub turn_radius_m: f64,
+    /// Clearance kept around keep-out cylinders and scanned obstacles inside the field,
+    /// metres (their cut-outs are not sprayed, and no swath flies through them).
+    #[serde(default = "default_margin")]
+    pub margin_m: f64,
+}
+
+fn default_overlap() -> f64 {
+    0.1
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn default_margin() -> f64 {
+    5.0
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+impl FieldSpec {
+    /// Cargo sprayed per metre of swath, kg.
+    pub fn kg_per_m(&self) -> f64 {
+        self.rate_l_per_ha * self.density_kg_per_l * self.swath_m / 10_000.0
+    }
+
+    /// Distance between neighbouring swaths, metres.
+    pub fn spacing_m(&self) -> f64 {
+        self.swath_m * (1.0 - self.overlap)
+    }
+}
+
+/// An outline read from a file: longitude/latitude rings, the outline and its holes.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Outline {
+    /// The outline, `[longitude, latitude]`.
+    pub outer: Vec<P2>,
+    /// Holes, `[longitude, latitude]`.
+    pub holes: Vec<Vec<P2>>,
+}
+
+/// A field in the local frame, ready to cover.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Field {
+    /// Its scenario entry.
+    pub spec: FieldSpec,
+    /// Outline, local metres.
+    pub outer: Vec<P2>,
+    /// Holes, local metres.
+    pub holes: Vec<Vec<P2>>,
+    /// Cut-outs: centre and radius (obstacle plus margin).
+    pub cutouts: Vec<(P2, f64)>,
+}
+
+/// Whether `p` lies inside `poly` (even-odd rule).
+pub fn inside(p: P2, poly: &[P2]) -> bool {
+    let mut c = false;
+    let n = poly.len();
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if p[0] < x {
+                c = !c;
+            }
+        }
+    }
+    c
+}
+
+/// Signed area of `poly` (shoelace), m².
+pub fn signed_area(poly: &[P2]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+/// The z component of `(a - o) x (b - o)`: positive when `o`, `a`, `b` turn left.
+pub(crate) fn cross(o: P2, a: P2, b: P2) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Whether segments `a`-`b` and `c`-`d` cross or touch.
+pub fn segments_meet(a: P2, b: P2, c: P2, d: P2) -> bool {
+    let (d1, d2) = (cross(c, d, a), cross(c, d, b));
+    let (d3, d4) = (cross(a, b, c), cross(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let on = |p: P2, q: P2, r: P2| {
+        cross(p, q, r).abs() <= 1e-12
+            && r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
+    };
+    on(c, d, a) || on(c, d, b) || on(a, b, c) || on(a, b, d)
+}
+
+/// The first two edges of `poly` that cross (not neighbours), if any.
+pub fn self_crossing(poly: &[P2]) -> Option<(usize, usize)> {
+    let n = poly.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            if j == i + 1 || (i == 0 && j == n - 1) {
+                continue;
+            }
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            let (c, d) = (poly[j], poly[(j + 1) % n]);
+            if segments_meet(a, b, c, d) {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}
+
+impl Field {
+    /// Whether `p` is sprayable: inside the outline, outside every hole and cut-out.
+    pub fn sprayable(&self, p: P2) -> bool {
+        inside(p, &self.outer)
+            && !self.holes.iter().any(|h| inside(p, h))
+            && !self
+                .cutouts
+                .iter()
+                .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) < *r)
+    }
+}
