@@ -15,6 +15,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use agripath::optim::{IterationState, Objective, Observer};
 use agripath::{Algorithm, Job, Planner};
+use agripath_scenario::{Input, Request};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
@@ -60,11 +61,8 @@ fn planner_for(
     algo: Option<&str>,
     seed: Option<u64>,
 ) -> PyResult<Planner> {
-    let (name, loaded) = match kind {
-        "ref" => (
-            source.to_string(),
-            agripath_scenario::resolve_sourced(source).map_err(scenario_error)?,
-        ),
+    let input = match kind {
+        "ref" => Input::Named(source.to_string()),
         "json" => {
             let value: serde_json::Value =
                 serde_json::from_str(source).map_err(|e| scenario_error(format!("<dict>: {e}")))?;
@@ -72,11 +70,12 @@ fn planner_for(
                 .map_err(|e| scenario_error(format!("<dict>: not a TOML table: {e}")))?;
             let text = toml::to_string(&table)
                 .map_err(|e| scenario_error(format!("<dict>: not a TOML table: {e}")))?;
-            let base = base.map(std::path::Path::new);
-            (
-                "<dict>".to_string(),
-                agripath_scenario::parse_in(&text, "<dict>", base).map_err(scenario_error)?,
-            )
+            Input::Inline {
+                toml: text,
+                name: "<dict>".into(),
+                at: "<dict>".into(),
+                base: base.map(std::path::PathBuf::from),
+            }
         }
         other => {
             return Err(PyValueError::new_err(format!(
@@ -84,21 +83,18 @@ fn planner_for(
             )))
         }
     };
-    let mut scenario =
-        agripath_scenario::apply_overrides(&loaded, overrides).map_err(scenario_error)?;
-    if let Some(a) = algo {
-        scenario.planner.algorithm = algorithm(a, "algo")?;
-    }
-    if let Some(s) = seed {
-        scenario.planner.seed = s;
-    }
-    if let Some(source) = &mut scenario.source {
-        source.overrides = overrides.to_vec();
-    }
-    Planner::new(scenario).map_err(|e| {
-        let lines: Vec<String> = e.errors.iter().map(|x| x.to_string()).collect();
-        scenario_error(format!("{name}: {}", lines.join("\n")))
-    })
+    let algorithm = match algo {
+        Some(a) => Some(algorithm(a, "algo")?),
+        None => None,
+    };
+    let request = Request {
+        input,
+        set: overrides.to_vec(),
+        settings: Default::default(),
+        algorithm,
+        seed,
+    };
+    request.planner().map_err(scenario_error)
 }
 
 fn algorithm(name: &str, arg: &'static str) -> PyResult<Algorithm> {

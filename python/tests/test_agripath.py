@@ -61,6 +61,10 @@ def test_a_dict_scenario_plans_like_its_file():
     a = agripath.plan(table, seed=3, particles=10, iterations=5)
     b = agripath.plan("paper", seed=3, particles=10, iterations=5)
     assert a.cost == b.cost and np.array_equal(a.path, b.path)
+    # Resolved by the same request builder as the command line: a dict is an inline source.
+    assert a.to_dict()["source"]["kind"] == "inline"
+    assert a.to_dict()["source"]["location"] == "<dict>"
+    assert b.to_dict()["source"]["kind"] == "builtin"
 
 
 def test_problem_cost_equals_agripath_evaluate():

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use agripath::{Algorithm, Loaded, Planner};
+use agripath_scenario::{Input, Request, RequestError};
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -206,7 +207,7 @@ fn load_job(
         .with_context(|| format!("{at}: cannot read the jobs"))?;
     let job: Job = serde_json::from_slice(&buf).with_context(|| format!("{at}: not a job"))?;
     let base = path.parent();
-    let scenario: Loaded = match &job.scenario {
+    let input = match &job.scenario {
         serde_json::Value::String(name) => {
             let p = base.map_or_else(|| PathBuf::from(name), |b| b.join(name));
             let arg = if p.exists() {
@@ -217,31 +218,35 @@ fn load_job(
             let shared = scenarios
                 .get(&arg)
                 .with_context(|| format!("{at}: key `scenario`"))?;
-            Loaded::clone(&shared)
+            Input::Loaded(Box::new(Loaded::clone(&shared)))
         }
-        serde_json::Value::Object(_) => {
-            let toml = toml_of(&job.scenario).with_context(|| format!("{at}: key `scenario`"))?;
-            let mut scenario =
-                agripath_scenario::parse_in(&toml, &format!("{at} (inline scenario)"), base)
-                    .with_context(|| format!("{at}: key `scenario`"))?;
-            scenario.source = Some(agripath_scenario::inline_source(&toml, &at));
-            scenario
-        }
+        serde_json::Value::Object(_) => Input::Inline {
+            toml: toml_of(&job.scenario).with_context(|| format!("{at}: key `scenario`"))?,
+            name: format!("{at} (inline scenario)"),
+            at: at.clone(),
+            base: base.map(Path::to_path_buf),
+        },
         _ => bail!("{at}: key `scenario`: a name, a path or an inline scenario object"),
     };
-    let mut scenario = agripath_scenario::apply_overrides(&scenario, &job.set)
-        .with_context(|| format!("{at}: key `set`"))?;
-    if let Some(source) = &mut scenario.source {
-        source.overrides = job.set.clone();
-    }
     let algorithm = match &job.algorithm {
-        Some(a) => Algorithm::from_name(a)
-            .with_context(|| format!("{at}: key `algorithm`: unknown algorithm `{a}`"))?,
-        None => scenario.planner.algorithm,
+        Some(a) => Some(
+            Algorithm::from_name(a)
+                .with_context(|| format!("{at}: key `algorithm`: unknown algorithm `{a}`"))?,
+        ),
+        None => None,
     };
-    let seed = job.seed.unwrap_or(scenario.planner.seed);
-    scenario.planner.algorithm = algorithm;
-    scenario.planner.seed = seed;
+    let request = Request {
+        input,
+        set: job.set.clone(),
+        settings: Default::default(),
+        algorithm,
+        seed: job.seed,
+    };
+    let scenario = request.loaded().map_err(|e| match e {
+        RequestError::Set(e) => anyhow::Error::new(e).context(format!("{at}: key `set`")),
+        e => anyhow::Error::new(e).context(format!("{at}: key `scenario`")),
+    })?;
+    let (algorithm, seed) = (scenario.planner.algorithm, scenario.planner.seed);
     scenario
         .validate()
         .map_err(|e| anyhow::anyhow!("{at}: {e}"))?;

@@ -3,7 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-use agripath::path::Point;
 use agripath::{Outcome, Planner, SourceKind};
 use agripath_export::{
     AltitudeFrame, End, ExportOptions, FileOptions, Firmware, Rendered, Sprayer, Vehicle,
@@ -313,86 +312,8 @@ pub fn run(args: ExportArgs) -> Result<()> {
         .with_context(|| format!("{}: cannot read the plan", args.plan.display()))?;
     let plan: serde_json::Value = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a plan (JSON)", args.plan.display()))?;
-    let path: Vec<Point> = serde_json::from_value(plan["path"].clone()).with_context(|| {
-        format!(
-            "{}: key `path`: not a list of [x, y, z] points",
-            args.plan.display()
-        )
-    })?;
-    if path.len() < 2 {
-        bail!("{}: key `path`: fewer than two points", args.plan.display());
-    }
     let feasible = plan["feasible"].as_bool().unwrap_or(false);
-    // A mission split into flights (or a coverage mission): each flight's legs, joined,
-    // with their spray ranges and kept waypoints.
-    let coverage = plan.get("coverage").is_some_and(|c| !c.is_null());
-    let flights: Vec<agripath::report::mission::FlightPath> = match plan["mission"]["flights"]
-        .as_array()
-    {
-        Some(fl) if fl.len() > 1 || coverage => {
-            type Part = (Vec<Point>, Vec<[usize; 2]>, Vec<usize>);
-            let legs: Vec<Part> = plan["legs"]
-                .as_array()
-                .map(|ls| {
-                    ls.iter()
-                        .map(|l| -> Result<Part, serde_json::Error> {
-                            let path: Vec<Point> = serde_json::from_value(l["plan"]["path"].clone())?;
-                            let spray: Vec<[usize; 2]> = match l.get("spray_segments") {
-                                Some(v) => serde_json::from_value(v.clone())?,
-                                None => Vec::new(),
-                            };
-                            let keep: Vec<usize> = match l.get("keep") {
-                                Some(v) => serde_json::from_value(v.clone())?,
-                                None => Vec::new(),
-                            };
-                            Ok((path, spray, keep))
-                        })
-                        .collect::<Result<_, _>>()
-                })
-                .transpose()
-                .ok()
-                .flatten()
-                .with_context(|| {
-                    format!(
-                        "{}: key `legs`: each leg needs `plan.path`, a list of [x, y, z] points (and `spray_segments`, `keep` lists of indices where given)",
-                        args.plan.display()
-                    )
-                })?;
-            for (i, (p, spray, keep)) in legs.iter().enumerate() {
-                let bad = spray.iter().flatten().chain(keep).any(|&k| k >= p.len())
-                    || spray.iter().any(|r| r[0] > r[1]);
-                if bad {
-                    bail!(
-                        "{}: key `legs[{i}]`: `spray_segments` or `keep` names a point past the leg's {} points",
-                        args.plan.display(),
-                        p.len()
-                    );
-                }
-            }
-            let mut out = Vec::new();
-            for (k, f) in fl.iter().enumerate() {
-                let key = format!("{}: key `mission.flights[{k}].legs`", args.plan.display());
-                let idx: Vec<usize> = serde_json::from_value(f["legs"].clone())
-                    .ok()
-                    .filter(|v: &Vec<usize>| !v.is_empty())
-                    .with_context(|| format!("{key}: not a list of leg numbers"))?;
-                if let Some(i) = idx.iter().find(|&&i| i >= legs.len()) {
-                    bail!("{key}: names leg {i}, but `legs` holds {}", legs.len());
-                }
-                out.push(agripath::report::mission::join_parts(idx.iter().map(
-                    |&i| {
-                        let (p, s, k) = &legs[i];
-                        (p.as_slice(), s.as_slice(), k.as_slice())
-                    },
-                )));
-            }
-            out
-        }
-        _ => vec![agripath::report::mission::FlightPath {
-            path,
-            ..Default::default()
-        }],
-    };
+    let flights = agripath_export::saved_flights(&plan, &args.plan.display().to_string())?;
     let planner = saved_planner(&args.plan, &plan, args.scenario.as_deref())?;
     agripath_export::check_exportable(planner.scenario())?;
     let rendered =

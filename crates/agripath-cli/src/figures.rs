@@ -73,32 +73,33 @@ pub fn plan(
     let title = format!("{} — {} (seed {})", sc.name, plan.algorithm, plan.seed);
     let track = [Track {
         name: plan.algorithm,
-        path: &plan.path,
+        path: &plan.measured.path,
     }];
     // On a coverage mission the top view also outlines every field and its holes.
-    let outlines: Vec<(String, Vec<agripath::path::Point>)> =
-        agripath::mission::fields::fields(planner.legs())
-            .iter()
-            .flat_map(|f| {
-                let ring = |poly: &[[f64; 2]]| -> Vec<agripath::path::Point> {
-                    let mut r: Vec<_> = poly.iter().map(|p| [p[0], p[1], 0.0]).collect();
-                    r.extend(r.first().copied());
-                    r
-                };
-                let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
-                v.extend(
-                    f.holes
-                        .iter()
-                        .map(|h| (format!("{} hole", f.spec.name), ring(h))),
-                );
-                v
-            })
-            .collect();
+    let outlines: Vec<(String, Vec<agripath::path::Point>)> = planner
+        .field_outlines()
+        .iter()
+        .flat_map(|f| {
+            let ring = |poly: &[[f64; 2]]| -> Vec<agripath::path::Point> {
+                let mut r: Vec<_> = poly.iter().map(|p| [p[0], p[1], 0.0]).collect();
+                r.extend(r.first().copied());
+                r
+            };
+            let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
+            v.extend(
+                f.holes
+                    .iter()
+                    .map(|h| (format!("{} hole", f.spec.name), ring(h))),
+            );
+            v
+        })
+        .collect();
     let mut top_tracks = track.to_vec();
     top_tracks.extend(outlines.iter().map(|(n, p)| Track { name: n, path: p }));
     let conv = [Convergence {
         name: plan.algorithm,
         points: plan
+            .run
             .history
             .iter()
             .enumerate()
@@ -143,7 +144,7 @@ pub fn plan(
                 stem,
                 &format!("{title}: altitude profile"),
                 world,
-                &plan.path,
+                &plan.measured.path,
                 sc.uav.min_agl_m,
                 sc.uav.max_alt_m,
             )?,

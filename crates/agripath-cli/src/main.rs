@@ -16,7 +16,7 @@ use std::process::ExitCode;
 /// Largest plan, comparison or vectors file read, bytes.
 pub const MAX_RECORD_BYTES: u64 = 256 << 20;
 
-use agripath::{Algorithm, Job, Planner, Scenario};
+use agripath::{Algorithm, Job, Planner};
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -212,7 +212,7 @@ fn main() -> ExitCode {
 /// the scenario's cost model (agripath's, or `spso2021`: then each vector holds the free
 /// nodes as `[column, row, height above ground]`).
 fn evaluate(args: EvaluateArgs) -> Result<()> {
-    let planner = planner_from(&args.common, |_| Ok(()))?;
+    let planner = planner_from(&args.common, Run::default())?;
     let shown = args.vectors.display();
     let text = agripath_dem::read_text_limited(&args.vectors, MAX_RECORD_BYTES, "vectors")
         .with_context(|| format!("{shown}: cannot read the vectors"))?;
@@ -258,56 +258,33 @@ fn parse_algorithm(flag: &str, name: &str) -> Result<Algorithm> {
 /// The planner for the scenario named on the command line with its overrides (`--set`,
 /// then the flags that stand for keys, then `edit`); it records where the scenario came
 /// from and those overrides, so that a saved plan can be exported alone.
-fn planner_from(
-    args: &ScenarioArgs,
-    edit: impl FnOnce(&mut Scenario) -> Result<()>,
-) -> Result<Planner> {
-    let name = args.scenario.as_deref().unwrap_or("paper");
-    let loaded = agripath_scenario::resolve_sourced(name)?;
-    let mut scenario = agripath_scenario::apply_overrides(&loaded, &args.set)?;
-    let mut recorded = args.set.clone();
-    let p = &mut scenario.planner;
-    if let Some(n) = args.particles {
-        p.particles = n;
-        recorded.push(format!("planner.particles={n}"));
-    }
-    if let Some(n) = args.iterations {
-        p.iterations = n;
-        recorded.push(format!("planner.iterations={n}"));
-    }
-    if let Some(n) = args.control_points {
-        p.control_points = n;
-        recorded.push(format!("planner.control_points={n}"));
-    }
-    if let Some(s) = args.sample_spacing {
-        p.sample_spacing_m = s;
-        recorded.push(format!("planner.sample_spacing_m={s:?}"));
-    }
-    if let Some(t) = args.time_limit {
-        p.time_limit_s = Some(t);
-        recorded.push(format!("planner.time_limit_s={t:?}"));
-    }
-    edit(&mut scenario)?;
+fn planner_from(args: &ScenarioArgs, run: Run) -> Result<Planner> {
     if args.threads == Some(0) {
         bail!("--threads: must be at least 1");
     }
-    if let Some(source) = &mut scenario.source {
-        source.overrides = recorded;
-    }
-    Planner::new(scenario).map_err(|e| invalid(name, e))
+    let request = agripath_scenario::Request {
+        input: agripath_scenario::Input::Named(
+            args.scenario.as_deref().unwrap_or("paper").to_string(),
+        ),
+        set: args.set.clone(),
+        settings: agripath_scenario::Settings {
+            particles: args.particles,
+            iterations: args.iterations,
+            control_points: args.control_points,
+            sample_spacing_m: args.sample_spacing,
+            time_limit_s: args.time_limit,
+        },
+        algorithm: run.algorithm,
+        seed: run.seed,
+    };
+    Ok(request.planner()?)
 }
 
-/// Renders validation errors of a scenario changed on the command line.
-fn invalid(name: &str, e: agripath::InvalidScenario) -> anyhow::Error {
-    // Values given on the command line are checked with the scenario's; name them.
-    anyhow::anyhow!(
-        "{name}: {}",
-        e.errors
-            .iter()
-            .map(|x| x.to_string())
-            .collect::<Vec<_>>()
-            .join("\n")
-    )
+/// The algorithm and seed a command asks for instead of the scenario's.
+#[derive(Debug, Clone, Copy, Default)]
+struct Run {
+    algorithm: Option<Algorithm>,
+    seed: Option<u64>,
 }
 
 /// A progress bar on standard error (drawn only on a terminal), or none with `--quiet`.
@@ -337,15 +314,15 @@ fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -
 }
 
 fn plan(args: PlanArgs) -> Result<()> {
-    let planner = planner_from(&args.common, |s| {
-        if let Some(a) = &args.algo {
-            s.planner.algorithm = parse_algorithm("--algo", a)?;
-        }
-        if let Some(seed) = args.seed {
-            s.planner.seed = seed;
-        }
-        Ok(())
-    })?;
+    let algorithm = match &args.algo {
+        Some(a) => Some(parse_algorithm("--algo", a)?),
+        None => None,
+    };
+    let run = Run {
+        algorithm,
+        seed: args.seed,
+    };
+    let planner = planner_from(&args.common, run)?;
     let sc = planner.scenario();
     // Lock the folders written before planning: a folder in use is refused at once.
     let mut out = output::Outputs::new();
@@ -386,7 +363,7 @@ fn plan(args: PlanArgs) -> Result<()> {
         let shown = [view::Shown {
             name: plan.algorithm.to_string(),
             summary: view::summary(plan),
-            path: plan.path.clone(),
+            path: plan.measured.path.clone(),
         }];
         view::write(&mut out, &dir.join("view.html"), &planner, &shown)?;
     }
@@ -451,12 +428,11 @@ fn compare(args: CompareArgs) -> Result<()> {
     let (algorithms, baseline) =
         agripath::compare::algorithms_named(&args.algos, &args.baseline).map_err(flag)?;
     agripath::compare::check_runs(args.runs).map_err(flag)?;
-    let planner = planner_from(&args.common, |s| {
-        if let Some(seed) = args.seed {
-            s.planner.seed = seed;
-        }
-        Ok(())
-    })?;
+    let run = Run {
+        algorithm: None,
+        seed: args.seed,
+    };
+    let planner = planner_from(&args.common, run)?;
     let settings = planner.scenario().planner;
     let budget = agripath::compare::budget_for(&planner, &algorithms, args.budget).map_err(flag)?;
     let mut out = output::Outputs::new();

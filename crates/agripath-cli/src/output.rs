@@ -252,8 +252,8 @@ pub fn write_all_bytes(dir: &Path, files: &[(&str, &[u8])]) -> Result<()> {
 pub fn path_csv(plan: &Plan) -> String {
     let mut s = String::from("index,along_m,x_m,y_m,z_m\n");
     let mut along = 0.0;
-    let mut prev = plan.path.first().copied();
-    for (i, p) in plan.path.iter().enumerate() {
+    let mut prev = plan.measured.path.first().copied();
+    for (i, p) in plan.measured.path.iter().enumerate() {
         if let Some(q) = prev {
             along += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
         }
@@ -266,7 +266,7 @@ pub fn path_csv(plan: &Plan) -> String {
 /// Best cost after each iteration as CSV.
 pub fn history_csv(plan: &Plan) -> String {
     let mut s = String::from("iteration,best_cost\n");
-    for (i, c) in plan.history.iter().enumerate() {
+    for (i, c) in plan.run.history.iter().enumerate() {
         let _ = writeln!(s, "{},{c}", i + 1);
     }
     s

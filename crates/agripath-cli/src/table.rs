@@ -16,17 +16,21 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         "agripath plan: scenario {}, algorithm {}, seed {}",
         p.scenario, p.algorithm, p.seed
     );
-    let _ = writeln!(s, "feasible: {}", if p.feasible { "yes" } else { "NO" });
-    if p.termination == agripath::optim::Termination::TimeLimit {
+    let _ = writeln!(
+        s,
+        "feasible: {}",
+        if p.measured.feasible { "yes" } else { "NO" }
+    );
+    if p.run.termination == agripath::optim::Termination::TimeLimit {
         let _ = writeln!(
             s,
             "stopped at the time limit after {} of {} iterations: the best plan found so far",
-            p.iterations, scenario.planner.iterations
+            p.run.iterations, scenario.planner.iterations
         );
     }
     let _ = writeln!(s);
     let _ = writeln!(s, "cost term     weighted   unweighted  meaning");
-    let t = &p.cost_terms;
+    let t = &p.measured.cost_terms;
     let spso = scenario.cost.model == agripath::CostKind::Spso2021;
     let meanings = if spso {
         [
@@ -46,40 +50,59 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         ]
     };
     let rows = [
-        ("length", p.cost.length, t.length_ratio, meanings[0]),
-        ("collision", p.cost.collision, t.collision, meanings[1]),
-        ("threat", p.cost.threat, t.threat, meanings[2]),
-        ("elevation", p.cost.elevation, t.elevation, meanings[3]),
-        ("penalty", p.cost.penalty, t.violation, meanings[4]),
+        (
+            "length",
+            p.measured.cost.length,
+            t.length_ratio,
+            meanings[0],
+        ),
+        (
+            "collision",
+            p.measured.cost.collision,
+            t.collision,
+            meanings[1],
+        ),
+        ("threat", p.measured.cost.threat, t.threat, meanings[2]),
+        (
+            "elevation",
+            p.measured.cost.elevation,
+            t.elevation,
+            meanings[3],
+        ),
+        ("penalty", p.measured.cost.penalty, t.violation, meanings[4]),
     ];
     for (name, w, raw, meaning) in rows {
         let _ = writeln!(s, "  {name:<11} {w:>9.4}   {raw:>9.4}   {meaning}");
     }
-    let _ = writeln!(s, "  {:<11} {:>9.4}", "total", p.cost.total);
+    let _ = writeln!(s, "  {:<11} {:>9.4}", "total", p.measured.cost.total);
     let _ = writeln!(s);
     let _ = writeln!(
         s,
         "length        {:.1} m (straight line {:.1} m, limit {:.0} m)",
-        p.length_m, p.straight_line_m, u.max_path_m
+        p.measured.length_m, p.measured.straight_line_m, u.max_path_m
     );
     let _ = writeln!(
         s,
         "clearance     min {:.1} m at the samples, at least {:.1} m along every segment (limit {:.0} m)",
-        p.min_clearance_m, p.min_clearance_bound_m, u.min_agl_m
+        p.measured.min_clearance_m, p.measured.min_clearance_bound_m, u.min_agl_m
     );
     let agl_limit = u
         .max_agl_m
         .map_or("no limit".to_string(), |m| format!("limit {m:.0} m"));
-    let _ = writeln!(s, "height AGL    max {:.1} m ({agl_limit})", p.max_agl_m);
+    let _ = writeln!(
+        s,
+        "height AGL    max {:.1} m ({agl_limit})",
+        p.measured.max_agl_m
+    );
     let _ = writeln!(
         s,
         "altitude      max {:.1} m (ceiling {:.0} m)",
-        p.max_altitude_m, u.max_alt_m
+        p.measured.max_altitude_m, u.max_alt_m
     );
     let _ = writeln!(
         s,
         "pitch         max {:.2} deg (limit {:.1} deg)",
-        p.max_pitch_deg, u.max_pitch_deg
+        p.measured.max_pitch_deg, u.max_pitch_deg
     );
     if let Some(e) = &p.energy {
         let _ = writeln!(
@@ -97,33 +120,33 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
         let _ = writeln!(
             s,
             "nodes         {} (straight segments; spso2021 units: columns, rows, metres; terrain checked at nodes only)",
-            p.path.len()
+            p.measured.path.len()
         );
     } else {
         let _ = writeln!(
             s,
             "samples       {} (spacing at most {:.0} m; terrain grid error at most {:.2} m)",
-            p.path.len(),
-            p.sample_spacing_m,
-            p.terrain_error_bound_m
+            p.measured.path.len(),
+            p.measured.sample_spacing_m,
+            p.measured.terrain_error_bound_m
         );
     }
     let _ = writeln!(s);
     let _ = writeln!(
         s,
         "convergence   iteration {} of {} ({} evaluations, {:.3} s); total {} evaluations, {:.3} s",
-        p.converged_iteration,
-        p.iterations,
-        p.converge_evaluations,
-        p.converge_time_s,
-        p.evaluations,
-        p.time_s
+        p.run.converged_iteration,
+        p.run.iterations,
+        p.run.converge_evaluations,
+        p.run.converge_time_s,
+        p.run.evaluations,
+        p.run.time_s
     );
     if let Some(a) = &p.auto {
         auto_stages(&mut s, a);
     }
     let _ = writeln!(s);
-    violations(&mut s, &p.violations);
+    violations(&mut s, &p.measured.violations);
     s
 }
 
@@ -175,7 +198,11 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
         "agripath plan: mission {}, algorithm {}, seed {}",
         p.scenario, p.algorithm, p.seed
     );
-    let _ = writeln!(s, "feasible: {}", if p.feasible { "yes" } else { "NO" });
+    let _ = writeln!(
+        s,
+        "feasible: {}",
+        if p.measured.feasible { "yes" } else { "NO" }
+    );
     if let Some(why) = &r.problem {
         let _ = writeln!(s, "cannot be flown: {why}");
     }
@@ -390,12 +417,12 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
             i + 1,
             l.flight + 1,
             format!("{} -> {}", l.from, l.to),
-            l.plan.length_m / 1000.0,
+            l.plan.measured.length_m / 1000.0,
             l.estimate_m / 1000.0,
             format!("({kind})"),
-            l.plan.cost.total,
-            if l.plan.feasible { "yes" } else { "NO" },
-            l.plan.min_clearance_bound_m
+            l.plan.measured.cost.total,
+            if l.plan.measured.feasible { "yes" } else { "NO" },
+            l.plan.measured.min_clearance_bound_m
         );
         if let Some(e) = &l.energy {
             s.pop();
@@ -412,27 +439,27 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
     let _ = writeln!(
         s,
         "total         {:.2} km over {} legs, cost {:.4} (sum of the legs: length {:.4}, collision {:.4}, threat {:.4}, elevation {:.4}, penalty {:.4})",
-        p.length_m / 1000.0,
+        p.measured.length_m / 1000.0,
         m.legs.len(),
-        p.cost.total,
-        p.cost.length,
-        p.cost.collision,
-        p.cost.threat,
-        p.cost.elevation,
-        p.cost.penalty
+        p.measured.cost.total,
+        p.measured.cost.length,
+        p.measured.cost.collision,
+        p.measured.cost.threat,
+        p.measured.cost.elevation,
+        p.measured.cost.penalty
     );
     let _ = writeln!(
         s,
         "clearance     at least {:.1} m along every segment (limit {:.0} m); pitch max {:.2} deg",
-        p.min_clearance_bound_m, scenario.uav.min_agl_m, p.max_pitch_deg
+        p.measured.min_clearance_bound_m, scenario.uav.min_agl_m, p.measured.max_pitch_deg
     );
     let _ = writeln!(
         s,
         "planning      {} evaluations, {:.3} s of optimisation",
-        p.evaluations, p.time_s
+        p.run.evaluations, p.run.time_s
     );
     let _ = writeln!(s);
-    violations(&mut s, &p.violations);
+    violations(&mut s, &p.measured.violations);
     s
 }
 
@@ -578,7 +605,7 @@ pub fn check(planner: &Planner) -> String {
             } else {
                 "then to the goal"
             },
-            agripath::mission::inspection::range_m(sc),
+            sc.flight_range_m(),
             sc.uav.cargo_kg,
             if sc.inspection_points.len() > sc.mission.exact_max {
                 format!(

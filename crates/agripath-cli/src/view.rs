@@ -38,7 +38,7 @@ pub struct Shown {
 
 /// The hover line of a plan: its cost terms, length and feasibility.
 pub fn summary(p: &agripath::Plan) -> String {
-    let c = &p.cost;
+    let c = &p.measured.cost;
     format!(
         "{}, seed {}: cost {:.4} = length {:.4} + collision {:.4} + threat {:.4} + elevation {:.4} + penalty {:.4}; {:.0} m, {}",
         p.algorithm,
@@ -49,8 +49,8 @@ pub fn summary(p: &agripath::Plan) -> String {
         c.threat,
         c.elevation,
         c.penalty,
-        p.length_m,
-        if p.feasible { "feasible" } else { "NOT feasible" }
+        p.measured.length_m,
+        if p.measured.feasible { "feasible" } else { "NOT feasible" }
     )
 }
 

@@ -18,10 +18,12 @@
 use std::fmt::Write as _;
 
 mod policy;
+mod saved;
 pub use policy::{
     check_exportable, flight_file_names, render, render_flights, ExportOptions, Format, Home,
     Refused, Rendered,
 };
+pub use saved::{saved_flights, SavedPlanError};
 
 use agripath::geo::GeoFrame;
 use agripath::path::Point;

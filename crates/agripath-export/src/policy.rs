@@ -135,7 +135,12 @@ pub fn render(
     outcome: &Outcome,
     o: &ExportOptions,
 ) -> Result<Vec<Rendered>, Refused> {
-    render_flights(planner, &outcome.flights(), outcome.plan().feasible, o)
+    render_flights(
+        planner,
+        &outcome.flights(),
+        outcome.plan().measured.feasible,
+        o,
+    )
 }
 
 /// Renders the given flights' paths of a plan whose feasibility is `feasible` (a saved
@@ -254,7 +259,7 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
     }
     let length = agripath::path::length(path);
     let range = if mission {
-        agripath::mission::inspection::range_m(sc)
+        sc.flight_range_m()
     } else {
         sc.uav.max_path_m
     };

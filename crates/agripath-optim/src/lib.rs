@@ -418,10 +418,11 @@ impl<F: FnMut(&IterationState)> Observer for F {
 }
 
 /// Why a run stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
     /// All iterations ran.
+    #[default]
     MaxIterations,
     /// The evaluation budget was spent.
     MaxEvaluations,

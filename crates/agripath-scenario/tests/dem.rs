@@ -34,11 +34,11 @@ fn feasible_plans_clear_the_dem_along_every_segment() {
         let plan = planner
             .run(&agripath::Job::new(alg, seed), &mut ())
             .into_plan();
-        if !plan.feasible {
+        if !plan.measured.feasible {
             continue;
         }
         feasible_plans += 1;
-        for w in plan.path.windows(2) {
+        for w in plan.measured.path.windows(2) {
             for k in 0..=16 {
                 let t = k as f64 / 16.0;
                 let p: Vec<f64> = (0..3).map(|i| w[0][i] + t * (w[1][i] - w[0][i])).collect();
@@ -108,14 +108,14 @@ fn thinned_waypoints_clear_the_dem() {
     let plan = planner
         .run(&agripath::Job::new(Algorithm::Pso, 1), &mut ())
         .into_plan();
-    assert!(plan.feasible);
+    assert!(plan.measured.feasible);
     let cost = &planner.problem().expect("flight model").cost;
     let terrain = &cost.world.terrain;
     let sc = planner.scenario();
     for tol in [5.0, 50.0, 500.0] {
         let t = agripath::model::waypoints::thin(
             cost,
-            &plan.path,
+            &plan.measured.path,
             sc.planner.sample_spacing_m,
             agripath::model::waypoints::ThinSpec {
                 tolerance_m: tol,

@@ -53,7 +53,7 @@ proptest! {
                 s.terrain.grid_m = s.terrain.grid_m.max(100.0);
                 if let Ok(planner) = agripath::Planner::new(s) {
                     let plan = planner.plan(&mut ()).into_plan();
-                    prop_assert!(plan.cost.total.is_finite());
+                    prop_assert!(plan.measured.cost.total.is_finite());
                 }
             }
             Err(e) => {

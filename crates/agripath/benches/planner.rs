@@ -56,6 +56,7 @@ fn full_run(bencher: Bencher, algorithm: Algorithm) {
         planner
             .run(&agripath::Job::new(algorithm, 1), &mut ())
             .into_plan()
+            .measured
             .cost
             .total
     });
@@ -90,7 +91,7 @@ fn spso_christmas_run(bencher: Bencher) {
     let s = agripath_scenario::builtin("spso-christmas").expect("built-in scenario");
     let planner = Planner::new(s).expect("valid");
     let job = agripath::Job::new(Algorithm::Spso, 1);
-    bencher.bench(|| planner.run(&job, &mut ()).plan().cost.total);
+    bencher.bench(|| planner.run(&job, &mut ()).plan().measured.cost.total);
 }
 
 /// The paper scenario with `n` extra keep-out cylinders of 20 m spread over the space.
@@ -158,6 +159,7 @@ fn scaling_particles(bencher: Bencher, n: usize) {
         planner
             .run(&agripath::Job::new(Algorithm::Cgpso, 1), &mut ())
             .into_plan()
+            .measured
             .cost
             .total
     });

@@ -26,22 +26,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     println!(
         "feasible: {}, length {:.0} m, min clearance {:.1} m, max pitch {:.1} deg",
-        plan.feasible, plan.length_m, plan.min_clearance_m, plan.max_pitch_deg
+        plan.measured.feasible,
+        plan.measured.length_m,
+        plan.measured.min_clearance_m,
+        plan.measured.max_pitch_deg
     );
     println!(
         "cost {:.4} = length {:.4} + collision {:.4} + threat {:.4} + elevation {:.4} + penalty {:.4}",
-        plan.cost.total,
-        plan.cost.length,
-        plan.cost.collision,
-        plan.cost.threat,
-        plan.cost.elevation,
-        plan.cost.penalty
+        plan.measured.cost.total,
+        plan.measured.cost.length,
+        plan.measured.cost.collision,
+        plan.measured.cost.threat,
+        plan.measured.cost.elevation,
+        plan.measured.cost.penalty
     );
     println!(
         "converged at iteration {} after {:.3} s of {:.3} s",
-        plan.converged_iteration, plan.converge_time_s, plan.time_s
+        plan.run.converged_iteration, plan.run.converge_time_s, plan.run.time_s
     );
-    for v in &plan.violations {
+    for v in &plan.measured.violations {
         println!("violation: {}", v.message);
     }
     Ok(())

@@ -270,19 +270,23 @@ pub fn compare_until(
             algorithm: algorithm.name(),
             run,
             seed,
-            best_cost: plan.cost.total,
-            length_m: plan.length_m,
-            feasible: plan.feasible,
-            converged_iteration: plan.converged_iteration,
-            converge_evaluations: plan.converge_evaluations,
-            converge_time_s: plan.converge_time_s,
-            time_s: plan.time_s,
-            evaluations: plan.evaluations,
-            iterations: plan.iterations,
-            history: plan.history,
-            evaluations_at: plan.evaluations_at,
+            best_cost: plan.measured.cost.total,
+            length_m: plan.measured.length_m,
+            feasible: plan.measured.feasible,
+            converged_iteration: plan.run.converged_iteration,
+            converge_evaluations: plan.run.converge_evaluations,
+            converge_time_s: plan.run.converge_time_s,
+            time_s: plan.run.time_s,
+            evaluations: plan.run.evaluations,
+            iterations: plan.run.iterations,
+            history: plan.run.history,
+            evaluations_at: plan.run.evaluations_at,
             best_x: plan.decision,
-            path: if mission { plan.path } else { Vec::new() },
+            path: if mission {
+                plan.measured.path
+            } else {
+                Vec::new()
+            },
             order,
         }
     });

@@ -1,13 +1,24 @@
 //! # agripath
 //!
-//! Plans safe, short, flyable 3D inspection paths for agricultural UAVs with the
-//! Cauchy-Gaussian PSO (CGPSO) of the paper this project reproduces, and the standard PSO it
-//! improves on.
+//! The planning core of agripath: safe, short, flyable 3D paths for agricultural UAVs over
+//! terrain (Gaussian mountains or elevation models), radar domes, keep-out cylinders and
+//! scanned obstacles, under the UAV's limits (longest path, cargo, clearance and ceiling,
+//! pitch, battery and tank). One leg is planned by an optimizer of [`optim`] (PSO, the
+//! paper's CGPSO, SPSO, DE, JADE, L-SHADE, CMA-ES) or by `auto`, the default (a lattice
+//! search, a fit, a compass search and a local CMA-ES); missions visit inspection points or
+//! cover fields with a swath pattern, leg by leg, split into flights by range, battery and
+//! tank.
 //!
-//! The data flow: a [`Scenario`] (plain data) is validated into a [`Problem`] (world, UAV
-//! limits, cost model, decision-vector bounds); an [`optim::Optimizer`] minimises it; the
-//! [`Planner`] turns the best decision vector into a [`Plan`] with the sampled path, the cost
-//! breakdown, every violation and the convergence history.
+//! The data flow: a [`Scenario`] (plain data, with its files' [`Data`] in a [`Loaded`]) is
+//! validated by [`Planner::new`], which builds its cost model once; [`Planner::run`] turns a
+//! [`Job`] (algorithm, seed, budget) into an [`Outcome`]: one [`Plan`], or a mission with
+//! its legs and flights. Every constraint is checked along every segment of the flown path,
+//! and every cost term is reported.
+//!
+//! The modules are layers, bottom to top, and none imports from a layer above it:
+//! [`world`] (terrain, threats, obstacles, fields, energy) < [`scenario`] (the document) <
+//! [`report`] (plans as data) < [`model`] (cost models) < [`leg`] (one leg) < [`mission`]
+//! (tours and coverage) < [`planner`] (the front door) < [`compare`] (experiments).
 //!
 //! This crate does no I/O and knows no file format: the `agripath-scenario` crate reads
 //! scenario files and holds the built-in scenarios.
@@ -49,9 +60,10 @@
 //! let planner = Planner::new(scenario).expect("valid scenario");
 //! let outcome = planner.run(&Job::new(Algorithm::Cgpso, 7), &mut ());
 //! let plan = outcome.plan();
-//! assert!(plan.feasible, "{:?}", plan.violations);
-//! assert!(plan.min_clearance_m >= 30.0);
-//! println!("{:.0} m, cost {:.3}", plan.length_m, plan.cost.total);
+//! let m = &plan.measured;
+//! assert!(m.feasible, "{:?}", m.violations);
+//! assert!(m.min_clearance_m >= 30.0);
+//! println!("{:.0} m, cost {:.3}", m.length_m, m.cost.total);
 //! ```
 
 #![warn(missing_docs)]

@@ -94,6 +94,12 @@ impl Planner {
         self.legs.grid_plan(grid)
     }
 
+    /// The scenario's fields in the local frame, with their cut-outs (what a coverage
+    /// mission covers; [`crate::mission::fields::fields`]); none on other scenarios.
+    pub fn field_outlines(&self) -> Vec<crate::world::field::Field> {
+        crate::mission::fields::fields(&self.legs)
+    }
+
     /// Whether planning the scenario plans a mission (inspection points or fields).
     pub fn is_mission(&self) -> bool {
         self.problem().is_some()
@@ -118,7 +124,11 @@ impl Planner {
             )))
         } else {
             let mut plan = self.legs.plan_leg(job, observer);
-            crate::mission::inspection::flight_energy(&self.legs, &mut plan);
+            if let Some((energy, violations)) =
+                crate::mission::inspection::flight_energy(&self.legs, &plan)
+            {
+                plan = plan.with_energy(energy, violations);
+            }
             Outcome::Plan(Box::new(plan))
         }
     }

@@ -28,7 +28,7 @@ fn a_scenario_naming_no_algorithm_plans_with_auto() {
 #[test]
 fn the_hard_field_is_feasible_where_the_swarms_are_not() {
     let plan = auto_plan(hard_field(), 1);
-    assert!(plan.feasible, "{:?}", plan.violations);
+    assert!(plan.measured.feasible, "{:?}", plan.measured.violations);
     let a = plan.auto.as_ref().expect("an auto report");
     assert!(a.lattices.iter().any(|l| l.found));
     assert!(a.no_feasible_path.is_none());
@@ -42,14 +42,14 @@ fn the_hard_field_is_feasible_where_the_swarms_are_not() {
         .map(|s| s.best_cost)
         .collect();
     assert!(costs.windows(2).all(|w| w[1] <= w[0]), "{costs:?}");
-    assert_eq!(costs.last().copied(), Some(plan.cost.total));
+    assert_eq!(costs.last().copied(), Some(plan.measured.cost.total));
     assert!(a.stages.iter().any(|s| s.stage == a.produced_by));
     // The paper's CGPSO at the same budget lands on an infeasible path here.
     let cgpso = Planner::new(hard_field())
         .expect("valid")
         .run(&Job::new(Algorithm::Cgpso, 1), &mut ())
         .into_plan();
-    assert!(!cgpso.feasible);
+    assert!(!cgpso.measured.feasible);
 }
 
 #[test]
@@ -62,11 +62,15 @@ fn the_plan_is_never_dearer_than_the_lattice_path() {
         let a = plan.auto.as_ref().expect("report");
         let lattice = &a.stages[0];
         assert_eq!(lattice.stage, StageKind::Lattice);
-        assert!(plan.feasible, "{name}");
+        assert!(plan.measured.feasible, "{name}");
         if lattice.best_cost.is_finite() {
-            assert!(plan.cost.total <= lattice.best_cost, "{name}");
+            assert!(plan.measured.cost.total <= lattice.best_cost, "{name}");
         }
-        assert!(plan.evaluations <= 20 * 21, "{name}: {}", plan.evaluations);
+        assert!(
+            plan.run.evaluations <= 20 * 21,
+            "{name}: {}",
+            plan.run.evaluations
+        );
     }
 }
 
@@ -91,9 +95,9 @@ fn one_seed_gives_one_plan_on_any_thread_count() {
             })
     };
     let (one, two) = (run(1), run(2));
-    assert_eq!(one.path, two.path);
-    assert_eq!(one.cost, two.cost);
-    assert_eq!(one.evaluations, two.evaluations);
+    assert_eq!(one.measured.path, two.measured.path);
+    assert_eq!(one.measured.cost, two.measured.cost);
+    assert_eq!(one.run.evaluations, two.run.evaluations);
     let a = one.auto.as_ref().expect("report");
     assert!(a.stages.iter().any(|s| s.stage == StageKind::Global));
 }
@@ -106,7 +110,7 @@ fn with_no_feasible_path_it_says_which_rule_blocks_and_where() {
     s.planner.particles = 20;
     s.planner.iterations = 20;
     let plan = auto_plan(s, 1);
-    assert!(!plan.feasible);
+    assert!(!plan.measured.feasible);
     let why = plan
         .auto
         .as_ref()
@@ -120,7 +124,7 @@ fn with_no_feasible_path_it_says_which_rule_blocks_and_where() {
         (at[0] - 7000.0).abs() < 1500.0 || (at[0] - 13000.0).abs() < 1500.0,
         "{at:?}"
     );
-    assert!(!plan.violations.is_empty());
+    assert!(!plan.measured.violations.is_empty());
 }
 
 /// A random field: Gaussian hills (some above the ceiling) and keep-out cylinders between a
@@ -203,11 +207,11 @@ proptest::proptest! {
         };
         let reference = planner.grid_plan(Default::default()).expect("flight model");
         let plan = planner.run(&Job::new(Algorithm::Auto, 1), &mut ()).into_plan();
-        proptest::prop_assert!(plan.evaluations <= 420);
+        proptest::prop_assert!(plan.run.evaluations <= 420);
         if reference.found {
-            proptest::prop_assert!(plan.feasible, "{:?}", plan.violations);
+            proptest::prop_assert!(plan.measured.feasible, "{:?}", plan.measured.violations);
         }
-        if !plan.feasible {
+        if !plan.measured.feasible {
             let a = plan.auto.as_ref().expect("report");
             proptest::prop_assert!(a.no_feasible_path.is_some());
         }

@@ -48,11 +48,11 @@ fn sprayable(f: &Field, p: P2) -> bool {
 #[test]
 fn every_field_is_covered_followed_and_kept_out_of_the_keep_outs() {
     let (planner, m) = planned();
-    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
     let sc = planner.scenario();
     let fields = agripath::mission::fields::fields(planner.legs());
     let report = m.coverage.as_ref().expect("coverage report");
-    let path = &m.plan.path;
+    let path = &m.plan.measured.path;
     let terrain = &planner.problem().expect("flight model").cost.world.terrain;
     for (f, r) in fields.iter().zip(&report.fields) {
         let half = f.spec.swath_m / 2.0;

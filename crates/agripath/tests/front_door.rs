@@ -25,13 +25,13 @@ fn every_kind_of_scenario_runs_through_the_same_entry() {
         assert_eq!(plan.scenario, name);
         assert_eq!((plan.algorithm, plan.seed), ("pso", 3));
         assert!(
-            plan.cost.total.is_finite() && plan.path.len() >= 2,
+            plan.measured.cost.total.is_finite() && plan.measured.path.len() >= 2,
             "{name}"
         );
         // The JSON of a mission is the whole flight's plan with the mission beside it.
         let v = serde_json::to_value(&outcome).expect("encodes");
         assert_eq!(v["mission"].is_object(), mission, "{name}");
-        assert_eq!(v["cost"]["total"].as_f64(), Some(plan.cost.total));
+        assert_eq!(v["cost"]["total"].as_f64(), Some(plan.measured.cost.total));
     }
 }
 
@@ -46,8 +46,12 @@ fn a_budget_is_never_overrun() {
                 Outcome::Mission(m) => m.legs.iter().map(|l| &l.plan).collect(),
             };
             for p in legs {
-                assert!(p.evaluations <= 95, "{name} {alg}: {}", p.evaluations);
-                assert!(p.iterations < 100, "{name} {alg}");
+                assert!(
+                    p.run.evaluations <= 95,
+                    "{name} {alg}: {}",
+                    p.run.evaluations
+                );
+                assert!(p.run.iterations < 100, "{name} {alg}");
             }
         }
     }
@@ -64,7 +68,11 @@ fn a_run_does_not_depend_on_the_thread_count() {
                 .build()
                 .expect("pool");
             let p = pool.install(|| planner.run(&job, &mut ())).into_plan();
-            (p.path, p.cost.total.to_bits(), p.history)
+            (
+                p.measured.path,
+                p.measured.cost.total.to_bits(),
+                p.run.history,
+            )
         };
         assert_eq!(run(1), run(3), "{name}");
     }
@@ -89,12 +97,12 @@ fn a_comparison_run_is_the_plan_of_its_job() {
             .into_plan();
         assert_eq!(
             r.best_cost.to_bits(),
-            plan.cost.total.to_bits(),
+            plan.measured.cost.total.to_bits(),
             "{alg} {}",
             r.seed
         );
-        assert_eq!(r.feasible, plan.feasible);
-        assert_eq!(planner.path_of(alg, &r.best_x), plan.path);
+        assert_eq!(r.feasible, plan.measured.feasible);
+        assert_eq!(planner.path_of(alg, &r.best_x), plan.measured.path);
     }
 }
 
@@ -117,8 +125,8 @@ fn a_shared_world_gives_the_plans_of_a_world_of_its_own() {
         own.run(&job, &mut ()).into_plan(),
     );
     assert_eq!(
-        (a.path, a.cost.total.to_bits()),
-        (b.path, b.cost.total.to_bits())
+        (a.measured.path, a.measured.cost.total.to_bits()),
+        (b.measured.path, b.measured.cost.total.to_bits())
     );
     // Another field (one more cylinder) builds its own world.
     let mut moved = small("paper", 10, 5);

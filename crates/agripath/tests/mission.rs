@@ -23,13 +23,13 @@ fn joined_path_passes_every_point_and_is_feasible_everywhere() {
         &agripath::Job::new(Algorithm::Cgpso, 3),
         &mut (),
     );
-    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
     assert_eq!(m.mission.order.len(), 6);
     assert_eq!(
         m.mission.ordering,
         agripath::report::mission::Ordering::Exact
     );
-    let path = &m.plan.path;
+    let path = &m.plan.measured.path;
     for p in planner.scenario().inspection_positions() {
         assert!(path.contains(&p), "the path misses {p:?}");
     }
@@ -42,9 +42,9 @@ fn joined_path_passes_every_point_and_is_feasible_everywhere() {
         .cost
         .evaluate(path, &mut ());
     assert!(!raw.infeasible);
-    assert!((stats.length_m - m.plan.length_m).abs() < 1e-6 * m.plan.length_m);
-    let legs_length: f64 = m.legs.iter().map(|l| l.plan.length_m).sum();
-    assert!((legs_length - m.plan.length_m).abs() < 1e-6);
+    assert!((stats.length_m - m.plan.measured.length_m).abs() < 1e-6 * m.plan.measured.length_m);
+    let legs_length: f64 = m.legs.iter().map(|l| l.plan.measured.length_m).sum();
+    assert!((legs_length - m.plan.measured.length_m).abs() < 1e-6);
     assert!(m
         .mission
         .flights
@@ -57,7 +57,7 @@ fn heavier_cargo_splits_the_tour_into_feasible_flights() {
     let mut s = scenario();
     s.uav.cargo_kg = 10.0;
     let planner = quick(s);
-    let range = inspection::range_m(planner.scenario());
+    let range = planner.scenario().flight_range_m();
     // 60 km x (25 / 35)^1.5.
     assert!((range - 60_000.0 * (25.0f64 / 35.0).powf(1.5)).abs() < 1e-6);
     let m = inspection::plan(
@@ -66,14 +66,14 @@ fn heavier_cargo_splits_the_tour_into_feasible_flights() {
         &mut (),
     );
     assert!(m.mission.split && m.mission.flights.len() >= 2);
-    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
     let mut visited: Vec<usize> = Vec::new();
     for f in &m.mission.flights {
         assert!(f.within_range && f.range_used_m <= range, "{f:?}");
         let first = &m.legs[f.legs[0]];
         let last = &m.legs[*f.legs.last().expect("legs")];
         assert_eq!((first.from.as_str(), last.to.as_str()), ("start", "start"));
-        assert!(f.legs.iter().all(|&l| m.legs[l].plan.feasible));
+        assert!(f.legs.iter().all(|&l| m.legs[l].plan.measured.feasible));
         visited.extend(&f.points);
     }
     visited.sort_unstable();
@@ -90,11 +90,12 @@ fn a_point_out_of_range_is_reported_not_hidden() {
         &agripath::Job::new(Algorithm::Pso, 1),
         &mut (),
     );
-    assert!(!m.plan.feasible);
+    assert!(!m.plan.measured.feasible);
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(why.contains("alone needs"), "{why}");
     assert!(m
         .plan
+        .measured
         .violations
         .iter()
         .any(|v| v.kind == ViolationKind::Length));
@@ -122,9 +123,9 @@ fn scanned_obstacles_are_avoided_where_the_straight_line_hits_them() {
         "{hit:?}"
     );
     let plan = leg.plan_leg(&agripath::Job::new(Algorithm::Cgpso, 5), &mut ());
-    assert!(plan.feasible, "{:?}", plan.violations);
+    assert!(plan.measured.feasible, "{:?}", plan.measured.violations);
     let grid = sc.data.obstacles.as_ref().expect("grid");
-    for w in plan.path.windows(2) {
+    for w in plan.measured.path.windows(2) {
         assert_eq!(grid.segment_penetration(w[0], w[1]).0, 0.0);
     }
 }
@@ -166,20 +167,23 @@ fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
             continue;
         }
         straight_legs += 1;
-        let (a, b) = (leg.plan.path[0], *leg.plan.path.last().expect("a path"));
+        let (a, b) = (
+            leg.plan.measured.path[0],
+            *leg.plan.measured.path.last().expect("a path"),
+        );
         let p = planner.leg(a, b, warm.mission.range_m);
         let line = p.problem().expect("flight model").straight_line();
         let line_cost = agripath::optim::Objective::cost(p.problem().expect("flight model"), &line);
         assert!(
-            leg.plan.cost.total <= line_cost,
+            leg.plan.measured.cost.total <= line_cost,
             "{} -> {}: {} > {}",
             leg.from,
             leg.to,
-            leg.plan.cost.total,
+            leg.plan.measured.cost.total,
             line_cost
         );
         assert!(
-            leg.plan.length_m <= leg.estimate_m * 1.01,
+            leg.plan.measured.length_m <= leg.estimate_m * 1.01,
             "{} -> {}",
             leg.from,
             leg.to
@@ -188,7 +192,10 @@ fn warm_started_legs_never_cost_more_than_their_feasible_straight_line() {
     assert!(straight_legs >= 3);
     assert!(cold.legs.iter().all(|l| !l.warm_start));
     let total = |m: &agripath::report::mission::MissionPlan| {
-        m.legs.iter().map(|l| l.plan.cost.total).sum::<f64>()
+        m.legs
+            .iter()
+            .map(|l| l.plan.measured.cost.total)
+            .sum::<f64>()
     };
     assert!(
         total(&warm) < total(&cold),
@@ -253,7 +260,7 @@ fn missions_compare_at_equal_budgets_per_leg_on_any_thread_count() {
             &mut (),
         );
         assert_eq!(
-            (m.plan.cost.total, m.plan.feasible),
+            (m.plan.measured.cost.total, m.plan.measured.feasible),
             (a.best_cost, a.feasible)
         );
     }
@@ -336,7 +343,7 @@ fn a_long_tour_is_split_into_no_more_flights_than_its_length_needs() {
     assert!(r.split && r.problem.is_none());
     let used: f64 = r.flights.iter().map(|f| f.range_used_m).sum();
     assert!(r.flights.iter().all(|f| f.within_range), "{:?}", r.flights);
-    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
     // As few flights as the range the whole tour uses allows.
     assert_eq!(
         r.flights.len(),
@@ -369,7 +376,7 @@ fn spraying_changes_the_order_and_every_flight_keeps_battery_and_tank() {
     // Heavy doses early lighten every later leg: the energy-best order is not the shortest.
     assert_ne!(r.order, e.shortest_order);
     assert!(e.estimated_tour_wh < e.shortest_order_wh, "{e:?}");
-    assert!(m.plan.feasible, "{:?}", m.plan.violations);
+    assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
     let sc = planner.scenario();
     let spec = sc.uav.energy.expect("energy");
     let mut total = 0.0;
@@ -437,7 +444,7 @@ fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
     );
     // 700 Wh x 0.9 usable x 0.8 above the reserve = 504 Wh a flight.
     let budget = 700.0 * 0.9 * 0.8;
-    if m.plan.feasible {
+    if m.plan.measured.feasible {
         for f in &m.mission.flights {
             assert!(f.energy.as_ref().expect("energy").energy_wh <= budget + 1e-9);
         }
@@ -446,6 +453,7 @@ fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
         assert!(why.contains("Wh"), "{why}");
         assert!(m
             .plan
+            .measured
             .violations
             .iter()
             .any(|v| v.kind == ViolationKind::Energy));
@@ -462,7 +470,7 @@ fn a_small_battery_splits_by_energy_and_an_impossible_point_is_named() {
         &agripath::Job::new(Algorithm::Pso, 1),
         &mut (),
     );
-    assert!(!m.plan.feasible);
+    assert!(!m.plan.measured.feasible);
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(why.contains("alone needs") && why.contains("Wh"), "{why}");
 }
@@ -477,7 +485,7 @@ fn a_wind_stronger_than_the_uav_can_fly_against_is_refused() {
         &agripath::Job::new(Algorithm::Pso, 1),
         &mut (),
     );
-    assert!(!m.plan.feasible);
+    assert!(!m.plan.measured.feasible);
     let why = m.mission.problem.as_deref().expect("a reason");
     assert!(
         why.contains("airspeed") && why.contains("12.0 m/s"),
@@ -485,6 +493,7 @@ fn a_wind_stronger_than_the_uav_can_fly_against_is_refused() {
     );
     assert!(m
         .plan
+        .measured
         .violations
         .iter()
         .any(|v| v.kind == ViolationKind::Energy && v.unit == "m/s"));

@@ -23,15 +23,15 @@ fn both_find_feasible_paths_and_cgpso_converges_sooner() {
                 .run(&agripath::Job::new(alg, seed), &mut ())
                 .into_plan();
             assert!(
-                plan.feasible,
+                plan.measured.feasible,
                 "{} seed {seed}: {:?}",
                 alg.name(),
-                plan.violations
+                plan.measured.violations
             );
             // Much better than any infeasible path, and longer than the blocked straight line.
-            assert!(plan.cost.total < 5.0);
-            assert!(plan.length_m > plan.straight_line_m * 1.1);
-            conv[i].push(plan.converged_iteration as f64);
+            assert!(plan.measured.cost.total < 5.0);
+            assert!(plan.measured.length_m > plan.measured.straight_line_m * 1.1);
+            conv[i].push(plan.run.converged_iteration as f64);
         }
     }
     let pso = Summary::of(&conv[0]).expect("runs");
@@ -71,9 +71,9 @@ fn grid_reference_is_feasible_and_beats_the_straight_line_detours() {
         .run(&agripath::Job::new(Algorithm::Cgpso, 1), &mut ())
         .into_plan();
     assert!(
-        r.cost.total < plan.cost.total,
+        r.cost.total < plan.measured.cost.total,
         "{} vs {}",
         r.cost.total,
-        plan.cost.total
+        plan.measured.cost.total
     );
 }

@@ -24,8 +24,14 @@ fn fixture() -> &'static Fixture {
         let plan = planner
             .run(&agripath::Job::new(Algorithm::Cgpso, 3), &mut ())
             .into_plan();
-        assert!(plan.feasible, "the anchor plan must be feasible");
-        let anchor = plan.control_points.iter().flatten().copied().collect();
+        assert!(plan.measured.feasible, "the anchor plan must be feasible");
+        let anchor = plan
+            .measured
+            .control_points
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
         Fixture { planner, anchor }
     })
 }

@@ -11,7 +11,7 @@ fn thinned_segments_stay_clear_and_within_pitch() {
     let plan = planner
         .run(&agripath::Job::new(Algorithm::Cgpso, 4), &mut ())
         .into_plan();
-    assert!(plan.feasible);
+    assert!(plan.measured.feasible);
     let cost = &planner.problem().expect("flight model").cost;
     let spacing = planner.scenario().planner.sample_spacing_m;
     let u = &planner.scenario().uav;
@@ -20,7 +20,7 @@ fn thinned_segments_stay_clear_and_within_pitch() {
     for tol in [1.0, 10.0, 100.0, 1000.0] {
         let t = thin(
             cost,
-            &plan.path,
+            &plan.measured.path,
             spacing,
             ThinSpec {
                 tolerance_m: tol,
@@ -29,9 +29,9 @@ fn thinned_segments_stay_clear_and_within_pitch() {
         )
         .expect("thins");
         added_somewhere |= t.added_for_safety > 0;
-        assert_eq!(t.points.first(), plan.path.first());
-        assert_eq!(t.points.last(), plan.path.last());
-        assert!(t.points.len() < plan.path.len());
+        assert_eq!(t.points.first(), plan.measured.path.first());
+        assert_eq!(t.points.last(), plan.measured.path.last());
+        assert!(t.points.len() < plan.measured.path.len());
         for w in t.points.windows(2) {
             assert!(pitch_deg(w[0], w[1]) <= u.max_pitch_deg + 1e-9);
             for k in 0..=200 {
@@ -51,7 +51,7 @@ fn thinned_segments_stay_clear_and_within_pitch() {
     );
     let few = thin(
         cost,
-        &plan.path,
+        &plan.measured.path,
         spacing,
         ThinSpec {
             tolerance_m: 1.0,

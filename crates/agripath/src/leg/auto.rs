@@ -56,7 +56,7 @@ use crate::path::Point;
 use crate::report::auto::GridSpec;
 use crate::report::auto::{AutoReport, LatticeTry, NoFeasiblePath, Stage, StageKind};
 use crate::report::ViolationKind;
-use crate::report::{Measured, Plan, RunSummary};
+use crate::report::{Measured, Plan, Progress, RunSummary};
 use crate::scenario::Job;
 
 /// Cells along the longer horizontal side of the coarsest lattice.
@@ -396,7 +396,11 @@ pub(crate) fn plan(
     // 3. Global, then 4. polish, on what is left of the budget.
     let objective = Ruled::new(&subject);
     let settings = spec.optimizer_settings();
-    let mut run = Summary::empty(fit_evals);
+    let mut run = Progress {
+        evaluations: fit_evals,
+        termination: Termination::MaxEvaluations,
+        ..Progress::default()
+    };
     // The global stage runs only while no fit is feasible: measured on paper, the hard
     // field, spso-christmas and spso-christmas-metres (docs/results.md), a warm-started PSO
     // or DE on 20 or 50 % of the budget never beat the compass search given all of it.
@@ -420,7 +424,8 @@ pub(crate) fn plan(
             convergence_tol: spec.convergence_tol,
             time_limit_s: remaining(t0),
         };
-        let r = run.stage(
+        let r = stage(
+            &mut run,
             opt.as_mut(),
             &objective,
             limits,
@@ -477,7 +482,8 @@ pub(crate) fn plan(
             time_limit_s: remaining(t0),
         };
         let initial: Vec<Vec<f64>> = start.take().into_iter().collect();
-        let r = run.stage(
+        let r = stage(
+            &mut run,
             opt.as_mut(),
             &objective,
             limits,
@@ -597,99 +603,57 @@ impl Observer for Shifted<'_, '_, '_> {
     }
 }
 
-/// The run-level part of an auto plan.
-struct Summary {
-    iterations: usize,
-    evaluations: u64,
-    termination: Termination,
-    history: Vec<f64>,
-    evaluations_at: Vec<u64>,
-    elapsed_at: Vec<f64>,
+/// Runs one optimizer stage on `objective` and appends it to the plan's run (`run`): its
+/// iterations, evaluations and times counted from the plan's start (`t0`), its history in
+/// the model's units.
+#[allow(clippy::too_many_arguments)]
+fn stage(
+    run: &mut Progress,
+    opt: &mut dyn optim::Optimizer,
+    objective: &Ruled<'_, '_>,
+    limits: RunLimits,
+    seed: u64,
+    initial: &[Vec<f64>],
+    observer: &mut dyn Observer,
+    t0: Instant,
+) -> optim::RunResult {
+    let offset = t0.elapsed().as_secs_f64();
+    let mut shifted = Shifted {
+        inner: observer,
+        iterations: run.iterations,
+        evaluations: run.evaluations,
+        objective,
+        history: Vec::new(),
+    };
+    let r = optim::run_warm(opt, objective, limits, seed, initial, &mut shifted);
+    run.history.append(&mut shifted.history);
+    let spent = run.evaluations;
+    run.evaluations_at
+        .extend(r.evaluations_at.iter().map(|e| e + spent));
+    run.elapsed_at
+        .extend(r.elapsed_at.iter().map(|e| e + offset));
+    run.iterations += r.iterations;
+    run.evaluations += r.evaluations;
+    run.termination = r.termination;
+    r
 }
-
-impl Summary {
-    /// Nothing run yet, `evaluations` spent (on the fit).
-    fn empty(evaluations: u64) -> Self {
-        Summary {
-            iterations: 0,
-            evaluations,
-            termination: Termination::MaxEvaluations,
-            history: Vec::new(),
-            evaluations_at: Vec::new(),
-            elapsed_at: Vec::new(),
-        }
-    }
-
-    /// Runs one optimizer stage on `objective` and appends it to the plan's run: its
-    /// iterations, evaluations and times counted from the plan's start (`t0`), its history
-    /// in the model's units.
-    #[allow(clippy::too_many_arguments)]
-    fn stage(
-        &mut self,
-        opt: &mut dyn optim::Optimizer,
-        objective: &Ruled<'_, '_>,
-        limits: RunLimits,
-        seed: u64,
-        initial: &[Vec<f64>],
-        observer: &mut dyn Observer,
-        t0: Instant,
-    ) -> optim::RunResult {
-        let offset = t0.elapsed().as_secs_f64();
-        let mut shifted = Shifted {
-            inner: observer,
-            iterations: self.iterations,
-            evaluations: self.evaluations,
-            objective,
-            history: Vec::new(),
-        };
-        let r = optim::run_warm(opt, objective, limits, seed, initial, &mut shifted);
-        self.history.append(&mut shifted.history);
-        let spent = self.evaluations;
-        self.evaluations_at
-            .extend(r.evaluations_at.iter().map(|e| e + spent));
-        self.elapsed_at
-            .extend(r.elapsed_at.iter().map(|e| e + offset));
-        self.iterations += r.iterations;
-        self.evaluations += r.evaluations;
-        self.termination = r.termination;
-        r
-    }
-}
-
 fn finish(
     planner: &LegPlanner,
     job: &Job,
     t0: Instant,
     measured: Measured,
     decision: Vec<f64>,
-    s: Summary,
+    s: Progress,
     report: AutoReport,
 ) -> Plan {
     let sc = planner.scenario();
-    let tol = sc.planner.convergence_tol;
-    let time_s = t0.elapsed().as_secs_f64();
-    let (converged_iteration, converge_evaluations, converge_time_s) = if s.history.is_empty() {
-        (0, s.evaluations, time_s)
-    } else {
-        let c = optim::converged_index(&s.history, tol);
-        (c + 1, s.evaluations_at[c], s.elapsed_at[c])
+    let progress = Progress {
+        time_s: t0.elapsed().as_secs_f64(),
+        ..s
     };
-    let summary = RunSummary {
-        particles: sc.planner.particles,
-        iterations: s.iterations,
-        evaluations: s.evaluations,
-        termination: s.termination,
-        converged_iteration,
-        converge_evaluations,
-        convergence_tol: tol,
-        time_s,
-        converge_time_s,
-        history: s.history,
-        evaluations_at: s.evaluations_at,
-    };
-    let mut plan = Plan::assemble(sc, sc.source.clone(), job, measured, summary, decision);
-    plan.auto = Some(report);
-    plan
+    let summary =
+        RunSummary::from_progress(sc.planner.particles, sc.planner.convergence_tol, progress);
+    Plan::assemble(sc, sc.source.clone(), job, measured, summary, decision).with_auto(report)
 }
 
 fn push_stage(

@@ -349,7 +349,7 @@ pub fn plan(
 ) -> MissionPlan {
     let sc = planner.scenario();
     let home = sc.start.position;
-    let range = crate::mission::inspection::range_m(sc);
+    let range = sc.flight_range_m();
     let cargo = sc.uav.cargo_kg;
     let fuel = Fuel::of(sc, &[]);
     let fields = fields(planner);
@@ -625,7 +625,7 @@ pub fn plan(
             for key in ways(&flights[k]) {
                 transit(key, observer);
             }
-            let (u, l) = fly(&flights[k], &mut |key| transit(key, &mut ()).path);
+            let (u, l) = fly(&flights[k], &mut |key| transit(key, &mut ()).measured.path);
             if fits(&u, l) {
                 continue;
             }
@@ -683,7 +683,7 @@ pub fn plan(
         };
         let mut length = 0.0;
         let mut push = |leg: Leg, legs: &mut Vec<Leg>| {
-            length += leg.plan.length_m;
+            length += leg.plan.measured.length_m;
             idx.push(legs.len());
             legs.push(leg);
         };
@@ -754,7 +754,7 @@ pub fn plan(
                         all[chunk[chunk.len() - 1]].swath + 1
                     ),
                     flight: k,
-                    estimate_m: plan.length_m,
+                    estimate_m: plan.measured.length_m,
                     estimate: crate::report::mission::EstimateKind::Distance,
                     warm_start: false,
                     energy,
@@ -770,7 +770,7 @@ pub fn plan(
         // The transit from swath `from` (none: the start) to swath `to` (none: home).
         let mut transit_leg = |from: Option<usize>, to: Option<usize>, u: &mut FlightUse| {
             let p = transit((from, to), &mut ());
-            let energy = energy_leg(&p.path, &[], 0.0, fuel.as_ref(), u);
+            let energy = energy_leg(&p.measured.path, &[], 0.0, fuel.as_ref(), u);
             Leg {
                 from: names(from),
                 to: names(to),
@@ -817,7 +817,7 @@ pub fn plan(
     let mut joined_len = 0usize;
     let mut last: Option<Point> = None;
     for leg in &legs {
-        let p = &leg.plan.path;
+        let p = &leg.plan.measured.path;
         // `join` drops a leg's first point where it repeats the previous leg's last.
         let base = if last.is_some() && last == p.first().copied() {
             joined_len - 1
@@ -840,17 +840,25 @@ pub fn plan(
         last = p.last().copied();
     }
     if all.is_empty() {
-        plan.feasible = false;
-        plan.cost_terms.infeasible = true;
+        plan.add_violation(crate::report::Violation {
+            kind: crate::report::ViolationKind::Coverage,
+            object: None,
+            from_m: 0.0,
+            to_m: 0.0,
+            at: home,
+            amount: 0.0,
+            unit: "m",
+            message: "no field has anything to spray (every swath is cut out)".into(),
+        });
     }
     // Without an energy model the tank is checked here (with one, `join` does).
     for (k, kg) in flight_payload.iter().enumerate() {
         if fuel.is_none() && *kg > cargo + 1e-9 {
-            plan.violations.push(crate::report::Violation {
+            plan.add_violation(crate::report::Violation {
                 kind: crate::report::ViolationKind::Tank,
                 object: None,
                 from_m: 0.0,
-                to_m: plan.length_m,
+                to_m: plan.measured.length_m,
                 at: home,
                 amount: kg - cargo,
                 unit: "kg",
@@ -859,8 +867,6 @@ pub fn plan(
                     k + 1
                 ),
             });
-            plan.feasible = false;
-            plan.cost_terms.infeasible = true;
         }
     }
     let reports: Vec<FieldCoverage> = fields
@@ -877,7 +883,7 @@ pub fn plan(
             // Flown with the sprayer on (3D, along the terrain).
             let spray_length: f64 = by_field[fi]
                 .iter()
-                .map(|r| crate::path::length(&plan.path[r[0]..=r[1]]))
+                .map(|r| crate::path::length(&plan.measured.path[r[0]..=r[1]]))
                 .sum();
             FieldCoverage {
                 name: f.spec.name.clone(),

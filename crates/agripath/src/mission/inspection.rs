@@ -21,14 +21,14 @@
 //!    out-and-back flight alone exceeds it makes the mission infeasible, said so.
 
 use crate::leg::LegPlanner;
-use crate::optim::{Observer, Termination};
+use crate::optim::Observer;
 use crate::path::Point;
 use crate::report::mission::{
     EstimateKind, Flight, FlightEnergy, Leg, LegEnergy, MissionEnergy, MissionPlan, MissionReport,
     Ordering,
 };
-use crate::report::{Breakdown, RawTerms, Violation, ViolationKind};
 use crate::report::{Measured, Plan, RunSummary};
+use crate::report::{Violation, ViolationKind};
 use crate::scenario::Job;
 
 /// One pairwise estimate: length, kind and path (start first; empty when unreachable).
@@ -45,17 +45,6 @@ const SAME_PLACE: Estimate = Estimate {
     kind: EstimateKind::Zero,
     path: Vec::new(),
 };
-
-/// The flight range for the scenario's cargo, metres (module docs).
-pub fn range_m(s: &crate::scenario::Scenario) -> f64 {
-    let u = &s.uav;
-    match s.mission.range_empty_m {
-        Some(r) => u
-            .max_path_m
-            .min(r * (u.mass_kg / (u.mass_kg + u.cargo_kg)).powf(1.5)),
-        None => u.max_path_m,
-    }
-}
 
 /// Plans the scenario's inspection mission with `algorithm` from `seed`; `observer` sees
 /// every leg's iterations in turn.
@@ -80,7 +69,7 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
                 .unwrap_or_else(|| format!("inspection_points[{}]", i - 1)),
         })
         .collect();
-    let range = range_m(sc);
+    let range = sc.flight_range_m();
     let pins: Vec<Option<usize>> = sc.inspection_points.iter().map(|p| p.order).collect();
     let loiter: Vec<f64> = sc.inspection_points.iter().map(|p| p.loiter_s).collect();
     let cruise = sc.mission.cruise_speed_mps;
@@ -174,6 +163,7 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
                     .leg(places[a], places[b], range)
                     .plan_leg(&leg_job(a, b), observer)
             })
+            .measured
             .length_m
     };
 
@@ -214,7 +204,7 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
         let shape = |a: usize, b: usize| -> Shape {
             planned
                 .get(&(a, b))
-                .map_or((Vec::new(), 1.0), |p| (p.path.clone(), 1.0))
+                .map_or((Vec::new(), 1.0), |p| (p.measured.path.clone(), 1.0))
         };
         let u = f.fly(&seq, &shape);
         let e = f.report(&u, cargo);
@@ -319,9 +309,9 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
             let Some(p) = planned.remove(&(w[0], w[1])) else {
                 continue;
             };
-            length += p.length_m;
+            length += p.measured.length_m;
             let energy = fuel.as_ref().map(|f| {
-                let (st, m) = f.step(&(p.path.clone(), 1.0), w[1], mass);
+                let (st, m) = f.step(&(p.measured.path.clone(), 1.0), w[1], mass);
                 mass = m;
                 flown.energy_wh += st.fly.energy_wh + st.hover.energy_wh;
                 flown.payload_kg += st.payload_kg;
@@ -818,27 +808,30 @@ fn estimated_use(
 }
 
 /// With `[uav.energy]`, a single plan's energy: its path flown from start to goal with the
-/// take-off mass; a landing below the reserve is an `energy` violation (the plan is then
-/// not feasible).
-pub fn flight_energy(planner: &LegPlanner, plan: &mut Plan) {
+/// take-off mass, and the rules it breaks (a landing below the reserve is an `energy`
+/// violation, more airspeed than the UAV has an `airspeed` one); `None` without an energy
+/// model.
+pub fn flight_energy(planner: &LegPlanner, plan: &Plan) -> Option<(FlightEnergy, Vec<Violation>)> {
     let sc = planner.scenario();
-    let Some(fuel) = Fuel::of(sc, &[]) else {
-        return;
-    };
-    if planner.problem().is_none() || plan.path.len() < 2 {
-        return;
+    let fuel = Fuel::of(sc, &[])?;
+    let path = &plan.measured.path;
+    if planner.problem().is_none() || path.len() < 2 {
+        return None;
     }
-    let shape = |_: usize, _: usize| -> Shape { (plan.path.clone(), 1.0) };
+    let shape = |_: usize, _: usize| -> Shape { (path.clone(), 1.0) };
     let u = fuel.fly(&[0, 1], &shape);
     let e = fuel.report(&u, sc.uav.cargo_kg);
+    let mut violations = Vec::new();
+    let length = plan.measured.length_m;
+    let end = path[path.len() - 1];
     if !e.within_battery {
         let wh = u.energy_wh - (fuel.usable_wh - fuel.reserve_wh);
-        plan.violations.push(Violation {
+        violations.push(Violation {
             kind: ViolationKind::Energy,
             object: None,
             from_m: 0.0,
-            to_m: plan.length_m,
-            at: plan.path[plan.path.len() - 1],
+            to_m: length,
+            at: end,
             amount: wh,
             unit: "Wh",
             message: format!(
@@ -846,21 +839,17 @@ pub fn flight_energy(planner: &LegPlanner, plan: &mut Plan) {
                 e.landing_battery_pct, e.reserve_pct
             ),
         });
-        plan.feasible = false;
-        plan.cost_terms.infeasible = true;
     }
     if !e.within_airspeed {
-        plan.violations.push(airspeed_violation(
+        violations.push(airspeed_violation(
             "the flight".into(),
             e.max_airspeed_mps,
             fuel.model.spec.max_airspeed_mps,
-            plan.length_m,
-            plan.path[plan.path.len() - 1],
+            length,
+            end,
         ));
-        plan.feasible = false;
-        plan.cost_terms.infeasible = true;
     }
-    plan.energy = Some(e);
+    Some((e, violations))
 }
 
 /// A flight (`who`) that needs more airspeed than the UAV has.
@@ -1176,7 +1165,8 @@ fn polish(
 /// 60 points, 13 million).
 const POLISH_MAX: usize = 60;
 
-/// The whole flight as one plan: legs joined in order, terms summed.
+/// The whole flight as one plan: legs joined in order, terms summed, then every flight
+/// checked against the range, the battery and the tank.
 pub(crate) fn join(
     planner: &LegPlanner,
     job: &Job,
@@ -1185,98 +1175,47 @@ pub(crate) fn join(
     range: f64,
 ) -> Plan {
     let sc = planner.scenario();
-    let mut path: Vec<Point> = Vec::new();
-    let mut control_points = Vec::new();
-    let mut violations: Vec<Violation> = Vec::new();
-    let mut cost = Breakdown::default();
-    let mut terms = RawTerms::default();
-    let (mut length, mut straight, mut evaluations, mut time) = (0.0, 0.0, 0, 0.0);
-    let (mut min_clr, mut min_bound) = (f64::INFINITY, f64::INFINITY);
-    let (mut max_agl, mut max_pitch, mut max_alt) =
-        (f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-    // The mission's convergence: the sum of the legs' best costs after each iteration (a
-    // leg that stopped early keeps its last value).
-    let rounds = legs.iter().map(|l| l.plan.history.len()).max().unwrap_or(0);
-    let history: Vec<f64> = (0..rounds)
-        .map(|i| {
-            legs.iter()
-                .filter_map(|l| l.plan.history.get(i).or(l.plan.history.last()))
-                .sum()
-        })
-        .collect();
-    // Evaluations by the end of each iteration, over the legs (a leg that stopped early
-    // counts what it used).
-    let evaluations_at: Vec<u64> = (0..rounds)
-        .map(|i| {
-            legs.iter()
-                .map(|l| {
-                    l.plan
-                        .evaluations_at
-                        .get(i)
-                        .or(l.plan.evaluations_at.last())
-                        .copied()
-                        .unwrap_or(l.plan.evaluations)
-                })
-                .sum()
-        })
-        .collect();
-    let (mut iterations, mut converged, mut converge_evals, mut converge_time) = (0, 0, 0, 0.0);
-    let mut termination = Termination::MaxIterations;
-    for leg in legs {
-        let p = &leg.plan;
-        if path.last() == p.path.first() {
-            path.extend_from_slice(&p.path[1..]);
-        } else {
-            path.extend_from_slice(&p.path);
-        }
-        control_points.extend_from_slice(&p.control_points);
-        for v in &p.violations {
-            let mut v = v.clone();
-            v.from_m += length;
-            v.to_m += length;
-            v.message = format!("leg {} -> {}: {}", leg.from, leg.to, v.message);
-            violations.push(v);
-        }
-        for (t, s) in [
-            (&mut cost.total, p.cost.total),
-            (&mut cost.length, p.cost.length),
-            (&mut cost.collision, p.cost.collision),
-            (&mut cost.threat, p.cost.threat),
-            (&mut cost.elevation, p.cost.elevation),
-            (&mut cost.penalty, p.cost.penalty),
-            (&mut terms.collision, p.cost_terms.collision),
-            (&mut terms.threat, p.cost_terms.threat),
-            (&mut terms.elevation, p.cost_terms.elevation),
-            (&mut terms.violation, p.cost_terms.violation),
-        ] {
-            *t += s;
-        }
-        terms.infeasible |= p.cost_terms.infeasible;
-        length += p.length_m;
-        straight += p.straight_line_m;
-        evaluations += p.evaluations;
-        time += p.time_s;
-        min_clr = min_clr.min(p.min_clearance_m);
-        min_bound = min_bound.min(p.min_clearance_bound_m);
-        max_agl = max_agl.max(p.max_agl_m);
-        max_pitch = max_pitch.max(p.max_pitch_deg);
-        max_alt = max_alt.max(p.max_altitude_m);
-        iterations = iterations.max(p.iterations);
-        converged = converged.max(p.converged_iteration);
-        converge_evals += p.converge_evaluations;
-        converge_time += p.converge_time_s;
-        if p.termination == Termination::TimeLimit {
-            termination = Termination::TimeLimit;
-        }
+    let mut measured = Measured::joined(
+        legs.iter()
+            .map(|l| (&l.plan.measured, format!("leg {} -> {}", l.from, l.to))),
+        sc.planner.sample_spacing_m,
+    );
+    for v in flight_violations(sc, flights, &measured, range) {
+        measured.add_violation(v);
     }
+    let summary = RunSummary::joined(
+        sc.planner.particles,
+        sc.planner.convergence_tol,
+        legs.iter().map(|l| &l.plan.run),
+    );
+    Plan::assemble(
+        sc,
+        planner.source().cloned(),
+        job,
+        measured,
+        summary,
+        Vec::new(),
+    )
+}
+
+/// The rules the mission's flights break: a flight longer than the range, one that lands
+/// below the battery's reserve, needs more airspeed than the UAV has, or sprays more than
+/// its tank; `m` is the joined path.
+fn flight_violations(
+    sc: &crate::scenario::Scenario,
+    flights: &[Flight],
+    m: &Measured,
+    range: f64,
+) -> Vec<Violation> {
+    let mut out = Vec::new();
     for (i, f) in flights.iter().enumerate() {
         if !f.within_range {
-            let at = path.last().copied().unwrap_or(sc.start.position);
-            violations.push(Violation {
+            let at = m.path.last().copied().unwrap_or(sc.start.position);
+            out.push(Violation {
                 kind: ViolationKind::Length,
                 object: None,
                 from_m: 0.0,
-                to_m: length,
+                to_m: m.length_m,
                 at,
                 amount: f.range_used_m - range,
                 unit: "m",
@@ -1288,18 +1227,17 @@ pub(crate) fn join(
                     range
                 ),
             });
-            terms.infeasible = true;
         }
         let Some(e) = &f.energy else { continue };
-        let at = path.last().copied().unwrap_or(sc.start.position);
+        let at = m.path.last().copied().unwrap_or(sc.start.position);
         if !e.within_battery {
             let short = e.reserve_pct - e.landing_battery_pct;
             let wh = sc.uav.energy.map_or(0.0, |s| s.usable_wh()) * short / 100.0;
-            violations.push(Violation {
+            out.push(Violation {
                 kind: ViolationKind::Energy,
                 object: None,
                 from_m: 0.0,
-                to_m: length,
+                to_m: m.length_m,
                 at,
                 amount: wh,
                 unit: "Wh",
@@ -1310,25 +1248,23 @@ pub(crate) fn join(
                     e.reserve_pct
                 ),
             });
-            terms.infeasible = true;
         }
         if !e.within_airspeed {
             let max = sc.uav.energy.map_or(0.0, |s| s.max_airspeed_mps);
-            violations.push(airspeed_violation(
+            out.push(airspeed_violation(
                 format!("flight {}", i + 1),
                 e.max_airspeed_mps,
                 max,
-                length,
+                m.length_m,
                 at,
             ));
-            terms.infeasible = true;
         }
         if !e.within_tank {
-            violations.push(Violation {
+            out.push(Violation {
                 kind: ViolationKind::Tank,
                 object: None,
                 from_m: 0.0,
-                to_m: length,
+                to_m: m.length_m,
                 at,
                 amount: e.payload_used_kg - e.payload_kg,
                 unit: "kg",
@@ -1339,53 +1275,9 @@ pub(crate) fn join(
                     e.payload_kg
                 ),
             });
-            terms.infeasible = true;
         }
     }
-    terms.length_ratio = if straight > 0.0 {
-        length / straight
-    } else {
-        1.0
-    };
-    let first = legs.first().map(|l| &l.plan);
-    let measured = Measured {
-        feasible: !terms.infeasible && violations.is_empty(),
-        violations,
-        cost,
-        cost_terms: terms,
-        length_m: length,
-        straight_line_m: straight,
-        min_clearance_m: min_clr,
-        min_clearance_bound_m: min_bound,
-        max_agl_m: max_agl,
-        max_pitch_deg: max_pitch,
-        max_altitude_m: max_alt,
-        sample_spacing_m: sc.planner.sample_spacing_m,
-        terrain_error_bound_m: first.map_or(0.0, |p| p.terrain_error_bound_m),
-        control_points,
-        path,
-    };
-    let summary = RunSummary {
-        particles: sc.planner.particles,
-        iterations,
-        evaluations,
-        termination,
-        converged_iteration: converged,
-        converge_evaluations: converge_evals,
-        convergence_tol: sc.planner.convergence_tol,
-        time_s: time,
-        converge_time_s: converge_time,
-        history,
-        evaluations_at,
-    };
-    Plan::assemble(
-        sc,
-        planner.source().cloned(),
-        job,
-        measured,
-        summary,
-        Vec::new(),
-    )
+    out
 }
 
 #[cfg(test)]

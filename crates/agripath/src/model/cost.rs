@@ -113,6 +113,7 @@ impl ViolationLog {
                 ViolationKind::Length => "longer than the longest path by".to_string(),
                 ViolationKind::Energy => "short of the battery's reserve by".to_string(),
                 ViolationKind::Tank => "short of cargo by".to_string(),
+                ViolationKind::Coverage => "nothing to cover:".to_string(),
             };
             v.message = format!(
                 "{what} {:.2} {} at ({:.0}, {:.0}, {:.0}), {:.0}-{:.0} m along the path",

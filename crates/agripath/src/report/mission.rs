@@ -229,3 +229,31 @@ pub fn join_parts<'a>(
     }
     out
 }
+
+/// One leg's share of a flight: its path, its sprayed ranges and the samples an export
+/// keeps (indices into the path).
+pub type LegPart<'a> = (&'a [Point], &'a [[usize; 2]], &'a [usize]);
+
+/// The paths of a plan's flights, one file each when exported: with more than one flight,
+/// or on a coverage mission (whose legs carry spray ranges and kept points), each flight's
+/// legs (`flights`, indices into `legs`) joined; else one flight, the `whole` path. The one
+/// rule for a plan in memory ([`crate::report::Outcome::flights`]) and a saved plan read
+/// back (`agripath-export`).
+pub fn flights_of(
+    whole: &[Point],
+    flights: &[&[usize]],
+    coverage: bool,
+    legs: &[LegPart<'_>],
+) -> Vec<FlightPath> {
+    if flights.len() > 1 || coverage {
+        flights
+            .iter()
+            .map(|f| join_parts(f.iter().filter_map(|&i| legs.get(i)).copied()))
+            .collect()
+    } else {
+        vec![FlightPath {
+            path: whole.to_vec(),
+            ..Default::default()
+        }]
+    }
+}

@@ -13,5 +13,5 @@ mod plan;
 mod terms;
 
 pub use outcome::Outcome;
-pub use plan::{Measured, Plan, RunSummary};
+pub use plan::{Measured, Plan, Progress, RunSummary};
 pub use terms::{Breakdown, RawTerms, Violation, ViolationKind};

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use crate::path::Point;
-use crate::report::mission::MissionPlan;
+use crate::report::mission::{flights_of, FlightPath, LegPart, MissionPlan};
 use crate::report::Plan;
 
 /// What a job gives.
@@ -48,29 +48,30 @@ impl Outcome {
     }
 
     /// Each flight's path with its spray ranges and the samples an export keeps (a single
-    /// plan is one flight).
-    pub fn flights(&self) -> Vec<crate::report::mission::FlightPath> {
+    /// plan is one flight; [`flights_of`]).
+    pub fn flights(&self) -> Vec<FlightPath> {
         match self {
-            Outcome::Mission(m) if m.mission.flights.len() > 1 || m.coverage.is_some() => m
-                .mission
-                .flights
-                .iter()
-                .map(|f| {
-                    crate::report::mission::join_parts(
-                        f.legs.iter().filter_map(|&i| m.legs.get(i)).map(|l| {
-                            (
-                                l.plan.path.as_slice(),
-                                l.spray_segments.as_slice(),
-                                l.keep.as_slice(),
-                            )
-                        }),
-                    )
-                })
-                .collect(),
-            _ => vec![crate::report::mission::FlightPath {
-                path: self.plan().path.clone(),
-                ..Default::default()
-            }],
+            Outcome::Mission(m) => {
+                let legs: Vec<LegPart<'_>> = m
+                    .legs
+                    .iter()
+                    .map(|l| {
+                        (
+                            l.plan.measured.path.as_slice(),
+                            l.spray_segments.as_slice(),
+                            l.keep.as_slice(),
+                        )
+                    })
+                    .collect();
+                let flights: Vec<&[usize]> = m
+                    .mission
+                    .flights
+                    .iter()
+                    .map(|f| f.legs.as_slice())
+                    .collect();
+                flights_of(&m.plan.measured.path, &flights, m.coverage.is_some(), &legs)
+            }
+            Outcome::Plan(p) => flights_of(&p.measured.path, &[], false, &[]),
         }
     }
 }

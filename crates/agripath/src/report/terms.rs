@@ -80,6 +80,8 @@ pub enum ViolationKind {
     Energy,
     /// A mission's flight sprays or drops more than the cargo it takes off with.
     Tank,
+    /// A coverage mission has no swath to fly: every field is wholly cut out.
+    Coverage,
 }
 
 impl ViolationKind {

@@ -450,6 +450,22 @@ pub struct ThreatSpec {
     pub cylinders: Vec<Cylinder>,
 }
 
+impl Scenario {
+    /// The range of one flight with the scenario's cargo, metres: `uav.max_path_m`, or
+    /// with `mission.range_empty_m` the smaller of that and `range_empty_m (m / (m +
+    /// n))^1.5` (rotor power grows as the take-off mass to the 1.5: heavier cargo, shorter
+    /// range).
+    pub fn flight_range_m(&self) -> f64 {
+        let u = &self.uav;
+        match self.mission.range_empty_m {
+            Some(r) => u
+                .max_path_m
+                .min(r * (u.mass_kg / (u.mass_kg + u.cargo_kg)).powf(1.5)),
+            None => u.max_path_m,
+        }
+    }
+}
+
 pub use crate::algorithm::Algorithm;
 pub use crate::optim::{MutationMode, MutationTarget};
 
