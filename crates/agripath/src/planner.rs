@@ -124,9 +124,7 @@ impl Planner {
             )))
         } else {
             let mut plan = self.legs.plan_leg(job, observer);
-            if let Some((energy, violations)) =
-                crate::mission::inspection::flight_energy(&self.legs, &plan)
-            {
+            if let Some((energy, violations)) = crate::mission::flight_energy(&self.legs, &plan) {
                 plan = plan.with_energy(energy, violations);
             }
             Outcome::Plan(Box::new(plan))

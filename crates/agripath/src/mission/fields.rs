@@ -26,7 +26,7 @@ use crate::mission::pattern;
 use crate::world::field::{Field, P2};
 
 use crate::leg::LegPlanner;
-use crate::mission::inspection::{FlightUse, Fuel, Step};
+use crate::mission::fuel::{FlightUse, Fuel, Step};
 use crate::mission::pattern::Pattern;
 use crate::model::problem::Problem;
 use crate::optim::Observer;
@@ -810,7 +810,7 @@ pub fn plan(
             resumes_at: (k > 0).then(|| names(f.first().copied())),
         });
     }
-    let mut plan = crate::mission::inspection::join(planner, job, &legs, &report_flights, range);
+    let mut plan = crate::mission::join::join(planner, job, &legs, &report_flights, range);
     // Spray ranges in the joined path, by field.
     let mut by_field: Vec<Vec<[usize; 2]>> = vec![Vec::new(); fields.len()];
     let mut in_flights: Vec<Vec<usize>> = vec![Vec::new(); fields.len()];

@@ -2,6 +2,12 @@
 //! ([`fields`], with the swath pattern of [`pattern`]), each made of legs planned by
 //! [`crate::leg::LegPlanner`] and joined into one flight or several.
 
+mod estimate;
 pub mod fields;
+mod fuel;
 pub mod inspection;
+mod join;
 pub mod pattern;
+mod tour;
+
+pub use fuel::flight_energy;
