@@ -21,7 +21,9 @@
 //!    out-and-back flight alone exceeds it makes the mission infeasible, said so.
 
 use crate::leg::LegPlanner;
-use crate::mission::estimate::{estimate_pair, estimate_shape, estimates, lazy_estimates, Shape};
+use crate::mission::estimate::{
+    estimate_pair, estimate_shape, estimates, lazy_estimates, Estimate, Shape,
+};
 use crate::mission::fuel::{EnergyTable, FlightUse, Fuel};
 use crate::mission::join::join;
 use crate::mission::tour::{
@@ -29,167 +31,286 @@ use crate::mission::tour::{
     POLISH_MAX,
 };
 use crate::optim::Observer;
+use crate::path::Point;
 use crate::report::mission::{
     EstimateKind, Flight, Leg, LegEnergy, MissionEnergy, MissionPlan, MissionReport, Ordering,
 };
 use crate::report::Plan;
-use crate::scenario::Job;
+use crate::scenario::{Job, Loaded};
 
 /// Plans the scenario's inspection mission with `algorithm` from `seed`; `observer` sees
 /// every leg's iterations in turn.
 pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> MissionPlan {
-    let (algorithm, seed) = (job.algorithm, job.seed);
-    let sc = planner.scenario();
-    let points = sc.inspection_positions();
-    let n = points.len();
-    let home = sc.start.position;
-    let back = sc.mission.return_to_start;
-    // Places: 0 = start, 1..=n the points, n + 1 the goal (the start again if returning).
-    let mut places = vec![home];
-    places.extend(points.iter().copied());
-    places.push(if back { home } else { sc.goal.position });
-    let names: Vec<String> = (0..places.len())
-        .map(|i| match i {
-            0 => "start".to_string(),
-            i if i == n + 1 => if back { "start" } else { "goal" }.to_string(),
-            i => sc.inspection_points[i - 1]
-                .name
-                .clone()
-                .unwrap_or_else(|| format!("inspection_points[{}]", i - 1)),
-        })
-        .collect();
-    let range = sc.flight_range_m();
-    let pins: Vec<Option<usize>> = sc.inspection_points.iter().map(|p| p.order).collect();
-    let loiter: Vec<f64> = sc.inspection_points.iter().map(|p| p.loiter_s).collect();
-    let cruise = sc.mission.cruise_speed_mps;
-    // Up to `exact_max` points every pair is estimated (the exact order needs them all);
-    // beyond, only the pairs the tour and its flights use (lazy_estimates).
-    let estimated = std::cell::RefCell::new(if n <= sc.mission.exact_max {
-        estimates(planner, &places, range)
-    } else {
-        lazy_estimates(
+    let tour = Tour::new(planner, job);
+    let (order, shortest, ordering) = tour.order();
+    let mut planned = Planned::new();
+    let (flights, problem) = tour.split(&order, &mut planned, observer);
+    let (legs, report_flights) = tour.legs(&flights, &mut planned, observer);
+    let sc = tour.sc;
+    let plan = join(planner, job, &legs, &report_flights, tour.range);
+    let energy = tour
+        .fuel
+        .as_ref()
+        .zip(tour.table.as_ref())
+        .map(|(f, t)| MissionEnergy {
+            usable_wh: f.usable_wh,
+            reserve_wh: f.reserve_wh,
+            estimated_tour_wh: t.tour(f, &order),
+            shortest_order_wh: t.tour(f, &shortest),
+            shortest_order: shortest.clone(),
+            energy_wh: report_flights
+                .iter()
+                .filter_map(|x| x.energy.as_ref())
+                .map(|e| e.energy_wh)
+                .sum(),
+        });
+    MissionPlan {
+        plan,
+        mission: MissionReport {
+            estimated_tour_m: tour_length(&tour.est, &order),
+            order,
+            ordering,
+            ordered_by: if tour.fuel.is_some() {
+                "energy"
+            } else {
+                "length"
+            },
+            exact_max: sc.mission.exact_max,
+            range_m: tour.range,
+            split: report_flights.len() > 1,
+            flights: report_flights,
+            energy,
+            problem,
+        },
+        legs,
+        coverage: None,
+    }
+}
+
+/// Legs planned once per pair of places; a flight's check reads their lengths and the
+/// assembly takes each plan out (no pair is flown twice).
+type Planned = std::collections::BTreeMap<(usize, usize), Plan>;
+
+/// An inspection tour being planned: its places (0 = start, 1..=n the points, n + 1 the
+/// goal, or the start again when returning), their names, the leg estimates (made lazily
+/// beyond `exact_max` points), and the range, loiter and energy model flights are split by.
+struct Tour<'a> {
+    planner: &'a LegPlanner,
+    job: &'a Job,
+    sc: &'a Loaded,
+    n: usize,
+    places: Vec<Point>,
+    names: Vec<String>,
+    range: f64,
+    pins: Vec<Option<usize>>,
+    loiter: Vec<f64>,
+    cruise: f64,
+    cargo: f64,
+    estimated: std::cell::RefCell<Vec<Vec<Estimate>>>,
+    /// The estimates' lengths as first made (the order and the split read these).
+    est: Vec<Vec<f64>>,
+    fuel: Option<Fuel>,
+    table: Option<EnergyTable>,
+}
+
+impl<'a> Tour<'a> {
+    fn new(planner: &'a LegPlanner, job: &'a Job) -> Self {
+        let sc = planner.scenario();
+        let points = sc.inspection_positions();
+        let n = points.len();
+        let home = sc.start.position;
+        let back = sc.mission.return_to_start;
+        let mut places = vec![home];
+        places.extend(points.iter().copied());
+        places.push(if back { home } else { sc.goal.position });
+        let names: Vec<String> = (0..places.len())
+            .map(|i| match i {
+                0 => "start".to_string(),
+                i if i == n + 1 => if back { "start" } else { "goal" }.to_string(),
+                i => sc.inspection_points[i - 1]
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("inspection_points[{}]", i - 1)),
+            })
+            .collect();
+        let range = sc.flight_range_m();
+        let pins: Vec<Option<usize>> = sc.inspection_points.iter().map(|p| p.order).collect();
+        let loiter: Vec<f64> = sc.inspection_points.iter().map(|p| p.loiter_s).collect();
+        let cruise = sc.mission.cruise_speed_mps;
+        // Up to `exact_max` points every pair is estimated (the exact order needs them
+        // all); beyond, only the pairs the tour and its flights use (lazy_estimates).
+        let estimated = if n <= sc.mission.exact_max {
+            estimates(planner, &places, range)
+        } else {
+            lazy_estimates(
+                planner,
+                &places,
+                range,
+                &pins,
+                sc.mission.exact_max,
+                &loiter,
+                cruise,
+            )
+        };
+        let est: Vec<Vec<f64>> = estimated
+            .iter()
+            .map(|row| row.iter().map(|e| e.length_m).collect())
+            .collect();
+        // With an energy model the order minimises the estimated tour's energy instead.
+        let fuel = Fuel::of(sc, &points);
+        let table = fuel
+            .as_ref()
+            .map(|f| EnergyTable::new(f, &estimated, &places));
+        Tour {
             planner,
-            &places,
+            job,
+            sc,
+            n,
+            places,
+            names,
             range,
-            &pins,
-            sc.mission.exact_max,
-            &loiter,
+            pins,
+            loiter,
             cruise,
-        )
-    });
-    // The estimate of a pair, made now if the tour had not needed it before.
-    let ensure = |a: usize, b: usize| {
-        let missing = estimated.borrow()[a][b].kind == EstimateKind::Distance;
+            cargo: sc.uav.cargo_kg,
+            estimated: std::cell::RefCell::new(estimated),
+            est,
+            fuel,
+            table,
+        }
+    }
+
+    /// The visiting order, the shortest order, and how the order was found: by length, or
+    /// with an energy model by the estimated tour's energy (never worse by energy than the
+    /// shortest order).
+    fn order(&self) -> (Vec<usize>, Vec<usize>, Ordering) {
+        let n = self.n;
+        let (shortest, ordering) = order_points(&self.est, &self.pins, self.sc.mission.exact_max);
+        let order = match (&self.fuel, &self.table) {
+            (Some(f), Some(t)) if ordering != Ordering::Fixed => {
+                let order = if ordering == Ordering::Exact {
+                    held_karp_by(&self.pins, n + 1, f.takeoff_kg, &|a, b, m| {
+                        t.step(f, a, b, m)
+                    })
+                } else {
+                    shortest.clone()
+                };
+                let order = if n <= POLISH_MAX {
+                    polish(order, &self.pins, &|o| t.tour(f, o), 20)
+                } else {
+                    order
+                };
+                if t.tour(f, &order) <= t.tour(f, &shortest) {
+                    order
+                } else {
+                    shortest.clone()
+                }
+            }
+            _ => shortest.clone(),
+        };
+        (order, shortest, ordering)
+    }
+
+    /// The estimate of a pair, made now if the tour had not needed it before.
+    fn ensure(&self, a: usize, b: usize) {
+        let missing = self.estimated.borrow()[a][b].kind == EstimateKind::Distance;
         if missing {
-            let e = estimate_pair(planner, &places, range, a, b);
+            let e = estimate_pair(self.planner, &self.places, self.range, a, b);
             let mut back = e.clone();
             back.path.reverse();
-            let mut m = estimated.borrow_mut();
+            let mut m = self.estimated.borrow_mut();
             m[b][a] = back;
             m[a][b] = e;
         }
-    };
-    let est: Vec<Vec<f64>> = estimated
-        .borrow()
-        .iter()
-        .map(|row| row.iter().map(|e| e.length_m).collect())
-        .collect();
-    // A leg starts warm when asked and its estimate has a path to start from.
-    let warm =
-        |a: usize, b: usize| sc.mission.warm_start && !estimated.borrow()[a][b].path.is_empty();
-    let (shortest, ordering) = order_points(&est, &pins, sc.mission.exact_max);
-    // With an energy model the order minimises the estimated tour's energy instead.
-    let fuel = Fuel::of(sc, &points);
-    let table = fuel
-        .as_ref()
-        .map(|f| EnergyTable::new(f, &estimated.borrow(), &places));
-    let order = match (&fuel, &table) {
-        (Some(f), Some(t)) if ordering != Ordering::Fixed => {
-            let order = if ordering == Ordering::Exact {
-                held_karp_by(&pins, n + 1, f.takeoff_kg, &|a, b, m| t.step(f, a, b, m))
-            } else {
-                shortest.clone()
-            };
-            let order = if n <= POLISH_MAX {
-                polish(order, &pins, &|o| t.tour(f, o), 20)
-            } else {
-                order
-            };
-            // Never worse by energy than the shortest order.
-            if t.tour(f, &order) <= t.tour(f, &shortest) {
-                order
-            } else {
-                shortest.clone()
-            }
-        }
-        _ => shortest.clone(),
-    };
-    let tour_estimate = tour_length(&est, &order);
-    let cargo = sc.uav.cargo_kg;
+    }
 
-    // Legs are planned once per pair of places; a flight's check reads their lengths and
-    // the assembly below takes each plan out (no pair is flown twice).
-    type Planned = std::collections::BTreeMap<(usize, usize), Plan>;
-    let mut planned = Planned::new();
-    let leg_job = |a: usize, b: usize| {
-        ensure(a, b);
+    /// Whether the leg from `a` to `b` starts warm: when asked and its estimate has a path
+    /// to start from.
+    fn warm(&self, a: usize, b: usize) -> bool {
+        self.sc.mission.warm_start && !self.estimated.borrow()[a][b].path.is_empty()
+    }
+
+    /// The job of the leg from `a` to `b`: its own seed, fixed by its two places.
+    fn leg_job(&self, a: usize, b: usize) -> Job {
+        self.ensure(a, b);
         Job {
-            algorithm,
-            seed: seed.wrapping_add((a * (n + 2) + b) as u64 * 7919),
-            budget: job.budget,
-            initial_paths: if warm(a, b) {
-                vec![estimated.borrow()[a][b].path.clone()]
+            algorithm: self.job.algorithm,
+            seed: self
+                .job
+                .seed
+                .wrapping_add((a * (self.n + 2) + b) as u64 * 7919),
+            budget: self.job.budget,
+            initial_paths: if self.warm(a, b) {
+                vec![self.estimated.borrow()[a][b].path.clone()]
             } else {
                 Vec::new()
             },
         }
-    };
-    let plan_leg = |planned: &mut Planned, a: usize, b: usize, observer: &mut dyn Observer| {
+    }
+
+    /// Plans the leg from `a` to `b` unless it is planned; its length.
+    fn plan_leg(
+        &self,
+        planned: &mut Planned,
+        a: usize,
+        b: usize,
+        observer: &mut dyn Observer,
+    ) -> f64 {
         planned
             .entry((a, b))
             .or_insert_with(|| {
-                planner
-                    .leg(places[a], places[b], range)
-                    .plan_leg(&leg_job(a, b), observer)
+                self.planner
+                    .leg(self.places[a], self.places[b], self.range)
+                    .plan_leg(&self.leg_job(a, b), observer)
             })
             .measured
             .length_m
-    };
+    }
 
-    // Split into flights along the order: estimates first, then the planned legs. Range
-    // used is the length plus, without an energy model, loiter time at cruise speed.
-    let used = |leg_len: f64, pts: &[usize]| -> f64 {
-        if fuel.is_some() {
+    /// Range a flight over `pts` uses for legs of `leg_len`: the length plus, without an
+    /// energy model, loiter time at cruise speed.
+    fn used(&self, leg_len: f64, pts: &[usize]) -> f64 {
+        if self.fuel.is_some() {
             leg_len
         } else {
-            leg_len + pts.iter().map(|&p| loiter[p] * cruise).sum::<f64>()
+            leg_len
+                + pts
+                    .iter()
+                    .map(|&p| self.loiter[p] * self.cruise)
+                    .sum::<f64>()
         }
-    };
-    // Whether a flight over `pts` fits by the estimates.
-    let fits_estimated = |pts: &[usize], last: bool| -> bool {
+    }
+
+    /// Whether a flight over `pts` fits by the estimates.
+    fn fits_estimated(&self, pts: &[usize], last: bool) -> bool {
+        let n = self.n;
         let seq = flight_places(pts, last, n);
-        let length: f64 = seq.windows(2).map(|w| est[w[0]][w[1]]).sum();
-        match &fuel {
-            None => estimated_use(&est, pts, last, &loiter, cruise, n) <= range,
+        let length: f64 = seq.windows(2).map(|w| self.est[w[0]][w[1]]).sum();
+        match &self.fuel {
+            None => estimated_use(&self.est, pts, last, &self.loiter, self.cruise, n) <= self.range,
             Some(f) => {
-                let e = estimated.borrow();
-                let shape = |a: usize, b: usize| estimate_shape(&e[a][b], places[a], places[b]);
-                length <= range && f.fits(&f.fly(&seq, &shape), cargo)
+                let e = self.estimated.borrow();
+                let shape =
+                    |a: usize, b: usize| estimate_shape(&e[a][b], self.places[a], self.places[b]);
+                length <= self.range && f.fits(&f.fly(&seq, &shape), self.cargo)
             }
         }
-    };
-    // Why a flight over `pts` does not fit by its planned legs' `length` and paths, if not.
-    let over = |planned: &Planned, pts: &[usize], last: bool, length: f64| -> Option<String> {
-        if used(length, pts) > range {
+    }
+
+    /// Why a flight over `pts` does not fit by its planned legs' `length` and paths, if
+    /// not.
+    fn over(&self, planned: &Planned, pts: &[usize], last: bool, length: f64) -> Option<String> {
+        let (range, cargo) = (self.range, self.cargo);
+        if self.used(length, pts) > range {
             return Some(format!(
                 "needs {:.0} m of range (flight there and back plus loiter), more than the {:.0} m the UAV has with {} kg of cargo",
-                used(length, pts),
+                self.used(length, pts),
                 range,
                 cargo
             ));
         }
-        let f = fuel.as_ref()?;
-        let seq = flight_places(pts, last, n);
+        let f = self.fuel.as_ref()?;
+        let seq = flight_places(pts, last, self.n);
         let shape = |a: usize, b: usize| -> Shape {
             planned
                 .get(&(a, b))
@@ -217,16 +338,70 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
                 u.payload_kg, cargo
             )
         })
-    };
-    let mut flights: Vec<Vec<usize>> = greedy_split(&order, &fits_estimated);
-    // A large mission plans the legs of its first split side by side (each leg's plan is
-    // fixed by its seed, so the same as one by one); the observer sees only legs planned
-    // after them. Up to `exact_max` points legs are planned one by one, observed.
-    if n > sc.mission.exact_max {
+    }
+
+    /// The order split into flights: greedily by the estimates, then checked with the
+    /// planned legs (a flight they overrun hands its last point on); the problem of a
+    /// point that cannot be flown alone.
+    fn split(
+        &self,
+        order: &[usize],
+        planned: &mut Planned,
+        observer: &mut dyn Observer,
+    ) -> (Vec<Vec<usize>>, Option<String>) {
+        let n = self.n;
+        let mut flights: Vec<Vec<usize>> = greedy_split(order, &|pts: &[usize], last: bool| {
+            self.fits_estimated(pts, last)
+        });
+        if n > self.sc.mission.exact_max {
+            self.plan_side_by_side(&flights, planned);
+        }
+        let mut problem = None;
+        loop {
+            let mut moved = false;
+            for f in 0..flights.len() {
+                let legs = flight_places(&flights[f], f + 1 == flights.len(), n);
+                let len: f64 = legs
+                    .windows(2)
+                    .map(|w| self.plan_leg(planned, w[0], w[1], observer))
+                    .sum();
+                if let Some(why) = self.over(planned, &flights[f], f + 1 == flights.len(), len) {
+                    if flights[f].len() > 1 {
+                        // Move the last point to the front of the next flight if that still
+                        // fits by the estimates, else to a flight of its own right after
+                        // this one. Points only move to later flights, keeping the order:
+                        // this ends.
+                        let last = flights[f].pop().unwrap_or_default();
+                        let mut with = vec![last];
+                        with.extend_from_slice(flights.get(f + 1).map_or(&[][..], |v| v));
+                        let fits = f + 1 < flights.len()
+                            && self.fits_estimated(&with, f + 2 == flights.len());
+                        if fits {
+                            flights[f + 1] = with;
+                        } else {
+                            flights.insert(f + 1, vec![last]);
+                        }
+                        moved = true;
+                        break;
+                    }
+                    problem = Some(format!("{} alone {why}", self.names[flights[f][0] + 1]));
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+        (flights, problem)
+    }
+
+    /// A large mission plans the legs of its first split side by side (each leg's plan is
+    /// fixed by its seed, so the same as one by one); the observer sees only legs planned
+    /// after them. Up to `exact_max` points legs are planned one by one, observed.
+    fn plan_side_by_side(&self, flights: &[Vec<usize>], planned: &mut Planned) {
         use rayon::prelude::*;
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         for (f, pts) in flights.iter().enumerate() {
-            for w in flight_places(pts, f + 1 == flights.len(), n).windows(2) {
+            for w in flight_places(pts, f + 1 == flights.len(), self.n).windows(2) {
                 if !pairs.contains(&(w[0], w[1])) {
                     pairs.push((w[0], w[1]));
                 }
@@ -234,8 +409,9 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
         }
         let jobs: Vec<((usize, usize), Job)> = pairs
             .iter()
-            .map(|&(a, b)| ((a, b), leg_job(a, b)))
+            .map(|&(a, b)| ((a, b), self.leg_job(a, b)))
             .collect();
+        let (planner, places, range) = (self.planner, &self.places, self.range);
         let plans: Vec<Plan> = jobs
             .par_iter()
             .with_max_len(1)
@@ -249,135 +425,90 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
             planned.insert(key, p);
         }
     }
-    let mut problem = None;
-    loop {
-        let mut moved = false;
-        for f in 0..flights.len() {
-            let legs = flight_places(&flights[f], f + 1 == flights.len(), n);
-            let len: f64 = legs
-                .windows(2)
-                .map(|w| plan_leg(&mut planned, w[0], w[1], observer))
-                .sum();
-            if let Some(why) = over(&planned, &flights[f], f + 1 == flights.len(), len) {
-                if flights[f].len() > 1 {
-                    // Move the last point to the front of the next flight if that still fits
-                    // by the estimates, else to a flight of its own right after this one.
-                    // Points only move to later flights, keeping the order: this ends.
-                    let last = flights[f].pop().unwrap_or_default();
-                    let mut with = vec![last];
-                    with.extend_from_slice(flights.get(f + 1).map_or(&[][..], |v| v));
-                    let fits =
-                        f + 1 < flights.len() && fits_estimated(&with, f + 2 == flights.len());
-                    if fits {
-                        flights[f + 1] = with;
-                    } else {
-                        flights.insert(f + 1, vec![last]);
-                    }
-                    moved = true;
-                    break;
-                }
-                problem = Some(format!("{} alone {why}", names[flights[f][0] + 1]));
+
+    /// The legs in flying order and each flight's report.
+    fn legs(
+        &self,
+        flights: &[Vec<usize>],
+        planned: &mut Planned,
+        observer: &mut dyn Observer,
+    ) -> (Vec<Leg>, Vec<Flight>) {
+        let mut legs = Vec::new();
+        let mut report_flights = Vec::new();
+        for (f, pts) in flights.iter().enumerate() {
+            let seq = flight_places(pts, f + 1 == flights.len(), self.n);
+            let mut idx = Vec::new();
+            let mut length = 0.0;
+            let mut flown = FlightUse::default();
+            let mut mass = self.fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
+            for w in seq.windows(2) {
+                self.plan_leg(planned, w[0], w[1], observer);
+                let Some(p) = planned.remove(&(w[0], w[1])) else {
+                    continue;
+                };
+                length += p.measured.length_m;
+                let energy = self
+                    .fuel
+                    .as_ref()
+                    .map(|fl| self.leg_energy(fl, &p, w[1], &mut mass, &mut flown));
+                idx.push(legs.len());
+                legs.push(Leg {
+                    from: self.names[w[0]].clone(),
+                    to: self.names[w[1]].clone(),
+                    flight: f,
+                    estimate_m: self.est[w[0]][w[1]],
+                    estimate: self.estimated.borrow()[w[0]][w[1]].kind,
+                    warm_start: self.warm(w[0], w[1]),
+                    energy,
+                    field: None,
+                    spray_segments: Vec::new(),
+                    keep: Vec::new(),
+                    plan: p,
+                });
             }
+            flown.landing_kg = mass;
+            let loiter_s: f64 = pts.iter().map(|&p| self.loiter[p]).sum();
+            let range_used_m = self.used(length, pts);
+            let energy = self.fuel.as_ref().map(|fl| fl.report(&flown, self.cargo));
+            report_flights.push(Flight {
+                legs: idx,
+                points: pts.clone(),
+                length_m: length,
+                loiter_s,
+                range_used_m,
+                within_range: range_used_m <= self.range,
+                energy,
+                resumes_at: (f > 0)
+                    .then(|| pts.first().map(|&p| self.names[p + 1].clone()))
+                    .flatten(),
+            });
         }
-        if !moved {
-            break;
-        }
+        (legs, report_flights)
     }
 
-    // Assemble the legs in flying order.
-    let mut legs = Vec::new();
-    let mut report_flights = Vec::new();
-    for (f, pts) in flights.iter().enumerate() {
-        let seq = flight_places(pts, f + 1 == flights.len(), n);
-        let mut idx = Vec::new();
-        let mut length = 0.0;
-        let mut flown = FlightUse::default();
-        let mut mass = fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
-        for w in seq.windows(2) {
-            plan_leg(&mut planned, w[0], w[1], observer);
-            let Some(p) = planned.remove(&(w[0], w[1])) else {
-                continue;
-            };
-            length += p.measured.length_m;
-            let energy = fuel.as_ref().map(|f| {
-                let (st, m) = f.step(&(p.measured.path.clone(), 1.0), w[1], mass);
-                mass = m;
-                flown.energy_wh += st.fly.energy_wh + st.hover.energy_wh;
-                flown.payload_kg += st.payload_kg;
-                flown.steps.push(st);
-                LegEnergy {
-                    energy_wh: st.fly.energy_wh,
-                    hover_wh: st.hover.energy_wh,
-                    mass_kg: st.mass_kg,
-                    payload_used_kg: st.payload_kg,
-                    battery_left_pct: f.pct(f.usable_wh - flown.energy_wh),
-                    max_airspeed_mps: st.fly.max_airspeed_mps.max(st.hover.max_airspeed_mps),
-                    time_s: st.fly.time_s + st.hover.time_s,
-                }
-            });
-            idx.push(legs.len());
-            legs.push(Leg {
-                from: names[w[0]].clone(),
-                to: names[w[1]].clone(),
-                flight: f,
-                estimate_m: est[w[0]][w[1]],
-                estimate: estimated.borrow()[w[0]][w[1]].kind,
-                warm_start: warm(w[0], w[1]),
-                energy,
-                field: None,
-                spray_segments: Vec::new(),
-                keep: Vec::new(),
-                plan: p,
-            });
+    /// The energy of a leg flown to place `to` with `mass` aboard (then what is left),
+    /// added to the flight so far.
+    fn leg_energy(
+        &self,
+        f: &Fuel,
+        p: &Plan,
+        to: usize,
+        mass: &mut f64,
+        flown: &mut FlightUse,
+    ) -> LegEnergy {
+        let (st, m) = f.step(&(p.measured.path.clone(), 1.0), to, *mass);
+        *mass = m;
+        flown.energy_wh += st.fly.energy_wh + st.hover.energy_wh;
+        flown.payload_kg += st.payload_kg;
+        flown.steps.push(st);
+        LegEnergy {
+            energy_wh: st.fly.energy_wh,
+            hover_wh: st.hover.energy_wh,
+            mass_kg: st.mass_kg,
+            payload_used_kg: st.payload_kg,
+            battery_left_pct: f.pct(f.usable_wh - flown.energy_wh),
+            max_airspeed_mps: st.fly.max_airspeed_mps.max(st.hover.max_airspeed_mps),
+            time_s: st.fly.time_s + st.hover.time_s,
         }
-        flown.landing_kg = mass;
-        let loiter_s: f64 = pts.iter().map(|&p| loiter[p]).sum();
-        let range_used_m = used(length, pts);
-        let energy = fuel.as_ref().map(|fl| fl.report(&flown, cargo));
-        report_flights.push(Flight {
-            legs: idx,
-            points: pts.clone(),
-            length_m: length,
-            loiter_s,
-            range_used_m,
-            within_range: range_used_m <= range,
-            energy,
-            resumes_at: (f > 0)
-                .then(|| pts.first().map(|&p| names[p + 1].clone()))
-                .flatten(),
-        });
-    }
-    let plan = join(planner, job, &legs, &report_flights, range);
-    let energy = fuel
-        .as_ref()
-        .zip(table.as_ref())
-        .map(|(f, t)| MissionEnergy {
-            usable_wh: f.usable_wh,
-            reserve_wh: f.reserve_wh,
-            estimated_tour_wh: t.tour(f, &order),
-            shortest_order_wh: t.tour(f, &shortest),
-            shortest_order: shortest.clone(),
-            energy_wh: report_flights
-                .iter()
-                .filter_map(|x| x.energy.as_ref())
-                .map(|e| e.energy_wh)
-                .sum(),
-        });
-    MissionPlan {
-        plan,
-        mission: MissionReport {
-            order,
-            ordering,
-            ordered_by: if fuel.is_some() { "energy" } else { "length" },
-            exact_max: sc.mission.exact_max,
-            estimated_tour_m: tour_estimate,
-            range_m: range,
-            split: report_flights.len() > 1,
-            flights: report_flights,
-            energy,
-            problem,
-        },
-        legs,
-        coverage: None,
     }
 }
