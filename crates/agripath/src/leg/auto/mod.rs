@@ -1,0 +1,850 @@
+//! `--algo auto`: the planner a user gets by default. It finds a feasible path whenever the
+//! lattice holds one, then improves it, in four stages:
+//!
+//! 1. **Lattice.** A* over the real cost model ([`crate::leg::lattice`]) on a coarse lattice (the
+//!    longer horizontal side in [`COARSE_CELLS`] cells, the height range in
+//!    [`COARSE_LEVELS`] levels), refined by halving both spacings while it finds no
+//!    feasible path, down to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
+//!    Bounded: the node arrays take at most 18 bytes a node (38 MB at the finest), the open
+//!    list at most [`lattice::MAX_OPEN`] entries (16 bytes each), and the stage stops at
+//!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Each lattice is searched with a
+//!    vertical safety margin (the path the fit follows) and without (a candidate of its
+//!    own). Lattice edges are not path evaluations and do not count against the evaluation
+//!    budget; their number is reported.
+//! 2. **Fit.** The lattice path expressed in the optimizer's encoding: control points at even
+//!    fractions of its length, or at its corners with points between, the count grown from
+//!    the scenario's until the spline through them is feasible (a path through two gaps
+//!    needs more than three). Each candidate costs one evaluation.
+//! 3. **Global**, only while no fit is feasible (the lattice found nothing, or no spline
+//!    through it keeps the rules): PSO warm-started from the fitted members, perturbed
+//!    copies of them and a mission leg's own warm start, on [`GLOBAL_SHARE`] of the
+//!    remaining budget. When a fit is feasible it is skipped: measured on four scenarios
+//!    (docs/results.md), a warm-started PSO or DE on 20 or 50 % of the budget never did
+//!    better than the compass search given all of it.
+//! 4. **Polish.** A compass search ([`crate::optim::PatternSearch`]) from the best so far,
+//!    until its steps all reach their floor or the budget is spent; then, on whatever is
+//!    left, a local CMA-ES ([`crate::optim::CmaEs`], first step [`POLISH_SIGMA`], restarts
+//!    at the best point with the same population) from the compass search's best.
+//!
+//! Every stage ranks candidates by feasibility rules ([`rank`]): any feasible path beats any
+//! infeasible one, feasible ones by their cost, infeasible ones by how far they break the
+//! rules. The plan is the best path of any stage by the same rules, so it is feasible when
+//! any stage found a feasible path and never costs more than the best one found; it says
+//! which stage produced it and the best cost after each stage. Everything is deterministic:
+//! one seed gives one plan on any thread count.
+//!
+//! When the finest lattice holds no feasible path, the search says why: it searches again
+//! with one rule waived at a time and reports the rules whose waiving opens a route, and
+//! where the cheapest such route breaks them. The least-bad plan (warm-started from that
+//! route) is returned marked infeasible.
+//!
+//! Under the `spso2021` model the lattice is two-dimensional (nodes at the middle of the
+//! height band), the path keeps the scenario's node count (its cost depends on it) and the
+//! reported cost stays the reference's.
+
+mod fit;
+mod search;
+
+use std::time::Instant;
+
+use fit::fit_candidates;
+use search::{explain, refine, spacing};
+
+use crate::leg::lattice;
+use crate::leg::LegPlanner;
+use crate::model::problem::Problem;
+use crate::model::segments::{FlightSegments, Segments, Waived};
+use crate::model::spso2021::{Spso2021Model, SpsoSegments};
+use crate::optim::{
+    self, Bounds, Objective, Observer, PatternParams, PatternSearch, RunLimits, Termination,
+};
+use crate::path::Point;
+use crate::report::auto::{AutoReport, LatticeTry, NoFeasiblePath, Stage, StageKind};
+use crate::report::{Measured, Plan, Progress, RunSummary};
+use crate::scenario::Job;
+
+/// Cells along the longer horizontal side of the coarsest lattice.
+pub const COARSE_CELLS: f64 = 80.0;
+/// Levels over the height range of the coarsest lattice.
+pub const COARSE_LEVELS: f64 = 20.0;
+/// Most nodes of a lattice: refinement stops before a finer one would have more.
+pub const MAX_LATTICE_NODES: usize = 1 << 21;
+/// Longest time of the lattice stage without a `--time-limit`, seconds.
+pub const LATTICE_SECONDS: f64 = 20.0;
+/// Least time the searches that explain an infeasible lattice get beyond the lattice
+/// stage's bound, without a `--time-limit`.
+const EXPLAIN_SECONDS: std::time::Duration = std::time::Duration::from_secs(5);
+/// Share of the evaluation budget left after the fit that the global stage spends.
+pub const GLOBAL_SHARE: f64 = 0.5;
+/// First step size of the polish's CMA-ES, as a fraction of each variable's range.
+pub const POLISH_SIGMA: f64 = 0.003;
+/// Standard deviation of the perturbed copies of the warm start in the global stage, as a
+/// fraction of each variable's range.
+pub const SPREAD: f64 = 0.02;
+/// Costs of infeasible candidates start here in [`rank`].
+pub const RANK_BASE: f64 = 1e9;
+/// Most candidates the fit stage evaluates.
+const MAX_FIT_CANDIDATES: usize = 48;
+
+/// The feasibility rule as one number: a feasible candidate's `cost` (kept below half of
+/// [`RANK_BASE`]), an infeasible one's `RANK_BASE + violation`. Lower is better.
+pub fn rank(cost: f64, violation: f64) -> f64 {
+    if violation > 0.0 {
+        RANK_BASE + violation
+    } else {
+        cost.min(0.5 * RANK_BASE)
+    }
+}
+
+/// The model a stage works on: the flight model with some number of control points, or the
+/// `spso2021` model.
+#[derive(Clone)]
+pub(crate) enum Subject<'a> {
+    Flight(Problem),
+    Spso(&'a Spso2021Model),
+}
+
+impl Subject<'_> {
+    fn bounds(&self) -> &Bounds {
+        match self {
+            Subject::Flight(p) => p.bounds(),
+            Subject::Spso(m) => m.bounds(),
+        }
+    }
+    fn graded(&self, x: &[f64]) -> (f64, f64) {
+        match self {
+            Subject::Flight(p) => p.graded(x),
+            Subject::Spso(m) => m.graded(x),
+        }
+    }
+    fn measure(&self, x: &[f64]) -> Measured {
+        match self {
+            Subject::Flight(p) => p.measure(x),
+            Subject::Spso(m) => m.measure(x),
+        }
+    }
+    fn control_points(&self) -> usize {
+        match self {
+            Subject::Flight(p) => p.control_points(),
+            Subject::Spso(m) => m.node_count(),
+        }
+    }
+}
+
+/// A subject's cost under the feasibility rule: what the optimizers of `auto` minimise.
+/// It remembers the model's cost of the best-ranked point it has scored, so that a plan's
+/// history is in the model's units rather than in ranks.
+struct Ruled<'a, 'b> {
+    subject: &'a Subject<'b>,
+    /// Rank and model cost of the best point scored so far.
+    best: std::sync::Mutex<(f64, f64)>,
+    /// The bits of that rank (ranks are never negative, so their bits order as they do),
+    /// read without the lock: only a point at least as good takes it.
+    best_rank: std::sync::atomic::AtomicU64,
+}
+
+impl<'a, 'b> Ruled<'a, 'b> {
+    fn new(subject: &'a Subject<'b>) -> Self {
+        Self {
+            subject,
+            best: std::sync::Mutex::new((f64::INFINITY, f64::INFINITY)),
+            best_rank: std::sync::atomic::AtomicU64::new(f64::INFINITY.to_bits()),
+        }
+    }
+
+    /// The model's cost of the best-ranked point scored so far.
+    fn best_cost(&self) -> f64 {
+        match self.best.lock() {
+            Ok(b) => b.1,
+            Err(poisoned) => poisoned.into_inner().1,
+        }
+    }
+}
+
+impl Objective for Ruled<'_, '_> {
+    fn bounds(&self) -> &Bounds {
+        self.subject.bounds()
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        let (c, v) = self.subject.graded(x);
+        let c = optim::finite_cost(c);
+        let r = rank(c, v);
+        use std::sync::atomic::Ordering::Relaxed;
+        if r.to_bits() <= self.best_rank.load(Relaxed) {
+            let mut b = match self.best.lock() {
+                Ok(b) => b,
+                Err(poisoned) => poisoned.into_inner(),
+            };
+            // Ties by the model's cost, so that the result does not depend on the order in
+            // which parallel evaluations arrive.
+            if r < b.0 || (r == b.0 && c < b.1) {
+                *b = (r, c);
+                self.best_rank.store(r.to_bits(), Relaxed);
+            }
+        }
+        r
+    }
+}
+
+/// The best candidate so far, by the feasibility rule.
+struct Best {
+    rank: f64,
+    measured: Measured,
+    decision: Vec<f64>,
+    stage: StageKind,
+}
+
+impl Best {
+    /// Keeps `measured` if its rank `r` ([`rank`]) beats the best so far.
+    fn offer(
+        slot: &mut Option<Best>,
+        r: f64,
+        measured: Measured,
+        decision: Vec<f64>,
+        stage: StageKind,
+    ) {
+        if slot.as_ref().is_none_or(|b| r < b.rank) {
+            *slot = Some(Best {
+                rank: r,
+                measured,
+                decision,
+                stage,
+            });
+        }
+    }
+
+    /// [`Best::offer`] of the decision vector `x` of `subject`, whose rank `r` the stage
+    /// has already computed (no evaluation is repeated).
+    fn offer_x(
+        slot: &mut Option<Best>,
+        subject: &Subject<'_>,
+        x: &[f64],
+        r: f64,
+        stage: StageKind,
+    ) {
+        Best::offer(slot, r, subject.measure(x), x.to_vec(), stage);
+    }
+}
+
+/// Plans one leg with `auto`; see the module documentation.
+pub(crate) fn plan(
+    planner: &LegPlanner,
+    base: Subject<'_>,
+    job: &Job,
+    observer: &mut dyn Observer,
+) -> Plan {
+    let mut ctx = Ctx::new(planner, job);
+    let lattice = ctx.lattice_stage(&base);
+    let fit = ctx.fit_stage(&base, lattice.seed_waypoints.as_deref());
+    let Fitted {
+        subject,
+        mut warm,
+        evaluations: fit_evals,
+        feasible: fit_feasible,
+    } = fit;
+    // 3. Global, then 4. polish, on what is left of the budget.
+    let objective = Ruled::new(&subject);
+    let mut run = Progress {
+        evaluations: fit_evals,
+        termination: Termination::MaxEvaluations,
+        ..Progress::default()
+    };
+    let global = ctx.global_stage(&objective, &mut warm, fit_feasible, &mut run, observer);
+    let start = global.or_else(|| warm.first().cloned());
+    ctx.polish_stages(&objective, start, &mut run, observer);
+    ctx.conclude(&subject, &warm, run, lattice)
+}
+
+/// What the lattice stage leaves the later ones: every lattice searched, the waypoints the
+/// fit follows, and why no path is feasible when none is.
+struct LatticeOutcome {
+    lattices: Vec<LatticeTry>,
+    seed_waypoints: Option<Vec<Point>>,
+    no_path: Option<NoFeasiblePath>,
+}
+
+/// What the fit stage chose: the subject of the later stages (its control points), the
+/// warm start, the evaluations spent and whether a fit is feasible.
+struct Fitted<'a> {
+    subject: Subject<'a>,
+    warm: Vec<Vec<f64>>,
+    evaluations: u64,
+    feasible: bool,
+}
+
+/// What the stages of one `auto` plan share: the clock, the budget, the best candidate so
+/// far by the feasibility rule, and the stages' reports.
+struct Ctx<'p> {
+    planner: &'p LegPlanner,
+    job: &'p Job,
+    spec: &'p crate::scenario::PlannerSpec,
+    t0: Instant,
+    budget: u64,
+    lattice_deadline: Instant,
+    stages: Vec<Stage>,
+    best: Option<Best>,
+}
+
+impl<'p> Ctx<'p> {
+    fn new(planner: &'p LegPlanner, job: &'p Job) -> Self {
+        let t0 = Instant::now();
+        let spec = &planner.scenario().planner;
+        let lattice_deadline = t0
+            + std::time::Duration::from_secs_f64(
+                spec.time_limit_s
+                    .map_or(LATTICE_SECONDS, |l| (0.4 * l).min(LATTICE_SECONDS)),
+            );
+        Ctx {
+            planner,
+            job,
+            spec,
+            t0,
+            budget: job.budget.unwrap_or_else(|| spec.default_budget()),
+            lattice_deadline,
+            stages: Vec::new(),
+            best: None,
+        }
+    }
+
+    /// Seconds left of the time limit, if there is one.
+    fn remaining(&self) -> Option<f64> {
+        self.spec
+            .time_limit_s
+            .map(|l| (l - self.t0.elapsed().as_secs_f64()).max(0.0))
+    }
+
+    fn push_stage(&mut self, stage: StageKind, evaluations: u64, time_s: f64, detail: String) {
+        push_stage(
+            &mut self.stages,
+            &self.best,
+            stage,
+            evaluations,
+            time_s,
+            detail,
+        );
+    }
+
+    /// Stage 1, the lattice, coarse to fine; its shortcut paths are candidates themselves. When
+    /// it holds no feasible route, why not, and the route that breaks the blocking rule
+    /// least seeds the later stages.
+    fn lattice_stage(&mut self, base: &Subject<'_>) -> LatticeOutcome {
+        let (start, goal) = base.endpoints();
+        let (lattices, margined, plain) = refine(base, start, goal, self.lattice_deadline);
+        // The shortcut lattice paths themselves are candidates of the flight model (a
+        // polyline the spline may not reproduce); the spso2021 model's path is a polyline
+        // of nodes, which the fit reproduces exactly when it has few enough corners.
+        for f in [&margined, &plain].into_iter().flatten() {
+            let Subject::Flight(problem) = base else {
+                break;
+            };
+            let path = lattice::sample_polyline(&f.waypoints, problem.sample_spacing());
+            let corners = f.waypoints[1..f.waypoints.len() - 1].to_vec();
+            let m = problem.measure_path(path, corners);
+            let r = rank(m.cost.total, m.cost_terms.violation_degree());
+            Best::offer(&mut self.best, r, m, Vec::new(), StageKind::Lattice);
+        }
+        // The fit follows the margin's path, which leaves the spline room.
+        let found = margined.or(plain);
+        let lattice_time = self.t0.elapsed().as_secs_f64();
+        let detail = lattice_detail(found.as_ref(), lattices.last());
+        self.push_stage(StageKind::Lattice, 0, lattice_time, detail);
+        let mut no_path = None;
+        let mut seed_waypoints = found.as_ref().map(|f| f.waypoints.clone());
+        let out_of_time = lattices.last().is_some_and(|l| l.timed_out);
+        if found.is_none() {
+            if let (Some(grid), false) = (lattices.last().map(|l| l.grid), out_of_time) {
+                // The waived searches get until the lattice stage's bound or 5 s more,
+                // whichever is later; within a time limit, until 70 % of it.
+                let deadline = match self.spec.time_limit_s {
+                    Some(l) => self.t0 + std::time::Duration::from_secs_f64(0.7 * l),
+                    None => self.lattice_deadline.max(Instant::now() + EXPLAIN_SECONDS),
+                };
+                let (why, route) = explain(base, start, goal, grid, deadline);
+                no_path = Some(why);
+                seed_waypoints = route;
+            } else if let Some(l) = lattices.last() {
+                no_path = Some(NoFeasiblePath {
+                    blocking: Vec::new(),
+                    at: None,
+                    message: format!(
+                        "the lattice search ran out of time on the {} lattice after {:.2} s, before it found a route or could tell there is none",
+                        spacing(l.grid),
+                        self.t0.elapsed().as_secs_f64()
+                    ),
+                });
+            }
+        }
+        LatticeOutcome {
+            lattices,
+            seed_waypoints,
+            no_path,
+        }
+    }
+
+    /// Stage 2, the fit: the lattice path in the optimizer's encoding, the count of control
+    /// points grown from the scenario's until the spline through them is feasible; each
+    /// candidate costs one evaluation.
+    fn fit_stage<'a>(&mut self, base: &Subject<'a>, waypoints: Option<&[Point]>) -> Fitted<'a> {
+        let t_fit = Instant::now();
+        let candidates = waypoints.map_or_else(Vec::new, |w| fit_candidates(base, w));
+        let mut fit_evals = 0u64;
+        let mut scored: Vec<(f64, usize)> = Vec::new();
+        for (i, (s, x)) in candidates.iter().enumerate() {
+            if fit_evals >= self.budget / 4 {
+                break;
+            }
+            let (c, v) = s.graded(x);
+            fit_evals += 1;
+            scored.push((rank(optim::finite_cost(c), v), i));
+        }
+        let chosen = choose_fit(&candidates, &scored);
+        let (subject, mut warm) = match chosen {
+            Some(i) => {
+                let n = candidates[i].0.control_points();
+                // Other feasible fits of the same count join the warm start.
+                let mut warm = vec![candidates[i].1.clone()];
+                for &(r, j) in &scored {
+                    let (t, y) = &candidates[j];
+                    if j != i && r < RANK_BASE && t.control_points() == n && warm.len() < 8 {
+                        warm.push(y.clone());
+                    }
+                }
+                (candidates[i].0.clone(), warm)
+            }
+            None => (base.clone(), Vec::new()),
+        };
+        if let Some(i) = chosen {
+            let r = scored
+                .iter()
+                .find(|s| s.1 == i)
+                .map_or(f64::INFINITY, |s| s.0);
+            Best::offer_x(
+                &mut self.best,
+                &subject,
+                &candidates[i].1,
+                r,
+                StageKind::Fit,
+            );
+        }
+        // A mission leg's own warm start (paths of the flight model).
+        if let Subject::Flight(p) = &subject {
+            warm.extend(
+                self.job
+                    .initial_paths
+                    .iter()
+                    .map(|path| p.encode_polyline(path)),
+            );
+        }
+        self.push_stage(
+            StageKind::Fit,
+            fit_evals,
+            t_fit.elapsed().as_secs_f64(),
+            format!(
+                "{} candidate fits, {} control points chosen",
+                scored.len(),
+                subject.control_points()
+            ),
+        );
+        Fitted {
+            subject,
+            warm,
+            evaluations: fit_evals,
+            feasible: scored.iter().any(|&(r, _)| r < RANK_BASE),
+        }
+    }
+
+    /// Stage 3, the global stage, only while no fit is feasible: measured on paper, the hard
+    /// field, spso-christmas and spso-christmas-metres (docs/results.md), a warm-started
+    /// PSO or DE on 20 or 50 % of the budget never beat the compass search given all of
+    /// it. Its best point, when it ran.
+    fn global_stage(
+        &mut self,
+        objective: &Ruled<'_, '_>,
+        warm: &mut Vec<Vec<f64>>,
+        fit_feasible: bool,
+        run: &mut Progress,
+        observer: &mut dyn Observer,
+    ) -> Option<Vec<f64>> {
+        let spec = self.spec;
+        let settings = spec.optimizer_settings();
+        let global_budget = if fit_feasible {
+            0
+        } else {
+            (self.budget.saturating_sub(run.evaluations) as f64 * GLOBAL_SHARE) as u64
+        };
+        let global_iters =
+            optim::iterations_for_budget(optim::Method::Pso, &settings, global_budget);
+        if global_iters == 0 {
+            return None;
+        }
+        let subject = objective.subject;
+        if !warm.is_empty() {
+            spread_warm(warm, subject.bounds(), spec.particles / 2, self.job.seed);
+        }
+        let t = Instant::now();
+        let mut opt = optim::build(optim::Method::Pso, &settings);
+        let limits = RunLimits {
+            iterations: global_iters,
+            max_evaluations: Some(global_budget),
+            convergence_tol: spec.convergence_tol,
+            time_limit_s: self.remaining(),
+        };
+        let r = stage(
+            run,
+            opt.as_mut(),
+            objective,
+            limits,
+            self.job.seed,
+            warm,
+            observer,
+            self.t0,
+        );
+        Best::offer_x(
+            &mut self.best,
+            subject,
+            &r.best_x,
+            r.best_cost,
+            StageKind::Global,
+        );
+        self.push_stage(
+            StageKind::Global,
+            r.evaluations,
+            t.elapsed().as_secs_f64(),
+            format!(
+                "PSO, {} particles, {} iterations",
+                spec.particles, r.iterations
+            ),
+        );
+        Some(r.best_x)
+    }
+
+    /// Stage 4, the polish: the compass search until its steps all reach their floor, then a
+    /// local CMA-ES from its best on whatever budget is left (measured in
+    /// docs/algorithms.md).
+    fn polish_stages(
+        &mut self,
+        objective: &Ruled<'_, '_>,
+        mut start: Option<Vec<f64>>,
+        run: &mut Progress,
+        observer: &mut dyn Observer,
+    ) {
+        let subject = objective.subject;
+        for use_cma in [false, true] {
+            let t = Instant::now();
+            let polish_budget = self.budget.saturating_sub(run.evaluations);
+            let dim = subject.bounds().dim() as u64;
+            if run.termination == Termination::TimeLimit || polish_budget <= 2 * dim + 1 {
+                break;
+            }
+            let (mut opt, iterations): (Box<dyn optim::Optimizer>, u64) = if use_cma {
+                let params = optim::CmaesParams {
+                    dim: dim as usize,
+                    sigma0: POLISH_SIGMA,
+                    growth: 1.0,
+                    restart_at_best: true,
+                };
+                (Box::new(optim::CmaEs::new(params)), polish_budget)
+            } else {
+                let opt = PatternSearch::new(PatternParams::default());
+                (Box::new(opt), polish_budget / (2 * dim + 1))
+            };
+            let limits = RunLimits {
+                iterations: iterations as usize,
+                max_evaluations: Some(polish_budget),
+                convergence_tol: self.spec.convergence_tol,
+                time_limit_s: self.remaining(),
+            };
+            let initial: Vec<Vec<f64>> = start.take().into_iter().collect();
+            let r = stage(
+                run,
+                opt.as_mut(),
+                objective,
+                limits,
+                self.job.seed,
+                &initial,
+                observer,
+                self.t0,
+            );
+            Best::offer_x(
+                &mut self.best,
+                subject,
+                &r.best_x,
+                r.best_cost,
+                StageKind::Polish,
+            );
+            self.push_stage(
+                StageKind::Polish,
+                r.evaluations,
+                t.elapsed().as_secs_f64(),
+                format!(
+                    "{}, {} iterations",
+                    if use_cma { "CMA-ES" } else { "compass search" },
+                    r.iterations
+                ),
+            );
+            start = Some(r.best_x);
+        }
+    }
+
+    /// The plan: the best candidate of any stage by the feasibility rule (with no
+    /// candidate at all, the fitted or straight start), and why no path is feasible when
+    /// the best is not.
+    fn conclude(
+        self,
+        subject: &Subject<'_>,
+        warm: &[Vec<f64>],
+        run: Progress,
+        lattice: LatticeOutcome,
+    ) -> Plan {
+        let LatticeOutcome {
+            lattices,
+            mut no_path,
+            ..
+        } = lattice;
+        let Some(best) = self.best else {
+            // No stage produced a candidate (no budget at all): the fitted or straight start.
+            let x = warm
+                .first()
+                .cloned()
+                .unwrap_or_else(|| centre(subject.bounds()));
+            let report = AutoReport {
+                produced_by: StageKind::Fit,
+                control_points: subject.control_points(),
+                stages: self.stages,
+                lattices,
+                no_feasible_path: no_path,
+            };
+            let m = subject.measure(&x);
+            return finish(self.planner, self.job, self.t0, m, x, run, report);
+        };
+        if best.measured.feasible {
+            no_path = None;
+        } else if no_path.is_none() {
+            no_path = Some(NoFeasiblePath {
+                blocking: Vec::new(),
+                at: best.measured.violations.first().map(|v| v.at),
+                message: format!(
+                    "the lattice holds a route that keeps every rule segment by segment, but no path found keeps them all: {}",
+                    best.measured
+                        .violations
+                        .iter()
+                        .map(|v| v.message.as_str())
+                        .collect::<Vec<_>>()
+                        .join("; ")
+                ),
+            });
+        }
+        let control_points = match best.stage {
+            StageKind::Lattice => best.measured.control_points.len(),
+            _ => subject.control_points(),
+        };
+        let report = AutoReport {
+            produced_by: best.stage,
+            control_points,
+            stages: self.stages,
+            lattices,
+            no_feasible_path: no_path,
+        };
+        finish(
+            self.planner,
+            self.job,
+            self.t0,
+            best.measured,
+            best.decision,
+            run,
+            report,
+        )
+    }
+}
+
+/// The lattice stage's detail line.
+fn lattice_detail(found: Option<&lattice::Found>, last: Option<&LatticeTry>) -> String {
+    match (found, last) {
+        (Some(f), Some(l)) => format!(
+            "feasible path on the {} lattice ({} nodes, {} expanded), {} corners after shortcuts",
+            spacing(l.grid),
+            l.nodes,
+            l.expanded,
+            f.waypoints.len().saturating_sub(2)
+        ),
+        (None, Some(l)) => format!(
+            "no feasible path down to the {} lattice ({} nodes){}",
+            spacing(l.grid),
+            l.nodes,
+            if l.timed_out {
+                ", stopped by its time bound"
+            } else {
+                ""
+            }
+        ),
+        _ => "no lattice".into(),
+    }
+}
+
+/// The subject of the later stages: the fewest control points whose fit is feasible (the
+/// cheapest of those with up to two more), else the least-violating fit, else none (the
+/// scenario's own).
+fn choose_fit(candidates: &[(Subject<'_>, Vec<f64>)], scored: &[(f64, usize)]) -> Option<usize> {
+    let feasible_fit = scored.iter().filter(|(r, _)| *r < RANK_BASE);
+    let fewest = feasible_fit
+        .clone()
+        .map(|&(_, i)| candidates[i].0.control_points())
+        .min();
+    match fewest {
+        Some(n) => feasible_fit
+            .filter(|&&(_, i)| candidates[i].0.control_points() <= n + 2)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|&(_, i)| i),
+        None => scored
+            .iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|&(_, i)| i),
+    }
+}
+
+/// An observer that sees the global and polish stages as one run: iterations and
+/// evaluations counted from the start of the plan, and the best cost in the model's units
+/// (recorded as the plan's history).
+struct Shifted<'a, 'o, 's> {
+    inner: &'a mut dyn Observer,
+    iterations: usize,
+    evaluations: u64,
+    objective: &'o Ruled<'o, 's>,
+    history: Vec<f64>,
+}
+
+impl Observer for Shifted<'_, '_, '_> {
+    fn observe(&mut self, s: &optim::IterationState) {
+        let best = self.objective.best_cost();
+        self.history.push(best);
+        self.inner.observe(&optim::IterationState {
+            iteration: s.iteration + self.iterations,
+            max_iterations: s.max_iterations + self.iterations,
+            evaluations: s.evaluations + self.evaluations,
+            best_cost: best,
+            ..*s
+        });
+    }
+
+    fn interrupted(&mut self) -> bool {
+        self.inner.interrupted()
+    }
+}
+
+/// Runs one optimizer stage on `objective` and appends it to the plan's run (`run`): its
+/// iterations, evaluations and times counted from the plan's start (`t0`), its history in
+/// the model's units.
+#[allow(clippy::too_many_arguments)]
+fn stage(
+    run: &mut Progress,
+    opt: &mut dyn optim::Optimizer,
+    objective: &Ruled<'_, '_>,
+    limits: RunLimits,
+    seed: u64,
+    initial: &[Vec<f64>],
+    observer: &mut dyn Observer,
+    t0: Instant,
+) -> optim::RunResult {
+    let offset = t0.elapsed().as_secs_f64();
+    let mut shifted = Shifted {
+        inner: observer,
+        iterations: run.iterations,
+        evaluations: run.evaluations,
+        objective,
+        history: Vec::new(),
+    };
+    let r = optim::run_warm(opt, objective, limits, seed, initial, &mut shifted);
+    run.history.append(&mut shifted.history);
+    let spent = run.evaluations;
+    run.evaluations_at
+        .extend(r.evaluations_at.iter().map(|e| e + spent));
+    run.elapsed_at
+        .extend(r.elapsed_at.iter().map(|e| e + offset));
+    run.iterations += r.iterations;
+    run.evaluations += r.evaluations;
+    run.termination = r.termination;
+    r
+}
+fn finish(
+    planner: &LegPlanner,
+    job: &Job,
+    t0: Instant,
+    measured: Measured,
+    decision: Vec<f64>,
+    s: Progress,
+    report: AutoReport,
+) -> Plan {
+    let sc = planner.scenario();
+    let progress = Progress {
+        time_s: t0.elapsed().as_secs_f64(),
+        ..s
+    };
+    let summary =
+        RunSummary::from_progress(sc.planner.particles, sc.planner.convergence_tol, progress);
+    Plan::assemble(sc, sc.source.clone(), job, measured, summary, decision).with_auto(report)
+}
+
+fn push_stage(
+    stages: &mut Vec<Stage>,
+    best: &Option<Best>,
+    stage: StageKind,
+    evaluations: u64,
+    time_s: f64,
+    detail: String,
+) {
+    stages.push(Stage {
+        stage,
+        feasible: best.as_ref().is_some_and(|b| b.measured.feasible),
+        best_cost: best.as_ref().map_or(f64::NAN, |b| b.measured.cost.total),
+        evaluations,
+        time_s,
+        detail,
+    });
+}
+
+/// Fills the warm start up to `size` members with copies of its members perturbed by
+/// Gaussian noise of [`SPREAD`] of each range (drawn from `seed`), so that the global stage
+/// starts around the fitted path rather than from one point among random ones.
+fn spread_warm(warm: &mut Vec<Vec<f64>>, b: &Bounds, size: usize, seed: u64) {
+    use rand::{Rng as _, SeedableRng};
+    let mut rng = optim::Rng::seed_from_u64(seed ^ 0x5eed_a070);
+    let k = warm.len();
+    while warm.len() < size {
+        let base = warm[warm.len() % k].clone();
+        let x = base
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                let g: f64 = rng.sample(rand_distr::StandardNormal);
+                b.clamp(i, v + SPREAD * b.range(i) * g)
+            })
+            .collect();
+        warm.push(x);
+    }
+}
+
+fn centre(b: &Bounds) -> Vec<f64> {
+    (0..b.dim())
+        .map(|i| 0.5 * (b.lo()[i] + b.hi()[i]))
+        .collect()
+}
+
+impl Subject<'_> {
+    fn endpoints(&self) -> (Point, Point) {
+        match self {
+            Subject::Flight(p) => p.endpoints(),
+            Subject::Spso(m) => m.endpoints(),
+        }
+    }
+
+    /// The lattice's view of the model, breaking none of the rules but `waived` (the
+    /// `spso2021` model waives nothing).
+    fn segments(&self, waived: Waived) -> Box<dyn Segments + '_> {
+        match self {
+            Subject::Flight(p) => {
+                Box::new(FlightSegments::new(&p.cost, p.sample_spacing(), waived))
+            }
+            Subject::Spso(m) => Box::new(SpsoSegments(m)),
+        }
+    }
+}
