@@ -32,9 +32,10 @@ use crate::model::problem::Problem;
 use crate::optim::Observer;
 use crate::path::Point;
 use crate::report::coverage::{CoverageReport, FieldCoverage};
+use crate::report::mission::{EstimateKind, LegEnergy};
 use crate::report::mission::{Flight, Leg, MissionEnergy, MissionPlan, MissionReport, Ordering};
-use crate::report::{Plan, RunSummary};
-use crate::scenario::Job;
+use crate::report::{Plan, RunSummary, Violation, ViolationKind};
+use crate::scenario::{Job, Loaded};
 use crate::world::energy::Use;
 
 /// Up to this many fields the order is found by trying every order and direction.
@@ -347,58 +348,151 @@ pub fn plan(
     job: &Job,
     observer: &mut dyn Observer,
 ) -> MissionPlan {
-    let sc = planner.scenario();
-    let home = sc.start.position;
-    let range = sc.flight_range_m();
-    let cargo = sc.uav.cargo_kg;
-    let fuel = Fuel::of(sc, &[]);
-    let fields = fields(planner);
-    let h2 = [home[0], home[1]];
-    // Patterns entered nearest the start, and the same flown from their end.
-    let patterns: Vec<(Pattern, Pattern)> = fields
-        .iter()
-        .map(|f| {
-            let p = pattern::pattern(f, h2);
-            (p.clone(), reversed(p))
-        })
-        .collect();
-    // Every field's swaths in both directions, with the model's ground speed of the field.
-    let field_fuel: Vec<Option<Fuel>> = fields
-        .iter()
-        .map(|f| {
-            Fuel::of(sc, &[]).map(|mut fu| {
-                fu.model.ground_speed_mps = f.spec.speed_mps.unwrap_or(sc.mission.cruise_speed_mps);
-                fu
+    let cov = Coverage::new(planner, problem, job);
+    let (order, shortest, ordering) = cov.order();
+    let swaths = Swaths::new(&cov, &order);
+    let (mut flights, mut problem_text) = swaths.greedy_flights();
+    swaths.check_flights(&mut flights, &mut problem_text, observer);
+    let (legs, report_flights, flight_payload) = swaths.legs(&flights);
+    let range = cov.range;
+    let mut plan = crate::mission::join::join(planner, job, &legs, &report_flights, range);
+    for v in cov.tank_violations(swaths.all.is_empty(), &flight_payload, &plan) {
+        plan.add_violation(v);
+    }
+    let reports = cov.field_reports(&legs, &plan);
+    let energy = cov.fuel.as_ref().map(|f| MissionEnergy {
+        usable_wh: f.usable_wh,
+        reserve_wh: f.reserve_wh,
+        estimated_tour_wh: cov.estimate(&order),
+        shortest_order_wh: cov.estimate(&shortest),
+        shortest_order: shortest.iter().map(|x| x.0).collect(),
+        energy_wh: report_flights
+            .iter()
+            .filter_map(|x| x.energy.as_ref())
+            .map(|e| e.energy_wh)
+            .sum(),
+    });
+    MissionPlan {
+        plan,
+        mission: MissionReport {
+            order: order.iter().map(|x| x.0).collect(),
+            ordering,
+            ordered_by: if cov.fuel.is_some() {
+                "energy"
+            } else {
+                "length"
+            },
+            exact_max: EXACT_FIELDS,
+            estimated_tour_m: swaths.estimated_tour_m(),
+            range_m: range,
+            split: report_flights.len() > 1,
+            flights: report_flights,
+            energy,
+            problem: problem_text,
+        },
+        legs,
+        coverage: Some(CoverageReport { fields: reports }),
+    }
+}
+
+/// A coverage mission being planned: its fields in the local frame, each field's pattern
+/// entered nearest the start and the same flown from its end, and every field's swaths in
+/// both directions with the energy model at the field's ground speed.
+struct Coverage<'a> {
+    planner: &'a LegPlanner,
+    problem: &'a Problem,
+    job: &'a Job,
+    sc: &'a Loaded,
+    home: Point,
+    range: f64,
+    cargo: f64,
+    fuel: Option<Fuel>,
+    fields: Vec<Field>,
+    patterns: Vec<(Pattern, Pattern)>,
+    field_fuel: Vec<Option<Fuel>>,
+    built: Vec<(Vec<Work>, Vec<Work>)>,
+}
+
+fn straight(a: Point, b: Point) -> f64 {
+    crate::path::length(&[a, b])
+}
+
+impl<'a> Coverage<'a> {
+    fn new(planner: &'a LegPlanner, problem: &'a Problem, job: &'a Job) -> Self {
+        let sc = planner.scenario();
+        let home = sc.start.position;
+        let fields = fields(planner);
+        let h2 = [home[0], home[1]];
+        let patterns: Vec<(Pattern, Pattern)> = fields
+            .iter()
+            .map(|f| {
+                let p = pattern::pattern(f, h2);
+                (p.clone(), reversed(p))
             })
-        })
-        .collect();
-    let built: Vec<(Vec<Work>, Vec<Work>)> = fields
-        .iter()
-        .enumerate()
-        .map(|(i, f)| {
-            (
-                works(problem, f, i, &patterns[i].0),
-                works(problem, f, i, &patterns[i].1),
-            )
-        })
-        .collect();
-    let straight = |a: Point, b: Point| crate::path::length(&[a, b]);
-    // The estimated energy (or transit length) of flying the fields in `order` as one flight.
-    let estimate = |order: &[Choice]| -> f64 {
+            .collect();
+        let field_fuel: Vec<Option<Fuel>> = fields
+            .iter()
+            .map(|f| {
+                Fuel::of(sc, &[]).map(|mut fu| {
+                    fu.model.ground_speed_mps =
+                        f.spec.speed_mps.unwrap_or(sc.mission.cruise_speed_mps);
+                    fu
+                })
+            })
+            .collect();
+        let built: Vec<(Vec<Work>, Vec<Work>)> = fields
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                (
+                    works(problem, f, i, &patterns[i].0),
+                    works(problem, f, i, &patterns[i].1),
+                )
+            })
+            .collect();
+        Coverage {
+            planner,
+            problem,
+            job,
+            sc,
+            home,
+            range: sc.flight_range_m(),
+            cargo: sc.uav.cargo_kg,
+            fuel: Fuel::of(sc, &[]),
+            fields,
+            patterns,
+            field_fuel,
+            built,
+        }
+    }
+
+    /// The swaths of field `f`, flown from its end when `rev`.
+    fn works_of(&self, f: usize, rev: bool) -> &[Work] {
+        if rev {
+            &self.built[f].1
+        } else {
+            &self.built[f].0
+        }
+    }
+
+    /// The estimated energy (or transit length) of flying the fields in `order` as one
+    /// flight.
+    fn estimate(&self, order: &[Choice]) -> f64 {
+        let home = self.home;
         let mut at = home;
         let mut total = 0.0;
-        let mut mass = fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
+        let mut mass = self.fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
         for &(f, rev) in order {
-            let w = if rev { &built[f].1 } else { &built[f].0 };
+            let w = self.works_of(f, rev);
             let (first, last) = (w[0].start(), w[w.len() - 1].end());
-            match &fuel {
+            match &self.fuel {
                 None => total += straight(at, first),
                 Some(fu) => {
                     let (u, m) = fu.model.path(&[at, first], mass, 0.0, fu.empty_kg);
                     total += u.energy_wh;
                     mass = m;
-                    let ff = field_fuel[f].as_ref();
-                    let kg = fields[f].spec.kg_per_m();
+                    let ff = self.field_fuel[f].as_ref();
+                    let kg = self.fields[f].spec.kg_per_m();
                     for (k, x) in w.iter().enumerate() {
                         if k > 0 {
                             let turn = x.turn_path_from(w[k - 1].end());
@@ -415,7 +509,7 @@ pub fn plan(
             at = last;
         }
         total
-            + match &fuel {
+            + match &self.fuel {
                 None => straight(at, home),
                 Some(fu) => {
                     fu.model
@@ -424,399 +518,141 @@ pub fn plan(
                         .energy_wh
                 }
             }
-    };
-    // Only fields with something to spray take part (a field wholly cut out has no swath).
-    let active: Vec<usize> = (0..fields.len())
-        .filter(|&i| !built[i].0.is_empty())
-        .collect();
-    let active_patterns: Vec<(Pattern, Pattern)> =
-        active.iter().map(|&i| patterns[i].clone()).collect();
-    let to_fields =
-        |o: &[Choice]| -> Vec<Choice> { o.iter().map(|&(k, r)| (active[k], r)).collect() };
-    let (order, ordering) = order_fields(&active_patterns, h2, &|o: &[Choice]| {
-        estimate(&to_fields(o))
-    });
-    let order = to_fields(&order);
-    let shortest = if fuel.is_some() {
-        let length_only = |o: &[Choice]| -> f64 {
-            let mut at = home;
-            let mut t = 0.0;
-            for &(f, rev) in o {
-                let w = if rev { &built[f].1 } else { &built[f].0 };
-                t += straight(at, w[0].start());
-                at = w[w.len() - 1].end();
-            }
-            t + straight(at, home)
-        };
-        to_fields(
-            &order_fields(&active_patterns, h2, &|o: &[Choice]| {
-                length_only(&to_fields(o))
-            })
-            .0,
-        )
-    } else {
-        order.clone()
-    };
-    // The swaths in flying order.
-    let all: Vec<Work> = order
-        .iter()
-        .flat_map(|&(f, rev)| {
-            if rev {
-                built[f].1.clone()
-            } else {
-                built[f].0.clone()
-            }
-        })
-        .collect();
-
-    // Transits, planned once per pair of ends (None: the start).
-    type Key = (Option<usize>, Option<usize>);
-    let mut transits: std::collections::BTreeMap<Key, Plan> = std::collections::BTreeMap::new();
-    let end_of = |k: Option<usize>| k.map_or(home, |i| all[i].end());
-    let start_of = |k: Option<usize>| k.map_or(home, |i| all[i].start());
-    let mut transit = |key: Key, observer: &mut dyn Observer| -> Plan {
-        transits
-            .entry(key)
-            .or_insert_with(|| {
-                let (a, b) = (end_of(key.0), start_of(key.1));
-                let salt =
-                    key.0.map_or(0, |i| i + 1) as u64 * 100_003 + key.1.map_or(0, |i| i + 1) as u64;
-                let j = Job {
-                    algorithm: job.algorithm,
-                    seed: job.seed.wrapping_add(salt.wrapping_mul(7919)),
-                    budget: job.budget,
-                    initial_paths: Vec::new(),
-                };
-                planner.leg(a, b, range).plan_leg(&j, observer)
-            })
-            .clone()
-    };
-    // Whether a swath follows its field's previous swath in the same flight.
-    let same_field = |i: usize| i > 0 && all[i - 1].field == all[i].field;
-    // The way from swath `i - 1` to swath `i` within a field: the turn, unless a straight
-    // segment of it breaks a rule, then a transit.
-    let spacing = sc.planner.sample_spacing_m;
-    let turn_ok: Vec<bool> = (0..all.len())
-        .map(|i| {
-            if !same_field(i) {
-                return true;
-            }
-            let mut scratch = crate::model::cost::Scratch::default();
-            let p = all[i].turn_path_from(all[i - 1].end());
-            p.windows(2).all(|w| {
-                crate::model::waypoints::segment_ok(
-                    &problem.cost,
-                    w[0],
-                    w[1],
-                    spacing,
-                    &mut scratch,
-                )
-            })
-        })
-        .collect();
-
-    // Greedy flights by the estimates (module docs, step 4).
-    let kg_of = |i: usize| fields[all[i].field].spec.kg_per_m();
-    let ff = |i: usize| field_fuel[all[i].field].as_ref();
-    // Whether swath `i` is reached from swath `prev` of the same flight by its turn (else by
-    // a transit).
-    let joined = |prev: Option<usize>, i: usize| {
-        prev.is_some_and(|p| p + 1 == i && same_field(i) && turn_ok[i])
-    };
-    // Swath `i` flown after `prev` onto a flight's use and length: the turn there, or the
-    // way `way` gives, then the swath.
-    let add_swath = |u: &mut FlightUse,
-                     length: &mut f64,
-                     prev: Option<usize>,
-                     i: usize,
-                     way: &mut dyn FnMut(Key) -> Vec<Point>| {
-        let (p, fu) = if joined(prev, i) {
-            (all[i].turn_path_from(all[i - 1].end()), ff(i))
-        } else {
-            (way((prev, Some(i))), fuel.as_ref())
-        };
-        fly_onto(u, fu, &p, &[], 0.0);
-        *length += crate::path::length(&p);
-        fly_onto(u, ff(i), &all[i].path, &all[i].spray, kg_of(i));
-        *length += crate::path::length(&all[i].path);
-    };
-    // The way home from `prev` onto a flight's use and length.
-    let add_home = |u: &mut FlightUse,
-                    length: &mut f64,
-                    prev: Option<usize>,
-                    way: &mut dyn FnMut(Key) -> Vec<Point>| {
-        let p = way((prev, None));
-        fly_onto(u, fuel.as_ref(), &p, &[], 0.0);
-        *length += crate::path::length(&p);
-    };
-    let fresh = || FlightUse {
-        landing_kg: fuel.as_ref().map_or(0.0, |f| f.takeoff_kg),
-        ..Default::default()
-    };
-    // What flying the swaths `seq` (one flight) takes, the ways out, between fields and home
-    // from `way`.
-    let fly = |seq: &[usize], way: &mut dyn FnMut(Key) -> Vec<Point>| -> (FlightUse, f64) {
-        let (mut u, mut length) = (fresh(), 0.0);
-        let mut prev: Option<usize> = None;
-        for &i in seq {
-            add_swath(&mut u, &mut length, prev, i, way);
-            prev = Some(i);
-        }
-        add_home(&mut u, &mut length, prev, way);
-        (u, length)
-    };
-    let fits = |u: &FlightUse, length: f64| -> bool {
-        length <= range * (1.0 + 1e-9)
-            && u.payload_kg <= cargo + 1e-9
-            && fuel.as_ref().is_none_or(|f| f.fits(u, cargo))
-    };
-    let mut by_line = |key: Key| vec![end_of(key.0), start_of(key.1)];
-    let mut flights: Vec<Vec<usize>> = Vec::new();
-    // The current flight: its swaths, and what they take without the way home (extended a
-    // swath at a time, not flown again from the start).
-    let mut cur: Vec<usize> = Vec::new();
-    let (mut cur_use, mut cur_len) = (fresh(), 0.0);
-    let mut problem_text: Option<String> = all
-        .is_empty()
-        .then(|| "no field has anything to spray (every swath is cut out)".to_string());
-    for i in 0..all.len() {
-        let (mut with, mut with_len) = (cur_use.clone(), cur_len);
-        add_swath(
-            &mut with,
-            &mut with_len,
-            cur.last().copied(),
-            i,
-            &mut by_line,
-        );
-        let (mut back, mut back_len) = (with.clone(), with_len);
-        add_home(&mut back, &mut back_len, Some(i), &mut by_line);
-        if cur.is_empty() || fits(&back, back_len) {
-            cur.push(i);
-            (cur_use, cur_len) = (with, with_len);
-        } else {
-            flights.push(std::mem::take(&mut cur));
-            (cur_use, cur_len) = (fresh(), 0.0);
-            add_swath(&mut cur_use, &mut cur_len, None, i, &mut by_line);
-            cur.push(i);
-        }
     }
-    if !cur.is_empty() {
-        flights.push(cur);
-    }
-    // Plan the transits and check every flight with them; a flight that does not fit
-    // hands its last swath to the next flight.
-    let ways = |f: &[usize]| -> Vec<Key> {
-        let mut keys = Vec::new();
-        let mut prev: Option<usize> = None;
-        for &i in f {
-            if !joined(prev, i) {
-                keys.push((prev, Some(i)));
-            }
-            prev = Some(i);
-        }
-        keys.push((prev, None));
-        keys
-    };
-    let mut rounds = 0;
-    loop {
-        rounds += 1;
-        let mut moved = false;
-        for k in 0..flights.len() {
-            for key in ways(&flights[k]) {
-                transit(key, observer);
-            }
-            let (u, l) = fly(&flights[k], &mut |key| transit(key, &mut ()).measured.path);
-            if fits(&u, l) {
-                continue;
-            }
-            if flights[k].len() > 1 && rounds < 4 * all.len() + 4 {
-                let last = flights[k].pop().unwrap_or_default();
-                if k + 1 < flights.len() {
-                    flights[k + 1].insert(0, last);
-                } else {
-                    flights.push(vec![last]);
+
+    /// The order of the fields and their directions (only fields with something to spray
+    /// take part: a field wholly cut out has no swath), the shortest order by transit
+    /// length, and how the order was found.
+    fn order(&self) -> (Vec<Choice>, Vec<Choice>, Ordering) {
+        let home = self.home;
+        let h2 = [home[0], home[1]];
+        let active: Vec<usize> = (0..self.fields.len())
+            .filter(|&i| !self.built[i].0.is_empty())
+            .collect();
+        let active_patterns: Vec<(Pattern, Pattern)> =
+            active.iter().map(|&i| self.patterns[i].clone()).collect();
+        let to_fields =
+            |o: &[Choice]| -> Vec<Choice> { o.iter().map(|&(k, r)| (active[k], r)).collect() };
+        let (order, ordering) = order_fields(&active_patterns, h2, &|o: &[Choice]| {
+            self.estimate(&to_fields(o))
+        });
+        let order = to_fields(&order);
+        let shortest = if self.fuel.is_some() {
+            let length_only = |o: &[Choice]| -> f64 {
+                let mut at = home;
+                let mut t = 0.0;
+                for &(f, rev) in o {
+                    let w = self.works_of(f, rev);
+                    t += straight(at, w[0].start());
+                    at = w[w.len() - 1].end();
                 }
-                moved = true;
-                break;
-            }
-            let w = &all[flights[k][0]];
-            problem_text.get_or_insert_with(|| {
-                format!(
-                    "swath {} of {} alone does not fit one flight (there and back: {:.0} m of {:.0} m range, {:.2} kg of {} kg cargo{})",
-                    w.swath + 1,
-                    fields[w.field].spec.name,
-                    l,
-                    range,
-                    u.payload_kg,
-                    cargo,
-                    fuel.as_ref().map_or(String::new(), |f| format!(
-                        ", {:.0} Wh of the {:.0} Wh above the reserve",
-                        u.energy_wh,
-                        f.usable_wh - f.reserve_wh
-                    ))
-                )
+                t + straight(at, home)
+            };
+            to_fields(
+                &order_fields(&active_patterns, h2, &|o: &[Choice]| {
+                    length_only(&to_fields(o))
+                })
+                .0,
+            )
+        } else {
+            order.clone()
+        };
+        (order, shortest, ordering)
+    }
+
+    /// The rules the joined plan breaks that its legs do not say: nothing to spray at all,
+    /// and without an energy model (with one, `join` checks it) a flight that sprays more
+    /// than its tank.
+    fn tank_violations(
+        &self,
+        nothing: bool,
+        flight_payload: &[f64],
+        plan: &Plan,
+    ) -> Vec<Violation> {
+        let (home, cargo) = (self.home, self.cargo);
+        let mut out = Vec::new();
+        if nothing {
+            out.push(Violation {
+                kind: ViolationKind::Coverage,
+                object: None,
+                from_m: 0.0,
+                to_m: 0.0,
+                at: home,
+                amount: 0.0,
+                unit: "m",
+                message: "no field has anything to spray (every swath is cut out)".into(),
             });
         }
-        if !moved {
-            break;
+        for (k, kg) in flight_payload.iter().enumerate() {
+            if self.fuel.is_none() && *kg > cargo + 1e-9 {
+                out.push(Violation {
+                    kind: ViolationKind::Tank,
+                    object: None,
+                    from_m: 0.0,
+                    to_m: plan.measured.length_m,
+                    at: home,
+                    amount: kg - cargo,
+                    unit: "kg",
+                    message: format!(
+                        "flight {} sprays {kg:.2} kg, more than the {cargo} kg of cargo it takes off with",
+                        k + 1
+                    ),
+                });
+            }
         }
+        out
     }
 
-    // Assemble the legs (module docs, step 5).
-    let names = |i: Option<usize>| -> String {
-        i.map_or("start".to_string(), |i| {
-            format!(
-                "{} swath {}",
-                fields[all[i].field].spec.name,
-                all[i].swath + 1
-            )
-        })
-    };
-    let mut legs: Vec<Leg> = Vec::new();
-    let mut report_flights: Vec<Flight> = Vec::new();
-    let mut flight_payload: Vec<f64> = Vec::new();
-    for (k, f) in flights.iter().enumerate() {
-        let mut idx = Vec::new();
-        let mut u = FlightUse {
-            landing_kg: fuel.as_ref().map_or(0.0, |f| f.takeoff_kg),
-            ..Default::default()
-        };
-        let mut length = 0.0;
-        let mut push = |leg: Leg, legs: &mut Vec<Leg>| {
-            length += leg.plan.measured.length_m;
-            idx.push(legs.len());
-            legs.push(leg);
-        };
-        let energy_leg = |path: &[Point],
-                          spray: &[[usize; 2]],
-                          kg: f64,
-                          fu: Option<&Fuel>,
-                          u: &mut FlightUse| {
-            let before = u.energy_wh;
-            let st = fly_onto(u, fu, path, spray, kg);
-            fuel.as_ref().map(|fl| crate::report::mission::LegEnergy {
-                energy_wh: st.fly.energy_wh,
-                hover_wh: 0.0,
-                mass_kg: st.mass_kg,
-                payload_used_kg: st.payload_kg,
-                battery_left_pct: fl.pct(fl.usable_wh - before - st.fly.energy_wh),
-                max_airspeed_mps: st.fly.max_airspeed_mps,
-                time_s: st.fly.time_s,
+    /// Each field's report: area, covered and overlap fractions (a raster of the sprayed
+    /// strips), swaths, turns, the sprayed length along the joined path and its ranges, the
+    /// flights that spray it.
+    fn field_reports(&self, legs: &[Leg], plan: &Plan) -> Vec<FieldCoverage> {
+        let (by_field, in_flights) = spray_by_field(&self.fields, legs);
+        self.fields
+            .iter()
+            .enumerate()
+            .map(|(fi, f)| {
+                let (p, _) = &self.patterns[fi];
+                let pieces: Vec<(P2, P2)> = p
+                    .swaths
+                    .iter()
+                    .flat_map(|s| s.spray_pieces(&p.frame))
+                    .collect();
+                let (area, covered, overlap) = coverage_stats(f, &pieces);
+                // Flown with the sprayer on (3D, along the terrain).
+                let spray_length: f64 = by_field[fi]
+                    .iter()
+                    .map(|r| crate::path::length(&plan.measured.path[r[0]..=r[1]]))
+                    .sum();
+                FieldCoverage {
+                    name: f.spec.name.clone(),
+                    area_m2: area,
+                    covered_fraction: covered,
+                    overlap_fraction: overlap,
+                    requested_overlap: f.spec.overlap,
+                    heading_deg: p.heading_deg,
+                    swaths: p.swaths.len(),
+                    turns: p.turns,
+                    cells: p.cells,
+                    spray_length_m: spray_length,
+                    sprayed_kg: spray_length * f.spec.kg_per_m(),
+                    agl_m: f.spec.agl_m,
+                    tolerance_m: f.spec.tolerance_m,
+                    spray_segments: by_field[fi].clone(),
+                    flights: in_flights[fi].clone(),
+                }
             })
-        };
-        let mut prev: Option<usize> = None;
-        let mut chunk: Vec<usize> = Vec::new();
-        let flush = |chunk: &mut Vec<usize>,
-                     u: &mut FlightUse,
-                     legs: &mut Vec<Leg>,
-                     push: &mut dyn FnMut(Leg, &mut Vec<Leg>)| {
-            if chunk.is_empty() {
-                return;
-            }
-            let mut path: Vec<Point> = all[chunk[0]].path.clone();
-            let mut spray: Vec<[usize; 2]> = all[chunk[0]].spray.clone();
-            for &i in &chunk[1..] {
-                path.extend(all[i].turn_path_from(all[i - 1].end()).into_iter().skip(1));
-                let off = path.len() - 1;
-                spray.extend(all[i].spray.iter().map(|r| [r[0] + off, r[1] + off]));
-                path.extend(all[i].path.iter().skip(1).copied());
-            }
-            let fi = all[chunk[0]].field;
-            // The flown path: the pattern's points sampled at the scenario's spacing (the
-            // cost model's bounds hold between samples that close); the pattern's points stay
-            // the waypoints an export keeps.
-            let (path, keep) = sampled(&path, spacing);
-            let spray: Vec<[usize; 2]> = spray.iter().map(|r| [keep[r[0]], keep[r[1]]]).collect();
-            let energy = energy_leg(
-                &path,
-                &spray,
-                fields[fi].spec.kg_per_m(),
-                field_fuel[fi].as_ref(),
-                u,
-            );
-            let measured = problem
-                .with_endpoints(path[0], path[path.len() - 1], range)
-                .measure_path(path.clone(), Vec::new());
-            let plan = Plan::assemble(
-                sc,
-                planner.source().cloned(),
-                job,
-                measured,
-                RunSummary::none(sc),
-                Vec::new(),
-            );
-            push(
-                Leg {
-                    from: names(Some(chunk[0])),
-                    to: format!(
-                        "{} swath {}",
-                        fields[fi].spec.name,
-                        all[chunk[chunk.len() - 1]].swath + 1
-                    ),
-                    flight: k,
-                    estimate_m: plan.measured.length_m,
-                    estimate: crate::report::mission::EstimateKind::Distance,
-                    warm_start: false,
-                    energy,
-                    field: Some(fields[fi].spec.name.clone()),
-                    spray_segments: spray,
-                    keep,
-                    plan,
-                },
-                legs,
-            );
-            chunk.clear();
-        };
-        // The transit from swath `from` (none: the start) to swath `to` (none: home).
-        let mut transit_leg = |from: Option<usize>, to: Option<usize>, u: &mut FlightUse| {
-            let p = transit((from, to), &mut ());
-            let energy = energy_leg(&p.measured.path, &[], 0.0, fuel.as_ref(), u);
-            Leg {
-                from: names(from),
-                to: names(to),
-                flight: k,
-                estimate_m: straight(end_of(from), start_of(to)),
-                estimate: crate::report::mission::EstimateKind::Distance,
-                warm_start: false,
-                energy,
-                field: None,
-                spray_segments: Vec::new(),
-                keep: Vec::new(),
-                plan: p,
-            }
-        };
-        for &i in f {
-            if !joined(prev, i) {
-                flush(&mut chunk, &mut u, &mut legs, &mut push);
-                let leg = transit_leg(prev, Some(i), &mut u);
-                push(leg, &mut legs);
-            }
-            chunk.push(i);
-            prev = Some(i);
-        }
-        flush(&mut chunk, &mut u, &mut legs, &mut push);
-        let leg = transit_leg(prev, None, &mut u);
-        push(leg, &mut legs);
-        let energy = fuel.as_ref().map(|fl| fl.report(&u, cargo));
-        flight_payload.push(u.payload_kg);
-        report_flights.push(Flight {
-            legs: idx,
-            points: Vec::new(),
-            length_m: length,
-            loiter_s: 0.0,
-            range_used_m: length,
-            within_range: length <= range * (1.0 + 1e-9),
-            energy,
-            resumes_at: (k > 0).then(|| names(f.first().copied())),
-        });
+            .collect()
     }
-    let mut plan = crate::mission::join::join(planner, job, &legs, &report_flights, range);
-    // Spray ranges in the joined path, by field.
+}
+
+/// Spray ranges in the joined path, by field, and the flights that spray each field.
+fn spray_by_field(fields: &[Field], legs: &[Leg]) -> (Vec<Vec<[usize; 2]>>, Vec<Vec<usize>>) {
     let mut by_field: Vec<Vec<[usize; 2]>> = vec![Vec::new(); fields.len()];
     let mut in_flights: Vec<Vec<usize>> = vec![Vec::new(); fields.len()];
     let mut joined_len = 0usize;
     let mut last: Option<Point> = None;
-    for leg in &legs {
+    for leg in legs {
         let p = &leg.plan.measured.path;
         // `join` drops a leg's first point where it repeats the previous leg's last.
         let base = if last.is_some() && last == p.first().copied() {
@@ -839,108 +675,457 @@ pub fn plan(
         joined_len = base + p.len();
         last = p.last().copied();
     }
-    if all.is_empty() {
-        plan.add_violation(crate::report::Violation {
-            kind: crate::report::ViolationKind::Coverage,
-            object: None,
-            from_m: 0.0,
-            to_m: 0.0,
-            at: home,
-            amount: 0.0,
-            unit: "m",
-            message: "no field has anything to spray (every swath is cut out)".into(),
-        });
-    }
-    // Without an energy model the tank is checked here (with one, `join` does).
-    for (k, kg) in flight_payload.iter().enumerate() {
-        if fuel.is_none() && *kg > cargo + 1e-9 {
-            plan.add_violation(crate::report::Violation {
-                kind: crate::report::ViolationKind::Tank,
-                object: None,
-                from_m: 0.0,
-                to_m: plan.measured.length_m,
-                at: home,
-                amount: kg - cargo,
-                unit: "kg",
-                message: format!(
-                    "flight {} sprays {kg:.2} kg, more than the {cargo} kg of cargo it takes off with",
-                    k + 1
-                ),
-            });
+    (by_field, in_flights)
+}
+
+/// Two ends of a transit: the swath it leaves and the swath it reaches (`None`: the start,
+/// or home).
+type Key = (Option<usize>, Option<usize>);
+
+/// The swaths of a coverage mission in flying order, the transits between them (planned
+/// once per pair of ends), and which turns within a field can be flown as they are.
+struct Swaths<'c, 'a> {
+    cov: &'c Coverage<'a>,
+    all: Vec<Work>,
+    turn_ok: Vec<bool>,
+    transits: std::cell::RefCell<std::collections::BTreeMap<Key, Plan>>,
+}
+
+impl<'c, 'a> Swaths<'c, 'a> {
+    fn new(cov: &'c Coverage<'a>, order: &[Choice]) -> Self {
+        let all: Vec<Work> = order
+            .iter()
+            .flat_map(|&(f, rev)| cov.works_of(f, rev).to_vec())
+            .collect();
+        // The way from swath `i - 1` to swath `i` within a field: the turn, unless a
+        // straight segment of it breaks a rule, then a transit.
+        let spacing = cov.sc.planner.sample_spacing_m;
+        let turn_ok: Vec<bool> = (0..all.len())
+            .map(|i| {
+                if !(i > 0 && all[i - 1].field == all[i].field) {
+                    return true;
+                }
+                let mut scratch = crate::model::cost::Scratch::default();
+                let p = all[i].turn_path_from(all[i - 1].end());
+                p.windows(2).all(|w| {
+                    crate::model::waypoints::segment_ok(
+                        &cov.problem.cost,
+                        w[0],
+                        w[1],
+                        spacing,
+                        &mut scratch,
+                    )
+                })
+            })
+            .collect();
+        Swaths {
+            cov,
+            all,
+            turn_ok,
+            transits: Default::default(),
         }
     }
-    let reports: Vec<FieldCoverage> = fields
-        .iter()
-        .enumerate()
-        .map(|(fi, f)| {
-            let (p, _) = &patterns[fi];
-            let pieces: Vec<(P2, P2)> = p
-                .swaths
-                .iter()
-                .flat_map(|s| s.spray_pieces(&p.frame))
-                .collect();
-            let (area, covered, overlap) = coverage_stats(f, &pieces);
-            // Flown with the sprayer on (3D, along the terrain).
-            let spray_length: f64 = by_field[fi]
-                .iter()
-                .map(|r| crate::path::length(&plan.measured.path[r[0]..=r[1]]))
-                .sum();
-            FieldCoverage {
-                name: f.spec.name.clone(),
-                area_m2: area,
-                covered_fraction: covered,
-                overlap_fraction: overlap,
-                requested_overlap: f.spec.overlap,
-                heading_deg: p.heading_deg,
-                swaths: p.swaths.len(),
-                turns: p.turns,
-                cells: p.cells,
-                spray_length_m: spray_length,
-                sprayed_kg: spray_length * f.spec.kg_per_m(),
-                agl_m: f.spec.agl_m,
-                tolerance_m: f.spec.tolerance_m,
-                spray_segments: by_field[fi].clone(),
-                flights: in_flights[fi].clone(),
+
+    fn end_of(&self, k: Option<usize>) -> Point {
+        k.map_or(self.cov.home, |i| self.all[i].end())
+    }
+
+    fn start_of(&self, k: Option<usize>) -> Point {
+        k.map_or(self.cov.home, |i| self.all[i].start())
+    }
+
+    /// The transit `key`, planned by the scenario's algorithm with a seed of its ends.
+    fn transit(&self, key: Key, observer: &mut dyn Observer) -> Plan {
+        let (a, b) = (self.end_of(key.0), self.start_of(key.1));
+        self.transits
+            .borrow_mut()
+            .entry(key)
+            .or_insert_with(|| {
+                let job = self.cov.job;
+                let salt =
+                    key.0.map_or(0, |i| i + 1) as u64 * 100_003 + key.1.map_or(0, |i| i + 1) as u64;
+                let j = Job {
+                    algorithm: job.algorithm,
+                    seed: job.seed.wrapping_add(salt.wrapping_mul(7919)),
+                    budget: job.budget,
+                    initial_paths: Vec::new(),
+                };
+                self.cov
+                    .planner
+                    .leg(a, b, self.cov.range)
+                    .plan_leg(&j, observer)
+            })
+            .clone()
+    }
+
+    /// Whether a swath follows its field's previous swath in the same flight.
+    fn same_field(&self, i: usize) -> bool {
+        i > 0 && self.all[i - 1].field == self.all[i].field
+    }
+
+    /// Whether swath `i` is reached from swath `prev` of the same flight by its turn (else
+    /// by a transit).
+    fn joined(&self, prev: Option<usize>, i: usize) -> bool {
+        prev.is_some_and(|p| p + 1 == i && self.same_field(i) && self.turn_ok[i])
+    }
+
+    fn kg_of(&self, i: usize) -> f64 {
+        self.cov.fields[self.all[i].field].spec.kg_per_m()
+    }
+
+    fn ff(&self, i: usize) -> Option<&Fuel> {
+        self.cov.field_fuel[self.all[i].field].as_ref()
+    }
+
+    /// Swath `i` flown after `prev` onto a flight's use and length: the turn there, or the
+    /// way `way` gives, then the swath.
+    fn add_swath(
+        &self,
+        u: &mut FlightUse,
+        length: &mut f64,
+        prev: Option<usize>,
+        i: usize,
+        way: &mut dyn FnMut(Key) -> Vec<Point>,
+    ) {
+        let all = &self.all;
+        let (p, fu) = if self.joined(prev, i) {
+            (all[i].turn_path_from(all[i - 1].end()), self.ff(i))
+        } else {
+            (way((prev, Some(i))), self.cov.fuel.as_ref())
+        };
+        fly_onto(u, fu, &p, &[], 0.0);
+        *length += crate::path::length(&p);
+        fly_onto(u, self.ff(i), &all[i].path, &all[i].spray, self.kg_of(i));
+        *length += crate::path::length(&all[i].path);
+    }
+
+    /// The way home from `prev` onto a flight's use and length.
+    fn add_home(
+        &self,
+        u: &mut FlightUse,
+        length: &mut f64,
+        prev: Option<usize>,
+        way: &mut dyn FnMut(Key) -> Vec<Point>,
+    ) {
+        let p = way((prev, None));
+        fly_onto(u, self.cov.fuel.as_ref(), &p, &[], 0.0);
+        *length += crate::path::length(&p);
+    }
+
+    fn fresh(&self) -> FlightUse {
+        FlightUse {
+            landing_kg: self.cov.fuel.as_ref().map_or(0.0, |f| f.takeoff_kg),
+            ..Default::default()
+        }
+    }
+
+    /// What flying the swaths `seq` (one flight) takes, the ways out, between fields and
+    /// home from `way`.
+    fn fly(&self, seq: &[usize], way: &mut dyn FnMut(Key) -> Vec<Point>) -> (FlightUse, f64) {
+        let (mut u, mut length) = (self.fresh(), 0.0);
+        let mut prev: Option<usize> = None;
+        for &i in seq {
+            self.add_swath(&mut u, &mut length, prev, i, way);
+            prev = Some(i);
+        }
+        self.add_home(&mut u, &mut length, prev, way);
+        (u, length)
+    }
+
+    fn fits(&self, u: &FlightUse, length: f64) -> bool {
+        let (range, cargo) = (self.cov.range, self.cov.cargo);
+        length <= range * (1.0 + 1e-9)
+            && u.payload_kg <= cargo + 1e-9
+            && self.cov.fuel.as_ref().is_none_or(|f| f.fits(u, cargo))
+    }
+
+    /// Greedy flights by the estimates (module docs, step 4): a swath joins the current
+    /// flight while the flight with it and the straight way home fits.
+    fn greedy_flights(&self) -> (Vec<Vec<usize>>, Option<String>) {
+        let mut by_line = |key: Key| vec![self.end_of(key.0), self.start_of(key.1)];
+        let mut flights: Vec<Vec<usize>> = Vec::new();
+        // The current flight: its swaths, and what they take without the way home (extended
+        // a swath at a time, not flown again from the start).
+        let mut cur: Vec<usize> = Vec::new();
+        let (mut cur_use, mut cur_len) = (self.fresh(), 0.0);
+        let problem_text: Option<String> = self
+            .all
+            .is_empty()
+            .then(|| "no field has anything to spray (every swath is cut out)".to_string());
+        for i in 0..self.all.len() {
+            let (mut with, mut with_len) = (cur_use.clone(), cur_len);
+            let prev = cur.last().copied();
+            self.add_swath(&mut with, &mut with_len, prev, i, &mut by_line);
+            let (mut back, mut back_len) = (with.clone(), with_len);
+            self.add_home(&mut back, &mut back_len, Some(i), &mut by_line);
+            if cur.is_empty() || self.fits(&back, back_len) {
+                cur.push(i);
+                (cur_use, cur_len) = (with, with_len);
+            } else {
+                flights.push(std::mem::take(&mut cur));
+                (cur_use, cur_len) = (self.fresh(), 0.0);
+                self.add_swath(&mut cur_use, &mut cur_len, None, i, &mut by_line);
+                cur.push(i);
             }
+        }
+        if !cur.is_empty() {
+            flights.push(cur);
+        }
+        (flights, problem_text)
+    }
+
+    /// The ends of the transits a flight over swaths `f` needs.
+    fn ways(&self, f: &[usize]) -> Vec<Key> {
+        let mut keys = Vec::new();
+        let mut prev: Option<usize> = None;
+        for &i in f {
+            if !self.joined(prev, i) {
+                keys.push((prev, Some(i)));
+            }
+            prev = Some(i);
+        }
+        keys.push((prev, None));
+        keys
+    }
+
+    /// Plans the transits and checks every flight with them; a flight that does not fit
+    /// hands its last swath to the next flight; a swath that alone does not fit is the
+    /// mission's problem.
+    fn check_flights(
+        &self,
+        flights: &mut Vec<Vec<usize>>,
+        problem_text: &mut Option<String>,
+        observer: &mut dyn Observer,
+    ) {
+        let cov = self.cov;
+        let mut rounds = 0;
+        loop {
+            rounds += 1;
+            let mut moved = false;
+            for k in 0..flights.len() {
+                for key in self.ways(&flights[k]) {
+                    self.transit(key, observer);
+                }
+                let (u, l) = self.fly(&flights[k], &mut |key| {
+                    self.transit(key, &mut ()).measured.path
+                });
+                if self.fits(&u, l) {
+                    continue;
+                }
+                if flights[k].len() > 1 && rounds < 4 * self.all.len() + 4 {
+                    let last = flights[k].pop().unwrap_or_default();
+                    if k + 1 < flights.len() {
+                        flights[k + 1].insert(0, last);
+                    } else {
+                        flights.push(vec![last]);
+                    }
+                    moved = true;
+                    break;
+                }
+                let w = &self.all[flights[k][0]];
+                problem_text.get_or_insert_with(|| {
+                    format!(
+                        "swath {} of {} alone does not fit one flight (there and back: {:.0} m of {:.0} m range, {:.2} kg of {} kg cargo{})",
+                        w.swath + 1,
+                        cov.fields[w.field].spec.name,
+                        l,
+                        cov.range,
+                        u.payload_kg,
+                        cov.cargo,
+                        cov.fuel.as_ref().map_or(String::new(), |f| format!(
+                            ", {:.0} Wh of the {:.0} Wh above the reserve",
+                            u.energy_wh,
+                            f.usable_wh - f.reserve_wh
+                        ))
+                    )
+                });
+            }
+            if !moved {
+                break;
+            }
+        }
+    }
+
+    /// A leg's or a transit's name end: a swath of a field, or the start.
+    fn name(&self, i: Option<usize>) -> String {
+        i.map_or("start".to_string(), |i| {
+            format!(
+                "{} swath {}",
+                self.cov.fields[self.all[i].field].spec.name,
+                self.all[i].swath + 1
+            )
         })
-        .collect();
-    let energy = fuel.as_ref().map(|f| MissionEnergy {
-        usable_wh: f.usable_wh,
-        reserve_wh: f.reserve_wh,
-        estimated_tour_wh: estimate(&order),
-        shortest_order_wh: estimate(&shortest),
-        shortest_order: shortest.iter().map(|x| x.0).collect(),
-        energy_wh: report_flights
-            .iter()
-            .filter_map(|x| x.energy.as_ref())
-            .map(|e| e.energy_wh)
-            .sum(),
-    });
-    let estimated_tour_m = {
+    }
+
+    /// The energy of a leg along `path` onto a flight's use.
+    fn energy_leg(
+        &self,
+        path: &[Point],
+        spray: &[[usize; 2]],
+        kg: f64,
+        fu: Option<&Fuel>,
+        u: &mut FlightUse,
+    ) -> Option<LegEnergy> {
+        let before = u.energy_wh;
+        let st = fly_onto(u, fu, path, spray, kg);
+        self.cov.fuel.as_ref().map(|fl| LegEnergy {
+            energy_wh: st.fly.energy_wh,
+            hover_wh: 0.0,
+            mass_kg: st.mass_kg,
+            payload_used_kg: st.payload_kg,
+            battery_left_pct: fl.pct(fl.usable_wh - before - st.fly.energy_wh),
+            max_airspeed_mps: st.fly.max_airspeed_mps,
+            time_s: st.fly.time_s,
+        })
+    }
+
+    /// The leg that sprays the consecutive swaths `chunk` of one field in flight `k`: the
+    /// swaths and their turns, sampled at the scenario's spacing (the cost model's bounds
+    /// hold between samples that close), the pattern's points kept as the waypoints an
+    /// export writes.
+    fn swath_leg(&self, chunk: &[usize], k: usize, u: &mut FlightUse) -> Leg {
+        let (all, cov) = (&self.all, self.cov);
+        let mut path: Vec<Point> = all[chunk[0]].path.clone();
+        let mut spray: Vec<[usize; 2]> = all[chunk[0]].spray.clone();
+        for &i in &chunk[1..] {
+            path.extend(all[i].turn_path_from(all[i - 1].end()).into_iter().skip(1));
+            let off = path.len() - 1;
+            spray.extend(all[i].spray.iter().map(|r| [r[0] + off, r[1] + off]));
+            path.extend(all[i].path.iter().skip(1).copied());
+        }
+        let fi = all[chunk[0]].field;
+        let (path, keep) = sampled(&path, cov.sc.planner.sample_spacing_m);
+        let spray: Vec<[usize; 2]> = spray.iter().map(|r| [keep[r[0]], keep[r[1]]]).collect();
+        let spec = &cov.fields[fi].spec;
+        let energy = self.energy_leg(
+            &path,
+            &spray,
+            spec.kg_per_m(),
+            cov.field_fuel[fi].as_ref(),
+            u,
+        );
+        let measured = cov
+            .problem
+            .with_endpoints(path[0], path[path.len() - 1], cov.range)
+            .measure_path(path.clone(), Vec::new());
+        let sc = cov.sc;
+        let plan = Plan::assemble(
+            sc,
+            cov.planner.source().cloned(),
+            cov.job,
+            measured,
+            RunSummary::none(sc),
+            Vec::new(),
+        );
+        Leg {
+            from: self.name(Some(chunk[0])),
+            to: format!(
+                "{} swath {}",
+                spec.name,
+                all[chunk[chunk.len() - 1]].swath + 1
+            ),
+            flight: k,
+            estimate_m: plan.measured.length_m,
+            estimate: EstimateKind::Distance,
+            warm_start: false,
+            energy,
+            field: Some(spec.name.clone()),
+            spray_segments: spray,
+            keep,
+            plan,
+        }
+    }
+
+    /// The transit leg of flight `k` from swath `from` (none: the start) to swath `to`
+    /// (none: home).
+    fn transit_leg(
+        &self,
+        from: Option<usize>,
+        to: Option<usize>,
+        k: usize,
+        u: &mut FlightUse,
+    ) -> Leg {
+        let p = self.transit((from, to), &mut ());
+        let energy = self.energy_leg(&p.measured.path, &[], 0.0, self.cov.fuel.as_ref(), u);
+        Leg {
+            from: self.name(from),
+            to: self.name(to),
+            flight: k,
+            estimate_m: straight(self.end_of(from), self.start_of(to)),
+            estimate: EstimateKind::Distance,
+            warm_start: false,
+            energy,
+            field: None,
+            spray_segments: Vec::new(),
+            keep: Vec::new(),
+            plan: p,
+        }
+    }
+
+    /// The legs in flying order (module docs, step 5): per flight, a transit to each run of
+    /// a field's consecutive swaths, the run as one leg, and the transit home; each
+    /// flight's report and the cargo it sprays.
+    fn legs(&self, flights: &[Vec<usize>]) -> (Vec<Leg>, Vec<Flight>, Vec<f64>) {
+        let mut legs: Vec<Leg> = Vec::new();
+        let mut report_flights: Vec<Flight> = Vec::new();
+        let mut flight_payload: Vec<f64> = Vec::new();
+        for (k, f) in flights.iter().enumerate() {
+            let mut idx = Vec::new();
+            let mut u = self.fresh();
+            let mut length = 0.0;
+            let mut push = |leg: Leg, legs: &mut Vec<Leg>| {
+                length += leg.plan.measured.length_m;
+                idx.push(legs.len());
+                legs.push(leg);
+            };
+            let mut prev: Option<usize> = None;
+            let mut chunk: Vec<usize> = Vec::new();
+            for &i in f {
+                if !self.joined(prev, i) {
+                    if !chunk.is_empty() {
+                        push(self.swath_leg(&chunk, k, &mut u), &mut legs);
+                        chunk.clear();
+                    }
+                    push(self.transit_leg(prev, Some(i), k, &mut u), &mut legs);
+                }
+                chunk.push(i);
+                prev = Some(i);
+            }
+            if !chunk.is_empty() {
+                push(self.swath_leg(&chunk, k, &mut u), &mut legs);
+            }
+            push(self.transit_leg(prev, None, k, &mut u), &mut legs);
+            let range = self.cov.range;
+            let energy = self
+                .cov
+                .fuel
+                .as_ref()
+                .map(|fl| fl.report(&u, self.cov.cargo));
+            flight_payload.push(u.payload_kg);
+            report_flights.push(Flight {
+                legs: idx,
+                points: Vec::new(),
+                length_m: length,
+                loiter_s: 0.0,
+                range_used_m: length,
+                within_range: length <= range * (1.0 + 1e-9),
+                energy,
+                resumes_at: (k > 0).then(|| self.name(f.first().copied())),
+            });
+        }
+        (legs, report_flights, flight_payload)
+    }
+
+    /// The tour's estimated length: straight transits and the swaths.
+    fn estimated_tour_m(&self) -> f64 {
+        let home = self.cov.home;
         let mut at = home;
         let mut t = 0.0;
-        for w in &all {
+        for w in &self.all {
             t += straight(at, w.start()) + crate::path::length(&w.path);
             at = w.end();
         }
         t + straight(at, home)
-    };
-    MissionPlan {
-        plan,
-        mission: MissionReport {
-            order: order.iter().map(|x| x.0).collect(),
-            ordering,
-            ordered_by: if fuel.is_some() { "energy" } else { "length" },
-            exact_max: EXACT_FIELDS,
-            estimated_tour_m,
-            range_m: range,
-            split: report_flights.len() > 1,
-            flights: report_flights,
-            energy,
-            problem: problem_text,
-        },
-        legs,
-        coverage: Some(CoverageReport { fields: reports }),
     }
 }
 
