@@ -1,0 +1,545 @@
+//! Coverage missions: the fields of a scenario covered by their patterns
+//! ([`crate::mission::pattern`]) at their height above the terrain, joined by transits that the
+//! scenario's algorithm (`auto` by default) plans in 3D, split into flights by battery, tank
+//! and range (docs/coverage.md).
+//!
+//! 1. **Fields** in the local frame (outlines given in longitude/latitude converted through
+//!    `[geo]`); keep-out cylinders and scanned obstacles within `margin_m` of a field become
+//!    its cut-outs (their radius plus the margin).
+//! 2. **Patterns**, each entered nearest the start; every swath and turn follows the terrain.
+//!    A turn whose straight segment breaks a rule (a keep-out, the terrain) is planned like a
+//!    transit instead.
+//! 3. **Order** of the fields and the direction each is flown: exhaustive over orders and
+//!    directions up to [`EXACT_FIELDS`] fields (the estimated energy of the whole mission as
+//!    one flight with `[uav.energy]`, else the transits' straight-line length), nearest first
+//!    beyond.
+//! 4. **Flights**: swaths are added to a flight while its energy (flown so far, plus the swath,
+//!    plus the straight way home), its length and its cargo fit; then the transits are planned
+//!    and every flight checked with them: a flight that no longer fits hands its last swath to
+//!    the next flight. A flight after the first resumes at the next swath.
+//! 5. **Report**: each field's sprayable area, covered and overlap fractions (a raster of the
+//!    sprayed strips, [`coverage_stats`]), swaths, turns, sprayed length and the index ranges
+//!    of `path` where the sprayer is on.
+
+mod flights;
+mod order;
+mod work;
+
+use flights::Swaths;
+use order::{order_fields, Choice};
+use work::{fly_sprayed, reversed, works, Work};
+
+use crate::mission::pattern;
+
+use crate::world::field::{Field, P2};
+
+use crate::leg::LegPlanner;
+use crate::mission::fuel::Fuel;
+use crate::mission::pattern::Pattern;
+use crate::model::problem::Problem;
+use crate::optim::Observer;
+use crate::path::Point;
+use crate::report::coverage::{CoverageReport, FieldCoverage};
+use crate::report::mission::{Leg, MissionEnergy, MissionPlan, MissionReport, Ordering};
+use crate::report::{Plan, Violation, ViolationKind};
+use crate::scenario::{Job, Loaded};
+
+/// Up to this many fields the order is found by trying every order and direction.
+pub const EXACT_FIELDS: usize = 6;
+
+/// The scenario's fields in the local frame with their cut-outs (module docs, step 1).
+pub fn fields(planner: &LegPlanner) -> Vec<Field> {
+    let sc = planner.scenario();
+    let frame = sc.geo.clone().map(crate::geo::GeoFrame::new);
+    let mut obstacles: Vec<(P2, f64)> = sc
+        .threats
+        .cylinders
+        .iter()
+        .map(|c| (c.center, c.radius_m))
+        .collect();
+    if let Some(g) = &sc.data.obstacles {
+        obstacles.extend(g.report().clusters.iter().map(|c| (c.center, c.radius_m)));
+    }
+    sc.fields
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            let read = sc.data.field_outlines.get(i).and_then(Option::as_ref);
+            let lonlat = !f.polygon_lonlat.is_empty() || read.is_some();
+            let local = |pts: &[P2]| -> Vec<P2> {
+                if !lonlat {
+                    pts.to_vec()
+                } else {
+                    pts.iter()
+                        .map(|p| {
+                            let l = frame
+                                .as_ref()
+                                .map_or([p[0], p[1], 0.0], |fr| fr.to_local([p[1], p[0], 0.0]));
+                            [l[0], l[1]]
+                        })
+                        .collect()
+                }
+            };
+            let (outer, holes): (Vec<P2>, Vec<Vec<P2>>) = match read {
+                Some(o) => (local(&o.outer), o.holes.iter().map(|h| local(h)).collect()),
+                None if lonlat => (
+                    local(&f.polygon_lonlat),
+                    f.holes.iter().map(|h| local(h)).collect(),
+                ),
+                None => (f.polygon.clone(), f.holes.clone()),
+            };
+            let cutouts = obstacles
+                .iter()
+                .filter(|(c, r)| {
+                    crate::world::field::inside(*c, &outer)
+                        || edge_distance(*c, &outer) < r + f.margin_m
+                })
+                .map(|&(c, r)| (c, r + f.margin_m))
+                .collect();
+            Field {
+                spec: f.clone(),
+                outer,
+                holes,
+                cutouts,
+            }
+        })
+        .collect()
+}
+
+/// Distance from `p` to the outline of `poly`.
+fn edge_distance(p: P2, poly: &[P2]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            let ab = [b[0] - a[0], b[1] - a[1]];
+            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+            let t = if l2 > 0.0 {
+                (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Plans a coverage mission (module docs) with `problem`, the planner's flight model.
+pub fn plan(
+    planner: &LegPlanner,
+    problem: &Problem,
+    job: &Job,
+    observer: &mut dyn Observer,
+) -> MissionPlan {
+    let cov = Coverage::new(planner, problem, job);
+    let (order, shortest, ordering) = cov.order();
+    let swaths = Swaths::new(&cov, &order);
+    let (mut flights, mut problem_text) = swaths.greedy_flights();
+    swaths.check_flights(&mut flights, &mut problem_text, observer);
+    let (legs, report_flights, flight_payload) = swaths.legs(&flights);
+    let range = cov.range;
+    let mut plan = crate::mission::join::join(planner, job, &legs, &report_flights, range);
+    for v in cov.tank_violations(swaths.all.is_empty(), &flight_payload, &plan) {
+        plan.add_violation(v);
+    }
+    let reports = cov.field_reports(&legs, &plan);
+    let energy = cov.fuel.as_ref().map(|f| MissionEnergy {
+        usable_wh: f.usable_wh,
+        reserve_wh: f.reserve_wh,
+        estimated_tour_wh: cov.estimate(&order),
+        shortest_order_wh: cov.estimate(&shortest),
+        shortest_order: shortest.iter().map(|x| x.0).collect(),
+        energy_wh: report_flights
+            .iter()
+            .filter_map(|x| x.energy.as_ref())
+            .map(|e| e.energy_wh)
+            .sum(),
+    });
+    MissionPlan {
+        plan,
+        mission: MissionReport {
+            order: order.iter().map(|x| x.0).collect(),
+            ordering,
+            ordered_by: if cov.fuel.is_some() {
+                "energy"
+            } else {
+                "length"
+            },
+            exact_max: EXACT_FIELDS,
+            estimated_tour_m: swaths.estimated_tour_m(),
+            range_m: range,
+            split: report_flights.len() > 1,
+            flights: report_flights,
+            energy,
+            problem: problem_text,
+        },
+        legs,
+        coverage: Some(CoverageReport { fields: reports }),
+    }
+}
+
+/// A coverage mission being planned: its fields in the local frame, each field's pattern
+/// entered nearest the start and the same flown from its end, and every field's swaths in
+/// both directions with the energy model at the field's ground speed.
+struct Coverage<'a> {
+    planner: &'a LegPlanner,
+    problem: &'a Problem,
+    job: &'a Job,
+    sc: &'a Loaded,
+    home: Point,
+    range: f64,
+    cargo: f64,
+    fuel: Option<Fuel>,
+    fields: Vec<Field>,
+    patterns: Vec<(Pattern, Pattern)>,
+    field_fuel: Vec<Option<Fuel>>,
+    built: Vec<(Vec<Work>, Vec<Work>)>,
+}
+
+fn straight(a: Point, b: Point) -> f64 {
+    crate::path::length(&[a, b])
+}
+
+impl<'a> Coverage<'a> {
+    fn new(planner: &'a LegPlanner, problem: &'a Problem, job: &'a Job) -> Self {
+        let sc = planner.scenario();
+        let home = sc.start.position;
+        let fields = fields(planner);
+        let h2 = [home[0], home[1]];
+        let patterns: Vec<(Pattern, Pattern)> = fields
+            .iter()
+            .map(|f| {
+                let p = pattern::pattern(f, h2);
+                (p.clone(), reversed(p))
+            })
+            .collect();
+        let field_fuel: Vec<Option<Fuel>> = fields
+            .iter()
+            .map(|f| {
+                Fuel::of(sc, &[]).map(|mut fu| {
+                    fu.model.ground_speed_mps =
+                        f.spec.speed_mps.unwrap_or(sc.mission.cruise_speed_mps);
+                    fu
+                })
+            })
+            .collect();
+        let built: Vec<(Vec<Work>, Vec<Work>)> = fields
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                (
+                    works(problem, f, i, &patterns[i].0),
+                    works(problem, f, i, &patterns[i].1),
+                )
+            })
+            .collect();
+        Coverage {
+            planner,
+            problem,
+            job,
+            sc,
+            home,
+            range: sc.flight_range_m(),
+            cargo: sc.uav.cargo_kg,
+            fuel: Fuel::of(sc, &[]),
+            fields,
+            patterns,
+            field_fuel,
+            built,
+        }
+    }
+
+    /// The swaths of field `f`, flown from its end when `rev`.
+    fn works_of(&self, f: usize, rev: bool) -> &[Work] {
+        if rev {
+            &self.built[f].1
+        } else {
+            &self.built[f].0
+        }
+    }
+
+    /// The estimated energy (or transit length) of flying the fields in `order` as one
+    /// flight.
+    fn estimate(&self, order: &[Choice]) -> f64 {
+        let home = self.home;
+        let mut at = home;
+        let mut total = 0.0;
+        let mut mass = self.fuel.as_ref().map_or(0.0, |f| f.takeoff_kg);
+        for &(f, rev) in order {
+            let w = self.works_of(f, rev);
+            let (first, last) = (w[0].start(), w[w.len() - 1].end());
+            match &self.fuel {
+                None => total += straight(at, first),
+                Some(fu) => {
+                    let (u, m) = fu.model.path(&[at, first], mass, 0.0, fu.empty_kg);
+                    total += u.energy_wh;
+                    mass = m;
+                    let ff = self.field_fuel[f].as_ref();
+                    let kg = self.fields[f].spec.kg_per_m();
+                    for (k, x) in w.iter().enumerate() {
+                        if k > 0 {
+                            let turn = x.turn_path_from(w[k - 1].end());
+                            let (u1, m1, _) = fly_sprayed(ff, &turn, &[], 0.0, mass);
+                            total += u1.energy_wh;
+                            mass = m1;
+                        }
+                        let (u2, m2, _) = fly_sprayed(ff, &x.path, &x.spray, kg, mass);
+                        total += u2.energy_wh;
+                        mass = m2;
+                    }
+                }
+            }
+            at = last;
+        }
+        total
+            + match &self.fuel {
+                None => straight(at, home),
+                Some(fu) => {
+                    fu.model
+                        .path(&[at, home], mass, 0.0, fu.empty_kg)
+                        .0
+                        .energy_wh
+                }
+            }
+    }
+
+    /// The order of the fields and their directions (only fields with something to spray
+    /// take part: a field wholly cut out has no swath), the shortest order by transit
+    /// length, and how the order was found.
+    fn order(&self) -> (Vec<Choice>, Vec<Choice>, Ordering) {
+        let home = self.home;
+        let h2 = [home[0], home[1]];
+        let active: Vec<usize> = (0..self.fields.len())
+            .filter(|&i| !self.built[i].0.is_empty())
+            .collect();
+        let active_patterns: Vec<(Pattern, Pattern)> =
+            active.iter().map(|&i| self.patterns[i].clone()).collect();
+        let to_fields =
+            |o: &[Choice]| -> Vec<Choice> { o.iter().map(|&(k, r)| (active[k], r)).collect() };
+        let (order, ordering) = order_fields(&active_patterns, h2, &|o: &[Choice]| {
+            self.estimate(&to_fields(o))
+        });
+        let order = to_fields(&order);
+        let shortest = if self.fuel.is_some() {
+            let length_only = |o: &[Choice]| -> f64 {
+                let mut at = home;
+                let mut t = 0.0;
+                for &(f, rev) in o {
+                    let w = self.works_of(f, rev);
+                    t += straight(at, w[0].start());
+                    at = w[w.len() - 1].end();
+                }
+                t + straight(at, home)
+            };
+            to_fields(
+                &order_fields(&active_patterns, h2, &|o: &[Choice]| {
+                    length_only(&to_fields(o))
+                })
+                .0,
+            )
+        } else {
+            order.clone()
+        };
+        (order, shortest, ordering)
+    }
+
+    /// The rules the joined plan breaks that its legs do not say: nothing to spray at all,
+    /// and without an energy model (with one, `join` checks it) a flight that sprays more
+    /// than its tank.
+    fn tank_violations(
+        &self,
+        nothing: bool,
+        flight_payload: &[f64],
+        plan: &Plan,
+    ) -> Vec<Violation> {
+        let (home, cargo) = (self.home, self.cargo);
+        let mut out = Vec::new();
+        if nothing {
+            out.push(Violation {
+                kind: ViolationKind::Coverage,
+                object: None,
+                from_m: 0.0,
+                to_m: 0.0,
+                at: home,
+                amount: 0.0,
+                unit: "m",
+                message: "no field has anything to spray (every swath is cut out)".into(),
+            });
+        }
+        for (k, kg) in flight_payload.iter().enumerate() {
+            if self.fuel.is_none() && *kg > cargo + 1e-9 {
+                out.push(Violation {
+                    kind: ViolationKind::Tank,
+                    object: None,
+                    from_m: 0.0,
+                    to_m: plan.measured.length_m,
+                    at: home,
+                    amount: kg - cargo,
+                    unit: "kg",
+                    message: format!(
+                        "flight {} sprays {kg:.2} kg, more than the {cargo} kg of cargo it takes off with",
+                        k + 1
+                    ),
+                });
+            }
+        }
+        out
+    }
+
+    /// Each field's report: area, covered and overlap fractions (a raster of the sprayed
+    /// strips), swaths, turns, the sprayed length along the joined path and its ranges, the
+    /// flights that spray it.
+    fn field_reports(&self, legs: &[Leg], plan: &Plan) -> Vec<FieldCoverage> {
+        let (by_field, in_flights) = spray_by_field(&self.fields, legs);
+        self.fields
+            .iter()
+            .enumerate()
+            .map(|(fi, f)| {
+                let (p, _) = &self.patterns[fi];
+                let pieces: Vec<(P2, P2)> = p
+                    .swaths
+                    .iter()
+                    .flat_map(|s| s.spray_pieces(&p.frame))
+                    .collect();
+                let (area, covered, overlap) = coverage_stats(f, &pieces);
+                // Flown with the sprayer on (3D, along the terrain).
+                let spray_length: f64 = by_field[fi]
+                    .iter()
+                    .map(|r| crate::path::length(&plan.measured.path[r[0]..=r[1]]))
+                    .sum();
+                FieldCoverage {
+                    name: f.spec.name.clone(),
+                    area_m2: area,
+                    covered_fraction: covered,
+                    overlap_fraction: overlap,
+                    requested_overlap: f.spec.overlap,
+                    heading_deg: p.heading_deg,
+                    swaths: p.swaths.len(),
+                    turns: p.turns,
+                    cells: p.cells,
+                    spray_length_m: spray_length,
+                    sprayed_kg: spray_length * f.spec.kg_per_m(),
+                    agl_m: f.spec.agl_m,
+                    tolerance_m: f.spec.tolerance_m,
+                    spray_segments: by_field[fi].clone(),
+                    flights: in_flights[fi].clone(),
+                }
+            })
+            .collect()
+    }
+}
+
+/// Spray ranges in the joined path, by field, and the flights that spray each field.
+fn spray_by_field(fields: &[Field], legs: &[Leg]) -> (Vec<Vec<[usize; 2]>>, Vec<Vec<usize>>) {
+    let mut by_field: Vec<Vec<[usize; 2]>> = vec![Vec::new(); fields.len()];
+    let mut in_flights: Vec<Vec<usize>> = vec![Vec::new(); fields.len()];
+    let mut joined_len = 0usize;
+    let mut last: Option<Point> = None;
+    for leg in legs {
+        let p = &leg.plan.measured.path;
+        // `join` drops a leg's first point where it repeats the previous leg's last.
+        let base = if last.is_some() && last == p.first().copied() {
+            joined_len - 1
+        } else {
+            joined_len
+        };
+        if let Some(name) = &leg.field {
+            if let Some(fi) = fields.iter().position(|f| &f.spec.name == name) {
+                by_field[fi].extend(
+                    leg.spray_segments
+                        .iter()
+                        .map(|r| [r[0] + base, r[1] + base]),
+                );
+                if !in_flights[fi].contains(&leg.flight) {
+                    in_flights[fi].push(leg.flight);
+                }
+            }
+        }
+        joined_len = base + p.len();
+        last = p.last().copied();
+    }
+    (by_field, in_flights)
+}
+
+/// A field's sprayable area (m²), the share of it under the sprayed strips `pieces` (each
+/// a centre line, `swath_m` wide), and the share of the strips' area within the field that
+/// is sprayed twice: a raster of at most about 4 million cells.
+pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &field.outer {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let area_box = (hi[0] - lo[0]) * (hi[1] - lo[1]);
+    let cell = (area_box / 4.0e6).sqrt().max(0.25);
+    let (nx, ny) = (
+        ((hi[0] - lo[0]) / cell).ceil() as usize,
+        ((hi[1] - lo[1]) / cell).ceil() as usize,
+    );
+    let mut count = vec![0u16; nx * ny];
+    let half = field.spec.swath_m / 2.0;
+    for &(a, b) in pieces {
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len = d[0].hypot(d[1]);
+        if len <= 0.0 {
+            continue;
+        }
+        let (t, nrm) = ([d[0] / len, d[1] / len], [-d[1] / len, d[0] / len]);
+        let bx = [
+            a[0].min(b[0]) - half,
+            a[0].max(b[0]) + half,
+            a[1].min(b[1]) - half,
+            a[1].max(b[1]) + half,
+        ];
+        let i0 = (((bx[0] - lo[0]) / cell).floor().max(0.0)) as usize;
+        let i1 = (((bx[1] - lo[0]) / cell).ceil() as usize).min(nx);
+        let j0 = (((bx[2] - lo[1]) / cell).floor().max(0.0)) as usize;
+        let j1 = (((bx[3] - lo[1]) / cell).ceil() as usize).min(ny);
+        for j in j0..j1 {
+            for i in i0..i1 {
+                let c = [
+                    lo[0] + (i as f64 + 0.5) * cell,
+                    lo[1] + (j as f64 + 0.5) * cell,
+                ];
+                let r = [c[0] - a[0], c[1] - a[1]];
+                let along = r[0] * t[0] + r[1] * t[1];
+                let across = r[0] * nrm[0] + r[1] * nrm[1];
+                if (0.0..=len).contains(&along) && across.abs() <= half {
+                    count[j * nx + i] = count[j * nx + i].saturating_add(1);
+                }
+            }
+        }
+    }
+    let (mut area, mut covered, mut strips) = (0usize, 0usize, 0usize);
+    for j in 0..ny {
+        for i in 0..nx {
+            let c = [
+                lo[0] + (i as f64 + 0.5) * cell,
+                lo[1] + (j as f64 + 0.5) * cell,
+            ];
+            if !field.sprayable(c) {
+                continue;
+            }
+            area += 1;
+            let k = count[j * nx + i] as usize;
+            if k > 0 {
+                covered += 1;
+                strips += k;
+            }
+        }
+    }
+    let a = area as f64 * cell * cell;
+    let covered_fraction = if area > 0 {
+        covered as f64 / area as f64
+    } else {
+        0.0
+    };
+    let overlap = if strips > 0 {
+        1.0 - covered as f64 / strips as f64
+    } else {
+        0.0
+    };
+    (a, covered_fraction, overlap)
+}

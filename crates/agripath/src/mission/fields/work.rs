@@ -1,0 +1,183 @@
+//! A field's swaths as flown: each swath's terrain-following path with its sprayed
+//! ranges, the turn into it, and the energy of flying them with the mass the sprayer
+//! leaves.
+
+use crate::mission::fuel::{FlightUse, Fuel, Step};
+use crate::mission::pattern::{self, Pattern};
+use crate::model::problem::Problem;
+use crate::path::Point;
+use crate::world::energy::Use;
+use crate::world::field::{Field, P2};
+
+/// One swath ready to fly: its 3D path (start first) and where the sprayer is on.
+#[derive(Debug, Clone)]
+pub(super) struct Work {
+    pub(super) field: usize,
+    /// The swath's number in its field's flying order (0-based).
+    pub(super) swath: usize,
+    pub(super) path: Vec<Point>,
+    /// Index ranges into `path` sprayed.
+    pub(super) spray: Vec<[usize; 2]>,
+    /// The way here from the previous swath of the same field (its points after that
+    /// swath's end, this swath's start last); empty for a field's first swath.
+    pub(super) turn: Vec<Point>,
+}
+
+impl Work {
+    pub(super) fn start(&self) -> Point {
+        self.path[0]
+    }
+    pub(super) fn end(&self) -> Point {
+        self.path[self.path.len() - 1]
+    }
+}
+
+/// Cargo sprayed along `path` where `spray` says, flown from `mass`: the energy use (with
+/// the model), the mass after and the cargo sprayed as asked.
+pub(super) fn fly_sprayed(
+    fuel: Option<&Fuel>,
+    path: &[Point],
+    spray: &[[usize; 2]],
+    kg_per_m: f64,
+    mass: f64,
+) -> (Use, f64, f64) {
+    let mut u = Use::default();
+    let mut m = mass;
+    let mut asked = 0.0;
+    for i in 0..path.len().saturating_sub(1) {
+        let on = spray.iter().any(|r| r[0] <= i && i < r[1]);
+        let rate = if on { kg_per_m } else { 0.0 };
+        asked += rate * crate::path::length(&path[i..i + 2]);
+        if let Some(f) = fuel {
+            let (s, after) = f.model.path(&path[i..i + 2], m, rate, f.empty_kg);
+            u.energy_wh += s.energy_wh;
+            u.time_s += s.time_s;
+            u.max_airspeed_mps = u.max_airspeed_mps.max(s.max_airspeed_mps);
+            m = after;
+        }
+    }
+    (u, m, asked)
+}
+
+/// [`fly_sprayed`] onto a flight's use: the step recorded, its energy, cargo and (with the
+/// model) the mass after it.
+pub(super) fn fly_onto(
+    u: &mut FlightUse,
+    fuel: Option<&Fuel>,
+    path: &[Point],
+    spray: &[[usize; 2]],
+    kg_per_m: f64,
+) -> Step {
+    let (e, m, asked) = fly_sprayed(fuel, path, spray, kg_per_m, u.landing_kg);
+    let st = Step {
+        fly: e,
+        hover: Use::default(),
+        mass_kg: u.landing_kg,
+        payload_kg: asked,
+    };
+    u.steps.push(st);
+    u.energy_wh += e.energy_wh;
+    u.payload_kg += asked;
+    if fuel.is_some() {
+        u.landing_kg = m;
+    }
+    st
+}
+
+/// The swaths of one field's pattern, terrain-followed (module docs, step 2).
+pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern) -> Vec<Work> {
+    let terrain = &problem.cost.world.terrain;
+    let height = |x: f64, y: f64| terrain.height(x, y);
+    let s = &field.spec;
+    // Follow within half the tolerance at the dense samples: the rest is the terrain's
+    // curvature between them.
+    let (agl, tol) = (s.agl_m, s.tolerance_m / 2.0);
+    let at = |q: P2| -> Point { [q[0], q[1], height(q[0], q[1]) + agl] };
+    let mut out: Vec<Work> = Vec::new();
+    for (k, sw) in p.swaths.iter().enumerate() {
+        let pieces = sw.spray_pieces(&p.frame);
+        let mut path = vec![at(pieces[0].0)];
+        let mut spray = Vec::new();
+        let mut last = pieces[0].0;
+        for (a, b) in pieces {
+            if a != last {
+                // The gap, with the sprayer off: straight, or around the cut-outs on the way.
+                let mut from = last;
+                for q in pattern::detour(last, a, &field.cutouts) {
+                    path.extend(pattern::follow(from, q, agl, tol, &height));
+                    from = q;
+                }
+            }
+            let first = path.len() - 1;
+            path.extend(pattern::follow(a, b, agl, tol, &height));
+            spray.push([first, path.len() - 1]);
+            last = b;
+        }
+        // From the previous swath's end, turning on the spot or on arcs of the turn radius.
+        let turn = match (out.last(), k.checked_sub(1).map(|j| &p.swaths[j])) {
+            (Some(prev), Some(prev_swath)) => {
+                let e = prev.end();
+                let (a, b) = prev_swath.ends(&p.frame);
+                let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-9);
+                let heading = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+                let mut from = [e[0], e[1]];
+                let mut pts = Vec::new();
+                for q in pattern::turn(from, heading, [path[0][0], path[0][1]], s.turn_radius_m) {
+                    pts.extend(pattern::follow(from, q, agl, tol, &height));
+                    from = q;
+                }
+                pts
+            }
+            _ => Vec::new(),
+        };
+        out.push(Work {
+            field: index,
+            swath: k,
+            path,
+            spray,
+            turn,
+        });
+    }
+    out
+}
+
+/// The same pattern flown from its end: swaths in reverse order, each reversed.
+pub(super) fn reversed(mut p: Pattern) -> Pattern {
+    p.swaths.reverse();
+    for s in &mut p.swaths {
+        s.reversed = !s.reversed;
+    }
+    p
+}
+
+/// `points` sampled so that no two samples are more than `spacing` apart, and the index of
+/// each point among the samples.
+pub(super) fn sampled(points: &[Point], spacing: f64) -> (Vec<Point>, Vec<usize>) {
+    let mut out = vec![points[0]];
+    let mut at = vec![0];
+    for w in points.windows(2) {
+        let n = ((crate::path::length(w) / spacing).ceil() as usize).max(1);
+        for k in 1..=n {
+            let t = k as f64 / n as f64;
+            out.push([
+                w[0][0] + t * (w[1][0] - w[0][0]),
+                w[0][1] + t * (w[1][1] - w[0][1]),
+                w[0][2] + t * (w[1][2] - w[0][2]),
+            ]);
+        }
+        // The last sample is the point itself, exactly.
+        let last = out.len() - 1;
+        out[last] = w[1];
+        at.push(last);
+    }
+    (out, at)
+}
+
+impl Work {
+    /// The turn from the previous swath's end `from` to this swath's start, `from` first.
+    pub(super) fn turn_path_from(&self, from: Point) -> Vec<Point> {
+        let mut p = vec![from];
+        p.extend(self.turn.iter().copied());
+        p
+    }
+}
