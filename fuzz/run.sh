@@ -19,11 +19,11 @@ cargo build --release --manifest-path "$here/Cargo.toml" --target "$triple" --bi
 corpus="$here/corpus/$target"
 mkdir -p "$corpus" "$here/artifacts/$target"
 case "$target" in
-  scenario_toml) cp "$here/../crates/agripath-scenario/scenarios/"*.toml "$corpus/" ;;
+  scenario_toml) cp "$here/../crates/agripath-scenario/builtins/"*.toml "$corpus/" ;;
   geotiff) cp "$here/seeds/geotiff-8x8.tif" "$corpus/" ;;   # a whole image within max_len
   ascii_grid) printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 -9999 6\n' > "$corpus/a.asc" ;;
   srtm) printf 'N47E008\0\001\002\003\004' > "$corpus/tile" ;;   # name, mode 0 (a whole tile), samples
-  radar_scan) head -200 "$here/../crates/agripath-scenario/scenarios/inspection-scan.csv" > "$corpus/scan.csv" ;;
+  radar_scan) head -200 "$here/../crates/agripath-scenario/builtins/inspection-scan.csv" > "$corpus/scan.csv" ;;
   *) echo "unknown target $target" >&2; exit 2 ;;
 esac
 max_len=8192

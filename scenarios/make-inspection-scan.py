@@ -5,7 +5,7 @@ strength), plus scattered noise returns and patches of ground clutter (returns f
 ground itself, which `obstacles.ground_filter_m` drops). Deterministic: the same file every
 run.
 
-    python3 scenarios/make-inspection-scan.py > crates/agripath-scenario/scenarios/inspection-scan.csv
+    python3 scenarios/make-inspection-scan.py > crates/agripath-scenario/builtins/inspection-scan.csv
 """
 
 import math

@@ -73,7 +73,7 @@ scanned "radar scan with a short line" 'range_m,azimuth_deg,elevation_deg\n100,1
 scanned "radar scan with an infinite range" 'range_m,azimuth_deg,elevation_deg\n100,10,1\ninf,20,1\n'
 scanned "radar scan without a header" '3600,9740,30\n3600,9741,31\n'
 sed 's/inspection-scan.csv/missing.csv/' inspection.toml > noscan.toml; row "radar scan file missing" plan noscan.toml -q
-sed 's/^inflate_m = 12.0/inflate_m = 500.0/' inspection.toml > inflate.toml; cp "$OLDPWD/crates/agripath-scenario/scenarios/inspection-scan.csv" .; row "obstacle margin of 125 voxels" plan inflate.toml -q
+sed 's/^inflate_m = 12.0/inflate_m = 500.0/' inspection.toml > inflate.toml; cp "$OLDPWD/crates/agripath-scenario/builtins/inspection-scan.csv" .; row "obstacle margin of 125 voxels" plan inflate.toml -q
 sed 's/^inflate_m = 12.0/inflate_m = 12.0\nground_filter_m = -1.0/' inspection.toml > ground.toml; row "negative ground filter" plan ground.toml -q
 sed '0,/^agl_m = 30.0/s//agl_m = -5.0/' inspection.toml > agl.toml; row "inspection point below ground" plan agl.toml -q
 sed '0,/^loiter_s = 60.0/s//loiter_s = 60.0\norder = 9/' inspection.toml > order.toml; row "inspection point pinned past the end" plan order.toml -q

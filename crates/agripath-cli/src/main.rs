@@ -129,12 +129,27 @@ struct ScenarioArgs {
     quiet: bool,
 }
 
+/// `--algo`'s help, from the algorithm list.
+fn algo_help() -> String {
+    format!(
+        "The algorithm: {} (default: the scenario's; `auto` where it names none)",
+        Algorithm::names()
+    )
+}
+
+/// `--algos`'s help, from the algorithm list.
+fn algos_help() -> String {
+    format!(
+        "Algorithms to compare, comma-separated, of {}",
+        Algorithm::names()
+    )
+}
+
 #[derive(clap::Args)]
 struct PlanArgs {
     #[command(flatten)]
     common: ScenarioArgs,
-    /// Optimizer: pso, cgpso, spso or de (default: the scenario's, cgpso in the built-ins).
-    #[arg(long)]
+    #[arg(long, help = algo_help())]
     algo: Option<String>,
     /// Seed of all randomness (default: the scenario's).
     #[arg(long)]
@@ -156,8 +171,7 @@ struct PlanArgs {
 struct CompareArgs {
     #[command(flatten)]
     common: ScenarioArgs,
-    /// Algorithms to compare, comma-separated.
-    #[arg(long, default_value = "pso,cgpso", value_delimiter = ',')]
+    #[arg(long, default_value = "pso,cgpso", value_delimiter = ',', help = algos_help())]
     algos: Vec<String>,
     /// Runs per algorithm.
     #[arg(long, default_value_t = 30)]

@@ -120,25 +120,25 @@ struct Builtin {
 const BUILTINS: &[Builtin] = &[
     Builtin {
         name: "paper",
-        text: include_str!("../scenarios/paper.toml"),
+        text: include_str!("../builtins/paper.toml"),
         files: &[],
     },
     Builtin {
         name: "inspection",
-        text: include_str!("../scenarios/inspection.toml"),
+        text: include_str!("../builtins/inspection.toml"),
         files: &[(
             "inspection-scan.csv",
-            include_bytes!("../scenarios/inspection-scan.csv"),
+            include_bytes!("../builtins/inspection-scan.csv"),
         )],
     },
     Builtin {
         name: "fields",
-        text: include_str!("../scenarios/fields.toml"),
+        text: include_str!("../builtins/fields.toml"),
         files: &[],
     },
     Builtin {
         name: "spso-christmas",
-        text: include_str!("../scenarios/spso-christmas.toml"),
+        text: include_str!("../builtins/spso-christmas.toml"),
         files: &[(
             "../../../data/spso-christmas/ChrismasTerrain.tif",
             include_bytes!("../../../data/spso-christmas/ChrismasTerrain.tif"),

@@ -111,7 +111,7 @@ fn scanned_obstacles_are_avoided_where_the_straight_line_hits_them() {
     let line = agripath::path::Sampler::new()
         .sample(&[sc.start.position, pump], 50.0)
         .to_vec();
-    let mut log = agripath::model::cost::ViolationLog::default();
+    let mut log = agripath::model::violations::ViolationLog::default();
     leg.problem()
         .expect("flight model")
         .cost

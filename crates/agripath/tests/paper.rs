@@ -53,7 +53,7 @@ fn grid_reference_is_feasible_and_beats_the_straight_line_detours() {
         .grid_plan(agripath::report::auto::GridSpec::default())
         .expect("flight model");
     assert!(r.found);
-    let mut log = agripath::model::cost::ViolationLog::default();
+    let mut log = agripath::model::violations::ViolationLog::default();
     let (bd, raw, stats) = planner
         .problem()
         .expect("flight model")

@@ -122,7 +122,7 @@ fn scan_and_mission_errors_name_file_line_and_key() {
         &String::from_utf8_lossy(
             &std::fs::read(
                 Path::new(env!("CARGO_MANIFEST_DIR"))
-                    .join("../agripath-scenario/scenarios/inspection-scan.csv"),
+                    .join("../agripath-scenario/builtins/inspection-scan.csv"),
             )
             .expect("scan"),
         ),
@@ -183,7 +183,7 @@ fn a_mission_export_holds_at_each_inspection_point_for_its_loiter_time() {
     let text = stdout(&agripath(&["scenario", "show", "inspection"]));
     let scan = std::fs::read(
         Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../agripath-scenario/scenarios/inspection-scan.csv"),
+            .join("../agripath-scenario/builtins/inspection-scan.csv"),
     )
     .expect("scan");
     std::fs::write(dir.path().join("inspection-scan.csv"), scan).expect("write");

@@ -11,8 +11,9 @@ use std::sync::Arc;
 use crate::report::{Breakdown, RawTerms, Violation};
 
 use crate::error::InvalidScenario;
-use crate::model::cost::{CostModel, PathStats, Scratch, ViolationLog};
+use crate::model::cost::{CostModel, PathStats, Scratch};
 use crate::model::uav::Uav;
+use crate::model::violations::ViolationLog;
 use crate::optim::{Bounds, Objective};
 use crate::path::{Point, Sampler};
 use crate::scenario::Loaded;

@@ -2,7 +2,8 @@
 //! nodes are clear, what a straight segment costs, an admissible bound), and the flight
 //! model's view (`FlightSegments`), which may waive rule groups.
 
-use crate::model::cost::{CostModel, Scratch, ViolationSink};
+use crate::model::cost::{CostModel, Scratch};
+use crate::model::violations::ViolationSink;
 use crate::path::Point;
 use crate::report::ViolationKind;
 

@@ -313,6 +313,19 @@ impl<'p> Ctx<'p> {
             .map(|l| (l - self.t0.elapsed().as_secs_f64()).max(0.0))
     }
 
+    /// An optimizer stage's best point offered as a candidate, and the stage reported.
+    fn record(
+        &mut self,
+        kind: StageKind,
+        subject: &Subject<'_>,
+        r: &optim::RunResult,
+        t: Instant,
+        detail: String,
+    ) {
+        Best::offer_x(&mut self.best, subject, &r.best_x, r.best_cost, kind);
+        self.push_stage(kind, r.evaluations, t.elapsed().as_secs_f64(), detail);
+    }
+
     fn push_stage(&mut self, stage: StageKind, evaluations: u64, time_s: f64, detail: String) {
         push_stage(
             &mut self.stages,
@@ -499,22 +512,11 @@ impl<'p> Ctx<'p> {
             observer,
             self.t0,
         );
-        Best::offer_x(
-            &mut self.best,
-            subject,
-            &r.best_x,
-            r.best_cost,
-            StageKind::Global,
+        let detail = format!(
+            "PSO, {} particles, {} iterations",
+            spec.particles, r.iterations
         );
-        self.push_stage(
-            StageKind::Global,
-            r.evaluations,
-            t.elapsed().as_secs_f64(),
-            format!(
-                "PSO, {} particles, {} iterations",
-                spec.particles, r.iterations
-            ),
-        );
+        self.record(StageKind::Global, subject, &r, t, detail);
         Some(r.best_x)
     }
 
@@ -565,23 +567,12 @@ impl<'p> Ctx<'p> {
                 observer,
                 self.t0,
             );
-            Best::offer_x(
-                &mut self.best,
-                subject,
-                &r.best_x,
-                r.best_cost,
-                StageKind::Polish,
+            let detail = format!(
+                "{}, {} iterations",
+                if use_cma { "CMA-ES" } else { "compass search" },
+                r.iterations
             );
-            self.push_stage(
-                StageKind::Polish,
-                r.evaluations,
-                t.elapsed().as_secs_f64(),
-                format!(
-                    "{}, {} iterations",
-                    if use_cma { "CMA-ES" } else { "compass search" },
-                    r.iterations
-                ),
-            );
+            self.record(StageKind::Polish, subject, &r, t, detail);
             start = Some(r.best_x);
         }
     }

@@ -1,0 +1,225 @@
+//! The run loop and every optimizer on small functions: budgets, determinism, warm starts,
+//! time limits, convergence.
+
+use super::*;
+
+/// A shifted sphere: minimum 0 at (0.3, -0.2, 0.7, ...).
+struct Sphere {
+    b: Bounds,
+}
+impl Objective for Sphere {
+    fn bounds(&self) -> &Bounds {
+        &self.b
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        let c = [0.3, -0.2, 0.7];
+        x.iter()
+            .enumerate()
+            .map(|(i, v)| (v - c[i % 3]).powi(2))
+            .sum()
+    }
+}
+
+fn sphere(d: usize) -> Sphere {
+    Sphere {
+        b: Bounds::new(vec![-5.0; d], vec![5.0; d]),
+    }
+}
+
+#[test]
+fn both_optimizers_solve_a_sphere() {
+    let obj = sphere(6);
+    let spec = Settings::published(100, 9);
+    for alg in Method::ALL {
+        let mut opt = build(alg, &spec);
+        let limits = RunLimits {
+            iterations: 200,
+            max_evaluations: None,
+            convergence_tol: 1e-3,
+            time_limit_s: None,
+        };
+        let r = run(opt.as_mut(), &obj, limits, 7, &mut ());
+        assert!(r.best_cost < 1e-3, "{}: {}", alg.name(), r.best_cost);
+        assert!(r.history.windows(2).all(|w| w[1] <= w[0]));
+        assert!(r.best_x.iter().all(|v| (-5.0..=5.0).contains(v)));
+    }
+}
+
+#[test]
+fn evaluation_counts_and_budget() {
+    let obj = sphere(3);
+    let spec = Settings::published(10, 9);
+    let mut opt = build(Method::Pso, &spec);
+    let limits = RunLimits {
+        iterations: 50,
+        max_evaluations: Some(105),
+        convergence_tol: 1e-3,
+        time_limit_s: None,
+    };
+    let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
+    // 10 initial + 9 iterations of 10 = 100; a tenth would reach 110 > 105.
+    assert_eq!(r.termination, Termination::MaxEvaluations);
+    assert_eq!(r.evaluations, 100);
+    assert_eq!(r.iterations, 9);
+}
+
+/// A sphere that answers NaN left of 0 and +inf right of 3 in its first coordinate.
+struct Poisoned(Sphere);
+impl Objective for Poisoned {
+    fn bounds(&self) -> &Bounds {
+        self.0.bounds()
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        if x[0] < 0.0 {
+            f64::NAN
+        } else if x[0] > 3.0 {
+            f64::INFINITY
+        } else {
+            self.0.cost(x)
+        }
+    }
+}
+
+#[test]
+fn non_finite_costs_never_win() {
+    let obj = Poisoned(sphere(4));
+    for alg in Method::ALL {
+        let mut opt = build(alg, &Settings::published(100, 9));
+        let limits = RunLimits {
+            iterations: 30,
+            max_evaluations: None,
+            convergence_tol: 1e-3,
+            time_limit_s: None,
+        };
+        let r = run(opt.as_mut(), &obj, limits, 3, &mut ());
+        assert!(r.best_cost.is_finite() && r.best_cost < NON_FINITE_COST);
+        assert!(
+            (0.0..=3.0).contains(&r.best_x[0]),
+            "{}: {:?}",
+            alg.name(),
+            r.best_x
+        );
+        assert!(r.history.iter().all(|c| c.is_finite()));
+    }
+}
+
+/// A sphere that takes a millisecond per evaluation.
+struct Slow(Sphere);
+impl Objective for Slow {
+    fn bounds(&self) -> &Bounds {
+        self.0.bounds()
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+        self.0.cost(x)
+    }
+}
+
+#[test]
+fn a_time_limit_returns_the_best_so_far() {
+    let obj = Slow(sphere(3));
+    let spec = Settings::published(10, 9);
+    let mut opt = build(Method::Pso, &spec);
+    let limits = RunLimits {
+        iterations: 100_000,
+        max_evaluations: None,
+        convergence_tol: 1e-3,
+        time_limit_s: Some(0.05),
+    };
+    let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
+    assert_eq!(r.termination, Termination::TimeLimit);
+    assert!(r.iterations < 100_000);
+    assert_eq!(r.history.len(), r.iterations);
+    assert_eq!(r.best_cost, *r.history.last().unwrap_or(&r.best_cost));
+}
+
+#[test]
+fn zero_iterations_return_the_initial_best() {
+    let obj = sphere(3);
+    let mut opt = build(Method::Cgpso, &Settings::published(100, 9));
+    let limits = RunLimits {
+        iterations: 0,
+        max_evaluations: None,
+        convergence_tol: 1e-3,
+        time_limit_s: None,
+    };
+    let r = run(opt.as_mut(), &obj, limits, 1, &mut ());
+    assert_eq!(r.iterations, 0);
+    assert_eq!(r.converged_iteration, 0);
+    assert_eq!(r.evaluations, 100);
+    assert!(r.best_cost.is_finite());
+}
+
+#[test]
+fn a_warm_start_is_never_lost_and_changes_nothing_else() {
+    let obj = sphere(6);
+    let spec = Settings::published(100, 9);
+    let limits = RunLimits {
+        iterations: 3,
+        max_evaluations: None,
+        convergence_tol: 1e-3,
+        time_limit_s: None,
+    };
+    // A point near the optimum, one outside the box (clamped) and one of the wrong
+    // length (skipped).
+    let good = vec![0.31, -0.2, 0.7, 0.3, -0.21, 0.7];
+    let far = vec![9.0; 6];
+    let initial = [vec![1.0; 4], far, good.clone()];
+    for alg in Method::ALL {
+        let cold = run(build(alg, &spec).as_mut(), &obj, limits, 5, &mut ());
+        let none = run_warm(build(alg, &spec).as_mut(), &obj, limits, 5, &[], &mut ());
+        assert_eq!(cold.best_x, none.best_x, "{}", alg.name());
+        let warm = run_warm(
+            build(alg, &spec).as_mut(),
+            &obj,
+            limits,
+            5,
+            &initial,
+            &mut (),
+        );
+        assert!(
+            warm.best_cost <= obj.cost(&good),
+            "{}: {} > {}",
+            alg.name(),
+            warm.best_cost,
+            obj.cost(&good)
+        );
+        assert!(cold.best_cost > obj.cost(&good), "{}", alg.name());
+        assert_eq!(warm.evaluations, cold.evaluations);
+    }
+    let mut flat = vec![0.0; 12];
+    place_initial(&mut flat, obj.bounds(), &[vec![9.0; 6]]);
+    assert_eq!(
+        flat,
+        [5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    );
+}
+
+#[test]
+fn the_compass_search_stops_by_its_own_rule() {
+    let obj = sphere(6);
+    let mut opt = PatternSearch::new(PatternParams::default());
+    let limits = RunLimits {
+        iterations: 100_000,
+        max_evaluations: Some(1_000_000),
+        convergence_tol: 1e-3,
+        time_limit_s: None,
+    };
+    let r = run(&mut opt, &obj, limits, 1, &mut ());
+    assert_eq!(r.termination, Termination::Converged);
+    assert!(r.evaluations < 1_000_000);
+    // Steps of 1e-6 of the range 10: within about 1e-5 of the optimum per variable.
+    assert!(r.best_cost < 1e-9, "{}", r.best_cost);
+    assert!(
+        r.evaluations % 13 == 1,
+        "whole polls of 2 d + 1 = 13 after the start"
+    );
+}
+
+#[test]
+fn convergence_index() {
+    let h = [10.0, 5.0, 2.0, 1.0005, 1.0002, 1.0];
+    assert_eq!(converged_index(&h, 1e-3), 3);
+    assert_eq!(converged_index(&h, 1e-5), 5);
+    assert_eq!(converged_index(&[3.0, 3.0, 3.0], 1e-3), 0);
+}
