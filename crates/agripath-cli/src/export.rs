@@ -7,6 +7,7 @@ use agripath::{Outcome, Planner, SourceKind};
 use agripath_export::{
     AltitudeFrame, End, ExportOptions, FileOptions, Firmware, Rendered, Sprayer, Vehicle,
 };
+use agripath_scenario::{Input, Request, RequestError};
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 
@@ -301,9 +302,12 @@ pub fn saved_planner(
         ),
         Some(_) => e.into(),
     })?;
-    let scenario = agripath_scenario::apply_overrides(&scenario, &overrides)
-        .with_context(|| format!("{shown}: key `source.overrides`"))?;
-    Planner::new(scenario).map_err(|e| anyhow::anyhow!("{name}: {e}"))
+    let mut request = Request::new(Input::Loaded(Box::new(scenario)));
+    request.set = overrides;
+    request.planner().map_err(|e| match e {
+        RequestError::Invalid { error, .. } => anyhow::anyhow!("{name}: {error}"),
+        e => anyhow::Error::new(e).context(format!("{shown}: key `source.overrides`")),
+    })
 }
 
 /// `agripath export PLAN.json --to FORMAT -o FILE`.

@@ -166,24 +166,23 @@ impl RunSummary {
 
     /// The summary of one optimizer run under `scenario`'s settings.
     pub fn of(run: &RunResult, scenario: &Scenario) -> Self {
-        Self {
-            particles: scenario.planner.particles,
+        let progress = Progress {
             iterations: run.iterations,
             evaluations: run.evaluations,
             termination: run.termination,
-            converged_iteration: run.converged_iteration,
-            converge_evaluations: run.converge_evaluations,
-            convergence_tol: scenario.planner.convergence_tol,
             time_s: run.time_s,
-            converge_time_s: run.converge_time_s,
             history: run.history.clone(),
             evaluations_at: run.evaluations_at.clone(),
-        }
+            elapsed_at: run.elapsed_at.clone(),
+        };
+        let p = &scenario.planner;
+        Self::from_progress(p.particles, p.convergence_tol, progress)
     }
 
-    /// The summary of a run made of stages (`auto`'s), from what they recorded: the
-    /// convergence point is found in the history as an optimizer run finds it
-    /// ([`optim::converged_index`]); with no history, the run converged at its end.
+    /// The summary of a run from what it recorded (one optimizer's run, or `auto`'s
+    /// stages): the convergence point is found in the history as the optimizer crate's run
+    /// finds it ([`optim::converged_index`]); with no history, the run converged at its
+    /// end. Every summary but a mission's ([`RunSummary::joined`]) is made here.
     pub fn from_progress(particles: usize, convergence_tol: f64, p: Progress) -> Self {
         let (converged_iteration, converge_evaluations, converge_time_s) = if p.history.is_empty() {
             (0, p.evaluations, p.time_s)
