@@ -2,7 +2,7 @@
 //! constraint penalties, evaluated on the segments of the sampled path.
 //!
 //! `docs/cost.md` gives every formula. The one pass over the segments serves both the hot path
-//! (a no-op [`ViolationSink`]) and the report of a finished plan (a [`ViolationLog`]), so what
+//! (a no-op [`ViolationSink`]) and the report of a finished plan (a [`ViolationLog`](crate::model::violations::ViolationLog)), so what
 //! the optimizer minimised and what the plan reports can never disagree.
 
 use serde::Serialize;
