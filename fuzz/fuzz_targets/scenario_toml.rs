@@ -15,7 +15,7 @@ fuzz_target!(|data: &[u8]| {
             s.planner.iterations = 1;
             s.terrain.grid_m = s.terrain.grid_m.max(200.0);
             if let Ok(planner) = agripath::Planner::new(s) {
-                assert!(planner.plan(&mut ()).plan().cost.total.is_finite());
+                assert!(planner.plan(&mut ()).plan().measured.cost.total.is_finite());
             }
         }
         Err(e) => assert!(e.to_string().starts_with("fuzz.toml")),
