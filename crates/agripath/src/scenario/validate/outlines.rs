@@ -2,13 +2,13 @@
 //! the bounds that keep a field's work finite.
 
 use super::Checker;
+use crate::geo::GeoFrame;
 use crate::scenario::{Data, Scenario};
+use crate::world::field::{self, FieldSpec, Heading};
 
 /// `[[fields]]`: outlines (simple polygons inside the space, holes inside them), swath,
 /// overlap, height band, speed, heading, rate.
 pub(super) fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
-    use crate::world::field;
-    use crate::world::field::Heading;
     if s.fields.is_empty() {
         return;
     }
@@ -37,224 +37,263 @@ pub(super) fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
     }
     let frame = s.geo.clone().map(crate::geo::GeoFrame::new);
     for (i, f) in s.fields.iter().enumerate() {
-        let key = format!("fields[{i}]");
-        if f.name.trim().is_empty() {
-            c.fail(format!("{key}.name"), "must not be empty");
+        one_field(s, d, c, i, f, frame.as_ref());
+    }
+}
+
+/// Field `i`: its name, outline and holes, then its work bound and settings.
+fn one_field(
+    s: &Scenario,
+    d: &Data,
+    c: &mut Checker,
+    i: usize,
+    f: &FieldSpec,
+    frame: Option<&GeoFrame>,
+) {
+    let key = format!("fields[{i}]");
+    if f.name.trim().is_empty() {
+        c.fail(format!("{key}.name"), "must not be empty");
+    }
+    let vertices =
+        f.polygon.len() + f.polygon_lonlat.len() + f.holes.iter().map(Vec::len).sum::<usize>();
+    if vertices > field::MAX_FIELD_VERTICES {
+        c.fail(
+            key.clone(),
+            format!(
+                "at most {} vertices (outline and holes), got {vertices}",
+                field::MAX_FIELD_VERTICES
+            ),
+        );
+        return;
+    }
+    let from_file = f.file.is_some();
+    let Some((outline, holes, okey)) = outline_of(d, c, i, f, frame) else {
+        return;
+    };
+    if !shape_ok(s, &outline, &okey, c) {
+        return;
+    }
+    for (h, hole) in holes.iter().enumerate() {
+        let hkey = if from_file {
+            format!("{key}.file")
+        } else {
+            format!("{key}.holes[{h}]")
+        };
+        if shape_ok(s, hole, &hkey, c) && !hole.iter().all(|p| field::inside(*p, &outline)) {
+            c.fail(hkey, "lies (partly) outside the field's outline");
         }
-        let vertices =
-            f.polygon.len() + f.polygon_lonlat.len() + f.holes.iter().map(Vec::len).sum::<usize>();
-        if vertices > crate::world::field::MAX_FIELD_VERTICES {
+    }
+    c.positive(&format!("{key}.swath_m"), f.swath_m);
+    work_bound(c, &key, f, &outline, vertices);
+    settings(s, c, &key, f);
+}
+
+/// An outline, its holes, and the key that gave them.
+type Rings = (Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>, String);
+
+/// An outline with its holes in the local frame, and the key it was given by: the polygon,
+/// the longitude/latitude polygon through `[geo]`, or the file's rings; `None` (with the
+/// reason) when it is given twice, not at all, or cannot be had.
+fn outline_of(
+    d: &Data,
+    c: &mut Checker,
+    i: usize,
+    f: &FieldSpec,
+    frame: Option<&GeoFrame>,
+) -> Option<Rings> {
+    let key = format!("fields[{i}]");
+    let given = [
+        !f.polygon.is_empty(),
+        !f.polygon_lonlat.is_empty(),
+        f.file.is_some(),
+    ];
+    if given.iter().filter(|&&g| g).count() != 1 {
+        c.fail(
+            format!("{key}.polygon"),
+            "give the outline once: polygon = [[x, y], ...], polygon_lonlat = [[lon, lat], ...] or file = \"outline.geojson\"",
+        );
+        return None;
+    }
+    let lonlat: Option<Rings> = if given[1] {
+        Some((
+            f.polygon_lonlat.clone(),
+            f.holes.clone(),
+            format!("{key}.polygon_lonlat"),
+        ))
+    } else if given[2] {
+        let fkey = format!("{key}.file");
+        if !f.holes.is_empty() {
             c.fail(
-                key.clone(),
+                format!("{key}.holes"),
+                "with a file, the holes are the file's inner rings",
+            );
+            return None;
+        }
+        match d.field_outlines.get(i).and_then(Option::as_ref) {
+            Some(o) => Some((o.outer.clone(), o.holes.clone(), fkey)),
+            None => {
+                c.fail(
+                    fkey,
+                    "the outline file was not read (load the scenario from its file)",
+                );
+                return None;
+            }
+        }
+    } else {
+        None
+    };
+    match lonlat {
+        None => Some((f.polygon.clone(), f.holes.clone(), format!("{key}.polygon"))),
+        Some((outer, holes, okey)) => {
+            let Some(fr) = frame else {
+                c.fail(okey, "longitude/latitude outlines need a [geo] table");
+                return None;
+            };
+            let local = |pts: &[[f64; 2]]| -> Vec<[f64; 2]> {
+                pts.iter()
+                    .map(|p| {
+                        let l = fr.to_local([p[1], p[0], 0.0]);
+                        [l[0], l[1]]
+                    })
+                    .collect()
+            };
+            Some((
+                local(&outer),
+                holes.iter().map(|h| local(h)).collect(),
+                okey,
+            ))
+        }
+    }
+}
+
+/// Whether `poly` (given by `key`) is a simple polygon of at least 3 finite vertices inside
+/// the planning space that encloses an area; the reason when not.
+fn shape_ok(s: &Scenario, poly: &[[f64; 2]], key: &str, c: &mut Checker) -> bool {
+    if poly.len() < 3 {
+        c.fail(
+            key,
+            format!("needs at least 3 vertices, got {}", poly.len()),
+        );
+        return false;
+    }
+    for (j, p) in poly.iter().enumerate() {
+        if !c.all_finite(&format!("{key}[{j}]"), p) {
+            return false;
+        }
+        if !(p[0] >= s.space.x[0]
+            && p[0] <= s.space.x[1]
+            && p[1] >= s.space.y[0]
+            && p[1] <= s.space.y[1])
+        {
+            c.fail(
+                format!("{key}[{j}]"),
+                format!("({:.1}, {:.1}) lies outside the planning space", p[0], p[1]),
+            );
+            return false;
+        }
+    }
+    if let Some((a, b)) = field::self_crossing(poly) {
+        c.fail(
+            key,
+            format!("edges {a} and {b} cross: not a simple polygon"),
+        );
+        return false;
+    }
+    if field::signed_area(poly).abs() < 1.0 {
+        c.fail(key, "encloses no area");
+        return false;
+    }
+    true
+}
+
+/// Bounded work: the swaths' length and the sweep lines times the vertices.
+fn work_bound(c: &mut Checker, key: &str, f: &FieldSpec, outline: &[[f64; 2]], vertices: usize) {
+    let spacing = f.spacing_m();
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return;
+    }
+    let area = field::signed_area(outline).abs();
+    let extent = {
+        let (lo, hi) = outline.iter().fold(
+            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+            |(lo, hi), p| {
+                (
+                    [lo[0].min(p[0]), lo[1].min(p[1])],
+                    [hi[0].max(p[0]), hi[1].max(p[1])],
+                )
+            },
+        );
+        (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+    };
+    let swaths = area / spacing;
+    let work = extent / spacing * vertices as f64;
+    if swaths > field::MAX_SWATH_M || work > field::MAX_LINE_VERTICES {
+        c.fail(
+            format!("{key}.swath_m"),
+            format!(
+                "{:.0} km of swaths over {vertices} vertices: more than a field may hold (at most {:.0} km, and sweep lines times vertices at most {:.0}); use a wider swath or split the field",
+                swaths / 1000.0,
+                field::MAX_SWATH_M / 1000.0,
+                field::MAX_LINE_VERTICES
+            ),
+        );
+    }
+}
+
+/// A field's overlap, tolerance, margin, turn radius, rate, density, speed, heading and
+/// height band.
+fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
+    if c.finite(&format!("{key}.overlap"), f.overlap) && !(0.0..=0.9).contains(&f.overlap) {
+        c.fail(
+            format!("{key}.overlap"),
+            format!("must be between 0 and 0.9, got {}", f.overlap),
+        );
+    }
+    c.positive(&format!("{key}.tolerance_m"), f.tolerance_m);
+    c.non_negative(&format!("{key}.margin_m"), f.margin_m);
+    c.non_negative(&format!("{key}.turn_radius_m"), f.turn_radius_m);
+    c.non_negative(&format!("{key}.rate_l_per_ha"), f.rate_l_per_ha);
+    c.positive(&format!("{key}.density_kg_per_l"), f.density_kg_per_l);
+    if let Some(v) = f.speed_mps {
+        c.positive(&format!("{key}.speed_mps"), v);
+    }
+    match &f.heading_deg {
+        Heading::Degrees(d) => {
+            c.finite(&format!("{key}.heading_deg"), *d);
+        }
+        Heading::Named(n) if n == "auto" => {}
+        Heading::Named(n) => c.fail(
+            format!("{key}.heading_deg"),
+            format!("must be degrees clockwise from north or \"auto\", got \"{n}\""),
+        ),
+    }
+    if c.finite(&format!("{key}.agl_m"), f.agl_m) && f.tolerance_m.is_finite() {
+        let low = f.agl_m - f.tolerance_m;
+        if low < s.uav.min_agl_m {
+            c.fail(
+                format!("{key}.agl_m"),
                 format!(
-                    "at most {} vertices (outline and holes), got {vertices}",
-                    crate::world::field::MAX_FIELD_VERTICES
+                    "{} m less the {} m tolerance is below uav.min_agl_m ({} m)",
+                    f.agl_m, f.tolerance_m, s.uav.min_agl_m
                 ),
             );
-            continue;
         }
-        let given = [
-            !f.polygon.is_empty(),
-            !f.polygon_lonlat.is_empty(),
-            f.file.is_some(),
-        ];
-        if given.iter().filter(|&&g| g).count() != 1 {
-            c.fail(
-                format!("{key}.polygon"),
-                "give the outline once: polygon = [[x, y], ...], polygon_lonlat = [[lon, lat], ...] or file = \"outline.geojson\"",
-            );
-            continue;
-        }
-        type Rings = (Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>, String);
-        let lonlat: Option<Rings> = if given[1] {
-            Some((
-                f.polygon_lonlat.clone(),
-                f.holes.clone(),
-                format!("{key}.polygon_lonlat"),
-            ))
-        } else if given[2] {
-            let fkey = format!("{key}.file");
-            if !f.holes.is_empty() {
-                c.fail(
-                    format!("{key}.holes"),
-                    "with a file, the holes are the file's inner rings",
-                );
-                continue;
-            }
-            match d.field_outlines.get(i).and_then(Option::as_ref) {
-                Some(o) => Some((o.outer.clone(), o.holes.clone(), fkey)),
-                None => {
-                    c.fail(
-                        fkey,
-                        "the outline file was not read (load the scenario from its file)",
-                    );
-                    continue;
-                }
-            }
-        } else {
-            None
-        };
-        let (outline, holes, okey) = match lonlat {
-            None => (f.polygon.clone(), f.holes.clone(), format!("{key}.polygon")),
-            Some((outer, holes, okey)) => {
-                let Some(fr) = &frame else {
-                    c.fail(okey, "longitude/latitude outlines need a [geo] table");
-                    continue;
-                };
-                let local = |pts: &[[f64; 2]]| -> Vec<[f64; 2]> {
-                    pts.iter()
-                        .map(|p| {
-                            let l = fr.to_local([p[1], p[0], 0.0]);
-                            [l[0], l[1]]
-                        })
-                        .collect()
-                };
-                (
-                    local(&outer),
-                    holes.iter().map(|h| local(h)).collect(),
-                    okey,
-                )
-            }
-        };
-        let shape_ok = |poly: &[[f64; 2]], key: &str, c: &mut Checker| -> bool {
-            if poly.len() < 3 {
-                c.fail(
-                    key,
-                    format!("needs at least 3 vertices, got {}", poly.len()),
-                );
-                return false;
-            }
-            for (j, p) in poly.iter().enumerate() {
-                if !c.all_finite(&format!("{key}[{j}]"), p) {
-                    return false;
-                }
-                if !(p[0] >= s.space.x[0]
-                    && p[0] <= s.space.x[1]
-                    && p[1] >= s.space.y[0]
-                    && p[1] <= s.space.y[1])
-                {
-                    c.fail(
-                        format!("{key}[{j}]"),
-                        format!("({:.1}, {:.1}) lies outside the planning space", p[0], p[1]),
-                    );
-                    return false;
-                }
-            }
-            if let Some((a, b)) = crate::world::field::self_crossing(poly) {
-                c.fail(
-                    key,
-                    format!("edges {a} and {b} cross: not a simple polygon"),
-                );
-                return false;
-            }
-            if crate::world::field::signed_area(poly).abs() < 1.0 {
-                c.fail(key, "encloses no area");
-                return false;
-            }
-            true
-        };
-        if !shape_ok(&outline, &okey, c) {
-            continue;
-        }
-        for (h, hole) in holes.iter().enumerate() {
-            let hkey = if given[2] {
-                format!("{key}.file")
-            } else {
-                format!("{key}.holes[{h}]")
-            };
-            if shape_ok(hole, &hkey, c)
-                && !hole
-                    .iter()
-                    .all(|p| crate::world::field::inside(*p, &outline))
-            {
-                c.fail(hkey, "lies (partly) outside the field's outline");
-            }
-        }
-        c.positive(&format!("{key}.swath_m"), f.swath_m);
-        // Bounded work: the swaths' length and the sweep lines times the vertices.
-        let spacing = f.spacing_m();
-        if spacing.is_finite() && spacing > 0.0 {
-            let area = crate::world::field::signed_area(&outline).abs();
-            let extent = {
-                let (lo, hi) = outline.iter().fold(
-                    ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-                    |(lo, hi), p| {
-                        (
-                            [lo[0].min(p[0]), lo[1].min(p[1])],
-                            [hi[0].max(p[0]), hi[1].max(p[1])],
-                        )
-                    },
-                );
-                (hi[0] - lo[0]).hypot(hi[1] - lo[1])
-            };
-            let swaths = area / spacing;
-            let work = extent / spacing * vertices as f64;
-            if swaths > crate::world::field::MAX_SWATH_M
-                || work > crate::world::field::MAX_LINE_VERTICES
-            {
-                c.fail(
-                    format!("{key}.swath_m"),
-                    format!(
-                        "{:.0} km of swaths over {vertices} vertices: more than a field may hold (at most {:.0} km, and sweep lines times vertices at most {:.0}); use a wider swath or split the field",
-                        swaths / 1000.0,
-                        crate::world::field::MAX_SWATH_M / 1000.0,
-                        crate::world::field::MAX_LINE_VERTICES
-                    ),
-                );
-            }
-        }
-        if c.finite(&format!("{key}.overlap"), f.overlap) && !(0.0..=0.9).contains(&f.overlap) {
-            c.fail(
-                format!("{key}.overlap"),
-                format!("must be between 0 and 0.9, got {}", f.overlap),
-            );
-        }
-        c.positive(&format!("{key}.tolerance_m"), f.tolerance_m);
-        c.non_negative(&format!("{key}.margin_m"), f.margin_m);
-        c.non_negative(&format!("{key}.turn_radius_m"), f.turn_radius_m);
-        c.non_negative(&format!("{key}.rate_l_per_ha"), f.rate_l_per_ha);
-        c.positive(&format!("{key}.density_kg_per_l"), f.density_kg_per_l);
-        if let Some(v) = f.speed_mps {
-            c.positive(&format!("{key}.speed_mps"), v);
-        }
-        match &f.heading_deg {
-            Heading::Degrees(d) => {
-                c.finite(&format!("{key}.heading_deg"), *d);
-            }
-            Heading::Named(n) if n == "auto" => {}
-            Heading::Named(n) => c.fail(
-                format!("{key}.heading_deg"),
-                format!("must be degrees clockwise from north or \"auto\", got \"{n}\""),
-            ),
-        }
-        if c.finite(&format!("{key}.agl_m"), f.agl_m) && f.tolerance_m.is_finite() {
-            let low = f.agl_m - f.tolerance_m;
-            if low < s.uav.min_agl_m {
+        if let Some(m) = s.uav.max_agl_m {
+            if f.agl_m + f.tolerance_m > m {
                 c.fail(
                     format!("{key}.agl_m"),
                     format!(
-                        "{} m less the {} m tolerance is below uav.min_agl_m ({} m)",
-                        f.agl_m, f.tolerance_m, s.uav.min_agl_m
+                        "{} m plus the {} m tolerance is above uav.max_agl_m ({m} m)",
+                        f.agl_m, f.tolerance_m
                     ),
                 );
             }
-            if let Some(m) = s.uav.max_agl_m {
-                if f.agl_m + f.tolerance_m > m {
-                    c.fail(
-                        format!("{key}.agl_m"),
-                        format!(
-                            "{} m plus the {} m tolerance is above uav.max_agl_m ({m} m)",
-                            f.agl_m, f.tolerance_m
-                        ),
-                    );
-                }
-            }
         }
-        if f.rate_l_per_ha > 0.0 && f.rate_l_per_ha.is_finite() && s.uav.cargo_kg <= 0.0 {
-            c.fail(
-                format!("{key}.rate_l_per_ha"),
-                "spraying needs a tank: uav.cargo_kg is 0",
-            );
-        }
+    }
+    if f.rate_l_per_ha > 0.0 && f.rate_l_per_ha.is_finite() && s.uav.cargo_kg <= 0.0 {
+        c.fail(
+            format!("{key}.rate_l_per_ha"),
+            "spraying needs a tank: uav.cargo_kg is 0",
+        );
     }
 }
