@@ -113,8 +113,12 @@ impl Request {
     /// one with an inline source), `set` applied, then the settings, the algorithm and the
     /// seed; the source records `set` and the settings as `KEY=VALUE` edits in that order.
     pub fn loaded(&self) -> Result<Loaded, RequestError> {
-        let base = match &self.input {
-            Input::Named(name) => crate::resolve_sourced(name).map_err(RequestError::Scenario)?,
+        let set =
+            |base: &Loaded| crate::apply_overrides(base, &self.set).map_err(RequestError::Set);
+        let mut scenario = match &self.input {
+            Input::Named(name) => {
+                set(&crate::resolve_sourced(name).map_err(RequestError::Scenario)?)?
+            }
             Input::Inline {
                 toml,
                 name,
@@ -124,11 +128,10 @@ impl Request {
                 let mut l =
                     crate::parse_in(toml, name, base.as_deref()).map_err(RequestError::Scenario)?;
                 l.source = Some(crate::inline_source(toml, at));
-                l
+                set(&l)?
             }
-            Input::Loaded(l) => Loaded::clone(l),
+            Input::Loaded(l) => set(l)?,
         };
-        let mut scenario = crate::apply_overrides(&base, &self.set).map_err(RequestError::Set)?;
         let mut recorded = self.set.clone();
         let p = &mut scenario.planner;
         let s = self.settings;

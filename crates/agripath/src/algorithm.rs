@@ -75,30 +75,27 @@ impl Algorithm {
         names.join(", ")
     }
 
+    /// The optimizer whose evaluation counts stand for this algorithm's: its own, or PSO's
+    /// for `auto`, which spends its budget as it decides.
+    fn counted_as(self) -> Method {
+        self.optimizer().unwrap_or(Method::Pso)
+    }
+
     /// Evaluations the algorithm spends on its initial population and on each iteration
-    /// ([`optim::evaluation_plan`]); `auto` spends its budget as it decides, and is counted
-    /// like PSO.
+    /// ([`optim::evaluation_plan`]; `auto` counted like PSO).
     pub fn evaluation_plan(self, settings: &Settings) -> (u64, u64) {
-        match self.optimizer() {
-            Some(m) => optim::evaluation_plan(m, settings),
-            None => {
-                let m = settings.pso.particles as u64;
-                (m, m)
-            }
-        }
+        optim::evaluation_plan(self.counted_as(), settings)
     }
 
     /// Whether the algorithm always runs to an evaluation budget
     /// ([`optim::budget_driven`]).
     pub fn budget_driven(self) -> bool {
-        self.optimizer().is_some_and(optim::budget_driven)
+        optim::budget_driven(self.counted_as())
     }
 
     /// The iterations that fit `budget` ([`optim::iterations_for_budget`]).
     pub fn iterations_for_budget(self, settings: &Settings, budget: u64) -> usize {
-        let (init, per) = self.evaluation_plan(settings);
-        let per = if self.budget_driven() { 1 } else { per.max(1) };
-        (budget.saturating_sub(init) / per) as usize
+        optim::iterations_for_budget(self.counted_as(), settings, budget)
     }
 }
 

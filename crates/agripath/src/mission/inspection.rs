@@ -58,11 +58,7 @@ pub fn plan(planner: &LegPlanner, job: &Job, observer: &mut dyn Observer) -> Mis
             estimated_tour_wh: t.tour(f, &order),
             shortest_order_wh: t.tour(f, &shortest),
             shortest_order: shortest.clone(),
-            energy_wh: report_flights
-                .iter()
-                .filter_map(|x| x.energy.as_ref())
-                .map(|e| e.energy_wh)
-                .sum(),
+            energy_wh: Flight::energy_wh_of(&report_flights),
         });
     MissionPlan {
         plan,

@@ -41,6 +41,17 @@ pub struct Flight {
     pub resumes_at: Option<String>,
 }
 
+impl Flight {
+    /// The energy the flights take, Wh (those with an energy report).
+    pub fn energy_wh_of(flights: &[Flight]) -> f64 {
+        flights
+            .iter()
+            .filter_map(|x| x.energy.as_ref())
+            .map(|e| e.energy_wh)
+            .sum()
+    }
+}
+
 /// A flight's energy, battery and cargo (with `[uav.energy]`).
 #[derive(Debug, Clone, Serialize)]
 pub struct FlightEnergy {

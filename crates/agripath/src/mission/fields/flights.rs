@@ -3,7 +3,7 @@
 
 use super::order::Choice;
 use super::work::{fly_onto, sampled, Work};
-use super::{straight, Coverage};
+use super::{straight, Coverage, NOTHING_TO_SPRAY};
 use crate::mission::fuel::{FlightUse, Fuel};
 use crate::optim::Observer;
 use crate::path::Point;
@@ -185,10 +185,8 @@ impl<'c, 'a> Swaths<'c, 'a> {
         // a swath at a time, not flown again from the start).
         let mut cur: Vec<usize> = Vec::new();
         let (mut cur_use, mut cur_len) = (self.fresh(), 0.0);
-        let problem_text: Option<String> = self
-            .all
-            .is_empty()
-            .then(|| "no field has anything to spray (every swath is cut out)".to_string());
+        let problem_text: Option<String> =
+            self.all.is_empty().then(|| NOTHING_TO_SPRAY.to_string());
         for i in 0..self.all.len() {
             let (mut with, mut with_len) = (cur_use.clone(), cur_len);
             let prev = cur.last().copied();

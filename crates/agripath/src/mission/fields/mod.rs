@@ -40,12 +40,15 @@ use crate::model::problem::Problem;
 use crate::optim::Observer;
 use crate::path::Point;
 use crate::report::coverage::{CoverageReport, FieldCoverage};
-use crate::report::mission::{Leg, MissionEnergy, MissionPlan, MissionReport, Ordering};
+use crate::report::mission::{Flight, Leg, MissionEnergy, MissionPlan, MissionReport, Ordering};
 use crate::report::{Plan, Violation, ViolationKind};
 use crate::scenario::{Job, Loaded};
 
 /// Up to this many fields the order is found by trying every order and direction.
 pub const EXACT_FIELDS: usize = 6;
+
+/// Why a coverage mission whose every field is wholly cut out has nothing to fly.
+const NOTHING_TO_SPRAY: &str = "no field has anything to spray (every swath is cut out)";
 
 /// The scenario's fields in the local frame with their cut-outs (module docs, step 1).
 pub fn fields(planner: &LegPlanner) -> Vec<Field> {
@@ -149,11 +152,7 @@ pub fn plan(
         estimated_tour_wh: cov.estimate(&order),
         shortest_order_wh: cov.estimate(&shortest),
         shortest_order: shortest.iter().map(|x| x.0).collect(),
-        energy_wh: report_flights
-            .iter()
-            .filter_map(|x| x.energy.as_ref())
-            .map(|e| e.energy_wh)
-            .sum(),
+        energy_wh: Flight::energy_wh_of(&report_flights),
     });
     MissionPlan {
         plan,
@@ -363,7 +362,7 @@ impl<'a> Coverage<'a> {
                 at: home,
                 amount: 0.0,
                 unit: "m",
-                message: "no field has anything to spray (every swath is cut out)".into(),
+                message: NOTHING_TO_SPRAY.into(),
             });
         }
         for (k, kg) in flight_payload.iter().enumerate() {
