@@ -20,7 +20,7 @@ count=$(grep -o '[0-9]* waypoints' "$dir/log.wpl" | cut -d' ' -f1)
 
 # The built-in inspection mission, anchored somewhere: loiter times become holds.
 "$bin" scenario show inspection > "$dir/inspection.toml"
-printf '\n[geo]\nhome = [45.0, 7.0, 300.0]\n' >> "$dir/inspection.toml"
+printf '\n[geo]\nhome = [45.0, 7.0, 300.0]\ndatum_amsl_m = 300.0\n' >> "$dir/inspection.toml"
 cp crates/agripath-scenario/builtins/inspection-scan.csv "$dir/"
 for v in multirotor fixed-wing; do
   "$bin" plan "$dir/inspection.toml" -q --export wpl --export-file "$dir/inspection-$v.wpl" --vehicle "$v" > /dev/null 2>&1

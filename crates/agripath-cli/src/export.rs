@@ -118,6 +118,11 @@ pub struct FileArgs {
     /// altitude (refused otherwise: every item would be flown off by the difference).
     #[arg(long)]
     allow_home_offset: bool,
+    /// Write the file even when `[geo] home`'s altitude disagrees with the modelled ground
+    /// under it by more than 5 m (refused otherwise: the terrain's datum is then wrong, and
+    /// with it every altitude in the file); the altitudes then follow the model.
+    #[arg(long)]
+    allow_datum_mismatch: bool,
     /// Largest distance of a dropped path sample from the waypoint line, metres.
     #[arg(long, default_value_t = 5.0)]
     tolerance: f64,
@@ -203,6 +208,7 @@ impl FileArgs {
             tolerance_m: self.tolerance,
             max_waypoints: self.max_waypoints,
             allow_home_offset: self.allow_home_offset,
+            allow_datum_mismatch: self.allow_datum_mismatch,
         }
     }
 }

@@ -551,8 +551,65 @@ pub fn check(planner: &Planner) -> String {
     if let Some(geo) = &sc.geo {
         let _ = writeln!(
             s,
-            "geo           home {:.8}, {:.8}, {:.1} m AMSL ({})",
-            geo.home[0], geo.home[1], geo.home[2], geo.vertical_datum
+            "geo           home {:.8}, {:.8}, {:.1} m AMSL ({}); local z 0 is {} m AMSL (geo.datum_amsl_m)",
+            geo.home[0],
+            geo.home[1],
+            geo.home[2],
+            geo.vertical_datum,
+            agripath::fmt::num(geo.datum_amsl_m)
+        );
+        if let Some(d) = agripath_export::datum(planner) {
+            let _ = writeln!(
+                s,
+                "ground        {:.1} m AMSL {}, {:.1} m AMSL under the start: {}",
+                d.ground_amsl_m,
+                d.place(),
+                d.start_ground_amsl_m,
+                if d.agrees() {
+                    format!(
+                        "agrees with home's altitude ({:+.1} m, within {} m)",
+                        0.0 - d.offset_m() + 0.0,
+                        agripath_export::DATUM_TOLERANCE_M
+                    )
+                } else {
+                    format!(
+                        "WARNING: {:.1} m {} home's altitude, so exports are refused; {}",
+                        d.offset_m().abs(),
+                        if d.offset_m() > 0.0 { "below" } else { "above" },
+                        d.remedy()
+                    )
+                }
+            );
+        }
+    }
+    for f in planner.field_outlines() {
+        let (lo, hi) = f.outer.iter().fold(
+            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+            |(lo, hi), p| {
+                (
+                    [lo[0].min(p[0]), lo[1].min(p[1])],
+                    [hi[0].max(p[0]), hi[1].max(p[1])],
+                )
+            },
+        );
+        let area = agripath::world::field::signed_area(&f.outer).abs()
+            - f.holes
+                .iter()
+                .map(|h| agripath::world::field::signed_area(h).abs())
+                .sum::<f64>();
+        let _ = writeln!(
+            s,
+            "field         {}: {:.2} ha, {} vertices, {} holes; local x {:.0} .. {:.0} m, y {:.0} .. {:.0} m ({:.0} x {:.0} m)",
+            f.spec.name,
+            area / 10_000.0,
+            f.outer.len() + f.holes.iter().map(Vec::len).sum::<usize>(),
+            f.holes.len(),
+            lo[0],
+            hi[0],
+            lo[1],
+            hi[1],
+            hi[0] - lo[0],
+            hi[1] - lo[1]
         );
     }
     let _ = writeln!(

@@ -58,6 +58,102 @@ pub struct ExportOptions {
     /// Write relative altitudes even when the ground under the start is not at home's
     /// altitude (the vehicle, armed there, then flies every item that much off).
     pub allow_home_offset: bool,
+    /// Write the file even when `[geo] home`'s altitude disagrees with the modelled ground
+    /// under it by more than [`DATUM_TOLERANCE_M`] (refused otherwise: the terrain model's
+    /// datum is then wrong, and the file's altitudes with it).
+    pub allow_datum_mismatch: bool,
+}
+
+/// Largest disagreement between `[geo] home`'s altitude and the modelled ground under it
+/// (metres) that an export accepts without `allow_datum_mismatch`.
+pub const DATUM_TOLERANCE_M: f64 = 5.0;
+
+/// Where the modelled ground was compared with `[geo] home`'s altitude.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DatumAt {
+    /// Under home itself, the local frame's origin (inside the planning space).
+    Home,
+    /// Under the start (home's position lies outside the planning space).
+    Start,
+}
+
+/// `[geo] home`'s altitude against the modelled ground: the evidence that the terrain
+/// model's altitudes (`terrain.base_m`, the mountains or a DEM, plus `geo.datum_amsl_m`)
+/// are altitudes above mean sea level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Datum {
+    /// `[geo] home`'s altitude, metres AMSL.
+    pub home_amsl_m: f64,
+    /// `geo.datum_amsl_m`: the AMSL altitude of local z = 0.
+    pub datum_amsl_m: f64,
+    /// The modelled ground (local z) where it was compared.
+    pub ground_z_m: f64,
+    /// The modelled ground in AMSL (`ground_z_m + datum_amsl_m`).
+    pub ground_amsl_m: f64,
+    /// Where.
+    pub at: DatumAt,
+    /// The modelled ground under the start, metres AMSL.
+    pub start_ground_amsl_m: f64,
+}
+
+impl Datum {
+    /// `[geo] home`'s altitude less the modelled ground: how much higher the real ground is
+    /// than the model says (when home's altitude is right).
+    pub fn offset_m(&self) -> f64 {
+        self.home_amsl_m - self.ground_amsl_m
+    }
+
+    /// Whether the two agree within [`DATUM_TOLERANCE_M`].
+    pub fn agrees(&self) -> bool {
+        self.offset_m().abs() <= DATUM_TOLERANCE_M
+    }
+
+    /// The place compared, for messages.
+    pub fn place(&self) -> &'static str {
+        match self.at {
+            DatumAt::Home => "under [geo] home (the local origin)",
+            DatumAt::Start => "under the start ([geo] home lies outside the planning space)",
+        }
+    }
+
+    /// What a person should set, for messages.
+    pub fn remedy(&self) -> String {
+        let set = self.datum_amsl_m + self.offset_m();
+        format!(
+            "set geo.datum_amsl_m = {} (local z 0 at that altitude AMSL), shift terrain.base_m by {:+.1} m, or give a DEM in metres AMSL, so that the ground {} is at home's altitude",
+            agripath::fmt::num(round1(set)),
+            self.offset_m(),
+            match self.at {
+                DatumAt::Home => "under home",
+                DatumAt::Start => "under the start",
+            }
+        )
+    }
+}
+
+/// The datum of a scenario with `[geo]`: `[geo] home`'s altitude against the modelled
+/// ground under home (or under the start, where home lies outside the planning space);
+/// `None` without `[geo]` or for the pixel-unit `spso2021` model.
+pub fn datum(planner: &Planner) -> Option<Datum> {
+    let sc = planner.scenario();
+    let geo = sc.geo.as_ref()?;
+    let terrain = &planner.problem()?.cost.world.terrain;
+    let sp = sc.space;
+    let inside = sp.x[0] <= 0.0 && 0.0 <= sp.x[1] && sp.y[0] <= 0.0 && 0.0 <= sp.y[1];
+    let start = sc.start.position;
+    let (at, ground_z_m) = if inside {
+        (DatumAt::Home, terrain.height(0.0, 0.0))
+    } else {
+        (DatumAt::Start, terrain.height(start[0], start[1]))
+    };
+    Some(Datum {
+        home_amsl_m: geo.home[2],
+        datum_amsl_m: geo.datum_amsl_m,
+        ground_z_m,
+        ground_amsl_m: ground_z_m + geo.datum_amsl_m,
+        at,
+        start_ground_amsl_m: terrain.height(start[0], start[1]) + geo.datum_amsl_m,
+    })
 }
 
 impl Default for ExportOptions {
@@ -69,6 +165,7 @@ impl Default for ExportOptions {
             tolerance_m: 5.0,
             max_waypoints: 500,
             allow_home_offset: false,
+            allow_datum_mismatch: false,
         }
     }
 }
@@ -97,6 +194,10 @@ pub enum Refused {
     /// The path itself breaks a rule of the scenario (a saved plan that does not match it).
     #[error("the path {0}; only a path that keeps every rule of its scenario is exported")]
     Path(String),
+    /// The file's altitudes disagree with the ground: `[geo] home`'s altitude is not the
+    /// modelled ground's, or a waypoint would lie below the ground.
+    #[error("{0}")]
+    Ground(String),
     /// One flight of several was refused.
     #[error("flight {flight} of {flights}: {reason}")]
     Flight {
@@ -167,6 +268,7 @@ pub fn render_flights(
             )));
         }
     }
+    home_check(planner, flights, o)?;
     for (k, flight) in flights.iter().enumerate() {
         let last = k + 1 == flights.len();
         let r = check_flight(planner, &flight.path, last)
@@ -430,6 +532,8 @@ fn render_one(
             if offset > 0.0 { "higher" } else { "lower" },
         )));
     }
+    let datum = datum(planner).ok_or_else(|| Refused::NoAnchor(sc.name.clone()))?;
+    below_ground(&datum, &file, o, ground(&start))?;
     let text = match o.format {
         Format::QgcPlan => crate::qgc_plan(&file, &o.file)?,
         Format::Wpl => crate::wpl(&file, &o.file)?,
@@ -450,6 +554,15 @@ fn render_one(
             home[2]
         );
     }
+    if !datum.agrees() {
+        let _ = write!(
+            summary,
+            "; WARNING (--allow-datum-mismatch): [geo] home is at {} m AMSL but the modelled ground {} at {} m AMSL; altitudes follow the model",
+            agripath::fmt::num(datum.home_amsl_m),
+            datum.place(),
+            agripath::fmt::num(datum.ground_amsl_m)
+        );
+    }
     // Where this flight picks the mission up: the item of its first inspection point.
     if let Some((k, first)) = thinned
         .points
@@ -467,4 +580,93 @@ fn render_one(
         }
     }
     Ok(Rendered { text, summary })
+}
+
+/// `[geo] home`'s altitude against the modelled ground under it: refused when they are
+/// more than [`DATUM_TOLERANCE_M`] apart (unless `allow_datum_mismatch`), naming both
+/// numbers, what the lowest point of the flights would then be, and the keys that fix it.
+fn home_check(planner: &Planner, flights: &[FlightPath], o: &ExportOptions) -> Result<(), Refused> {
+    use agripath::fmt::num;
+    let Some(d) = datum(planner) else {
+        return Err(Refused::NoAnchor(planner.scenario().name.clone()));
+    };
+    if d.agrees() || o.allow_datum_mismatch {
+        return Ok(());
+    }
+    let Some(problem) = planner.problem() else {
+        return Err(Refused::PixelUnits);
+    };
+    let terrain = &problem.cost.world.terrain;
+    let agl = flights
+        .iter()
+        .flat_map(|f| f.path.iter())
+        .map(|p| p[2] - terrain.height(p[0], p[1]))
+        .fold(f64::INFINITY, f64::min);
+    let off = d.offset_m();
+    let real = agl - off;
+    Err(Refused::Ground(format!(
+        "[geo] home is at {} m AMSL, but the modelled ground {} is at {} m AMSL (local z {} + geo.datum_amsl_m {}): {} m apart, more than the {} m an export accepts; if home's altitude is right, every altitude in the file is {} m too {} (the lowest point, planned {} m above the ground, would be {} m {} it); {}; or --allow-datum-mismatch if the model is right and home's altitude is not",
+        num(d.home_amsl_m),
+        d.place(),
+        num(round1(d.ground_amsl_m)),
+        num(round1(d.ground_z_m)),
+        num(d.datum_amsl_m),
+        num(round1(off.abs())),
+        num(DATUM_TOLERANCE_M),
+        num(round1(off.abs())),
+        if off > 0.0 { "low" } else { "high" },
+        num(round1(agl)),
+        num(round1(real.abs())),
+        if real < 0.0 { "below" } else { "above" },
+        d.remedy()
+    )))
+}
+
+/// No waypoint below the ground, in the file's own frame, as the vehicle would fly it: AMSL
+/// as written; relative, above the ground it is armed on at the start; above the terrain,
+/// over the real ground. The real ground is the model shifted by `[geo] home`'s
+/// disagreement with it (within the tolerance, or none where the override says the model is
+/// right).
+fn below_ground(
+    d: &Datum,
+    file: &crate::FlightFile<'_>,
+    o: &ExportOptions,
+    start_ground_z: f64,
+) -> Result<(), Refused> {
+    use agripath::fmt::num;
+    let real_off = if o.allow_datum_mismatch {
+        0.0
+    } else {
+        d.offset_m()
+    };
+    let real_ground = |z: f64| file.frame.amsl(z) + real_off;
+    for (i, (p, &g)) in file.waypoints.iter().zip(file.waypoint_ground).enumerate() {
+        let flown = match o.file.altitude {
+            crate::AltitudeFrame::Amsl => file.frame.amsl(p[2]),
+            crate::AltitudeFrame::RelativeHome => {
+                file.frame.amsl(p[2]) - file.home[2] + real_ground(start_ground_z)
+            }
+            crate::AltitudeFrame::Terrain => real_ground(g) + (p[2] - g),
+        };
+        let under = real_ground(g);
+        if !(flown >= under) {
+            return Err(Refused::Ground(format!(
+                "waypoint {i} would be flown at {} m AMSL, {} m below the ground under it ({} m AMSL) in the {} frame; nothing below the ground is written",
+                num(round1(flown)),
+                num(round1(under - flown)),
+                num(round1(under)),
+                match o.file.altitude {
+                    crate::AltitudeFrame::Amsl => "AMSL",
+                    crate::AltitudeFrame::RelativeHome => "relative",
+                    crate::AltitudeFrame::Terrain => "terrain",
+                }
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// `v` to one decimal, for messages.
+fn round1(v: f64) -> f64 {
+    (v * 10.0).round() / 10.0
 }

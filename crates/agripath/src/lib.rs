@@ -73,9 +73,11 @@
 )]
 
 // The layers, bottom to top; a module imports only from its own layer or below
-// (`tests/layers.rs` checks it). Foundation: errors, the algorithm choice, geodesy, curves.
+// (`tests/layers.rs` checks it). Foundation: errors, numbers in messages, the algorithm
+// choice, geodesy, curves.
 pub mod algorithm;
 pub mod error;
+pub mod fmt;
 pub mod geo;
 mod lanes;
 pub use agripath_optim as optim;

@@ -2,7 +2,7 @@
 //!
 //! | layer | modules | what it holds |
 //! |---|---|---|
-//! | 0 | `error`, `algorithm`, `geo`, `lanes`, `path`, `optim` | errors, the algorithm choice, geodesy, curves, the optimizer crate |
+//! | 0 | `error`, `fmt`, `algorithm`, `geo`, `lanes`, `path`, `optim` | errors, numbers in messages, the algorithm choice, geodesy, curves, the optimizer crate |
 //! | 1 | `world` | terrain, threats, obstacles, field outlines, air and flight energy |
 //! | 2 | `scenario` | the document, its data, its source, jobs on it |
 //! | 3 | `report` | plans, missions and their reports as plain data |
@@ -16,6 +16,7 @@ use std::path::Path;
 
 const LAYERS: &[(&str, usize)] = &[
     ("error", 0),
+    ("fmt", 0),
     ("algorithm", 0),
     ("geo", 0),
     ("lanes", 0),

@@ -114,7 +114,7 @@ max_pitch_deg = 30.0
 [terrain]
 dem = {{ path = "N47E008.hgt"{extra} }}
 [geo]
-home = [47.5, 8.5, 650.0]
+home = [47.5, 8.5, 700.0]
 [planner]
 particles = 40
 iterations = 40

@@ -445,3 +445,143 @@ fn a_forged_saved_plan_is_checked_along_its_whole_path() {
         .arg(dir.path().join("ok.csv"))
         .ok();
 }
+
+/// A spraying field in longitude and latitude, flat ground at 0 (no DEM, `terrain.base_m`
+/// left at 0) under a `[geo] home` at 60 m AMSL: the new user's case.
+fn datum_scenario(datum: &str) -> String {
+    format!(
+        r#"name = "datum"
+[space]
+x = [-200.0, 1000.0]
+y = [-200.0, 1000.0]
+z = [0.0, 200.0]
+[start]
+position = [0.0, 0.0, 5.0]
+[goal]
+position = [0.0, 0.0, 5.0]
+[uav]
+mass_kg = 20.0
+cargo_kg = 10.0
+max_cargo_kg = 20.0
+max_path_m = 20000.0
+min_agl_m = 2.0
+max_alt_m = 200.0
+max_pitch_deg = 30.0
+[uav.energy]
+battery_wh = 2000.0
+[mission]
+cruise_speed_mps = 8.0
+[[fields]]
+name = "plot"
+polygon_lonlat = [[10.4029, 52.3018], [10.4059, 52.3018], [10.4059, 52.3036], [10.4029, 52.3036]]
+swath_m = 12.0
+agl_m = 3.0
+rate_l_per_ha = 10.0
+[geo]
+home = [52.3, 10.4, 60.0]
+{datum}
+"#
+    )
+}
+
+#[test]
+fn a_home_above_the_modelled_ground_is_refused_in_every_frame() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = write(dir.path(), "datum.toml", &datum_scenario(""));
+    let run = dir.path().join("run");
+    cmd("plan")
+        .args([&file, "-q", "--out", run.to_str().expect("utf-8")])
+        .ok();
+    let plan = run.join("plan.json");
+    let export = |altitude: &str, home: &str, out: &Path, more: &[&str]| {
+        let mut c = cmd("export")
+            .arg(&plan)
+            .args(["--to", "wpl", "--altitude", altitude, "--home", home, "-o"])
+            .arg(out);
+        c = c.args(more);
+        c.output()
+    };
+    for altitude in ["amsl", "relative", "terrain"] {
+        for home in ["geo", "start"] {
+            let out = dir.path().join(format!("{altitude}-{home}.wpl"));
+            let o = export(altitude, home, &out, &[]);
+            let err = stderr(&o);
+            assert!(!o.status.success(), "{altitude} {home}: written");
+            assert!(
+                std::fs::read_dir(dir.path()).expect("dir").all(|e| !e
+                    .expect("entry")
+                    .path()
+                    .to_string_lossy()
+                    .ends_with(".wpl")),
+                "{altitude} {home}: a file was left"
+            );
+            assert!(
+                err.contains("[geo] home is at 60 m AMSL")
+                    && err.contains("is at 0 m AMSL")
+                    && err.contains("would be 58 m below it")
+                    && err.contains("geo.datum_amsl_m = 60")
+                    && err.contains("terrain.base_m")
+                    && err.contains("--allow-datum-mismatch"),
+                "{altitude} {home}: {err}"
+            );
+        }
+    }
+    // The override writes the model's altitudes, and says so.
+    let out = dir.path().join("forced.wpl");
+    let o = export("amsl", "geo", &out, &["--allow-datum-mismatch"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("WARNING (--allow-datum-mismatch)"),
+        "{}",
+        stderr(&o)
+    );
+    // `scenario check` shows the datum, home and the ground under both.
+    let o = cmd("scenario").args(["check", &file]).ok();
+    let text = stdout(&o);
+    assert!(
+        text.contains("local z 0 is 0 m AMSL (geo.datum_amsl_m)")
+            && text.contains("0.0 m AMSL under [geo] home")
+            && text.contains("0.0 m AMSL under the start")
+            && text.contains("WARNING: 60.0 m below home's altitude")
+            && text.contains("field         plot: "),
+        "{text}"
+    );
+    // With the datum set, every item lies at least the lowest planned height above the
+    // ground, now at 60 m AMSL.
+    let fixed = write(
+        dir.path(),
+        "fixed.toml",
+        &datum_scenario("datum_amsl_m = 60.0"),
+    );
+    let out = dir.path().join("fixed.wpl");
+    cmd("plan")
+        .args([&fixed, "-q", "--export", "wpl", "--export-file"])
+        .arg(&out)
+        .ok();
+    let mut items = 0;
+    for entry in std::fs::read_dir(dir.path()).expect("dir") {
+        let path = entry.expect("entry").path();
+        let name = path
+            .file_name()
+            .expect("name")
+            .to_string_lossy()
+            .to_string();
+        if !name.starts_with("fixed-flight-") {
+            continue;
+        }
+        for line in std::fs::read_to_string(&path)
+            .expect("read")
+            .lines()
+            .skip(2)
+        {
+            let f: Vec<&str> = line.split('\t').collect();
+            // Takeoff (22) and waypoints (16) carry positions.
+            if f[3] == "16" || f[3] == "22" {
+                let alt: f64 = f[10].parse().expect("altitude");
+                assert!(alt >= 60.0 + 1.99, "{name}: {line}");
+                items += 1;
+            }
+        }
+    }
+    assert!(items > 10, "{items} positioned items");
+}

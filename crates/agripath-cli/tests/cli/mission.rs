@@ -190,7 +190,7 @@ fn a_mission_export_holds_at_each_inspection_point_for_its_loiter_time() {
     let f = write(
         dir.path(),
         "geo.toml",
-        &format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\n"),
+        &format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\ndatum_amsl_m = 300.0\n"),
     );
     let loiters: Vec<f64> = text
         .lines()
@@ -261,7 +261,11 @@ fn a_mission_split_into_flights_exports_one_file_per_flight() {
     let text = std::fs::read_to_string(&toml).expect("written");
     assert!(text.contains("\ncargo_kg = 5.0"), "{text}");
     let text = text.replace("\ncargo_kg = 5.0", "\ncargo_kg = 10.0");
-    std::fs::write(&toml, format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\n")).expect("write");
+    std::fs::write(
+        &toml,
+        format!("{text}\n[geo]\nhome = [45.0, 7.0, 300.0]\ndatum_amsl_m = 300.0\n"),
+    )
+    .expect("write");
     let toml = toml.to_str().expect("utf-8");
     let out = dir.path().join("out");
     let o = agripath(&[

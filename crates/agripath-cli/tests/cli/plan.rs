@@ -371,7 +371,7 @@ fn plans_and_exports_over_an_srtm_tile() {
     }
     // A tile too small for the space is refused with the reason.
     let far = srtm_scenario(", fill = \"highest\"")
-        .replace("home = [47.5, 8.5, 650.0]", "home = [47.999, 8.5, 650.0]");
+        .replace("home = [47.5, 8.5, 700.0]", "home = [47.999, 8.5, 700.0]");
     let file = write(dir.path(), "far.toml", &far);
     let o = agripath(&["scenario", "check", &file]);
     assert!(!o.status.success());
