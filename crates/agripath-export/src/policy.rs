@@ -649,7 +649,7 @@ fn below_ground(
             crate::AltitudeFrame::Terrain => real_ground(g) + (p[2] - g),
         };
         let under = real_ground(g);
-        if !(flown >= under) {
+        if flown.is_nan() || flown < under {
             return Err(Refused::Ground(format!(
                 "waypoint {i} would be flown at {} m AMSL, {} m below the ground under it ({} m AMSL) in the {} frame; nothing below the ground is written",
                 num(round1(flown)),
