@@ -109,7 +109,6 @@ fn on_threads<T: Send>(
     f: impl FnOnce() -> T + Send,
 ) -> PyResult<T> {
     match threads {
-        Some(0) => Err(PyValueError::new_err("threads: must be at least 1")),
         Some(n) => {
             let pool = pool(n)?;
             Ok(py.allow_threads(|| pool.install(f)))
@@ -118,26 +117,46 @@ fn on_threads<T: Send>(
     }
 }
 
-/// A pool of `n` worker threads, made once per count and kept: starting threads on every
-/// `Problem.cost` call would cost more than a batch's evaluations.
+/// `threads=`: from 1 to [`agripath::MAX_THREADS`].
+fn check_threads(n: usize) -> PyResult<()> {
+    if (1..=agripath::MAX_THREADS).contains(&n) {
+        Ok(())
+    } else {
+        Err(PyValueError::new_err(format!(
+            "threads: must be between 1 and {}, got {n}",
+            agripath::MAX_THREADS
+        )))
+    }
+}
+
+/// A pool of `n` worker threads, kept for the next call: starting threads on every
+/// `Problem.cost` call would cost more than a batch's evaluations. One pool per process:
+/// a call with another count replaces it (its threads end when its last user is done), so
+/// however many counts a program tries, at most one pool of at most
+/// [`agripath::MAX_THREADS`] threads is kept.
 fn pool(n: usize) -> PyResult<std::sync::Arc<rayon::ThreadPool>> {
     use std::sync::{Arc, Mutex, OnceLock};
-    type Pools = Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>>;
-    static POOLS: OnceLock<Pools> = OnceLock::new();
-    let mut pools = POOLS
-        .get_or_init(|| Mutex::new(Vec::new()))
+    type Pool = Mutex<Option<(usize, Arc<rayon::ThreadPool>)>>;
+    static POOL: OnceLock<Pool> = OnceLock::new();
+    check_threads(n)?;
+    let mut kept = POOL
+        .get_or_init(|| Mutex::new(None))
         .lock()
         .unwrap_or_else(|e| e.into_inner());
-    if let Some((_, p)) = pools.iter().find(|(k, _)| *k == n) {
-        return Ok(p.clone());
+    if let Some((k, p)) = kept.as_ref() {
+        if *k == n {
+            return Ok(p.clone());
+        }
     }
+    // The old pool goes first, so two are never kept at once.
+    *kept = None;
     let p = Arc::new(
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?,
     );
-    pools.push((n, p.clone()));
+    *kept = Some((n, p.clone()));
     Ok(p)
 }
 
@@ -151,7 +170,6 @@ fn interruptible<T: Send>(
     f: impl FnOnce(&AtomicBool) -> T + Send,
 ) -> PyResult<(T, bool)> {
     let pool = match threads {
-        Some(0) => return Err(PyValueError::new_err("threads: must be at least 1")),
         Some(n) => Some(pool(n)?),
         None => None,
     };
@@ -376,10 +394,10 @@ impl PyProblem {
             )));
         }
         let rows: Vec<Vec<f64>> = view.outer_iter().map(|r| r.to_vec()).collect();
-        if let Some(i) = rows.iter().position(|r| r.iter().any(|v| !v.is_finite())) {
-            return Err(PyValueError::new_err(format!(
-                "x: row {i} has a number that is not finite"
-            )));
+        for (i, r) in rows.iter().enumerate() {
+            self.problem()
+                .check_vector(r)
+                .map_err(|why| PyValueError::new_err(format!("x: row {i}: {why}")))?;
         }
         let problem = self.problem();
         let out = guarded(|| {
@@ -395,13 +413,9 @@ impl PyProblem {
     /// Every cost term, the violations and the path of one decision vector, as JSON text.
     fn evaluate_json(&self, x: Vec<f64>) -> PyResult<String> {
         guarded(|| {
-            let dim = self.dim();
-            if x.len() != dim || x.iter().any(|v| !v.is_finite()) {
-                return Err(PyValueError::new_err(format!(
-                    "x: needs {dim} finite numbers (3 x planner.control_points), got {}",
-                    x.len()
-                )));
-            }
+            self.problem()
+                .check_vector(&x)
+                .map_err(|why| PyValueError::new_err(format!("x: {why}")))?;
             let m = self
                 .planner
                 .measure(agripath::model::problem::Encoding::Cartesian, &x);

@@ -34,8 +34,8 @@ pub struct BatchArgs {
     /// Skip the jobs whose results are already whole in the output file.
     #[arg(long, requires = "output")]
     resume: bool,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
+    /// Worker threads, 1 to 256 (default: all cores).
+    #[arg(long, value_parser = crate::parse_threads)]
     threads: Option<usize>,
 }
 
@@ -324,9 +324,6 @@ fn same_file(a: &Path, b: &Path) -> bool {
 /// Runs the batch.
 pub fn run(args: BatchArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    if args.threads == Some(0) {
-        bail!("--threads: must be at least 1");
-    }
     if let Some(out) = &args.output {
         if same_file(out, &args.jobs) {
             bail!(
@@ -365,6 +362,17 @@ pub fn run(args: BatchArgs) -> Result<()> {
     for line in &mine {
         load_job(&args.jobs, &file, *line, &scenarios)?;
     }
+    // The workers start before the results file is opened: a pool that cannot start
+    // leaves no file behind.
+    let pool = match args.threads {
+        Some(n) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .context("cannot start the worker threads")?,
+        ),
+        None => None,
+    };
     let sink: Box<dyn Write + Send> = match &args.output {
         Some(p) => Box::new(
             OpenOptions::new()
@@ -408,12 +416,8 @@ pub fn run(args: BatchArgs) -> Result<()> {
                 Ok(())
             })
     };
-    match args.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .context("cannot start the worker threads")?
-            .install(run_all)?,
+    match pool {
+        Some(pool) => pool.install(run_all)?,
         None => run_all()?,
     }
     eprintln!("batch: {total} jobs run, {already} already done, {elsewhere} in other shards");

@@ -118,8 +118,8 @@ struct ScenarioArgs {
     /// `w0`, `velocity_limit`, `c1`, `c2`, `alpha`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    /// Worker threads, 1 to 256 (default: all cores). Results do not depend on it.
+    #[arg(long, value_parser = parse_threads)]
     threads: Option<usize>,
     /// Output on standard output.
     #[arg(long, value_enum, default_value = "table")]
@@ -151,8 +151,8 @@ struct PlanArgs {
     common: ScenarioArgs,
     #[arg(long, help = algo_help())]
     algo: Option<String>,
-    /// Seed of all randomness (default: the scenario's).
-    #[arg(long)]
+    /// Seed of all randomness, 0 to 2^64 - 1 (default: the scenario's).
+    #[arg(long, value_parser = parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
     /// Also write plan.json, path.csv and history.csv into this folder.
     #[arg(long)]
@@ -177,8 +177,8 @@ struct CompareArgs {
     #[arg(long, default_value_t = 30)]
     runs: usize,
     /// Seed of run 0; run i uses seed + i, the same for every algorithm (default: the
-    /// scenario's seed).
-    #[arg(long)]
+    /// scenario's seed); 0 to 2^64 - 1.
+    #[arg(long, value_parser = parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
     /// Evaluations per run, the same for every algorithm (default: particles x (iterations
     /// + 1), what PSO uses at the scenario's settings); per leg on a mission scenario.
@@ -232,15 +232,14 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
         .with_context(|| format!("{shown}: cannot read the vectors"))?;
     let vectors: Vec<Vec<f64>> = serde_json::from_str(&text)
         .with_context(|| format!("{shown}: not a JSON array of arrays of numbers"))?;
-    let dim = 3 * planner.scenario().planner.control_points;
     let mut out = Vec::with_capacity(vectors.len());
+    let encoding = agripath::model::problem::Encoding::Cartesian;
     for (i, x) in vectors.iter().enumerate() {
-        if x.len() != dim || x.iter().any(|v| !v.is_finite()) {
-            bail!(
-                "{shown}: vector {i}: needs {dim} finite numbers (3 x planner.control_points), got {}",
-                x.len()
-            );
+        if let Err(why) = planner.check_vector(encoding, x) {
+            bail!("{shown}: vector {i}: {why}");
         }
+    }
+    for x in &vectors {
         let m = planner.measure(agripath::model::problem::Encoding::Cartesian, x);
         out.push(serde_json::json!({
             "cost": m.cost,
@@ -273,9 +272,6 @@ fn parse_algorithm(flag: &str, name: &str) -> Result<Algorithm> {
 /// then the flags that stand for keys, then `edit`); it records where the scenario came
 /// from and those overrides, so that a saved plan can be exported alone.
 fn planner_from(args: &ScenarioArgs, run: Run) -> Result<Planner> {
-    if args.threads == Some(0) {
-        bail!("--threads: must be at least 1");
-    }
     let request = agripath_scenario::Request {
         input: agripath_scenario::Input::Named(
             args.scenario.as_deref().unwrap_or("paper").to_string(),
@@ -313,6 +309,35 @@ fn progress_bar(quiet: bool, len: u64, template: &str) -> ProgressBar {
             .progress_chars("=> "),
     );
     b
+}
+
+/// `--threads`: a whole number from 1 to [`agripath::MAX_THREADS`].
+pub fn parse_threads(s: &str) -> Result<usize, String> {
+    let n: i128 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number of threads"))?;
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    if (1..=agripath::MAX_THREADS as i128).contains(&n) {
+        Ok(n as usize)
+    } else {
+        Err(format!(
+            "must be between 1 and {} (this machine has {cores} cores), got {}",
+            agripath::MAX_THREADS,
+            if s.len() > 24 { "a longer number" } else { s }
+        ))
+    }
+}
+
+/// `--seed`: a whole number from 0 to 2^64 - 1.
+fn parse_seed(s: &str) -> Result<u64, String> {
+    s.trim().parse::<u64>().map_err(|_| {
+        format!(
+            "must be a whole number from 0 to {}, got `{}`",
+            u64::MAX,
+            if s.len() > 24 { &s[..24] } else { s }
+        )
+    })
 }
 
 /// Runs `f` on a pool of `threads` workers, or on the default pool.

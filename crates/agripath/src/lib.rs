@@ -99,6 +99,10 @@ pub mod compare;
 pub mod planner;
 
 pub use error::{Invalid, InvalidScenario};
+
+/// Most worker threads a run may ask for (the command line's `--threads`, the Python
+/// package's `threads=`): more only adds start-up time and memory, never speed.
+pub const MAX_THREADS: usize = 256;
 pub use model::problem::{Evaluation, Problem};
 pub use planner::Planner;
 pub use report::{

@@ -83,6 +83,57 @@ pub struct Sampler {
     points: Vec<Point>,
 }
 
+/// Most samples of one spline piece: past this a piece stops growing (its samples may then
+/// lie farther apart than asked; [`check_knots`] keeps every path from outside short
+/// enough that this never happens, and every path of the space has far fewer).
+pub const MAX_PIECE_SAMPLES: usize = 1_000_000;
+
+/// Most samples a whole path may need at its spacing, judged by its knots' polyline:
+/// [`check_knots`] refuses a longer one before anything is allocated for it (about 12 MB of
+/// samples, with room for the spline's overshoot of its knots).
+pub const MAX_PATH_SAMPLES: f64 = 500_000.0;
+
+/// Why a path cannot be sampled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PathError {
+    /// A knot coordinate is NaN or infinite.
+    #[error("knot {knot} is not finite")]
+    NotFinite {
+        /// The knot (0: the start).
+        knot: usize,
+    },
+    /// The knots' polyline is longer than [`MAX_PATH_SAMPLES`] samples at the spacing.
+    #[error("its knots make a path {}, more than the {} m ({} samples of {} m) a path may be", if length_m.is_finite() { format!("of at least {} m", crate::fmt::num(*length_m)) } else { "too long to measure".to_string() }, crate::fmt::num(*longest_m), MAX_PATH_SAMPLES, crate::fmt::num(*spacing_m))]
+    TooLong {
+        /// The knots' polyline length, metres.
+        length_m: f64,
+        /// The longest path accepted at this spacing, metres.
+        longest_m: f64,
+        /// The sample spacing, metres.
+        spacing_m: f64,
+    },
+}
+
+/// Refuses knots that cannot be sampled at `spacing` with bounded work: a coordinate not
+/// finite, or a polyline longer than [`MAX_PATH_SAMPLES`] samples. The one length limit of
+/// the library: `evaluate`, the Python package and the planners share it.
+pub fn check_knots(knots: &[Point], spacing: f64) -> Result<(), PathError> {
+    if let Some(k) = knots.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
+        return Err(PathError::NotFinite { knot: k });
+    }
+    let length = length(knots);
+    let longest = MAX_PATH_SAMPLES * spacing;
+    if length.is_finite() && length <= longest {
+        Ok(())
+    } else {
+        Err(PathError::TooLong {
+            length_m: length,
+            longest_m: longest,
+            spacing_m: spacing,
+        })
+    }
+}
+
 /// Chords per spline piece used to estimate and even out arc length.
 const ARC_CHORDS: usize = 8;
 
@@ -158,7 +209,12 @@ impl Sampler {
                 q = p;
             }
             let arc = cum[ARC_CHORDS];
-            let mut n = ((arc * 1.04 / spacing).ceil() as usize).max(1);
+            // At most one past the piece's limit: a non-finite or huge arc allocates no
+            // more than that (and stops growing at once).
+            let mut n = ((arc * 1.04 / spacing)
+                .ceil()
+                .min((MAX_PIECE_SAMPLES + 1) as f64) as usize)
+                .max(1);
             let start = len;
             loop {
                 // Samples 1..n-1 of the piece, chord by chord: sample j lies on the first
@@ -238,7 +294,7 @@ impl Sampler {
                     crate::lanes::max(lanes[0], lanes[1]),
                     crate::lanes::max(lanes[2], lanes[3]),
                 );
-                if longest <= spacing * spacing || n > 1_000_000 {
+                if longest <= spacing * spacing || n > MAX_PIECE_SAMPLES {
                     len = start + n;
                     break;
                 }

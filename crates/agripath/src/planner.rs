@@ -76,7 +76,15 @@ impl Planner {
         self.legs.objective(algorithm)
     }
 
-    /// What the path of decision vector `x` (in `encoding`) measures.
+    /// Whether decision vector `x` (in `encoding`, from a file or Python) can be evaluated
+    /// with bounded work: its length, finite numbers, and (flight model) a path no longer
+    /// than [`crate::path::MAX_PATH_SAMPLES`] samples; the reason when not.
+    pub fn check_vector(&self, encoding: Encoding, x: &[f64]) -> Result<(), String> {
+        self.legs.check_vector(encoding, x)
+    }
+
+    /// The measured plan of decision vector `x` under `encoding` (check a vector from
+    /// outside with [`Planner::check_vector`] first).
     pub fn measure(&self, encoding: Encoding, x: &[f64]) -> Measured {
         self.legs.measure(encoding, x)
     }

@@ -181,7 +181,29 @@ impl LegPlanner {
         }
     }
 
-    /// What the path of decision vector `x` (in `encoding`) measures.
+    /// Whether decision vector `x` (in `encoding`, from a file or Python) can be evaluated
+    /// with bounded work: its length, finite numbers, and (flight model) a path no longer
+    /// than [`crate::path::MAX_PATH_SAMPLES`] samples; the reason when not.
+    pub fn check_vector(&self, encoding: Encoding, x: &[f64]) -> Result<(), String> {
+        match self.encoded(encoding) {
+            Encoded::Flight(p) => p.check_vector(x),
+            Encoded::Spso2021(m) => {
+                let dim = m.bounds().lo().len();
+                if x.len() != dim {
+                    return Err(format!(
+                        "needs {dim} numbers (3 x planner.control_points), got {}",
+                        x.len()
+                    ));
+                }
+                match x.iter().position(|v| !v.is_finite()) {
+                    Some(i) => Err(format!("element {i} must be a finite number, got {}", x[i])),
+                    None => Ok(()),
+                }
+            }
+        }
+    }
+
+    /// The measured plan of decision vector `x` under `encoding`.
     pub fn measure(&self, encoding: Encoding, x: &[f64]) -> Measured {
         match self.encoded(encoding) {
             Encoded::Flight(p) => p.measure(x),

@@ -274,6 +274,23 @@ impl Problem {
         knots[n - 1] = self.goal;
     }
 
+    /// Refuses a decision vector from outside (a file, Python) that cannot be evaluated with
+    /// bounded work: the wrong length, a number not finite, or control points that make a
+    /// path longer than [`crate::path::MAX_PATH_SAMPLES`] samples.
+    pub fn check_vector(&self, x: &[f64]) -> Result<(), String> {
+        let dim = self.bounds.lo().len();
+        if x.len() != dim {
+            return Err(format!(
+                "needs {dim} numbers (3 x planner.control_points), got {}",
+                x.len()
+            ));
+        }
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(format!("element {i} must be a finite number, got {}", x[i]));
+        }
+        crate::path::check_knots(&self.knots(x), self.spacing).map_err(|e| e.to_string())
+    }
+
     /// Start, control points, goal.
     pub fn knots(&self, x: &[f64]) -> Vec<Point> {
         let mut k = vec![[0.0; 3]; self.control_points + 2];
