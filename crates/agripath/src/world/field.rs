@@ -14,6 +14,13 @@ pub const MAX_FIELDS: usize = 50;
 /// Most vertices of one field (outline and holes together).
 pub const MAX_FIELD_VERTICES: usize = 5_000;
 
+/// Widest swath, metres (a spray boom is at most tens of metres, a camera's footprint a few
+/// hundred).
+pub const MAX_SWATH_WIDTH_M: f64 = 1_000.0;
+
+/// Largest turn radius, metres (and never more than the field is across).
+pub const MAX_TURN_RADIUS_M: f64 = 1_000.0;
+
 /// Most swath length of one field (its area over the swath spacing), metres.
 pub const MAX_SWATH_M: f64 = 1.0e6;
 

@@ -7,6 +7,7 @@ mod outlines;
 
 use super::{CostKind, Data, Scenario};
 use crate::error::{Invalid, InvalidScenario};
+use crate::fmt::num;
 
 /// Largest swarm, iteration count and control-point count accepted.
 pub const MAX_PARTICLES: usize = 100_000;
@@ -18,6 +19,19 @@ pub const MAX_CONTROL_POINTS: usize = 64;
 pub const MIN_SAMPLE_SPACING_M: f64 = 1.0;
 /// Largest number of height-field cells the terrain grid may need.
 pub const MAX_GRID_CELLS: f64 = 64.0e6;
+/// Largest coordinate of the local frame (space, centres, positions), metres: 10,000 km.
+pub const MAX_COORDINATE: f64 = 1.0e7;
+/// Largest altitude, height or depth (ceilings, heights above the ground, mountain heights,
+/// the datum), metres.
+pub const MAX_HEIGHT_M: f64 = 1.0e5;
+/// Largest mass (UAV, cargo, a dose), kg.
+pub const MAX_MASS_KG: f64 = 10_000.0;
+/// Largest speed (cruise, coverage, wind, airspeed), m/s.
+pub const MAX_SPEED_MPS: f64 = 150.0;
+/// Longest path or range, metres: 1,000 km.
+pub const MAX_RANGE_M: f64 = 1.0e6;
+/// Most wind layers.
+pub const MAX_WIND_LAYERS: usize = 64;
 
 /// Collects validation failures, each with its key path.
 pub(crate) struct Checker {
@@ -37,7 +51,7 @@ impl Checker {
         if v.is_finite() {
             true
         } else {
-            self.fail(key, format!("must be a finite number, got {v}"));
+            self.fail(key, format!("must be a finite number, got {}", num(v)));
             false
         }
     }
@@ -45,27 +59,93 @@ impl Checker {
     fn all_finite(&mut self, key: &str, vs: &[f64]) -> bool {
         for (i, v) in vs.iter().enumerate() {
             if !v.is_finite() {
-                self.fail(key, format!("element {i} must be a finite number, got {v}"));
+                self.fail(
+                    key,
+                    format!("element {i} must be a finite number, got {}", num(*v)),
+                );
                 return false;
             }
         }
         true
     }
 
-    fn positive(&mut self, key: &str, v: f64) {
-        if self.finite(key, v) && v <= 0.0 {
-            self.fail(key, format!("must be greater than 0, got {v}"));
+    fn non_negative(&mut self, key: &str, v: f64) {
+        if self.finite(key, v) && v < 0.0 {
+            self.fail(key, format!("must be 0 or more, got {}", num(v)));
         }
     }
 
-    fn non_negative(&mut self, key: &str, v: f64) {
-        if self.finite(key, v) && v < 0.0 {
-            self.fail(key, format!("must be 0 or more, got {v}"));
+    /// A finite number in `[lo, hi]` (`(lo, hi]` when `open_lo`), `unit` after the bounds
+    /// in the message; returns whether it was.
+    fn within(&mut self, key: &str, v: f64, lo: f64, hi: f64, unit: &str, open_lo: bool) -> bool {
+        if !self.finite(key, v) {
+            return false;
         }
+        let low_ok = if open_lo { v > lo } else { v >= lo };
+        if low_ok && v <= hi {
+            return true;
+        }
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        let lo_text = if open_lo {
+            format!("greater than {}", num(lo))
+        } else {
+            num(lo)
+        };
+        let text = if open_lo {
+            format!(
+                "must be {lo_text} and at most {}{unit}, got {}",
+                num(hi),
+                num(v)
+            )
+        } else {
+            format!(
+                "must be between {lo_text} and {}{unit}, got {}",
+                num(hi),
+                num(v)
+            )
+        };
+        self.fail(key, text);
+        false
+    }
+
+    /// A number above 0 and at most `hi`.
+    fn positive_to(&mut self, key: &str, v: f64, hi: f64, unit: &str) -> bool {
+        self.within(key, v, 0.0, hi, unit, true)
+    }
+
+    /// A number in `[0, hi]`.
+    fn up_to(&mut self, key: &str, v: f64, hi: f64, unit: &str) -> bool {
+        self.within(key, v, 0.0, hi, unit, false)
+    }
+
+    /// Every element finite and within `±limit`.
+    fn coords(&mut self, key: &str, vs: &[f64], limit: f64) -> bool {
+        if !self.all_finite(key, vs) {
+            return false;
+        }
+        for (i, v) in vs.iter().enumerate() {
+            if v.abs() > limit {
+                self.fail(
+                    key,
+                    format!(
+                        "element {i} must be between -{} and {}, got {}",
+                        num(limit),
+                        num(limit),
+                        num(*v)
+                    ),
+                );
+                return false;
+            }
+        }
+        true
     }
 
     fn range(&mut self, key: &str, r: [f64; 2]) -> bool {
-        if !self.all_finite(key, &r) {
+        if !self.coords(key, &r, MAX_COORDINATE) {
             return false;
         }
         if r[0] >= r[1] {
@@ -73,7 +153,8 @@ impl Checker {
                 key,
                 format!(
                     "is an inverted or empty range: {} is not below {}",
-                    r[0], r[1]
+                    num(r[0]),
+                    num(r[1])
                 ),
             );
             return false;
@@ -141,39 +222,79 @@ fn space(s: &Scenario, c: &mut Checker) -> bool {
 /// `[uav]`: mass, cargo, range, height band, ceiling, pitch (eq. 1-6).
 fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
     let u = &s.uav;
-    c.positive("uav.mass_kg", u.mass_kg);
-    c.non_negative("uav.cargo_kg", u.cargo_kg);
-    c.non_negative("uav.max_cargo_kg", u.max_cargo_kg);
+    c.positive_to("uav.mass_kg", u.mass_kg, MAX_MASS_KG, "kg");
+    c.up_to("uav.cargo_kg", u.cargo_kg, MAX_MASS_KG, "kg");
+    c.up_to("uav.max_cargo_kg", u.max_cargo_kg, MAX_MASS_KG, "kg");
     if u.cargo_kg.is_finite() && u.max_cargo_kg.is_finite() && u.cargo_kg > u.max_cargo_kg {
         c.fail(
             "uav.cargo_kg",
             format!(
                 "cargo of {} kg exceeds the UAV's maximum cargo of {} kg (eq. 4: n <= n_max)",
-                u.cargo_kg, u.max_cargo_kg
+                num(u.cargo_kg),
+                num(u.max_cargo_kg)
             ),
         );
     }
-    c.positive("uav.max_path_m", u.max_path_m);
-    c.non_negative("uav.min_agl_m", u.min_agl_m);
-    if c.finite("uav.max_alt_m", u.max_alt_m) && space_ok && u.max_alt_m <= s.space.z[0] {
+    c.positive_to("uav.max_path_m", u.max_path_m, MAX_RANGE_M, "m");
+    c.up_to("uav.min_agl_m", u.min_agl_m, MAX_HEIGHT_M, "m");
+    if c.within(
+        "uav.max_alt_m",
+        u.max_alt_m,
+        -MAX_HEIGHT_M,
+        MAX_HEIGHT_M,
+        "m",
+        false,
+    ) && space_ok
+        && u.max_alt_m <= s.space.z[0]
+    {
         c.fail(
             "uav.max_alt_m",
             format!(
                 "ceiling {} m is not above the bottom of the space ({} m)",
-                u.max_alt_m, s.space.z[0]
+                num(u.max_alt_m),
+                num(s.space.z[0])
             ),
         );
     }
     if let Some(m) = u.max_agl_m {
-        if c.finite("uav.max_agl_m", m) && m <= u.min_agl_m {
+        if c.up_to("uav.max_agl_m", m, MAX_HEIGHT_M, "m") && m <= u.min_agl_m {
             c.fail(
                 "uav.max_agl_m",
-                format!("must be above uav.min_agl_m ({} m), got {m}", u.min_agl_m),
+                format!(
+                    "must be above uav.min_agl_m ({} m), got {}",
+                    num(u.min_agl_m),
+                    num(m)
+                ),
             );
         }
     }
     if let Some(e) = &u.energy {
+        let before = c.errors.len();
         energy(e, c);
+        // Each constant in range, the model as a whole must give finite powers: at the
+        // take-off mass, in a hover and at the largest airspeed climbing.
+        let mass = u.mass_kg + u.cargo_kg;
+        if c.errors.len() == before && mass.is_finite() {
+            for (what, p) in [
+                ("in a hover", e.power_w(0.0, 0.0, mass)),
+                (
+                    "at max_airspeed_mps climbing 10 m/s",
+                    e.power_w(e.max_airspeed_mps, 10.0, mass),
+                ),
+            ] {
+                if !(p.is_finite() && p > 0.0) {
+                    c.fail(
+                        "uav.energy",
+                        format!(
+                            "the power model gives {} W {what} for {} kg: its constants do not describe a UAV that flies",
+                            num(p),
+                            num(mass)
+                        ),
+                    );
+                    break;
+                }
+            }
+        }
     }
     if c.finite("uav.max_pitch_deg", u.max_pitch_deg)
         && !(u.max_pitch_deg > 0.0 && u.max_pitch_deg < 90.0)
@@ -182,7 +303,7 @@ fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
             "uav.max_pitch_deg",
             format!(
                 "must be between 0 and 90 degrees (exclusive), got {}",
-                u.max_pitch_deg
+                num(u.max_pitch_deg)
             ),
         );
     }
@@ -190,22 +311,24 @@ fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
 
 /// `[uav.energy]`: the battery and the power model's constants.
 fn energy(e: &crate::world::energy::EnergySpec, c: &mut Checker) {
-    for (key, v) in [
-        ("battery_wh", e.battery_wh),
-        ("rotor_radius_m", e.rotor_radius_m),
-        ("solidity", e.solidity),
-        ("profile_drag", e.profile_drag),
-        ("tip_speed_mps", e.tip_speed_mps),
-        ("air_density", e.air_density),
-        ("max_airspeed_mps", e.max_airspeed_mps),
+    // Above 0 and at most: a 1 MWh battery, 10 m rotors, the speed of sound at the tips,
+    // three times sea-level air, an airliner's cruise.
+    for (key, v, hi, unit) in [
+        ("battery_wh", e.battery_wh, 1.0e6, "Wh"),
+        ("rotor_radius_m", e.rotor_radius_m, 10.0, "m"),
+        ("solidity", e.solidity, f64::MAX, ""),
+        ("profile_drag", e.profile_drag, 1.0, ""),
+        ("tip_speed_mps", e.tip_speed_mps, 343.0, "m/s"),
+        ("air_density", e.air_density, 3.0, "kg/m³"),
+        ("max_airspeed_mps", e.max_airspeed_mps, MAX_SPEED_MPS, "m/s"),
     ] {
-        c.positive(&format!("uav.energy.{key}"), v);
+        c.positive_to(&format!("uav.energy.{key}"), v, hi, unit);
     }
-    for (key, v) in [
-        ("induced_correction", e.induced_correction),
-        ("drag_area_m2", e.drag_area_m2),
+    for (key, v, hi, unit) in [
+        ("induced_correction", e.induced_correction, 10.0, ""),
+        ("drag_area_m2", e.drag_area_m2, 100.0, "m²"),
     ] {
-        c.non_negative(&format!("uav.energy.{key}"), v);
+        c.up_to(&format!("uav.energy.{key}"), v, hi, unit);
     }
     // Shares: the reserve may be 0 but not all of the battery; the others above 0, at most 1.
     for (key, v, reserve) in [
@@ -221,7 +344,10 @@ fn energy(e: &crate::world::energy::EnergySpec, c: &mut Checker) {
                 (v > 0.0 && v <= 1.0, "(0, 1]")
             };
             if !ok {
-                c.fail(key, format!("must be a fraction in {range}, got {v}"));
+                c.fail(
+                    key,
+                    format!("must be a fraction in {range}, got {}", num(v)),
+                );
             }
         }
     }
@@ -230,7 +356,7 @@ fn energy(e: &crate::world::energy::EnergySpec, c: &mut Checker) {
             "uav.energy.solidity",
             format!(
                 "blade area over disc area must be below 1, got {}",
-                e.solidity
+                num(e.solidity)
             ),
         );
     }
@@ -240,20 +366,40 @@ fn energy(e: &crate::world::energy::EnergySpec, c: &mut Checker) {
 /// `[wind]`: speeds, directions and the altitude layers in rising order.
 fn wind(s: &Scenario, c: &mut Checker) {
     let Some(w) = &s.wind else { return };
-    c.non_negative("wind.speed_mps", w.speed_mps);
+    c.up_to("wind.speed_mps", w.speed_mps, MAX_SPEED_MPS, "m/s");
     c.finite("wind.from_deg", w.from_deg);
+    if w.layers.len() > MAX_WIND_LAYERS {
+        c.fail(
+            "wind.layers",
+            format!("at most {MAX_WIND_LAYERS} layers, got {}", w.layers.len()),
+        );
+        return;
+    }
     let mut below = f64::NEG_INFINITY;
     for (i, l) in w.layers.iter().enumerate() {
         let key = format!("wind.layers[{i}]");
-        c.non_negative(&format!("{key}.speed_mps"), l.speed_mps);
+        c.up_to(
+            &format!("{key}.speed_mps"),
+            l.speed_mps,
+            MAX_SPEED_MPS,
+            "m/s",
+        );
         c.finite(&format!("{key}.from_deg"), l.from_deg);
-        if c.finite(&format!("{key}.above_m"), l.above_m) {
+        if c.within(
+            &format!("{key}.above_m"),
+            l.above_m,
+            -MAX_HEIGHT_M,
+            MAX_HEIGHT_M,
+            "m",
+            false,
+        ) {
             if l.above_m <= below {
                 c.fail(
                     format!("{key}.above_m"),
                     format!(
-                        "layers must rise: {} m is not above the previous layer's {below} m",
-                        l.above_m
+                        "layers must rise: {} m is not above the previous layer's {} m",
+                        num(l.above_m),
+                        num(below)
                     ),
                 );
             }
@@ -271,8 +417,15 @@ fn wind(s: &Scenario, c: &mut Checker) {
 /// `[terrain]`: base, height-field grid, the elevation model and the mountains.
 fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
     let t = &s.terrain;
-    c.finite("terrain.base_m", t.base_m);
-    c.positive("terrain.grid_m", t.grid_m);
+    c.within(
+        "terrain.base_m",
+        t.base_m,
+        -MAX_HEIGHT_M,
+        MAX_HEIGHT_M,
+        "m",
+        false,
+    );
+    c.positive_to("terrain.grid_m", t.grid_m, MAX_COORDINATE, "m");
     if space_ok && t.grid_m.is_finite() && t.grid_m > 0.0 {
         let cells = ((s.space.x[1] - s.space.x[0]) / t.grid_m + 2.0)
             * ((s.space.y[1] - s.space.y[0]) / t.grid_m + 2.0);
@@ -281,7 +434,7 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
                 "terrain.grid_m",
                 format!(
                     "a {} m grid over this space needs {cells:.3e} cells, more than the limit of {MAX_GRID_CELLS:.0e}",
-                    t.grid_m
+                    num(t.grid_m)
                 ),
             );
         }
@@ -341,13 +494,24 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
     }
     for (i, m) in t.mountains.iter().enumerate() {
         let k = format!("terrain.mountains[{i}]");
-        c.all_finite(&format!("{k}.center"), &m.center);
-        c.finite(&format!("{k}.height_m"), m.height_m);
+        c.coords(&format!("{k}.center"), &m.center, MAX_COORDINATE);
+        c.within(
+            &format!("{k}.height_m"),
+            m.height_m,
+            -MAX_HEIGHT_M,
+            MAX_HEIGHT_M,
+            "m",
+            false,
+        );
         for (j, sp) in m.spread_m.iter().enumerate() {
-            if !(sp.is_finite() && *sp > 0.0) {
+            if !(sp.is_finite() && *sp > 0.0 && *sp <= MAX_COORDINATE) {
                 c.fail(
                     format!("{k}.spread_m"),
-                    format!("element {j} must be a finite number greater than 0, got {sp}"),
+                    format!(
+                        "element {j} must be a finite number greater than 0 and at most {}, got {}",
+                        num(MAX_COORDINATE),
+                        num(*sp)
+                    ),
                 );
             }
         }
@@ -373,16 +537,23 @@ fn threats(s: &Scenario, c: &mut Checker) {
     }
     for (i, r) in s.threats.radars.iter().enumerate() {
         let k = format!("threats.radars[{i}]");
-        c.all_finite(&format!("{k}.center"), &r.center);
-        c.positive(&format!("{k}.range_m"), r.range_m);
-        c.positive(&format!("{k}.k_h"), r.k_h);
+        c.coords(&format!("{k}.center"), &r.center, MAX_COORDINATE);
+        c.positive_to(&format!("{k}.range_m"), r.range_m, MAX_RANGE_M, "m");
+        c.positive_to(&format!("{k}.k_h"), r.k_h, 1.0e6, "");
     }
     for (i, cy) in s.threats.cylinders.iter().enumerate() {
         let k = format!("threats.cylinders[{i}]");
-        c.all_finite(&format!("{k}.center"), &cy.center);
-        c.positive(&format!("{k}.radius_m"), cy.radius_m);
+        c.coords(&format!("{k}.center"), &cy.center, MAX_COORDINATE);
+        c.positive_to(&format!("{k}.radius_m"), cy.radius_m, MAX_RANGE_M, "m");
         if let Some(top) = cy.top_m {
-            c.finite(&format!("{k}.top_m"), top);
+            c.within(
+                &format!("{k}.top_m"),
+                top,
+                -MAX_HEIGHT_M,
+                MAX_HEIGHT_M,
+                "m",
+                false,
+            );
         }
     }
 }
@@ -394,17 +565,35 @@ fn geo(s: &Scenario, c: &mut Checker) {
             if !(-85.0..=85.0).contains(&g.home[0]) {
                 c.fail(
                     "geo.home",
-                    format!("latitude {} is outside -85 .. 85 degrees", g.home[0]),
+                    format!("latitude {} is outside -85 .. 85 degrees", num(g.home[0])),
                 );
             }
             if !(-180.0..=180.0).contains(&g.home[1]) {
                 c.fail(
                     "geo.home",
-                    format!("longitude {} is outside -180 .. 180 degrees", g.home[1]),
+                    format!(
+                        "longitude {} is outside -180 .. 180 degrees",
+                        num(g.home[1])
+                    ),
                 );
             }
         }
-        c.finite("geo.datum_amsl_m", g.datum_amsl_m);
+        c.within(
+            "geo.home",
+            g.home[2],
+            -MAX_HEIGHT_M,
+            MAX_HEIGHT_M,
+            "m AMSL (its altitude)",
+            false,
+        );
+        c.within(
+            "geo.datum_amsl_m",
+            g.datum_amsl_m,
+            -MAX_HEIGHT_M,
+            MAX_HEIGHT_M,
+            "m",
+            false,
+        );
     }
 }
 
@@ -420,18 +609,20 @@ fn planner(s: &Scenario, c: &mut Checker) {
         MAX_CONTROL_POINTS,
     );
     c.count("planner.stagnation_window", p.stagnation_window, 1, 10_000);
-    let w_ok = c.finite("planner.w_max", p.w_max) & c.finite("planner.w_min", p.w_min);
+    let w_ok = c.within("planner.w_max", p.w_max, -10.0, 10.0, "", false)
+        & c.within("planner.w_min", p.w_min, -10.0, 10.0, "", false);
     if w_ok && p.w_min > p.w_max {
         c.fail(
             "planner.w_min",
             format!(
                 "must not exceed planner.w_max ({}), got {}",
-                p.w_max, p.w_min
+                num(p.w_max),
+                num(p.w_min)
             ),
         );
     }
     c.non_negative("planner.w_min", p.w_min);
-    c.finite("planner.w0", p.w0);
+    c.within("planner.w0", p.w0, -10.0, 10.0, "", false);
     if c.finite("planner.velocity_limit", p.velocity_limit)
         && !(p.velocity_limit > 0.0 && p.velocity_limit <= 1.0)
     {
@@ -439,15 +630,20 @@ fn planner(s: &Scenario, c: &mut Checker) {
             "planner.velocity_limit",
             format!(
                 "must be a fraction of the range in (0, 1], got {}",
-                p.velocity_limit
+                num(p.velocity_limit)
             ),
         );
     }
-    c.non_negative("planner.c1", p.c1);
-    c.non_negative("planner.c2", p.c2);
-    c.non_negative("planner.alpha", p.alpha);
-    c.positive("planner.mutation_sigma", p.mutation_sigma);
-    c.positive("planner.local_search_sigma", p.local_search_sigma);
+    c.up_to("planner.c1", p.c1, 100.0, "");
+    c.up_to("planner.c2", p.c2, 100.0, "");
+    c.up_to("planner.alpha", p.alpha, 100.0, "");
+    c.positive_to("planner.mutation_sigma", p.mutation_sigma, 100.0, "");
+    c.positive_to(
+        "planner.local_search_sigma",
+        p.local_search_sigma,
+        100.0,
+        "",
+    );
     if c.finite("planner.sample_spacing_m", p.sample_spacing_m)
         && p.sample_spacing_m < MIN_SAMPLE_SPACING_M
     {
@@ -455,13 +651,16 @@ fn planner(s: &Scenario, c: &mut Checker) {
             "planner.sample_spacing_m",
             format!(
                 "must be at least {MIN_SAMPLE_SPACING_M} m, got {}",
-                p.sample_spacing_m
+                num(p.sample_spacing_m)
             ),
         );
+    } else {
+        c.up_to("planner.sample_spacing_m", p.sample_spacing_m, 1.0e4, "m");
     }
-    c.positive("planner.convergence_tol", p.convergence_tol);
+    c.positive_to("planner.convergence_tol", p.convergence_tol, 1.0e12, "");
     if let Some(t) = p.time_limit_s {
-        c.positive("planner.time_limit_s", t);
+        // A year.
+        c.positive_to("planner.time_limit_s", t, 3.2e7, "s");
     }
 }
 
@@ -476,7 +675,7 @@ fn weights(s: &Scenario, c: &mut Checker) {
         ("weights.penalty", w.penalty),
         ("weights.infeasible", w.infeasible),
     ] {
-        c.non_negative(k, v);
+        c.up_to(k, v, 1.0e12, "");
     }
 }
 
@@ -547,7 +746,10 @@ fn spso2021(s: &Scenario, d: &Data, c: &mut Checker) {
                 key,
                 format!(
                     "({}, {}) is not a pixel of the {} x {} DEM (spso2021 works in columns and rows from 1)",
-                    p[0], p[1], grid.cols, grid.rows
+                    num(p[0]),
+                    num(p[1]),
+                    grid.cols,
+                    grid.rows
                 ),
             );
         }
@@ -555,8 +757,10 @@ fn spso2021(s: &Scenario, d: &Data, c: &mut Checker) {
             c.fail(
                 key,
                 format!(
-                    "height above ground {} m is outside the band {} .. {top} m",
-                    p[2], s.uav.min_agl_m
+                    "height above ground {} m is outside the band {} .. {} m",
+                    num(p[2]),
+                    num(s.uav.min_agl_m),
+                    num(top)
                 ),
             );
         }
@@ -574,7 +778,7 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
         }
         for (i, sc) in o.scans.iter().enumerate() {
             if let Some(p) = sc.sensor {
-                c.all_finite(&format!("obstacles.scans[{i}].sensor"), &p);
+                c.coords(&format!("obstacles.scans[{i}].sensor"), &p, MAX_COORDINATE);
             }
             c.finite(&format!("obstacles.scans[{i}].heading_deg"), sc.heading_deg);
         }
@@ -592,9 +796,14 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
         }
     }
     let m = &s.mission;
-    c.positive("mission.cruise_speed_mps", m.cruise_speed_mps);
+    c.positive_to(
+        "mission.cruise_speed_mps",
+        m.cruise_speed_mps,
+        MAX_SPEED_MPS,
+        "m/s",
+    );
     if let Some(r) = m.range_empty_m {
-        c.positive("mission.range_empty_m", r);
+        c.positive_to("mission.range_empty_m", r, MAX_RANGE_M, "m");
         if s.uav.energy.is_some() {
             c.fail(
                 "mission.range_empty_m",
@@ -622,11 +831,11 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
         let key = format!("inspection_points[{i}]");
         match (p.position.len(), p.agl_m) {
             (3, None) => {
-                c.all_finite(&format!("{key}.position"), &p.position);
+                c.coords(&format!("{key}.position"), &p.position, MAX_COORDINATE);
             }
             (2, Some(agl)) => {
-                c.all_finite(&format!("{key}.position"), &p.position);
-                c.non_negative(&format!("{key}.agl_m"), agl);
+                c.coords(&format!("{key}.position"), &p.position, MAX_COORDINATE);
+                c.up_to(&format!("{key}.agl_m"), agl, MAX_HEIGHT_M, "m");
             }
             (3, Some(_)) => c.fail(
                 format!("{key}.agl_m"),
@@ -641,18 +850,24 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
                 format!("must be [x, y, z] or [x, y], got {k} numbers"),
             ),
         }
-        c.non_negative(&format!("{key}.loiter_s"), p.loiter_s);
-        c.non_negative(&format!("{key}.spray_kg_per_km"), p.spray_kg_per_km);
+        // A day's hold at most.
+        c.up_to(&format!("{key}.loiter_s"), p.loiter_s, 86_400.0, "s");
+        c.up_to(
+            &format!("{key}.spray_kg_per_km"),
+            p.spray_kg_per_km,
+            MAX_MASS_KG,
+            "kg/km",
+        );
         if c.finite(&format!("{key}.payload_kg"), p.payload_kg) {
             if p.payload_kg < 0.0 {
                 c.fail(
                     format!("{key}.payload_kg"),
-                    format!("must be 0 or more, got {}", p.payload_kg),
+                    format!("must be 0 or more, got {}", num(p.payload_kg)),
                 );
             } else if p.payload_kg > s.uav.cargo_kg {
                 c.fail(
                     format!("{key}.payload_kg"),
-                    format!("a dose of {} kg is more than the {} kg of cargo the UAV takes off with (uav.cargo_kg)", p.payload_kg, s.uav.cargo_kg),
+                    format!("a dose of {} kg is more than the {} kg of cargo the UAV takes off with (uav.cargo_kg)", num(p.payload_kg), num(s.uav.cargo_kg)),
                 );
             } else if p.payload_kg > 0.0 && p.loiter_s <= 0.0 {
                 c.fail(
@@ -725,7 +940,12 @@ fn endpoints(s: &Scenario, d: &Data, c: &mut Checker) {
                 key,
                 format!(
                     "({}, {}, {}) lies outside the space x {:?}, y {:?}, z {:?}",
-                    p[0], p[1], p[2], s.space.x, s.space.y, s.space.z
+                    num(p[0]),
+                    num(p[1]),
+                    num(p[2]),
+                    s.space.x,
+                    s.space.y,
+                    s.space.z
                 ),
             );
             continue;
@@ -735,7 +955,8 @@ fn endpoints(s: &Scenario, d: &Data, c: &mut Checker) {
                 key,
                 format!(
                     "altitude {} m is above the ceiling uav.max_alt_m = {} m",
-                    p[2], s.uav.max_alt_m
+                    num(p[2]),
+                    num(s.uav.max_alt_m)
                 ),
             );
         }
@@ -745,7 +966,7 @@ fn endpoints(s: &Scenario, d: &Data, c: &mut Checker) {
                 key,
                 format!(
                     "altitude {} m is under the terrain ({ground:.1} m at this point)",
-                    p[2]
+                    num(p[2])
                 ),
             );
         } else if p[2] - ground < s.uav.min_agl_m {

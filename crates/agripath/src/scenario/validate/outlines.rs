@@ -2,6 +2,7 @@
 //! the bounds that keep a field's work finite.
 
 use super::Checker;
+use crate::fmt::num;
 use crate::geo::GeoFrame;
 use crate::scenario::{Data, Scenario};
 use crate::world::field::{self, FieldSpec, Heading};
@@ -54,11 +55,20 @@ fn one_field(
     if f.name.trim().is_empty() {
         c.fail(format!("{key}.name"), "must not be empty");
     }
-    let vertices =
-        f.polygon.len() + f.polygon_lonlat.len() + f.holes.iter().map(Vec::len).sum::<usize>();
+    let from_file = f.file.is_some();
+    let Some((outline, holes, okey)) = outline_of(d, c, i, f, frame) else {
+        return;
+    };
+    // The same cap for an outline given inline and one read from a file, before any work
+    // that grows with the vertices (the simple-polygon test is quadratic).
+    let vertices = outline.len() + holes.iter().map(Vec::len).sum::<usize>();
     if vertices > field::MAX_FIELD_VERTICES {
         c.fail(
-            key.clone(),
+            if from_file {
+                format!("{key}.file")
+            } else {
+                key.clone()
+            },
             format!(
                 "at most {} vertices (outline and holes), got {vertices}",
                 field::MAX_FIELD_VERTICES
@@ -66,10 +76,6 @@ fn one_field(
         );
         return;
     }
-    let from_file = f.file.is_some();
-    let Some((outline, holes, okey)) = outline_of(d, c, i, f, frame) else {
-        return;
-    };
     if !shape_ok(s, &outline, &okey, c) {
         return;
     }
@@ -83,9 +89,44 @@ fn one_field(
             c.fail(hkey, "lies (partly) outside the field's outline");
         }
     }
-    c.positive(&format!("{key}.swath_m"), f.swath_m);
+    let (w, h) = extent(&outline);
+    if c.positive_to(
+        &format!("{key}.swath_m"),
+        f.swath_m,
+        field::MAX_SWATH_WIDTH_M,
+        "m",
+    ) && f.swath_m > w.min(h)
+    {
+        c.fail(
+            format!("{key}.swath_m"),
+            format!(
+                "a swath of {} m is wider than the field ({:.1} x {:.1} m across its outline's box): one pass would spray more outside it than in; give the boom's true width, at most {:.1} m",
+                num(f.swath_m),
+                w,
+                h,
+                w.min(h)
+            ),
+        );
+    }
     work_bound(c, &key, f, &outline, vertices);
     settings(s, c, &key, f);
+    let size = w.hypot(h);
+    if c.up_to(
+        &format!("{key}.turn_radius_m"),
+        f.turn_radius_m,
+        field::MAX_TURN_RADIUS_M,
+        "m",
+    ) && f.turn_radius_m > size
+    {
+        c.fail(
+            format!("{key}.turn_radius_m"),
+            format!(
+                "a turn radius of {} m is larger than the field ({:.1} m across): every turn would leave it far behind",
+                num(f.turn_radius_m),
+                size
+            ),
+        );
+    }
 }
 
 /// An outline, its holes, and the key that gave them.
@@ -187,7 +228,11 @@ fn shape_ok(s: &Scenario, poly: &[[f64; 2]], key: &str, c: &mut Checker) -> bool
         {
             c.fail(
                 format!("{key}[{j}]"),
-                format!("({:.1}, {:.1}) lies outside the planning space", p[0], p[1]),
+                format!(
+                    "({}, {}) lies outside the planning space",
+                    num((p[0] * 10.0).round() / 10.0),
+                    num((p[1] * 10.0).round() / 10.0)
+                ),
             );
             return false;
         }
@@ -206,6 +251,20 @@ fn shape_ok(s: &Scenario, poly: &[[f64; 2]], key: &str, c: &mut Checker) -> bool
     true
 }
 
+/// Width and height of the box around `poly`, metres.
+fn extent(poly: &[[f64; 2]]) -> (f64, f64) {
+    let (lo, hi) = poly.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    );
+    (hi[0] - lo[0], hi[1] - lo[1])
+}
+
 /// Bounded work: the swaths' length and the sweep lines times the vertices.
 fn work_bound(c: &mut Checker, key: &str, f: &FieldSpec, outline: &[[f64; 2]], vertices: usize) {
     let spacing = f.spacing_m();
@@ -214,16 +273,8 @@ fn work_bound(c: &mut Checker, key: &str, f: &FieldSpec, outline: &[[f64; 2]], v
     }
     let area = field::signed_area(outline).abs();
     let extent = {
-        let (lo, hi) = outline.iter().fold(
-            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-            |(lo, hi), p| {
-                (
-                    [lo[0].min(p[0]), lo[1].min(p[1])],
-                    [hi[0].max(p[0]), hi[1].max(p[1])],
-                )
-            },
-        );
-        (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+        let (w, h) = extent(outline);
+        w.hypot(h)
     };
     let swaths = area / spacing;
     let work = extent / spacing * vertices as f64;
@@ -246,19 +297,29 @@ fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
     if c.finite(&format!("{key}.overlap"), f.overlap) && !(0.0..=0.9).contains(&f.overlap) {
         c.fail(
             format!("{key}.overlap"),
-            format!("must be between 0 and 0.9, got {}", f.overlap),
+            format!("must be between 0 and 0.9, got {}", num(f.overlap)),
         );
     }
-    c.positive(&format!("{key}.tolerance_m"), f.tolerance_m);
-    c.non_negative(&format!("{key}.margin_m"), f.margin_m);
-    c.non_negative(&format!("{key}.turn_radius_m"), f.turn_radius_m);
-    c.non_negative(&format!("{key}.rate_l_per_ha"), f.rate_l_per_ha);
-    c.positive(&format!("{key}.density_kg_per_l"), f.density_kg_per_l);
+    c.positive_to(&format!("{key}.tolerance_m"), f.tolerance_m, 100.0, "m");
+    c.up_to(&format!("{key}.margin_m"), f.margin_m, 1_000.0, "m");
+    c.up_to(
+        &format!("{key}.rate_l_per_ha"),
+        f.rate_l_per_ha,
+        1_000.0,
+        "L/ha",
+    );
+    c.positive_to(
+        &format!("{key}.density_kg_per_l"),
+        f.density_kg_per_l,
+        3.0,
+        "kg/L",
+    );
     if let Some(v) = f.speed_mps {
-        c.positive(&format!("{key}.speed_mps"), v);
+        c.positive_to(&format!("{key}.speed_mps"), v, 50.0, "m/s");
     }
     match &f.heading_deg {
         Heading::Degrees(d) => {
+            // Any finite angle; reduced modulo 360 where it is used and reported.
             c.finite(&format!("{key}.heading_deg"), *d);
         }
         Heading::Named(n) if n == "auto" => {}
@@ -267,14 +328,18 @@ fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
             format!("must be degrees clockwise from north or \"auto\", got \"{n}\""),
         ),
     }
-    if c.finite(&format!("{key}.agl_m"), f.agl_m) && f.tolerance_m.is_finite() {
+    if c.up_to(&format!("{key}.agl_m"), f.agl_m, super::MAX_HEIGHT_M, "m")
+        && f.tolerance_m.is_finite()
+    {
         let low = f.agl_m - f.tolerance_m;
         if low < s.uav.min_agl_m {
             c.fail(
                 format!("{key}.agl_m"),
                 format!(
                     "{} m less the {} m tolerance is below uav.min_agl_m ({} m)",
-                    f.agl_m, f.tolerance_m, s.uav.min_agl_m
+                    num(f.agl_m),
+                    num(f.tolerance_m),
+                    num(s.uav.min_agl_m)
                 ),
             );
         }
@@ -283,8 +348,10 @@ fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
                 c.fail(
                     format!("{key}.agl_m"),
                     format!(
-                        "{} m plus the {} m tolerance is above uav.max_agl_m ({m} m)",
-                        f.agl_m, f.tolerance_m
+                        "{} m plus the {} m tolerance is above uav.max_agl_m ({} m)",
+                        num(f.agl_m),
+                        num(f.tolerance_m),
+                        num(m)
                     ),
                 );
             }
