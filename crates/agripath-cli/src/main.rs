@@ -335,7 +335,7 @@ fn parse_seed(s: &str) -> Result<u64, String> {
         format!(
             "must be a whole number from 0 to {}, got `{}`",
             u64::MAX,
-            if s.len() > 24 { &s[..24] } else { s }
+            s.chars().take(24).collect::<String>()
         )
     })
 }
@@ -363,6 +363,13 @@ fn plan(args: PlanArgs) -> Result<()> {
     };
     let planner = planner_from(&args.common, run)?;
     let sc = planner.scenario();
+    if !args.common.quiet {
+        for (i, o) in sc.data.field_outlines.iter().enumerate() {
+            for note in o.iter().flat_map(|o| o.notes.iter()) {
+                eprintln!("note: fields[{i}].file: {note}");
+            }
+        }
+    }
     // Lock the folders written before planning: a folder in use is refused at once.
     let mut out = output::Outputs::new();
     if let Some(dir) = &args.out {

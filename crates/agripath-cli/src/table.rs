@@ -582,6 +582,11 @@ pub fn check(planner: &Planner) -> String {
             );
         }
     }
+    for (i, o) in sc.data.field_outlines.iter().enumerate() {
+        for note in o.iter().flat_map(|o| o.notes.iter()) {
+            let _ = writeln!(s, "note          fields[{i}].file: {note}");
+        }
+    }
     for f in planner.field_outlines() {
         let (lo, hi) = f.outer.iter().fold(
             ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),

@@ -70,7 +70,9 @@ impl Optimizer for Jade {
             f.push(cauchy_positive(self.mu_f, rng));
         }
         let pbest = ((self.spec.p * n as f64).round() as usize).max(1);
-        let success = self.pop.generation(&cr, &f, pbest, n, eval, rng);
+        let success = self
+            .pop
+            .generation(&cr, &f, pbest, n, Rules::Jade, eval, rng);
         if !success.is_empty() {
             let c = self.spec.c;
             let mean_cr = success.iter().map(|s| s.cr).sum::<f64>() / success.len() as f64;
@@ -115,6 +117,19 @@ pub(crate) struct Success {
     pub gain: f64,
 }
 
+/// The selection rules of a current-to-pbest variant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rules {
+    /// JADE's, as published: a trial replaces its parent only when strictly better, and
+    /// members tied with the p-th best share the `pbest` draw with it (on a plateau, a death
+    /// penalty say, the population keeps its spread instead of drifting onto the first
+    /// members by index).
+    Jade,
+    /// L-SHADE's, as published: a trial at least as good replaces its parent; `pbest` from
+    /// the best p members by cost, then index.
+    Lshade,
+}
+
 /// The population and archive of the current-to-pbest DE variants.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Population {
@@ -156,13 +171,16 @@ impl Population {
 
     /// One generation of DE/current-to-pbest/1/bin with member `i`'s `cr[i]` and `f[i]`,
     /// `pbest` drawn from the best `top` members, the archive holding at most `archive_max`
-    /// vectors; returns the successful trials (strictly better than their parents).
+    /// vectors, selection by `rules`; returns the successful trials (strictly better than
+    /// their parents).
+    #[allow(clippy::too_many_arguments)]
     pub fn generation(
         &mut self,
         cr: &[f64],
         f: &[f64],
         top: usize,
         archive_max: usize,
+        rules: Rules,
         eval: &mut Evaluator<'_>,
         rng: &mut Rng,
     ) -> Vec<Success> {
@@ -170,7 +188,14 @@ impl Population {
         let (n, d) = (self.size(), self.dim);
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &c| self.cost[a].total_cmp(&self.cost[c]).then(a.cmp(&c)));
-        let top = top.clamp(1, n);
+        let mut top = top.clamp(1, n);
+        if rules == Rules::Jade {
+            // Every member tied with the top-th best is as good a pbest as it.
+            let bar = self.cost[order[top - 1]];
+            while top < n && self.cost[order[top]].total_cmp(&bar).is_le() {
+                top += 1;
+            }
+        }
         let archived = self.archive.len() / d.max(1);
         self.trial.resize(n * d, 0.0);
         self.trial_cost.resize(n, 0.0);
@@ -222,7 +247,11 @@ impl Population {
                     gain: self.cost[p] - self.trial_cost[p],
                 });
             }
-            if self.trial_cost[p] <= self.cost[p] {
+            let replaces = match rules {
+                Rules::Jade => self.trial_cost[p] < self.cost[p],
+                Rules::Lshade => self.trial_cost[p] <= self.cost[p],
+            };
+            if replaces {
                 self.cost[p] = self.trial_cost[p];
                 self.x[p * d..(p + 1) * d].copy_from_slice(&self.trial[p * d..(p + 1) * d]);
             }

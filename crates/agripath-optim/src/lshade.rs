@@ -109,7 +109,15 @@ impl Optimizer for LShade {
         }
         let top = ((self.spec.p * n as f64).round() as usize).max(2);
         let archive_max = (self.spec.archive_rate * n as f64).round() as usize;
-        let success = self.pop.generation(&cr, &f, top, archive_max, eval, rng);
+        let success = self.pop.generation(
+            &cr,
+            &f,
+            top,
+            archive_max,
+            super::jade::Rules::Lshade,
+            eval,
+            rng,
+        );
         if !success.is_empty() {
             let total: f64 = success.iter().map(|s| s.gain).sum();
             let w = |s: &super::jade::Success| {

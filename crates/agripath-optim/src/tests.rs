@@ -223,3 +223,45 @@ fn convergence_index() {
     assert_eq!(converged_index(&h, 1e-5), 5);
     assert_eq!(converged_index(&[3.0, 3.0, 3.0], 1e-3), 0);
 }
+
+/// A death penalty: 1e10 everywhere but a corner where the first two coordinates exceed
+/// 4.5 (a 0.25 % chance for a uniform point), a sphere there.
+struct Corner(Sphere);
+impl Objective for Corner {
+    fn bounds(&self) -> &Bounds {
+        &self.0.b
+    }
+    fn cost(&self, x: &[f64]) -> f64 {
+        if x[0] > 4.5 && x[1] > 4.5 {
+            x.iter().map(|v| (v - 4.8).powi(2)).sum()
+        } else {
+            1e10
+        }
+    }
+}
+
+#[test]
+fn jade_keeps_its_spread_on_a_plateau_and_finds_the_feasible_corner() {
+    let obj = Corner(sphere(6));
+    let spec = Settings::published(20, 9);
+    let limits = RunLimits {
+        iterations: 300,
+        max_evaluations: None,
+        convergence_tol: 0.0,
+        time_limit_s: None,
+    };
+    let mut found = 0;
+    for seed in 1..=10 {
+        let mut opt = build(Method::Jade, &spec);
+        let r = run(opt.as_mut(), &obj, limits, seed, &mut ());
+        // No initial member is feasible on these seeds: the first entry is the initial best.
+        assert_eq!(
+            r.history[0], 1e10,
+            "seed {seed}: an initial member was feasible"
+        );
+        if r.best_cost < 1e10 {
+            found += 1;
+        }
+    }
+    assert!(found >= 9, "feasible on {found} of 10 seeds");
+}

@@ -25,7 +25,7 @@ mod overrides;
 mod request;
 mod scan;
 mod source;
-pub use outlines::{geojson_outline, kml_outline, MAX_OUTLINE_BYTES};
+pub use outlines::{geojson_outline, kml_outline, MAX_OUTLINE_BYTES, MAX_OUTLINE_POSITIONS};
 pub use overrides::apply_overrides;
 pub use request::{Input, Request, RequestError, Settings};
 pub use scan::{parse_scan, MAX_DETECTIONS};
@@ -392,20 +392,40 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
             };
             let key = format!("fields[{i}].file");
             let file = files.path(name);
-            let text = match files.embedded(name) {
-                Some(b) => String::from_utf8_lossy(b).into_owned(),
-                None => agripath_dem::read_text_limited(&file, MAX_OUTLINE_BYTES, "a GeoJSON file")
-                    .map_err(|e| at(&key, e.to_string()))?,
-            };
             let ext = Path::new(name)
                 .extension()
                 .and_then(|e| e.to_str())
                 .map(str::to_ascii_lowercase)
                 .unwrap_or_default();
-            let outline = match ext.as_str() {
-                "geojson" | "json" => geojson_outline(&text),
-                "kml" => kml_outline(&text),
-                _ => Err("an outline file is GeoJSON (.geojson, .json) or KML (.kml)".to_string()),
+            let what = match ext.as_str() {
+                "geojson" | "json" => "a GeoJSON file",
+                "kml" => "a KML file",
+                _ => {
+                    return Err(at(
+                        &key,
+                        format!(
+                            "{}: an outline file is GeoJSON (.geojson, .json) or KML (.kml)",
+                            file.display()
+                        ),
+                    ))
+                }
+            };
+            let bytes = match files.embedded(name) {
+                Some(b) => b.to_vec(),
+                None => agripath_dem::read_limited(&file, MAX_OUTLINE_BYTES, what)
+                    .map_err(|e| at(&key, e.to_string()))?,
+            };
+            let outline = if ext == "kml" {
+                kml_outline(&bytes)
+            } else {
+                std::str::from_utf8(&bytes)
+                    .map_err(|e| {
+                        format!(
+                            "not UTF-8 text (byte {}); GeoJSON is UTF-8 (RFC 8259)",
+                            e.valid_up_to()
+                        )
+                    })
+                    .and_then(geojson_outline)
             }
             .map_err(|why| at(&key, format!("{}: {why}", file.display())))?;
             data.field_outlines.push(Some(outline));

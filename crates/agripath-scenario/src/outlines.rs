@@ -1,79 +1,223 @@
 //! Field outlines from the farm's files: GeoJSON (RFC 7946) and KML 2.2 polygons, outer
 //! ring and holes.
+//!
+//! What the standards allow is read: a UTF-8 byte order mark, KML in any encoding its XML
+//! declaration names (ISO-8859-1, Windows-1252, ...), comments and CDATA sections inside
+//! `<coordinates>`, repeated consecutive positions (dropped, with a note), and a
+//! MultiPolygon (its largest polygon is the field, with a note naming the others).
 
-/// Largest GeoJSON outline file read, bytes.
+use agripath::world::field::{signed_area, Outline};
+
+/// Largest outline file read, bytes.
 pub const MAX_OUTLINE_BYTES: u64 = 16 * 1024 * 1024;
 
-/// The first Polygon of a GeoJSON text (RFC 7946): a Polygon geometry, a Feature whose
-/// geometry is one, or the first such Feature of a FeatureCollection; `[longitude,
+/// Most positions an outline file may hold in all (its rings together), counted while it is
+/// read: the field's own vertex cap is applied after, with the key named.
+pub const MAX_OUTLINE_POSITIONS: usize = 1_000_000;
+
+/// The Polygon of a GeoJSON text (RFC 7946): a Polygon or MultiPolygon geometry, a Feature
+/// whose geometry is one, or the first such Feature of a FeatureCollection; `[longitude,
 /// latitude]` rings, the first the outline, the others holes, each closed (its last position
-/// repeating its first, dropped here).
-pub fn geojson_outline(text: &str) -> Result<agripath::world::field::Outline, String> {
+/// repeating its first, dropped here). Of a MultiPolygon, the largest polygon (with a note).
+pub fn geojson_outline(text: &str) -> Result<Outline, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON ({e})"))?;
-    fn polygon(v: &serde_json::Value) -> Option<&serde_json::Value> {
-        match v.get("type")?.as_str()? {
-            "Polygon" => v.get("coordinates"),
-            "Feature" => polygon(v.get("geometry")?),
-            "FeatureCollection" => v.get("features")?.as_array()?.iter().find_map(polygon),
-            _ => None,
+    let mut found: Vec<String> = Vec::new();
+    let geometry = find_polygon(&v, &mut found).ok_or_else(|| {
+        if found.is_empty() {
+            "holds no Polygon (a Polygon or MultiPolygon geometry, a Feature or a FeatureCollection of them)".to_string()
+        } else {
+            found.dedup();
+            format!(
+                "holds no Polygon or MultiPolygon, only {}",
+                found.join(", ")
+            )
         }
-    }
-    let rings = polygon(&v)
-        .and_then(serde_json::Value::as_array)
-        .ok_or("holds no Polygon (a Polygon geometry, a Feature or a FeatureCollection of them)")?;
-    let mut out: Vec<Vec<[f64; 2]>> = Vec::new();
-    for (r, ring) in rings.iter().enumerate() {
-        let pts = ring
+    })?;
+    let mut notes = Vec::new();
+    let (kind, coords) = geometry;
+    let polygons: Vec<&serde_json::Value> = if kind == "MultiPolygon" {
+        coords
             .as_array()
-            .ok_or_else(|| format!("ring {r} is not a list of positions"))?;
-        let mut ps: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
-        for (k, p) in pts.iter().enumerate() {
-            let c = p
+            .ok_or("the MultiPolygon's coordinates are not a list of polygons")?
+            .iter()
+            .collect()
+    } else {
+        vec![coords]
+    };
+    let mut budget = MAX_OUTLINE_POSITIONS;
+    let mut parsed: Vec<Vec<Vec<[f64; 2]>>> = Vec::new();
+    for (k, poly) in polygons.iter().enumerate() {
+        let rings = poly
+            .as_array()
+            .ok_or_else(|| format!("polygon {k} is not a list of rings"))?;
+        let mut out = Vec::new();
+        for (r, ring) in rings.iter().enumerate() {
+            let pts = ring
                 .as_array()
-                .filter(|c| c.len() >= 2)
-                .and_then(|c| Some([c[0].as_f64()?, c[1].as_f64()?]))
-                .ok_or_else(|| format!("ring {r}, position {k} is not [longitude, latitude]"))?;
-            if !(c[0].abs() <= 180.0 && c[1].abs() <= 90.0) {
-                return Err(format!(
-                    "ring {r}, position {k}: ({}, {}) is not a longitude and latitude",
-                    c[0], c[1]
-                ));
+                .ok_or_else(|| format!("ring {r} is not a list of positions"))?;
+            budget = take(budget, pts.len())?;
+            let mut ps: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
+            for (j, p) in pts.iter().enumerate() {
+                let c = p
+                    .as_array()
+                    .filter(|c| c.len() >= 2)
+                    .and_then(|c| Some([c[0].as_f64()?, c[1].as_f64()?]))
+                    .ok_or_else(|| {
+                        format!("ring {r}, position {j} is not [longitude, latitude]")
+                    })?;
+                lon_lat(c, r, j)?;
+                ps.push(c);
             }
-            ps.push(c);
+            out.push(closed_ring(ps, r, "RFC 7946 3.1.6", &mut notes)?);
         }
-        out.push(closed_ring(ps, r, "RFC 7946 3.1.6")?);
+        if out.is_empty() {
+            return Err(if polygons.len() > 1 {
+                format!("polygon {k} of the MultiPolygon has no ring")
+            } else {
+                "the Polygon has no ring".into()
+            });
+        }
+        parsed.push(out);
     }
-    if out.is_empty() {
-        return Err("the Polygon has no ring".into());
+    if parsed.is_empty() {
+        return Err("the MultiPolygon holds no polygon".into());
     }
-    let outer = out.remove(0);
-    Ok(agripath::world::field::Outline { outer, holes: out })
+    let pick = largest(&parsed);
+    if parsed.len() > 1 {
+        notes.push(format!(
+            "a MultiPolygon of {} polygons: the largest, polygon {pick}, is the field; give each of the others its own [[fields]] entry to cover it",
+            parsed.len()
+        ));
+    }
+    let mut rings = parsed.swap_remove(pick);
+    let outer = rings.remove(0);
+    Ok(Outline {
+        outer,
+        holes: rings,
+        notes,
+    })
 }
 
-/// A ring's positions, closed (its last repeating its first, dropped here), at least 4.
-fn closed_ring(mut ps: Vec<[f64; 2]>, r: usize, spec: &str) -> Result<Vec<[f64; 2]>, String> {
+/// The first Polygon or MultiPolygon geometry in `v` (its type and coordinates), and the
+/// types of the other geometries met on the way.
+fn find_polygon<'a>(
+    v: &'a serde_json::Value,
+    found: &mut Vec<String>,
+) -> Option<(&'a str, &'a serde_json::Value)> {
+    let kind = v.get("type")?.as_str()?;
+    match kind {
+        "Polygon" | "MultiPolygon" => Some((kind, v.get("coordinates")?)),
+        "Feature" => find_polygon(v.get("geometry")?, found),
+        "FeatureCollection" => v
+            .get("features")?
+            .as_array()?
+            .iter()
+            .find_map(|f| find_polygon(f, found)),
+        "GeometryCollection" => v
+            .get("geometries")?
+            .as_array()?
+            .iter()
+            .find_map(|g| find_polygon(g, found)),
+        other => {
+            found.push(format!("a {}", other.chars().take(40).collect::<String>()));
+            None
+        }
+    }
+}
+
+/// The polygon of the largest outer ring (by area in degrees squared: ranks alike).
+fn largest(polys: &[Vec<Vec<[f64; 2]>>]) -> usize {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (k, p) in polys.iter().enumerate() {
+        let a = signed_area(&p[0]).abs();
+        if a > best.1 {
+            best = (k, a);
+        }
+    }
+    best.0
+}
+
+/// `budget` less `n` positions, or the reason the file holds too many.
+fn take(budget: usize, n: usize) -> Result<usize, String> {
+    budget.checked_sub(n).ok_or_else(|| {
+        format!("holds more than {MAX_OUTLINE_POSITIONS} positions; a field's outline has at most a few thousand")
+    })
+}
+
+/// A longitude and latitude, or the reason not.
+fn lon_lat(c: [f64; 2], r: usize, k: usize) -> Result<(), String> {
+    if c[0].abs() <= 180.0 && c[1].abs() <= 90.0 {
+        Ok(())
+    } else {
+        Err(format!(
+            "ring {r}, position {k}: ({}, {}) is not a longitude and latitude",
+            agripath::fmt::num(c[0]),
+            agripath::fmt::num(c[1])
+        ))
+    }
+}
+
+/// A ring's positions, closed (its last repeating its first, dropped here), repeated
+/// consecutive positions dropped (with a note), at least 3 distinct ones left.
+fn closed_ring(
+    ps: Vec<[f64; 2]>,
+    r: usize,
+    spec: &str,
+    notes: &mut Vec<String>,
+) -> Result<Vec<[f64; 2]>, String> {
     if ps.len() < 4 || ps.first() != ps.last() {
         return Err(format!(
             "ring {r} is not a closed ring of at least 4 positions ({spec})"
         ));
     }
-    ps.pop();
-    Ok(ps)
+    let given = ps.len();
+    let mut out: Vec<[f64; 2]> = Vec::with_capacity(given);
+    for p in ps {
+        if out.last() != Some(&p) {
+            out.push(p);
+        }
+    }
+    // The closing position, and any repeat of the first at the end.
+    while out.len() > 1 && out.first() == out.last() {
+        out.pop();
+    }
+    let repeats = given - 1 - out.len();
+    if repeats > 0 {
+        notes.push(format!(
+            "ring {r}: {repeats} repeated consecutive position{} dropped",
+            if repeats == 1 { "" } else { "s" }
+        ));
+    }
+    if out.len() < 3 {
+        return Err(format!(
+            "ring {r} has {} distinct positions; a ring needs at least 3",
+            out.len()
+        ));
+    }
+    Ok(out)
 }
 
-/// The first Polygon of a KML 2.2 text: `outerBoundaryIs` the outline, each
-/// `innerBoundaryIs` a hole, `coordinates` as `longitude,latitude[,altitude]` tuples.
-pub fn kml_outline(text: &str) -> Result<agripath::world::field::Outline, String> {
+/// The first Polygon of a KML 2.2 document (bytes in the encoding its XML declaration names,
+/// UTF-8 by default, a byte order mark allowed): `outerBoundaryIs` the outline, each
+/// `innerBoundaryIs` a hole, `coordinates` as `longitude,latitude[,altitude]` tuples, their
+/// text gathered across comments and CDATA sections.
+pub fn kml_outline(bytes: &[u8]) -> Result<Outline, String> {
     use quick_xml::events::Event;
-    let mut reader = quick_xml::Reader::from_str(text);
+    let mut reader = quick_xml::Reader::from_reader(bytes);
     reader.config_mut().trim_text(true);
+    let mut buf = Vec::new();
     // Where we are: inside the first Polygon, and in which boundary.
     let (mut in_polygon, mut done) = (false, false);
     let mut boundary: Option<bool> = None; // Some(true): outer.
-    let mut in_coords = false;
+    let mut coords: Option<String> = None;
     let mut rings: Vec<(bool, Vec<[f64; 2]>)> = Vec::new();
+    let mut notes = Vec::new();
+    let mut budget = MAX_OUTLINE_POSITIONS;
+    let mut others: Vec<String> = Vec::new();
     loop {
-        let ev = reader.read_event().map_err(|e| {
+        buf.clear();
+        let ev = reader.read_event_into(&mut buf).map_err(|e| {
             format!(
                 "not KML (XML error at byte {}: {e})",
                 reader.buffer_position()
@@ -84,7 +228,12 @@ pub fn kml_outline(text: &str) -> Result<agripath::world::field::Outline, String
                 b"Polygon" if !done => in_polygon = true,
                 b"outerBoundaryIs" if in_polygon => boundary = Some(true),
                 b"innerBoundaryIs" if in_polygon => boundary = Some(false),
-                b"coordinates" if boundary.is_some() => in_coords = true,
+                b"coordinates" if boundary.is_some() => coords = Some(String::new()),
+                name @ (b"LineString" | b"Point" | b"LinearRing" | b"Model" | b"Track")
+                    if !in_polygon =>
+                {
+                    others.push(format!("a {}", String::from_utf8_lossy(name)));
+                }
                 _ => {}
             },
             Event::End(e) => match e.local_name().as_ref() {
@@ -93,37 +242,36 @@ pub fn kml_outline(text: &str) -> Result<agripath::world::field::Outline, String
                     done = true;
                 }
                 b"outerBoundaryIs" | b"innerBoundaryIs" => boundary = None,
-                b"coordinates" => in_coords = false,
-                _ => {}
-            },
-            Event::Text(t) if in_coords => {
-                let s = t
-                    .unescape()
-                    .map_err(|e| format!("not KML (bad text in coordinates: {e})"))?;
-                let r = rings.len();
-                let mut ps = Vec::new();
-                for (k, tuple) in s.split_whitespace().enumerate() {
-                    let mut it = tuple.split(',').map(|v| v.trim().parse::<f64>());
-                    let c = match (it.next(), it.next()) {
-                        (Some(Ok(lon)), Some(Ok(lat))) => [lon, lat],
-                        _ => {
-                            return Err(format!(
-                                "ring {r}, position {k}: `{tuple}` is not longitude,latitude"
-                            ))
-                        }
-                    };
-                    if !(c[0].abs() <= 180.0 && c[1].abs() <= 90.0) {
-                        return Err(format!(
-                            "ring {r}, position {k}: ({}, {}) is not a longitude and latitude",
-                            c[0], c[1]
+                b"coordinates" => {
+                    if let Some(text) = coords.take() {
+                        let r = rings.len();
+                        let ps = kml_tuples(&text, r, &mut budget)?;
+                        rings.push((
+                            boundary == Some(true),
+                            closed_ring(ps, r, "KML 2.2 LinearRing", &mut notes)?,
                         ));
                     }
-                    ps.push(c);
                 }
-                rings.push((
-                    boundary == Some(true),
-                    closed_ring(ps, r, "KML 2.2 LinearRing")?,
-                ));
+                _ => {}
+            },
+            Event::Text(t) => {
+                if let Some(c) = coords.as_mut() {
+                    let s = t
+                        .unescape()
+                        .map_err(|e| format!("not KML (bad text in coordinates: {e})"))?;
+                    c.push(' ');
+                    c.push_str(&s);
+                }
+            }
+            Event::CData(t) => {
+                if let Some(c) = coords.as_mut() {
+                    let s = reader
+                        .decoder()
+                        .decode(&t)
+                        .map_err(|e| format!("not KML (bad CDATA in coordinates: {e})"))?;
+                    c.push(' ');
+                    c.push_str(&s);
+                }
             }
             Event::Eof => break,
             _ => {}
@@ -138,6 +286,41 @@ pub fn kml_outline(text: &str) -> Result<agripath::world::field::Outline, String
             holes.push(ring);
         }
     }
-    let outer = outer.ok_or("holds no Polygon with an outerBoundaryIs")?;
-    Ok(agripath::world::field::Outline { outer, holes })
+    let outer = outer.ok_or_else(|| {
+        if others.is_empty() {
+            "holds no Polygon with an outerBoundaryIs".to_string()
+        } else {
+            others.dedup();
+            format!(
+                "holds no Polygon with an outerBoundaryIs, only {}",
+                others.join(", ")
+            )
+        }
+    })?;
+    Ok(Outline {
+        outer,
+        holes,
+        notes,
+    })
+}
+
+/// The `longitude,latitude[,altitude]` tuples of a `coordinates` text.
+fn kml_tuples(text: &str, r: usize, budget: &mut usize) -> Result<Vec<[f64; 2]>, String> {
+    let mut ps = Vec::new();
+    for (k, tuple) in text.split_whitespace().enumerate() {
+        *budget = take(*budget, 1)?;
+        let mut it = tuple.split(',').map(|v| v.trim().parse::<f64>());
+        let c = match (it.next(), it.next()) {
+            (Some(Ok(lon)), Some(Ok(lat))) => [lon, lat],
+            _ => {
+                let shown: String = tuple.chars().take(40).collect();
+                return Err(format!(
+                    "ring {r}, position {k}: `{shown}` is not longitude,latitude"
+                ));
+            }
+        };
+        lon_lat(c, r, k)?;
+        ps.push(c);
+    }
+    Ok(ps)
 }

@@ -399,7 +399,8 @@ pub fn pattern_at(field: &Field, heading_deg: f64, from: P2) -> Pattern {
 /// shortest, over every 5 degrees and every outline edge's direction.
 pub fn pattern(field: &Field, from: P2) -> Pattern {
     if let Heading::Degrees(d) = field.spec.heading_deg {
-        return pattern_at(field, d, from);
+        // Any angle is read modulo 360, and reported so.
+        return pattern_at(field, crate::fmt::heading(d), from);
     }
     let mut headings: Vec<f64> = (0..36).map(|k| k as f64 * 5.0).collect();
     // The directions of the 36 longest outline edges.

@@ -132,6 +132,9 @@ pub struct Outline {
     pub outer: Vec<P2>,
     /// Holes, `[longitude, latitude]`.
     pub holes: Vec<Vec<P2>>,
+    /// What the reader changed or chose, for a person (repeated positions dropped, the
+    /// polygon taken from a MultiPolygon).
+    pub notes: Vec<String>,
 }
 
 /// A field in the local frame, ready to cover.

@@ -36,6 +36,21 @@ pub(super) fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
             "a coverage mission returns to the start after every flight",
         );
     }
+    let (a, g) = (s.start.position, s.goal.position);
+    if a != g && a.iter().chain(&g).all(|v| v.is_finite()) {
+        c.fail(
+            "goal.position",
+            format!(
+                "a coverage mission ends every flight back at its start ({}, {}, {}), so a goal elsewhere ({}, {}, {}) would never be flown to; set goal.position to the start",
+                num(a[0]),
+                num(a[1]),
+                num(a[2]),
+                num(g[0]),
+                num(g[1]),
+                num(g[2])
+            ),
+        );
+    }
     let frame = s.geo.clone().map(crate::geo::GeoFrame::new);
     for (i, f) in s.fields.iter().enumerate() {
         one_field(s, d, c, i, f, frame.as_ref());
@@ -236,6 +251,17 @@ fn shape_ok(s: &Scenario, poly: &[[f64; 2]], key: &str, c: &mut Checker) -> bool
             );
             return false;
         }
+    }
+    let n = poly.len();
+    if let Some(j) = (0..n).find(|&j| poly[j] == poly[(j + 1) % n]) {
+        c.fail(
+            key,
+            format!(
+                "vertices {j} and {} are the same point: give each corner once (a closing vertex repeating the first is not needed)",
+                (j + 1) % n
+            ),
+        );
+        return false;
     }
     if let Some((a, b)) = field::self_crossing(poly) {
         c.fail(
