@@ -70,9 +70,61 @@ def _literal(value: Any) -> str:
     raise TypeError(f"cannot set a value of type {type(value).__name__}")
 
 
+# Most values (numbers, strings, list entries, keys) a dict scenario may hold, counted
+# before anything is converted: a scenario file holds at most 16 MB, which is of this order.
+MAX_SCENARIO_VALUES = 1_000_000
+
+
+def _plain(value: Any, key: str, budget: list) -> Any:
+    """`value` as plain JSON data (NumPy scalars and arrays become numbers and lists), or an
+    error naming the key: NaN and infinities, None, and types TOML has no value for are
+    refused, and so is a scenario of more than MAX_SCENARIO_VALUES values."""
+    budget[0] -= 1
+    if budget[0] < 0:
+        raise ValueError(
+            f"scenario: more than {MAX_SCENARIO_VALUES} values (at {key or 'the top'}); "
+            "a scenario holds at most a few hundred thousand"
+        )
+    where = key or "scenario"
+    if value is None:
+        raise ValueError(f"{where}: None has no TOML value; leave the key out")
+    # NumPy scalars and arrays, without importing NumPy.
+    if hasattr(value, "dtype") and hasattr(value, "tolist"):
+        if getattr(value, "ndim", 0) > 0 and getattr(value, "size", 0) > budget[0]:
+            raise ValueError(
+                f"scenario: more than {MAX_SCENARIO_VALUES} values (at {where}); "
+                "a scenario holds at most a few hundred thousand"
+            )
+        value = value.tolist()
+    if isinstance(value, bool) or isinstance(value, str):
+        return value
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"{where}: must be a finite number, got {value!r}")
+        return value
+    if isinstance(value, Mapping):
+        out = {}
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise TypeError(f"{where}: keys are strings, got {k!r}")
+            out[k] = _plain(v, f"{key}.{k}" if key else k, budget)
+        return out
+    if isinstance(value, (list, tuple)):
+        if len(value) > budget[0]:
+            raise ValueError(
+                f"scenario: more than {MAX_SCENARIO_VALUES} values (at {where}, a list of "
+                f"{len(value)}); a scenario holds at most a few hundred thousand"
+            )
+        return [_plain(v, f"{where}[{i}]", budget) for i, v in enumerate(value)]
+    raise TypeError(f"{where}: a value of type {type(value).__name__} has no TOML form")
+
+
 def _source(scenario: Scenario) -> Tuple[str, str, Optional[str]]:
     if isinstance(scenario, Mapping):
-        return json.dumps(scenario, allow_nan=False), "json", os.getcwd()
+        plain = _plain(scenario, "", [MAX_SCENARIO_VALUES])
+        return json.dumps(plain, allow_nan=False), "json", os.getcwd()
     return os.fspath(scenario), "ref", None
 
 
@@ -199,7 +251,12 @@ class Problem:
     def cost(self, X: Any, threads: Optional[int] = None) -> np.ndarray:
         """Total cost of each row of `X`; a single vector gives an array of one."""
         np = _np()
-        X = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=np.float64)))
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim > 2 or X.ndim == 0:
+            raise ValueError(
+                f"X: needs shape (n, {self.dim}) or ({self.dim},), got shape {X.shape}"
+            )
+        X = np.ascontiguousarray(np.atleast_2d(X))
         return self._inner.cost(X, threads)
 
     def __call__(self, X: Any) -> np.ndarray:
@@ -209,8 +266,10 @@ class Problem:
         """Every cost term, the violations and the path of one decision vector (the shape of
         a plan's measurements: `cost`, `cost_terms`, `feasible`, `violations`, `path`, ...)."""
         np = _np()
-        x = [float(v) for v in np.asarray(x, dtype=np.float64).reshape(-1)]
-        out = json.loads(self._inner.evaluate_json(x))
+        a = np.asarray(x, dtype=np.float64)
+        if a.ndim != 1:
+            raise ValueError(f"x: needs shape ({self.dim},), got shape {a.shape}")
+        out = json.loads(self._inner.evaluate_json([float(v) for v in a]))
         out["path"] = np.asarray(out["path"], dtype=np.float64).reshape(-1, 3)
         out["control_points"] = np.asarray(out["control_points"], dtype=np.float64).reshape(-1, 3)
         return out

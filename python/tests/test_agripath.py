@@ -145,7 +145,7 @@ def test_bad_vectors_are_refused():
         problem.cost(X)
     with pytest.raises(ValueError, match="columns"):
         problem.cost(np.zeros((2, problem.dim + 1)))
-    with pytest.raises(ValueError, match="finite numbers"):
+    with pytest.raises(ValueError, match="needs 9 numbers"):
         problem.evaluate([1.0, 2.0])
 
 
@@ -187,3 +187,79 @@ def test_progress_only_when_asked(capfd):
     assert capfd.readouterr().err == ""
     agripath.plan("paper", particles=8, iterations=3, progress=True)
     assert "3/3 it" in capfd.readouterr().err
+
+
+def paper_table():
+    text = subprocess.run([BIN, "scenario", "show", "paper"], check=True, capture_output=True,
+                          text=True).stdout
+    return tomllib.loads(text)
+
+
+def test_hostile_vectors_raise_and_the_interpreter_lives_on():
+    problem = agripath.Problem("paper")
+    for v in (1e9, 1e12, 1e200, 1e308):
+        with pytest.raises(ValueError, match="a path may be"):
+            problem.cost(np.full((1, problem.dim), v))
+        with pytest.raises(ValueError, match="a path may be"):
+            problem.evaluate(np.full(problem.dim, v))
+    with pytest.raises(ValueError, match=r"got shape \(2, 3, 3\)"):
+        problem.cost(np.zeros((2, 3, 3)))
+    with pytest.raises(ValueError, match=r"got shape \(3, 3\)"):
+        problem.evaluate(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="threads: must be between 1 and 256"):
+        problem.cost(np.zeros((1, problem.dim)), threads=100000)
+    with pytest.raises(ValueError, match="threads: must be between 1 and 256"):
+        agripath.plan("paper", particles=4, iterations=1, threads=0)
+    # Still here, and still right.
+    lo, hi = problem.bounds
+    x = (lo + hi) / 2
+    assert problem.cost(x)[0] == problem.evaluate(x)["cost"]["total"]
+
+
+def threads_now():
+    with open("/proc/self/status") as f:
+        return int(next(line for line in f if line.startswith("Threads:")).split()[1])
+
+
+def test_thread_pools_are_bounded():
+    problem = agripath.Problem("paper")
+    X = np.tile((problem.bounds[0] + problem.bounds[1]) / 2, (4, 1))
+    want = problem.cost(X, threads=1)
+    for t in range(1, 201):
+        assert np.array_equal(problem.cost(X, threads=t), want)
+    time.sleep(0.5)  # the replaced pools' threads end on their own
+    # One kept pool (at most 200 threads) and the default one: before, one pool per count
+    # was kept, 20,100 threads.
+    assert threads_now() < 200 + 2 * os.cpu_count() + 50, threads_now()
+
+
+def test_a_dict_scenario_names_the_key_of_a_bad_value():
+    base = paper_table()
+    cases = [
+        (("uav", "max_pitch_deg"), float("nan"), r"uav.max_pitch_deg: must be a finite number"),
+        (("uav", "max_pitch_deg"), None, r"uav.max_pitch_deg: None has no TOML value"),
+        (("terrain", "mountains"), [None], r"terrain.mountains\[0\]: None"),
+        (("uav", "mass_kg"), object(), r"uav.mass_kg: a value of type object"),
+    ]
+    for (section, key), value, message in cases:
+        table = json.loads(json.dumps(base))
+        table[section][key] = value
+        with pytest.raises((ValueError, TypeError), match=message):
+            agripath.plan(table, particles=4, iterations=1)
+    # NumPy scalars and arrays are numbers and lists.
+    table = json.loads(json.dumps(base))
+    table["uav"]["max_pitch_deg"] = np.float64(30.0)
+    table["start"]["position"] = np.array(table["start"]["position"])
+    a = agripath.plan(table, seed=3, particles=10, iterations=5)
+    b = agripath.plan("paper", seed=3, particles=10, iterations=5)
+    assert a.cost == b.cost
+    # A list of two million values is refused before it is converted.
+    table = json.loads(json.dumps(base))
+    table["terrain"]["mountains"] = [0.0] * 2_000_000
+    t0 = time.monotonic()
+    with pytest.raises(ValueError, match="more than 1000000 values"):
+        agripath.plan(table)
+    assert time.monotonic() - t0 < 5
+    table["terrain"]["mountains"] = np.zeros(2_000_000)
+    with pytest.raises(ValueError, match="more than 1000000 values"):
+        agripath.plan(table)

@@ -210,3 +210,280 @@ fn counts_past_their_limits_are_refused() {
         Duration::from_secs(20),
     );
 }
+
+/// The built-in `fields` scenario with `edit` applied to its text.
+fn fields_with(edit: impl Fn(String) -> String) -> String {
+    let o = cmd("scenario").args(["show", "fields"]).ok();
+    edit(stdout(&o))
+}
+
+/// No number in `text` is written out in 20 or more digits.
+fn numbers_are_short(text: &str) -> bool {
+    let mut run = 0;
+    for c in text.chars() {
+        run = if c.is_ascii_digit() { run + 1 } else { 0 };
+        if run >= 20 {
+            return false;
+        }
+    }
+    true
+}
+
+#[test]
+fn numbers_past_their_ranges_are_refused_with_the_key() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    let north = "swath_m = 12.0\noverlap = 0.1\nagl_m = 4.0\nspeed_mps = 6.0";
+    let cases: Vec<(String, &str)> = vec![
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nturn_radius_m = 1e308"),
+            "fields[0].turn_radius_m",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nturn_radius_m = 1e12"),
+            "fields[0].turn_radius_m",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nturn_radius_m = 900.0"),
+            "larger than the field",
+        ),
+        (
+            north.replace("speed_mps = 6.0", "speed_mps = 1e308"),
+            "fields[0].speed_mps",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 1e308"),
+            "fields[0].swath_m",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 250.0"),
+            "wider than the field",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\ndensity_kg_per_l = 1e308"),
+            "fields[0].density_kg_per_l",
+        ),
+    ];
+    for (k, (replacement, key)) in cases.iter().enumerate() {
+        let text = fields_with(|t| t.replacen(north, replacement, 1));
+        assert!(text.contains(replacement.as_str()));
+        let file = write(d, &format!("f{k}.toml"), &text);
+        let t0 = Instant::now();
+        let err = cmd("plan").args([&file, "-q"]).fails();
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{key}: {:?}",
+            t0.elapsed()
+        );
+        assert!(err.contains(key) && numbers_are_short(&err), "{key}: {err}");
+    }
+    let energy: Vec<(&str, &str)> = vec![
+        ("battery_wh = 2000.0", "battery_wh = 1e308"),
+        (
+            "battery_wh = 2000.0",
+            "battery_wh = 2000.0\nair_density = 1e308",
+        ),
+        (
+            "battery_wh = 2000.0",
+            "battery_wh = 2000.0\ndrag_area_m2 = 1e308",
+        ),
+        ("cruise_speed_mps = 8.0", "cruise_speed_mps = 1e308"),
+    ];
+    for (k, (from, to)) in energy.iter().enumerate() {
+        let text = fields_with(|t| t.replacen(from, to, 1));
+        let file = write(d, &format!("e{k}.toml"), &text);
+        let err = cmd("plan").args([&file, "-q"]).fails();
+        let key = to
+            .rsplit('\n')
+            .next()
+            .and_then(|l| l.split(' ').next())
+            .expect("key");
+        assert!(
+            err.contains(key) && err.contains("1e308") && numbers_are_short(&err),
+            "{key}: {err}"
+        );
+    }
+    // Wind: a speed past any gale, and 100,000 layers refused before they are checked.
+    let windy = fields_with(|t| {
+        t.replacen(
+            "[mission]",
+            "[wind]\nspeed_mps = 1e308\nfrom_deg = 270.0\n\n[mission]",
+            1,
+        )
+    });
+    let err = cmd("plan")
+        .args([&write(d, "w.toml", &windy), "-q"])
+        .fails();
+    assert!(
+        err.contains("wind.speed_mps") && numbers_are_short(&err),
+        "{err}"
+    );
+    let mut layers = String::from("[wind]\nspeed_mps = 5.0\nfrom_deg = 270.0\n");
+    for i in 0..100_000 {
+        layers.push_str(&format!(
+            "[[wind.layers]]\nabove_m = {i}.0\nspeed_mps = 6.0\nfrom_deg = 270.0\n"
+        ));
+    }
+    let text = fields_with(|t| t.replacen("[mission]", &format!("{layers}\n[mission]"), 1));
+    let t0 = Instant::now();
+    let err = cmd("plan")
+        .args([&write(d, "layers.toml", &text), "-q"])
+        .fails();
+    assert!(err.contains("at most 64 layers, got 100000"), "{err}");
+    assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+}
+
+#[test]
+fn a_coverage_goal_away_from_the_start_is_refused_and_headings_wrap() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let away = fields_with(|t| {
+        t.replacen(
+            "[goal]\nposition = [200.0, 1300.0, 70.0]",
+            "[goal]\nposition = [900.0, 1300.0, 70.0]",
+            1,
+        )
+    });
+    let err = cmd("plan")
+        .args([&write(dir.path(), "away.toml", &away), "-q"])
+        .fails();
+    assert!(
+        err.contains("goal.position") && err.contains("set goal.position to the start"),
+        "{err}"
+    );
+    // A heading of 370 degrees is 10: the same pattern, reported as 10.
+    let plan = |heading: &str, name: &str| {
+        let text = fields_with(|t| {
+            t.replacen(
+                "swath_m = 12.0",
+                &format!("swath_m = 12.0\nheading_deg = {heading}"),
+                1,
+            )
+        });
+        cmd("plan")
+            .args([&write(dir.path(), name, &text)])
+            .args(["--particles", "4", "--iterations", "2", "-q"])
+            .json()
+    };
+    let (a, b) = (plan("370.0", "h370.toml"), plan("10.0", "h10.toml"));
+    let heading = |v: &serde_json::Value| v["coverage"]["fields"][0]["heading_deg"].as_f64();
+    assert_eq!(heading(&a), Some(10.0), "{}", a["coverage"]["fields"][0]);
+    assert_eq!(heading(&a), heading(&b));
+    assert_eq!(
+        a["coverage"]["fields"][0]["swaths"],
+        b["coverage"]["fields"][0]["swaths"]
+    );
+}
+
+#[test]
+fn outline_files_meet_the_vertex_cap_in_bounded_time() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let d = dir.path();
+    // 300,000 distinct vertices on a ring around home (about 8 MB of either format).
+    let n = 300_000;
+    let ring: Vec<[f64; 2]> = (0..=n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * (k % n) as f64 / n as f64;
+            [10.404 + 0.003 * a.cos(), 52.3165 + 0.002 * a.sin()]
+        })
+        .collect();
+    let geojson = serde_json::json!({"type": "Polygon", "coordinates": [ring]}).to_string();
+    std::fs::write(d.join("big.geojson"), geojson).expect("write");
+    let coords: Vec<String> = ring.iter().map(|p| format!("{},{}", p[0], p[1])).collect();
+    let kml = format!(
+        "<kml><Placemark><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark></kml>",
+        coords.join(" ")
+    );
+    std::fs::write(d.join("big.kml"), kml).expect("write");
+    for file in ["big.geojson", "big.kml"] {
+        let text = fields_with(|t| {
+            t.replacen(
+                "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]",
+                &format!("file = \"{file}\""),
+                1,
+            )
+        });
+        let scenario = write(d, "big.toml", &text);
+        let t0 = Instant::now();
+        let err = cmd("scenario")
+            .args(["check", &scenario])
+            .current_dir(d)
+            .fails();
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{file}: {:?}",
+            t0.elapsed()
+        );
+        assert!(
+            err.contains("fields[0].file")
+                && err.contains("at most 5000 vertices (outline and holes), got 300000"),
+            "{file}: {err}"
+        );
+    }
+    // The KML reader's own limit names KML.
+    let huge = d.join("huge.kml");
+    let f = std::fs::File::create(&huge).expect("create");
+    f.set_len(17 << 20).expect("size");
+    let text = fields_with(|t| {
+        t.replacen(
+            "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]",
+            "file = \"huge.kml\"",
+            1,
+        )
+    });
+    let err = cmd("scenario")
+        .args(["check", &write(d, "huge.toml", &text)])
+        .current_dir(d)
+        .fails();
+    assert!(err.contains("KML") && !err.contains("GeoJSON"), "{err}");
+}
+
+#[test]
+fn evaluate_refuses_vectors_too_long_to_sample() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for v in ["1e9", "1e12", "1e200", "1e308"] {
+        let vectors = write(dir.path(), "v.json", &format!("[[{}]]", [v; 9].join(", ")));
+        let t0 = Instant::now();
+        let err = cmd("evaluate")
+            .args(["paper", "--vectors", &vectors])
+            .fails();
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "{v}: {:?}",
+            t0.elapsed()
+        );
+        assert!(
+            err.contains("vector 0") && err.contains("a path may be") && numbers_are_short(&err),
+            "{v}: {err}"
+        );
+    }
+}
+
+#[test]
+fn thread_counts_and_seeds_out_of_range_are_named() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let t0 = Instant::now();
+    let err = cmd("plan").args(["--threads", "100000", "-q"]).fails();
+    assert!(
+        err.contains("--threads") && err.contains("between 1 and 256"),
+        "{err}"
+    );
+    let jobs = write(
+        dir.path(),
+        "jobs.jsonl",
+        "{\"id\": \"a\", \"scenario\": \"paper\"}\n",
+    );
+    let out = dir.path().join("r.jsonl");
+    let err = cmd("batch")
+        .args([&jobs, "--threads", "100000", "-o"])
+        .arg(&out)
+        .fails();
+    assert!(err.contains("between 1 and 256") && !out.exists(), "{err}");
+    assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+    for sub in ["plan", "compare"] {
+        let err = cmd(sub).args(["--seed", "-1"]).fails();
+        assert!(
+            err.contains("--seed") && err.contains("must be a whole number from 0"),
+            "{sub}: {err}"
+        );
+    }
+}
