@@ -252,6 +252,14 @@ fn numbers_past_their_ranges_are_refused_with_the_key() {
             "fields[0].speed_mps",
         ),
         (
+            north.replace("speed_mps = 6.0", "speed_mps = 1e-300"),
+            "fields[0].speed_mps",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\ntolerance_m = 1e-300"),
+            "fields[0].tolerance_m",
+        ),
+        (
             north.replace("swath_m = 12.0", "swath_m = 1e308"),
             "fields[0].swath_m",
         ),

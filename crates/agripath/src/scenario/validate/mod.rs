@@ -112,6 +112,11 @@ impl Checker {
         false
     }
 
+    /// A number in `[lo, hi]`.
+    fn between(&mut self, key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> bool {
+        self.within(key, v, lo, hi, unit, false)
+    }
+
     /// A number above 0 and at most `hi`.
     fn positive_to(&mut self, key: &str, v: f64, hi: f64, unit: &str) -> bool {
         self.within(key, v, 0.0, hi, unit, true)
@@ -315,14 +320,25 @@ fn energy(e: &crate::world::energy::EnergySpec, c: &mut Checker) {
     // three times sea-level air, an airliner's cruise.
     for (key, v, hi, unit) in [
         ("battery_wh", e.battery_wh, 1.0e6, "Wh"),
-        ("rotor_radius_m", e.rotor_radius_m, 10.0, "m"),
         ("solidity", e.solidity, f64::MAX, ""),
         ("profile_drag", e.profile_drag, 1.0, ""),
-        ("tip_speed_mps", e.tip_speed_mps, 343.0, "m/s"),
-        ("air_density", e.air_density, 3.0, "kg/m³"),
-        ("max_airspeed_mps", e.max_airspeed_mps, MAX_SPEED_MPS, "m/s"),
     ] {
         c.positive_to(&format!("uav.energy.{key}"), v, hi, unit);
+    }
+    // What the power model divides by has a floor too.
+    for (key, v, lo, hi, unit) in [
+        ("rotor_radius_m", e.rotor_radius_m, 0.01, 10.0, "m"),
+        ("tip_speed_mps", e.tip_speed_mps, 1.0, 343.0, "m/s"),
+        ("air_density", e.air_density, 0.01, 3.0, "kg/m³"),
+        (
+            "max_airspeed_mps",
+            e.max_airspeed_mps,
+            0.1,
+            MAX_SPEED_MPS,
+            "m/s",
+        ),
+    ] {
+        c.between(&format!("uav.energy.{key}"), v, lo, hi, unit);
     }
     for (key, v, hi, unit) in [
         ("induced_correction", e.induced_correction, 10.0, ""),
@@ -504,11 +520,11 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
             false,
         );
         for (j, sp) in m.spread_m.iter().enumerate() {
-            if !(sp.is_finite() && *sp > 0.0 && *sp <= MAX_COORDINATE) {
+            if !(sp.is_finite() && *sp >= 0.1 && *sp <= MAX_COORDINATE) {
                 c.fail(
                     format!("{k}.spread_m"),
                     format!(
-                        "element {j} must be a finite number greater than 0 and at most {}, got {}",
+                        "element {j} must be a finite number from 0.1 to {}, got {}",
                         num(MAX_COORDINATE),
                         num(*sp)
                     ),
@@ -796,9 +812,10 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
         }
     }
     let m = &s.mission;
-    c.positive_to(
+    c.between(
         "mission.cruise_speed_mps",
         m.cruise_speed_mps,
+        0.1,
         MAX_SPEED_MPS,
         "m/s",
     );

@@ -326,7 +326,14 @@ fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
             format!("must be between 0 and 0.9, got {}", num(f.overlap)),
         );
     }
-    c.positive_to(&format!("{key}.tolerance_m"), f.tolerance_m, 100.0, "m");
+    c.within(
+        &format!("{key}.tolerance_m"),
+        f.tolerance_m,
+        0.1,
+        100.0,
+        "m",
+        false,
+    );
     c.up_to(&format!("{key}.margin_m"), f.margin_m, 1_000.0, "m");
     c.up_to(
         &format!("{key}.rate_l_per_ha"),
@@ -341,7 +348,7 @@ fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
         "kg/L",
     );
     if let Some(v) = f.speed_mps {
-        c.positive_to(&format!("{key}.speed_mps"), v, 50.0, "m/s");
+        c.within(&format!("{key}.speed_mps"), v, 0.1, 50.0, "m/s", false);
     }
     match &f.heading_deg {
         Heading::Degrees(d) => {

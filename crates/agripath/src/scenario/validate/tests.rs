@@ -341,6 +341,7 @@ fn fields_name_each_bad_key() {
         margin_m: 5.0,
     };
     s.fields.push(good.clone());
+    s.goal.position = s.start.position;
     let check = |s: &Scenario| keys(|s, c| outlines::fields(s, &Data::default(), c), s);
     assert!(check(&s).is_empty(), "{:?}", check(&s));
     let mut bad = good.clone();
