@@ -19,10 +19,11 @@ row() { # description, then the command's arguments
   local left=no; [ -e out ] && left=yes
   printf '| %s | %s | %s | %s |\n' "$what" "$status" "${msg:0:160}" "$left"
 }
-bad() { # description, sed expression applied to the paper scenario
-  sed "$2" paper.toml > bad.toml
-  row "$1" plan bad.toml -q
+edited() { # scenario file, description, sed expression applied to it
+  sed "$3" "$1" > bad.toml
+  row "$2" plan bad.toml -q
 }
+bad() { edited paper.toml "$@"; } # on the paper scenario
 
 echo "# Robustness: bad input and what the user sees"
 echo
@@ -141,6 +142,64 @@ msg=$("$bin" plan -q --particles 4 --iterations 1 --out locked 2>&1 | head -1); 
 left=no; [ "$(ls locked)" != "" ] && [ "$(ls -A locked)" != ".agripath.lock" ] && left=yes
 msg=${msg//$dir/DIR}
 printf '| %s | %s | %s | %s |\n' "plan --out a folder whose lock file is a planted link" "$st" "${msg:0:160}" "$left"
+plain() { # description, then the command's arguments (no --out: the command has none)
+  local what=$1; shift
+  local msg status
+  msg=$("$bin" "$@" 2>&1 >/dev/null | head -1 | sed 's/|/\\|/g')
+  "$bin" "$@" >/dev/null 2>&1; status=$?
+  printf '| %s | %s | %s | %s |\n' "$what" "$status" "${msg:0:160}" "-"
+}
+"$bin" scenario show fields > fields.toml
+north='polygon = \[\[700.0, 1600.0\], \[1050.0, 1600.0\], \[1050.0, 1800.0\], \[700.0, 1800.0\]\]'
+fieldrow() { edited fields.toml "$@"; } # on the fields scenario
+fieldrow "turn radius 1e308 m" '0,/^swath_m = 12.0/s//swath_m = 12.0\nturn_radius_m = 1e308/'
+fieldrow "turn radius wider than the field" '0,/^swath_m = 12.0/s//swath_m = 12.0\nturn_radius_m = 900.0/'
+fieldrow "swath wider than the field" '0,/^swath_m = 12.0/s//swath_m = 250.0/'
+fieldrow "field speed 1e308 m/s" '0,/^speed_mps = 6.0/s//speed_mps = 1e308/'
+fieldrow "battery of 1e308 Wh" 's/^battery_wh = 2000.0/battery_wh = 1e308/'
+fieldrow "air density 1e308" 's/^battery_wh = 2000.0/battery_wh = 2000.0\nair_density = 1e308/'
+fieldrow "wind of 1e308 m/s" 's/^\[mission\]/[wind]\nspeed_mps = 1e308\nfrom_deg = 270.0\n\n[mission]/'
+python3 -c "
+s = open('fields.toml').read().replace('[goal]\nposition = [200.0, 1300.0, 70.0]', '[goal]\nposition = [900.0, 1300.0, 70.0]', 1)
+open('goal.toml', 'w').write(s)
+"
+row "coverage goal away from the start" plan goal.toml -q
+python3 -c "
+s = open('fields.toml').read().replace('[mission]', '[wind]\nspeed_mps = 5.0\nfrom_deg = 270.0\n' + ''.join(f'[[wind.layers]]\nabove_m = {i}.0\nspeed_mps = 6.0\nfrom_deg = 270.0\n' for i in range(100000)) + '\n[mission]', 1)
+open('layers.toml', 'w').write(s)
+"
+row "100,000 wind layers (limit 64)" plan layers.toml -q
+python3 -c "
+import json, math
+n = 300000
+ring = [[10.404 + 0.003 * math.cos(2 * math.pi * (k % n) / n), 52.3165 + 0.002 * math.sin(2 * math.pi * (k % n) / n)] for k in range(n + 1)]
+open('big.geojson', 'w').write(json.dumps({'type': 'Polygon', 'coordinates': [ring]}))
+open('big.kml', 'w').write('<kml><Placemark><Polygon><outerBoundaryIs><LinearRing><coordinates>' + ' '.join(f'{a},{b}' for a, b in ring) + '</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark></kml>')
+"
+fieldrow "GeoJSON outline of 300,000 vertices (limit 5,000)" "s/^$north/file = \"big.geojson\"/"
+fieldrow "KML outline of 300,000 vertices (limit 5,000)" "s/^$north/file = \"big.kml\"/"
+printf '{"type": "LineString", "coordinates": [[10.4, 52.3], [10.41, 52.31]]}' > line.geojson
+fieldrow "GeoJSON outline holding a LineString" "s/^$north/file = \"line.geojson\"/"
+python3 -c "print('[[' + ', '.join(['1e12'] * 9) + ']]')" > v12.json
+plain "evaluate: control points at 1e12 m" evaluate paper --vectors v12.json
+python3 -c "print('[[' + ', '.join(['1e308'] * 9) + ']]')" > v308.json
+plain "evaluate: control points at 1e308 m" evaluate paper --vectors v308.json
+row "--threads 100000" plan -q --threads 100000
+rm -f r.jsonl; msg=$("$bin" batch ok.jsonl -o r.jsonl --threads 100000 2>&1 | head -1); st=$?
+"$bin" batch ok.jsonl -o r.jsonl --threads 100000 >/dev/null 2>&1; st=$?
+left=no; [ -e r.jsonl ] && left=yes
+printf '| %s | %s | %s | %s |\n' "batch --threads 100000 -o r.jsonl" "$st" "${msg:0:160}" "$left"
+row "--seed -1" plan -q --seed -1
+# The new user's spraying field: home at 60 m AMSL, the ground modelled at 0 m AMSL.
+sed 's/^home = \[52.3, 10.4, 40.0\]/home = [52.3, 10.4, 60.0]/' fields.toml > datum.toml
+"$bin" plan datum.toml -q --particles 4 --iterations 2 --out planned >/dev/null 2>&1
+for alt in amsl relative terrain; do
+  rm -f d.plan
+  msg=$("$bin" export planned/plan.json --to qgc-plan -o d.plan --altitude "$alt" 2>&1 | head -1 | sed 's/|/\\|/g')
+  "$bin" export planned/plan.json --to qgc-plan -o d.plan --altitude "$alt" >/dev/null 2>&1; st=$?
+  left=no; ls d*.plan >/dev/null 2>&1 && left=yes
+  printf '| %s | %s | %s | %s |\n' "export --altitude $alt with [geo] home 20 m above the modelled ground" "$st" "${msg:0:160}" "$left"
+done
 cat <<'TEXT'
 
 No input above makes the program panic: the library crates deny `unwrap`, `expect` and
@@ -164,7 +223,9 @@ never a panic:
 ## Fuzzing (longer local runs)
 
 `fuzz/` holds libFuzzer targets for the scenario loader (`scenario_toml`, which also plans
-what it accepts), `geotiff`, `ascii_grid`, `srtm` and `radar_scan`. `bash fuzz/run.sh TARGET
+what it accepts), `geotiff`, `ascii_grid`, `srtm`, `radar_scan` and the field outline
+readers `geojson_outline` and `kml_outline` (seeded with a BOM, a MultiPolygon and a
+repeated vertex; an ISO-8859-1 KML with a comment, CDATA and a hole). `bash fuzz/run.sh TARGET
 SECONDS` builds and runs one on the stable toolchain (coverage instrumentation through stable
 `-C` flags, no sanitizer); with nightly and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run
 TARGET` runs them with AddressSanitizer. Crashes land in `fuzz/artifacts/TARGET/`. CI only
@@ -183,6 +244,8 @@ Recorded run (December 2026, this 2-core machine, 40 s a target, `bash fuzz/run.
 | `ascii_grid` | 16,774,668 | 160 | 550 | 211 inputs | none |
 | `radar_scan` | 104,115 | 1,023 | 4,437 | 488 inputs | none |
 | `scenario_toml` | 129,966 | 5,416 | 16,415 | 857 inputs | none |
+| `geojson_outline` | 5,685,771 | 1,213 | 5,125 | 1,405 inputs | none |
+| `kml_outline` | 3,069,983 | 1,175 | 5,372 | 2,194 inputs | none |
 
 ## Limits
 
@@ -198,6 +261,11 @@ and a file is refused once it passes its kind's limit, while it is read:
 | ESRI ASCII grid | 2 GiB, 4 x 10^8 cells, no more cells than its text can hold |
 | SRTM tile | exactly a 1 or 3 arc-second tile |
 | plan, comparison, vectors | 256 MiB |
+| decision vectors (`evaluate`, `Problem.cost`) | a path of at most 500,000 samples at the scenario's spacing, judged by the control points before anything is allocated (`path::check_knots`) |
+| field outline file (GeoJSON, KML) | 16 MiB, 1,000,000 positions while read, then the field's cap of 5,000 vertices (outline and holes, as inline) |
+| wind layers | 64 |
+| a Python dict scenario | 1,000,000 values (numbers, strings, keys, list entries), counted before it is converted |
+| worker threads (`--threads`, `threads=`) | 256; the Python package keeps one pool |
 | batch jobs | 16 MiB a line; the file is streamed (docs/batch.md) |
 | mountains, cylinders, radars | 10,000, 100,000, 1,000 (at the limit: a check in 4.8 s, a full CGPSO plan in 5.9 s and 3.8 s on 2 cores) |
 | inspection points | 500 |
