@@ -190,6 +190,8 @@ rm -f r.jsonl; msg=$("$bin" batch ok.jsonl -o r.jsonl --threads 100000 2>&1 | he
 left=no; [ -e r.jsonl ] && left=yes
 printf '| %s | %s | %s | %s |\n' "batch --threads 100000 -o r.jsonl" "$st" "${msg:0:160}" "$left"
 row "--seed -1" plan -q --seed -1
+row "compare --budget 10^12 (its records would need 80 GB)" compare -q --runs 2 --budget 1000000000000 --no-reference
+row "plan --export with --cruise-speed 1e308" plan fields -q --export qgc-plan --export-file x.plan --cruise-speed 1e308
 # The new user's spraying field: home at 60 m AMSL, the ground modelled at 0 m AMSL.
 sed 's/^home = \[52.3, 10.4, 40.0\]/home = [52.3, 10.4, 60.0]/' fields.toml > datum.toml
 "$bin" plan datum.toml -q --particles 4 --iterations 2 --out planned >/dev/null 2>&1

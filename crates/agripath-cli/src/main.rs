@@ -378,9 +378,10 @@ fn plan(args: PlanArgs) -> Result<()> {
     if let Some(file) = &args.export_file {
         out.reserve(&output::split(file)?.0)?;
     }
-    if args.export.is_some() {
+    if let Some(format) = args.export {
         // Refuse before planning what cannot be exported.
         agripath_export::check_exportable(sc).context("--export")?;
+        agripath_export::check_options(&args.file.options(format)).context("--export")?;
     }
 
     let bar = progress_bar(
@@ -485,12 +486,14 @@ fn compare(args: CompareArgs) -> Result<()> {
     if let Some(dir) = &args.out {
         out.reserve(dir)?;
     }
-    let lattice_ok = args.reference_cell.is_finite()
-        && args.reference_cell >= 10.0
-        && args.reference_level.is_finite()
-        && args.reference_level >= 5.0;
+    let lattice_ok = (10.0..=100_000.0).contains(&args.reference_cell)
+        && (5.0..=100_000.0).contains(&args.reference_level);
     if !lattice_ok {
-        bail!("--reference-cell must be at least 10 m and --reference-level at least 5 m");
+        bail!(
+            "--reference-cell must be 10 to 100000 m and --reference-level 5 to 100000 m, got {} and {}",
+            agripath::fmt::num(args.reference_cell),
+            agripath::fmt::num(args.reference_level)
+        );
     }
     let reference = (!args.no_reference).then_some(agripath::report::auto::GridSpec {
         cell_m: args.reference_cell,

@@ -20,8 +20,8 @@ use std::fmt::Write as _;
 mod policy;
 mod saved;
 pub use policy::{
-    check_exportable, datum, flight_file_names, render, render_flights, Datum, DatumAt,
-    ExportOptions, Format, Home, Refused, Rendered, DATUM_TOLERANCE_M,
+    check_exportable, check_options, datum, flight_file_names, render, render_flights, Datum,
+    DatumAt, ExportOptions, Format, Home, Refused, Rendered, DATUM_TOLERANCE_M, MAX_WAYPOINTS,
 };
 pub use saved::{saved_flights, SavedPlanError};
 

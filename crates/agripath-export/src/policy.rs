@@ -387,6 +387,59 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
     Ok(())
 }
 
+/// Most waypoints a flight file may be asked for (a ground station's mission holds a few
+/// thousand items at most).
+pub const MAX_WAYPOINTS: usize = 10_000;
+
+/// Every number of the export options within its range: the thinning tolerance 0 to
+/// 1,000 m, 2 to [`MAX_WAYPOINTS`] waypoints, speeds above 0 and at most 150 m/s, a servo
+/// output 1 to 32 with pulses of 500 to 2,500 µs.
+pub fn check_options(o: &ExportOptions) -> Result<(), Refused> {
+    use agripath::fmt::num;
+    let bad = |text: String| Err(Refused::Option(text));
+    if !(o.tolerance_m.is_finite() && (0.0..=1_000.0).contains(&o.tolerance_m)) {
+        return bad(format!(
+            "--tolerance: must be between 0 and 1000 metres, got {}",
+            num(o.tolerance_m)
+        ));
+    }
+    if !(2..=MAX_WAYPOINTS).contains(&o.max_waypoints) {
+        return bad(format!(
+            "--max-waypoints: must be between 2 and {MAX_WAYPOINTS}, got {}",
+            o.max_waypoints
+        ));
+    }
+    for (flag, v) in [
+        ("--cruise-speed", o.file.cruise_speed),
+        ("--hover-speed", o.file.hover_speed),
+    ] {
+        if !(v.is_finite() && v > 0.0 && v <= 150.0) {
+            return bad(format!(
+                "{flag}: must be greater than 0 and at most 150 m/s, got {}",
+                num(v)
+            ));
+        }
+    }
+    if let crate::Sprayer::Servo {
+        channel,
+        on_pwm,
+        off_pwm,
+    } = o.file.sprayer
+    {
+        if !(1..=32).contains(&channel) {
+            return bad(format!(
+                "--servo-channel: must be between 1 and 32, got {channel}"
+            ));
+        }
+        for (flag, v) in [("--servo-on-pwm", on_pwm), ("--servo-off-pwm", off_pwm)] {
+            if !(500..=2500).contains(&v) {
+                return bad(format!("{flag}: must be between 500 and 2500 µs, got {v}"));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn render_one(
     planner: &Planner,
     flight: &FlightPath,
@@ -402,16 +455,7 @@ fn render_one(
     if !feasible {
         return Err(Refused::Infeasible);
     }
-    if !(o.tolerance_m.is_finite() && o.tolerance_m >= 0.0) {
-        return Err(Refused::Option(
-            "--tolerance: must be 0 or more metres".into(),
-        ));
-    }
-    if o.max_waypoints < 2 {
-        return Err(Refused::Option(
-            "--max-waypoints: must be at least 2".into(),
-        ));
-    }
+    check_options(o)?;
     let Some(geo) = sc.geo.clone() else {
         return Err(Refused::NoAnchor(sc.name.clone()));
     };

@@ -507,9 +507,12 @@ pub fn run_warm(
     let mut rng = Rng::seed_from_u64(seed);
     let mut eval = Evaluator::new(objective).with_budget(limits.max_evaluations);
     optimizer.init(&mut eval, &mut rng, initial);
-    let mut history = Vec::with_capacity(limits.iterations);
-    let mut evaluations_at = Vec::with_capacity(limits.iterations);
-    let mut elapsed_at = Vec::with_capacity(limits.iterations);
+    // Room for the usual run; a run to an evaluation budget may be given far more
+    // iterations than it will take, so the records grow as it goes instead.
+    let room = limits.iterations.min(4_096);
+    let mut history = Vec::with_capacity(room);
+    let mut evaluations_at = Vec::with_capacity(room);
+    let mut elapsed_at = Vec::with_capacity(room);
     let mut termination = Termination::MaxIterations;
     // Evaluations the next step will take, estimated from the last one (the initial
     // population before the first): a step that would overrun the budget is not started.

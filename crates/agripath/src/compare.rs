@@ -95,6 +95,9 @@ pub fn check_runs(runs: usize) -> Result<(), BadArgument> {
     Ok(())
 }
 
+/// Largest evaluation budget of one run (about a day of evaluations on one core).
+pub const MAX_BUDGET: u64 = 1_000_000_000;
+
 /// Each run's evaluation budget: `budget`, or the scenario's particles x (iterations + 1);
 /// refused when it does not cover one iteration of every algorithm.
 pub fn budget_for(
@@ -104,6 +107,12 @@ pub fn budget_for(
 ) -> Result<u64, BadArgument> {
     let settings = planner.scenario().planner;
     let budget = budget.unwrap_or_else(|| settings.default_budget());
+    if budget > MAX_BUDGET {
+        return Err(bad(
+            "budget",
+            format!("must be at most {MAX_BUDGET} evaluations a run, got {budget}"),
+        ));
+    }
     let optimizer_settings = settings.optimizer_settings();
     let smallest = algorithms
         .iter()

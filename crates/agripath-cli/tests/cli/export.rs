@@ -585,3 +585,62 @@ fn a_home_above_the_modelled_ground_is_refused_in_every_frame() {
     }
     assert!(items > 10, "{items} positioned items");
 }
+
+#[test]
+fn export_options_past_their_ranges_are_refused_before_planning() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("x.plan");
+    let scenario = repo().join("scenarios/spso-christmas-metres.toml");
+    for (flag, value, want) in [
+        (
+            "--cruise-speed",
+            "1e308",
+            "--cruise-speed: must be greater than 0 and at most 150 m/s, got 1e308",
+        ),
+        (
+            "--hover-speed",
+            "0",
+            "--hover-speed: must be greater than 0",
+        ),
+        (
+            "--tolerance",
+            "1e9",
+            "--tolerance: must be between 0 and 1000 metres, got 1000000000",
+        ),
+        (
+            "--max-waypoints",
+            "1000000",
+            "--max-waypoints: must be between 2 and 10000",
+        ),
+        (
+            "--servo-channel",
+            "999",
+            "--servo-channel: must be between 1 and 32, got 999",
+        ),
+        (
+            "--servo-on-pwm",
+            "60000",
+            "--servo-on-pwm: must be between 500 and 2500",
+        ),
+    ] {
+        let t0 = std::time::Instant::now();
+        let err = cmd("plan")
+            .arg(&scenario)
+            .args([
+                "-q",
+                "--export",
+                "qgc-plan",
+                "--sprayer",
+                "servo",
+                flag,
+                value,
+            ])
+            .arg("--export-file")
+            .arg(&out)
+            .fails();
+        assert!(err.contains(want), "{flag}: {err}");
+        assert!(!out.exists());
+        // Refused before planning, not after.
+        assert!(t0.elapsed() < std::time::Duration::from_secs(5), "{flag}");
+    }
+}

@@ -487,6 +487,14 @@ fn thread_counts_and_seeds_out_of_range_are_named() {
         .fails();
     assert!(err.contains("between 1 and 256") && !out.exists(), "{err}");
     assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+    // A budget that would size its records past memory is refused, not aborted.
+    let err = cmd("compare")
+        .args(["--budget", "1000000000000", "--runs", "2", "--no-reference"])
+        .fails();
+    assert!(
+        err.contains("--budget: must be at most 1000000000"),
+        "{err}"
+    );
     for sub in ["plan", "compare"] {
         let err = cmd(sub).args(["--seed", "-1"]).fails();
         assert!(
