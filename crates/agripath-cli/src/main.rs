@@ -370,6 +370,11 @@ fn plan(args: PlanArgs) -> Result<()> {
             }
         }
     }
+    if let Some(format) = args.export {
+        // Refuse before planning (and before any folder is made) what cannot be exported.
+        agripath_export::check_exportable(sc).context("--export")?;
+        agripath_export::check_options(&args.file.options(format)).context("--export")?;
+    }
     // Lock the folders written before planning: a folder in use is refused at once.
     let mut out = output::Outputs::new();
     if let Some(dir) = &args.out {
@@ -377,11 +382,6 @@ fn plan(args: PlanArgs) -> Result<()> {
     }
     if let Some(file) = &args.export_file {
         out.reserve(&output::split(file)?.0)?;
-    }
-    if let Some(format) = args.export {
-        // Refuse before planning what cannot be exported.
-        agripath_export::check_exportable(sc).context("--export")?;
-        agripath_export::check_options(&args.file.options(format)).context("--export")?;
     }
 
     let bar = progress_bar(

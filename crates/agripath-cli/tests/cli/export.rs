@@ -637,9 +637,12 @@ fn export_options_past_their_ranges_are_refused_before_planning() {
             ])
             .arg("--export-file")
             .arg(&out)
+            .arg("--out")
+            .arg(dir.path().join("run"))
             .fails();
         assert!(err.contains(want), "{flag}: {err}");
-        assert!(!out.exists());
+        // Nothing made: not the file, not the run's folder.
+        assert!(!out.exists() && !dir.path().join("run").exists());
         // Refused before planning, not after.
         assert!(t0.elapsed() < std::time::Duration::from_secs(5), "{flag}");
     }
