@@ -121,6 +121,20 @@ def _plain(value: Any, key: str, budget: list) -> Any:
     raise TypeError(f"{where}: a value of type {type(value).__name__} has no TOML form")
 
 
+def _whole(name: str, value: Optional[int], lo: int, hi: int) -> Optional[int]:
+    """`value` (None allowed) as a whole number in [lo, hi], or a ValueError naming it."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int):
+        if hasattr(value, "dtype") and getattr(value, "ndim", 1) == 0:
+            value = value.item()
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise TypeError(f"{name}: must be a whole number, got {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name}: must be between {lo} and {hi}, got {value}")
+    return value
+
+
 def _source(scenario: Scenario) -> Tuple[str, str, Optional[str]]:
     if isinstance(scenario, Mapping):
         plain = _plain(scenario, "", [MAX_SCENARIO_VALUES])
@@ -190,6 +204,8 @@ def plan(
     checked like `--set`. Raises `ScenarioError` for a bad scenario, `KeyboardInterrupt` on
     Ctrl-C (checked between iterations).
     """
+    seed = _whole("seed", seed, 0, 2**64 - 1)
+    threads = _whole("threads", threads, 1, 256)
     source, kind, base = _source(scenario)
     text = _core.plan_json(
         source, kind, base, _overrides(settings, set), algo, seed, threads, progress
@@ -214,6 +230,10 @@ def compare(
     """`agripath compare`: `runs` seeded runs of each algorithm at equal evaluation budgets,
     with statistics and the rank-sum verdict; returns the JSON of `agripath compare
     --format json` as a dict."""
+    seed = _whole("seed", seed, 0, 2**64 - 1)
+    threads = _whole("threads", threads, 1, 256)
+    runs = _whole("runs", runs, 1, 100_000)
+    budget = _whole("budget", budget, 1, 1_000_000_000)
     source, kind, base = _source(scenario)
     text = _core.compare_json(
         source,
@@ -250,6 +270,7 @@ class Problem:
 
     def cost(self, X: Any, threads: Optional[int] = None) -> np.ndarray:
         """Total cost of each row of `X`; a single vector gives an array of one."""
+        threads = _whole("threads", threads, 1, 256)
         np = _np()
         X = np.asarray(X, dtype=np.float64)
         if X.ndim > 2 or X.ndim == 0:

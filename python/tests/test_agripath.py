@@ -210,6 +210,12 @@ def test_hostile_vectors_raise_and_the_interpreter_lives_on():
         problem.cost(np.zeros((1, problem.dim)), threads=100000)
     with pytest.raises(ValueError, match="threads: must be between 1 and 256"):
         agripath.plan("paper", particles=4, iterations=1, threads=0)
+    with pytest.raises(ValueError, match="seed: must be between 0 and"):
+        agripath.plan("paper", seed=-1)
+    with pytest.raises(ValueError, match="budget: must be between 1 and 1000000000"):
+        agripath.compare("paper", runs=2, budget=10**12)
+    with pytest.raises(TypeError, match="seed: must be a whole number"):
+        agripath.plan("paper", seed=1.5)
     # Still here, and still right.
     lo, hi = problem.bounds
     x = (lo + hi) / 2
