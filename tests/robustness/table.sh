@@ -170,6 +170,13 @@ open('layers.toml', 'w').write(s)
 "
 row "100,000 wind layers (limit 64)" plan layers.toml -q
 python3 -c "
+s = open('inspection.toml').read()
+at = s.index('[[obstacles.scans]]')
+entry = s[at:s.index('\n\n', at) + 1]
+open('scans.toml', 'w').write(s.replace(entry, entry * 1000, 1))
+"
+row "1,000 radar scans (limit 64)" plan scans.toml -q
+python3 -c "
 import json, math
 n = 300000
 ring = [[10.404 + 0.003 * math.cos(2 * math.pi * (k % n) / n), 52.3165 + 0.002 * math.sin(2 * math.pi * (k % n) / n)] for k in range(n + 1)]
@@ -265,7 +272,7 @@ and a file is refused once it passes its kind's limit, while it is read:
 | plan, comparison, vectors | 256 MiB |
 | decision vectors (`evaluate`, `Problem.cost`) | a path of at most 500,000 samples at the scenario's spacing, judged by the control points before anything is allocated (`path::check_knots`) |
 | field outline file (GeoJSON, KML) | 16 MiB, 1,000,000 positions while read, then the field's cap of 5,000 vertices (outline and holes, as inline) |
-| wind layers | 64 |
+| wind layers, radar scan files | 64 each |
 | a Python dict scenario | 1,000,000 values (numbers, strings, keys, list entries), counted before it is converted |
 | worker threads (`--threads`, `threads=`) | 256; the Python package keeps one pool |
 | batch jobs | 16 MiB a line; the file is streamed (docs/batch.md) |

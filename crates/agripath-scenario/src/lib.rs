@@ -171,6 +171,9 @@ pub fn builtin(name: &str) -> Option<Loaded> {
 
 /// Largest scenario file read, bytes.
 pub const MAX_SCENARIO_BYTES: u64 = 16 << 20;
+
+/// Most radar scan files a scenario may list (each is read whole before planning).
+pub const MAX_SCANS: usize = 64;
 /// Largest radar-scan file read, bytes.
 pub const MAX_SCAN_BYTES: u64 = 1 << 30;
 
@@ -335,6 +338,12 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
     // Ground returns are told from obstacles by the terrain model (analytic and DEM).
     let terrain = data.terrain_model(&scenario);
     if let Some(obstacles) = &scenario.obstacles {
+        if obstacles.scans.len() > MAX_SCANS {
+            return Err(at(
+                "obstacles.scans",
+                format!("at most {MAX_SCANS} scans, got {}", obstacles.scans.len()),
+            ));
+        }
         // The same scans as before an edit: the same detections, not read again.
         let carried = files
             .old()

@@ -209,6 +209,21 @@ fn counts_past_their_limits_are_refused() {
         &["terrain.mountains", "more than the limit of 10000"],
         Duration::from_secs(20),
     );
+    // A thousand radar scans are refused before one is read.
+    let o = cmd("scenario").args(["show", "inspection"]).ok();
+    let inspection = stdout(&o);
+    let scan = "[[obstacles.scans]]\npath = \"inspection-scan.csv\"\n";
+    let at = inspection.find(scan).expect("a scan entry");
+    let end = at + inspection[at..].find("\n\n").expect("entry end") + 1;
+    let entry = &inspection[at..end];
+    let many = inspection.replacen(entry, &entry.repeat(1000), 1);
+    write(d, "scans.toml", &many);
+    refused(
+        d,
+        "scans.toml",
+        &["obstacles.scans", "at most 64 scans, got 1000"],
+        Duration::from_secs(10),
+    );
 }
 
 /// The built-in `fields` scenario with `edit` applied to its text.
