@@ -588,15 +588,7 @@ pub fn check(planner: &Planner) -> String {
         }
     }
     for f in planner.field_outlines() {
-        let (lo, hi) = f.outer.iter().fold(
-            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-            |(lo, hi), p| {
-                (
-                    [lo[0].min(p[0]), lo[1].min(p[1])],
-                    [hi[0].max(p[0]), hi[1].max(p[1])],
-                )
-            },
-        );
+        let (lo, hi) = agripath::world::field::bounds(&f.outer);
         let area = agripath::world::field::signed_area(&f.outer).abs()
             - f.holes
                 .iter()

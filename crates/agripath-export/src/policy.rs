@@ -255,6 +255,7 @@ pub fn render_flights(
 ) -> Result<Vec<Rendered>, Refused> {
     let mut out = Vec::with_capacity(flights.len());
     check_exportable(planner.scenario())?;
+    check_options(o)?;
     if !feasible {
         return Err(Refused::Infeasible);
     }
@@ -268,11 +269,11 @@ pub fn render_flights(
             )));
         }
     }
-    home_check(planner, flights, o)?;
+    let datum = home_check(planner, flights, o)?;
     for (k, flight) in flights.iter().enumerate() {
         let last = k + 1 == flights.len();
         let r = check_flight(planner, &flight.path, last)
-            .and_then(|()| render_one(planner, flight, feasible, o))
+            .and_then(|()| render_one(planner, flight, feasible, &datum, o))
             .map_err(|e| {
                 if flights.len() > 1 {
                     Refused::Flight {
@@ -444,6 +445,7 @@ fn render_one(
     planner: &Planner,
     flight: &FlightPath,
     feasible: bool,
+    datum: &Datum,
     o: &ExportOptions,
 ) -> Result<Rendered, Refused> {
     let path = flight.path.as_slice();
@@ -455,7 +457,6 @@ fn render_one(
     if !feasible {
         return Err(Refused::Infeasible);
     }
-    check_options(o)?;
     let Some(geo) = sc.geo.clone() else {
         return Err(Refused::NoAnchor(sc.name.clone()));
     };
@@ -576,8 +577,7 @@ fn render_one(
             if offset > 0.0 { "higher" } else { "lower" },
         )));
     }
-    let datum = datum(planner).ok_or_else(|| Refused::NoAnchor(sc.name.clone()))?;
-    below_ground(&datum, &file, o, ground(&start))?;
+    below_ground(datum, &file, o, ground(&start))?;
     let text = match o.format {
         Format::QgcPlan => crate::qgc_plan(&file, &o.file)?,
         Format::Wpl => crate::wpl(&file, &o.file)?,
@@ -628,14 +628,19 @@ fn render_one(
 
 /// `[geo] home`'s altitude against the modelled ground under it: refused when they are
 /// more than [`DATUM_TOLERANCE_M`] apart (unless `allow_datum_mismatch`), naming both
-/// numbers, what the lowest point of the flights would then be, and the keys that fix it.
-fn home_check(planner: &Planner, flights: &[FlightPath], o: &ExportOptions) -> Result<(), Refused> {
+/// numbers, what the lowest point of the flights would then be, and the keys that fix it;
+/// the datum when accepted.
+fn home_check(
+    planner: &Planner,
+    flights: &[FlightPath],
+    o: &ExportOptions,
+) -> Result<Datum, Refused> {
     use agripath::fmt::num;
     let Some(d) = datum(planner) else {
         return Err(Refused::NoAnchor(planner.scenario().name.clone()));
     };
     if d.agrees() || o.allow_datum_mismatch {
-        return Ok(());
+        return Ok(d);
     }
     let Some(problem) = planner.problem() else {
         return Err(Refused::PixelUnits);

@@ -187,19 +187,8 @@ impl LegPlanner {
     pub fn check_vector(&self, encoding: Encoding, x: &[f64]) -> Result<(), String> {
         match self.encoded(encoding) {
             Encoded::Flight(p) => p.check_vector(x),
-            Encoded::Spso2021(m) => {
-                let dim = m.bounds().lo().len();
-                if x.len() != dim {
-                    return Err(format!(
-                        "needs {dim} numbers (3 x planner.control_points), got {}",
-                        x.len()
-                    ));
-                }
-                match x.iter().position(|v| !v.is_finite()) {
-                    Some(i) => Err(format!("element {i} must be a finite number, got {}", x[i])),
-                    None => Ok(()),
-                }
-            }
+            // Its nodes are clamped to the DEM: nothing grows with a coordinate.
+            Encoded::Spso2021(m) => crate::model::problem::check_shape(m.bounds().dim(), x),
         }
     }
 

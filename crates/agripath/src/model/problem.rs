@@ -278,16 +278,7 @@ impl Problem {
     /// bounded work: the wrong length, a number not finite, or control points that make a
     /// path longer than [`crate::path::MAX_PATH_SAMPLES`] samples.
     pub fn check_vector(&self, x: &[f64]) -> Result<(), String> {
-        let dim = self.bounds.lo().len();
-        if x.len() != dim {
-            return Err(format!(
-                "needs {dim} numbers (3 x planner.control_points), got {}",
-                x.len()
-            ));
-        }
-        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(format!("element {i} must be a finite number, got {}", x[i]));
-        }
+        check_shape(self.bounds.dim(), x)?;
         crate::path::check_knots(&self.knots(x), self.spacing).map_err(|e| e.to_string())
     }
 
@@ -432,6 +423,20 @@ impl Problem {
             }
         }
         x
+    }
+}
+
+/// A decision vector of `dim` finite numbers, or the reason not (either model's encoding).
+pub fn check_shape(dim: usize, x: &[f64]) -> Result<(), String> {
+    if x.len() != dim {
+        return Err(format!(
+            "needs {dim} numbers (3 x planner.control_points), got {}",
+            x.len()
+        ));
+    }
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(format!("element {i} must be a finite number, got {}", x[i])),
+        None => Ok(()),
     }
 }
 

@@ -150,6 +150,19 @@ pub struct Field {
     pub cutouts: Vec<(P2, f64)>,
 }
 
+/// The corners of the box around `poly`: lowest x and y, highest x and y.
+pub fn bounds(poly: &[P2]) -> (P2, P2) {
+    poly.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    )
+}
+
 /// Whether `p` lies inside `poly` (even-odd rule).
 pub fn inside(p: P2, poly: &[P2]) -> bool {
     let mut c = false;

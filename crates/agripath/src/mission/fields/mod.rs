@@ -464,13 +464,7 @@ fn spray_by_field(fields: &[Field], legs: &[Leg]) -> (Vec<Vec<[usize; 2]>>, Vec<
 /// a centre line, `swath_m` wide), and the share of the strips' area within the field that
 /// is sprayed twice: a raster of at most about 4 million cells.
 pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in &field.outer {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (lo, hi) = crate::world::field::bounds(&field.outer);
     let area_box = (hi[0] - lo[0]) * (hi[1] - lo[1]);
     let cell = (area_box / 4.0e6).sqrt().max(0.25);
     let (nx, ny) = (

@@ -117,6 +117,11 @@ impl Checker {
         self.within(key, v, lo, hi, unit, false)
     }
 
+    /// An altitude or height within ±[`MAX_HEIGHT_M`] metres.
+    fn altitude(&mut self, key: &str, v: f64) -> bool {
+        self.between(key, v, -MAX_HEIGHT_M, MAX_HEIGHT_M, "m")
+    }
+
     /// A number above 0 and at most `hi`.
     fn positive_to(&mut self, key: &str, v: f64, hi: f64, unit: &str) -> bool {
         self.within(key, v, 0.0, hi, unit, true)
@@ -242,16 +247,7 @@ fn uav(s: &Scenario, space_ok: bool, c: &mut Checker) {
     }
     c.positive_to("uav.max_path_m", u.max_path_m, MAX_RANGE_M, "m");
     c.up_to("uav.min_agl_m", u.min_agl_m, MAX_HEIGHT_M, "m");
-    if c.within(
-        "uav.max_alt_m",
-        u.max_alt_m,
-        -MAX_HEIGHT_M,
-        MAX_HEIGHT_M,
-        "m",
-        false,
-    ) && space_ok
-        && u.max_alt_m <= s.space.z[0]
-    {
+    if c.altitude("uav.max_alt_m", u.max_alt_m) && space_ok && u.max_alt_m <= s.space.z[0] {
         c.fail(
             "uav.max_alt_m",
             format!(
@@ -401,14 +397,7 @@ fn wind(s: &Scenario, c: &mut Checker) {
             "m/s",
         );
         c.finite(&format!("{key}.from_deg"), l.from_deg);
-        if c.within(
-            &format!("{key}.above_m"),
-            l.above_m,
-            -MAX_HEIGHT_M,
-            MAX_HEIGHT_M,
-            "m",
-            false,
-        ) {
+        if c.altitude(&format!("{key}.above_m"), l.above_m) {
             if l.above_m <= below {
                 c.fail(
                     format!("{key}.above_m"),
@@ -433,14 +422,7 @@ fn wind(s: &Scenario, c: &mut Checker) {
 /// `[terrain]`: base, height-field grid, the elevation model and the mountains.
 fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
     let t = &s.terrain;
-    c.within(
-        "terrain.base_m",
-        t.base_m,
-        -MAX_HEIGHT_M,
-        MAX_HEIGHT_M,
-        "m",
-        false,
-    );
+    c.altitude("terrain.base_m", t.base_m);
     c.positive_to("terrain.grid_m", t.grid_m, MAX_COORDINATE, "m");
     if space_ok && t.grid_m.is_finite() && t.grid_m > 0.0 {
         let cells = ((s.space.x[1] - s.space.x[0]) / t.grid_m + 2.0)
@@ -511,14 +493,7 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
     for (i, m) in t.mountains.iter().enumerate() {
         let k = format!("terrain.mountains[{i}]");
         c.coords(&format!("{k}.center"), &m.center, MAX_COORDINATE);
-        c.within(
-            &format!("{k}.height_m"),
-            m.height_m,
-            -MAX_HEIGHT_M,
-            MAX_HEIGHT_M,
-            "m",
-            false,
-        );
+        c.altitude(&format!("{k}.height_m"), m.height_m);
         for (j, sp) in m.spread_m.iter().enumerate() {
             if !(sp.is_finite() && *sp >= 0.1 && *sp <= MAX_COORDINATE) {
                 c.fail(
@@ -562,14 +537,7 @@ fn threats(s: &Scenario, c: &mut Checker) {
         c.coords(&format!("{k}.center"), &cy.center, MAX_COORDINATE);
         c.positive_to(&format!("{k}.radius_m"), cy.radius_m, MAX_RANGE_M, "m");
         if let Some(top) = cy.top_m {
-            c.within(
-                &format!("{k}.top_m"),
-                top,
-                -MAX_HEIGHT_M,
-                MAX_HEIGHT_M,
-                "m",
-                false,
-            );
+            c.altitude(&format!("{k}.top_m"), top);
         }
     }
 }
@@ -594,22 +562,14 @@ fn geo(s: &Scenario, c: &mut Checker) {
                 );
             }
         }
-        c.within(
+        c.between(
             "geo.home",
             g.home[2],
             -MAX_HEIGHT_M,
             MAX_HEIGHT_M,
             "m AMSL (its altitude)",
-            false,
         );
-        c.within(
-            "geo.datum_amsl_m",
-            g.datum_amsl_m,
-            -MAX_HEIGHT_M,
-            MAX_HEIGHT_M,
-            "m",
-            false,
-        );
+        c.altitude("geo.datum_amsl_m", g.datum_amsl_m);
     }
 }
 
@@ -625,8 +585,8 @@ fn planner(s: &Scenario, c: &mut Checker) {
         MAX_CONTROL_POINTS,
     );
     c.count("planner.stagnation_window", p.stagnation_window, 1, 10_000);
-    let w_ok = c.within("planner.w_max", p.w_max, -10.0, 10.0, "", false)
-        & c.within("planner.w_min", p.w_min, -10.0, 10.0, "", false);
+    let w_ok = c.between("planner.w_max", p.w_max, -10.0, 10.0, "")
+        & c.between("planner.w_min", p.w_min, -10.0, 10.0, "");
     if w_ok && p.w_min > p.w_max {
         c.fail(
             "planner.w_min",
@@ -638,7 +598,7 @@ fn planner(s: &Scenario, c: &mut Checker) {
         );
     }
     c.non_negative("planner.w_min", p.w_min);
-    c.within("planner.w0", p.w0, -10.0, 10.0, "", false);
+    c.between("planner.w0", p.w0, -10.0, 10.0, "");
     if c.finite("planner.velocity_limit", p.velocity_limit)
         && !(p.velocity_limit > 0.0 && p.velocity_limit <= 1.0)
     {

@@ -279,15 +279,7 @@ fn shape_ok(s: &Scenario, poly: &[[f64; 2]], key: &str, c: &mut Checker) -> bool
 
 /// Width and height of the box around `poly`, metres.
 fn extent(poly: &[[f64; 2]]) -> (f64, f64) {
-    let (lo, hi) = poly.iter().fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1])],
-                [hi[0].max(p[0]), hi[1].max(p[1])],
-            )
-        },
-    );
+    let (lo, hi) = field::bounds(poly);
     (hi[0] - lo[0], hi[1] - lo[1])
 }
 
@@ -326,13 +318,12 @@ fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
             format!("must be between 0 and 0.9, got {}", num(f.overlap)),
         );
     }
-    c.within(
+    c.between(
         &format!("{key}.tolerance_m"),
         f.tolerance_m,
         0.1,
         100.0,
         "m",
-        false,
     );
     c.up_to(&format!("{key}.margin_m"), f.margin_m, 1_000.0, "m");
     c.up_to(
@@ -348,7 +339,7 @@ fn settings(s: &Scenario, c: &mut Checker, key: &str, f: &FieldSpec) {
         "kg/L",
     );
     if let Some(v) = f.speed_mps {
-        c.within(&format!("{key}.speed_mps"), v, 0.1, 50.0, "m/s", false);
+        c.between(&format!("{key}.speed_mps"), v, 0.1, 50.0, "m/s");
     }
     match &f.heading_deg {
         Heading::Degrees(d) => {
