@@ -19,6 +19,7 @@
 mod cgpso;
 mod cmaes;
 mod de;
+mod gain;
 mod jade;
 mod lshade;
 mod pattern;
@@ -36,6 +37,7 @@ use serde::Serialize;
 pub use cgpso::{Cgpso, CgpsoParams, MutationMode, MutationTarget};
 pub use cmaes::{CmaEs, CmaesParams};
 pub use de::{De, DeParams, DE_CR, DE_F};
+pub use gain::GainFloor;
 pub use jade::{Jade, JadeParams};
 pub use lshade::{LShade, LShadeParams};
 pub use pattern::{PatternParams, PatternSearch};

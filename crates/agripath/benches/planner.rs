@@ -1,5 +1,5 @@
 //! Benchmarks of the hot path on the built-in `paper` scenario at its default sampling:
-//! one cost evaluation, and a full 100 x 100 CGPSO and PSO run.
+//! one cost evaluation, a full 100 x 100 CGPSO and PSO run, and `auto` end to end.
 
 use agripath::optim::Objective;
 use agripath::{Algorithm, Planner};
@@ -59,6 +59,27 @@ fn full_run(bencher: Bencher, algorithm: Algorithm) {
             .measured
             .cost
             .total
+    });
+}
+
+/// One `auto` plan, in-process on all threads (the figure of docs/performance.md's
+/// "auto, end to end"): `paper`, the hard field and `spso-christmas` at their budgets.
+#[divan::bench(args = ["paper", "hard-field", "spso-christmas"], sample_count = 10)]
+fn auto_plan(bencher: Bencher, name: &str) {
+    let s = match name {
+        "hard-field" => {
+            let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../scenarios/hard-field.toml");
+            agripath_scenario::load(&p).expect("the hard field loads")
+        }
+        _ => agripath_scenario::builtin(name).expect("built-in scenario"),
+    };
+    let planner = Planner::new(s).expect("valid");
+    let job = agripath::Job::new(Algorithm::Auto, 1);
+    bencher.bench(|| {
+        let plan = planner.run(&job, &mut ()).into_plan();
+        assert!(plan.measured.feasible);
+        plan.measured.cost.total
     });
 }
 

@@ -380,6 +380,18 @@ fn dist2(a: Point, b: Point) -> f64 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
+/// Horizontal distance from `c` to the segment `a`-`b`.
+pub fn horizontal_distance(a: Point, b: Point, c: [f64; 2]) -> f64 {
+    let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = ex * ex + ey * ey;
+    let t = if len2 > 0.0 {
+        (((c[0] - a[0]) * ex + (c[1] - a[1]) * ey) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((a[0] + t * ex - c[0]).powi(2) + (a[1] + t * ey - c[1]).powi(2)).sqrt()
+}
+
 /// Total 3D length of a polyline, eq. 1.
 pub fn length(path: &[Point]) -> f64 {
     path.windows(2).map(|w| dist2(w[0], w[1]).sqrt()).sum()

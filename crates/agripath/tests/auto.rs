@@ -81,7 +81,7 @@ fn one_seed_gives_one_plan_on_any_thread_count() {
     s.planner.iterations = 10;
     // A ceiling at which no spline fit of the lattice path is feasible, so that the
     // seeded global stage runs too.
-    s.uav.max_alt_m = 450.0;
+    s.uav.max_alt_m = 440.0;
     let planner = Planner::new(s).expect("valid");
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()

@@ -79,7 +79,7 @@ fn plans_are_pinned() {
         (
             "paper",
             &["--particles", "20", "--iterations", "20", "--algo", "auto"],
-            ["b199d9edce3d866b", "b199d9edce3d866b", "b199d9edce3d866b"],
+            ["2dd12fdf0faf5108", "2dd12fdf0faf5108", "2dd12fdf0faf5108"],
         ),
         (
             "spso-christmas",
@@ -99,7 +99,7 @@ fn plans_are_pinned() {
                 "--set",
                 "uav.max_alt_m=450",
             ],
-            ["a6f563649d0905dc", "a6f563649d0905dc", "a6f563649d0905dc"],
+            ["52250a521493699c", "52250a521493699c", "52250a521493699c"],
         ),
     ];
     let mut got = Vec::new();

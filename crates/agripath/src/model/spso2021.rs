@@ -198,7 +198,7 @@ impl Spso2021Model {
             let (a, b) = (w[0], w[1]);
             j1 += ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
             for t in &self.threats {
-                let d = segment_distance(a, b, [t[0], t[1]]);
+                let d = crate::path::horizontal_distance(a, b, [t[0], t[1]]);
                 let r = t[2];
                 if d < r + 1.0 {
                     j2 = f64::INFINITY;
@@ -278,7 +278,7 @@ impl Spso2021Model {
         let mut v = 0.0;
         for w in nodes.windows(2) {
             for t in &self.threats {
-                let d = segment_distance(w[0], w[1], [t[0], t[1]]);
+                let d = crate::path::horizontal_distance(w[0], w[1], [t[0], t[1]]);
                 v += (t[2] + 1.0 - d).max(0.0);
             }
         }
@@ -327,7 +327,7 @@ impl crate::model::segments::Segments for SpsoSegments<'_> {
         let m = self.0;
         let mut j2 = 0.0;
         for t in &m.threats {
-            let d = segment_distance(a, b, [t[0], t[1]]);
+            let d = crate::path::horizontal_distance(a, b, [t[0], t[1]]);
             if d < t[2] + 1.0 {
                 return None;
             }
@@ -344,18 +344,6 @@ impl crate::model::segments::Segments for SpsoSegments<'_> {
     fn lower_bound(&self, a: Point, b: Point) -> f64 {
         5.0 * ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
     }
-}
-
-/// Horizontal distance from `c` to the segment `a`-`b`.
-fn segment_distance(a: Point, b: Point, c: [f64; 2]) -> f64 {
-    let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = ex * ex + ey * ey;
-    let t = if len2 > 0.0 {
-        (((c[0] - a[0]) * ex + (c[1] - a[1]) * ey) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ((a[0] + t * ex - c[0]).powi(2) + (a[1] + t * ey - c[1]).powi(2)).sqrt()
 }
 
 impl Objective for Spso2021Model {

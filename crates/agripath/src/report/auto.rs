@@ -92,8 +92,14 @@ pub struct LatticeTry {
     pub grid: GridSpec,
     /// Its nodes.
     pub nodes: usize,
+    /// Set on a corridor search (coarse to fine): the columns of the lattice it could
+    /// enter, of `nodes / levels`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub corridor_columns: Option<usize>,
     /// Nodes A* expanded.
     pub expanded: usize,
+    /// Lattice edges scored by the cost model (each once, when A* reached it).
+    pub edges: usize,
     /// Whether it held a feasible path.
     pub found: bool,
     /// Whether the stage's time ran out during it.

@@ -1,15 +1,17 @@
 //! `--algo auto`: the planner a user gets by default. It finds a feasible path whenever the
 //! lattice holds one, then improves it, in four stages:
 //!
-//! 1. **Lattice.** A* over the real cost model ([`crate::leg::lattice`]) on a coarse lattice (the
-//!    longer horizontal side in [`COARSE_CELLS`] cells, the height range in
-//!    [`COARSE_LEVELS`] levels), refined by halving both spacings while it finds no
-//!    feasible path, down to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
+//! 1. **Lattice.** Lazy A* over the real cost model ([`crate::leg::lattice`]) on a lattice
+//!    with the longer horizontal side in [`FINE_CELLS`] cells and the height range in
+//!    [`FINE_LEVELS`] levels; one of more than [`COARSE_TO_FINE_NODES`] nodes is searched
+//!    coarse to fine (at twice its spacings, then within [`CORRIDOR_CELLS`] coarse cells of
+//!    that path). Refined by halving both spacings while it finds no feasible path, down
+//!    to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
 //!    Bounded: the node arrays take at most 18 bytes a node (38 MB at the finest), the open
-//!    list at most [`lattice::MAX_OPEN`] entries (16 bytes each), and the stage stops at
+//!    list at most [`lattice::MAX_OPEN`] entries (24 bytes each), and the stage stops at
 //!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Each lattice is searched with a
 //!    vertical safety margin (the path the fit follows) and without (a candidate of its
-//!    own). Lattice edges are not path evaluations and do not count against the evaluation
+//!    own), side by side. Lattice edges are not path evaluations and do not count against the evaluation
 //!    budget; their number is reported.
 //! 2. **Fit.** The lattice path expressed in the optimizer's encoding: control points at even
 //!    fractions of its length, or at its corners with points between, the count grown from
@@ -22,9 +24,12 @@
 //!    (docs/results.md), a warm-started PSO or DE on 20 or 50 % of the budget never did
 //!    better than the compass search given all of it.
 //! 4. **Polish.** A compass search ([`crate::optim::PatternSearch`]) from the best so far,
-//!    until its steps all reach their floor or the budget is spent; then, on whatever is
-//!    left, a local CMA-ES ([`crate::optim::CmaEs`], first step [`POLISH_SIGMA`], restarts
-//!    at the best point with the same population) from the compass search's best.
+//!    until its steps all reach their floor, it gains less than [`POLISH_GAIN`] over
+//!    [`POLISH_WINDOW`] steps ([`crate::optim::GainFloor`]) or the budget is spent; then,
+//!    on whatever is left, a local CMA-ES ([`crate::optim::CmaEs`], first step
+//!    [`POLISH_SIGMA`], restarts at the best point with the same population) from the
+//!    compass search's best, stopped by the same floor over [`POLISH_CMA_WINDOW`] steps'
+//!    evaluations. What the floors leave of the budget is not spent.
 //!
 //! Every stage ranks candidates by feasibility rules ([`rank`]): any feasible path beats any
 //! infeasible one, feasible ones by their cost, infeasible ones by how far they break the
@@ -63,10 +68,16 @@ use crate::report::auto::{AutoReport, LatticeTry, NoFeasiblePath, Stage, StageKi
 use crate::report::{Measured, Plan, Progress, RunSummary};
 use crate::scenario::Job;
 
-/// Cells along the longer horizontal side of the coarsest lattice.
-pub const COARSE_CELLS: f64 = 80.0;
-/// Levels over the height range of the coarsest lattice.
-pub const COARSE_LEVELS: f64 = 20.0;
+/// Cells along the longer horizontal side of the first lattice that serves a path (the
+/// coarse-to-fine corridor refines down to it when it starts coarser).
+pub const FINE_CELLS: f64 = 80.0;
+/// Levels over the height range of that lattice.
+pub const FINE_LEVELS: f64 = 20.0;
+/// A lattice of more nodes than this is searched coarse to fine: first at twice its
+/// spacings, then within a corridor around that path.
+pub const COARSE_TO_FINE_NODES: usize = 1 << 15;
+/// Half-width of the corridor of the coarse-to-fine step, in cells of the coarse lattice.
+pub const CORRIDOR_CELLS: f64 = 1.0;
 /// Most nodes of a lattice: refinement stops before a finer one would have more.
 pub const MAX_LATTICE_NODES: usize = 1 << 21;
 /// Longest time of the lattice stage without a `--time-limit`, seconds.
@@ -78,6 +89,13 @@ const EXPLAIN_SECONDS: std::time::Duration = std::time::Duration::from_secs(5);
 pub const GLOBAL_SHARE: f64 = 0.5;
 /// First step size of the polish's CMA-ES, as a fraction of each variable's range.
 pub const POLISH_SIGMA: f64 = 0.003;
+/// The polish stops when its best cost gains less than this fraction of itself over the
+/// evaluations of [`POLISH_WINDOW`] compass steps (`2 d + 1` each).
+pub const POLISH_GAIN: f64 = 1e-5;
+/// The compass search's window, in its steps.
+pub const POLISH_WINDOW: u64 = 20;
+/// The polish's CMA-ES window, in the evaluations of as many compass steps.
+pub const POLISH_CMA_WINDOW: u64 = 40;
 /// Standard deviation of the perturbed copies of the warm start in the global stage, as a
 /// fraction of each variable's range.
 pub const SPREAD: f64 = 0.02;
@@ -538,6 +556,11 @@ impl<'p> Ctx<'p> {
             if run.termination == Termination::TimeLimit || polish_budget <= 2 * dim + 1 {
                 break;
             }
+            // Both stop once they gain less than POLISH_GAIN over a window of evaluations
+            // (POLISH_WINDOW compass steps, POLISH_CMA_WINDOW for the CMA-ES, which needs
+            // time to adapt its steps), and hand what is left on.
+            let window = POLISH_WINDOW * (2 * dim + 1);
+            let below = 0.5 * RANK_BASE;
             let (mut opt, iterations): (Box<dyn optim::Optimizer>, u64) = if use_cma {
                 let params = optim::CmaesParams {
                     dim: dim as usize,
@@ -545,9 +568,13 @@ impl<'p> Ctx<'p> {
                     growth: 1.0,
                     restart_at_best: true,
                 };
-                (Box::new(optim::CmaEs::new(params)), polish_budget)
+                let opt = optim::CmaEs::new(params);
+                let window = POLISH_CMA_WINDOW * (2 * dim + 1);
+                let opt = optim::GainFloor::new(opt, window, POLISH_GAIN, below);
+                (Box::new(opt), polish_budget)
             } else {
                 let opt = PatternSearch::new(PatternParams::default());
+                let opt = optim::GainFloor::new(opt, window, POLISH_GAIN, below);
                 (Box::new(opt), polish_budget / (2 * dim + 1))
             };
             let limits = RunLimits {

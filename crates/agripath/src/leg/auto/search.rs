@@ -4,20 +4,116 @@
 
 use std::time::Instant;
 
-use super::{Subject, COARSE_CELLS, COARSE_LEVELS, MAX_LATTICE_NODES};
+use super::{
+    Subject, COARSE_TO_FINE_NODES, CORRIDOR_CELLS, FINE_CELLS, FINE_LEVELS, MAX_LATTICE_NODES,
+};
 use crate::leg::lattice;
 use crate::model::problem::Problem;
 use crate::model::segments::{FlightSegments, Waived};
+use crate::model::spso2021::SpsoSegments;
 use crate::path::Point;
 use crate::report::auto::{GridSpec, LatticeTry, NoFeasiblePath};
 use crate::report::{Measured, ViolationKind};
 
+/// The two searches of one lattice: the flight model with a vertical safety margin of half
+/// a level (the minimum clearance raised and the ceiling lowered by it, away from the
+/// endpoints), whose path leaves a fitted spline room, and without it; side by side, each
+/// confined to its own corridor when one is given. The `spso2021` model has no margined
+/// search.
+fn search_pair(
+    base: &Subject<'_>,
+    start: Point,
+    goal: Point,
+    spec: GridSpec,
+    corridors: [Option<&lattice::Corridor>; 2],
+    deadline: Instant,
+) -> (Option<lattice::Searched>, lattice::Searched) {
+    let with_margin = || {
+        let Subject::Flight(p) = base else {
+            return None;
+        };
+        let margin = 0.5 * spec.level_m;
+        let c = &p.cost;
+        let mut uav = c.uav;
+        uav.min_agl_m += margin;
+        uav.max_alt_m -= margin;
+        let strict = crate::model::cost::CostModel::new(
+            c.world.clone(),
+            uav,
+            c.weights,
+            c.space,
+            start,
+            goal,
+        );
+        let mut seg = FlightSegments::new(&strict, p.sample_spacing(), Waived::NONE)
+            .relaxed_at(c, start, goal);
+        Some(lattice::search_within(
+            &mut seg,
+            start,
+            goal,
+            spec,
+            corridors[0],
+            Some(deadline),
+        ))
+    };
+    let without = || match base {
+        Subject::Flight(p) => {
+            let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::NONE);
+            lattice::search_within(&mut seg, start, goal, spec, corridors[1], Some(deadline))
+        }
+        Subject::Spso(m) => lattice::search_within(
+            &mut SpsoSegments(m),
+            start,
+            goal,
+            spec,
+            corridors[1],
+            Some(deadline),
+        ),
+    };
+    rayon::join(with_margin, without)
+}
+
+/// One lattice's pair of searches as the report's [`LatticeTry`], and its paths (the
+/// margin's, then the plain one; a plain path is dropped when the margined search ran out
+/// of time, so that the outcome does not depend on which finished first).
+fn tried(
+    spec: GridSpec,
+    nodes: usize,
+    columns: Option<usize>,
+    pair: (Option<lattice::Searched>, lattice::Searched),
+    t: Instant,
+) -> (LatticeTry, Option<lattice::Found>, Option<lattice::Found>) {
+    let (m, s) = pair;
+    let mut expanded = s.expanded;
+    let mut edges = s.edges;
+    let mut timed_out = s.timed_out;
+    let mut margined = None;
+    if let Some(m) = m {
+        expanded += m.expanded;
+        edges += m.edges;
+        timed_out |= m.timed_out;
+        margined = m.found;
+    }
+    let plain = if timed_out { None } else { s.found };
+    let report = LatticeTry {
+        grid: spec,
+        nodes,
+        corridor_columns: columns,
+        expanded,
+        edges,
+        found: margined.is_some() || plain.is_some(),
+        timed_out,
+        time_s: t.elapsed().as_secs_f64(),
+    };
+    (report, margined, plain)
+}
+
 /// Searches the coarse lattice, then finer ones while none holds a feasible path, the
-/// nodes stay within [`MAX_LATTICE_NODES`] and the deadline has not passed. On each lattice
-/// the flight model is searched with a vertical safety margin of half a level (the
-/// minimum clearance raised and the ceiling lowered by it, away from the endpoints), whose
-/// path leaves a fitted spline room, and without it; returns both paths of the lattice that
-/// held one (the margin's first).
+/// nodes stay within [`MAX_LATTICE_NODES`] and the deadline has not passed; each lattice
+/// with the safety margin and without ([`search_pair`]). The first lattice that holds a
+/// path is then refined once, coarse to fine: the lattice of half its spacings, searched
+/// only within [`CORRIDOR_CELLS`] of its cells around each coarse path; where the corridor
+/// holds no path, the coarse one stays. Returns both paths (the margin's first).
 pub(super) fn refine(
     base: &Subject<'_>,
     start: Point,
@@ -32,13 +128,33 @@ pub(super) fn refine(
     let (lo, hi) = frame;
     let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
     let height = hi[2] - lo[2];
-    let mut spec = GridSpec {
-        cell_m: extent / COARSE_CELLS,
+    let fine = GridSpec {
+        cell_m: extent / FINE_CELLS,
         level_m: if height > 0.0 {
-            height / COARSE_LEVELS
+            height / FINE_LEVELS
         } else {
             1.0
         },
+    };
+    let finer = |g: GridSpec| GridSpec {
+        cell_m: 0.5 * g.cell_m,
+        level_m: if height > 0.0 {
+            0.5 * g.level_m
+        } else {
+            g.level_m
+        },
+    };
+    let mut spec = if lattice::lattice_nodes(frame, fine) > COARSE_TO_FINE_NODES {
+        GridSpec {
+            cell_m: 2.0 * fine.cell_m,
+            level_m: if height > 0.0 {
+                2.0 * fine.level_m
+            } else {
+                fine.level_m
+            },
+        }
+    } else {
+        fine
     };
     let mut tries: Vec<LatticeTry> = Vec::new();
     loop {
@@ -47,56 +163,47 @@ pub(super) fn refine(
             return (tries, None, None);
         }
         let t = Instant::now();
-        let mut expanded = 0;
-        let mut margined = None;
-        let mut timed_out = false;
-        if let Subject::Flight(p) = base {
-            let margin = 0.5 * spec.level_m;
-            let c = &p.cost;
-            let mut uav = c.uav;
-            uav.min_agl_m += margin;
-            uav.max_alt_m -= margin;
-            let strict = crate::model::cost::CostModel::new(
-                c.world.clone(),
-                uav,
-                c.weights,
-                c.space,
-                start,
-                goal,
-            );
-            let mut seg = FlightSegments::new(&strict, p.sample_spacing(), Waived::NONE)
-                .relaxed_at(c, start, goal);
-            let s = lattice::search(&mut seg, start, goal, spec, Some(deadline));
-            expanded += s.expanded;
-            timed_out |= s.timed_out;
-            margined = s.found;
-        }
-        // Without the margin too: its path is a candidate of its own, cheaper than the
-        // margin's as a rule.
-        let mut plain = None;
-        if !timed_out {
-            let mut seg = base.segments(Waived::NONE);
-            let s = lattice::search(seg.as_mut(), start, goal, spec, Some(deadline));
-            expanded += s.expanded;
-            timed_out |= s.timed_out;
-            plain = s.found;
-        }
-        let found = margined.is_some() || plain.is_some();
-        tries.push(LatticeTry {
-            grid: spec,
-            nodes,
-            expanded,
-            found,
-            timed_out,
-            time_s: t.elapsed().as_secs_f64(),
-        });
-        if found || timed_out {
+        let pair = search_pair(base, start, goal, spec, [None, None], deadline);
+        let (report, margined, plain) = tried(spec, nodes, None, pair, t);
+        let (found, timed_out) = (report.found, report.timed_out);
+        tries.push(report);
+        if timed_out {
             return (tries, margined, plain);
         }
-        spec.cell_m *= 0.5;
-        if height > 0.0 {
-            spec.level_m *= 0.5;
+        if found {
+            // Coarse to fine: corridors around each path, down to the lattice of
+            // FINE_CELLS cells.
+            let (mut margined, mut plain) = (margined, plain);
+            let mut coarse = spec;
+            while coarse.cell_m > fine.cell_m * (1.0 + 1e-9) {
+                let fine = finer(coarse);
+                let fine_nodes = lattice::lattice_nodes(frame, fine);
+                if fine_nodes > MAX_LATTICE_NODES || Instant::now() >= deadline {
+                    break;
+                }
+                let radius = CORRIDOR_CELLS * coarse.cell_m;
+                let corridor = |f: &Option<lattice::Found>| {
+                    f.as_ref()
+                        .map(|f| lattice::Corridor::around(frame, fine, &f.waypoints, radius))
+                };
+                let (cm, cp) = (corridor(&margined), corridor(&plain));
+                let columns = cm.iter().chain(cp.iter()).map(|c| c.columns).max();
+                let t = Instant::now();
+                let corridors = [cm.as_ref(), cp.as_ref()];
+                let pair = search_pair(base, start, goal, fine, corridors, deadline);
+                let (report, m, p) = tried(fine, fine_nodes, columns, pair, t);
+                let timed_out = report.timed_out;
+                tries.push(report);
+                if timed_out {
+                    break;
+                }
+                margined = m.or(margined);
+                plain = p.or(plain);
+                coarse = fine;
+            }
+            return (tries, margined, plain);
         }
+        spec = finer(spec);
     }
 }
 
