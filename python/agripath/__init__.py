@@ -294,3 +294,20 @@ class Problem:
         out["path"] = np.asarray(out["path"], dtype=np.float64).reshape(-1, 3)
         out["control_points"] = np.asarray(out["control_points"], dtype=np.float64).reshape(-1, 3)
         return out
+
+    def evaluate_path(self, polyline: Any) -> Dict[str, Any]:
+        """Every cost term, the violations and the sampled path of a given 3D polyline (an
+        (n, 3) array of points in the scenario's local frame, metres, from the start to the
+        goal): another planner's path scored as agripath scores its own
+        (`agripath evaluate --path`)."""
+        np = _np()
+        a = np.asarray(polyline, dtype=np.float64)
+        if a.ndim != 2 or a.shape[1] != 3:
+            raise ValueError(f"polyline: needs shape (n, 3), got shape {a.shape}")
+        if a.shape[0] > 1_000_000:
+            raise ValueError(f"polyline: at most 1000000 points, got {a.shape[0]}")
+        pts = [[float(v) for v in row] for row in a]
+        out = json.loads(self._inner.evaluate_path_json(pts))
+        out["path"] = np.asarray(out["path"], dtype=np.float64).reshape(-1, 3)
+        out["control_points"] = np.asarray(out["control_points"], dtype=np.float64).reshape(-1, 3)
+        return out

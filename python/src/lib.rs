@@ -423,6 +423,19 @@ impl PyProblem {
                 .map_err(|e| PyRuntimeError::new_err(format!("cannot encode: {e}")))
         })
     }
+
+    /// Every cost term, the violations and the sampled path of a given 3D polyline (start
+    /// first, goal last, local frame), as JSON text: `agripath evaluate --path`.
+    fn evaluate_path_json(&self, polyline: Vec<[f64; 3]>) -> PyResult<String> {
+        guarded(|| {
+            let m = self
+                .planner
+                .measure_polyline(&polyline)
+                .map_err(|why| PyValueError::new_err(format!("polyline: {why}")))?;
+            serde_json::to_string(&m)
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot encode: {e}")))
+        })
+    }
 }
 
 impl PyProblem {

@@ -87,6 +87,24 @@ def test_problem_cost_equals_agripath_evaluate():
     assert e["path"].shape[1] == 3
 
 
+def test_a_polyline_scores_like_the_same_path_planned():
+    plan = cli("plan", "paper", "--algo", "auto", "--format", "json", "--quiet")
+    problem = agripath.Problem("paper")
+    e = problem.evaluate_path(np.asarray(plan["path"]))
+    assert e["cost"] == plan["cost"] and e["feasible"] is True
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump([plan["path"]], f)
+    try:
+        ref = cli("evaluate", "paper", "--path", f.name)
+    finally:
+        os.unlink(f.name)
+    assert ref[0]["cost"] == e["cost"]
+    with pytest.raises(ValueError, match="polyline: starts at"):
+        problem.evaluate_path([[0, 0, 0], [20000, 0, 100]])
+    with pytest.raises(ValueError, match="shape"):
+        problem.evaluate_path([1, 2, 3])
+
+
 def test_thread_count_does_not_change_results():
     a = agripath.plan("paper", seed=4, particles=16, iterations=8, threads=1)
     b = agripath.plan("paper", seed=4, particles=16, iterations=8, threads=2)

@@ -57,8 +57,14 @@ struct EvaluateArgs {
     common: ScenarioArgs,
     /// JSON file holding an array of decision vectors: each `3 x control_points` numbers,
     /// the control points' x, y, z one after another.
+    #[arg(long, required_unless_present = "path", conflicts_with = "path")]
+    vectors: Option<PathBuf>,
+    /// JSON file holding an array of 3D polylines (each an array of `[x, y, z]` points in
+    /// the scenario's local frame, metres, from the start to the goal): paths of another
+    /// planner, scored by every term and rule of the flight model, sampled at the
+    /// scenario's spacing.
     #[arg(long)]
-    vectors: PathBuf,
+    path: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -227,21 +233,8 @@ fn main() -> ExitCode {
 /// nodes as `[column, row, height above ground]`).
 fn evaluate(args: EvaluateArgs) -> Result<()> {
     let planner = planner_from(&args.common, Run::default())?;
-    let shown = args.vectors.display();
-    let text = agripath_dem::read_text_limited(&args.vectors, MAX_RECORD_BYTES, "vectors")
-        .with_context(|| format!("{shown}: cannot read the vectors"))?;
-    let vectors: Vec<Vec<f64>> = serde_json::from_str(&text)
-        .with_context(|| format!("{shown}: not a JSON array of arrays of numbers"))?;
-    let mut out = Vec::with_capacity(vectors.len());
-    let encoding = agripath::model::problem::Encoding::Cartesian;
-    for (i, x) in vectors.iter().enumerate() {
-        if let Err(why) = planner.check_vector(encoding, x) {
-            bail!("{shown}: vector {i}: {why}");
-        }
-    }
-    for x in &vectors {
-        let m = planner.measure(agripath::model::problem::Encoding::Cartesian, x);
-        out.push(serde_json::json!({
+    let row = |m: &agripath::Measured| {
+        serde_json::json!({
             "cost": m.cost,
             "cost_terms": m.cost_terms,
             "feasible": m.feasible,
@@ -249,7 +242,39 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
             "samples": m.path.len(),
             "min_clearance_bound_m": m.min_clearance_bound_m,
             "violations": m.violations.len(),
-        }));
+        })
+    };
+    fn read(file: &std::path::Path, what: &'static str) -> Result<String> {
+        agripath_dem::read_text_limited(file, MAX_RECORD_BYTES, what)
+            .with_context(|| format!("{}: cannot read the {what}", file.display()))
+    }
+    let mut out = Vec::new();
+    if let Some(file) = &args.path {
+        let shown = file.display();
+        let text = read(file, "polylines")?;
+        let polylines: Vec<Vec<[f64; 3]>> = serde_json::from_str(&text).with_context(|| {
+            format!("{shown}: not a JSON array of polylines (arrays of [x, y, z] points)")
+        })?;
+        let mut measured = Vec::with_capacity(polylines.len());
+        for (i, p) in polylines.iter().enumerate() {
+            match planner.measure_polyline(p) {
+                Ok(m) => measured.push(m),
+                Err(why) => bail!("{shown}: polyline {i}: {why}"),
+            }
+        }
+        out.extend(measured.iter().map(row));
+    } else if let Some(file) = &args.vectors {
+        let shown = file.display();
+        let text = read(file, "vectors")?;
+        let vectors: Vec<Vec<f64>> = serde_json::from_str(&text)
+            .with_context(|| format!("{shown}: not a JSON array of arrays of numbers"))?;
+        let encoding = agripath::model::problem::Encoding::Cartesian;
+        for (i, x) in vectors.iter().enumerate() {
+            if let Err(why) = planner.check_vector(encoding, x) {
+                bail!("{shown}: vector {i}: {why}");
+            }
+        }
+        out.extend(vectors.iter().map(|x| row(&planner.measure(encoding, x))));
     }
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())

@@ -153,6 +153,7 @@ pub fn plan(p: &Plan, scenario: &Scenario) -> String {
 /// The stages of an `auto` plan, and why no feasible path was found when none was.
 fn auto_stages(s: &mut String, a: &agripath::report::auto::AutoReport) {
     let name = |k: agripath::report::auto::StageKind| match k {
+        agripath::report::auto::StageKind::Sample => "sample",
         agripath::report::auto::StageKind::Lattice => "lattice",
         agripath::report::auto::StageKind::Fit => "fit",
         agripath::report::auto::StageKind::Global => "global",

@@ -380,6 +380,26 @@ fn dist2(a: Point, b: Point) -> f64 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
+/// The polyline through `waypoints` sampled so that no two samples are more than
+/// `spacing` apart (each corner is a sample).
+pub fn sample_polyline(waypoints: &[Point], spacing: f64) -> Vec<Point> {
+    let mut out = vec![waypoints[0]];
+    for w in waypoints.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
+        let n = ((d / spacing).ceil() as usize).max(1);
+        for s in 1..=n {
+            let t = s as f64 / n as f64;
+            out.push([
+                a[0] + t * (b[0] - a[0]),
+                a[1] + t * (b[1] - a[1]),
+                a[2] + t * (b[2] - a[2]),
+            ]);
+        }
+    }
+    out
+}
+
 /// Horizontal distance from `c` to the segment `a`-`b`.
 pub fn horizontal_distance(a: Point, b: Point, c: [f64; 2]) -> f64 {
     let (ex, ey) = (b[0] - a[0], b[1] - a[1]);

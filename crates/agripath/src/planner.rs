@@ -89,6 +89,17 @@ impl Planner {
         self.legs.measure(encoding, x)
     }
 
+    /// What a given 3D polyline (start first, goal last, in the local frame) measures
+    /// under the scenario's flight model ([`Problem::measure_polyline`]); refused, with the
+    /// reason, under the `spso2021` model (which scores node vectors) or when the polyline
+    /// does not join start and goal.
+    pub fn measure_polyline(&self, polyline: &[Point]) -> Result<Measured, String> {
+        match self.problem() {
+            Some(p) => p.measure_polyline(polyline),
+            None => Err("the spso2021 model scores node vectors (--vectors), not polylines".into()),
+        }
+    }
+
     /// The flown path of decision vector `x` of `algorithm`.
     pub fn path_of(&self, algorithm: Algorithm, x: &[f64]) -> Vec<Point> {
         self.legs.path_of(algorithm, x)

@@ -32,6 +32,11 @@ fn the_hard_field_is_feasible_where_the_swarms_are_not() {
     let a = plan.auto.as_ref().expect("an auto report");
     assert!(a.lattices.iter().any(|l| l.found));
     assert!(a.no_feasible_path.is_none());
+    // The sampling stage in front of the lattice already holds a feasible path.
+    let sample = a.stages.first().expect("stages");
+    assert_eq!(sample.stage, StageKind::Sample);
+    assert!(sample.feasible, "{}", sample.detail);
+    assert!(a.first_feasible_s.is_some());
     // A path through two gaps at opposite ends needs more than the scenario's 3 points.
     assert!(a.control_points > 3, "{}", a.control_points);
     // The best cost never rises from stage to stage, and the plan is the last one's best.
@@ -60,8 +65,11 @@ fn the_plan_is_never_dearer_than_the_lattice_path() {
         s.planner.iterations = 20;
         let plan = auto_plan(s, 2);
         let a = plan.auto.as_ref().expect("report");
-        let lattice = &a.stages[0];
-        assert_eq!(lattice.stage, StageKind::Lattice);
+        let lattice = a
+            .stages
+            .iter()
+            .find(|s| s.stage == StageKind::Lattice)
+            .expect("a lattice stage");
         assert!(plan.measured.feasible, "{name}");
         if lattice.best_cost.is_finite() {
             assert!(plan.measured.cost.total <= lattice.best_cost, "{name}");

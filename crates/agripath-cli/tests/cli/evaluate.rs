@@ -103,3 +103,41 @@ fn threat_centre(text: &str) -> [f64; 2] {
     let c = &t["threats"]["cylinders"][0]["center"];
     [c[0].as_float().expect("x"), c[1].as_float().expect("y")]
 }
+
+#[test]
+fn evaluate_scores_a_given_polyline_like_the_same_path_planned() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // The flown path of an auto plan (its samples as the polyline's corners) scores
+    // exactly the plan's cost, term by term.
+    let plan = plan_json(&["--algo", "auto", "--quiet"]);
+    let path = plan["path"].clone();
+    let start = path[0].clone();
+    let goal = path[path.as_array().expect("path").len() - 1].clone();
+    let file = write(
+        dir.path(),
+        "paths.json",
+        &serde_json::to_string(&vec![path, serde_json::json!([start, goal])]).expect("encodes"),
+    );
+    let o = agripath(&["evaluate", "--path", &file]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v[0]["cost"], plan["cost"]);
+    assert_eq!(v[0]["cost_terms"], plan["cost_terms"]);
+    assert_eq!(v[0]["feasible"], true);
+    // The straight line crosses the wall: infeasible, and dearer.
+    assert_eq!(v[1]["feasible"], false);
+    assert!(v[1]["cost"]["total"].as_f64() > v[0]["cost"]["total"].as_f64());
+    // A polyline that does not start at the start is refused with where it starts.
+    let bad = write(dir.path(), "bad.json", "[[[0, 0, 0], [20000, 0, 100]]]");
+    let o = agripath(&["evaluate", "--path", &bad]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("bad.json: polyline 0: starts at (0, 0, 0), 16156.7 m from the scenario's start (6000, 15000, 200)"),
+        "{}",
+        stderr(&o)
+    );
+    // The spso2021 model scores node vectors, not polylines.
+    let o = agripath(&["evaluate", "spso-christmas", "--path", &file]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("scores node vectors"), "{}", stderr(&o));
+}

@@ -55,8 +55,8 @@ fn plan_json_is_pinned() {
         ("paper", "5fb1027470f3e103"),
         ("inspection", "bf89f1a9bedd30a6"),
         ("spso-christmas", "1e62f4604dc12be8"),
-        ("fields", "a17d016b0b5ee9e9"),
-        (spraying, "272077110c89b8e0"),
+        ("fields", "23b4aa5691f63133"),
+        (spraying, "4dafe60154358dce"),
     ];
     let mut got = Vec::new();
     for (name, want) in cases {

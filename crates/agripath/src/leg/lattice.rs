@@ -466,25 +466,7 @@ pub(crate) fn search_within(
     }
 }
 
-/// The polyline through `waypoints` sampled so that no two samples are more than
-/// `spacing` apart (each corner is a sample).
-pub fn sample_polyline(waypoints: &[Point], spacing: f64) -> Vec<Point> {
-    let mut out = vec![waypoints[0]];
-    for w in waypoints.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let d = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
-        let n = ((d / spacing).ceil() as usize).max(1);
-        for s in 1..=n {
-            let t = s as f64 / n as f64;
-            out.push([
-                a[0] + t * (b[0] - a[0]),
-                a[1] + t * (b[1] - a[1]),
-                a[2] + t * (b[2] - a[2]),
-            ]);
-        }
-    }
-    out
-}
+pub use crate::path::sample_polyline;
 
 /// Plans the cheapest lattice path from `start` to `goal` under `cost`, then shortcuts it.
 pub fn plan(cost: &CostModel, start: Point, goal: Point, spacing: f64, grid: GridSpec) -> GridPlan {

@@ -57,6 +57,10 @@ pub enum Encoding {
     Spherical,
 }
 
+/// How far the ends of a polyline scored by [`Problem::measure_polyline`] may lie from the
+/// start and goal, metres.
+pub const POLYLINE_END_TOLERANCE_M: f64 = 0.01;
+
 /// A scenario turned into something an optimizer can minimise.
 #[derive(Debug, Clone)]
 pub struct Problem {
@@ -338,6 +342,52 @@ impl Problem {
     /// What the path of `x` measures: [`Problem::evaluate_full`] in the shape of a plan.
     pub fn measure(&self, x: &[f64]) -> crate::report::Measured {
         self.measured(self.evaluate_full(x))
+    }
+
+    /// What a given polyline measures under this model: the path of another planner,
+    /// say, scored by every term and rule as a plan of ours would be. It must run from the
+    /// start to the goal (its ends within [`POLYLINE_END_TOLERANCE_M`] of them, then taken
+    /// as exactly them) and is sampled at the scenario's spacing with its corners kept;
+    /// refused with the reason when an end is elsewhere, a point is not finite, or the
+    /// path is too long to sample ([`crate::path::check_knots`]).
+    pub fn measure_polyline(&self, polyline: &[Point]) -> Result<crate::report::Measured, String> {
+        if polyline.len() < 2 {
+            return Err(format!(
+                "has {} point(s); a polyline runs from the start to the goal",
+                polyline.len()
+            ));
+        }
+        crate::path::check_knots(polyline, self.spacing).map_err(|e| e.to_string())?;
+        let far = |p: Point, q: Point| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        };
+        let point = |p: Point| {
+            format!(
+                "({}, {}, {})",
+                crate::fmt::num(p[0]),
+                crate::fmt::num(p[1]),
+                crate::fmt::num(p[2])
+            )
+        };
+        let (first, last) = (polyline[0], polyline[polyline.len() - 1]);
+        for (end, at, want) in [("starts", first, self.start), ("ends", last, self.goal)] {
+            let d = far(at, want);
+            if d > POLYLINE_END_TOLERANCE_M {
+                return Err(format!(
+                    "{end} at {}, {} m from the scenario's {} {}",
+                    point(at),
+                    crate::fmt::num(d),
+                    if end == "starts" { "start" } else { "goal" },
+                    point(want)
+                ));
+            }
+        }
+        let mut corners = polyline.to_vec();
+        corners[0] = self.start;
+        let n = corners.len();
+        corners[n - 1] = self.goal;
+        let path = crate::path::sample_polyline(&corners, self.spacing);
+        Ok(self.measure_path(path, corners[1..n - 1].to_vec()))
     }
 
     /// What a flown path measures (see [`Problem::evaluate_path`]).

@@ -27,6 +27,8 @@ impl Default for GridSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum StageKind {
+    /// The sampling planner (RRT-Connect) in front of the lattice.
+    Sample,
     /// The lattice search.
     Lattice,
     /// The lattice path fitted with control points.
@@ -73,6 +75,9 @@ pub struct NoFeasiblePath {
 pub struct AutoReport {
     /// The stage whose path the plan is.
     pub produced_by: StageKind,
+    /// Seconds from the plan's start to the end of the first stage that held a feasible
+    /// path; none when no stage did.
+    pub first_feasible_s: Option<f64>,
     /// Every stage in order.
     pub stages: Vec<Stage>,
     /// The lattices searched, coarsest first.

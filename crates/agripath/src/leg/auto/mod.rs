@@ -48,6 +48,7 @@
 //! reported cost stays the reference's.
 
 mod fit;
+mod sample;
 mod search;
 
 use std::time::Instant;
@@ -80,6 +81,9 @@ pub const COARSE_TO_FINE_NODES: usize = 1 << 15;
 pub const CORRIDOR_CELLS: f64 = 1.0;
 /// Most nodes of a lattice: refinement stops before a finer one would have more.
 pub const MAX_LATTICE_NODES: usize = 1 << 21;
+/// Longest time of the sampling stage without a `--time-limit` (with one, 10 % of it),
+/// seconds.
+pub const SAMPLE_SECONDS: f64 = 0.25;
 /// Longest time of the lattice stage without a `--time-limit`, seconds.
 pub const LATTICE_SECONDS: f64 = 20.0;
 /// Least time the searches that explain an infeasible lattice get beyond the lattice
@@ -252,6 +256,7 @@ pub(crate) fn plan(
     observer: &mut dyn Observer,
 ) -> Plan {
     let mut ctx = Ctx::new(planner, job);
+    ctx.sample_stage(&base);
     let lattice = ctx.lattice_stage(&base);
     let fit = ctx.fit_stage(&base, lattice.seed_waypoints.as_deref());
     let Fitted {
@@ -301,6 +306,8 @@ struct Ctx<'p> {
     lattice_deadline: Instant,
     stages: Vec<Stage>,
     best: Option<Best>,
+    /// Seconds from the start to the end of the first stage that held a feasible path.
+    first_feasible_s: Option<f64>,
 }
 
 impl<'p> Ctx<'p> {
@@ -321,6 +328,7 @@ impl<'p> Ctx<'p> {
             lattice_deadline,
             stages: Vec::new(),
             best: None,
+            first_feasible_s: None,
         }
     }
 
@@ -345,6 +353,11 @@ impl<'p> Ctx<'p> {
     }
 
     fn push_stage(&mut self, stage: StageKind, evaluations: u64, time_s: f64, detail: String) {
+        if self.first_feasible_s.is_none()
+            && self.best.as_ref().is_some_and(|b| b.measured.feasible)
+        {
+            self.first_feasible_s = Some(self.t0.elapsed().as_secs_f64());
+        }
         push_stage(
             &mut self.stages,
             &self.best,
@@ -355,11 +368,50 @@ impl<'p> Ctx<'p> {
         );
     }
 
+    /// Stage 0, sampling (flight model only): RRT-Connect over the exact segment test for a
+    /// first feasible path in milliseconds, a candidate of its own.
+    fn sample_stage(&mut self, base: &Subject<'_>) {
+        let Subject::Flight(p) = base else {
+            return;
+        };
+        let t = Instant::now();
+        let bound = self
+            .spec
+            .time_limit_s
+            .map_or(SAMPLE_SECONDS, |l| (0.1 * l).min(SAMPLE_SECONDS));
+        let deadline = t + std::time::Duration::from_secs_f64(bound);
+        let (start, goal) = p.endpoints();
+        let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::NONE);
+        let s = sample::rrt_connect(&mut seg, start, goal, self.job.seed, deadline);
+        let detail = match &s.waypoints {
+            Some(w) => {
+                let path = crate::path::sample_polyline(w, p.sample_spacing());
+                let m = p.measure_path(path, w[1..w.len() - 1].to_vec());
+                let r = rank(m.cost.total, m.cost_terms.violation_degree());
+                Best::offer(&mut self.best, r, m, Vec::new(), StageKind::Sample);
+                format!(
+                    "RRT-Connect: feasible path, {} corners after shortcuts ({} nodes, {} segments tested)",
+                    w.len() - 2,
+                    s.nodes,
+                    s.segments
+                )
+            }
+            None => format!(
+                "RRT-Connect: no path within {} nodes or {} s ({} segments tested)",
+                s.nodes,
+                crate::fmt::num(bound),
+                s.segments
+            ),
+        };
+        self.push_stage(StageKind::Sample, 0, t.elapsed().as_secs_f64(), detail);
+    }
+
     /// Stage 1, the lattice, coarse to fine; its shortcut paths are candidates themselves. When
     /// it holds no feasible route, why not, and the route that breaks the blocking rule
     /// least seeds the later stages.
     fn lattice_stage(&mut self, base: &Subject<'_>) -> LatticeOutcome {
         let (start, goal) = base.endpoints();
+        let t_lattice = Instant::now();
         let (lattices, margined, plain) = refine(base, start, goal, self.lattice_deadline);
         // The shortcut lattice paths themselves are candidates of the flight model (a
         // polyline the spline may not reproduce); the spso2021 model's path is a polyline
@@ -368,7 +420,7 @@ impl<'p> Ctx<'p> {
             let Subject::Flight(problem) = base else {
                 break;
             };
-            let path = lattice::sample_polyline(&f.waypoints, problem.sample_spacing());
+            let path = crate::path::sample_polyline(&f.waypoints, problem.sample_spacing());
             let corners = f.waypoints[1..f.waypoints.len() - 1].to_vec();
             let m = problem.measure_path(path, corners);
             let r = rank(m.cost.total, m.cost_terms.violation_degree());
@@ -376,7 +428,7 @@ impl<'p> Ctx<'p> {
         }
         // The fit follows the margin's path, which leaves the spline room.
         let found = margined.or(plain);
-        let lattice_time = self.t0.elapsed().as_secs_f64();
+        let lattice_time = t_lattice.elapsed().as_secs_f64();
         let detail = lattice_detail(found.as_ref(), lattices.last());
         self.push_stage(StageKind::Lattice, 0, lattice_time, detail);
         let mut no_path = None;
@@ -628,6 +680,7 @@ impl<'p> Ctx<'p> {
             let report = AutoReport {
                 produced_by: StageKind::Fit,
                 control_points: subject.control_points(),
+                first_feasible_s: self.first_feasible_s,
                 stages: self.stages,
                 lattices,
                 no_feasible_path: no_path,
@@ -653,12 +706,13 @@ impl<'p> Ctx<'p> {
             });
         }
         let control_points = match best.stage {
-            StageKind::Lattice => best.measured.control_points.len(),
+            StageKind::Lattice | StageKind::Sample => best.measured.control_points.len(),
             _ => subject.control_points(),
         };
         let report = AutoReport {
             produced_by: best.stage,
             control_points,
+            first_feasible_s: self.first_feasible_s,
             stages: self.stages,
             lattices,
             no_feasible_path: no_path,

@@ -275,7 +275,7 @@ pub(super) fn explain(
         let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::of(kinds));
         let s = lattice::search(&mut seg, start, goal, spec, Some(deadline));
         let measured = s.found.as_ref().map(|f| {
-            let path = lattice::sample_polyline(&f.waypoints, p.sample_spacing());
+            let path = crate::path::sample_polyline(&f.waypoints, p.sample_spacing());
             p.measure_path(path, f.waypoints[1..f.waypoints.len() - 1].to_vec())
         });
         (s, measured)

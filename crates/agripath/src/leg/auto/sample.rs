@@ -1,0 +1,235 @@
+//! The sampling stage of `auto`: a first feasible path in milliseconds, before the lattice.
+//!
+//! RRT-Connect (Kuffner and LaValle, 2000) over the model's exact segment test (the same
+//! [`Segments`] the lattice searches: a segment is allowed exactly when the cost model finds
+//! it breaks no rule), then shortcut: from each kept corner, a jump to the farthest later
+//! corner whose straight segment is allowed. Two trees, one from the start and one from the
+//! goal, grow in turn towards uniform random points of the lattice's box (the other tree's
+//! newest node every fourth draw, the goal bias of the original), each extension at most
+//! [`STEP_FRACTION`] of the box's diagonal; they are joined when the newest node of one sees
+//! a node of the other. Deterministic: every draw comes from the job's seed, on one thread.
+//! Bounded: at most [`MAX_NODES`] nodes and the deadline. It is a candidate like any other
+//! stage's path; the lattice stays as the completeness backstop and what the fit follows.
+
+use std::time::Instant;
+
+use rand::{Rng as _, SeedableRng};
+
+use crate::model::segments::Segments;
+use crate::optim;
+use crate::path::Point;
+
+/// Most nodes of both trees together.
+pub const MAX_NODES: usize = 4_000;
+/// Longest extension, as a fraction of the box's diagonal.
+pub const STEP_FRACTION: f64 = 0.05;
+
+/// What the sampling stage found.
+pub(super) struct Sampled {
+    /// The shortcut path's corners, start first, goal last, if one was found.
+    pub waypoints: Option<Vec<Point>>,
+    /// Nodes of both trees.
+    pub nodes: usize,
+    /// Segments tested (extensions, connections and shortcuts).
+    pub segments: usize,
+}
+
+fn distance(a: Point, b: Point) -> f64 {
+    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+}
+
+/// A tree of points, each with its parent's index.
+struct Tree {
+    points: Vec<Point>,
+    parent: Vec<usize>,
+}
+
+impl Tree {
+    fn new(root: Point) -> Self {
+        Tree {
+            points: vec![root],
+            parent: vec![usize::MAX],
+        }
+    }
+    fn nearest(&self, q: Point) -> usize {
+        let mut best = (f64::INFINITY, 0);
+        for (i, p) in self.points.iter().enumerate() {
+            let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+            if d < best.0 {
+                best = (d, i);
+            }
+        }
+        best.1
+    }
+    /// The points from the root to node `i`.
+    fn branch(&self, mut i: usize) -> Vec<Point> {
+        let mut out = vec![self.points[i]];
+        while self.parent[i] != usize::MAX {
+            i = self.parent[i];
+            out.push(self.points[i]);
+        }
+        out.reverse();
+        out
+    }
+}
+
+/// A first feasible path from `start` to `goal` through `seg`, or none by `deadline` or
+/// [`MAX_NODES`].
+pub(super) fn rrt_connect(
+    seg: &mut dyn Segments,
+    start: Point,
+    goal: Point,
+    seed: u64,
+    deadline: Instant,
+) -> Sampled {
+    let mut segments = 0usize;
+    let mut allowed = |seg: &mut dyn Segments, a: Point, b: Point| {
+        segments += 1;
+        seg.segment(a, b).is_some()
+    };
+    if allowed(seg, start, goal) {
+        return Sampled {
+            waypoints: Some(vec![start, goal]),
+            nodes: 2,
+            segments: 1,
+        };
+    }
+    let (lo, hi) = seg.frame();
+    let step = STEP_FRACTION * distance(lo, hi).max(1e-9);
+    let mut rng = optim::Rng::seed_from_u64(seed ^ 0x7272_7463_6f6e_6e65);
+    let mut trees = [Tree::new(start), Tree::new(goal)];
+    let mut found = None;
+    let mut k = 0usize;
+    while trees[0].points.len() + trees[1].points.len() < MAX_NODES {
+        if k.is_multiple_of(16) && Instant::now() >= deadline {
+            break;
+        }
+        k += 1;
+        let (a, b) = if k % 2 == 1 { (0, 1) } else { (1, 0) };
+        let target = if k.is_multiple_of(4) {
+            *trees[b].points.last().unwrap_or(&goal)
+        } else {
+            [
+                rng.gen_range(lo[0]..=hi[0]),
+                rng.gen_range(lo[1]..=hi[1]),
+                rng.gen_range(lo[2]..=hi[2]),
+            ]
+        };
+        let near = trees[a].nearest(target);
+        let from = trees[a].points[near];
+        let d = distance(from, target);
+        if d <= 1e-9 {
+            continue;
+        }
+        let t = (step / d).min(1.0);
+        let new = [
+            from[0] + t * (target[0] - from[0]),
+            from[1] + t * (target[1] - from[1]),
+            from[2] + t * (target[2] - from[2]),
+        ];
+        if !seg.clear(new) || !allowed(seg, from, new) {
+            continue;
+        }
+        trees[a].points.push(new);
+        trees[a].parent.push(near);
+        // Connect: the other tree's nearest node, straight, if the segment is allowed.
+        let other = trees[b].nearest(new);
+        if allowed(seg, new, trees[b].points[other]) {
+            let mine = trees[a].branch(trees[a].points.len() - 1);
+            let mut theirs = trees[b].branch(other);
+            theirs.reverse();
+            let mut path = mine;
+            path.extend(theirs);
+            if a == 1 {
+                path.reverse();
+            }
+            found = Some(path);
+            break;
+        }
+    }
+    let nodes = trees[0].points.len() + trees[1].points.len();
+    let waypoints = found.map(|path| {
+        // Shortcut: from each kept corner, the farthest later corner in sight.
+        let mut kept = vec![path[0]];
+        let mut i = 0;
+        while i + 1 < path.len() {
+            let mut best = i + 1;
+            for j in (i + 2..path.len()).rev() {
+                if allowed(seg, path[i], path[j]) {
+                    best = j;
+                    break;
+                }
+            }
+            kept.push(path[best]);
+            i = best;
+        }
+        kept
+    });
+    Sampled {
+        waypoints,
+        nodes,
+        segments,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A box with a wall across it at x = 50, open only for 80 <= y <= 90.
+    struct Wall;
+
+    impl Wall {
+        fn crosses(a: Point, b: Point) -> bool {
+            if (a[0] - 50.0) * (b[0] - 50.0) > 0.0 || a[0] == b[0] {
+                return (a[0] - 50.0).abs() < 1e-12 && !(80.0..=90.0).contains(&a[1]);
+            }
+            let t = (50.0 - a[0]) / (b[0] - a[0]);
+            let y = a[1] + t * (b[1] - a[1]);
+            !(80.0..=90.0).contains(&y)
+        }
+    }
+
+    impl Segments for Wall {
+        fn frame(&self) -> (Point, Point) {
+            ([0.0; 3], [100.0, 100.0, 10.0])
+        }
+        fn clear(&mut self, p: Point) -> bool {
+            p[0] != 50.0 || (80.0..=90.0).contains(&p[1])
+        }
+        fn segment(&mut self, a: Point, b: Point) -> Option<f64> {
+            (!Wall::crosses(a, b)).then(|| distance(a, b))
+        }
+        fn lower_bound(&self, a: Point, b: Point) -> f64 {
+            distance(a, b)
+        }
+    }
+
+    #[test]
+    fn finds_the_gap_with_every_segment_allowed_and_the_same_path_for_a_seed() {
+        let (start, goal) = ([10.0, 10.0, 5.0], [90.0, 10.0, 5.0]);
+        let far = Instant::now() + std::time::Duration::from_secs(30);
+        let mut found = 0;
+        for seed in 0..20 {
+            let s = rrt_connect(&mut Wall, start, goal, seed, far);
+            let Some(w) = s.waypoints else { continue };
+            found += 1;
+            assert_eq!((w[0], w[w.len() - 1]), (start, goal));
+            for p in w.windows(2) {
+                assert!(
+                    !Wall::crosses(p[0], p[1]),
+                    "seed {seed}: {p:?} crosses the wall"
+                );
+            }
+            // Through the gap: the path rises to y >= 80 somewhere.
+            assert!(w.iter().any(|p| p[1] >= 80.0 - 1e-9), "seed {seed}");
+            let again = rrt_connect(&mut Wall, start, goal, seed, far);
+            assert_eq!(again.waypoints, Some(w), "seed {seed}");
+        }
+        assert!(found >= 18, "{found} of 20");
+        // A straight line in sight is the path at once.
+        let s = rrt_connect(&mut Wall, start, [40.0, 90.0, 1.0], 1, far);
+        assert_eq!(s.waypoints, Some(vec![start, [40.0, 90.0, 1.0]]));
+        assert_eq!(s.segments, 1);
+    }
+}
