@@ -81,7 +81,7 @@ pub const COARSE_TO_FINE_NODES: usize = 1 << 15;
 pub const CORRIDOR_CELLS: f64 = 1.0;
 /// Most nodes of a lattice: refinement stops before a finer one would have more.
 pub const MAX_LATTICE_NODES: usize = 1 << 21;
-/// Longest time of the sampling stage without a `--time-limit` (with one, 10 % of it),
+/// Longest time of the sampling stage without a `--time-limit` (with one, 30 % of it),
 /// seconds.
 pub const SAMPLE_SECONDS: f64 = 0.25;
 /// Longest time of the lattice stage without a `--time-limit`, seconds.
@@ -378,7 +378,7 @@ impl<'p> Ctx<'p> {
         let bound = self
             .spec
             .time_limit_s
-            .map_or(SAMPLE_SECONDS, |l| (0.1 * l).min(SAMPLE_SECONDS));
+            .map_or(SAMPLE_SECONDS, |l| (0.3 * l).min(SAMPLE_SECONDS));
         let deadline = t + std::time::Duration::from_secs_f64(bound);
         let (start, goal) = p.endpoints();
         let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::NONE);

@@ -4,10 +4,9 @@
 //! [`Segments`] the lattice searches: a segment is allowed exactly when the cost model finds
 //! it breaks no rule), then shortcut: from each kept corner, a jump to the farthest later
 //! corner whose straight segment is allowed. Two trees, one from the start and one from the
-//! goal, grow in turn towards uniform random points of the lattice's box (the other tree's
-//! newest node every fourth draw, the goal bias of the original), each extension at most
-//! [`STEP_FRACTION`] of the box's diagonal; they are joined when the newest node of one sees
-//! a node of the other. Deterministic: every draw comes from the job's seed, on one thread.
+//! goal, take turns: one extends a step (at most [`STEP_FRACTION`] of the box's diagonal)
+//! from its nearest node towards a uniform random point of the lattice's box, then the other
+//! steps towards that new node until it reaches it (the trees are joined) or is blocked. Deterministic: every draw comes from the job's seed, on one thread.
 //! Bounded: at most [`MAX_NODES`] nodes and the deadline. It is a candidate like any other
 //! stage's path; the lattice stays as the completeness backstop and what the fit follows.
 
@@ -100,44 +99,64 @@ pub(super) fn rrt_connect(
     let mut trees = [Tree::new(start), Tree::new(goal)];
     let mut found = None;
     let mut k = 0usize;
+    // Grows tree `t` one step from its nearest node towards `q`: the new node's index and
+    // whether it is `q` itself, or none when the step is blocked.
+    let mut extend = |seg: &mut dyn Segments, tree: &mut Tree, q: Point| -> Option<(usize, bool)> {
+        let near = tree.nearest(q);
+        let from = tree.points[near];
+        let d = distance(from, q);
+        if d <= 1e-9 {
+            return Some((near, true));
+        }
+        let reached = d <= step;
+        let t = if reached { 1.0 } else { step / d };
+        let new = [
+            from[0] + t * (q[0] - from[0]),
+            from[1] + t * (q[1] - from[1]),
+            from[2] + t * (q[2] - from[2]),
+        ];
+        if !seg.clear(new) || !allowed(seg, from, new) {
+            return None;
+        }
+        tree.points.push(new);
+        tree.parent.push(near);
+        Some((tree.points.len() - 1, reached))
+    };
     while trees[0].points.len() + trees[1].points.len() < MAX_NODES {
         if k.is_multiple_of(16) && Instant::now() >= deadline {
             break;
         }
         k += 1;
-        let (a, b) = if k % 2 == 1 { (0, 1) } else { (1, 0) };
-        let target = if k.is_multiple_of(4) {
-            *trees[b].points.last().unwrap_or(&goal)
-        } else {
-            [
-                rng.gen_range(lo[0]..=hi[0]),
-                rng.gen_range(lo[1]..=hi[1]),
-                rng.gen_range(lo[2]..=hi[2]),
-            ]
-        };
-        let near = trees[a].nearest(target);
-        let from = trees[a].points[near];
-        let d = distance(from, target);
-        if d <= 1e-9 {
-            continue;
-        }
-        let t = (step / d).min(1.0);
-        let new = [
-            from[0] + t * (target[0] - from[0]),
-            from[1] + t * (target[1] - from[1]),
-            from[2] + t * (target[2] - from[2]),
+        // The trees take turns: tree `a` extends towards a random point, then tree `b`
+        // steps towards the new node until it reaches it or is blocked.
+        let a = k % 2;
+        let b = 1 - a;
+        let target = [
+            rng.gen_range(lo[0]..=hi[0]),
+            rng.gen_range(lo[1]..=hi[1]),
+            rng.gen_range(lo[2]..=hi[2]),
         ];
-        if !seg.clear(new) || !allowed(seg, from, new) {
+        let Some((new, _)) = extend(seg, &mut trees[a], target) else {
             continue;
+        };
+        let q = trees[a].points[new];
+        let mut joined = None;
+        while trees[0].points.len() + trees[1].points.len() < MAX_NODES {
+            match extend(seg, &mut trees[b], q) {
+                Some((i, true)) => {
+                    joined = Some(i);
+                    break;
+                }
+                Some(_) => {}
+                None => break,
+            }
         }
-        trees[a].points.push(new);
-        trees[a].parent.push(near);
-        // Connect: the other tree's nearest node, straight, if the segment is allowed.
-        let other = trees[b].nearest(new);
-        if allowed(seg, new, trees[b].points[other]) {
-            let mine = trees[a].branch(trees[a].points.len() - 1);
+        if let Some(other) = joined {
+            let mine = trees[a].branch(new);
             let mut theirs = trees[b].branch(other);
             theirs.reverse();
+            // Both branches end at the same point; keep it once.
+            theirs.remove(0);
             let mut path = mine;
             path.extend(theirs);
             if a == 1 {
