@@ -105,7 +105,7 @@ def main():
         rows = {"auto": {"first": [], "time": [], "length": [], "cost": [], "feasible": 0}}
         for p in plans:
             r = rows["auto"]
-            r["first"].append(p["auto"]["first_feasible_s"])
+            r["first"].append(p["auto"]["first_feasible_time_s"])
             r["time"].append(p["time_s"])
             r["length"].append(p["length_m"])
             r["cost"].append(p["cost"]["total"])

@@ -36,7 +36,7 @@ fn the_hard_field_is_feasible_where_the_swarms_are_not() {
     let sample = a.stages.first().expect("stages");
     assert_eq!(sample.stage, StageKind::Sample);
     assert!(sample.feasible, "{}", sample.detail);
-    assert!(a.first_feasible_s.is_some());
+    assert!(a.first_feasible_time_s.is_some());
     // A path through two gaps at opposite ends needs more than the scenario's 3 points.
     assert!(a.control_points > 3, "{}", a.control_points);
     // The best cost never rises from stage to stage, and the plan is the last one's best.

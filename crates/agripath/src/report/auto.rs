@@ -77,7 +77,7 @@ pub struct AutoReport {
     pub produced_by: StageKind,
     /// Seconds from the plan's start to the end of the first stage that held a feasible
     /// path; none when no stage did.
-    pub first_feasible_s: Option<f64>,
+    pub first_feasible_time_s: Option<f64>,
     /// Every stage in order.
     pub stages: Vec<Stage>,
     /// The lattices searched, coarsest first.

@@ -307,7 +307,7 @@ struct Ctx<'p> {
     stages: Vec<Stage>,
     best: Option<Best>,
     /// Seconds from the start to the end of the first stage that held a feasible path.
-    first_feasible_s: Option<f64>,
+    first_feasible_time_s: Option<f64>,
 }
 
 impl<'p> Ctx<'p> {
@@ -328,7 +328,7 @@ impl<'p> Ctx<'p> {
             lattice_deadline,
             stages: Vec::new(),
             best: None,
-            first_feasible_s: None,
+            first_feasible_time_s: None,
         }
     }
 
@@ -353,10 +353,10 @@ impl<'p> Ctx<'p> {
     }
 
     fn push_stage(&mut self, stage: StageKind, evaluations: u64, time_s: f64, detail: String) {
-        if self.first_feasible_s.is_none()
+        if self.first_feasible_time_s.is_none()
             && self.best.as_ref().is_some_and(|b| b.measured.feasible)
         {
-            self.first_feasible_s = Some(self.t0.elapsed().as_secs_f64());
+            self.first_feasible_time_s = Some(self.t0.elapsed().as_secs_f64());
         }
         push_stage(
             &mut self.stages,
@@ -680,7 +680,7 @@ impl<'p> Ctx<'p> {
             let report = AutoReport {
                 produced_by: StageKind::Fit,
                 control_points: subject.control_points(),
-                first_feasible_s: self.first_feasible_s,
+                first_feasible_time_s: self.first_feasible_time_s,
                 stages: self.stages,
                 lattices,
                 no_feasible_path: no_path,
@@ -712,7 +712,7 @@ impl<'p> Ctx<'p> {
         let report = AutoReport {
             produced_by: best.stage,
             control_points,
-            first_feasible_s: self.first_feasible_s,
+            first_feasible_time_s: self.first_feasible_time_s,
             stages: self.stages,
             lattices,
             no_feasible_path: no_path,
