@@ -55,8 +55,8 @@ fn plan_json_is_pinned() {
         ("paper", "5fb1027470f3e103"),
         ("inspection", "bf89f1a9bedd30a6"),
         ("spso-christmas", "1e62f4604dc12be8"),
-        ("fields", "0773724244c180d0"),
-        (spraying, "b9a9b78c1c2e67ae"),
+        ("fields", "4539a1f507411b5a"),
+        (spraying, "a2489dbf9e478713"),
     ];
     let mut got = Vec::new();
     for (name, want) in cases {

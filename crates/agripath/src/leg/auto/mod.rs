@@ -352,12 +352,17 @@ impl<'p> Ctx<'p> {
         self.push_stage(kind, r.evaluations, t.elapsed().as_secs_f64(), detail);
     }
 
-    fn push_stage(&mut self, stage: StageKind, evaluations: u64, time_s: f64, detail: String) {
+    /// Records when the best path first became feasible.
+    fn note_feasible(&mut self) {
         if self.first_feasible_time_s.is_none()
             && self.best.as_ref().is_some_and(|b| b.measured.feasible)
         {
             self.first_feasible_time_s = Some(self.t0.elapsed().as_secs_f64());
         }
+    }
+
+    fn push_stage(&mut self, stage: StageKind, evaluations: u64, time_s: f64, detail: String) {
+        self.note_feasible();
         push_stage(
             &mut self.stages,
             &self.best,
@@ -384,16 +389,26 @@ impl<'p> Ctx<'p> {
         let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::NONE);
         let s = sample::rrt_connect(&mut seg, start, goal, self.job.seed, deadline);
         let detail = match &s.waypoints {
-            Some(w) => {
-                let path = crate::path::sample_polyline(w, p.sample_spacing());
-                let m = p.measure_path(path, w[1..w.len() - 1].to_vec());
-                let r = rank(m.cost.total, m.cost_terms.violation_degree());
-                Best::offer(&mut self.best, r, m, Vec::new(), StageKind::Sample);
+            Some(raw) => {
+                // The trees' path first (every segment allowed: the first feasible path),
+                // then its shortcut.
+                let offer = |ctx: &mut Self, w: &[Point]| {
+                    let path = crate::path::sample_polyline(w, p.sample_spacing());
+                    let m = p.measure_path(path, w[1..w.len() - 1].to_vec());
+                    let r = rank(m.cost.total, m.cost_terms.violation_degree());
+                    Best::offer(&mut ctx.best, r, m, Vec::new(), StageKind::Sample);
+                    ctx.note_feasible();
+                };
+                offer(self, raw);
+                let (short, tests) = sample::shortcut(&mut seg, raw);
+                offer(self, &short);
                 format!(
-                    "RRT-Connect: feasible path, {} corners after shortcuts ({} nodes, {} segments tested)",
-                    w.len() - 2,
+                    "RRT-Connect: feasible path of {} corners ({} nodes, {} segments tested), {} after shortcuts ({} segments)",
+                    raw.len() - 2,
                     s.nodes,
-                    s.segments
+                    s.segments,
+                    short.len() - 2,
+                    tests
                 )
             }
             None => format!(

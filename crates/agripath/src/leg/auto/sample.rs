@@ -2,8 +2,8 @@
 //!
 //! RRT-Connect (Kuffner and LaValle, 2000) over the model's exact segment test (the same
 //! [`Segments`] the lattice searches: a segment is allowed exactly when the cost model finds
-//! it breaks no rule), then shortcut: from each kept corner, a jump to the farthest later
-//! corner whose straight segment is allowed. Two trees, one from the start and one from the
+//! it breaks no rule), then shortcut ([`shortcut`]): from each kept corner, on to later
+//! corners while the straight segment is allowed. Two trees, one from the start and one from the
 //! goal, take turns: one extends a step (at most [`STEP_FRACTION`] of the box's diagonal)
 //! from its nearest node towards a uniform random point of the lattice's box, then the other
 //! steps towards that new node until it reaches it (the trees are joined) or is blocked. Deterministic: every draw comes from the job's seed, on one thread.
@@ -25,7 +25,7 @@ pub const STEP_FRACTION: f64 = 0.05;
 
 /// What the sampling stage found.
 pub(super) struct Sampled {
-    /// The shortcut path's corners, start first, goal last, if one was found.
+    /// The path's corners (the trees' nodes), start first, goal last, if one was found.
     pub waypoints: Option<Vec<Point>>,
     /// Nodes of both trees.
     pub nodes: usize,
@@ -72,8 +72,8 @@ impl Tree {
     }
 }
 
-/// A first feasible path from `start` to `goal` through `seg`, or none by `deadline` or
-/// [`MAX_NODES`].
+/// A first feasible path from `start` to `goal` through `seg` (every segment allowed), or
+/// none by `deadline` or [`MAX_NODES`]; [`shortcut`] shortens it.
 pub(super) fn rrt_connect(
     seg: &mut dyn Segments,
     start: Point,
@@ -167,28 +167,33 @@ pub(super) fn rrt_connect(
         }
     }
     let nodes = trees[0].points.len() + trees[1].points.len();
-    let waypoints = found.map(|path| {
-        // Shortcut: from each kept corner, the farthest later corner in sight.
-        let mut kept = vec![path[0]];
-        let mut i = 0;
-        while i + 1 < path.len() {
-            let mut best = i + 1;
-            for j in (i + 2..path.len()).rev() {
-                if allowed(seg, path[i], path[j]) {
-                    best = j;
-                    break;
-                }
-            }
-            kept.push(path[best]);
-            i = best;
-        }
-        kept
-    });
     Sampled {
-        waypoints,
+        waypoints: found,
         nodes,
         segments,
     }
+}
+
+/// `path` shortcut through `seg`: from each kept corner, on to the farthest later corner
+/// in sight when scanning forward (the scan stops at the first corner out of sight, so
+/// that few long segments are tested); with the number of segments tested.
+pub(super) fn shortcut(seg: &mut dyn Segments, path: &[Point]) -> (Vec<Point>, usize) {
+    let mut tests = 0;
+    let mut kept = vec![path[0]];
+    let mut i = 0;
+    while i + 1 < path.len() {
+        let mut best = i + 1;
+        for j in i + 2..path.len() {
+            tests += 1;
+            if seg.segment(path[i], path[j]).is_none() {
+                break;
+            }
+            best = j;
+        }
+        kept.push(path[best]);
+        i = best;
+    }
+    (kept, tests)
 }
 
 #[cfg(test)]
@@ -242,6 +247,19 @@ mod tests {
             }
             // Through the gap: the path rises to y >= 80 somewhere.
             assert!(w.iter().any(|p| p[1] >= 80.0 - 1e-9), "seed {seed}");
+            // Its shortcut keeps the ends, drops corners and still keeps every rule.
+            let (short, _) = shortcut(&mut Wall, &w);
+            assert_eq!((short[0], short[short.len() - 1]), (start, goal));
+            assert!(
+                short.len() <= w.len() && short.len() >= 3,
+                "seed {seed}: {short:?}"
+            );
+            for p in short.windows(2) {
+                assert!(
+                    !Wall::crosses(p[0], p[1]),
+                    "seed {seed}: {p:?} crosses the wall"
+                );
+            }
             let again = rrt_connect(&mut Wall, start, goal, seed, far);
             assert_eq!(again.waypoints, Some(w), "seed {seed}");
         }
