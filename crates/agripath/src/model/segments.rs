@@ -88,6 +88,13 @@ impl<'a> FlightSegments<'a> {
         }
     }
 
+    /// Whether a whole sampled path breaks no rule of this model (waivers aside), scored
+    /// in this view's own buffers: the verdict of [`CostModel::evaluate`].
+    pub fn path_feasible(&mut self, path: &[Point]) -> bool {
+        let (_, raw, _) = self.cost.evaluate_in(path, &mut self.scratch, &mut ());
+        !raw.infeasible
+    }
+
     /// The same segments, except that those with an end at `start` or `goal` are scored
     /// by `relaxed` instead (a search with a safety margin that the endpoints themselves
     /// may not keep).

@@ -392,16 +392,22 @@ impl<'p> Ctx<'p> {
             Some(raw) => {
                 // The trees' path first (every segment allowed: the first feasible path),
                 // then its shortcut.
-                let offer = |ctx: &mut Self, w: &[Point]| {
+                let offer = |ctx: &mut Self, seg: &mut FlightSegments<'_>, w: &[Point]| {
                     let path = crate::path::sample_polyline(w, p.sample_spacing());
+                    // The model's verdict first (the optimizers' evaluation, the same
+                    // `infeasible` the full measurement reports): a feasible path is held
+                    // from this moment; the report's measurement follows.
+                    if seg.path_feasible(&path) && ctx.first_feasible_time_s.is_none() {
+                        ctx.first_feasible_time_s = Some(ctx.t0.elapsed().as_secs_f64());
+                    }
                     let m = p.measure_path(path, w[1..w.len() - 1].to_vec());
                     let r = rank(m.cost.total, m.cost_terms.violation_degree());
                     Best::offer(&mut ctx.best, r, m, Vec::new(), StageKind::Sample);
                     ctx.note_feasible();
                 };
-                offer(self, raw);
+                offer(self, &mut seg, raw);
                 let (short, tests) = sample::shortcut(&mut seg, raw);
-                offer(self, &short);
+                offer(self, &mut seg, &short);
                 format!(
                     "RRT-Connect: feasible path of {} corners ({} nodes, {} segments tested), {} after shortcuts ({} segments)",
                     raw.len() - 2,
