@@ -7,7 +7,7 @@
 //!    coarse to fine (at twice its spacings, then within [`CORRIDOR_CELLS`] coarse cells of
 //!    that path). Refined by halving both spacings while it finds no feasible path, down
 //!    to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
-//!    Bounded: the node arrays take at most 18 bytes a node (38 MB at the finest), the open
+//!    Bounded: the node arrays take at most 14 bytes a node (29 MB at the finest), the open
 //!    list at most [`lattice::MAX_OPEN`] entries (24 bytes each), and the stage stops at
 //!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Each lattice is searched with a
 //!    vertical safety margin (the path the fit follows) and without (a candidate of its
