@@ -144,11 +144,13 @@ def main():
     text = "\n".join(lines)
     print(text)
     if a.out:
-        with open(a.out, "w") as f:
+        tmp = a.out + ".tmp"
+        with open(tmp, "w") as f:
             f.write("# agripath auto against OMPL (bench/ompl/run.sh)\n\n")
             f.write(f"{a.seeds} seeds per planner, 2 threads for agripath (OMPL's planners use one). "
                     "Written by bench/ompl/compare.py.\n\n")
             f.write(text + "\n")
+        os.replace(tmp, a.out)
 
 
 if __name__ == "__main__":

@@ -255,14 +255,14 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
         let polylines: Vec<Vec<[f64; 3]>> = serde_json::from_str(&text).with_context(|| {
             format!("{shown}: not a JSON array of polylines (arrays of [x, y, z] points)")
         })?;
-        let mut measured = Vec::with_capacity(polylines.len());
+        // One row each as it is measured (a row keeps no path); nothing is printed before
+        // every polyline has been scored.
         for (i, p) in polylines.iter().enumerate() {
             match planner.measure_polyline(p) {
-                Ok(m) => measured.push(m),
+                Ok(m) => out.push(row(&m)),
                 Err(why) => bail!("{shown}: polyline {i}: {why}"),
             }
         }
-        out.extend(measured.iter().map(row));
     } else if let Some(file) = &args.vectors {
         let shown = file.display();
         let text = read(file, "vectors")?;

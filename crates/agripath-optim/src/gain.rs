@@ -38,7 +38,8 @@ impl<O: Optimizer> GainFloor<O> {
     fn record(&mut self, evaluations: u64) {
         let best = self.inner.best().1;
         self.trail.push_back((evaluations, best));
-        // Keep the newest entry at least `window` evaluations old, and none older.
+        // Drop the oldest entry while the next one is already `window` evaluations old: the
+        // oldest kept is the newest at least that old (once there is one).
         while self.trail.len() > 1 && evaluations - self.trail[1].0 >= self.window {
             self.trail.pop_front();
         }

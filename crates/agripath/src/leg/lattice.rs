@@ -170,8 +170,6 @@ pub(crate) struct Corridor {
     grid: GridSpec,
     nx: usize,
     allowed: Vec<bool>,
-    /// Columns allowed.
-    pub columns: usize,
 }
 
 impl Corridor {
@@ -201,13 +199,12 @@ impl Corridor {
                 }
             }
         }
-        let columns = allowed.iter().filter(|&&a| a).count();
-        Corridor {
-            grid,
-            nx,
-            allowed,
-            columns,
-        }
+        Corridor { grid, nx, allowed }
+    }
+
+    /// Columns allowed.
+    pub fn columns(&self) -> usize {
+        self.allowed.iter().filter(|&&a| a).count()
     }
 }
 
@@ -639,7 +636,7 @@ mod tests {
         let (start, goal) = ([0.3, 0.4, 0.5], [8.6, 6.5, 2.5]);
         // A corridor along the bottom edge and up the right one: the path must keep to it.
         let c = Corridor::around(frame, grid, &[start, [8.6, 0.4, 0.5], goal], 1.0);
-        assert!(c.columns < 80 / 2, "{}", c.columns);
+        assert!(c.columns() < 80 / 2, "{}", c.columns());
         let mut seg = Random { seed: 3, scored: 0 };
         let found = search_within(&mut seg, start, goal, grid, Some(&c), None)
             .found

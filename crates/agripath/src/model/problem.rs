@@ -358,9 +358,6 @@ impl Problem {
             ));
         }
         crate::path::check_knots(polyline, self.spacing).map_err(|e| e.to_string())?;
-        let far = |p: Point, q: Point| {
-            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-        };
         let point = |p: Point| {
             format!(
                 "({}, {}, {})",
@@ -371,7 +368,7 @@ impl Problem {
         };
         let (first, last) = (polyline[0], polyline[polyline.len() - 1]);
         for (end, at, want) in [("starts", first, self.start), ("ends", last, self.goal)] {
-            let d = far(at, want);
+            let d = crate::path::length(&[at, want]);
             if d > POLYLINE_END_TOLERANCE_M {
                 return Err(format!(
                     "{end} at {}, {} m from the scenario's {} {}",

@@ -1,6 +1,9 @@
 //! `--algo auto`: the planner a user gets by default. It finds a feasible path whenever the
-//! lattice holds one, then improves it, in four stages:
+//! lattice holds one, then improves it, in stages:
 //!
+//! 0. **Sampling** (the flight model): RRT-Connect over the model's exact segment test
+//!    (`sample.rs`), a first feasible path in milliseconds and a candidate of its own; at
+//!    most [`SAMPLE_SECONDS`] or 30 % of `--time-limit`.
 //! 1. **Lattice.** Lazy A* over the real cost model ([`crate::leg::lattice`]) on a lattice
 //!    with the longer horizontal side in [`FINE_CELLS`] cells and the height range in
 //!    [`FINE_LEVELS`] levels; one of more than [`COARSE_TO_FINE_NODES`] nodes is searched
@@ -11,8 +14,8 @@
 //!    list at most [`lattice::MAX_OPEN`] entries (24 bytes each), and the stage stops at
 //!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Each lattice is searched with a
 //!    vertical safety margin (the path the fit follows) and without (a candidate of its
-//!    own), side by side. Lattice edges are not path evaluations and do not count against the evaluation
-//!    budget; their number is reported.
+//!    own), side by side. Lattice edges are not path evaluations and do not count against
+//!    the evaluation budget; their number is reported.
 //! 2. **Fit.** The lattice path expressed in the optimizer's encoding: control points at even
 //!    fractions of its length, or at its corners with points between, the count grown from
 //!    the scenario's until the spline through them is feasible (a path through two gaps
@@ -397,13 +400,12 @@ impl<'p> Ctx<'p> {
                     // The model's verdict first (the optimizers' evaluation, the same
                     // `infeasible` the full measurement reports): a feasible path is held
                     // from this moment; the report's measurement follows.
-                    if seg.path_feasible(&path) && ctx.first_feasible_time_s.is_none() {
+                    if ctx.first_feasible_time_s.is_none() && seg.path_feasible(&path) {
                         ctx.first_feasible_time_s = Some(ctx.t0.elapsed().as_secs_f64());
                     }
                     let m = p.measure_path(path, w[1..w.len() - 1].to_vec());
                     let r = rank(m.cost.total, m.cost_terms.violation_degree());
                     Best::offer(&mut ctx.best, r, m, Vec::new(), StageKind::Sample);
-                    ctx.note_feasible();
                 };
                 offer(self, &mut seg, raw);
                 let (short, tests) = sample::shortcut(&mut seg, raw);
@@ -632,7 +634,12 @@ impl<'p> Ctx<'p> {
             // Both stop once they gain less than POLISH_GAIN over a window of evaluations
             // (POLISH_WINDOW compass steps, POLISH_CMA_WINDOW for the CMA-ES, which needs
             // time to adapt its steps), and hand what is left on.
-            let window = POLISH_WINDOW * (2 * dim + 1);
+            let steps = if use_cma {
+                POLISH_CMA_WINDOW
+            } else {
+                POLISH_WINDOW
+            };
+            let window = steps * (2 * dim + 1);
             let below = 0.5 * RANK_BASE;
             let (mut opt, iterations): (Box<dyn optim::Optimizer>, u64) = if use_cma {
                 let params = optim::CmaesParams {
@@ -642,7 +649,6 @@ impl<'p> Ctx<'p> {
                     restart_at_best: true,
                 };
                 let opt = optim::CmaEs::new(params);
-                let window = POLISH_CMA_WINDOW * (2 * dim + 1);
                 let opt = optim::GainFloor::new(opt, window, POLISH_GAIN, below);
                 (Box::new(opt), polish_budget)
             } else {

@@ -3,10 +3,11 @@
 //! RRT-Connect (Kuffner and LaValle, 2000) over the model's exact segment test (the same
 //! [`Segments`] the lattice searches: a segment is allowed exactly when the cost model finds
 //! it breaks no rule), then shortcut ([`shortcut`]): from each kept corner, on to later
-//! corners while the straight segment is allowed. Two trees, one from the start and one from the
-//! goal, take turns: one extends a step (at most [`STEP_FRACTION`] of the box's diagonal)
-//! from its nearest node towards a uniform random point of the lattice's box, then the other
-//! steps towards that new node until it reaches it (the trees are joined) or is blocked. Deterministic: every draw comes from the job's seed, on one thread.
+//! corners while the straight segment is allowed. Two trees, one from the start and one
+//! from the goal, take turns: one extends a step (at most [`STEP_FRACTION`] of the box's
+//! diagonal) from its nearest node towards a uniform random point of the lattice's box,
+//! then the other steps towards that new node until it reaches it (the trees are joined)
+//! or is blocked. Deterministic: every draw comes from the job's seed, on one thread.
 //! Bounded: at most [`MAX_NODES`] nodes and the deadline. It is a candidate like any other
 //! stage's path; the lattice stays as the completeness backstop and what the fit follows.
 
@@ -29,12 +30,12 @@ pub(super) struct Sampled {
     pub waypoints: Option<Vec<Point>>,
     /// Nodes of both trees.
     pub nodes: usize,
-    /// Segments tested (extensions, connections and shortcuts).
+    /// Segments tested (the straight line, extensions and connections).
     pub segments: usize,
 }
 
 fn distance(a: Point, b: Point) -> f64 {
-    ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+    crate::path::length(&[a, b])
 }
 
 /// A tree of points, each with its parent's index.

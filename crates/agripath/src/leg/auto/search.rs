@@ -10,7 +10,6 @@ use super::{
 use crate::leg::lattice;
 use crate::model::problem::Problem;
 use crate::model::segments::{FlightSegments, Waived};
-use crate::model::spso2021::SpsoSegments;
 use crate::path::Point;
 use crate::report::auto::{GridSpec, LatticeTry, NoFeasiblePath};
 use crate::report::{Measured, ViolationKind};
@@ -56,19 +55,16 @@ fn search_pair(
             Some(deadline),
         ))
     };
-    let without = || match base {
-        Subject::Flight(p) => {
-            let mut seg = FlightSegments::new(&p.cost, p.sample_spacing(), Waived::NONE);
-            lattice::search_within(&mut seg, start, goal, spec, corridors[1], Some(deadline))
-        }
-        Subject::Spso(m) => lattice::search_within(
-            &mut SpsoSegments(m),
+    let without = || {
+        let mut seg = base.segments(Waived::NONE);
+        lattice::search_within(
+            seg.as_mut(),
             start,
             goal,
             spec,
             corridors[1],
             Some(deadline),
-        ),
+        )
     };
     rayon::join(with_margin, without)
 }
@@ -110,10 +106,11 @@ fn tried(
 
 /// Searches the coarse lattice, then finer ones while none holds a feasible path, the
 /// nodes stay within [`MAX_LATTICE_NODES`] and the deadline has not passed; each lattice
-/// with the safety margin and without ([`search_pair`]). The first lattice that holds a
-/// path is then refined once, coarse to fine: the lattice of half its spacings, searched
-/// only within [`CORRIDOR_CELLS`] of its cells around each coarse path; where the corridor
-/// holds no path, the coarse one stays. Returns both paths (the margin's first).
+/// with the safety margin and without ([`search_pair`]). A lattice of more than
+/// [`COARSE_TO_FINE_NODES`] nodes is first searched at twice its spacings; when that one
+/// holds a path, the lattice itself is searched only within [`CORRIDOR_CELLS`] coarse
+/// cells around each coarse path (where the corridor holds no path, the coarse one stays).
+/// Returns both paths (the margin's first).
 pub(super) fn refine(
     base: &Subject<'_>,
     start: Point,
@@ -170,37 +167,38 @@ pub(super) fn refine(
         if timed_out {
             return (tries, margined, plain);
         }
-        if found {
-            // Coarse to fine: corridors around each path, down to the lattice of
-            // FINE_CELLS cells.
-            let (mut margined, mut plain) = (margined, plain);
-            let mut coarse = spec;
-            while coarse.cell_m > fine.cell_m * (1.0 + 1e-9) {
-                let fine = finer(coarse);
-                let fine_nodes = lattice::lattice_nodes(frame, fine);
-                if fine_nodes > MAX_LATTICE_NODES || Instant::now() >= deadline {
-                    break;
-                }
-                let radius = CORRIDOR_CELLS * coarse.cell_m;
-                let corridor = |f: &Option<lattice::Found>| {
-                    f.as_ref()
-                        .map(|f| lattice::Corridor::around(frame, fine, &f.waypoints, radius))
-                };
-                let (cm, cp) = (corridor(&margined), corridor(&plain));
-                let columns = cm.iter().chain(cp.iter()).map(|c| c.columns).max();
-                let t = Instant::now();
-                let corridors = [cm.as_ref(), cp.as_ref()];
-                let pair = search_pair(base, start, goal, fine, corridors, deadline);
-                let (report, m, p) = tried(fine, fine_nodes, columns, pair, t);
-                let timed_out = report.timed_out;
-                tries.push(report);
-                if timed_out {
-                    break;
-                }
-                margined = m.or(margined);
-                plain = p.or(plain);
-                coarse = fine;
+        if found && spec.cell_m > fine.cell_m * (1.0 + 1e-9) {
+            // Coarse to fine: a corridor around each path on the lattice that serves it
+            // (half this one's spacings), where the corridor holds one.
+            if Instant::now() >= deadline {
+                return (tries, margined, plain);
             }
+            let radius = CORRIDOR_CELLS * spec.cell_m;
+            let corridor = |f: &Option<lattice::Found>| {
+                f.as_ref()
+                    .map(|f| lattice::Corridor::around(frame, fine, &f.waypoints, radius))
+            };
+            let (cm, cp) = (corridor(&margined), corridor(&plain));
+            let columns = cm.iter().chain(cp.iter()).map(|c| c.columns()).max();
+            let t = Instant::now();
+            let pair = search_pair(
+                base,
+                start,
+                goal,
+                fine,
+                [cm.as_ref(), cp.as_ref()],
+                deadline,
+            );
+            let fine_nodes = lattice::lattice_nodes(frame, fine);
+            let (report, m, p) = tried(fine, fine_nodes, columns, pair, t);
+            let timed_out = report.timed_out;
+            tries.push(report);
+            if timed_out {
+                return (tries, margined, plain);
+            }
+            return (tries, m.or(margined), p.or(plain));
+        }
+        if found {
             return (tries, margined, plain);
         }
         spec = finer(spec);
