@@ -238,6 +238,13 @@ impl Optimizer for Cgpso {
         (&self.swarm.gbest, self.swarm.gbest_cost)
     }
 
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
+        self.swarm.rescore(rescore);
+        for c in self.history.iter_mut().flatten() {
+            *c = rescore(*c);
+        }
+    }
+
     fn mean_cost(&self) -> f64 {
         self.swarm.mean_cost()
     }

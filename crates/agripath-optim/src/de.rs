@@ -133,6 +133,13 @@ impl Optimizer for De {
         )
     }
 
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
+        for c in &mut self.cost {
+            *c = rescore(*c);
+        }
+        self.find_best();
+    }
+
     fn mean_cost(&self) -> f64 {
         self.cost.iter().sum::<f64>() / self.size as f64
     }

@@ -71,6 +71,13 @@ impl<O: Optimizer> Optimizer for GainFloor<O> {
         self.inner.best()
     }
 
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
+        self.inner.rescore(rescore);
+        for (_, c) in &mut self.trail {
+            *c = rescore(*c);
+        }
+    }
+
     fn mean_cost(&self) -> f64 {
         self.inner.mean_cost()
     }

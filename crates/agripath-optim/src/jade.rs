@@ -87,6 +87,10 @@ impl Optimizer for Jade {
         self.pop.best()
     }
 
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
+        self.pop.rescore(rescore);
+    }
+
     fn mean_cost(&self) -> f64 {
         self.pop.mean_cost()
     }
@@ -299,6 +303,13 @@ impl Population {
             .min_by(|&a, &c| self.cost[a].total_cmp(&self.cost[c]))
             .unwrap_or(0);
         (&self.x[b * d..(b + 1) * d], self.cost[b])
+    }
+
+    /// Maps every member's cost through `f`.
+    pub fn rescore(&mut self, f: &dyn Fn(f64) -> f64) {
+        for c in &mut self.cost {
+            *c = f(*c);
+        }
     }
 
     pub fn mean_cost(&self) -> f64 {

@@ -18,6 +18,7 @@
 
 mod cgpso;
 mod cmaes;
+mod constraint;
 mod de;
 mod gain;
 mod jade;
@@ -36,6 +37,10 @@ use serde::Serialize;
 
 pub use cgpso::{Cgpso, CgpsoParams, MutationMode, MutationTarget};
 pub use cmaes::{CmaEs, CmaesParams};
+pub use constraint::{
+    rank, Constrained, Constraints, Handled, EPSILON_CONTROL, EPSILON_CP_MIN, EPSILON_THETA,
+    RANK_BASE,
+};
 pub use de::{De, DeParams, DE_CR, DE_F};
 pub use gain::GainFloor;
 pub use jade::{Jade, JadeParams};
@@ -217,6 +222,18 @@ pub trait Objective: Sync {
     fn bounds(&self) -> &Bounds;
     /// The cost of `x` (length `bounds().dim()`); lower is better, always finite.
     fn cost(&self, x: &[f64]) -> f64;
+    /// Told by the run loop after the initial population and after every step, with the
+    /// share of the run done (evaluations over the budget, or iterations over the planned
+    /// ones); `true` when the costs it has handed out have changed meaning (the ε level of
+    /// [`Handled`] moved): the optimizer then re-scores what it holds through
+    /// [`Objective::rescore`]. Never, by default.
+    fn advance(&self, _done: f64) -> bool {
+        false
+    }
+    /// The cost, now, of a point this objective once scored `cost`. The same, by default.
+    fn rescore(&self, cost: f64) -> f64 {
+        cost
+    }
 }
 
 /// What a NaN or infinite cost becomes: worse than any infeasible path's cost, and finite,
@@ -317,6 +334,10 @@ pub trait Optimizer {
     fn step_evaluations(&self) -> Option<u64> {
         None
     }
+    /// Maps every cost the optimizer holds (its members', personal bests', best's, the
+    /// records its stopping rules keep) through `rescore`, and picks its bests again: the
+    /// objective's costs have changed meaning (see [`Objective::advance`]).
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64);
     /// Whether the optimizer has stopped by its own rule (the run then ends with
     /// [`Termination::Converged`]); never, for the population methods.
     fn converged(&self) -> bool {
@@ -509,6 +530,9 @@ pub fn run_warm(
     let mut rng = Rng::seed_from_u64(seed);
     let mut eval = Evaluator::new(objective).with_budget(limits.max_evaluations);
     optimizer.init(&mut eval, &mut rng, initial);
+    if objective.advance(0.0) {
+        optimizer.rescore(&|c| objective.rescore(c));
+    }
     // Room for the usual run; a run to an evaluation budget may be given far more
     // iterations than it will take, so the records grow as it goes instead.
     let room = limits.iterations.min(4_096);
@@ -544,6 +568,13 @@ pub fn run_warm(
         let before = eval.evaluations();
         optimizer.step(k, limits.iterations, &mut eval, &mut rng);
         per_step = eval.evaluations() - before;
+        let done = match limits.max_evaluations {
+            Some(m) => eval.evaluations() as f64 / m.max(1) as f64,
+            None => k as f64 / limits.iterations as f64,
+        };
+        if objective.advance(done) {
+            optimizer.rescore(&|c| objective.rescore(c));
+        }
         let best = optimizer.best().1;
         let elapsed = t0.elapsed().as_secs_f64();
         history.push(best);

@@ -165,6 +165,10 @@ impl Optimizer for LShade {
         self.pop.best()
     }
 
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
+        self.pop.rescore(rescore);
+    }
+
     fn mean_cost(&self) -> f64 {
         self.pop.mean_cost()
     }

@@ -133,6 +133,10 @@ impl Optimizer for PatternSearch {
         (&self.x, self.cost)
     }
 
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
+        self.cost = rescore(self.cost);
+    }
+
     fn mean_cost(&self) -> f64 {
         self.cost
     }

@@ -90,6 +90,10 @@ impl Optimizer for Pso {
         (&self.swarm.gbest, self.swarm.gbest_cost)
     }
 
+    fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
+        self.swarm.rescore(rescore);
+    }
+
     fn mean_cost(&self) -> f64 {
         self.swarm.mean_cost()
     }

@@ -107,6 +107,15 @@ impl Swarm {
         }
     }
 
+    /// Maps every held cost through `f` and picks the global best again.
+    pub fn rescore(&mut self, f: &dyn Fn(f64) -> f64) {
+        for c in self.cost.iter_mut().chain(self.pbest_cost.iter_mut()) {
+            *c = f(*c);
+        }
+        self.gbest_cost = f(self.gbest_cost);
+        self.update_global();
+    }
+
     pub fn mean_cost(&self) -> f64 {
         self.cost.iter().sum::<f64>() / self.n as f64
     }

@@ -65,8 +65,12 @@ use crate::model::problem::Problem;
 use crate::model::segments::{FlightSegments, Segments, Waived};
 use crate::model::spso2021::{Spso2021Model, SpsoSegments};
 use crate::optim::{
-    self, Bounds, Objective, Observer, PatternParams, PatternSearch, RunLimits, Termination,
+    self, Bounds, Constraints, Handled, Objective, Observer, PatternParams, PatternSearch,
+    RunLimits, Termination,
 };
+/// Deb's rules as one number, and where infeasible candidates' ranks start: the optimizer
+/// crate's.
+pub use crate::optim::{rank, RANK_BASE};
 use crate::path::Point;
 use crate::report::auto::{AutoReport, LatticeTry, NoFeasiblePath, Stage, StageKind};
 use crate::report::{Measured, Plan, Progress, RunSummary};
@@ -106,20 +110,8 @@ pub const POLISH_CMA_WINDOW: u64 = 40;
 /// Standard deviation of the perturbed copies of the warm start in the global stage, as a
 /// fraction of each variable's range.
 pub const SPREAD: f64 = 0.02;
-/// Costs of infeasible candidates start here in [`rank`].
-pub const RANK_BASE: f64 = 1e9;
 /// Most candidates the fit stage evaluates.
 const MAX_FIT_CANDIDATES: usize = 48;
-
-/// The feasibility rule as one number: a feasible candidate's `cost` (kept below half of
-/// [`RANK_BASE`]), an infeasible one's `RANK_BASE + violation`. Lower is better.
-pub fn rank(cost: f64, violation: f64) -> f64 {
-    if violation > 0.0 {
-        RANK_BASE + violation
-    } else {
-        cost.min(0.5 * RANK_BASE)
-    }
-}
 
 /// The model a stage works on: the flight model with some number of control points, or the
 /// `spso2021` model.
@@ -156,58 +148,12 @@ impl Subject<'_> {
     }
 }
 
-/// A subject's cost under the feasibility rule: what the optimizers of `auto` minimise.
-/// It remembers the model's cost of the best-ranked point it has scored, so that a plan's
-/// history is in the model's units rather than in ranks.
-struct Ruled<'a, 'b> {
-    subject: &'a Subject<'b>,
-    /// Rank and model cost of the best point scored so far.
-    best: std::sync::Mutex<(f64, f64)>,
-    /// The bits of that rank (ranks are never negative, so their bits order as they do),
-    /// read without the lock: only a point at least as good takes it.
-    best_rank: std::sync::atomic::AtomicU64,
-}
-
-impl<'a, 'b> Ruled<'a, 'b> {
-    fn new(subject: &'a Subject<'b>) -> Self {
-        Self {
-            subject,
-            best: std::sync::Mutex::new((f64::INFINITY, f64::INFINITY)),
-            best_rank: std::sync::atomic::AtomicU64::new(f64::INFINITY.to_bits()),
-        }
-    }
-
-    /// The model's cost of the best-ranked point scored so far.
-    fn best_cost(&self) -> f64 {
-        match self.best.lock() {
-            Ok(b) => b.1,
-            Err(poisoned) => poisoned.into_inner().1,
-        }
-    }
-}
-
-impl Objective for Ruled<'_, '_> {
+impl optim::Constrained for Subject<'_> {
     fn bounds(&self) -> &Bounds {
-        self.subject.bounds()
+        Subject::bounds(self)
     }
-    fn cost(&self, x: &[f64]) -> f64 {
-        let (c, v) = self.subject.graded(x);
-        let c = optim::finite_cost(c);
-        let r = rank(c, v);
-        use std::sync::atomic::Ordering::Relaxed;
-        if r.to_bits() <= self.best_rank.load(Relaxed) {
-            let mut b = match self.best.lock() {
-                Ok(b) => b,
-                Err(poisoned) => poisoned.into_inner(),
-            };
-            // Ties by the model's cost, so that the result does not depend on the order in
-            // which parallel evaluations arrive.
-            if r < b.0 || (r == b.0 && c < b.1) {
-                *b = (r, c);
-                self.best_rank.store(r.to_bits(), Relaxed);
-            }
-        }
-        r
+    fn graded(&self, x: &[f64]) -> (f64, f64) {
+        Subject::graded(self, x)
     }
 }
 
@@ -269,15 +215,22 @@ pub(crate) fn plan(
         feasible: fit_feasible,
     } = fit;
     // 3. Global, then 4. polish, on what is left of the budget.
-    let objective = Ruled::new(&subject);
+    let objective = Handled::new(&subject, Constraints::Feasibility);
     let mut run = Progress {
         evaluations: fit_evals,
         termination: Termination::MaxEvaluations,
         ..Progress::default()
     };
-    let global = ctx.global_stage(&objective, &mut warm, fit_feasible, &mut run, observer);
+    let global = ctx.global_stage(
+        &subject,
+        &objective,
+        &mut warm,
+        fit_feasible,
+        &mut run,
+        observer,
+    );
     let start = global.or_else(|| warm.first().cloned());
-    ctx.polish_stages(&objective, start, &mut run, observer);
+    ctx.polish_stages(&subject, &objective, start, &mut run, observer);
     ctx.conclude(&subject, &warm, run, lattice)
 }
 
@@ -565,7 +518,8 @@ impl<'p> Ctx<'p> {
     /// it. Its best point, when it ran.
     fn global_stage(
         &mut self,
-        objective: &Ruled<'_, '_>,
+        subject: &Subject<'_>,
+        objective: &Handled<'_>,
         warm: &mut Vec<Vec<f64>>,
         fit_feasible: bool,
         run: &mut Progress,
@@ -583,7 +537,6 @@ impl<'p> Ctx<'p> {
         if global_iters == 0 {
             return None;
         }
-        let subject = objective.subject;
         if !warm.is_empty() {
             spread_warm(warm, subject.bounds(), spec.particles / 2, self.job.seed);
         }
@@ -618,12 +571,12 @@ impl<'p> Ctx<'p> {
     /// docs/algorithms.md).
     fn polish_stages(
         &mut self,
-        objective: &Ruled<'_, '_>,
+        subject: &Subject<'_>,
+        objective: &Handled<'_>,
         mut start: Option<Vec<f64>>,
         run: &mut Progress,
         observer: &mut dyn Observer,
     ) {
-        let subject = objective.subject;
         for use_cma in [false, true] {
             let t = Instant::now();
             let polish_budget = self.budget.saturating_sub(run.evaluations);
@@ -804,15 +757,15 @@ fn choose_fit(candidates: &[(Subject<'_>, Vec<f64>)], scored: &[(f64, usize)]) -
 /// An observer that sees the global and polish stages as one run: iterations and
 /// evaluations counted from the start of the plan, and the best cost in the model's units
 /// (recorded as the plan's history).
-struct Shifted<'a, 'o, 's> {
+struct Shifted<'a, 'o> {
     inner: &'a mut dyn Observer,
     iterations: usize,
     evaluations: u64,
-    objective: &'o Ruled<'o, 's>,
+    objective: &'o Handled<'o>,
     history: Vec<f64>,
 }
 
-impl Observer for Shifted<'_, '_, '_> {
+impl Observer for Shifted<'_, '_> {
     fn observe(&mut self, s: &optim::IterationState) {
         let best = self.objective.best_cost();
         self.history.push(best);
@@ -834,10 +787,10 @@ impl Observer for Shifted<'_, '_, '_> {
 /// iterations, evaluations and times counted from the plan's start (`t0`), its history in
 /// the model's units.
 #[allow(clippy::too_many_arguments)]
-fn stage(
+pub(crate) fn stage(
     run: &mut Progress,
     opt: &mut dyn optim::Optimizer,
-    objective: &Ruled<'_, '_>,
+    objective: &Handled<'_>,
     limits: RunLimits,
     seed: u64,
     initial: &[Vec<f64>],
