@@ -117,8 +117,8 @@ pub struct Handled<'a> {
     problem: &'a dyn Constrained,
     method: Constraints,
     level: Mutex<Level>,
-    /// Deb rank and cost of the best point scored so far.
-    best: Mutex<(f64, f64)>,
+    /// Deb rank, cost and decision vector of the best point scored so far.
+    best: Mutex<(f64, f64, Vec<f64>)>,
     /// The bits of that rank (ranks are never negative, so their bits order as they do),
     /// read without the lock: only a point at least as good takes it.
     best_rank: AtomicU64,
@@ -138,7 +138,7 @@ impl<'a> Handled<'a> {
             problem,
             method,
             level: Mutex::new(Level::default()),
-            best: Mutex::new((f64::INFINITY, f64::INFINITY)),
+            best: Mutex::new((f64::INFINITY, f64::INFINITY, Vec::new())),
             best_rank: AtomicU64::new(f64::INFINITY.to_bits()),
         }
     }
@@ -153,6 +153,13 @@ impl<'a> Handled<'a> {
         lock(&self.best).1
     }
 
+    /// The best point scored so far by Deb's rules (under `epsilon`, possibly one the
+    /// optimizer no longer holds); `None` before the first.
+    pub fn best_x(&self) -> Option<Vec<f64>> {
+        let b = lock(&self.best);
+        (!b.2.is_empty()).then(|| b.2.clone())
+    }
+
     /// Whether the best point scored so far breaks no rule.
     pub fn best_feasible(&self) -> bool {
         lock(&self.best).0 < RANK_BASE
@@ -163,14 +170,17 @@ impl<'a> Handled<'a> {
         lock(&self.level).epsilon
     }
 
-    fn remember(&self, c: f64, v: f64) {
+    fn remember(&self, x: &[f64], c: f64, v: f64) {
         let r = rank(c, v);
         if r.to_bits() <= self.best_rank.load(Relaxed) {
             let mut b = lock(&self.best);
             // Ties by the problem's cost, so that the result does not depend on the order
             // in which parallel evaluations arrive.
             if r < b.0 || (r == b.0 && c < b.1) {
-                *b = (r, c);
+                b.0 = r;
+                b.1 = c;
+                b.2.clear();
+                b.2.extend_from_slice(x);
                 self.best_rank.store(r.to_bits(), Relaxed);
             }
         }
@@ -186,7 +196,7 @@ impl Objective for Handled<'_> {
         let (c, v) = self.problem.graded(x);
         let c = finite_cost(c);
         let v = if v.is_finite() { v.max(0.0) } else { 1e300 };
-        self.remember(c, v);
+        self.remember(x, c, v);
         match self.method {
             Constraints::Penalty => c,
             Constraints::Feasibility => rank(c, v),

@@ -103,13 +103,15 @@ pub use error::{Invalid, InvalidScenario};
 /// Most worker threads a run may ask for (the command line's `--threads`, the Python
 /// package's `threads=`): more only adds start-up time and memory, never speed.
 pub const MAX_THREADS: usize = 256;
+pub use leg::auto::{plan_model, ModelPlan, PathModel};
 pub use model::problem::{Evaluation, Problem};
+pub use model::segments::Segments;
 pub use planner::Planner;
 pub use report::{
     Breakdown, Measured, Outcome, Plan, RawTerms, RunSummary, Violation, ViolationKind,
 };
 pub use scenario::{
-    Algorithm, CostKind, CostSpec, Data, DemSpec, Endpoint, Job, Loaded, MutationMode,
+    Algorithm, Constraints, CostKind, CostSpec, Data, DemSpec, Endpoint, Job, Loaded, MutationMode,
     MutationTarget, PlannerSpec, Scenario, ScenarioSource, SourceKind, Space, TerrainSpec,
     ThreatSpec, UavSpec, VoidFill, Weights,
 };

@@ -12,8 +12,8 @@ use crate::model::problem::{Encoding, Problem};
 use crate::model::spso2021::Spso2021Model;
 use crate::optim::{self, Objective, Observer};
 use crate::path::Point;
-use crate::report::{Measured, Plan, RunSummary};
-use crate::scenario::{CostKind, Job, Loaded, ScenarioSource};
+use crate::report::{Measured, Plan, Progress, RunSummary};
+use crate::scenario::{Constraints, CostKind, Job, Loaded, ScenarioSource};
 
 /// Plans for one scenario; the world (or the `spso2021` model's DEM) is built once and
 /// shared by every run (the planner is `Sync`: runs may go on in parallel).
@@ -257,24 +257,55 @@ impl LegPlanner {
                 .collect(),
             Encoded::Spso2021(_) => Vec::new(),
         };
-        let objective = self.objective(algorithm);
-        let run = optim::run_warm(
-            opt.as_mut(),
-            objective,
-            limits,
-            job.seed,
-            &initial,
-            observer,
-        );
-        let measured = self.measure(encoding, &run.best_x);
-        let summary = RunSummary::of(&run, &self.scenario);
+        let (best_x, summary) = match spec.constraints {
+            Constraints::Penalty => {
+                let run = optim::run_warm(
+                    opt.as_mut(),
+                    self.objective(algorithm),
+                    limits,
+                    job.seed,
+                    &initial,
+                    observer,
+                );
+                let summary = RunSummary::of(&run, &self.scenario);
+                (run.best_x, summary)
+            }
+            method => {
+                // The optimizer follows the method's one number; the plan's history is
+                // told in the model's units (the cost of the best point by Deb's rules).
+                let problem: &dyn optim::Constrained = match self.encoded(encoding) {
+                    Encoded::Flight(p) => p,
+                    Encoded::Spso2021(m) => m,
+                };
+                let handled = optim::Handled::new(problem, method);
+                let t0 = std::time::Instant::now();
+                let mut progress = Progress::default();
+                let run = crate::leg::auto::stage(
+                    &mut progress,
+                    opt.as_mut(),
+                    &handled,
+                    limits,
+                    job.seed,
+                    &initial,
+                    observer,
+                    t0,
+                );
+                progress.time_s = t0.elapsed().as_secs_f64();
+                let summary =
+                    RunSummary::from_progress(spec.particles, spec.convergence_tol, progress);
+                // Under `epsilon` the optimizer may have let go of a better point by Deb's
+                // rules while the level was wide; the plan is the best by Deb's rules.
+                (handled.best_x().unwrap_or(run.best_x), summary)
+            }
+        };
+        let measured = self.measure(encoding, &best_x);
         Plan::assemble(
             &self.scenario,
             self.scenario.source.clone(),
             job,
             measured,
             summary,
-            run.best_x,
+            best_x,
         )
     }
 }

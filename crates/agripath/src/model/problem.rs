@@ -487,6 +487,18 @@ pub fn check_shape(dim: usize, x: &[f64]) -> Result<(), String> {
     }
 }
 
+/// The flight model's cost (its penalties included) and violation degree
+/// ([`Problem::graded`]).
+impl crate::optim::Constrained for Problem {
+    fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+
+    fn graded(&self, x: &[f64]) -> (f64, f64) {
+        Problem::graded(self, x)
+    }
+}
+
 impl Objective for Problem {
     fn bounds(&self) -> &Bounds {
         &self.bounds

@@ -8,8 +8,9 @@ use crate::path::Point;
 use crate::report::ViolationKind;
 
 /// What the search sees of a cost model: the lattice's box, which nodes are clear and what
-/// a straight segment costs.
-pub(crate) trait Segments {
+/// a straight segment costs (the lattice of `auto`, [`crate::leg::lattice`]; a model of
+/// one's own implements it for [`crate::leg::auto::PathModel`]).
+pub trait Segments {
     /// Lowest and highest corner of the lattice.
     fn frame(&self) -> (Point, Point);
     /// Whether a lattice node may be visited at all.

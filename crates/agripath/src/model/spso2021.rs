@@ -188,6 +188,14 @@ impl Spso2021Model {
 
     /// The four terms of the path through `nodes`.
     pub fn terms(&self, nodes: &[Point]) -> Terms {
+        self.terms_of(nodes, false)
+    }
+
+    /// [`Spso2021Model::terms`], or with `finite` each infinite part replaced by the value
+    /// its finite zone's formula takes there (a segment closer than `R + 1` to a threat's
+    /// axis adds `R + 11 - d`, a node under the ground its distance from the band's middle):
+    /// what the optimizers follow under a constraint method other than `penalty`.
+    fn terms_of(&self, nodes: &[Point], finite: bool) -> Terms {
         let abs: Vec<Point> = nodes
             .iter()
             .map(|p| [p[0], p[1], p[2] + self.ground(p[0], p[1])])
@@ -200,7 +208,7 @@ impl Spso2021Model {
             for t in &self.threats {
                 let d = crate::path::horizontal_distance(a, b, [t[0], t[1]]);
                 let r = t[2];
-                if d < r + 1.0 {
+                if d < r + 1.0 && !finite {
                     j2 = f64::INFINITY;
                 } else if d <= r + 11.0 {
                     j2 += r + 11.0 - d;
@@ -210,7 +218,7 @@ impl Spso2021Model {
         let mid = 0.5 * (self.z_band[0] + self.z_band[1]);
         let mut j3 = 0.0;
         for p in &nodes[1..nodes.len() - 1] {
-            j3 += if p[2] < 0.0 {
+            j3 += if p[2] < 0.0 && !finite {
                 f64::INFINITY
             } else {
                 (p[2] - mid).abs()
@@ -343,6 +351,21 @@ impl crate::model::segments::Segments for SpsoSegments<'_> {
 
     fn lower_bound(&self, a: Point, b: Point) -> f64 {
         5.0 * ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()
+    }
+}
+
+/// The model's cost with its infinite parts made finite, and the violation degree of
+/// [`Spso2021Model::graded`]: what the optimizers follow under `feasibility` or `epsilon`
+/// (the plan's reported cost stays the reference's, [`INFEASIBLE`] for such a path).
+impl crate::optim::Constrained for Spso2021Model {
+    fn bounds(&self) -> &Bounds {
+        &self.bounds
+    }
+
+    fn graded(&self, x: &[f64]) -> (f64, f64) {
+        let nodes = self.nodes(x);
+        let v = self.violation(&nodes);
+        (self.terms_of(&nodes, true).total(), v)
     }
 }
 

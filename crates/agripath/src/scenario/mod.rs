@@ -467,7 +467,7 @@ impl Scenario {
 }
 
 pub use crate::algorithm::Algorithm;
-pub use crate::optim::{MutationMode, MutationTarget};
+pub use crate::optim::{Constraints, MutationMode, MutationTarget};
 
 /// Optimizer settings. Defaults are the paper's Table 1 where it gives a value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -515,6 +515,10 @@ pub struct PlannerSpec {
     /// plan found so far is returned with termination `time_limit`. None: no limit.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_limit_s: Option<f64>,
+    /// How the optimizers other than `auto` (which always ranks by Deb's rules) treat the
+    /// model's rules: `penalty` (the model's one number), `feasibility` (Deb's rules) or
+    /// `epsilon` (the ε-constrained method); see docs/algorithms.md.
+    pub constraints: Constraints,
 }
 
 impl PlannerSpec {
@@ -601,6 +605,7 @@ impl Default for PlannerSpec {
             sample_spacing_m: 50.0,
             convergence_tol: 1e-3,
             time_limit_s: None,
+            constraints: Constraints::default(),
         }
     }
 }

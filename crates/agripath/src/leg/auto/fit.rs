@@ -3,6 +3,7 @@
 //! the scenario's.
 
 use super::{Subject, MAX_FIT_CANDIDATES};
+use crate::model::spso2021::Spso2021Model;
 use crate::path::Point;
 
 /// Candidate fits of the lattice path `waypoints` (start first, goal last), fewest control
@@ -43,20 +44,37 @@ pub(super) fn fit_candidates<'a>(
             out.truncate(MAX_FIT_CANDIDATES);
         }
         Subject::Spso(m) => {
-            let n = m.node_count();
-            let h = m.mid_height();
-            let at_mid = |pts: Vec<Point>| -> Vec<f64> {
-                pts.into_iter().flat_map(|q| [q[0], q[1], h]).collect()
-            };
-            if corners <= n {
-                out.push((Subject::Spso(m), at_mid(spread_nodes(waypoints, n))));
-            }
-            out.push((
-                Subject::Spso(m),
-                at_mid(crate::path::points_along(waypoints, n)),
-            ));
+            out.extend(
+                spso_fits(m, waypoints)
+                    .into_iter()
+                    .map(|x| (Subject::Spso(m), x)),
+            );
+        }
+        Subject::Model(m) => {
+            out.extend(
+                m.fit(waypoints)
+                    .into_iter()
+                    .map(|x| (Subject::Model(*m), x)),
+            );
         }
     }
+    out
+}
+
+/// Fits of the `spso2021` model at its node count: nodes at the corners of `waypoints`
+/// with the rest spread along the segments (the polyline exactly) when there are few
+/// enough corners, and at even fractions; every node at the middle of the height band.
+pub(super) fn spso_fits(m: &Spso2021Model, waypoints: &[Point]) -> Vec<Vec<f64>> {
+    let corners = waypoints.len().saturating_sub(2);
+    let n = m.node_count();
+    let h = m.mid_height();
+    let at_mid =
+        |pts: Vec<Point>| -> Vec<f64> { pts.into_iter().flat_map(|q| [q[0], q[1], h]).collect() };
+    let mut out = Vec::new();
+    if corners <= n {
+        out.push(at_mid(spread_nodes(waypoints, n)));
+    }
+    out.push(at_mid(crate::path::points_along(waypoints, n)));
     out
 }
 

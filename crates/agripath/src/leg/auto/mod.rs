@@ -51,8 +51,11 @@
 //! reported cost stays the reference's.
 
 mod fit;
+mod model;
 mod sample;
 mod search;
+
+pub use model::{plan_model, ModelPlan, PathModel};
 
 use std::time::Instant;
 
@@ -119,6 +122,8 @@ const MAX_FIT_CANDIDATES: usize = 48;
 pub(crate) enum Subject<'a> {
     Flight(Problem),
     Spso(&'a Spso2021Model),
+    /// A model of one's own ([`plan_model`]).
+    Model(&'a dyn PathModel),
 }
 
 impl Subject<'_> {
@@ -126,24 +131,28 @@ impl Subject<'_> {
         match self {
             Subject::Flight(p) => p.bounds(),
             Subject::Spso(m) => m.bounds(),
+            Subject::Model(m) => m.bounds(),
         }
     }
     fn graded(&self, x: &[f64]) -> (f64, f64) {
         match self {
             Subject::Flight(p) => p.graded(x),
             Subject::Spso(m) => m.graded(x),
+            Subject::Model(m) => m.graded(x),
         }
     }
     fn measure(&self, x: &[f64]) -> Measured {
         match self {
             Subject::Flight(p) => p.measure(x),
             Subject::Spso(m) => m.measure(x),
+            Subject::Model(m) => model::measured_of(*m, x),
         }
     }
     fn control_points(&self) -> usize {
         match self {
             Subject::Flight(p) => p.control_points(),
             Subject::Spso(m) => m.node_count(),
+            Subject::Model(m) => m.control_points(),
         }
     }
 }
@@ -204,7 +213,41 @@ pub(crate) fn plan(
     job: &Job,
     observer: &mut dyn Observer,
 ) -> Plan {
-    let mut ctx = Ctx::new(planner, job);
+    let done = run(&planner.scenario().planner, job, base, observer);
+    let sc = planner.scenario();
+    let summary = RunSummary::from_progress(
+        sc.planner.particles,
+        sc.planner.convergence_tol,
+        done.progress,
+    );
+    Plan::assemble(
+        sc,
+        sc.source.clone(),
+        job,
+        done.measured,
+        summary,
+        done.decision,
+    )
+    .with_auto(done.report)
+}
+
+/// What an `auto` run ends with: the best candidate, measured, its decision vector (empty
+/// for a lattice or sampled path), the run's progress and the stages' report.
+struct Concluded {
+    measured: Measured,
+    decision: Vec<f64>,
+    progress: Progress,
+    report: AutoReport,
+}
+
+/// The stages of `auto` on `base` under `spec`'s settings.
+fn run(
+    spec: &crate::scenario::PlannerSpec,
+    job: &Job,
+    base: Subject<'_>,
+    observer: &mut dyn Observer,
+) -> Concluded {
+    let mut ctx = Ctx::new(spec, job);
     ctx.sample_stage(&base);
     let lattice = ctx.lattice_stage(&base);
     let fit = ctx.fit_stage(&base, lattice.seed_waypoints.as_deref());
@@ -254,7 +297,6 @@ struct Fitted<'a> {
 /// What the stages of one `auto` plan share: the clock, the budget, the best candidate so
 /// far by the feasibility rule, and the stages' reports.
 struct Ctx<'p> {
-    planner: &'p LegPlanner,
     job: &'p Job,
     spec: &'p crate::scenario::PlannerSpec,
     t0: Instant,
@@ -267,16 +309,14 @@ struct Ctx<'p> {
 }
 
 impl<'p> Ctx<'p> {
-    fn new(planner: &'p LegPlanner, job: &'p Job) -> Self {
+    fn new(spec: &'p crate::scenario::PlannerSpec, job: &'p Job) -> Self {
         let t0 = Instant::now();
-        let spec = &planner.scenario().planner;
         let lattice_deadline = t0
             + std::time::Duration::from_secs_f64(
                 spec.time_limit_s
                     .map_or(LATTICE_SECONDS, |l| (0.4 * l).min(LATTICE_SECONDS)),
             );
         Ctx {
-            planner,
             job,
             spec,
             t0,
@@ -645,7 +685,7 @@ impl<'p> Ctx<'p> {
         warm: &[Vec<f64>],
         run: Progress,
         lattice: LatticeOutcome,
-    ) -> Plan {
+    ) -> Concluded {
         let LatticeOutcome {
             lattices,
             mut no_path,
@@ -666,7 +706,7 @@ impl<'p> Ctx<'p> {
                 no_feasible_path: no_path,
             };
             let m = subject.measure(&x);
-            return finish(self.planner, self.job, self.t0, m, x, run, report);
+            return finish(self.t0, m, x, run, report);
         };
         if best.measured.feasible {
             no_path = None;
@@ -697,15 +737,7 @@ impl<'p> Ctx<'p> {
             lattices,
             no_feasible_path: no_path,
         };
-        finish(
-            self.planner,
-            self.job,
-            self.t0,
-            best.measured,
-            best.decision,
-            run,
-            report,
-        )
+        finish(self.t0, best.measured, best.decision, run, report)
     }
 }
 
@@ -818,22 +850,22 @@ pub(crate) fn stage(
     r
 }
 fn finish(
-    planner: &LegPlanner,
-    job: &Job,
     t0: Instant,
     measured: Measured,
     decision: Vec<f64>,
     s: Progress,
     report: AutoReport,
-) -> Plan {
-    let sc = planner.scenario();
+) -> Concluded {
     let progress = Progress {
         time_s: t0.elapsed().as_secs_f64(),
         ..s
     };
-    let summary =
-        RunSummary::from_progress(sc.planner.particles, sc.planner.convergence_tol, progress);
-    Plan::assemble(sc, sc.source.clone(), job, measured, summary, decision).with_auto(report)
+    Concluded {
+        measured,
+        decision,
+        progress,
+        report,
+    }
 }
 
 fn push_stage(
@@ -886,6 +918,7 @@ impl Subject<'_> {
         match self {
             Subject::Flight(p) => p.endpoints(),
             Subject::Spso(m) => m.endpoints(),
+            Subject::Model(m) => m.endpoints(),
         }
     }
 
@@ -897,6 +930,7 @@ impl Subject<'_> {
                 Box::new(FlightSegments::new(&p.cost, p.sample_spacing(), waived))
             }
             Subject::Spso(m) => Box::new(SpsoSegments(m)),
+            Subject::Model(m) => m.segments(),
         }
     }
 }

@@ -264,6 +264,16 @@ pub(super) fn explain(
                 None,
             )
         }
+        Subject::Model(_) => {
+            return (
+                NoFeasiblePath {
+                    blocking: Vec::new(),
+                    at: None,
+                    message: format!("no route of the {lattice} keeps the model's rules"),
+                },
+                None,
+            )
+        }
         Subject::Flight(p) => p,
     };
     let groups = rule_groups(p);
