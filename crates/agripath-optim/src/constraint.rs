@@ -11,7 +11,8 @@
 //! - **epsilon**: the ε-constrained method (Takahama and Sakai): points whose violation is
 //!   within the level ε compare by cost, others by violation; ε starts at the violation of
 //!   the `θ = 0.2 N`-th least violating member of the initial population and falls as
-//!   `ε(0) (1 - t / T_c)^cp` to 0 at `T_c` = 20 % of the run, with `cp` such that ε reaches
+//!   `ε(0) (1 - t / T_c)^cp` to 0 at `T_c` = 20 % of the run (its iterations, or its
+//!   evaluation budget for a method that plans by the budget), with `cp` such that ε reaches
 //!   1e-5 at `0.95 T_c` (and at least 3): the εDEag schedule (Takahama and Sakai 2010).
 //!
 //! The run loop ([`crate::run_warm`]) tells the objective how far the run has gone after
@@ -41,11 +42,12 @@ pub trait Constrained: Sync {
 #[serde(rename_all = "lowercase")]
 pub enum Constraints {
     /// The problem's cost as one number (its own penalties included).
-    #[default]
     Penalty,
     /// Deb's feasibility rules.
     Feasibility,
-    /// The ε-constrained method with the εDEag level schedule.
+    /// The ε-constrained method with the εDEag level schedule: the default, chosen by
+    /// measurement (docs/results.md, "Constraint handling").
+    #[default]
     Epsilon,
 }
 

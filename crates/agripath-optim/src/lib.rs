@@ -543,6 +543,13 @@ pub fn run_warm(
     // Evaluations the next step will take, estimated from the last one (the initial
     // population before the first): a step that would overrun the budget is not started.
     let mut per_step = eval.evaluations();
+    // The share of the run done, as the objective is told it: by iterations when every
+    // planned iteration fits the budget at the initial population's size (so that a run
+    // to a budget and the same run to the iterations that fit it are told the same), else
+    // by evaluations over the budget (the budget-driven methods).
+    let by_iterations = limits
+        .max_evaluations
+        .is_none_or(|m| per_step.saturating_mul(1 + limits.iterations as u64) <= m);
     for k in 1..=limits.iterations {
         if limits
             .time_limit_s
@@ -569,8 +576,8 @@ pub fn run_warm(
         optimizer.step(k, limits.iterations, &mut eval, &mut rng);
         per_step = eval.evaluations() - before;
         let done = match limits.max_evaluations {
-            Some(m) => eval.evaluations() as f64 / m.max(1) as f64,
-            None => k as f64 / limits.iterations as f64,
+            Some(m) if !by_iterations => eval.evaluations() as f64 / m.max(1) as f64,
+            _ => k as f64 / limits.iterations as f64,
         };
         if objective.advance(done) {
             optimizer.rescore(&|c| objective.rescore(c));

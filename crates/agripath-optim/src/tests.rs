@@ -265,3 +265,60 @@ fn jade_keeps_its_spread_on_a_plateau_and_finds_the_feasible_corner() {
     }
     assert!(found >= 9, "feasible on {found} of 10 seeds");
 }
+
+/// The corner again, as a problem with a rule: the sphere's cost everywhere, and the
+/// violation `(4.5 - x0)+ + (4.5 - x1)+`; the penalty method sees the death penalty.
+struct RuledCorner(Sphere);
+impl crate::Constrained for RuledCorner {
+    fn bounds(&self) -> &Bounds {
+        &self.0.b
+    }
+    fn graded(&self, x: &[f64]) -> (f64, f64) {
+        let v = (4.5 - x[0]).max(0.0) + (4.5 - x[1]).max(0.0);
+        let c = x.iter().map(|v| (v - 4.8).powi(2)).sum::<f64>();
+        (if v > 0.0 { 1e10 } else { c }, v)
+    }
+}
+
+#[test]
+fn every_optimizer_finds_the_corner_under_the_rules_where_the_penalty_leaves_a_plateau() {
+    use crate::{Constraints, Handled};
+    let problem = RuledCorner(sphere(6));
+    let spec = Settings::published(20, 6);
+    let limits = RunLimits {
+        iterations: 200,
+        max_evaluations: Some(4_000),
+        convergence_tol: 0.0,
+        time_limit_s: None,
+    };
+    let mut under_penalty = 0;
+    for method in Method::ALL {
+        let mut found = [0; 3];
+        for (k, constraints) in Constraints::ALL.into_iter().enumerate() {
+            for seed in 1..=10 {
+                let handled = Handled::new(&problem, constraints);
+                let mut opt = build(method, &spec);
+                let r = run(opt.as_mut(), &handled, limits, seed, &mut ());
+                assert!(r.evaluations <= 4_000);
+                // The best point by Deb's rules is remembered whatever the method.
+                let best = handled.best_x().expect("scored");
+                let (c, v) = crate::Constrained::graded(&problem, &best);
+                assert_eq!(c, handled.best_cost(), "{method} {constraints}");
+                if v == 0.0 {
+                    found[k] += 1;
+                }
+            }
+        }
+        // Under either rule every optimizer walks down the violation into the corner.
+        assert_eq!(found[1], 10, "{method} under feasibility: {found:?}");
+        assert_eq!(found[2], 10, "{method} under epsilon: {found:?}");
+        assert!(found[0] <= found[1], "{method}: {found:?}");
+        under_penalty += found[0];
+    }
+    // The plateau stops the penalty method on some seeds (48 of the 70 runs found the
+    // corner when this was written: PSO 3, CGPSO 4, SPSO 6, L-SHADE 6 of 10).
+    assert!(
+        under_penalty < 60,
+        "{under_penalty} of 70 under the penalty"
+    );
+}

@@ -52,9 +52,9 @@ fn normalising_blanks_only_times_and_locations() {
 fn plan_json_is_pinned() {
     let spraying = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/spraying.toml");
     let cases: &[(&str, &str)] = &[
-        ("paper", "5fb1027470f3e103"),
+        ("paper", "0529560308a66542"),
         ("inspection", "bf89f1a9bedd30a6"),
-        ("spso-christmas", "1e62f4604dc12be8"),
+        ("spso-christmas", "9781d5997ea83276"),
         ("fields", "4539a1f507411b5a"),
         (spraying, "a2489dbf9e478713"),
     ];

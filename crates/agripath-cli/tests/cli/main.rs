@@ -6,6 +6,7 @@ mod common;
 
 mod batch;
 mod compare;
+mod constraints;
 mod evaluate;
 mod export;
 mod figures;

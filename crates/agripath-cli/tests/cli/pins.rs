@@ -64,17 +64,17 @@ fn plans_are_pinned() {
                 "--set",
                 "mission.warm_start=false",
             ],
-            ["65718cc1f9438cc0", "efd1fecfa4ffa677", "bcf9dd1ca4f247b5"],
+            ["b8af6f043f0db6a4", "dba68f221a2f015e", "7eaa1d2b665c2db5"],
         ),
         (
             "spso-christmas",
             &["--particles", "40", "--iterations", "20"],
-            ["834d4392b2f0358e", "663730f723cd96b8", "52893b5fe98a7f97"],
+            ["ce566f4891369bfa", "0dda349ad561904c", "48a555e7f91d5aac"],
         ),
         (
             "spso-christmas",
             &["--particles", "40", "--iterations", "20", "--algo", "cgpso"],
-            ["84190797ecc7a6e9", "c4900f81cb1908ec", "fd3d6d832d565101"],
+            ["a445a3bf2db8fa7d", "158e72808dd750dd", "5ff2e3211abbff55"],
         ),
         (
             "paper",
@@ -152,7 +152,7 @@ fn comparisons_are_pinned() {
         (
             "spso-christmas",
             &["--particles", "20", "--budget", "620", "--runs", "3"],
-            "9c86de00b5bab952",
+            "1480098a2b608742",
         ),
         (
             "inspection",
