@@ -51,6 +51,7 @@ bad "absurd particle count" 's/^particles = 100/particles = 1000000000/'
 bad "sample spacing 1 mm" 's/^seed = 1/seed = 1\nsample_spacing_m = 0.001/'
 row "command-line value out of range" plan -q --set planner.c1=-1
 row "unknown algorithm" plan -q --algo warp
+row "unknown constraint method" plan -q --set 'planner.constraints="deb"'
 row "negative time limit" plan -q --time-limit=-1
 row "missing scenario file" plan nowhere.toml -q
 head -c 100000 "$dem" > truncated.tif
