@@ -119,6 +119,9 @@ pub struct Handled<'a> {
     problem: &'a dyn Constrained,
     method: Constraints,
     level: Mutex<Level>,
+    /// The bits of the current ε level: infinite (every point admitted) until the initial
+    /// population is known.
+    epsilon_bits: AtomicU64,
     /// Deb rank, cost and decision vector of the best point scored so far.
     best: Mutex<(f64, f64, Vec<f64>)>,
     /// The bits of that rank (ranks are never negative, so their bits order as they do),
@@ -140,6 +143,7 @@ impl<'a> Handled<'a> {
             problem,
             method,
             level: Mutex::new(Level::default()),
+            epsilon_bits: AtomicU64::new(f64::INFINITY.to_bits()),
             best: Mutex::new((f64::INFINITY, f64::INFINITY, Vec::new())),
             best_rank: AtomicU64::new(f64::INFINITY.to_bits()),
         }
@@ -203,24 +207,23 @@ impl Objective for Handled<'_> {
             Constraints::Penalty => c,
             Constraints::Feasibility => rank(c, v),
             Constraints::Epsilon => {
-                let mut level = lock(&self.level);
-                if level.schedule.is_none() {
-                    level.first.push(v);
-                    // Until the initial population is known every point is admitted.
-                    let s = c.min(0.5 * RANK_BASE);
+                // The level is read without the lock (it moves only between steps); the
+                // lock is taken to note the initial population's violations and a point
+                // admitted although infeasible.
+                let epsilon = f64::from_bits(self.epsilon_bits.load(Relaxed));
+                if v > epsilon {
+                    return RANK_BASE + v;
+                }
+                let s = c.min(0.5 * RANK_BASE);
+                if v > 0.0 || epsilon == f64::INFINITY {
+                    let mut level = lock(&self.level);
+                    if level.schedule.is_none() {
+                        level.first.push(v);
+                    }
                     if v > 0.0 {
                         let g = level.generation;
                         level.relaxed.insert(s.to_bits(), (v, g));
                     }
-                    return s;
-                }
-                if v > level.epsilon {
-                    return RANK_BASE + v;
-                }
-                let s = c.min(0.5 * RANK_BASE);
-                if v > 0.0 {
-                    let g = level.generation;
-                    level.relaxed.insert(s.to_bits(), (v, g));
                 }
                 s
             }
@@ -257,6 +260,7 @@ impl Objective for Handled<'_> {
         } else {
             0.0
         };
+        self.epsilon_bits.store(level.epsilon.to_bits(), Relaxed);
         // Points neither scored nor re-scored in the last generation are held by no
         // optimizer any more.
         let g = level.generation;
