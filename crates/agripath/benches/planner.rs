@@ -62,6 +62,27 @@ fn full_run(bencher: Bencher, algorithm: Algorithm) {
     });
 }
 
+/// The same PSO run under each constraint method (`planner.constraints`): what Deb's rules
+/// and the ε level cost beside the penalty's one number.
+#[divan::bench(args = ["penalty", "feasibility", "epsilon"], sample_count = 10)]
+fn full_run_constraints(bencher: Bencher, method: &str) {
+    let mut s = agripath_scenario::builtin("paper").expect("built-in scenario");
+    s.planner.constraints = match method {
+        "penalty" => agripath::Constraints::Penalty,
+        "feasibility" => agripath::Constraints::Feasibility,
+        _ => agripath::Constraints::Epsilon,
+    };
+    let planner = Planner::new(s).expect("valid");
+    bencher.bench(|| {
+        planner
+            .run(&agripath::Job::new(Algorithm::Pso, 1), &mut ())
+            .into_plan()
+            .measured
+            .cost
+            .total
+    });
+}
+
 /// One `auto` plan, in-process on all threads (the figure of docs/performance.md's
 /// "auto, end to end"): `paper`, the hard field and `spso-christmas` at their budgets.
 #[divan::bench(args = ["paper", "hard-field", "spso-christmas"], sample_count = 10)]
