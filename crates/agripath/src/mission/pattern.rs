@@ -21,6 +21,10 @@
 use crate::path::Point;
 use crate::world::field::{inside, Field, Heading, P2};
 
+/// Sweep directions the `"auto"` heading search tries over 180 degrees (besides the
+/// outline's edge directions): every degree.
+pub const HEADINGS: usize = 180;
+
 /// Dense sampling step of terrain following, metres.
 pub const FOLLOW_STEP_M: f64 = 1.0;
 
@@ -396,13 +400,16 @@ pub fn pattern_at(field: &Field, heading_deg: f64, from: P2) -> Pattern {
 }
 
 /// The pattern of `field`: its heading, or with `"auto"` the fewest turns, then the
-/// shortest, over every 5 degrees and every outline edge's direction.
+/// shortest, over every degree ([`HEADINGS`]) and the directions of the 36 longest outline
+/// edges.
 pub fn pattern(field: &Field, from: P2) -> Pattern {
     if let Heading::Degrees(d) = field.spec.heading_deg {
         // Any angle is read modulo 360, and reported so.
         return pattern_at(field, crate::fmt::heading(d), from);
     }
-    let mut headings: Vec<f64> = (0..36).map(|k| k as f64 * 5.0).collect();
+    let mut headings: Vec<f64> = (0..HEADINGS)
+        .map(|k| k as f64 * 180.0 / HEADINGS as f64)
+        .collect();
     // The directions of the 36 longest outline edges.
     let n = field.outer.len();
     let mut edges: Vec<usize> = (0..n).collect();
