@@ -8,7 +8,8 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 cd "$dir"
 "$bin" scenario show paper > paper.toml
-dem=$(realpath "$OLDPWD/data/spso-christmas/ChrismasTerrain.tif")
+root=$(realpath "$OLDPWD")
+dem="$root/data/spso-christmas/ChrismasTerrain.tif"
 
 row() { # description, then the command's arguments
   local what=$1; shift
@@ -188,6 +189,11 @@ fieldrow "GeoJSON outline of 300,000 vertices (limit 5,000)" "s/^$north/file = \
 fieldrow "KML outline of 300,000 vertices (limit 5,000)" "s/^$north/file = \"big.kml\"/"
 printf '{"type": "LineString", "coordinates": [[10.4, 52.3], [10.41, 52.31]]}' > line.geojson
 fieldrow "GeoJSON outline holding a LineString" "s/^$north/file = \"line.geojson\"/"
+cp "$root/fuzz/seeds/field.shp" nameless.shp
+fieldrow "Shapefile outline without its .prj" "s/^$north/file = \"nameless.shp\"/"
+cp "$root/fuzz/seeds/field.shp" utm.shp
+printf 'PROJCS["WGS_1984_UTM_Zone_32N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]]],PROJECTION["Transverse_Mercator"]]' > utm.prj
+fieldrow "Shapefile outline in UTM (a projected .prj)" "s/^$north/file = \"utm.shp\"/"
 python3 -c "print('[[' + ', '.join(['1e12'] * 9) + ']]')" > v12.json
 plain "evaluate: control points at 1e12 m" evaluate paper --vectors v12.json
 python3 -c "print('[[' + ', '.join(['1e308'] * 9) + ']]')" > v308.json
@@ -234,8 +240,9 @@ never a panic:
 
 `fuzz/` holds libFuzzer targets for the scenario loader (`scenario_toml`, which also plans
 what it accepts), `geotiff`, `ascii_grid`, `srtm`, `radar_scan` and the field outline
-readers `geojson_outline` and `kml_outline` (seeded with a BOM, a MultiPolygon and a
-repeated vertex; an ISO-8859-1 KML with a comment, CDATA and a hole). `bash fuzz/run.sh TARGET
+readers `geojson_outline`, `kml_outline` and `shapefile_outline` (seeded with a BOM, a
+MultiPolygon and a repeated vertex; an ISO-8859-1 KML with a comment, CDATA and a hole; a
+one-ring shapefile, `fuzz/seeds/field.shp`). `bash fuzz/run.sh TARGET
 SECONDS` builds and runs one on the stable toolchain (coverage instrumentation through stable
 `-C` flags, no sanitizer); with nightly and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run
 TARGET` runs them with AddressSanitizer. Crashes land in `fuzz/artifacts/TARGET/`. CI only
@@ -256,6 +263,7 @@ Recorded run (December 2026, this 2-core machine, 40 s a target, `bash fuzz/run.
 | `scenario_toml` | 129,966 | 5,416 | 16,415 | 857 inputs | none |
 | `geojson_outline` | 5,685,771 | 1,213 | 5,125 | 1,405 inputs | none |
 | `kml_outline` | 3,069,983 | 1,175 | 5,372 | 2,194 inputs | none |
+| `shapefile_outline` (60 s) | 2,840,364 | 958 | 2,093 | 421 inputs | none |
 
 ## Limits
 

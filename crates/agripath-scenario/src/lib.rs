@@ -25,7 +25,9 @@ mod overrides;
 mod request;
 mod scan;
 mod source;
-pub use outlines::{geojson_outline, kml_outline, MAX_OUTLINE_BYTES, MAX_OUTLINE_POSITIONS};
+pub use outlines::{
+    geojson_outline, kml_outline, shapefile_outline, MAX_OUTLINE_BYTES, MAX_OUTLINE_POSITIONS,
+};
 pub use overrides::apply_overrides;
 pub use request::{Input, Request, RequestError, Settings};
 pub use scan::{parse_scan, MAX_DETECTIONS};
@@ -409,23 +411,41 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
             let what = match ext.as_str() {
                 "geojson" | "json" => "a GeoJSON file",
                 "kml" => "a KML file",
+                "shp" => "an ESRI Shapefile",
                 _ => {
                     return Err(at(
                         &key,
                         format!(
-                            "{}: an outline file is GeoJSON (.geojson, .json) or KML (.kml)",
+                            "{}: an outline file is GeoJSON (.geojson, .json), KML (.kml) or an ESRI Shapefile (.shp, with its .prj)",
                             file.display()
                         ),
                     ))
                 }
             };
-            let bytes = match files.embedded(name) {
-                Some(b) => b.to_vec(),
-                None => agripath_dem::read_limited(&file, MAX_OUTLINE_BYTES, what)
-                    .map_err(|e| at(&key, e.to_string()))?,
+            let read = |name: &str, what: &'static str| -> Result<Vec<u8>, LoadError> {
+                match files.embedded(name) {
+                    Some(b) => Ok(b.to_vec()),
+                    None => agripath_dem::read_limited(&files.path(name), MAX_OUTLINE_BYTES, what)
+                        .map_err(|e| at(&key, e.to_string())),
+                }
             };
+            let bytes = read(name, what)?;
             let outline = if ext == "kml" {
                 kml_outline(&bytes)
+            } else if ext == "shp" {
+                // The .prj beside it, by the same stem (either case of the extension).
+                let stem = &name[..name.len() - 4];
+                let prj = [format!("{stem}.prj"), format!("{stem}.PRJ")]
+                    .into_iter()
+                    .find(|n| files.embedded(n).is_some() || files.path(n).is_file());
+                let prj = match prj {
+                    Some(n) => Some(read(&n, "a .prj file")?),
+                    None => None,
+                };
+                let prj = prj
+                    .as_deref()
+                    .map(|b| String::from_utf8_lossy(b).into_owned());
+                shapefile_outline(&bytes, prj.as_deref())
             } else {
                 std::str::from_utf8(&bytes)
                     .map_err(|e| {

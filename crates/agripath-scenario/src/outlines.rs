@@ -1,5 +1,5 @@
-//! Field outlines from the farm's files: GeoJSON (RFC 7946) and KML 2.2 polygons, outer
-//! ring and holes.
+//! Field outlines from the farm's files: GeoJSON (RFC 7946), KML 2.2 and ESRI Shapefile
+//! polygons, outer ring and holes.
 //!
 //! What the standards allow is read: a UTF-8 byte order mark, KML in any encoding its XML
 //! declaration names (ISO-8859-1, Windows-1252, ...), comments and CDATA sections inside
@@ -323,4 +323,133 @@ fn kml_tuples(text: &str, r: usize, budget: &mut usize) -> Result<Vec<[f64; 2]>,
         ps.push(c);
     }
     Ok(ps)
+}
+
+/// The Polygon of an ESRI Shapefile (the `.shp` file's bytes, read with the `shapefile`
+/// crate) whose `.prj` (its text, `prj`) declares WGS 84 longitude and latitude: the first
+/// polygon record (Polygon, PolygonM or PolygonZ; heights and measures ignored), its largest
+/// part (an outer ring, clockwise in the file, with the inner rings that follow it) the
+/// field and that part's inner rings its holes. Without a `.prj`, or with one of another
+/// coordinate system (a projected one, say UTM), the file is refused: its coordinates would
+/// be read as the wrong place.
+pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, String> {
+    let prj = prj.ok_or(
+        "no .prj file beside it: its coordinate system is unknown; agripath reads shapefiles in WGS 84 longitude and latitude (a .prj with GEOGCS[\"GCS_WGS_1984\", ...])",
+    )?;
+    let squeezed: String = prj
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .collect::<String>()
+        .to_ascii_uppercase();
+    let wgs84 = squeezed.starts_with("GEOGCS[")
+        && (squeezed.contains("WGS_1984")
+            || squeezed.contains("WGS84")
+            || squeezed.contains("WGS1984"));
+    if !wgs84 {
+        let shown: String = prj.trim().chars().take(60).collect();
+        return Err(format!(
+            "its .prj declares another coordinate system ({shown}...); agripath reads shapefiles in WGS 84 longitude and latitude: reproject the file (EPSG:4326) first"
+        ));
+    }
+    let mut reader = shapefile::ShapeReader::new(std::io::Cursor::new(shp))
+        .map_err(|e| format!("not an ESRI Shapefile ({e})"))?;
+    let mut notes = Vec::new();
+    let mut polygons: Vec<Vec<shapefile::PolygonRing<[f64; 2]>>> = Vec::new();
+    let mut others = 0usize;
+    let mut kinds: Vec<String> = Vec::new();
+    for (k, shape) in reader.iter_shapes().enumerate() {
+        let shape = shape.map_err(|e| format!("record {k}: {e}"))?;
+        let rings: Vec<shapefile::PolygonRing<[f64; 2]>> = match &shape {
+            shapefile::Shape::Polygon(p) => p
+                .rings()
+                .iter()
+                .map(|r| ring_xy(r.points().iter().map(|q| [q.x, q.y]), r))
+                .collect(),
+            shapefile::Shape::PolygonM(p) => p
+                .rings()
+                .iter()
+                .map(|r| ring_xy(r.points().iter().map(|q| [q.x, q.y]), r))
+                .collect(),
+            shapefile::Shape::PolygonZ(p) => p
+                .rings()
+                .iter()
+                .map(|r| ring_xy(r.points().iter().map(|q| [q.x, q.y]), r))
+                .collect(),
+            other => {
+                kinds.push(other.shapetype().to_string());
+                continue;
+            }
+        };
+        if polygons.is_empty() {
+            polygons.push(rings);
+        } else {
+            others += 1;
+        }
+    }
+    let Some(rings) = polygons.pop() else {
+        kinds.dedup();
+        return Err(if kinds.is_empty() {
+            "holds no polygon record".to_string()
+        } else {
+            format!("holds no polygon record, only {}", kinds.join(", "))
+        });
+    };
+    if others > 0 {
+        notes.push(format!(
+            "{} polygon records: the first is the field; give each of the others its own [[fields]] entry to cover it",
+            others + 1
+        ));
+    }
+    // Parts: each outer ring with the inner rings that follow it.
+    let mut budget = MAX_OUTLINE_POSITIONS;
+    let mut parts: Vec<Vec<Vec<[f64; 2]>>> = Vec::new();
+    for (r, ring) in rings.into_iter().enumerate() {
+        let (outer, pts) = match ring {
+            shapefile::PolygonRing::Outer(p) => (true, p),
+            shapefile::PolygonRing::Inner(p) => (false, p),
+        };
+        budget = take(budget, pts.len())?;
+        for (j, c) in pts.iter().enumerate() {
+            lon_lat(*c, r, j)?;
+        }
+        let ring = closed_ring(pts, r, "ESRI Shapefile Technical Description", &mut notes)?;
+        match (outer, parts.last_mut()) {
+            (true, _) => parts.push(vec![ring]),
+            (false, Some(part)) => part.push(ring),
+            (false, None) => {
+                return Err(format!(
+                    "ring {r} is a hole (counter-clockwise) before any outer ring"
+                ))
+            }
+        }
+    }
+    if parts.is_empty() {
+        return Err("the polygon record has no ring".into());
+    }
+    let pick = largest(&parts);
+    if parts.len() > 1 {
+        notes.push(format!(
+            "a polygon of {} parts: the largest, part {pick}, is the field; give each of the others its own [[fields]] entry to cover it",
+            parts.len()
+        ));
+    }
+    let mut rings = parts.swap_remove(pick);
+    let outer = rings.remove(0);
+    Ok(Outline {
+        outer,
+        holes: rings,
+        notes,
+    })
+}
+
+/// A ring of `points` of the kind (outer or inner) of `like`.
+fn ring_xy<P>(
+    points: impl Iterator<Item = [f64; 2]>,
+    like: &shapefile::PolygonRing<P>,
+) -> shapefile::PolygonRing<[f64; 2]> {
+    let pts = points.collect();
+    match like {
+        shapefile::PolygonRing::Outer(_) => shapefile::PolygonRing::Outer(pts),
+        shapefile::PolygonRing::Inner(_) => shapefile::PolygonRing::Inner(pts),
+    }
 }

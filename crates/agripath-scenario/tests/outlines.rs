@@ -136,3 +136,100 @@ fn messages_name_the_geometry_found() {
     .unwrap_err();
     assert!(e.contains("1 distinct positions"), "{e}");
 }
+
+/// A shapefile's bytes holding `polygons`, written by the `shapefile` crate.
+fn shp(polygons: &[shapefile::Polygon]) -> Vec<u8> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = shapefile::ShapeWriter::new(&mut out);
+        for p in polygons {
+            w.write_shape(p).expect("written");
+        }
+        w.finalize().expect("finalized");
+    }
+    out.into_inner()
+}
+
+fn ring(points: &[[f64; 2]]) -> Vec<shapefile::Point> {
+    points
+        .iter()
+        .map(|p| shapefile::Point::new(p[0], p[1]))
+        .collect()
+}
+
+const WGS84_PRJ: &str = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#;
+
+#[test]
+fn shapefile_polygons_read_their_outline_and_holes() {
+    use agripath_scenario::shapefile_outline;
+    let outer = [
+        [10.40, 52.30],
+        [10.41, 52.30],
+        [10.41, 52.31],
+        [10.40, 52.31],
+    ];
+    let hole = [[10.402, 52.302], [10.404, 52.302], [10.404, 52.304]];
+    let field = shapefile::Polygon::with_rings(vec![
+        shapefile::PolygonRing::Outer(ring(&outer)),
+        shapefile::PolygonRing::Inner(ring(&hole)),
+    ]);
+    let bytes = shp(&[field]);
+    let o = shapefile_outline(&bytes, Some(WGS84_PRJ)).expect("a polygon");
+    assert_eq!(o.outer.len(), 4);
+    assert_eq!(o.holes.len(), 1);
+    assert_eq!(o.holes[0].len(), 3);
+    for p in &outer {
+        assert!(o.outer.contains(p), "{p:?} in {:?}", o.outer);
+    }
+    assert!(o.notes.is_empty(), "{:?}", o.notes);
+
+    // Without a .prj, or in a projected system, the place is unknown: refused.
+    let e = shapefile_outline(&bytes, None).expect_err("no .prj");
+    assert!(e.contains(".prj") && e.contains("WGS 84"), "{e}");
+    let utm = r#"PROJCS["WGS_1984_UTM_Zone_32N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]]],PROJECTION["Transverse_Mercator"]]"#;
+    let e = shapefile_outline(&bytes, Some(utm)).expect_err("projected");
+    assert!(
+        e.contains("another coordinate system") && e.contains("PROJCS"),
+        "{e}"
+    );
+
+    // Two parts: the larger is the field, with a note; a second record is noted too.
+    let small = shapefile::Polygon::new(shapefile::PolygonRing::Outer(ring(&[
+        [10.50, 52.30],
+        [10.501, 52.30],
+        [10.501, 52.301],
+    ])));
+    let two = shapefile::Polygon::with_rings(vec![
+        shapefile::PolygonRing::Outer(ring(&[[10.50, 52.30], [10.501, 52.30], [10.501, 52.301]])),
+        shapefile::PolygonRing::Outer(ring(&outer)),
+    ]);
+    let o = shapefile_outline(&shp(&[two, small]), Some(WGS84_PRJ)).expect("a polygon");
+    assert!(o.outer.contains(&[10.41, 52.31]), "{:?}", o.outer);
+    assert!(
+        o.notes.iter().any(|n| n.contains("2 parts")),
+        "{:?}",
+        o.notes
+    );
+    assert!(
+        o.notes.iter().any(|n| n.contains("2 polygon records")),
+        "{:?}",
+        o.notes
+    );
+
+    // The fuzz target's seed (written by hand to the format's description) reads too.
+    let seed = include_bytes!("../../../fuzz/seeds/field.shp");
+    let o = shapefile_outline(seed, Some(WGS84_PRJ)).expect("the seed");
+    assert_eq!((o.outer.len(), o.holes.len()), (4, 0));
+
+    // Not a shapefile, or outside longitude/latitude: refused with the reason.
+    let e = shapefile_outline(b"not a shapefile at all, just text", Some(WGS84_PRJ))
+        .expect_err("garbage");
+    assert!(e.contains("not an ESRI Shapefile"), "{e}");
+    let metres = shapefile::Polygon::new(shapefile::PolygonRing::Outer(ring(&[
+        [500_000.0, 5_800_000.0],
+        [501_000.0, 5_800_000.0],
+        [501_000.0, 5_801_000.0],
+    ])));
+    let e = shapefile_outline(&shp(&[metres]), Some(WGS84_PRJ)).expect_err("metres");
+    assert!(e.contains("ring 0"), "{e}");
+}

@@ -592,8 +592,9 @@ fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
     );
 }
 
-/// A field outline from a GeoJSON or a KML file: the same field as its local polygon; a
-/// broken file is refused naming the key and the file.
+/// A field outline from a GeoJSON, a KML or an ESRI Shapefile: the same field as its local
+/// polygon; a broken file (or a shapefile without its .prj) is refused naming the key and
+/// the file.
 #[test]
 fn a_field_outline_reads_from_a_geojson_file() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -685,6 +686,43 @@ fn a_field_outline_reads_from_a_geojson_file() {
     std::fs::write(dir.path().join("north.kml"), kml).expect("write");
     let text = std::fs::read_to_string(&toml).expect("toml");
     std::fs::write(&toml, text.replace("north.geojson", "north.kml")).expect("write");
+    let o = plan(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let area = v["coverage"]["fields"][0]["area_m2"]
+        .as_f64()
+        .expect("area");
+    assert!((area - 70_000.0).abs() < 100.0, "{area}");
+    // The same outline as an ESRI Shapefile with its .prj (WGS 84).
+    let points: Vec<shapefile::Point> = doc["features"][0]["geometry"]["coordinates"][0]
+        .as_array()
+        .expect("ring")
+        .iter()
+        .map(|p| shapefile::Point::new(p[0].as_f64().expect("lon"), p[1].as_f64().expect("lat")))
+        .collect();
+    let polygon = shapefile::Polygon::new(shapefile::PolygonRing::Outer(points));
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = shapefile::ShapeWriter::new(&mut bytes);
+        w.write_shape(&polygon).expect("written");
+        w.finalize().expect("finalized");
+    }
+    std::fs::write(dir.path().join("north.shp"), bytes.into_inner()).expect("write");
+    let text = std::fs::read_to_string(&toml).expect("toml");
+    std::fs::write(&toml, text.replace("north.kml", "north.shp")).expect("write");
+    // Without its .prj: refused, naming the key, the file and the missing system.
+    let o = plan(&[]);
+    let err = stderr(&o);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("fields[0].file") && err.contains("north.shp") && err.contains(".prj"),
+        "{err}"
+    );
+    std::fs::write(
+        dir.path().join("north.prj"),
+        r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#,
+    )
+    .expect("write");
     let o = plan(&[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");

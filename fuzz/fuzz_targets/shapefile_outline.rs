@@ -1,0 +1,18 @@
+//! ESRI Shapefile field outlines (the .shp bytes, a WGS 84 .prj): read into finite
+//! longitude/latitude rings of at least 3 distinct positions, or refused with the reason,
+//! never a panic.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+const PRJ: &str = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]]]"#;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(o) = agripath_scenario::shapefile_outline(data, Some(PRJ)) {
+        for ring in std::iter::once(&o.outer).chain(&o.holes) {
+            assert!(ring.len() >= 3);
+            assert!(ring.iter().all(|p| p[0].abs() <= 180.0 && p[1].abs() <= 90.0));
+            assert!(ring.windows(2).all(|w| w[0] != w[1]));
+        }
+    }
+});
