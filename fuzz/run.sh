@@ -2,7 +2,7 @@
 # Fuzzes one of agripath's parsers with libFuzzer on the stable toolchain (no cargo-fuzz or
 # nightly needed): coverage instrumentation through stable -C flags, no sanitizer.
 #
-#   bash fuzz/run.sh TARGET [SECONDS]     TARGET: scenario_toml | geotiff | ascii_grid | srtm | radar_scan | geojson_outline | kml_outline | shapefile_outline
+#   bash fuzz/run.sh TARGET [SECONDS]     TARGET: scenario_toml | geotiff | ascii_grid | srtm | radar_scan | geojson_outline | kml_outline | shapefile_outline | isoxml_outline
 #
 # With a nightly toolchain and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run TARGET` runs the
 # same targets with AddressSanitizer. Crashes are written to fuzz/artifacts/TARGET/.
@@ -27,6 +27,7 @@ case "$target" in
   geojson_outline) printf '\357\273\277{"type": "Feature", "geometry": {"type": "MultiPolygon", "coordinates": [[[[10.4, 52.3], [10.41, 52.3], [10.41, 52.3], [10.41, 52.31], [10.4, 52.3]]], [[[1, 1], [2, 1], [2, 2], [1, 1]]]]}}' > "$corpus/multi.geojson" ;;
   kml_outline) printf '<?xml version="1.0" encoding="ISO-8859-1"?><kml><Placemark><name>Gro\337</name><Polygon><outerBoundaryIs><LinearRing><coordinates>10.4,52.3 <!-- c --> 10.41,52.3 <![CDATA[10.41,52.31]]> 10.4,52.3</coordinates></LinearRing></outerBoundaryIs><innerBoundaryIs><LinearRing><coordinates>10.402,52.302 10.404,52.302 10.404,52.304 10.402,52.302</coordinates></LinearRing></innerBoundaryIs></Polygon></Placemark></kml>' > "$corpus/field.kml" ;;
   shapefile_outline) cp "$here/seeds/field.shp" "$corpus/" ;;   # one clockwise ring, WGS 84
+  isoxml_outline) printf '<?xml version="1.0"?><ISO11783_TaskData><PFD A="PFD1" C="F"><PLN A="1"><LSG A="1"><PNT A="2" C="52.3" D="10.4"/><PNT A="2" C="52.3" D="10.41"/><PNT A="2" C="52.31" D="10.41"/></LSG><LSG A="2"><PNT A="2" C="52.302" D="10.402"/><PNT A="2" C="52.302" D="10.404"/><PNT A="2" C="52.304" D="10.404"/><PNT A="2" C="52.302" D="10.402"/></LSG></PLN></PFD></ISO11783_TaskData>' > "$corpus/TASKDATA.XML" ;;
   *) echo "unknown target $target" >&2; exit 2 ;;
 esac
 max_len=8192

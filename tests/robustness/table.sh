@@ -194,6 +194,8 @@ fieldrow "Shapefile outline without its .prj" "s/^$north/file = \"nameless.shp\"
 cp "$root/fuzz/seeds/field.shp" utm.shp
 printf 'PROJCS["WGS_1984_UTM_Zone_32N",GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]]],PROJECTION["Transverse_Mercator"]]' > utm.prj
 fieldrow "Shapefile outline in UTM (a projected .prj)" "s/^$north/file = \"utm.shp\"/"
+printf '<?xml version="1.0"?><ISO11783_TaskData VersionMajor="4"><XFR A="PFD00001" B="1"/></ISO11783_TaskData>' > TASKDATA.XML
+fieldrow "ISOXML task file whose partfields are in external files" "s/^$north/file = \"TASKDATA.XML\"/"
 python3 -c "print('[[' + ', '.join(['1e12'] * 9) + ']]')" > v12.json
 plain "evaluate: control points at 1e12 m" evaluate paper --vectors v12.json
 python3 -c "print('[[' + ', '.join(['1e308'] * 9) + ']]')" > v308.json
@@ -240,9 +242,10 @@ never a panic:
 
 `fuzz/` holds libFuzzer targets for the scenario loader (`scenario_toml`, which also plans
 what it accepts), `geotiff`, `ascii_grid`, `srtm`, `radar_scan` and the field outline
-readers `geojson_outline`, `kml_outline` and `shapefile_outline` (seeded with a BOM, a
-MultiPolygon and a repeated vertex; an ISO-8859-1 KML with a comment, CDATA and a hole; a
-one-ring shapefile, `fuzz/seeds/field.shp`). `bash fuzz/run.sh TARGET
+readers `geojson_outline`, `kml_outline`, `shapefile_outline` and `isoxml_outline` (seeded
+with a BOM, a MultiPolygon and a repeated vertex; an ISO-8859-1 KML with a comment, CDATA and
+a hole; a one-ring shapefile, `fuzz/seeds/field.shp`; a task file with a partfield boundary
+and a hole). `bash fuzz/run.sh TARGET
 SECONDS` builds and runs one on the stable toolchain (coverage instrumentation through stable
 `-C` flags, no sanitizer); with nightly and cargo-fuzz, `cd fuzz && cargo +nightly fuzz run
 TARGET` runs them with AddressSanitizer. Crashes land in `fuzz/artifacts/TARGET/`. CI only
@@ -264,6 +267,7 @@ Recorded run (December 2026, this 2-core machine, 40 s a target, `bash fuzz/run.
 | `geojson_outline` | 5,685,771 | 1,213 | 5,125 | 1,405 inputs | none |
 | `kml_outline` | 3,069,983 | 1,175 | 5,372 | 2,194 inputs | none |
 | `shapefile_outline` (60 s) | 2,840,364 | 958 | 2,093 | 421 inputs | none |
+| `isoxml_outline` (60 s) | 1,947,900 | 1,110 | 4,954 | 1,737 inputs | none |
 
 ## Limits
 

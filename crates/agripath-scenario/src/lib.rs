@@ -26,7 +26,8 @@ mod request;
 mod scan;
 mod source;
 pub use outlines::{
-    geojson_outline, kml_outline, shapefile_outline, MAX_OUTLINE_BYTES, MAX_OUTLINE_POSITIONS,
+    geojson_outline, isoxml_outline, kml_outline, shapefile_outline, MAX_OUTLINE_BYTES,
+    MAX_OUTLINE_POSITIONS,
 };
 pub use overrides::apply_overrides;
 pub use request::{Input, Request, RequestError, Settings};
@@ -412,11 +413,12 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
                 "geojson" | "json" => "a GeoJSON file",
                 "kml" => "a KML file",
                 "shp" => "an ESRI Shapefile",
+                "xml" => "an ISO 11783-10 task file",
                 _ => {
                     return Err(at(
                         &key,
                         format!(
-                            "{}: an outline file is GeoJSON (.geojson, .json), KML (.kml) or an ESRI Shapefile (.shp, with its .prj)",
+                            "{}: an outline file is GeoJSON (.geojson, .json), KML (.kml), an ESRI Shapefile (.shp, with its .prj) or an ISO 11783-10 task file (TASKDATA.XML)",
                             file.display()
                         ),
                     ))
@@ -432,6 +434,8 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
             let bytes = read(name, what)?;
             let outline = if ext == "kml" {
                 kml_outline(&bytes)
+            } else if ext == "xml" {
+                isoxml_outline(&bytes)
             } else if ext == "shp" {
                 // The .prj beside it, by the same stem (either case of the extension).
                 let stem = &name[..name.len() - 4];

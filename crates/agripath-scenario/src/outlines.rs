@@ -1,5 +1,5 @@
-//! Field outlines from the farm's files: GeoJSON (RFC 7946), KML 2.2 and ESRI Shapefile
-//! polygons, outer ring and holes.
+//! Field outlines from the farm's files: GeoJSON (RFC 7946), KML 2.2, ESRI Shapefile and
+//! ISO 11783-10 (ISOXML) task file polygons, outer ring and holes.
 //!
 //! What the standards allow is read: a UTF-8 byte order mark, KML in any encoding its XML
 //! declaration names (ISO-8859-1, Windows-1252, ...), comments and CDATA sections inside
@@ -452,4 +452,176 @@ fn ring_xy<P>(
         shapefile::PolygonRing::Outer(_) => shapefile::PolygonRing::Outer(pts),
         shapefile::PolygonRing::Inner(_) => shapefile::PolygonRing::Inner(pts),
     }
+}
+
+/// The field boundary of an ISO 11783-10 task file (ISOXML, `TASKDATA.XML`, the format farm
+/// management systems and terminals exchange): the first partfield (`PFD`) that has a
+/// boundary polygon (`PLN` of type `A="1"`), its exterior line string (`LSG A="1"`) the
+/// outline and its interior ones (`A="2"`) holes, points (`PNT`) as `C` latitude and `D`
+/// longitude in degrees. A ring's closing point is implicit in ISOXML (the first point may
+/// or may not be repeated at the end). Of several exterior line strings in one polygon
+/// (ISOXML 3's quasi multipolygon), or several boundary polygons, the largest is the field,
+/// with a note.
+pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
+    use quick_xml::events::{BytesStart, Event};
+    let mut reader = quick_xml::Reader::from_reader(bytes);
+    reader.config_mut().trim_text(true);
+    let attr = |e: &BytesStart<'_>, key: &[u8], d: quick_xml::Decoder| -> Option<String> {
+        e.attributes()
+            .flatten()
+            .find(|a| a.key.as_ref() == key)
+            .and_then(|a| a.decode_and_unescape_value(d).ok().map(|v| v.into_owned()))
+    };
+    let mut buf = Vec::new();
+    let mut budget = MAX_OUTLINE_POSITIONS;
+    let mut notes = Vec::new();
+    // The partfield being read (its name), whether in a boundary polygon, the kind of the
+    // line string being read (Some(true): exterior) and its points.
+    let mut partfield: Option<String> = None;
+    let mut in_boundary = false;
+    let mut line: Option<(bool, Vec<[f64; 2]>)> = None;
+    // Boundary polygons of the first partfield that has one: (exterior, interior) rings.
+    type Rings = Vec<Vec<[f64; 2]>>;
+    let mut polygons: Vec<(Rings, Rings)> = Vec::new();
+    let mut chosen: Option<String> = None;
+    let mut external = false;
+    let mut partfields = 0usize;
+    loop {
+        buf.clear();
+        let ev = reader.read_event_into(&mut buf).map_err(|e| {
+            format!(
+                "not ISOXML (XML error at byte {}: {e})",
+                reader.buffer_position()
+            )
+        })?;
+        let (e, empty) = match &ev {
+            Event::Start(e) => (Some(e.clone()), false),
+            Event::Empty(e) => (Some(e.clone()), true),
+            Event::End(end) => {
+                match end.local_name().as_ref() {
+                    b"LSG" => {
+                        if let (Some((exterior, pts)), Some(poly)) =
+                            (line.take(), polygons.last_mut())
+                        {
+                            let r = poly.0.len() + poly.1.len();
+                            let mut pts = pts;
+                            if pts.len() >= 3 && pts.first() != pts.last() {
+                                pts.push(pts[0]);
+                            }
+                            let ring = closed_ring(pts, r, "ISO 11783-10 LSG", &mut notes)?;
+                            if exterior {
+                                poly.0.push(ring);
+                            } else {
+                                poly.1.push(ring);
+                            }
+                        }
+                    }
+                    b"PLN" => in_boundary = false,
+                    b"PFD" => {
+                        if chosen.is_none() && !polygons.is_empty() {
+                            chosen = Some(partfield.clone().unwrap_or_default());
+                        }
+                        if chosen.is_none() {
+                            polygons.clear();
+                        }
+                        partfield = None;
+                    }
+                    _ => {}
+                }
+                (None, false)
+            }
+            Event::Eof => break,
+            _ => (None, false),
+        };
+        let Some(e) = e else { continue };
+        let d = reader.decoder();
+        match e.local_name().as_ref() {
+            b"XFR" => external = true,
+            b"PFD" if !empty => {
+                partfields += 1;
+                if chosen.is_none() {
+                    partfield = Some(attr(&e, b"C", d).unwrap_or_else(|| {
+                        attr(&e, b"A", d).unwrap_or_else(|| "unnamed".to_string())
+                    }));
+                }
+            }
+            b"PLN" if !empty && partfield.is_some() && chosen.is_none() => {
+                in_boundary = attr(&e, b"A", d).as_deref() == Some("1");
+                if in_boundary {
+                    polygons.push((Vec::new(), Vec::new()));
+                }
+            }
+            b"LSG" if !empty && in_boundary => {
+                line = match attr(&e, b"A", d).as_deref() {
+                    Some("1") => Some((true, Vec::new())),
+                    Some("2") => Some((false, Vec::new())),
+                    _ => None,
+                };
+            }
+            b"PNT" => {
+                if let Some((_, pts)) = line.as_mut() {
+                    let r = polygons.last().map_or(0, |p| p.0.len() + p.1.len());
+                    let j = pts.len();
+                    budget = take(budget, 1)?;
+                    let num =
+                        |key: &[u8]| attr(&e, key, d).and_then(|v| v.trim().parse::<f64>().ok());
+                    let c = match (num(b"D"), num(b"C")) {
+                        (Some(lon), Some(lat)) => [lon, lat],
+                        _ => {
+                            return Err(format!(
+                            "ring {r}, point {j}: no PointEast (D) and PointNorth (C) in degrees"
+                        ))
+                        }
+                    };
+                    lon_lat(c, r, j)?;
+                    pts.push(c);
+                }
+            }
+            _ => {}
+        }
+    }
+    if chosen.is_none() {
+        return Err(if external {
+            "holds no partfield boundary here; its partfields are in external files (XFR): name the file that holds the PFD".to_string()
+        } else {
+            "holds no partfield boundary (a PFD with a PLN of type 1 and an exterior LSG)"
+                .to_string()
+        });
+    }
+    // Every exterior ring with the interior rings of its polygon; the largest is the field.
+    let mut parts: Vec<Vec<Vec<[f64; 2]>>> = Vec::new();
+    for (exteriors, interiors) in polygons {
+        let n = exteriors.len();
+        for (k, ext) in exteriors.into_iter().enumerate() {
+            let mut part = vec![ext];
+            // Of a quasi multipolygon, the holes go with its first exterior.
+            if k == 0 || n == 1 {
+                part.extend(interiors.iter().cloned());
+            }
+            parts.push(part);
+        }
+    }
+    if parts.is_empty() {
+        return Err("its boundary polygon has no exterior line string (LSG A=\"1\")".into());
+    }
+    if partfields > 1 {
+        notes.push(format!(
+            "{partfields} partfields: the first with a boundary, {}, is the field; give each of the others its own [[fields]] entry to cover it",
+            chosen.unwrap_or_default()
+        ));
+    }
+    let pick = largest(&parts);
+    if parts.len() > 1 {
+        notes.push(format!(
+            "a boundary of {} exterior rings: the largest, ring {pick}, is the field",
+            parts.len()
+        ));
+    }
+    let mut rings = parts.swap_remove(pick);
+    let outer = rings.remove(0);
+    Ok(Outline {
+        outer,
+        holes: rings,
+        notes,
+    })
 }

@@ -233,3 +233,68 @@ fn shapefile_polygons_read_their_outline_and_holes() {
     let e = shapefile_outline(&shp(&[metres]), Some(WGS84_PRJ)).expect_err("metres");
     assert!(e.contains("ring 0"), "{e}");
 }
+
+#[test]
+fn isoxml_task_files_read_the_partfield_boundary() {
+    use agripath_scenario::isoxml_outline;
+    let doc = r#"<?xml version="1.0" encoding="UTF-8"?>
+<ISO11783_TaskData VersionMajor="4" VersionMinor="2" DataTransferOrigin="1">
+  <CTR A="CTR1" B="A farm"/>
+  <PFD A="PFD1" C="Gro&#223;er Schlag" D="70000">
+    <PLN A="6" B="pylon">
+      <LSG A="1"><PNT A="2" C="52.3005" D="10.4005"/><PNT A="2" C="52.3006" D="10.4005"/><PNT A="2" C="52.3006" D="10.4006"/></LSG>
+    </PLN>
+    <PLN A="1" B="boundary">
+      <LSG A="1">
+        <PNT A="2" C="52.30" D="10.40"/>
+        <PNT A="2" C="52.30" D="10.41"/>
+        <PNT A="2" C="52.31" D="10.41"/>
+        <PNT A="2" C="52.31" D="10.40"/>
+      </LSG>
+      <LSG A="2">
+        <PNT A="2" C="52.302" D="10.402"/>
+        <PNT A="2" C="52.302" D="10.404"/>
+        <PNT A="2" C="52.304" D="10.404"/>
+        <PNT A="2" C="52.302" D="10.402"/>
+      </LSG>
+    </PLN>
+  </PFD>
+  <PFD A="PFD2" C="Second"><PLN A="1"><LSG A="1"><PNT A="2" C="52.5" D="10.5"/><PNT A="2" C="52.5" D="10.51"/><PNT A="2" C="52.51" D="10.51"/></LSG></PLN></PFD>
+</ISO11783_TaskData>"#;
+    let o = isoxml_outline(doc.as_bytes()).expect("a boundary");
+    // Longitude first; the implicit closing point added and dropped like any other.
+    assert_eq!(
+        o.outer,
+        vec![
+            [10.40, 52.30],
+            [10.41, 52.30],
+            [10.41, 52.31],
+            [10.40, 52.31]
+        ]
+    );
+    assert_eq!(o.holes.len(), 1);
+    assert_eq!(o.holes[0].len(), 3);
+    assert!(
+        o.notes
+            .iter()
+            .any(|n| n.contains("2 partfields") && n.contains("Großer Schlag")),
+        "{:?}",
+        o.notes
+    );
+
+    // Partfields in external files, no boundary, a point without coordinates: refused.
+    let e = isoxml_outline(br#"<ISO11783_TaskData><XFR A="PFD00001" B="1"/></ISO11783_TaskData>"#)
+        .expect_err("external");
+    assert!(e.contains("external files"), "{e}");
+    let e = isoxml_outline(br#"<ISO11783_TaskData><PFD A="PFD1"><PLN A="6"><LSG A="1"/></PLN></PFD></ISO11783_TaskData>"#)
+        .expect_err("no boundary");
+    assert!(e.contains("no partfield boundary"), "{e}");
+    let e = isoxml_outline(br#"<ISO11783_TaskData><PFD A="PFD1"><PLN A="1"><LSG A="1"><PNT A="2" C="52.3"/></LSG></PLN></PFD></ISO11783_TaskData>"#)
+        .expect_err("no longitude");
+    assert!(e.contains("PointEast"), "{e}");
+    let e = isoxml_outline(b"<ISO11783_TaskData><PFD>").expect_err("truncated");
+    assert!(
+        e.contains("no partfield boundary") || e.contains("not ISOXML"),
+        "{e}"
+    );
+}

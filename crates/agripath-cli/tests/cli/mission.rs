@@ -592,8 +592,8 @@ fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
     );
 }
 
-/// A field outline from a GeoJSON, a KML or an ESRI Shapefile: the same field as its local
-/// polygon; a broken file (or a shapefile without its .prj) is refused naming the key and
+/// A field outline from a GeoJSON, a KML, an ESRI Shapefile or an ISOXML task file: the same
+/// field as its local polygon; a broken file (or a shapefile without its .prj) is refused naming the key and
 /// the file.
 #[test]
 fn a_field_outline_reads_from_a_geojson_file() {
@@ -723,6 +723,27 @@ fn a_field_outline_reads_from_a_geojson_file() {
         r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#,
     )
     .expect("write");
+    let o = plan(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let area = v["coverage"]["fields"][0]["area_m2"]
+        .as_f64()
+        .expect("area");
+    assert!((area - 70_000.0).abs() < 100.0, "{area}");
+    // The same outline as an ISO 11783-10 task file's partfield boundary (ring not closed).
+    let points: String = doc["features"][0]["geometry"]["coordinates"][0]
+        .as_array()
+        .expect("ring")
+        .iter()
+        .take(4)
+        .map(|p| format!("<PNT A=\"2\" C=\"{}\" D=\"{}\"/>", p[1], p[0]))
+        .collect();
+    let task = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?><ISO11783_TaskData VersionMajor=\"4\" VersionMinor=\"2\"><PFD A=\"PFD1\" C=\"north\"><PLN A=\"1\"><LSG A=\"1\">{points}</LSG></PLN></PFD></ISO11783_TaskData>"
+    );
+    std::fs::write(dir.path().join("TASKDATA.XML"), task).expect("write");
+    let text = std::fs::read_to_string(&toml).expect("toml");
+    std::fs::write(&toml, text.replace("north.shp", "TASKDATA.XML")).expect("write");
     let o = plan(&[]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");

@@ -1,0 +1,16 @@
+//! ISO 11783-10 (ISOXML) task files: the partfield boundary read into finite
+//! longitude/latitude rings of at least 3 distinct positions, or refused with the reason,
+//! never a panic.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    if let Ok(o) = agripath_scenario::isoxml_outline(data) {
+        for ring in std::iter::once(&o.outer).chain(&o.holes) {
+            assert!(ring.len() >= 3);
+            assert!(ring.iter().all(|p| p[0].abs() <= 180.0 && p[1].abs() <= 90.0));
+            assert!(ring.windows(2).all(|w| w[0] != w[1]));
+        }
+    }
+});
