@@ -83,20 +83,29 @@ pub fn geojson_outline(text: &str) -> Result<Outline, String> {
     if parsed.is_empty() {
         return Err("the MultiPolygon holds no polygon".into());
     }
-    let pick = largest(&parsed);
-    if parsed.len() > 1 {
-        notes.push(format!(
-            "a MultiPolygon of {} polygons: the largest, polygon {pick}, is the field; give each of the others its own [[fields]] entry to cover it",
-            parsed.len()
-        ));
+    Ok(the_largest(parsed, notes, |n, pick| {
+        format!("a MultiPolygon of {n} polygons: the largest, polygon {pick}, is the field; give each of the others its own [[fields]] entry to cover it")
+    }))
+}
+
+/// The outline of the largest of `parts` (each its outer ring first, then its holes; at
+/// least one), with `notes` and, when there are several, the note `several(count, pick)`.
+fn the_largest(
+    mut parts: Vec<Vec<Vec<[f64; 2]>>>,
+    mut notes: Vec<String>,
+    several: impl FnOnce(usize, usize) -> String,
+) -> Outline {
+    let pick = largest(&parts);
+    if parts.len() > 1 {
+        notes.push(several(parts.len(), pick));
     }
-    let mut rings = parsed.swap_remove(pick);
+    let mut rings = parts.swap_remove(pick);
     let outer = rings.remove(0);
-    Ok(Outline {
+    Outline {
         outer,
         holes: rings,
         notes,
-    })
+    }
 }
 
 /// The first Polygon or MultiPolygon geometry in `v` (its type and coordinates), and the
@@ -426,20 +435,9 @@ pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, Strin
     if parts.is_empty() {
         return Err("the polygon record has no ring".into());
     }
-    let pick = largest(&parts);
-    if parts.len() > 1 {
-        notes.push(format!(
-            "a polygon of {} parts: the largest, part {pick}, is the field; give each of the others its own [[fields]] entry to cover it",
-            parts.len()
-        ));
-    }
-    let mut rings = parts.swap_remove(pick);
-    let outer = rings.remove(0);
-    Ok(Outline {
-        outer,
-        holes: rings,
-        notes,
-    })
+    Ok(the_largest(parts, notes, |n, pick| {
+        format!("a polygon of {n} parts: the largest, part {pick}, is the field; give each of the others its own [[fields]] entry to cover it")
+    }))
 }
 
 /// A ring of `points` of the kind (outer or inner) of `like`.
@@ -610,18 +608,7 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
             chosen.unwrap_or_default()
         ));
     }
-    let pick = largest(&parts);
-    if parts.len() > 1 {
-        notes.push(format!(
-            "a boundary of {} exterior rings: the largest, ring {pick}, is the field",
-            parts.len()
-        ));
-    }
-    let mut rings = parts.swap_remove(pick);
-    let outer = rings.remove(0);
-    Ok(Outline {
-        outer,
-        holes: rings,
-        notes,
-    })
+    Ok(the_largest(parts, notes, |n, pick| {
+        format!("a boundary of {n} exterior rings: the largest, ring {pick}, is the field")
+    }))
 }

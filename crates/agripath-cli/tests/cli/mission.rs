@@ -592,6 +592,16 @@ fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
     );
 }
 
+/// The plan `o` printed covers a field of 7 ha (the built-in `north`).
+fn assert_planned_area(o: &std::process::Output) {
+    assert!(o.status.success(), "{}", stderr(o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let area = v["coverage"]["fields"][0]["area_m2"]
+        .as_f64()
+        .expect("area");
+    assert!((area - 70_000.0).abs() < 100.0, "{area}");
+}
+
 /// A field outline from a GeoJSON, a KML, an ESRI Shapefile or an ISOXML task file: the same
 /// field as its local polygon; a broken file (or a shapefile without its .prj) is refused naming the key and
 /// the file.
@@ -686,13 +696,7 @@ fn a_field_outline_reads_from_a_geojson_file() {
     std::fs::write(dir.path().join("north.kml"), kml).expect("write");
     let text = std::fs::read_to_string(&toml).expect("toml");
     std::fs::write(&toml, text.replace("north.geojson", "north.kml")).expect("write");
-    let o = plan(&[]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    let area = v["coverage"]["fields"][0]["area_m2"]
-        .as_f64()
-        .expect("area");
-    assert!((area - 70_000.0).abs() < 100.0, "{area}");
+    assert_planned_area(&plan(&[]));
     // The same outline as an ESRI Shapefile with its .prj (WGS 84).
     let points: Vec<shapefile::Point> = doc["features"][0]["geometry"]["coordinates"][0]
         .as_array()
@@ -723,13 +727,7 @@ fn a_field_outline_reads_from_a_geojson_file() {
         r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#,
     )
     .expect("write");
-    let o = plan(&[]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    let area = v["coverage"]["fields"][0]["area_m2"]
-        .as_f64()
-        .expect("area");
-    assert!((area - 70_000.0).abs() < 100.0, "{area}");
+    assert_planned_area(&plan(&[]));
     // The same outline as an ISO 11783-10 task file's partfield boundary (ring not closed).
     let points: String = doc["features"][0]["geometry"]["coordinates"][0]
         .as_array()
@@ -744,11 +742,5 @@ fn a_field_outline_reads_from_a_geojson_file() {
     std::fs::write(dir.path().join("TASKDATA.XML"), task).expect("write");
     let text = std::fs::read_to_string(&toml).expect("toml");
     std::fs::write(&toml, text.replace("north.shp", "TASKDATA.XML")).expect("write");
-    let o = plan(&[]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
-    let area = v["coverage"]["fields"][0]["area_m2"]
-        .as_f64()
-        .expect("area");
-    assert!((area - 70_000.0).abs() < 100.0, "{area}");
+    assert_planned_area(&plan(&[]));
 }
