@@ -293,7 +293,6 @@ impl Optimizer for CmaEs {
 
     fn rescore(&mut self, rescore: &dyn Fn(f64) -> f64) {
         self.best_cost = rescore(self.best_cost);
-        self.last_mean_cost = rescore(self.last_mean_cost);
         if let Some(r) = &mut self.run {
             r.best = rescore(r.best);
             for c in &mut r.recent {

@@ -149,11 +149,6 @@ impl<'a> Handled<'a> {
         }
     }
 
-    /// The method.
-    pub fn method(&self) -> Constraints {
-        self.method
-    }
-
     /// The problem's cost of the best point scored so far by Deb's rules.
     pub fn best_cost(&self) -> f64 {
         lock(&self.best).1

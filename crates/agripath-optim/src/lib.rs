@@ -223,8 +223,8 @@ pub trait Objective: Sync {
     /// The cost of `x` (length `bounds().dim()`); lower is better, always finite.
     fn cost(&self, x: &[f64]) -> f64;
     /// Told by the run loop after the initial population and after every step, with the
-    /// share of the run done (evaluations over the budget, or iterations over the planned
-    /// ones); `true` when the costs it has handed out have changed meaning (the ε level of
+    /// share of the run done (iterations over the planned ones when they all fit the
+    /// budget, else evaluations over the budget); `true` when the costs it has handed out have changed meaning (the ε level of
     /// [`Handled`] moved): the optimizer then re-scores what it holds through
     /// [`Objective::rescore`]. Never, by default.
     fn advance(&self, _done: f64) -> bool {

@@ -188,26 +188,30 @@ impl Spso2021Model {
 
     /// The four terms of the path through `nodes`.
     pub fn terms(&self, nodes: &[Point]) -> Terms {
-        self.terms_of(nodes, false)
+        self.terms_of(nodes, false).0
     }
 
     /// [`Spso2021Model::terms`], or with `finite` each infinite part replaced by the value
     /// its finite zone's formula takes there (a segment closer than `R + 1` to a threat's
     /// axis adds `R + 11 - d`, a node under the ground its distance from the band's middle):
-    /// what the optimizers follow under a constraint method other than `penalty`.
-    fn terms_of(&self, nodes: &[Point], finite: bool) -> Terms {
+    /// what the optimizers follow under a constraint method other than `penalty`. With the
+    /// terms, in the same pass, the violation degree of [`Spso2021Model::graded`].
+    fn terms_of(&self, nodes: &[Point], finite: bool) -> (Terms, f64) {
         let abs: Vec<Point> = nodes
             .iter()
             .map(|p| [p[0], p[1], p[2] + self.ground(p[0], p[1])])
             .collect();
         let mut j1 = 0.0;
         let mut j2 = 0.0;
+        // How far segments come inside `R + 1` of threat axes, and nodes below the ground.
+        let (mut inside, mut below) = (0.0, 0.0);
         for w in abs.windows(2) {
             let (a, b) = (w[0], w[1]);
             j1 += ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt();
             for t in &self.threats {
                 let d = crate::path::horizontal_distance(a, b, [t[0], t[1]]);
                 let r = t[2];
+                inside += (r + 1.0 - d).max(0.0);
                 if d < r + 1.0 && !finite {
                     j2 = f64::INFINITY;
                 } else if d <= r + 11.0 {
@@ -218,6 +222,7 @@ impl Spso2021Model {
         let mid = 0.5 * (self.z_band[0] + self.z_band[1]);
         let mut j3 = 0.0;
         for p in &nodes[1..nodes.len() - 1] {
+            below += (-p[2]).max(0.0);
             j3 += if p[2] < 0.0 && !finite {
                 f64::INFINITY
             } else {
@@ -262,7 +267,7 @@ impl Spso2021Model {
                 j4 += change;
             }
         }
-        Terms { j1, j2, j3, j4 }
+        (Terms { j1, j2, j3, j4 }, inside + below)
     }
 }
 
@@ -273,27 +278,12 @@ impl Spso2021Model {
     /// measure `auto`'s feasibility rules rank infeasible paths by; the cost stays the
     /// reference's.
     pub fn graded(&self, x: &[f64]) -> (f64, f64) {
-        let nodes = self.nodes(x);
-        let total = self.terms(&nodes).total();
+        let (terms, v) = self.terms_of(&self.nodes(x), false);
+        let total = terms.total();
         if total < INFEASIBLE {
             return (total, 0.0);
         }
-        (total, self.violation(&nodes).max(f64::MIN_POSITIVE))
-    }
-
-    /// See [`Spso2021Model::graded`].
-    fn violation(&self, nodes: &[Point]) -> f64 {
-        let mut v = 0.0;
-        for w in nodes.windows(2) {
-            for t in &self.threats {
-                let d = crate::path::horizontal_distance(w[0], w[1], [t[0], t[1]]);
-                v += (t[2] + 1.0 - d).max(0.0);
-            }
-        }
-        v + nodes[1..nodes.len() - 1]
-            .iter()
-            .map(|p| (-p[2]).max(0.0))
-            .sum::<f64>()
+        (total, v.max(f64::MIN_POSITIVE))
     }
 
     /// Free nodes of a decision vector.
@@ -363,9 +353,8 @@ impl crate::optim::Constrained for Spso2021Model {
     }
 
     fn graded(&self, x: &[f64]) -> (f64, f64) {
-        let nodes = self.nodes(x);
-        let v = self.violation(&nodes);
-        (self.terms_of(&nodes, true).total(), v)
+        let (terms, v) = self.terms_of(&self.nodes(x), true);
+        (terms.total(), v)
     }
 }
 

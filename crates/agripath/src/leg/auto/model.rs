@@ -41,8 +41,7 @@ pub trait PathModel: Constrained + Send + Sync {
 /// An `auto` plan of a [`PathModel`].
 #[derive(Debug, Clone)]
 pub struct ModelPlan {
-    /// The best decision vector (empty where the best candidate was a lattice path, which
-    /// a model of one's own never offers).
+    /// The best decision vector.
     pub decision: Vec<f64>,
     /// Its cost and violation degree ([`Constrained::graded`]).
     pub cost: f64,
@@ -70,16 +69,14 @@ pub fn plan_model(
     let mut job = Job::new(Algorithm::Auto, seed);
     job.budget = budget;
     let done = super::run(spec, &job, super::Subject::Model(model), &mut ());
-    let (cost, violation) = if done.decision.is_empty() {
-        (done.measured.cost.total, done.measured.cost_terms.violation)
-    } else {
-        model.graded(&done.decision)
-    };
+    // The best candidate was measured by `measured_of`: its cost and violation degree are
+    // the model's own, not scored again.
+    let m = done.measured;
     ModelPlan {
-        feasible: violation == 0.0,
-        cost,
-        violation,
-        path: done.measured.path,
+        feasible: m.feasible,
+        cost: m.cost.total,
+        violation: m.cost_terms.violation,
+        path: m.path,
         evaluations: done.progress.evaluations,
         decision: done.decision,
         report: done.report,
