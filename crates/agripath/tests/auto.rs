@@ -117,6 +117,9 @@ fn with_no_feasible_path_it_says_which_rule_blocks_and_where() {
     s.uav.max_alt_m = 250.0;
     s.planner.particles = 20;
     s.planner.iterations = 20;
+    // A generous time limit: the searches that tell why get 70 % of it rather than 5 s
+    // past the lattice stage, which a loaded machine can overrun.
+    s.planner.time_limit_s = Some(300.0);
     let plan = auto_plan(s, 1);
     assert!(!plan.measured.feasible);
     let why = plan
