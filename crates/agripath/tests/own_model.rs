@@ -72,7 +72,7 @@ impl Rover {
     fn intrusion(&self, a: Point, b: Point) -> f64 {
         self.lakes
             .iter()
-            .map(|l| (l[2] - distance_to_segment(a, b, [l[0], l[1]])).max(0.0))
+            .map(|l| (l[2] - agripath::path::horizontal_distance(a, b, [l[0], l[1]])).max(0.0))
             .sum()
     }
 
@@ -82,17 +82,6 @@ impl Rover {
         p.push(self.goal);
         p
     }
-}
-
-fn distance_to_segment(a: Point, b: Point, c: [f64; 2]) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((c[0] - a[0]) * dx + (c[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ((a[0] + t * dx - c[0]).powi(2) + (a[1] + t * dy - c[1]).powi(2)).sqrt()
 }
 
 impl Constrained for Rover {
