@@ -7,15 +7,17 @@ comparison fields' README describes (the same code for every planner):
 - overspray: sprayed cells outside the field (holes and cut-outs included), over the
   field's cells;
 - outside: length of the in-field path more than 0.5 m outside the outline;
-- turns: connections between spray runs whose heading changes by more than 45 degrees;
+- turns: connections between spray runs whose heading changes by more than 45 degrees
+  (from where one run ends to where the next starts: its last move's and the next one's
+  first move's directions, a straight swath's both its chord's);
 - in-field length: horizontal length from the first swath's start to the last swath's
   end (turns, fly-overs and connections included, transits to and from the start
   excluded).
 
 Input: the scenario TOML (one field) and `agripath plan --format json` of it.
 Usage: python measure.py SCENARIO.toml PLAN.json   (one JSON object)
-       python measure.py --table FOLDER [--out FILE]  (every comparison field's plan in
-       FOLDER, as a Markdown table beside Fields2Cover's figures)
+       python measure.py --table LABEL=FOLDER... [--out FILE]  (every comparison field's
+       plan in each FOLDER, as a Markdown table under LABEL beside Fields2Cover's figures)
 """
 import json
 import math
@@ -107,9 +109,21 @@ def measure(scenario, plan):
             p = (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
             if distance_outside(outline, p) > 0.5:
                 outside += seg / steps
+    # A run's heading where it starts and where it ends (its first and last moves; a
+    # straight swath's both its chord's, a headland ring's its first and last edges').
+    def heading(a, b):
+        return math.atan2(b[1] - a[1], b[0] - a[0])
+
+    def moves(i, j):
+        return [(path[k], path[k + 1]) for k in range(i, j)
+                if math.hypot(path[k + 1][0] - path[k][0], path[k + 1][1] - path[k][1]) > 1e-9]
+
     turns = 0
-    heading = [math.atan2(path[j][1] - path[i][1], path[j][0] - path[i][0]) for i, j in runs]
-    for h1, h2 in zip(heading, heading[1:]):
+    ends = []
+    for i, j in runs:
+        m = moves(i, j)
+        ends.append((heading(*m[0]), heading(*m[-1])) if m else (0.0, 0.0))
+    for (_, h1), (h2, _) in zip(ends, ends[1:]):
         change = abs((math.degrees(h2 - h1) + 180) % 360 - 180)
         if change > 45:
             turns += 1
@@ -164,17 +178,28 @@ def table(folder):
 def main():
     args = sys.argv[1:]
     if args and args[0] == "--table":
-        text = table(args[1])
+        # --table LABEL=FOLDER [LABEL=FOLDER ...] [--out FILE]
+        out = None
+        if "--out" in args:
+            k = args.index("--out")
+            out = args[k + 1]
+            args = args[:k] + args[k + 2:]
+        parts = []
+        for spec in args[1:]:
+            label, folder = spec.rsplit("=", 1)
+            parts.append(f"## {label}\n\n" + table(folder) + "\n")
+        text = "\n".join(parts)
         print(text)
-        if len(args) > 3 and args[2] == "--out":
-            tmp = args[3] + ".tmp"
+        if out:
+            tmp = out + ".tmp"
             with open(tmp, "w") as f:
                 f.write("# Coverage against Fields2Cover (bench/coverage/run.sh)\n\n")
                 f.write("Measured by bench/coverage/measure.py from each plan's path and spray "
                         "segments; plan s is the whole plan's time (pattern, transits, "
-                        "terrain following). Written by bench/coverage/measure.py.\n\n")
-                f.write(text + "\n")
-            os.replace(tmp, args[3])
+                        "terrain following). Fields2Cover's figures are without a headland. "
+                        "Written by bench/coverage/measure.py.\n\n")
+                f.write(text)
+            os.replace(tmp, out)
         return
     with open(args[0], "rb") as f:
         scenario = tomllib.load(f)

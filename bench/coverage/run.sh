@@ -12,8 +12,18 @@ if [[ ! -x "$venv/bin/python" ]]; then
 fi
 cargo build --release -q -p agripath-cli
 out=target/bench/coverage
-mkdir -p "$out"
+mkdir -p "$out/none" "$out/headland" "$out/headland-r6"
 for f in north east ee_field_130 nl_gaos nl_parcel us_field1 us_field2; do
-  target/release/agripath plan "bench/coverage/fields/$f.toml" --quiet --format json > "$out/$f.json"
+  scenario="bench/coverage/fields/$f.toml"
+  target/release/agripath plan "$scenario" --quiet --format json > "$out/none/$f.json"
+  # One headland pass; then a 6 m turn radius with the two passes its turns need.
+  sed 's/^swath_m = \(.*\)$/swath_m = \1\nheadland_passes = 1/' "$scenario" > "$out/headland/$f.toml"
+  target/release/agripath plan "$out/headland/$f.toml" --quiet --format json > "$out/headland/$f.json"
+  sed 's/^swath_m = \(.*\)$/swath_m = \1\nheadland_passes = 2\nturn_radius_m = 6.0/' "$scenario" > "$out/headland-r6/$f.toml"
+  target/release/agripath plan "$out/headland-r6/$f.toml" --quiet --format json > "$out/headland-r6/$f.json"
 done
-"$venv/bin/python" bench/coverage/measure.py --table "$out" --out bench/coverage/results.md
+"$venv/bin/python" bench/coverage/measure.py --table \
+  "Without a headland (stop-and-turn)=$out/none" \
+  "One headland pass (headland_passes = 1, stop-and-turn)=$out/headland" \
+  "Two headland passes, 6 m turn radius (headland_passes = 2, turn_radius_m = 6)=$out/headland-r6" \
+  --out bench/coverage/results.md

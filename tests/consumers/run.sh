@@ -32,7 +32,7 @@ mapfile -t holds < <(grep '^loiter_s' "$dir/inspection.toml" | awk '$3 > 0 {prin
 # protocol to a simulated vehicle (tests/consumers/check_mavsdk.py): the spraying mission's
 # flights for ArduPilot (DO_SPRAYER) and for PX4 (a servo), the inspection mission with its
 # holds, the single plan above in relative, AMSL and terrain altitudes and for PX4, and the
-# coverage mission's flights.
+# coverage mission's flights, without and with a headland.
 "$bin" plan scenarios/spraying.toml -q --format json > "$dir/spray.json"
 "$bin" export "$dir/spray.json" --to qgc-plan -o "$dir/spray.plan" 2> /dev/null
 "$bin" export "$dir/spray.json" --to qgc-plan -o "$dir/spray-px4.plan" --firmware px4 --sprayer servo --servo-channel 10 2> /dev/null
@@ -42,10 +42,14 @@ for a in amsl terrain; do
   "$bin" export "$dir/plan.json" --scenario "$scenario" --to qgc-plan -o "$dir/single-$a.plan" --altitude "$a" 2> /dev/null
 done
 "$bin" export "$dir/plan.json" --scenario "$scenario" --to qgc-plan -o "$dir/single-px4.plan" --firmware px4 --end rtl 2> /dev/null
-# The built-in coverage mission: one file per flight, the sprayer switched at every swath.
+# The built-in coverage mission: one file per flight, the sprayer switched at every swath;
+# and the same with a headland pass round every field, pond and pylon (rings sprayed whole).
 "$bin" plan fields -q --export qgc-plan --export-file "$dir/fields.plan" > /dev/null 2>&1
+"$bin" scenario show fields | sed 's/^swath_m = \(.*\)$/swath_m = \1\nheadland_passes = 1/' > "$dir/headland.toml"
+grep -q '^headland_passes = 1' "$dir/headland.toml"
+"$bin" plan "$dir/headland.toml" -q --export qgc-plan --export-file "$dir/headland.plan" > /dev/null 2>&1
 "$python" tests/consumers/check_mavsdk.py "$dir"/spray-flight-*.plan "$dir"/spray-px4-flight-*.plan "$dir/inspection.plan" \
-  "$dir/mission.qgc-plan" "$dir"/single-*.plan "$dir"/fields-flight-*.plan 2> /dev/null
+  "$dir/mission.qgc-plan" "$dir"/single-*.plan "$dir"/fields-flight-*.plan "$dir"/headland-flight-*.plan 2> /dev/null
 # pymavlink reads the sprayer items of the WPL flights too.
 "$python" - "$dir"/spray-flight-*.wpl <<'PY'
 import sys

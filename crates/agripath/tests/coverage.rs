@@ -323,3 +323,107 @@ fn a_field_wholly_cut_out_is_reported_and_the_others_still_flown() {
     assert!(c.fields[1].covered_fraction >= 0.99);
     assert_eq!(m.mission.order, vec![1]);
 }
+
+/// Distance from `p` to the nearest edge of `f`'s outline, holes and cut-outs.
+fn edge_distance(f: &Field, p: P2) -> f64 {
+    let seg = |a: P2, b: P2| {
+        let ab = [b[0] - a[0], b[1] - a[1]];
+        let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+        let t = if l2 > 0.0 {
+            (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
+    };
+    let ring = |r: &[P2]| {
+        (0..r.len())
+            .map(|i| seg(r[i], r[(i + 1) % r.len()]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut d = ring(&f.outer);
+    for h in &f.holes {
+        d = d.min(ring(h));
+    }
+    for (c, r) in &f.cutouts {
+        d = d.min(((p[0] - c[0]).hypot(p[1] - c[1]) - r).abs());
+    }
+    d
+}
+
+#[test]
+fn with_a_headland_the_boom_stays_in_the_field_and_the_path_inside_its_outline() {
+    // The built-in fields (east: an L with a pond and a pylon) with one headland pass and
+    // stop-and-turn, then with a 6 m turn radius and two passes.
+    for (passes, radius) in [(1, 0.0), (2, 6.0)] {
+        let mut s = fields_scenario();
+        for f in &mut s.fields {
+            f.headland_passes = passes;
+            f.turn_radius_m = radius;
+        }
+        let planner = Planner::new(s).expect("valid");
+        let out = planner.run(&Job::new(Algorithm::Auto, 1), &mut ());
+        let m = out.mission().expect("a coverage mission");
+        assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
+        let fields = agripath::mission::fields::fields(planner.legs());
+        let report = m.coverage.as_ref().expect("coverage report");
+        let path = &m.plan.measured.path;
+        for (f, r) in fields.iter().zip(&report.fields) {
+            let half = f.spec.swath_m / 2.0;
+            assert!(r.headland_rings >= 1, "{}", f.spec.name);
+            assert_eq!(r.turns, r.headland_rings + r.swaths - 1);
+            assert!(r.covered_fraction >= 0.995, "{}: {r:?}", f.spec.name);
+            // Every sprayed point is sprayable and at least half a swath from every edge
+            // (within the ring simplification's and the offset's few centimetres): the
+            // boom sprays nothing outside the field.
+            for sg in &r.spray_segments {
+                for i in sg[0]..sg[1] {
+                    let (a, b) = (path[i], path[i + 1]);
+                    for k in 0..=20 {
+                        let t = k as f64 / 20.0;
+                        let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                        assert!(sprayable(f, q), "{}: sprays at {q:?}", f.spec.name);
+                        let d = edge_distance(f, q);
+                        assert!(
+                            d >= half - 0.05,
+                            "{}: {d} m from the edge at {q:?}",
+                            f.spec.name
+                        );
+                    }
+                }
+            }
+        }
+        // The in-field legs (swaths, rings, turns and connections) never leave the outline.
+        let mut in_field = 0;
+        for leg in &m.legs {
+            let Some(name) = &leg.field else { continue };
+            let f = fields
+                .iter()
+                .find(|f| &f.spec.name == name)
+                .expect("a field");
+            in_field += 1;
+            for w in leg.plan.measured.path.windows(2) {
+                for k in 0..=20 {
+                    let t = k as f64 / 20.0;
+                    let q = [
+                        w[0][0] + t * (w[1][0] - w[0][0]),
+                        w[0][1] + t * (w[1][1] - w[0][1]),
+                    ];
+                    let inside = sprayable(
+                        &Field {
+                            holes: Vec::new(),
+                            cutouts: Vec::new(),
+                            ..f.clone()
+                        },
+                        q,
+                    );
+                    assert!(
+                        inside || edge_distance(f, q) < 0.05,
+                        "{name}: {q:?} outside (passes {passes}, radius {radius})"
+                    );
+                }
+            }
+        }
+        assert!(in_field >= 2);
+    }
+}

@@ -263,6 +263,18 @@ fn numbers_past_their_ranges_are_refused_with_the_key() {
             "larger than the field",
         ),
         (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nheadland_passes = 11"),
+            "fields[0].headland_passes",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nheadland_passes = -1"),
+            "headland_passes",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nheadland_passes = 1.5"),
+            "headland_passes",
+        ),
+        (
             north.replace("speed_mps = 6.0", "speed_mps = 1e308"),
             "fields[0].speed_mps",
         ),

@@ -5,6 +5,7 @@
 mod estimate;
 pub mod fields;
 mod fuel;
+pub mod headland;
 pub mod inspection;
 mod join;
 pub mod pattern;

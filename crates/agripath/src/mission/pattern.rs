@@ -18,6 +18,7 @@
 //! `agl_m` above the terrain and simplified, keeping a point wherever the straight segment
 //! between kept points would leave the band `agl_m ± tolerance_m / 2` at a dense sample.
 
+use crate::mission::headland::{self, Headland, Region, Router};
 use crate::path::Point;
 use crate::world::field::{inside, Field, Heading, P2};
 
@@ -225,19 +226,198 @@ pub struct Pattern {
     pub turns: usize,
     /// Horizontal length of swaths and turns, metres.
     pub length_m: f64,
+    /// Headland rings in flying order, sprayed: each open, flown from its first point round
+    /// to it again (none without a headland).
+    pub loops: Vec<Vec<P2>>,
+    /// The rings are flown before the swaths (else after them: the pattern flown from its
+    /// end).
+    pub loops_first: bool,
+    /// Where the vehicle stays with a headland (its first pass's area), connections routed
+    /// inside it; empty without one.
+    pub flyable: Vec<Region>,
+}
+
+impl Pattern {
+    /// Where the pattern starts.
+    pub fn start(&self) -> P2 {
+        match (self.loops_first, self.loops.first(), self.swaths.first()) {
+            (true, Some(l), _) | (false, Some(l), None) => l[0],
+            (_, _, Some(s)) => s.ends(&self.frame).0,
+            (_, None, None) => [0.0, 0.0],
+        }
+    }
+
+    /// Where it ends.
+    pub fn end(&self) -> P2 {
+        match (self.loops_first, self.loops.last(), self.swaths.last()) {
+            (false, Some(l), _) | (true, Some(l), None) => l[0],
+            (_, _, Some(s)) => s.ends(&self.frame).1,
+            (_, None, None) => [0.0, 0.0],
+        }
+    }
+
+    /// Whether there is nothing to fly.
+    pub fn is_empty(&self) -> bool {
+        self.loops.is_empty() && self.swaths.is_empty()
+    }
+
+    /// The same pattern flown from its end: everything in reverse order, each piece flown
+    /// the other way (a ring from the same point).
+    pub fn reversed(mut self) -> Self {
+        self.swaths.reverse();
+        for s in &mut self.swaths {
+            s.reversed = !s.reversed;
+        }
+        self.loops.reverse();
+        for l in &mut self.loops {
+            l[1..].reverse();
+        }
+        self.loops_first = !self.loops_first;
+        self
+    }
+
+    /// The spray centre lines: swath pieces and ring edges (local frame).
+    pub fn spray_pieces(&self) -> Vec<(P2, P2)> {
+        let mut out: Vec<(P2, P2)> = self
+            .swaths
+            .iter()
+            .flat_map(|s| s.spray_pieces(&self.frame))
+            .collect();
+        for l in &self.loops {
+            let n = l.len();
+            out.extend((0..n).map(|i| (l[i], l[(i + 1) % n])));
+        }
+        out
+    }
+}
+
+/// The length of a closed ring.
+fn perimeter(ring: &[P2]) -> f64 {
+    let n = ring.len();
+    (0..n).map(|i| dist(ring[i], ring[(i + 1) % n])).sum()
+}
+
+/// The headland's rings in flying order from `from`: pass by pass from the edge inwards,
+/// within a pass the ring with the nearest corner next, each entered at that corner.
+fn order_loops(h: &Headland, from: P2) -> Vec<Vec<P2>> {
+    let mut at = from;
+    let mut out = Vec::new();
+    for pass in &h.passes {
+        let mut left: Vec<&Vec<P2>> = pass.iter().collect();
+        while !left.is_empty() {
+            let Some((k, i)) = left
+                .iter()
+                .enumerate()
+                .flat_map(|(k, r)| (0..r.len()).map(move |i| (k, i)))
+                .min_by(|&(k1, i1), &(k2, i2)| {
+                    dist(at, left[k1][i1]).total_cmp(&dist(at, left[k2][i2]))
+                })
+            else {
+                break;
+            };
+            let ring = left.remove(k);
+            let mut r = ring[i..].to_vec();
+            r.extend_from_slice(&ring[..i]);
+            at = r[0];
+            out.push(r);
+        }
+    }
+    out
+}
+
+/// What a field's sweep lines cover: the rings whose inside (even-odd) their strips spray,
+/// the rings over which the line itself does not spray, the rings whose extent across the
+/// lines span, and (with a headland) where the vehicle stays.
+struct Area<'a> {
+    rings: Vec<&'a [P2]>,
+    holes: Vec<&'a [P2]>,
+    extent: Vec<&'a [P2]>,
+    stay: Option<Vec<&'a [P2]>>,
+}
+
+/// With a headland and a turn radius, each run's ends pulled back along its line so that a
+/// turn reaching `reach` beyond them stays inside `stay` (the intervals of the line inside
+/// the headland's first pass).
+fn leave_room(out: &mut Vec<Run>, stay: &[(f64, f64)], reach: f64) {
+    for r in out.iter_mut() {
+        let (s, e) = (r.start(), r.end());
+        let hi = stay
+            .iter()
+            .find(|&&(a, b)| a <= e && e <= b)
+            .map_or(e, |&(_, b)| b - reach);
+        let lo = stay
+            .iter()
+            .find(|&&(a, b)| a <= s && s <= b)
+            .map_or(s, |&(a, _)| a + reach);
+        r.spray = intersect(&r.spray, &[(lo.max(s), hi.min(e))]);
+        r.spray.retain(|(a, b)| b - a > 1e-6);
+    }
+    out.retain(|r| !r.spray.is_empty());
+}
+
+impl<'a> Area<'a> {
+    /// The whole field: its outline and holes.
+    fn whole(field: &'a Field) -> Self {
+        let holes: Vec<&[P2]> = field.holes.iter().map(Vec::as_slice).collect();
+        let mut rings = vec![field.outer.as_slice()];
+        rings.extend(holes.iter().copied());
+        Area {
+            rings,
+            holes,
+            extent: vec![field.outer.as_slice()],
+            stay: None,
+        }
+    }
+
+    /// The interior a headland leaves, the vehicle inside the headland's first pass.
+    fn interior(h: &'a Headland) -> Self {
+        Area {
+            rings: headland::rings(&h.inner),
+            holes: h
+                .inner
+                .iter()
+                .flat_map(|r| r.holes.iter().map(Vec::as_slice))
+                .collect(),
+            extent: h.inner.iter().map(|r| r.outer.as_slice()).collect(),
+            stay: Some(headland::rings(&h.flyable)),
+        }
+    }
+}
+
+/// `a` within the intervals of `keep` (both sorted, disjoint).
+fn intersect(a: &[(f64, f64)], keep: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for &(s, e) in a {
+        for &(ks, ke) in keep {
+            let (lo, hi) = (s.max(ks), e.min(ke));
+            if hi > lo {
+                out.push((lo, hi));
+            }
+        }
+    }
+    out
 }
 
 /// The runs of every sweep line of `field` in `frame` (module docs).
 pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
+    runs_in(field, frame, &Area::whole(field))
+}
+
+/// The runs of every sweep line over `area` of `field` in `frame`.
+fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
     let s = &field.spec;
     let (w, spacing) = (s.swath_m, s.spacing_m());
-    let (vmin, vmax) = field
-        .outer
+    let (vmin, vmax) = area
+        .extent
         .iter()
+        .flat_map(|r| r.iter())
         .map(|p| frame.to_uv(*p)[1])
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
+    if !vmin.is_finite() {
+        return Vec::new();
+    }
     let height = vmax - vmin;
     let n = if height <= w {
         1
@@ -246,9 +426,8 @@ pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
     };
     let span = (n - 1) as f64 * spacing + w;
     let first = vmin + (height - span) / 2.0 + w / 2.0;
-    let mut polys: Vec<&[P2]> = vec![&field.outer];
-    polys.extend(field.holes.iter().map(Vec::as_slice));
-    let holes: Vec<&[P2]> = field.holes.iter().map(Vec::as_slice).collect();
+    let (polys, holes) = (&area.rings, &area.holes);
+    let outline: [&[P2]; 1] = [&field.outer];
     (0..n)
         .map(|k| {
             let c = first + k as f64 * spacing;
@@ -256,17 +435,32 @@ pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
             let mut all = Vec::new();
             for t in [-0.999, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.999] {
                 let cv = c + t * w / 2.0;
-                let inside = line_inside(&polys, frame, cv);
+                let inside = line_inside(polys, frame, cv);
                 all.extend(subtract(&inside, &line_cutouts(field, frame, cv)));
             }
             let strip = union(all);
             // Not over the holes or cut-outs the line itself crosses.
-            let mut off = line_inside(&holes, frame, c);
+            let mut off = line_inside(holes, frame, c);
             off.extend(line_cutouts(field, frame, c));
-            let spray: Vec<(f64, f64)> = subtract(&strip, &union(off))
-                .into_iter()
-                .filter(|(a, b)| b - a > 1e-6)
-                .collect();
+            let mut spray = subtract(&strip, &union(off));
+            // With a headland, the vehicle stays inside its first pass; with a turn radius
+            // too, a band a spacing wide about the line.
+            let reach = headland::turn_reach(s.turn_radius_m, spacing);
+            let stay = area.stay.as_ref().map(|r| {
+                let mut keep = line_inside(r, frame, c);
+                if reach > 0.0 {
+                    for dv in [-0.5 * spacing, 0.5 * spacing] {
+                        keep = intersect(&keep, &line_inside(r, frame, c + dv));
+                    }
+                }
+                keep
+            });
+            if let Some(keep) = &stay {
+                spray = intersect(&spray, keep);
+            }
+            spray.retain(|(a, b)| b - a > 1e-6);
+            // With a headland, gaps are flown only where the line stays inside the outline.
+            let in_outline = stay.as_ref().map(|_| line_inside(&outline, frame, c));
             // Runs: intervals joined across a gap of at most two swaths, or across a hole or
             // a cut-out inside the outline (flown over, or around, with the sprayer off);
             // a longer gap outside the outline (a concavity) starts another run.
@@ -274,8 +468,13 @@ pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
             for iv in spray {
                 let join = out.last().is_some_and(|r| {
                     let gap = (r.end(), iv.0);
-                    let middle = frame.to_xy(0.5 * (gap.0 + gap.1), c);
-                    gap.1 - gap.0 <= 2.0 * w || inside(middle, &field.outer)
+                    match &in_outline {
+                        Some(ins) => ins.iter().any(|&(a, b)| a <= gap.0 && gap.1 <= b),
+                        None => {
+                            let middle = frame.to_xy(0.5 * (gap.0 + gap.1), c);
+                            gap.1 - gap.0 <= 2.0 * w || inside(middle, &field.outer)
+                        }
+                    }
                 });
                 match out.last_mut() {
                     Some(r) if join => r.spray.push(iv),
@@ -285,6 +484,9 @@ pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
                         line: k,
                     }),
                 }
+            }
+            if let (Some(keep), true) = (&stay, reach > 0.0) {
+                leave_room(&mut out, keep, reach);
             }
             out
         })
@@ -379,10 +581,32 @@ pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
 
 /// The pattern of `field` in direction `heading_deg`, entered nearest `from`.
 pub fn pattern_at(field: &Field, heading_deg: f64, from: P2) -> Pattern {
+    let h = headland::headland(field);
+    let loops = h.as_ref().map(|h| order_loops(h, from)).unwrap_or_default();
+    pattern_in(field, heading_deg, from, h.as_ref(), &loops)
+}
+
+/// The pattern in direction `heading_deg` with the headland `h` (its rings `loops` in
+/// flying order, flown first), entered nearest `from`.
+fn pattern_in(
+    field: &Field,
+    heading_deg: f64,
+    from: P2,
+    h: Option<&Headland>,
+    loops: &[Vec<P2>],
+) -> Pattern {
     let frame = Frame::new(heading_deg);
-    let cs = cells(&runs(field, &frame));
-    let swaths = order_cells(&cs, &frame, from);
-    let mut length = 0.0;
+    let area = h.map_or_else(|| Area::whole(field), Area::interior);
+    let cs = cells(&runs_in(field, &frame, &area));
+    let entry = loops.last().map_or(from, |l| l[0]);
+    let swaths = order_cells(&cs, &frame, entry);
+    let mut length: f64 = loops.iter().map(|l| perimeter(l)).sum();
+    for w in loops.windows(2) {
+        length += dist(w[0][0], w[1][0]);
+    }
+    if let (Some(l), Some(s)) = (loops.last(), swaths.first()) {
+        length += dist(l[0], s.ends(&frame).0);
+    }
     for (i, s) in swaths.iter().enumerate() {
         length += s.length();
         if i > 0 {
@@ -392,20 +616,26 @@ pub fn pattern_at(field: &Field, heading_deg: f64, from: P2) -> Pattern {
     Pattern {
         heading_deg,
         frame,
-        turns: swaths.len().saturating_sub(1),
+        turns: (loops.len() + swaths.len()).saturating_sub(1),
         cells: cs.len(),
         swaths,
         length_m: length,
+        loops: loops.to_vec(),
+        loops_first: true,
+        flyable: h.map(|h| h.flyable.clone()).unwrap_or_default(),
     }
 }
 
 /// The pattern of `field`: its heading, or with `"auto"` the fewest turns, then the
 /// shortest, over every degree ([`HEADINGS`]) and the directions of the 36 longest outline
-/// edges.
+/// edges. With a headland, its rings first.
 pub fn pattern(field: &Field, from: P2) -> Pattern {
+    let h = headland::headland(field);
+    let loops = h.as_ref().map(|h| order_loops(h, from)).unwrap_or_default();
+    let at = |deg: f64| pattern_in(field, deg, from, h.as_ref(), &loops);
     if let Heading::Degrees(d) = field.spec.heading_deg {
         // Any angle is read modulo 360, and reported so.
-        return pattern_at(field, crate::fmt::heading(d), from);
+        return at(crate::fmt::heading(d));
     }
     let mut headings: Vec<f64> = (0..HEADINGS)
         .map(|k| k as f64 * 180.0 / HEADINGS as f64)
@@ -425,8 +655,8 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
         headings.push(d);
     }
     let mut best: Option<Pattern> = None;
-    for h in headings {
-        let p = pattern_at(field, h, from);
+    for deg in headings {
+        let p = at(deg);
         let better = best.as_ref().is_none_or(|b| {
             p.turns < b.turns || (p.turns == b.turns && p.length_m < b.length_m - 1e-9)
         });
@@ -434,7 +664,12 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
             best = Some(p);
         }
     }
-    best.unwrap_or_else(|| pattern_at(field, 0.0, from))
+    best.unwrap_or_else(|| at(0.0))
+}
+
+/// The router of a pattern's flyable area, or `None` without a headland.
+pub fn router(p: &Pattern) -> Option<Router> {
+    (!p.flyable.is_empty()).then(|| Router::new(&p.flyable))
 }
 
 /// The horizontal way from `a` to `b` (its points after `a`, `b` last) around every disc
@@ -619,6 +854,7 @@ mod tests {
             tolerance_m: 1.0,
             turn_radius_m: 0.0,
             margin_m: 5.0,
+            headland_passes: 0,
         }
     }
 

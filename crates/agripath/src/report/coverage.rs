@@ -9,6 +9,10 @@ pub struct CoverageReport {
     pub fields: Vec<FieldCoverage>,
 }
 
+fn is_zero(v: &usize) -> bool {
+    *v == 0
+}
+
 /// One field's coverage.
 #[derive(Debug, Clone, Serialize)]
 pub struct FieldCoverage {
@@ -26,7 +30,11 @@ pub struct FieldCoverage {
     pub heading_deg: f64,
     /// Swaths flown.
     pub swaths: usize,
-    /// Turns from one swath to the next.
+    /// Headland rings flown (round the outline, holes and keep-outs, every pass); absent
+    /// without a headland.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub headland_rings: usize,
+    /// Connections from one sprayed pass (swath or headland ring) to the next.
     pub turns: usize,
     /// Cells of the decomposition.
     pub cells: usize,

@@ -24,6 +24,9 @@ pub const MAX_TURN_RADIUS_M: f64 = 1_000.0;
 /// Most swath length of one field (its area over the swath spacing), metres.
 pub const MAX_SWATH_M: f64 = 1.0e6;
 
+/// Most headland passes of one field.
+pub const MAX_HEADLAND_PASSES: u32 = 10;
+
 /// Most sweep lines of one field times its vertices (the work of one pattern).
 pub const MAX_LINE_VERTICES: f64 = 2.0e6;
 
@@ -95,6 +98,16 @@ pub struct FieldSpec {
     /// metres (their cut-outs are not sprayed, and no swath flies through them).
     #[serde(default = "default_margin")]
     pub margin_m: f64,
+    /// Headland passes: rings flown and sprayed round the field's edge (and round its holes
+    /// and keep-outs) before the interior swaths, which then end inside them and connect
+    /// inside the field (0, the default: none; at most
+    /// [`MAX_HEADLAND_PASSES`]).
+    #[serde(default, skip_serializing_if = "is_zero_u32")]
+    pub headland_passes: u32,
+}
+
+fn is_zero_u32(v: &u32) -> bool {
+    *v == 0
 }
 
 fn default_overlap() -> f64 {

@@ -395,11 +395,7 @@ impl<'a> Coverage<'a> {
             .enumerate()
             .map(|(fi, f)| {
                 let (p, _) = &self.patterns[fi];
-                let pieces: Vec<(P2, P2)> = p
-                    .swaths
-                    .iter()
-                    .flat_map(|s| s.spray_pieces(&p.frame))
-                    .collect();
+                let pieces = p.spray_pieces();
                 let (area, covered, overlap) = coverage_stats(f, &pieces);
                 // Flown with the sprayer on (3D, along the terrain).
                 let spray_length: f64 = by_field[fi]
@@ -414,6 +410,7 @@ impl<'a> Coverage<'a> {
                     requested_overlap: f.spec.overlap,
                     heading_deg: p.heading_deg,
                     swaths: p.swaths.len(),
+                    headland_rings: p.loops.len(),
                     turns: p.turns,
                     cells: p.cells,
                     spray_length_m: spray_length,

@@ -46,11 +46,7 @@ pub(super) fn order_fields(
     // Nearest first.
     let ends = |f: usize, rev: bool| -> (P2, P2) {
         let p = if rev { &patterns[f].1 } else { &patterns[f].0 };
-        let (a, b) = (
-            p.swaths[0].ends(&p.frame).0,
-            p.swaths[p.swaths.len() - 1].ends(&p.frame).1,
-        );
-        (a, b)
+        (p.start(), p.end())
     };
     let mut left: Vec<usize> = (0..n).collect();
     let mut at = home;

@@ -84,7 +84,8 @@ pub(super) fn fly_onto(
     st
 }
 
-/// The swaths of one field's pattern, terrain-followed (module docs, step 2).
+/// The swaths and headland rings of one field's pattern, terrain-followed (module docs,
+/// step 2), in flying order.
 pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern) -> Vec<Work> {
     let terrain = &problem.cost.world.terrain;
     let height = |x: f64, y: f64| terrain.height(x, y);
@@ -93,7 +94,44 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
     // curvature between them.
     let (agl, tol) = (s.agl_m, s.tolerance_m / 2.0);
     let at = |q: P2| -> Point { [q[0], q[1], height(q[0], q[1]) + agl] };
-    let mut out: Vec<Work> = Vec::new();
+    // The horizontal way through `pts` after `from`, terrain-followed.
+    let along = |from: P2, pts: &[P2]| -> Vec<Point> {
+        let mut out = Vec::new();
+        let mut a = from;
+        for &q in pts {
+            out.extend(pattern::follow(a, q, agl, tol, &height));
+            a = q;
+        }
+        out
+    };
+    let router = pattern::router(p);
+    // The way from `e` to `b`: inside the headland's first pass where there is one.
+    let connect = |e: Point, b: P2| -> Vec<Point> {
+        let from = [e[0], e[1]];
+        match &router {
+            Some(r) => along(from, &r.route(from, b)),
+            None => along(from, &[b]),
+        }
+    };
+    let rings: Vec<Work> = p
+        .loops
+        .iter()
+        .map(|ring| {
+            let mut closed = ring[1..].to_vec();
+            closed.push(ring[0]);
+            let mut path = vec![at(ring[0])];
+            path.extend(along(ring[0], &closed));
+            let last = path.len() - 1;
+            Work {
+                field: index,
+                swath: 0,
+                path,
+                spray: vec![[0, last]],
+                turn: Vec::new(),
+            }
+        })
+        .collect();
+    let mut swaths: Vec<Work> = Vec::new();
     for (k, sw) in p.swaths.iter().enumerate() {
         let pieces = sw.spray_pieces(&p.frame);
         let mut path = vec![at(pieces[0].0)];
@@ -102,52 +140,62 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
         for (a, b) in pieces {
             if a != last {
                 // The gap, with the sprayer off: straight, or around the cut-outs on the way.
-                let mut from = last;
-                for q in pattern::detour(last, a, &field.cutouts) {
-                    path.extend(pattern::follow(from, q, agl, tol, &height));
-                    from = q;
-                }
+                path.extend(along(last, &pattern::detour(last, a, &field.cutouts)));
             }
             let first = path.len() - 1;
             path.extend(pattern::follow(a, b, agl, tol, &height));
             spray.push([first, path.len() - 1]);
             last = b;
         }
-        // From the previous swath's end, turning on the spot or on arcs of the turn radius.
-        let turn = match (out.last(), k.checked_sub(1).map(|j| &p.swaths[j])) {
+        // From the previous swath's end, turning on the spot (inside the headland where
+        // there is one) or on arcs of the turn radius (with a headland, only into the
+        // neighbouring line: a way to another cell is routed inside the headland).
+        let turn = match (swaths.last(), k.checked_sub(1).map(|j| &p.swaths[j])) {
+            (Some(prev), Some(ps))
+                if s.turn_radius_m <= 0.0
+                    || (router.is_some() && ps.run.line.abs_diff(sw.run.line) != 1) =>
+            {
+                connect(prev.end(), [path[0][0], path[0][1]])
+            }
             (Some(prev), Some(prev_swath)) => {
                 let e = prev.end();
                 let (a, b) = prev_swath.ends(&p.frame);
                 let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-9);
                 let heading = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
-                let mut from = [e[0], e[1]];
-                let mut pts = Vec::new();
-                for q in pattern::turn(from, heading, [path[0][0], path[0][1]], s.turn_radius_m) {
-                    pts.extend(pattern::follow(from, q, agl, tol, &height));
-                    from = q;
-                }
-                pts
+                let from = [e[0], e[1]];
+                along(
+                    from,
+                    &pattern::turn(from, heading, [path[0][0], path[0][1]], s.turn_radius_m),
+                )
             }
             _ => Vec::new(),
         };
-        out.push(Work {
+        swaths.push(Work {
             field: index,
-            swath: k,
+            swath: 0,
             path,
             spray,
             turn,
         });
     }
+    let mut out = if p.loops_first {
+        rings.into_iter().chain(swaths).collect::<Vec<Work>>()
+    } else {
+        swaths.into_iter().chain(rings).collect()
+    };
+    for k in 0..out.len() {
+        out[k].swath = k;
+        if k > 0 && out[k].turn.is_empty() {
+            let b = out[k].start();
+            out[k].turn = connect(out[k - 1].end(), [b[0], b[1]]);
+        }
+    }
     out
 }
 
-/// The same pattern flown from its end: swaths in reverse order, each reversed.
-pub(super) fn reversed(mut p: Pattern) -> Pattern {
-    p.swaths.reverse();
-    for s in &mut p.swaths {
-        s.reversed = !s.reversed;
-    }
-    p
+/// The same pattern flown from its end.
+pub(super) fn reversed(p: Pattern) -> Pattern {
+    p.reversed()
 }
 
 /// `points` sampled so that no two samples are more than `spacing` apart, and the index of

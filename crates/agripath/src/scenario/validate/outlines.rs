@@ -125,6 +125,12 @@ fn one_field(
     }
     work_bound(c, &key, f, &outline, vertices);
     settings(s, c, &key, f);
+    c.up_to(
+        &format!("{key}.headland_passes"),
+        f64::from(f.headland_passes),
+        f64::from(field::MAX_HEADLAND_PASSES),
+        "passes",
+    );
     let size = w.hypot(h);
     if c.up_to(
         &format!("{key}.turn_radius_m"),

@@ -339,6 +339,7 @@ fn fields_name_each_bad_key() {
         tolerance_m: 1.0,
         turn_radius_m: 0.0,
         margin_m: 5.0,
+        headland_passes: 0,
     };
     s.fields.push(good.clone());
     s.goal.position = s.start.position;
