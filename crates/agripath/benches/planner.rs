@@ -269,3 +269,20 @@ fn scaling_detections(bencher: Bencher, n: usize) {
     let problem = leg.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
 }
+
+/// The pattern of the built-in `fields` scenario's concave east field (a pond, a pylon),
+/// heading searched at every degree, without a headland and with one or two passes.
+#[divan::bench(args = [0, 1, 2], sample_count = 10)]
+fn coverage_pattern(bencher: Bencher, passes: u32) {
+    let mut s = agripath_scenario::builtin("fields").expect("built-in scenario");
+    for f in &mut s.fields {
+        f.headland_passes = passes;
+    }
+    let planner = Planner::new(s).expect("valid");
+    let fields = agripath::mission::fields::fields(planner.legs());
+    let east = fields
+        .iter()
+        .find(|f| f.spec.name == "east")
+        .expect("east field");
+    bencher.bench(|| agripath::mission::pattern::pattern(divan::black_box(east), [200.0, 1300.0]));
+}
