@@ -348,6 +348,8 @@ mod tests {
                 turn_radius_m: 0.0,
                 margin_m: 5.0,
                 headland_passes: passes,
+                turn_weight_m: 30.0,
+                line_ends: crate::world::field::LineEnds::Cover,
             },
             outer,
             holes: Vec::new(),

@@ -20,7 +20,7 @@
 
 use crate::mission::headland::{self, Headland, Region, Router};
 use crate::path::Point;
-use crate::world::field::{inside, Field, Heading, P2};
+use crate::world::field::{inside, Field, Heading, LineEnds, P2};
 
 /// Sweep directions the `"auto"` heading search tries over 180 degrees (besides the
 /// outline's edge directions): every degree.
@@ -431,14 +431,20 @@ fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
     (0..n)
         .map(|k| {
             let c = first + k as f64 * spacing;
-            // The strip's extent: the sprayable area met by sub-lines across the strip.
-            let mut all = Vec::new();
-            for t in [-0.999, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.999] {
+            // The strip's extent: the sprayable area met by sub-lines across the strip
+            // (any of them, or the line's own: `line_ends`).
+            let sub = |t: f64| {
                 let cv = c + t * w / 2.0;
-                let inside = line_inside(polys, frame, cv);
-                all.extend(subtract(&inside, &line_cutouts(field, frame, cv)));
-            }
-            let strip = union(all);
+                subtract(
+                    &line_inside(polys, frame, cv),
+                    &line_cutouts(field, frame, cv),
+                )
+            };
+            let across = [-0.999, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.999];
+            let strip = match s.line_ends {
+                LineEnds::Cover => union(across.iter().flat_map(|&t| sub(t)).collect()),
+                LineEnds::Centre => sub(0.0),
+            };
             // Not over the holes or cut-outs the line itself crosses.
             let mut off = line_inside(holes, frame, c);
             off.extend(line_cutouts(field, frame, c));
@@ -579,6 +585,118 @@ pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
     out
 }
 
+/// Up to this many cells a pattern's cell order and entry corners are found exactly (every
+/// order by dynamic programming over subsets); beyond, nearest first.
+pub const EXACT_CELLS: usize = 8;
+
+/// A cell flown one way: its swaths, where they start and end, their length.
+type CellWay = (Vec<Swath>, P2, P2, f64);
+
+/// A cell flown one of four ways: its swaths (first line first when `bottom_up`, the first
+/// swath reversed when `rev`), where it starts and ends, and its length inside.
+fn cell_way(cell: &[Run], frame: &Frame, bottom_up: bool, rev: bool) -> CellWay {
+    let mut runs = cell.to_vec();
+    if !bottom_up {
+        runs.reverse();
+    }
+    let mut r = rev;
+    let swaths: Vec<Swath> = runs
+        .into_iter()
+        .map(|run| {
+            let s = Swath { run, reversed: r };
+            r = !r;
+            s
+        })
+        .collect();
+    let mut length = 0.0;
+    for (i, s) in swaths.iter().enumerate() {
+        length += s.length();
+        if i > 0 {
+            length += dist(swaths[i - 1].ends(frame).1, s.ends(frame).0);
+        }
+    }
+    let start = swaths[0].ends(frame).0;
+    let end = swaths[swaths.len() - 1].ends(frame).1;
+    (swaths, start, end, length)
+}
+
+/// The swaths of `cells` in the order and entry corners that make the way from `from`
+/// through all of them shortest (straight connections): exact up to [`EXACT_CELLS`]
+/// cells, else [`order_cells`].
+pub fn order_cells_shortest(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
+    let n = cells.len();
+    if n == 0 || n > EXACT_CELLS {
+        return order_cells(cells, frame, from);
+    }
+    // Ways: cell c flown as way 2 * bottom_up + rev.
+    let ways: Vec<Vec<CellWay>> = cells
+        .iter()
+        .map(|c| {
+            [(true, false), (true, true), (false, false), (false, true)]
+                .iter()
+                .map(|&(b, r)| cell_way(c, frame, b, r))
+                .collect()
+        })
+        .collect();
+    let states = 1usize << n;
+    // best[mask][c * 4 + w]: the shortest way through `mask` ending with cell c flown way w.
+    let mut best = vec![f64::INFINITY; states * n * 4];
+    let mut back = vec![usize::MAX; states * n * 4];
+    for (c, cw) in ways.iter().enumerate() {
+        for (w, (_, st, _, len)) in cw.iter().enumerate() {
+            best[(1 << c) * n * 4 + c * 4 + w] = dist(from, *st) + len;
+        }
+    }
+    for mask in 1..states {
+        for c in 0..n {
+            if mask & (1 << c) == 0 {
+                continue;
+            }
+            for w in 0..4 {
+                let here = best[mask * n * 4 + c * 4 + w];
+                if !here.is_finite() {
+                    continue;
+                }
+                let end = ways[c][w].2;
+                for (d, dw) in ways.iter().enumerate() {
+                    if mask & (1 << d) != 0 {
+                        continue;
+                    }
+                    let m2 = mask | (1 << d);
+                    for (v, (_, st, _, len)) in dw.iter().enumerate() {
+                        let cand = here + dist(end, *st) + len;
+                        let k = m2 * n * 4 + d * 4 + v;
+                        if cand < best[k] - 1e-9 {
+                            best[k] = cand;
+                            back[k] = c * 4 + w;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let full = states - 1;
+    let mut last = (0..n * 4)
+        .min_by(|&a, &b| best[full * n * 4 + a].total_cmp(&best[full * n * 4 + b]))
+        .unwrap_or(0);
+    let mut mask = full;
+    let mut chain = Vec::with_capacity(n);
+    loop {
+        chain.push(last);
+        let prev = back[mask * n * 4 + last];
+        mask &= !(1 << (last / 4));
+        if prev == usize::MAX || mask == 0 {
+            break;
+        }
+        last = prev;
+    }
+    chain.reverse();
+    chain
+        .into_iter()
+        .flat_map(|k| ways[k / 4][k % 4].0.clone())
+        .collect()
+}
+
 /// The pattern of `field` in direction `heading_deg`, entered nearest `from`.
 pub fn pattern_at(field: &Field, heading_deg: f64, from: P2) -> Pattern {
     let h = headland::headland(field);
@@ -599,7 +717,7 @@ fn pattern_in(
     let area = h.map_or_else(|| Area::whole(field), Area::interior);
     let cs = cells(&runs_in(field, &frame, &area));
     let entry = loops.last().map_or(from, |l| l[0]);
-    let swaths = order_cells(&cs, &frame, entry);
+    let swaths = order_cells_shortest(&cs, &frame, entry);
     let mut length: f64 = loops.iter().map(|l| perimeter(l)).sum();
     for w in loops.windows(2) {
         length += dist(w[0][0], w[1][0]);
@@ -626,9 +744,9 @@ fn pattern_in(
     }
 }
 
-/// The pattern of `field`: its heading, or with `"auto"` the fewest turns, then the
-/// shortest, over every degree ([`HEADINGS`]) and the directions of the 36 longest outline
-/// edges. With a headland, its rings first.
+/// The pattern of `field`: its heading, or with `"auto"` the least length plus
+/// `turn_weight_m` per turn (ties: fewer turns), over every degree ([`HEADINGS`]) and the
+/// directions of the 36 longest outline edges. With a headland, its rings first.
 pub fn pattern(field: &Field, from: P2) -> Pattern {
     let h = headland::headland(field);
     let loops = h.as_ref().map(|h| order_loops(h, from)).unwrap_or_default();
@@ -654,11 +772,13 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
             .rem_euclid(180.0);
         headings.push(d);
     }
+    let weight = field.spec.turn_weight_m;
+    let score = |p: &Pattern| p.length_m + weight * p.turns as f64;
     let mut best: Option<Pattern> = None;
     for deg in headings {
         let p = at(deg);
         let better = best.as_ref().is_none_or(|b| {
-            p.turns < b.turns || (p.turns == b.turns && p.length_m < b.length_m - 1e-9)
+            score(&p) < score(b) - 1e-9 || (score(&p) <= score(b) + 1e-9 && p.turns < b.turns)
         });
         if better {
             best = Some(p);
@@ -855,6 +975,8 @@ mod tests {
             turn_radius_m: 0.0,
             margin_m: 5.0,
             headland_passes: 0,
+            turn_weight_m: 30.0,
+            line_ends: LineEnds::Cover,
         }
     }
 
@@ -954,6 +1076,89 @@ mod tests {
             [0.0, 200.0],
         ]);
         assert_eq!(pattern_at(&u, 90.0, [0.0, 0.0]).cells, 3);
+    }
+
+    #[test]
+    fn the_exact_cell_order_is_never_longer_than_nearest_first() {
+        let u = field(vec![
+            [0.0, 0.0],
+            [300.0, 0.0],
+            [300.0, 200.0],
+            [200.0, 200.0],
+            [200.0, 60.0],
+            [100.0, 60.0],
+            [100.0, 200.0],
+            [0.0, 200.0],
+        ]);
+        let from = [150.0, 250.0];
+        for deg in [0.0, 30.0, 90.0, 135.0] {
+            let frame = Frame::new(deg);
+            let cs = cells(&runs(&u, &frame));
+            let way = |sw: &[Swath]| -> f64 {
+                let mut l = dist(from, sw[0].ends(&frame).0);
+                for (i, s) in sw.iter().enumerate() {
+                    l += s.length();
+                    if i > 0 {
+                        l += dist(sw[i - 1].ends(&frame).1, s.ends(&frame).0);
+                    }
+                }
+                l
+            };
+            let (exact, near) = (
+                order_cells_shortest(&cs, &frame, from),
+                order_cells(&cs, &frame, from),
+            );
+            assert_eq!(exact.len(), cs.iter().map(Vec::len).sum::<usize>());
+            assert!(
+                way(&exact) <= way(&near) + 1e-9,
+                "{deg}: {} > {}",
+                way(&exact),
+                way(&near)
+            );
+        }
+    }
+
+    #[test]
+    fn centre_line_ends_stop_where_the_line_crosses_the_edge() {
+        // A parallelogram whose ends slant at 45 degrees to the swaths (heading east).
+        let mut f = field(vec![
+            [0.0, 0.0],
+            [200.0, 0.0],
+            [300.0, 100.0],
+            [100.0, 100.0],
+        ]);
+        let cover = pattern_at(&f, 90.0, [0.0, 0.0]);
+        f.spec.line_ends = LineEnds::Centre;
+        let centre = pattern_at(&f, 90.0, [0.0, 0.0]);
+        assert_eq!(cover.swaths.len(), centre.swaths.len());
+        for (a, b) in cover.swaths.iter().zip(&centre.swaths) {
+            let v = b.run.v;
+            // The line y = v crosses the slanted ends at x = v and x = 200 + v.
+            let (s, e) = (b.run.spray[0].0, b.run.spray[b.run.spray.len() - 1].1);
+            let (x0, x1) = (frame_x(&centre.frame, s, v), frame_x(&centre.frame, e, v));
+            let (lo, hi) = (x0.min(x1), x0.max(x1));
+            let y = frame_y(&centre.frame, s, v);
+            assert!(
+                (lo - y).abs() < 1e-6 && (hi - 200.0 - y).abs() < 1e-6,
+                "{lo} {hi} at {y}"
+            );
+            // Cover reaches half a swath further at each end (the strip's far corner),
+            // where the strip lies wholly between the field's bottom and top.
+            let extra = a.length() - b.length();
+            if (5.0..=95.0).contains(&y) {
+                assert!((extra - 10.0).abs() < 0.2, "{extra} at {y}");
+            } else {
+                assert!((-1e-9..=10.2).contains(&extra), "{extra} at {y}");
+            }
+        }
+    }
+
+    fn frame_x(frame: &Frame, u: f64, v: f64) -> f64 {
+        frame.to_xy(u, v)[0]
+    }
+
+    fn frame_y(frame: &Frame, u: f64, v: f64) -> f64 {
+        frame.to_xy(u, v)[1]
     }
 
     /// The radius of the circle through three points (infinite when they are in line).

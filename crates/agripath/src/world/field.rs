@@ -24,6 +24,10 @@ pub const MAX_TURN_RADIUS_M: f64 = 1_000.0;
 /// Most swath length of one field (its area over the swath spacing), metres.
 pub const MAX_SWATH_M: f64 = 1.0e6;
 
+/// Largest weight of a turn, metres (a turn worth more than 100 km of swath is no
+/// different from fewest turns first).
+pub const MAX_TURN_WEIGHT_M: f64 = 1.0e5;
+
 /// Most headland passes of one field.
 pub const MAX_HEADLAND_PASSES: u32 = 10;
 
@@ -104,6 +108,39 @@ pub struct FieldSpec {
     /// [`MAX_HEADLAND_PASSES`]).
     #[serde(default, skip_serializing_if = "is_zero_u32")]
     pub headland_passes: u32,
+    /// What a turn is worth in metres when `heading_deg = "auto"` weighs directions: the
+    /// pattern with the least length plus this per turn is flown (default 30 m: a
+    /// multirotor's stop-and-turn at 6 m/s, braking and accelerating at 2 m/s² and yawing
+    /// half a turn at 90 degrees/s, loses about 5 s; 0: the shortest; at most
+    /// [`MAX_TURN_WEIGHT_M`]).
+    #[serde(default = "default_turn_weight")]
+    pub turn_weight_m: f64,
+    /// Where the spray (and the line) ends at the field's edge: `"cover"` (the default),
+    /// or `"centre"` ([`LineEnds`]).
+    #[serde(default, skip_serializing_if = "is_cover")]
+    pub line_ends: LineEnds,
+}
+
+fn is_cover(v: &LineEnds) -> bool {
+    *v == LineEnds::Cover
+}
+
+/// Where a sweep line's spray ends at the field's edge (a boom is one nozzle line: on or
+/// off along the whole of it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LineEnds {
+    /// Until the boom's strip leaves the field: every part of the field under the strip is
+    /// sprayed, and at an edge oblique to the swaths the boom's outer end sprays past it.
+    #[default]
+    Cover,
+    /// Where the line itself crosses the edge: of the triangle an oblique edge cuts from
+    /// the strip's end, half is sprayed past the edge and half left unsprayed.
+    Centre,
+}
+
+fn default_turn_weight() -> f64 {
+    30.0
 }
 
 fn is_zero_u32(v: &u32) -> bool {

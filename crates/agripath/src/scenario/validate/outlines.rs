@@ -131,6 +131,12 @@ fn one_field(
         f64::from(field::MAX_HEADLAND_PASSES),
         "passes",
     );
+    c.up_to(
+        &format!("{key}.turn_weight_m"),
+        f.turn_weight_m,
+        field::MAX_TURN_WEIGHT_M,
+        "m",
+    );
     let size = w.hypot(h);
     if c.up_to(
         &format!("{key}.turn_radius_m"),

@@ -340,6 +340,8 @@ fn fields_name_each_bad_key() {
         turn_radius_m: 0.0,
         margin_m: 5.0,
         headland_passes: 0,
+        turn_weight_m: 30.0,
+        line_ends: crate::world::field::LineEnds::Cover,
     };
     s.fields.push(good.clone());
     s.goal.position = s.start.position;
