@@ -427,3 +427,21 @@ fn with_a_headland_the_boom_stays_in_the_field_and_the_path_inside_its_outline()
         assert!(in_field >= 2);
     }
 }
+
+#[test]
+fn the_flights_are_made_even() {
+    // The built-in mission needs five batteries; packed greedily the fifth flew one swath
+    // (610 Wh against 1438 Wh for the fullest).
+    let (_, m) = planned();
+    let wh: Vec<f64> = m
+        .mission
+        .flights
+        .iter()
+        .map(|f| f.energy.as_ref().expect("an energy model").energy_wh)
+        .collect();
+    assert_eq!(wh.len(), 5, "{wh:?}");
+    let (lo, hi) = wh
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
+    assert!(hi / lo < 1.25, "{wh:?}");
+}

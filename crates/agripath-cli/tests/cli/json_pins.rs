@@ -55,7 +55,7 @@ fn plan_json_is_pinned() {
         ("paper", "0529560308a66542"),
         ("inspection", "bf89f1a9bedd30a6"),
         ("spso-christmas", "9781d5997ea83276"),
-        ("fields", "4539a1f507411b5a"),
+        ("fields", "c3bb73da7cb50a7b"),
         (spraying, "a2489dbf9e478713"),
     ];
     let mut got = Vec::new();

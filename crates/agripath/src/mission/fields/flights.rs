@@ -176,6 +176,82 @@ impl<'c, 'a> Swaths<'c, 'a> {
             && self.cov.fuel.as_ref().is_none_or(|f| f.fits(u, cargo))
     }
 
+    /// How much of the tightest limit (range, tank, battery above its reserve) a flight
+    /// takes.
+    fn share(&self, u: &FlightUse, length: f64) -> f64 {
+        let (range, cargo) = (self.cov.range, self.cov.cargo);
+        let mut s = length / range;
+        if cargo > 0.0 {
+            s = s.max(u.payload_kg / cargo);
+        }
+        if let Some(f) = &self.cov.fuel {
+            let room = f.usable_wh - f.reserve_wh;
+            if room > 0.0 {
+                s = s.max(u.energy_wh / room);
+            }
+        }
+        s
+    }
+
+    /// The flights made even (module docs, step 4): swaths moved across each split, from
+    /// the end of one flight to the start of the next or back, while the larger share of the
+    /// two (by the estimates) falls and both still fit. The number of flights is kept.
+    pub(super) fn balance(&self, flights: &mut [Vec<usize>]) {
+        let mut way = |key: Key| vec![self.end_of(key.0), self.start_of(key.1)];
+        let mut share = |seq: &[usize]| -> Option<f64> {
+            let (u, l) = self.fly(seq, &mut way);
+            self.fits(&u, l).then(|| self.share(&u, l))
+        };
+        let n = flights.len();
+        for _ in 0..4 * n {
+            let mut moved = false;
+            for k in (0..n.saturating_sub(1)).rev() {
+                while let (Some(a), Some(b)) = (share(&flights[k]), share(&flights[k + 1])) {
+                    let now = a.max(b);
+                    let mut best: Option<(f64, bool)> = None;
+                    // Forward: the last swath of flight k becomes the first of k + 1.
+                    if flights[k].len() > 1 {
+                        let mut x = flights[k].clone();
+                        let last = x.pop().unwrap_or_default();
+                        let mut y = vec![last];
+                        y.extend_from_slice(&flights[k + 1]);
+                        if let (Some(sa), Some(sb)) = (share(&x), share(&y)) {
+                            best = Some((sa.max(sb), true));
+                        }
+                    }
+                    // Back: the first swath of flight k + 1 becomes the last of k.
+                    if flights[k + 1].len() > 1 {
+                        let mut x = flights[k].clone();
+                        x.push(flights[k + 1][0]);
+                        let y = flights[k + 1][1..].to_vec();
+                        if let (Some(sa), Some(sb)) = (share(&x), share(&y)) {
+                            if best.is_none_or(|(m, _)| sa.max(sb) < m) {
+                                best = Some((sa.max(sb), false));
+                            }
+                        }
+                    }
+                    match best {
+                        Some((m, forward)) if m < now - 1e-9 => {
+                            if forward {
+                                if let Some(last) = flights[k].pop() {
+                                    flights[k + 1].insert(0, last);
+                                }
+                            } else {
+                                let first = flights[k + 1].remove(0);
+                                flights[k].push(first);
+                            }
+                            moved = true;
+                        }
+                        _ => break,
+                    }
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+    }
+
     /// Greedy flights by the estimates (module docs, step 4): a swath joins the current
     /// flight while the flight with it and the straight way home fits.
     pub(super) fn greedy_flights(&self) -> (Vec<Vec<usize>>, Option<String>) {

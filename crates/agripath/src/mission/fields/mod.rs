@@ -14,7 +14,9 @@
 //!    one flight with `[uav.energy]`, else the transits' straight-line length), nearest first
 //!    beyond.
 //! 4. **Flights**: swaths are added to a flight while its energy (flown so far, plus the swath,
-//!    plus the straight way home), its length and its cargo fit; then the transits are planned
+//!    plus the straight way home), its length and its cargo fit; the flights are then made
+//!    even, swaths moved across each split while the larger share of the two flights' tightest
+//!    limit falls (as few flights, none longer than it must be); then the transits are planned
 //!    and every flight checked with them: a flight that no longer fits hands its last swath to
 //!    the next flight. A flight after the first resumes at the next swath.
 //! 5. **Report**: each field's sprayable area, covered and overlap fractions (a raster of the
@@ -138,6 +140,7 @@ pub fn plan(
     let (order, shortest, ordering) = cov.order();
     let swaths = Swaths::new(&cov, &order);
     let (mut flights, mut problem_text) = swaths.greedy_flights();
+    swaths.balance(&mut flights);
     swaths.check_flights(&mut flights, &mut problem_text, observer);
     let (legs, report_flights, flight_payload) = swaths.legs(&flights);
     let range = cov.range;
