@@ -158,6 +158,8 @@ fieldrow "turn radius 1e308 m" '0,/^swath_m = 12.0/s//swath_m = 12.0\nturn_radiu
 fieldrow "turn radius wider than the field" '0,/^swath_m = 12.0/s//swath_m = 12.0\nturn_radius_m = 900.0/'
 fieldrow "headland of 11 passes" '0,/^swath_m = 12.0/s//swath_m = 12.0\nheadland_passes = 11/'
 fieldrow "headland of -1 passes" '0,/^swath_m = 12.0/s//swath_m = 12.0\nheadland_passes = -1/'
+fieldrow "turn weight -5 m" '0,/^swath_m = 12.0/s//swath_m = 12.0\nturn_weight_m = -5.0/'
+fieldrow "line ends \"edge\"" '0,/^swath_m = 12.0/s//swath_m = 12.0\nline_ends = "edge"/'
 fieldrow "swath wider than the field" '0,/^swath_m = 12.0/s//swath_m = 250.0/'
 fieldrow "field speed 1e308 m/s" '0,/^speed_mps = 6.0/s//speed_mps = 1e308/'
 fieldrow "battery of 1e308 Wh" 's/^battery_wh = 2000.0/battery_wh = 1e308/'

@@ -275,6 +275,14 @@ fn numbers_past_their_ranges_are_refused_with_the_key() {
             "headland_passes",
         ),
         (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nturn_weight_m = -5.0"),
+            "fields[0].turn_weight_m",
+        ),
+        (
+            north.replace("swath_m = 12.0", "swath_m = 12.0\nline_ends = \"edge\""),
+            "line_ends",
+        ),
+        (
             north.replace("speed_mps = 6.0", "speed_mps = 1e308"),
             "fields[0].speed_mps",
         ),
