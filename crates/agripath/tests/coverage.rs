@@ -326,16 +326,7 @@ fn a_field_wholly_cut_out_is_reported_and_the_others_still_flown() {
 
 /// Distance from `p` to the nearest edge of `f`'s outline, holes and cut-outs.
 fn edge_distance(f: &Field, p: P2) -> f64 {
-    let seg = |a: P2, b: P2| {
-        let ab = [b[0] - a[0], b[1] - a[1]];
-        let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-        let t = if l2 > 0.0 {
-            (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
-    };
+    let seg = |a: P2, b: P2| agripath::world::field::segment_distance(p, a, b);
     let ring = |r: &[P2]| {
         (0..r.len())
             .map(|i| seg(r[i], r[(i + 1) % r.len()]))

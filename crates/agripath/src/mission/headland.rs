@@ -12,7 +12,7 @@
 
 use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Polygon, Simplify};
 
-use crate::world::field::{cross, inside, Field, P2};
+use crate::world::field::{cross, inside, segment_distance, Field, P2};
 
 /// Tolerance of the router's simplified rings, metres (within it of the first pass's rings,
 /// so at least `swath_m / 2 - ROUTE_TOLERANCE_M` inside the field).
@@ -242,17 +242,7 @@ impl Router {
     fn on_edge(&self, p: P2) -> bool {
         self.rings.iter().any(|r| {
             let n = r.len();
-            (0..n).any(|i| {
-                let (a, b) = (r[i], r[(i + 1) % n]);
-                let ab = [b[0] - a[0], b[1] - a[1]];
-                let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-                let t = if l2 > 0.0 {
-                    (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1]) < 1e-6
-            })
+            (0..n).any(|i| segment_distance(p, r[i], r[(i + 1) % n]) < 1e-6)
         })
     }
 
@@ -266,28 +256,19 @@ impl Router {
         let n = self.nodes.len();
         let len = |p: P2, q: P2| (q[0] - p[0]).hypot(q[1] - p[1]);
         // Dijkstra over the nodes from `a`; `b` reached from any node that sees it.
-        let from_a: Vec<f64> = self
-            .nodes
-            .iter()
-            .map(|&q| {
-                if self.clear(a, q) {
-                    len(a, q)
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
-        let to_b: Vec<f64> = self
-            .nodes
-            .iter()
-            .map(|&q| {
-                if self.clear(q, b) {
-                    len(q, b)
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .collect();
+        let sight = |p: P2| -> Vec<f64> {
+            self.nodes
+                .iter()
+                .map(|&q| {
+                    if self.clear(p, q) {
+                        len(p, q)
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect()
+        };
+        let (from_a, to_b) = (sight(a), sight(b));
         let mut d = from_a;
         let mut prev = vec![usize::MAX; n];
         let mut done = vec![false; n];
@@ -327,30 +308,12 @@ impl Router {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::field::{FieldSpec, Heading};
 
     fn field(outer: Vec<P2>, passes: u32) -> Field {
+        let mut spec = crate::world::field::fixtures::spec();
+        spec.headland_passes = passes;
         Field {
-            spec: FieldSpec {
-                name: "t".into(),
-                polygon: Vec::new(),
-                polygon_lonlat: Vec::new(),
-                file: None,
-                holes: Vec::new(),
-                swath_m: 10.0,
-                overlap: 0.1,
-                agl_m: 5.0,
-                speed_mps: None,
-                heading_deg: Heading::default(),
-                rate_l_per_ha: 0.0,
-                density_kg_per_l: 1.0,
-                tolerance_m: 1.0,
-                turn_radius_m: 0.0,
-                margin_m: 5.0,
-                headland_passes: passes,
-                turn_weight_m: 30.0,
-                line_ends: crate::world::field::LineEnds::Cover,
-            },
+            spec,
             outer,
             holes: Vec::new(),
             cutouts: Vec::new(),
@@ -395,19 +358,7 @@ mod tests {
             assert!((25.0 - 1e-6..25.0 * 1.02).contains(&d), "{d}");
         }
         // A U: the way from one arm's top to the other's stays inside it.
-        let u = field(
-            vec![
-                [0.0, 0.0],
-                [300.0, 0.0],
-                [300.0, 200.0],
-                [200.0, 200.0],
-                [200.0, 60.0],
-                [100.0, 60.0],
-                [100.0, 200.0],
-                [0.0, 200.0],
-            ],
-            1,
-        );
+        let u = field(crate::world::field::fixtures::u_outline(), 1);
         let hu = headland(&u).unwrap();
         let router = Router::new(&hu.flyable);
         let (a, b) = ([50.0, 180.0], [250.0, 180.0]);

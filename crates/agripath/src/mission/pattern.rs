@@ -958,26 +958,7 @@ mod tests {
     use crate::world::field::{cross, self_crossing, signed_area, FieldSpec};
 
     fn spec() -> FieldSpec {
-        FieldSpec {
-            name: "t".into(),
-            polygon: Vec::new(),
-            polygon_lonlat: Vec::new(),
-            file: None,
-            holes: Vec::new(),
-            swath_m: 10.0,
-            overlap: 0.1,
-            agl_m: 5.0,
-            speed_mps: None,
-            heading_deg: Heading::default(),
-            rate_l_per_ha: 0.0,
-            density_kg_per_l: 1.0,
-            tolerance_m: 1.0,
-            turn_radius_m: 0.0,
-            margin_m: 5.0,
-            headland_passes: 0,
-            turn_weight_m: 30.0,
-            line_ends: LineEnds::Cover,
-        }
+        crate::world::field::fixtures::spec()
     }
 
     fn field(outer: Vec<P2>) -> Field {
@@ -1065,31 +1046,13 @@ mod tests {
         assert_eq!(q.cells, 1, "a hole is crossed");
         assert!(q.swaths.iter().any(|s| s.run.spray.len() == 2));
         // A notch wider than two swaths outside the outline starts cells of their own.
-        let u = field(vec![
-            [0.0, 0.0],
-            [300.0, 0.0],
-            [300.0, 200.0],
-            [200.0, 200.0],
-            [200.0, 60.0],
-            [100.0, 60.0],
-            [100.0, 200.0],
-            [0.0, 200.0],
-        ]);
+        let u = field(crate::world::field::fixtures::u_outline());
         assert_eq!(pattern_at(&u, 90.0, [0.0, 0.0]).cells, 3);
     }
 
     #[test]
     fn the_exact_cell_order_is_never_longer_than_nearest_first() {
-        let u = field(vec![
-            [0.0, 0.0],
-            [300.0, 0.0],
-            [300.0, 200.0],
-            [200.0, 200.0],
-            [200.0, 60.0],
-            [100.0, 60.0],
-            [100.0, 200.0],
-            [0.0, 200.0],
-        ]);
+        let u = field(crate::world::field::fixtures::u_outline());
         let from = [150.0, 250.0];
         for deg in [0.0, 30.0, 90.0, 135.0] {
             let frame = Frame::new(deg);

@@ -213,6 +213,18 @@ pub fn bounds(poly: &[P2]) -> (P2, P2) {
     )
 }
 
+/// Distance from `p` to the segment `a`-`b`.
+pub fn segment_distance(p: P2, a: P2, b: P2) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if l2 > 0.0 {
+        (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
+}
+
 /// Whether `p` lies inside `poly` (even-odd rule).
 pub fn inside(p: P2, poly: &[P2]) -> bool {
     let mut c = false;
@@ -292,5 +304,49 @@ impl Field {
                 .cutouts
                 .iter()
                 .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) < *r)
+    }
+}
+
+/// Test fixtures shared by the geometry's unit tests.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use super::{FieldSpec, Heading, LineEnds, P2};
+
+    /// A field entry: 10 m swaths, 10 % overlap, 5 m up, no headland.
+    pub(crate) fn spec() -> FieldSpec {
+        FieldSpec {
+            name: "t".into(),
+            polygon: Vec::new(),
+            polygon_lonlat: Vec::new(),
+            file: None,
+            holes: Vec::new(),
+            swath_m: 10.0,
+            overlap: 0.1,
+            agl_m: 5.0,
+            speed_mps: None,
+            heading_deg: Heading::default(),
+            rate_l_per_ha: 0.0,
+            density_kg_per_l: 1.0,
+            tolerance_m: 1.0,
+            turn_radius_m: 0.0,
+            margin_m: 5.0,
+            headland_passes: 0,
+            turn_weight_m: 30.0,
+            line_ends: LineEnds::Cover,
+        }
+    }
+
+    /// A U: 300 x 200 m with a 100 m wide notch from the top down to 60 m.
+    pub(crate) fn u_outline() -> Vec<P2> {
+        vec![
+            [0.0, 0.0],
+            [300.0, 0.0],
+            [300.0, 200.0],
+            [200.0, 200.0],
+            [200.0, 60.0],
+            [100.0, 60.0],
+            [100.0, 200.0],
+            [0.0, 200.0],
+        ]
     }
 }

@@ -115,17 +115,7 @@ pub fn fields(planner: &LegPlanner) -> Vec<Field> {
 fn edge_distance(p: P2, poly: &[P2]) -> f64 {
     let n = poly.len();
     (0..n)
-        .map(|i| {
-            let (a, b) = (poly[i], poly[(i + 1) % n]);
-            let ab = [b[0] - a[0], b[1] - a[1]];
-            let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-            let t = if l2 > 0.0 {
-                (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
-        })
+        .map(|i| crate::world::field::segment_distance(p, poly[i], poly[(i + 1) % n]))
         .fold(f64::INFINITY, f64::min)
 }
 

@@ -316,32 +316,17 @@ fn energy_wind_and_payload_name_each_bad_key() {
 
 #[test]
 fn fields_name_each_bad_key() {
-    use crate::world::field::{FieldSpec, Heading};
     let mut s = base();
-    let good = FieldSpec {
+    let good = crate::world::field::FieldSpec {
         name: "f".into(),
-        file: None,
         polygon: vec![
             [100.0, 100.0],
             [400.0, 100.0],
             [400.0, 300.0],
             [100.0, 300.0],
         ],
-        polygon_lonlat: Vec::new(),
-        holes: Vec::new(),
-        swath_m: 10.0,
-        overlap: 0.1,
         agl_m: 40.0,
-        speed_mps: None,
-        heading_deg: Heading::default(),
-        rate_l_per_ha: 0.0,
-        density_kg_per_l: 1.0,
-        tolerance_m: 1.0,
-        turn_radius_m: 0.0,
-        margin_m: 5.0,
-        headland_passes: 0,
-        turn_weight_m: 30.0,
-        line_ends: crate::world::field::LineEnds::Cover,
+        ..crate::world::field::fixtures::spec()
     };
     s.fields.push(good.clone());
     s.goal.position = s.start.position;
@@ -357,7 +342,7 @@ fn fields_name_each_bad_key() {
     let mut low = good.clone();
     low.agl_m = 30.5;
     low.overlap = 0.95;
-    low.heading_deg = Heading::Named("north".into());
+    low.heading_deg = crate::world::field::Heading::Named("north".into());
     let mut hole = good.clone();
     hole.holes = vec![vec![[350.0, 150.0], [450.0, 150.0], [450.0, 250.0]]];
     // A 20 km field in 0.1 m swaths: far more work than a field may ask for.
