@@ -42,11 +42,6 @@ pub fn rings(regions: &[Region]) -> Vec<&[P2]> {
     regions.iter().flat_map(Region::rings).collect()
 }
 
-/// Whether `p` is inside `regions` (even-odd over all their rings).
-pub fn inside_regions(p: P2, regions: &[Region]) -> bool {
-    rings(regions).iter().filter(|r| inside(p, r)).count() % 2 == 1
-}
-
 /// A field's headland (module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Headland {
@@ -168,13 +163,14 @@ fn crosses(a: P2, b: P2, ring: &[P2]) -> bool {
 }
 
 /// Shortest ways inside a region: a visibility graph over the reflex corners of its
-/// simplified rings (a shortest way inside a polygon bends only there).
+/// simplified rings (a shortest way inside a polygon bends only there), each corner's
+/// sight lines tested only when a route first needs them.
 #[derive(Debug, Clone)]
 pub struct Router {
     rings: Vec<Vec<P2>>,
     nodes: Vec<P2>,
-    /// Distances between mutually visible nodes (`INFINITY` where not).
-    dist: Vec<f64>,
+    /// Per node, the distances to the nodes it sees, once a route needed them.
+    sight: std::cell::RefCell<Vec<Option<std::rc::Rc<[f64]>>>>,
 }
 
 impl Router {
@@ -207,26 +203,36 @@ impl Router {
                 rings_out.push(simple);
             }
         }
-        let mut router = Router {
+        let n = nodes.len();
+        Router {
             rings: rings_out,
-            dist: Vec::new(),
             nodes,
-        };
-        let n = router.nodes.len();
-        let mut dist = vec![f64::INFINITY; n * n];
-        for i in 0..n {
-            dist[i * n + i] = 0.0;
-            for j in i + 1..n {
-                let (a, b) = (router.nodes[i], router.nodes[j]);
-                if router.clear(a, b) {
-                    let d = (b[0] - a[0]).hypot(b[1] - a[1]);
-                    dist[i * n + j] = d;
-                    dist[j * n + i] = d;
-                }
-            }
+            sight: std::cell::RefCell::new(vec![None; n]),
         }
-        router.dist = dist;
-        router
+    }
+
+    /// The distances from node `u` to every node it sees (`INFINITY` where not), computed
+    /// the first time a route expands `u`.
+    fn row(&self, u: usize) -> std::rc::Rc<[f64]> {
+        if let Some(r) = &self.sight.borrow()[u] {
+            return r.clone();
+        }
+        let a = self.nodes[u];
+        let row: std::rc::Rc<[f64]> = self
+            .nodes
+            .iter()
+            .map(|&b| {
+                if a == b {
+                    0.0
+                } else if self.clear(a, b) {
+                    (b[0] - a[0]).hypot(b[1] - a[1])
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .collect();
+        self.sight.borrow_mut()[u] = Some(row.clone());
+        row
     }
 
     /// Whether the straight way `a`-`b` stays inside the region.
@@ -278,8 +284,9 @@ impl Router {
                 .min_by(|&i, &j| d[i].total_cmp(&d[j]));
             let Some(u) = next else { break };
             done[u] = true;
+            let row = self.row(u);
             for v in 0..n {
-                let w = self.dist[u * n + v];
+                let w = row[v];
                 if !done[v] && d[u] + w < d[v] {
                     d[v] = d[u] + w;
                     prev[v] = u;

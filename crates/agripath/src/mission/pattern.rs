@@ -256,11 +256,6 @@ impl Pattern {
         }
     }
 
-    /// Whether there is nothing to fly.
-    pub fn is_empty(&self) -> bool {
-        self.loops.is_empty() && self.swaths.is_empty()
-    }
-
     /// The same pattern flown from its end: everything in reverse order, each piece flown
     /// the other way (a ring from the same point).
     pub fn reversed(mut self) -> Self {
@@ -407,6 +402,7 @@ pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
 fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
     let s = &field.spec;
     let (w, spacing) = (s.swath_m, s.spacing_m());
+    let reach = headland::turn_reach(s.turn_radius_m, spacing);
     let (vmin, vmax) = area
         .extent
         .iter()
@@ -451,7 +447,6 @@ fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
             let mut spray = subtract(&strip, &union(off));
             // With a headland, the vehicle stays inside its first pass; with a turn radius
             // too, a band a spacing wide about the line.
-            let reach = headland::turn_reach(s.turn_radius_m, spacing);
             let stay = area.stay.as_ref().map(|r| {
                 let mut keep = line_inside(r, frame, c);
                 if reach > 0.0 {

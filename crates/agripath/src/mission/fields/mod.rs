@@ -29,7 +29,7 @@ mod work;
 
 use flights::Swaths;
 use order::{order_fields, Choice};
-use work::{fly_sprayed, reversed, works, Work};
+use work::{fly_sprayed, works, Work};
 
 use crate::mission::pattern;
 
@@ -202,7 +202,7 @@ impl<'a> Coverage<'a> {
             .iter()
             .map(|f| {
                 let p = pattern::pattern(f, h2);
-                (p.clone(), reversed(p))
+                (p.clone(), p.reversed())
             })
             .collect();
         let field_fuel: Vec<Option<Fuel>> = fields

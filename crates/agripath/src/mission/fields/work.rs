@@ -193,11 +193,6 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
     out
 }
 
-/// The same pattern flown from its end.
-pub(super) fn reversed(p: Pattern) -> Pattern {
-    p.reversed()
-}
-
 /// `points` sampled so that no two samples are more than `spacing` apart, and the index of
 /// each point among the samples.
 pub(super) fn sampled(points: &[Point], spacing: f64) -> (Vec<Point>, Vec<usize>) {
