@@ -1,4 +1,4 @@
-//! ESRI Shapefile field outlines (the .shp bytes, a WGS 84 .prj): read into finite
+//! ESRI Shapefile field outlines (the .shp bytes, a WGS 84 .prj): read into polygons of finite
 //! longitude/latitude rings of at least 3 distinct positions, or refused with the reason,
 //! never a panic.
 #![no_main]
@@ -9,7 +9,8 @@ const PRJ: &str = r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(o) = agripath_scenario::shapefile_outline(data, Some(PRJ)) {
-        for ring in std::iter::once(&o.outer).chain(&o.holes) {
+        assert!(!o.parts.is_empty());
+        for ring in o.parts.iter().flat_map(|p| std::iter::once(&p.outer).chain(&p.holes)) {
             assert!(ring.len() >= 3);
             assert!(ring.iter().all(|p| p[0].abs() <= 180.0 && p[1].abs() <= 90.0));
             assert!(ring.windows(2).all(|w| w[0] != w[1]));

@@ -193,6 +193,15 @@ fieldrow "GeoJSON outline of 300,000 vertices (limit 5,000)" "s/^$north/file = \
 fieldrow "KML outline of 300,000 vertices (limit 5,000)" "s/^$north/file = \"big.kml\"/"
 printf '{"type": "LineString", "coordinates": [[10.4, 52.3], [10.41, 52.31]]}' > line.geojson
 fieldrow "GeoJSON outline holding a LineString" "s/^$north/file = \"line.geojson\"/"
+python3 -c "
+import json
+sq = lambda k: [[[10.401 + 0.0004 * (k % 10), 52.315 + 0.0004 * (k // 10)], [10.4013 + 0.0004 * (k % 10), 52.315 + 0.0004 * (k // 10)], [10.4013 + 0.0004 * (k % 10), 52.3153 + 0.0004 * (k // 10)], [10.401 + 0.0004 * (k % 10), 52.3153 + 0.0004 * (k // 10)], [10.401 + 0.0004 * (k % 10), 52.315 + 0.0004 * (k // 10)]]]
+open('many.geojson', 'w').write(json.dumps({'type': 'MultiPolygon', 'coordinates': [sq(k) for k in range(60)]}))
+open('two.geojson', 'w').write(json.dumps({'type': 'MultiPolygon', 'coordinates': [sq(0), sq(2)]}))
+"
+fieldrow "outline file of 60 polygons (limit 50 fields)" "s/^$north/file = \"many.geojson\"/"
+fieldrow "parts = [3] of a file of 2 polygons" "s/^$north/file = \"two.geojson\"\nparts = [3]/"
+fieldrow "two fields of one name" 's/^name = "east"/name = "north"/'
 cp "$root/fuzz/seeds/field.shp" nameless.shp
 fieldrow "Shapefile outline without its .prj" "s/^$north/file = \"nameless.shp\"/"
 cp "$root/fuzz/seeds/field.shp" utm.shp

@@ -207,17 +207,18 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
     if let Some(why) = &r.problem {
         let _ = writeln!(s, "cannot be flown: {why}");
     }
-    // The order is of fields on a coverage mission, of inspection points otherwise.
-    let names: Vec<String> = if scenario.fields.is_empty() {
-        scenario
+    // The order is of fields on a coverage mission (one for each polygon of an outline
+    // file, as the coverage report names them), of inspection points otherwise.
+    let names: Vec<String> = match &m.coverage {
+        Some(c) => c.fields.iter().map(|f| f.name.clone()).collect(),
+        None => scenario
             .inspection_points
             .iter()
             .enumerate()
             .map(|(i, ip)| ip.name.clone().unwrap_or_else(|| format!("point {i}")))
-            .collect()
-    } else {
-        scenario.fields.iter().map(|f| f.name.clone()).collect()
+            .collect(),
     };
+    let names = |i: usize| names.get(i).map_or("?", String::as_str);
     let how = match r.ordering {
         agripath::report::mission::Ordering::Exact if m.coverage.is_some() => {
             "exact (every order and direction of the fields)"
@@ -235,17 +236,12 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
         "order         {} ({how}; estimated tour {:.1} km)",
         r.order
             .iter()
-            .map(|&i| names[i].as_str())
+            .map(|&i| names(i))
             .collect::<Vec<_>>()
             .join(" -> "),
         r.estimated_tour_m / 1000.0
     );
-    let order_names = |o: &[usize]| {
-        o.iter()
-            .map(|&i| names[i].as_str())
-            .collect::<Vec<_>>()
-            .join(" -> ")
-    };
+    let order_names = |o: &[usize]| o.iter().map(|&i| names(i)).collect::<Vec<_>>().join(" -> ");
     if let Some(e) = &r.energy {
         let _ = writeln!(
             s,
@@ -359,14 +355,24 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
     }
     if let Some(c) = &m.coverage {
         let _ = writeln!(s);
+        // The name column as wide as the longest name (a file's polygons carry theirs).
+        let w = c
+            .fields
+            .iter()
+            .map(|f| f.name.chars().count())
+            .max()
+            .unwrap_or(0)
+            .max(11);
         let _ = writeln!(
             s,
-            "field         area      covered  overlap (asked)  heading  swaths  turns  cells  sprayed         flights"
+            "{:<pad$}area      covered  overlap (asked)  heading  swaths  turns  cells  sprayed         flights",
+            "field",
+            pad = w + 3
         );
         for f in &c.fields {
             let _ = writeln!(
                 s,
-                "  {:<11} {:>6.2} ha  {:>6.2} %  {:>5.1} % ({:>4.1} %)  {:>5.1}°  {:>6}  {:>5}  {:>5}  {:>5.2} km {:>5.1} kg  {}",
+                "  {:<w$} {:>6.2} ha  {:>6.2} %  {:>5.1} % ({:>4.1} %)  {:>5.1}°  {:>6}  {:>5}  {:>5}  {:>5.2} km {:>5.1} kg  {}",
                 f.name,
                 f.area_m2 / 10_000.0,
                 100.0 * f.covered_fraction,

@@ -3,10 +3,12 @@
 //!
 //! What the standards allow is read: a UTF-8 byte order mark, KML in any encoding its XML
 //! declaration names (ISO-8859-1, Windows-1252, ...), comments and CDATA sections inside
-//! `<coordinates>`, repeated consecutive positions (dropped, with a note), and a
-//! MultiPolygon (its largest polygon is the field, with a note naming the others).
+//! `<coordinates>`, repeated consecutive positions (dropped, with a note), and several
+//! polygons in one file (a MultiPolygon, a FeatureCollection, several Placemarks, polygon
+//! records, parts or partfields): each is a field of its own, named by the file where it
+//! names them ([`OutlinePart::name`]), with a note saying how many there are.
 
-use agripath::world::field::{signed_area, Outline};
+use agripath::world::field::{Outline, OutlinePart};
 
 /// Largest outline file read, bytes.
 pub const MAX_OUTLINE_BYTES: u64 = 16 * 1024 * 1024;
@@ -15,16 +17,19 @@ pub const MAX_OUTLINE_BYTES: u64 = 16 * 1024 * 1024;
 /// read: the field's own vertex cap is applied after, with the key named.
 pub const MAX_OUTLINE_POSITIONS: usize = 1_000_000;
 
-/// The Polygon of a GeoJSON text (RFC 7946): a Polygon or MultiPolygon geometry, a Feature
-/// whose geometry is one, or the first such Feature of a FeatureCollection; `[longitude,
-/// latitude]` rings, the first the outline, the others holes, each closed (its last position
-/// repeating its first, dropped here). Of a MultiPolygon, the largest polygon (with a note).
+/// The polygons of a GeoJSON text (RFC 7946): every Polygon and MultiPolygon geometry of
+/// the document (a geometry, a Feature, a FeatureCollection or a GeometryCollection of
+/// them), in document order, each named by its Feature's `name` property where it has one;
+/// `[longitude, latitude]` rings, the first the outline, the others holes, each closed (its
+/// last position repeating its first, dropped here).
 pub fn geojson_outline(text: &str) -> Result<Outline, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON ({e})"))?;
     let mut found: Vec<String> = Vec::new();
-    let geometry = find_polygon(&v, &mut found).ok_or_else(|| {
-        if found.is_empty() {
+    let mut geometries = Vec::new();
+    find_polygons(&v, None, &mut found, &mut geometries);
+    if geometries.is_empty() {
+        return Err(if found.is_empty() {
             "holds no Polygon (a Polygon or MultiPolygon geometry, a Feature or a FeatureCollection of them)".to_string()
         } else {
             found.dedup();
@@ -32,119 +37,126 @@ pub fn geojson_outline(text: &str) -> Result<Outline, String> {
                 "holds no Polygon or MultiPolygon, only {}",
                 found.join(", ")
             )
-        }
-    })?;
+        });
+    }
     let mut notes = Vec::new();
-    let (kind, coords) = geometry;
-    let polygons: Vec<&serde_json::Value> = if kind == "MultiPolygon" {
-        coords
-            .as_array()
-            .ok_or("the MultiPolygon's coordinates are not a list of polygons")?
-            .iter()
-            .collect()
-    } else {
-        vec![coords]
-    };
     let mut budget = MAX_OUTLINE_POSITIONS;
-    let mut parsed: Vec<Vec<Vec<[f64; 2]>>> = Vec::new();
-    for (k, poly) in polygons.iter().enumerate() {
-        let rings = poly
-            .as_array()
-            .ok_or_else(|| format!("polygon {k} is not a list of rings"))?;
-        let mut out = Vec::new();
-        for (r, ring) in rings.iter().enumerate() {
-            let pts = ring
+    let mut parts: Vec<Part> = Vec::new();
+    for (name, kind, coords) in geometries {
+        let polygons: Vec<&serde_json::Value> = if kind == "MultiPolygon" {
+            coords
                 .as_array()
-                .ok_or_else(|| format!("ring {r} is not a list of positions"))?;
-            budget = take(budget, pts.len())?;
-            let mut ps: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
-            for (j, p) in pts.iter().enumerate() {
-                let c = p
+                .ok_or("a MultiPolygon's coordinates are not a list of polygons")?
+                .iter()
+                .collect()
+        } else {
+            vec![coords]
+        };
+        for poly in polygons {
+            let k = parts.len();
+            let rings = poly
+                .as_array()
+                .ok_or_else(|| format!("polygon {} is not a list of rings", k + 1))?;
+            let mut out = Vec::new();
+            for (r, ring) in rings.iter().enumerate() {
+                let pts = ring
                     .as_array()
-                    .filter(|c| c.len() >= 2)
-                    .and_then(|c| Some([c[0].as_f64()?, c[1].as_f64()?]))
-                    .ok_or_else(|| {
-                        format!("ring {r}, position {j} is not [longitude, latitude]")
-                    })?;
-                lon_lat(c, r, j)?;
-                ps.push(c);
+                    .ok_or_else(|| format!("ring {r} is not a list of positions"))?;
+                budget = take(budget, pts.len())?;
+                let mut ps: Vec<[f64; 2]> = Vec::with_capacity(pts.len());
+                for (j, p) in pts.iter().enumerate() {
+                    let c = p
+                        .as_array()
+                        .filter(|c| c.len() >= 2)
+                        .and_then(|c| Some([c[0].as_f64()?, c[1].as_f64()?]))
+                        .ok_or_else(|| {
+                            format!("ring {r}, position {j} is not [longitude, latitude]")
+                        })?;
+                    lon_lat(c, r, j)?;
+                    ps.push(c);
+                }
+                out.push(closed_ring(ps, r, "RFC 7946 3.1.6", &mut notes)?);
             }
-            out.push(closed_ring(ps, r, "RFC 7946 3.1.6", &mut notes)?);
+            if out.is_empty() {
+                return Err(format!("polygon {} has no ring", k + 1));
+            }
+            parts.push((name.clone(), out));
         }
-        if out.is_empty() {
-            return Err(if polygons.len() > 1 {
-                format!("polygon {k} of the MultiPolygon has no ring")
-            } else {
-                "the Polygon has no ring".into()
-            });
-        }
-        parsed.push(out);
     }
-    if parsed.is_empty() {
-        return Err("the MultiPolygon holds no polygon".into());
-    }
-    Ok(the_largest(parsed, notes, |n, pick| {
-        format!("a MultiPolygon of {n} polygons: the largest, polygon {pick}, is the field; give each of the others its own [[fields]] entry to cover it")
-    }))
+    outline(parts, notes)
 }
 
-/// The outline of the largest of `parts` (each its outer ring first, then its holes; at
-/// least one), with `notes` and, when there are several, the note `several(count, pick)`.
-fn the_largest(
-    mut parts: Vec<Vec<Vec<[f64; 2]>>>,
-    mut notes: Vec<String>,
-    several: impl FnOnce(usize, usize) -> String,
-) -> Outline {
-    let pick = largest(&parts);
+/// A polygon read from a file: the name the file gives it, its outer ring and its holes.
+type Part = (Option<String>, Vec<Vec<[f64; 2]>>);
+
+/// The outline of `parts` (each its outer ring first, then its holes), with `notes` and,
+/// when there are several, a note saying each is a field of its own.
+fn outline(parts: Vec<Part>, mut notes: Vec<String>) -> Result<Outline, String> {
+    if parts.is_empty() {
+        return Err("holds no polygon".into());
+    }
     if parts.len() > 1 {
-        notes.push(several(parts.len(), pick));
+        notes.push(format!(
+            "{} polygons: each is covered as a field of its own, named by its number (from 1, in the file's order); `parts = [..]` picks some",
+            parts.len()
+        ));
     }
-    let mut rings = parts.swap_remove(pick);
-    let outer = rings.remove(0);
-    Outline {
-        outer,
-        holes: rings,
+    Ok(Outline {
+        parts: parts
+            .into_iter()
+            .map(|(name, mut rings)| {
+                let outer = rings.remove(0);
+                OutlinePart {
+                    outer,
+                    holes: rings,
+                    name,
+                }
+            })
+            .collect(),
         notes,
-    }
+    })
 }
 
-/// The first Polygon or MultiPolygon geometry in `v` (its type and coordinates), and the
-/// types of the other geometries met on the way.
-fn find_polygon<'a>(
+/// Every Polygon and MultiPolygon geometry in `v` (the name of the Feature that holds it,
+/// its type and coordinates), into `out`, and the types of the other geometries met on the
+/// way into `found`.
+fn find_polygons<'a>(
     v: &'a serde_json::Value,
+    name: Option<&str>,
     found: &mut Vec<String>,
-) -> Option<(&'a str, &'a serde_json::Value)> {
-    let kind = v.get("type")?.as_str()?;
+    out: &mut Vec<(Option<String>, &'a str, &'a serde_json::Value)>,
+) {
+    let Some(kind) = v.get("type").and_then(|t| t.as_str()) else {
+        return;
+    };
+    let list = |key: &str| v.get(key).and_then(|l| l.as_array()).into_iter().flatten();
     match kind {
-        "Polygon" | "MultiPolygon" => Some((kind, v.get("coordinates")?)),
-        "Feature" => find_polygon(v.get("geometry")?, found),
-        "FeatureCollection" => v
-            .get("features")?
-            .as_array()?
-            .iter()
-            .find_map(|f| find_polygon(f, found)),
-        "GeometryCollection" => v
-            .get("geometries")?
-            .as_array()?
-            .iter()
-            .find_map(|g| find_polygon(g, found)),
-        other => {
-            found.push(format!("a {}", other.chars().take(40).collect::<String>()));
-            None
+        "Polygon" | "MultiPolygon" => {
+            if let Some(c) = v.get("coordinates") {
+                out.push((name.map(str::to_string), kind, c));
+            }
         }
-    }
-}
-
-/// The polygon of the largest outer ring (by area in degrees squared: ranks alike).
-fn largest(polys: &[Vec<Vec<[f64; 2]>>]) -> usize {
-    let mut best = (0, f64::NEG_INFINITY);
-    for (k, p) in polys.iter().enumerate() {
-        let a = signed_area(&p[0]).abs();
-        if a > best.1 {
-            best = (k, a);
+        "Feature" => {
+            let own = v
+                .get("properties")
+                .and_then(|p| ["name", "Name", "NAME"].iter().find_map(|k| p.get(*k)))
+                .and_then(|n| n.as_str());
+            if let Some(g) = v.get("geometry") {
+                find_polygons(g, own.or(name), found, out);
+            }
         }
+        "FeatureCollection" => {
+            for f in list("features") {
+                find_polygons(f, name, found, out);
+            }
+        }
+        "GeometryCollection" => {
+            for g in list("geometries") {
+                find_polygons(g, name, found, out);
+            }
+        }
+        other => found.push(format!("a {}", other.chars().take(40).collect::<String>())),
     }
-    best.0
 }
 
 /// `budget` less `n` positions, or the reason the file holds too many.
@@ -207,20 +219,24 @@ fn closed_ring(
     Ok(out)
 }
 
-/// The first Polygon of a KML 2.2 document (bytes in the encoding its XML declaration names,
-/// UTF-8 by default, a byte order mark allowed): `outerBoundaryIs` the outline, each
-/// `innerBoundaryIs` a hole, `coordinates` as `longitude,latitude[,altitude]` tuples, their
-/// text gathered across comments and CDATA sections.
+/// Every Polygon of a KML 2.2 document (bytes in the encoding its XML declaration names,
+/// UTF-8 by default, a byte order mark allowed), in document order, each named by its
+/// Placemark's `name`: `outerBoundaryIs` the outline, each `innerBoundaryIs` a hole,
+/// `coordinates` as `longitude,latitude[,altitude]` tuples, their text gathered across
+/// comments and CDATA sections.
 pub fn kml_outline(bytes: &[u8]) -> Result<Outline, String> {
     use quick_xml::events::Event;
     let mut reader = quick_xml::Reader::from_reader(bytes);
     reader.config_mut().trim_text(true);
     let mut buf = Vec::new();
-    // Where we are: inside the first Polygon, and in which boundary.
-    let (mut in_polygon, mut done) = (false, false);
+    // Where we are: inside a Polygon, and in which boundary; the Placemark's name.
+    let mut in_polygon = false;
     let mut boundary: Option<bool> = None; // Some(true): outer.
     let mut coords: Option<String> = None;
+    let (mut in_placemark, mut placemark): (bool, Option<String>) = (false, None);
+    let mut name_text: Option<String> = None;
     let mut rings: Vec<(bool, Vec<[f64; 2]>)> = Vec::new();
+    let mut parts: Vec<Part> = Vec::new();
     let mut notes = Vec::new();
     let mut budget = MAX_OUTLINE_POSITIONS;
     let mut others: Vec<String> = Vec::new();
@@ -232,9 +248,20 @@ pub fn kml_outline(bytes: &[u8]) -> Result<Outline, String> {
                 reader.buffer_position()
             )
         })?;
+        let text = |t: String, into: &mut Option<String>| {
+            if let Some(c) = into.as_mut() {
+                c.push(' ');
+                c.push_str(&t);
+            }
+        };
         match ev {
             Event::Start(e) => match e.local_name().as_ref() {
-                b"Polygon" if !done => in_polygon = true,
+                b"Placemark" => (in_placemark, placemark) = (true, None),
+                b"name" if in_placemark && !in_polygon => name_text = Some(String::new()),
+                b"Polygon" => {
+                    in_polygon = true;
+                    rings.clear();
+                }
                 b"outerBoundaryIs" if in_polygon => boundary = Some(true),
                 b"innerBoundaryIs" if in_polygon => boundary = Some(false),
                 b"coordinates" if boundary.is_some() => coords = Some(String::new()),
@@ -246,9 +273,29 @@ pub fn kml_outline(bytes: &[u8]) -> Result<Outline, String> {
                 _ => {}
             },
             Event::End(e) => match e.local_name().as_ref() {
+                b"Placemark" => (in_placemark, placemark) = (false, None),
+                b"name" => {
+                    if let Some(n) = name_text.take() {
+                        placemark = Some(n.trim().to_string());
+                    }
+                }
                 b"Polygon" if in_polygon => {
                     in_polygon = false;
-                    done = true;
+                    let k = parts.len() + 1;
+                    let mut outer = None;
+                    let mut holes = Vec::new();
+                    for (is_outer, ring) in rings.drain(..) {
+                        if is_outer && outer.is_none() {
+                            outer = Some(ring);
+                        } else {
+                            holes.push(ring);
+                        }
+                    }
+                    let outer =
+                        outer.ok_or_else(|| format!("polygon {k} has no outerBoundaryIs"))?;
+                    let mut all = vec![outer];
+                    all.extend(holes);
+                    parts.push((placemark.clone(), all));
                 }
                 b"outerBoundaryIs" | b"innerBoundaryIs" => boundary = None,
                 b"coordinates" => {
@@ -263,40 +310,29 @@ pub fn kml_outline(bytes: &[u8]) -> Result<Outline, String> {
                 }
                 _ => {}
             },
-            Event::Text(t) => {
-                if let Some(c) = coords.as_mut() {
-                    let s = t
-                        .unescape()
-                        .map_err(|e| format!("not KML (bad text in coordinates: {e})"))?;
-                    c.push(' ');
-                    c.push_str(&s);
-                }
+            Event::Text(t) if coords.is_some() || name_text.is_some() => {
+                let s = t
+                    .unescape()
+                    .map_err(|e| format!("not KML (bad text: {e})"))?
+                    .into_owned();
+                text(s.clone(), &mut coords);
+                text(s, &mut name_text);
             }
-            Event::CData(t) => {
-                if let Some(c) = coords.as_mut() {
-                    let s = reader
-                        .decoder()
-                        .decode(&t)
-                        .map_err(|e| format!("not KML (bad CDATA in coordinates: {e})"))?;
-                    c.push(' ');
-                    c.push_str(&s);
-                }
+            Event::CData(t) if coords.is_some() || name_text.is_some() => {
+                let s = reader
+                    .decoder()
+                    .decode(&t)
+                    .map_err(|e| format!("not KML (bad CDATA: {e})"))?
+                    .into_owned();
+                text(s.clone(), &mut coords);
+                text(s, &mut name_text);
             }
             Event::Eof => break,
             _ => {}
         }
     }
-    let mut outer = None;
-    let mut holes = Vec::new();
-    for (is_outer, ring) in rings {
-        if is_outer && outer.is_none() {
-            outer = Some(ring);
-        } else {
-            holes.push(ring);
-        }
-    }
-    let outer = outer.ok_or_else(|| {
-        if others.is_empty() {
+    if parts.is_empty() {
+        return Err(if others.is_empty() {
             "holds no Polygon with an outerBoundaryIs".to_string()
         } else {
             others.dedup();
@@ -304,13 +340,9 @@ pub fn kml_outline(bytes: &[u8]) -> Result<Outline, String> {
                 "holds no Polygon with an outerBoundaryIs, only {}",
                 others.join(", ")
             )
-        }
-    })?;
-    Ok(Outline {
-        outer,
-        holes,
-        notes,
-    })
+        });
+    }
+    outline(parts, notes)
 }
 
 /// The `longitude,latitude[,altitude]` tuples of a `coordinates` text.
@@ -334,13 +366,13 @@ fn kml_tuples(text: &str, r: usize, budget: &mut usize) -> Result<Vec<[f64; 2]>,
     Ok(ps)
 }
 
-/// The Polygon of an ESRI Shapefile (the `.shp` file's bytes, read with the `shapefile`
-/// crate) whose `.prj` (its text, `prj`) declares WGS 84 longitude and latitude: the first
-/// polygon record (Polygon, PolygonM or PolygonZ; heights and measures ignored), its largest
-/// part (an outer ring, clockwise in the file, with the inner rings that follow it) the
-/// field and that part's inner rings its holes. Without a `.prj`, or with one of another
-/// coordinate system (a projected one, say UTM), the file is refused: its coordinates would
-/// be read as the wrong place.
+/// The polygons of an ESRI Shapefile (the `.shp` file's bytes, read with the `shapefile`
+/// crate) whose `.prj` (its text, `prj`) declares WGS 84 longitude and latitude: of every
+/// polygon record (Polygon, PolygonM or PolygonZ; heights and measures ignored), in file
+/// order, every part (an outer ring, clockwise in the file, with the inner rings that
+/// follow it, its holes). Without a `.prj`, or with one of another coordinate system (a
+/// projected one, say UTM), the file is refused: its coordinates would be read as the
+/// wrong place.
 pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, String> {
     let prj = prj.ok_or(
         "no .prj file beside it: its coordinate system is unknown; agripath reads shapefiles in WGS 84 longitude and latitude (a .prj with GEOGCS[\"GCS_WGS_1984\", ...])",
@@ -363,9 +395,10 @@ pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, Strin
     let mut reader = shapefile::ShapeReader::new(std::io::Cursor::new(shp))
         .map_err(|e| format!("not an ESRI Shapefile ({e})"))?;
     let mut notes = Vec::new();
-    let mut polygons: Vec<Vec<shapefile::PolygonRing<[f64; 2]>>> = Vec::new();
-    let mut others = 0usize;
     let mut kinds: Vec<String> = Vec::new();
+    let mut budget = MAX_OUTLINE_POSITIONS;
+    let mut parts: Vec<Part> = Vec::new();
+    let mut records = 0usize;
     for (k, shape) in reader.iter_shapes().enumerate() {
         let shape = shape.map_err(|e| format!("record {k}: {e}"))?;
         let rings: Vec<shapefile::PolygonRing<[f64; 2]>> = match &shape {
@@ -389,55 +422,44 @@ pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, Strin
                 continue;
             }
         };
-        if polygons.is_empty() {
-            polygons.push(rings);
-        } else {
-            others += 1;
+        records += 1;
+        // Parts: each outer ring with the inner rings that follow it.
+        let first = parts.len();
+        for (r, ring) in rings.into_iter().enumerate() {
+            let (outer, pts) = match ring {
+                shapefile::PolygonRing::Outer(p) => (true, p),
+                shapefile::PolygonRing::Inner(p) => (false, p),
+            };
+            budget = take(budget, pts.len())?;
+            for (j, c) in pts.iter().enumerate() {
+                lon_lat(*c, r, j).map_err(|e| format!("record {k}: {e}"))?;
+            }
+            let ring = closed_ring(pts, r, "ESRI Shapefile Technical Description", &mut notes)
+                .map_err(|e| format!("record {k}: {e}"))?;
+            let begun = first < parts.len();
+            if outer {
+                parts.push((None, vec![ring]));
+            } else if let Some(part) = parts.last_mut().filter(|_| begun) {
+                part.1.push(ring);
+            } else {
+                return Err(format!(
+                    "record {k}: ring {r} is a hole (counter-clockwise) before any outer ring"
+                ));
+            }
+        }
+        if parts.len() == first {
+            return Err(format!("record {k}: the polygon record has no ring"));
         }
     }
-    let Some(rings) = polygons.pop() else {
+    if records == 0 {
         kinds.dedup();
         return Err(if kinds.is_empty() {
             "holds no polygon record".to_string()
         } else {
             format!("holds no polygon record, only {}", kinds.join(", "))
         });
-    };
-    if others > 0 {
-        notes.push(format!(
-            "{} polygon records: the first is the field; give each of the others its own [[fields]] entry to cover it",
-            others + 1
-        ));
     }
-    // Parts: each outer ring with the inner rings that follow it.
-    let mut budget = MAX_OUTLINE_POSITIONS;
-    let mut parts: Vec<Vec<Vec<[f64; 2]>>> = Vec::new();
-    for (r, ring) in rings.into_iter().enumerate() {
-        let (outer, pts) = match ring {
-            shapefile::PolygonRing::Outer(p) => (true, p),
-            shapefile::PolygonRing::Inner(p) => (false, p),
-        };
-        budget = take(budget, pts.len())?;
-        for (j, c) in pts.iter().enumerate() {
-            lon_lat(*c, r, j)?;
-        }
-        let ring = closed_ring(pts, r, "ESRI Shapefile Technical Description", &mut notes)?;
-        match (outer, parts.last_mut()) {
-            (true, _) => parts.push(vec![ring]),
-            (false, Some(part)) => part.push(ring),
-            (false, None) => {
-                return Err(format!(
-                    "ring {r} is a hole (counter-clockwise) before any outer ring"
-                ))
-            }
-        }
-    }
-    if parts.is_empty() {
-        return Err("the polygon record has no ring".into());
-    }
-    Ok(the_largest(parts, notes, |n, pick| {
-        format!("a polygon of {n} parts: the largest, part {pick}, is the field; give each of the others its own [[fields]] entry to cover it")
-    }))
+    outline(parts, notes)
 }
 
 /// A ring of `points` of the kind (outer or inner) of `like`.
@@ -452,14 +474,14 @@ fn ring_xy<P>(
     }
 }
 
-/// The field boundary of an ISO 11783-10 task file (ISOXML, `TASKDATA.XML`, the format farm
-/// management systems and terminals exchange): the first partfield (`PFD`) that has a
-/// boundary polygon (`PLN` of type `A="1"`), its exterior line string (`LSG A="1"`) the
-/// outline and its interior ones (`A="2"`) holes, points (`PNT`) as `C` latitude and `D`
-/// longitude in degrees. A ring's closing point is implicit in ISOXML (the first point may
-/// or may not be repeated at the end). Of several exterior line strings in one polygon
-/// (ISOXML 3's quasi multipolygon), or several boundary polygons, the largest is the field,
-/// with a note.
+/// The field boundaries of an ISO 11783-10 task file (ISOXML, `TASKDATA.XML`, the format
+/// farm management systems and terminals exchange): of every partfield (`PFD`) that has a
+/// boundary polygon (`PLN` of type `A="1"`), in file order and named by the partfield's
+/// designator, each exterior line string (`LSG A="1"`) an outline and the interior ones
+/// (`A="2"`) its holes, points (`PNT`) as `C` latitude and `D` longitude in degrees. A
+/// ring's closing point is implicit in ISOXML (the first point may or may not be repeated
+/// at the end). Of several exterior line strings in one polygon (ISOXML 3's quasi
+/// multipolygon), the holes go with the first.
 pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
     use quick_xml::events::{BytesStart, Event};
     let mut reader = quick_xml::Reader::from_reader(bytes);
@@ -478,12 +500,11 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
     let mut partfield: Option<String> = None;
     let mut in_boundary = false;
     let mut line: Option<(bool, Vec<[f64; 2]>)> = None;
-    // Boundary polygons of the first partfield that has one: (exterior, interior) rings.
+    // Boundary polygons of the partfield being read: (exterior, interior) rings.
     type Rings = Vec<Vec<[f64; 2]>>;
     let mut polygons: Vec<(Rings, Rings)> = Vec::new();
-    let mut chosen: Option<String> = None;
+    let mut parts: Vec<Part> = Vec::new();
     let mut external = false;
-    let mut partfields = 0usize;
     loop {
         buf.clear();
         let ev = reader.read_event_into(&mut buf).map_err(|e| {
@@ -516,11 +537,18 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
                     }
                     b"PLN" => in_boundary = false,
                     b"PFD" => {
-                        if chosen.is_none() && !polygons.is_empty() {
-                            chosen = Some(partfield.clone().unwrap_or_default());
-                        }
-                        if chosen.is_none() {
-                            polygons.clear();
+                        // Every exterior ring with the interior rings of its polygon.
+                        for (exteriors, interiors) in polygons.drain(..) {
+                            let n = exteriors.len();
+                            for (k, ext) in exteriors.into_iter().enumerate() {
+                                let mut part = vec![ext];
+                                // Of a quasi multipolygon, the holes go with its first
+                                // exterior.
+                                if k == 0 || n == 1 {
+                                    part.extend(interiors.iter().cloned());
+                                }
+                                parts.push((partfield.clone(), part));
+                            }
                         }
                         partfield = None;
                     }
@@ -536,14 +564,14 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
         match e.local_name().as_ref() {
             b"XFR" => external = true,
             b"PFD" if !empty => {
-                partfields += 1;
-                if chosen.is_none() {
-                    partfield = Some(attr(&e, b"C", d).unwrap_or_else(|| {
-                        attr(&e, b"A", d).unwrap_or_else(|| "unnamed".to_string())
-                    }));
-                }
+                polygons.clear();
+                partfield = Some(
+                    attr(&e, b"C", d)
+                        .or_else(|| attr(&e, b"A", d))
+                        .unwrap_or_default(),
+                );
             }
-            b"PLN" if !empty && partfield.is_some() && chosen.is_none() => {
+            b"PLN" if !empty && partfield.is_some() => {
                 in_boundary = attr(&e, b"A", d).as_deref() == Some("1");
                 if in_boundary {
                     polygons.push((Vec::new(), Vec::new()));
@@ -578,7 +606,7 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
             _ => {}
         }
     }
-    if chosen.is_none() {
+    if parts.is_empty() {
         return Err(if external {
             "holds no partfield boundary here; its partfields are in external files (XFR): name the file that holds the PFD".to_string()
         } else {
@@ -586,29 +614,5 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
                 .to_string()
         });
     }
-    // Every exterior ring with the interior rings of its polygon; the largest is the field.
-    let mut parts: Vec<Vec<Vec<[f64; 2]>>> = Vec::new();
-    for (exteriors, interiors) in polygons {
-        let n = exteriors.len();
-        for (k, ext) in exteriors.into_iter().enumerate() {
-            let mut part = vec![ext];
-            // Of a quasi multipolygon, the holes go with its first exterior.
-            if k == 0 || n == 1 {
-                part.extend(interiors.iter().cloned());
-            }
-            parts.push(part);
-        }
-    }
-    if parts.is_empty() {
-        return Err("its boundary polygon has no exterior line string (LSG A=\"1\")".into());
-    }
-    if partfields > 1 {
-        notes.push(format!(
-            "{partfields} partfields: the first with a boundary, {}, is the field; give each of the others its own [[fields]] entry to cover it",
-            chosen.unwrap_or_default()
-        ));
-    }
-    Ok(the_largest(parts, notes, |n, pick| {
-        format!("a boundary of {n} exterior rings: the largest, ring {pick}, is the field")
-    }))
+    outline(parts, notes)
 }

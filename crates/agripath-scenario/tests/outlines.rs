@@ -1,4 +1,5 @@
-//! Field outlines from GeoJSON and KML files: the rings read, the holes, and what is refused.
+//! Field outlines from GeoJSON, KML, shapefile and ISOXML files: the rings read, the holes,
+//! every polygon of a file, and what is refused.
 
 use agripath_scenario::{geojson_outline, kml_outline};
 
@@ -18,10 +19,23 @@ fn kml_polygons_read_their_outline_and_holes() {
 </Document></kml>"#
     );
     let o = kml_outline(kml.as_bytes()).expect("a polygon");
-    assert_eq!(o.outer.len(), 4, "closed ring, last position dropped");
-    assert_eq!(o.outer[1], [10.41, 52.30]);
-    assert_eq!(o.holes.len(), 1, "the first Polygon only");
-    assert_eq!(o.holes[0].len(), 3);
+    assert_eq!(o.parts.len(), 2, "every Polygon");
+    let p = &o.parts[0];
+    assert_eq!(p.outer.len(), 4, "closed ring, last position dropped");
+    assert_eq!(p.outer[1], [10.41, 52.30]);
+    assert_eq!(p.holes.len(), 1, "the hole goes with its own Polygon");
+    assert_eq!(p.holes[0].len(), 3);
+    assert_eq!(p.name.as_deref(), Some("north"), "named by its Placemark");
+    assert_eq!(o.parts[1].outer, vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]);
+    assert_eq!(
+        (o.parts[1].holes.len(), o.parts[1].name.as_ref()),
+        (0, None)
+    );
+    assert!(
+        o.notes.iter().any(|n| n.contains("2 polygons")),
+        "{:?}",
+        o.notes
+    );
     // A prefixed namespace reads the same.
     let prefixed = kml
         .replace("<kml xmlns=", "<k:kml xmlns:k=")
@@ -29,8 +43,8 @@ fn kml_polygons_read_their_outline_and_holes() {
         .replace("<Polygon>", "<k:Polygon>")
         .replace("</Polygon>", "</k:Polygon>");
     assert_eq!(
-        kml_outline(prefixed.as_bytes()).expect("prefixed").outer,
-        o.outer
+        kml_outline(prefixed.as_bytes()).expect("prefixed").parts,
+        o.parts
     );
 }
 
@@ -86,38 +100,48 @@ fn what_the_standards_allow_is_read() {
     assert_eq!(
         kml_outline(commented.as_bytes())
             .expect("comment and CDATA")
+            .parts[0]
             .outer,
-        plain.outer
+        plain.parts[0].outer
     );
     // ISO-8859-1, declared: a name with a byte above 127 before the coordinates.
     let mut latin1 = b"<?xml version=\"1.0\" encoding=\"ISO-8859-1\"?>".to_vec();
     let body = kml_with(RING).replace("<Placemark>", "<Placemark><name>Gro\u{df}feld</name>");
     latin1.extend(body.chars().map(|c| c as u32 as u8));
     assert!(std::str::from_utf8(&latin1).is_err(), "not UTF-8");
-    assert_eq!(kml_outline(&latin1).expect("latin-1").outer, plain.outer);
+    let named = kml_outline(&latin1).expect("latin-1");
+    assert_eq!(named.parts[0].outer, plain.parts[0].outer);
+    assert_eq!(named.parts[0].name.as_deref(), Some("Gro\u{df}feld"));
     // A UTF-8 byte order mark, in both formats.
     let bom = format!("\u{feff}{}", kml_with(RING));
-    assert_eq!(kml_outline(bom.as_bytes()).expect("BOM").outer, plain.outer);
+    assert_eq!(kml_outline(bom.as_bytes()).expect("BOM").parts, plain.parts);
     let g = r#"{"type": "Polygon", "coordinates": [[[10.4, 52.3], [10.41, 52.3], [10.41, 52.31], [10.4, 52.31], [10.4, 52.3]]]}"#;
     let o = geojson_outline(&format!("\u{feff}{g}")).expect("BOM");
-    assert_eq!(o.outer, plain.outer);
+    assert_eq!(o.parts, plain.parts);
     assert!(o.notes.is_empty());
     // A repeated consecutive vertex is dropped, with a note.
     let repeated = g.replace("[10.41, 52.3],", "[10.41, 52.3], [10.41, 52.3],");
     let o = geojson_outline(&repeated).expect("repeated vertex");
-    assert_eq!(o.outer, plain.outer);
+    assert_eq!(o.parts, plain.parts);
     assert_eq!(o.notes, ["ring 0: 1 repeated consecutive position dropped"]);
-    // A MultiPolygon: the largest polygon is the field, with a note.
-    let multi = r#"{"type": "Feature", "geometry": {"type": "MultiPolygon", "coordinates": [
+    // A MultiPolygon: each polygon a field of its own, named by its Feature, with a note;
+    // a FeatureCollection: every Feature's polygons, in order.
+    let multi = r#"{"type": "Feature", "properties": {"name": "farm"}, "geometry": {"type": "MultiPolygon", "coordinates": [
         [[[10.5, 52.5], [10.501, 52.5], [10.501, 52.501], [10.5, 52.5]]],
         [[[10.4, 52.3], [10.41, 52.3], [10.41, 52.31], [10.4, 52.31], [10.4, 52.3]]]]}}"#;
     let o = geojson_outline(multi).expect("MultiPolygon");
-    assert_eq!(o.outer, plain.outer);
-    assert!(
-        o.notes[0].contains("MultiPolygon of 2 polygons: the largest, polygon 1"),
-        "{:?}",
-        o.notes
+    assert_eq!(o.parts.len(), 2);
+    assert_eq!(o.parts[1].outer, plain.parts[0].outer);
+    assert_eq!(o.parts[0].outer.len(), 3);
+    assert!(o.parts.iter().all(|p| p.name.as_deref() == Some("farm")));
+    assert!(o.notes[0].contains("2 polygons"), "{:?}", o.notes);
+    let collection = format!(
+        r#"{{"type": "FeatureCollection", "features": [{multi}, {{"type": "Feature", "properties": {{"Name": "meadow"}}, "geometry": {g}}}, {{"type": "Feature", "properties": null, "geometry": {g}}}]}}"#
     );
+    let o = geojson_outline(&collection).expect("FeatureCollection");
+    let names: Vec<Option<&str>> = o.parts.iter().map(|p| p.name.as_deref()).collect();
+    assert_eq!(names, [Some("farm"), Some("farm"), Some("meadow"), None]);
+    assert_eq!(o.parts[3].outer, plain.parts[0].outer);
 }
 
 #[test]
@@ -175,11 +199,13 @@ fn shapefile_polygons_read_their_outline_and_holes() {
     ]);
     let bytes = shp(&[field]);
     let o = shapefile_outline(&bytes, Some(WGS84_PRJ)).expect("a polygon");
-    assert_eq!(o.outer.len(), 4);
-    assert_eq!(o.holes.len(), 1);
-    assert_eq!(o.holes[0].len(), 3);
+    assert_eq!(o.parts.len(), 1);
+    let part = &o.parts[0];
+    assert_eq!(part.outer.len(), 4);
+    assert_eq!(part.holes.len(), 1);
+    assert_eq!(part.holes[0].len(), 3);
     for p in &outer {
-        assert!(o.outer.contains(p), "{p:?} in {:?}", o.outer);
+        assert!(part.outer.contains(p), "{p:?} in {:?}", part.outer);
     }
     assert!(o.notes.is_empty(), "{:?}", o.notes);
 
@@ -193,7 +219,7 @@ fn shapefile_polygons_read_their_outline_and_holes() {
         "{e}"
     );
 
-    // Two parts: the larger is the field, with a note; a second record is noted too.
+    // Two parts and a second record: three polygons, in file order, with a note.
     let small = shapefile::Polygon::new(shapefile::PolygonRing::Outer(ring(&[
         [10.50, 52.30],
         [10.501, 52.30],
@@ -202,16 +228,19 @@ fn shapefile_polygons_read_their_outline_and_holes() {
     let two = shapefile::Polygon::with_rings(vec![
         shapefile::PolygonRing::Outer(ring(&[[10.50, 52.30], [10.501, 52.30], [10.501, 52.301]])),
         shapefile::PolygonRing::Outer(ring(&outer)),
+        shapefile::PolygonRing::Inner(ring(&hole)),
     ]);
     let o = shapefile_outline(&shp(&[two, small]), Some(WGS84_PRJ)).expect("a polygon");
-    assert!(o.outer.contains(&[10.41, 52.31]), "{:?}", o.outer);
-    assert!(
-        o.notes.iter().any(|n| n.contains("2 parts")),
-        "{:?}",
-        o.notes
+    assert_eq!(o.parts.len(), 3);
+    assert!(o.parts[1].outer.contains(&[10.41, 52.31]), "{:?}", o.parts);
+    let holes: Vec<usize> = o.parts.iter().map(|p| p.holes.len()).collect();
+    assert_eq!(
+        holes,
+        [0, 1, 0],
+        "an inner ring goes with the outer ring before it"
     );
     assert!(
-        o.notes.iter().any(|n| n.contains("2 polygon records")),
+        o.notes.iter().any(|n| n.contains("3 polygons")),
         "{:?}",
         o.notes
     );
@@ -219,7 +248,7 @@ fn shapefile_polygons_read_their_outline_and_holes() {
     // The fuzz target's seed (written by hand to the format's description) reads too.
     let seed = include_bytes!("../../../fuzz/seeds/field.shp");
     let o = shapefile_outline(seed, Some(WGS84_PRJ)).expect("the seed");
-    assert_eq!((o.outer.len(), o.holes.len()), (4, 0));
+    assert_eq!((o.parts[0].outer.len(), o.parts[0].holes.len()), (4, 0));
 
     // Not a shapefile, or outside longitude/latitude: refused with the reason.
     let e = shapefile_outline(b"not a shapefile at all, just text", Some(WGS84_PRJ))
@@ -262,9 +291,12 @@ fn isoxml_task_files_read_the_partfield_boundary() {
   <PFD A="PFD2" C="Second"><PLN A="1"><LSG A="1"><PNT A="2" C="52.5" D="10.5"/><PNT A="2" C="52.5" D="10.51"/><PNT A="2" C="52.51" D="10.51"/></LSG></PLN></PFD>
 </ISO11783_TaskData>"#;
     let o = isoxml_outline(doc.as_bytes()).expect("a boundary");
+    // Every partfield with a boundary, named by its designator.
+    let names: Vec<Option<&str>> = o.parts.iter().map(|p| p.name.as_deref()).collect();
+    assert_eq!(names, [Some("Großer Schlag"), Some("Second")]);
     // Longitude first; the implicit closing point added and dropped like any other.
     assert_eq!(
-        o.outer,
+        o.parts[0].outer,
         vec![
             [10.40, 52.30],
             [10.41, 52.30],
@@ -272,12 +304,11 @@ fn isoxml_task_files_read_the_partfield_boundary() {
             [10.40, 52.31]
         ]
     );
-    assert_eq!(o.holes.len(), 1);
-    assert_eq!(o.holes[0].len(), 3);
+    assert_eq!(o.parts[0].holes.len(), 1);
+    assert_eq!(o.parts[0].holes[0].len(), 3);
+    assert_eq!((o.parts[1].outer.len(), o.parts[1].holes.len()), (3, 0));
     assert!(
-        o.notes
-            .iter()
-            .any(|n| n.contains("2 partfields") && n.contains("Großer Schlag")),
+        o.notes.iter().any(|n| n.contains("2 polygons")),
         "{:?}",
         o.notes
     );

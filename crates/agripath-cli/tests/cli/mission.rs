@@ -744,3 +744,135 @@ fn a_field_outline_reads_from_a_geojson_file() {
     std::fs::write(&toml, text.replace("north.shp", "TASKDATA.XML")).expect("write");
     assert_planned_area(&plan(&[]));
 }
+
+/// Every polygon of an outline file is a field of its own, named by its number and the
+/// file's name for it; `parts` picks some; a number not in the file, or a name two fields
+/// would share, is refused naming the key.
+#[test]
+fn every_polygon_of_an_outline_file_is_a_field_of_its_own() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let o = agripath(&[
+        "scenario",
+        "show",
+        "fields",
+        "--out",
+        dir.path().to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = dir.path().join("fields.toml");
+    let text = std::fs::read_to_string(&toml).expect("written");
+    let line = "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]";
+    assert!(text.contains(line), "{text}");
+    let frame = agripath::geo::GeoFrame::new(agripath::geo::GeoSpec {
+        home: [52.3, 10.4, 60.0],
+        datum_amsl_m: 0.0,
+        vertical_datum: "EGM96".into(),
+    });
+    // The built-in `north` (350 x 200 m) as two halves 10 m apart: a MultiPolygon of one
+    // named Feature, then a second Feature with a name of its own.
+    let ring = |x0: f64, x1: f64| -> Value {
+        let mut r: Vec<Value> = [[x0, 1600.0], [x1, 1600.0], [x1, 1800.0], [x0, 1800.0]]
+            .iter()
+            .map(|p| {
+                let g = frame.to_wgs84([p[0], p[1], 0.0]);
+                serde_json::json!([g[1], g[0]])
+            })
+            .collect();
+        r.push(r[0].clone());
+        Value::Array(r)
+    };
+    let doc = serde_json::json!({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "west"},
+         "geometry": {"type": "MultiPolygon", "coordinates": [[ring(700.0, 800.0)], [ring(810.0, 920.0)]]}},
+        {"type": "Feature", "properties": {"name": "by the road"},
+         "geometry": {"type": "Polygon", "coordinates": [ring(930.0, 1050.0)]}}]});
+    std::fs::write(dir.path().join("farm.geojson"), doc.to_string()).expect("write");
+    let with_file = text.replace(line, "file = \"farm.geojson\"");
+    let plan = |toml_text: &str| {
+        std::fs::write(&toml, toml_text).expect("write");
+        agripath(&[
+            "plan",
+            toml.to_str().expect("utf-8"),
+            "--particles",
+            "10",
+            "--iterations",
+            "10",
+            "--format",
+            "json",
+        ])
+    };
+    let o = plan(&with_file);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("3 polygons"), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let fields = v["coverage"]["fields"].as_array().expect("fields");
+    let names: Vec<&str> = fields
+        .iter()
+        .map(|f| f["name"].as_str().expect("name"))
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "north 1 (west)",
+            "north 2 (west)",
+            "north 3 (by the road)",
+            "east"
+        ]
+    );
+    let areas: Vec<f64> = fields
+        .iter()
+        .map(|f| f["area_m2"].as_f64().expect("area"))
+        .collect();
+    for (a, want) in areas.iter().zip([20_000.0, 22_000.0, 24_000.0]) {
+        assert!((a - want).abs() < 50.0, "{areas:?}");
+    }
+    // Each is covered: sprayed swaths in every field.
+    assert!(
+        fields
+            .iter()
+            .all(|f| f["covered_fraction"].as_f64().expect("covered") > 0.95),
+        "{fields:?}"
+    );
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    // `parts` picks polygons by their numbers.
+    let picked = with_file.replace(
+        "file = \"farm.geojson\"",
+        "file = \"farm.geojson\"\nparts = [3, 1]",
+    );
+    let o = plan(&picked);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let names: Vec<&str> = v["coverage"]["fields"]
+        .as_array()
+        .expect("fields")
+        .iter()
+        .map(|f| f["name"].as_str().expect("name"))
+        .collect();
+    assert_eq!(names, ["north 3 (by the road)", "north 1 (west)", "east"]);
+    // A polygon the file does not hold, a name two fields would share: refused, no plan.
+    for (bad, key, why) in [
+        (
+            with_file.replace(
+                "file = \"farm.geojson\"",
+                "file = \"farm.geojson\"\nparts = [4]",
+            ),
+            "fields[0].parts[0]",
+            "numbered from 1 to 3",
+        ),
+        (
+            with_file.replace("name = \"east\"", "name = \"north 2 (west)\""),
+            "fields[1].name",
+            "already the name of a field",
+        ),
+        (
+            text.replace(line, &format!("{line}\nparts = [1]")),
+            "fields[0].parts",
+            "give fields[i].file",
+        ),
+    ] {
+        let o = plan(&bad);
+        let err = stderr(&o);
+        assert!(!o.status.success() && o.stdout.is_empty(), "{err}");
+        assert!(err.contains(key) && err.contains(why), "{key}: {err}");
+    }
+}

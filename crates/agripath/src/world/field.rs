@@ -63,9 +63,11 @@ pub struct FieldSpec {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub polygon_lonlat: Vec<P2>,
     /// A file holding the outline, longitude and latitude (needs `[geo]`), read by the
-    /// loader: GeoJSON (RFC 7946, `.geojson`/`.json`: the first Polygon of a geometry, a
-    /// Feature or a FeatureCollection; the first ring the outline, the others holes) or KML
-    /// (`.kml`: the first Polygon, `outerBoundaryIs` and `innerBoundaryIs`).
+    /// loader: GeoJSON (RFC 7946, `.geojson`/`.json`: every Polygon and MultiPolygon of its
+    /// geometries, Features and FeatureCollections; the first ring the outline, the others
+    /// holes), KML (`.kml`: every Polygon, `outerBoundaryIs` and `innerBoundaryIs`), an ESRI
+    /// Shapefile (`.shp` with its `.prj`) or an ISO 11783-10 task file (`.xml`). Each
+    /// polygon the file holds is a field of its own (`parts` picks some).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub file: Option<String>,
     /// Areas inside the outline not to spray (a pond, a yard), in the outline's units.
@@ -119,6 +121,11 @@ pub struct FieldSpec {
     /// or `"centre"` ([`LineEnds`]).
     #[serde(default, skip_serializing_if = "is_cover")]
     pub line_ends: LineEnds,
+    /// Which polygons of `file` to cover, numbered from 1 in the file's order (the numbers
+    /// the fields' names carry); empty (the default): every polygon, each as a field of
+    /// its own.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub parts: Vec<u32>,
 }
 
 fn is_cover(v: &LineEnds) -> bool {
@@ -175,16 +182,62 @@ impl FieldSpec {
     }
 }
 
-/// An outline read from a file: longitude/latitude rings, the outline and its holes.
+/// What an outline file holds: its polygons in file order (at least one), each covered as a
+/// field of its own, and what the reader changed.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Outline {
+    /// The polygons, in the order the file gives them.
+    pub parts: Vec<OutlinePart>,
+    /// What the reader changed or chose, for a person (repeated positions dropped, how
+    /// many polygons the file holds).
+    pub notes: Vec<String>,
+}
+
+/// One polygon of an outline file: longitude/latitude rings, the outline and its holes.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct OutlinePart {
     /// The outline, `[longitude, latitude]`.
     pub outer: Vec<P2>,
     /// Holes, `[longitude, latitude]`.
     pub holes: Vec<Vec<P2>>,
-    /// What the reader changed or chose, for a person (repeated positions dropped, the
-    /// polygon taken from a MultiPolygon).
-    pub notes: Vec<String>,
+    /// The name the file gives it (a Feature's `name` property, a KML Placemark's `name`,
+    /// an ISOXML partfield's designator), if any.
+    pub name: Option<String>,
+}
+
+/// Longest name of a polygon taken from a file, characters.
+pub const MAX_PART_NAME_CHARS: usize = 60;
+
+/// The polygons (indices into the file's, from 0) that `spec` covers of a file holding
+/// `count`: those `spec.parts` numbers (from 1) in range, in the order given, or all.
+pub fn chosen_parts(spec: &FieldSpec, count: usize) -> Vec<usize> {
+    if spec.parts.is_empty() {
+        (0..count).collect()
+    } else {
+        spec.parts
+            .iter()
+            .filter_map(|&k| (k as usize).checked_sub(1).filter(|&i| i < count))
+            .collect()
+    }
+}
+
+/// The name a field takes for polygon `k` (from 0) of a file of `count` polygons: the
+/// entry's own name for the only polygon, else the name with the polygon's number (from
+/// 1) and the file's name for it, if any (`"farm 2 (North paddock)"`).
+pub fn part_name(spec_name: &str, k: usize, count: usize, name: Option<&str>) -> String {
+    if count <= 1 {
+        return spec_name.to_string();
+    }
+    let given: String = name
+        .unwrap_or("")
+        .chars()
+        .filter(|c| !c.is_control())
+        .take(MAX_PART_NAME_CHARS)
+        .collect();
+    match given.trim() {
+        "" => format!("{spec_name} {}", k + 1),
+        g => format!("{spec_name} {} ({g})", k + 1),
+    }
 }
 
 /// A field in the local frame, ready to cover.
@@ -333,6 +386,7 @@ pub(crate) mod fixtures {
             headland_passes: 0,
             turn_weight_m: 30.0,
             line_ends: LineEnds::Cover,
+            parts: Vec::new(),
         }
     }
 

@@ -52,7 +52,8 @@ pub const EXACT_FIELDS: usize = 6;
 /// Why a coverage mission whose every field is wholly cut out has nothing to fly.
 const NOTHING_TO_SPRAY: &str = "no field has anything to spray (every swath is cut out)";
 
-/// The scenario's fields in the local frame with their cut-outs (module docs, step 1).
+/// The scenario's fields in the local frame with their cut-outs (module docs, step 1): one
+/// for each polygon of an entry's outline file.
 pub fn fields(planner: &LegPlanner) -> Vec<Field> {
     let sc = planner.scenario();
     let frame = sc.geo.clone().map(crate::geo::GeoFrame::new);
@@ -65,34 +66,51 @@ pub fn fields(planner: &LegPlanner) -> Vec<Field> {
     if let Some(g) = &sc.data.obstacles {
         obstacles.extend(g.report().clusters.iter().map(|c| (c.center, c.radius_m)));
     }
-    sc.fields
-        .iter()
-        .enumerate()
-        .map(|(i, f)| {
-            let read = sc.data.field_outlines.get(i).and_then(Option::as_ref);
-            let lonlat = !f.polygon_lonlat.is_empty() || read.is_some();
-            let local = |pts: &[P2]| -> Vec<P2> {
-                if !lonlat {
-                    pts.to_vec()
-                } else {
-                    pts.iter()
-                        .map(|p| {
-                            let l = frame
-                                .as_ref()
-                                .map_or([p[0], p[1], 0.0], |fr| fr.to_local([p[1], p[0], 0.0]));
-                            [l[0], l[1]]
-                        })
-                        .collect()
-                }
-            };
-            let (outer, holes): (Vec<P2>, Vec<Vec<P2>>) = match read {
-                Some(o) => (local(&o.outer), o.holes.iter().map(|h| local(h)).collect()),
-                None if lonlat => (
-                    local(&f.polygon_lonlat),
-                    f.holes.iter().map(|h| local(h)).collect(),
-                ),
-                None => (f.polygon.clone(), f.holes.clone()),
-            };
+    let mut out = Vec::new();
+    for (i, f) in sc.fields.iter().enumerate() {
+        let read = sc.data.field_outlines.get(i).and_then(Option::as_ref);
+        let lonlat = !f.polygon_lonlat.is_empty() || read.is_some();
+        let local = |pts: &[P2]| -> Vec<P2> {
+            if !lonlat {
+                pts.to_vec()
+            } else {
+                pts.iter()
+                    .map(|p| {
+                        let l = frame
+                            .as_ref()
+                            .map_or([p[0], p[1], 0.0], |fr| fr.to_local([p[1], p[0], 0.0]));
+                        [l[0], l[1]]
+                    })
+                    .collect()
+            }
+        };
+        // Each polygon of a file is a field of its own (named by its number when the file
+        // holds several).
+        let polygons: Vec<(String, Vec<P2>, Vec<Vec<P2>>)> = match read {
+            Some(o) => crate::world::field::chosen_parts(f, o.parts.len())
+                .into_iter()
+                .map(|k| {
+                    let part = &o.parts[k];
+                    (
+                        crate::world::field::part_name(
+                            &f.name,
+                            k,
+                            o.parts.len(),
+                            part.name.as_deref(),
+                        ),
+                        local(&part.outer),
+                        part.holes.iter().map(|h| local(h)).collect(),
+                    )
+                })
+                .collect(),
+            None if lonlat => vec![(
+                f.name.clone(),
+                local(&f.polygon_lonlat),
+                f.holes.iter().map(|h| local(h)).collect(),
+            )],
+            None => vec![(f.name.clone(), f.polygon.clone(), f.holes.clone())],
+        };
+        for (name, outer, holes) in polygons {
             let cutouts = obstacles
                 .iter()
                 .filter(|(c, r)| {
@@ -101,14 +119,17 @@ pub fn fields(planner: &LegPlanner) -> Vec<Field> {
                 })
                 .map(|&(c, r)| (c, r + f.margin_m))
                 .collect();
-            Field {
-                spec: f.clone(),
+            let mut spec = f.clone();
+            spec.name = name;
+            out.push(Field {
+                spec,
                 outer,
                 holes,
                 cutouts,
-            }
-        })
-        .collect()
+            });
+        }
+    }
+    out
 }
 
 /// Distance from `p` to the outline of `poly`.

@@ -55,9 +55,47 @@ pub(super) fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
     for (i, f) in s.fields.iter().enumerate() {
         one_field(s, d, c, i, f, frame.as_ref());
     }
+    // Every polygon of a file is a field: as many in all, and every name once (reports,
+    // exports and the spray of each field go by it).
+    let mut names: Vec<(String, usize)> = Vec::new();
+    for (i, f) in s.fields.iter().enumerate() {
+        match d.field_outlines.get(i).and_then(Option::as_ref) {
+            Some(o) if f.file.is_some() => {
+                let n = o.parts.len();
+                for k in field::chosen_parts(f, n) {
+                    let name = field::part_name(&f.name, k, n, o.parts[k].name.as_deref());
+                    names.push((name, i));
+                }
+            }
+            _ => names.push((f.name.clone(), i)),
+        }
+    }
+    if names.len() > field::MAX_FIELDS {
+        c.fail(
+            "fields",
+            format!(
+                "at most {} fields, got {} (each polygon of an outline file is a field; fields[i].parts picks some)",
+                field::MAX_FIELDS,
+                names.len()
+            ),
+        );
+        return;
+    }
+    for (j, (name, i)) in names.iter().enumerate() {
+        if let Some((_, first)) = names[..j].iter().find(|(n, _)| n == name) {
+            c.fail(
+                format!("fields[{i}].name"),
+                format!(
+                    "\"{name}\" is already the name of a field (fields[{first}]): every field needs a name of its own"
+                ),
+            );
+            return;
+        }
+    }
 }
 
-/// Field `i`: its name, outline and holes, then its work bound and settings.
+/// Field `i`: its name, outline and holes (each polygon of its file), then its work bound
+/// and settings.
 fn one_field(
     s: &Scenario,
     d: &Data,
@@ -70,10 +108,72 @@ fn one_field(
     if f.name.trim().is_empty() {
         c.fail(format!("{key}.name"), "must not be empty");
     }
-    let from_file = f.file.is_some();
-    let Some((outline, holes, okey)) = outline_of(d, c, i, f, frame) else {
+    let Some(polygons) = outline_of(d, c, i, f, frame) else {
         return;
     };
+    // A polygon of a file of several is checked on its own: its problems say which.
+    let mut ok = true;
+    let mut sizes = Vec::new();
+    for (label, rings) in &polygons {
+        let mut own = Checker { errors: Vec::new() };
+        let size = geometry(s, &mut own, &key, f, rings);
+        ok &= size.is_some();
+        sizes.extend(size.map(|size| (label, size)));
+        for e in own.errors {
+            match label {
+                Some(l) => c.fail(e.key, format!("{l}: {}", e.reason)),
+                None => c.errors.push(e),
+            }
+        }
+    }
+    if !ok {
+        return;
+    }
+    settings(s, c, &key, f);
+    c.up_to(
+        &format!("{key}.headland_passes"),
+        f64::from(f.headland_passes),
+        f64::from(field::MAX_HEADLAND_PASSES),
+        "passes",
+    );
+    c.up_to(
+        &format!("{key}.turn_weight_m"),
+        f.turn_weight_m,
+        field::MAX_TURN_WEIGHT_M,
+        "m",
+    );
+    if c.up_to(
+        &format!("{key}.turn_radius_m"),
+        f.turn_radius_m,
+        field::MAX_TURN_RADIUS_M,
+        "m",
+    ) {
+        for (label, size) in sizes {
+            if f.turn_radius_m > size {
+                c.fail(
+                    format!("{key}.turn_radius_m"),
+                    format!(
+                        "{}a turn radius of {} m is larger than the field ({:.1} m across): every turn would leave it far behind",
+                        label.as_ref().map_or(String::new(), |l| format!("{l}: ")),
+                        num(f.turn_radius_m),
+                        size
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// One polygon of field `key`: its vertex cap, shape, holes, swath width and work bound;
+/// its size across (the diagonal of its box) when its shape is sound.
+fn geometry(
+    s: &Scenario,
+    c: &mut Checker,
+    key: &str,
+    f: &FieldSpec,
+    (outline, holes, okey): &Rings,
+) -> Option<f64> {
+    let from_file = f.file.is_some();
     // The same cap for an outline given inline and one read from a file, before any work
     // that grows with the vertices (the simple-polygon test is quadratic).
     let vertices = outline.len() + holes.iter().map(Vec::len).sum::<usize>();
@@ -82,17 +182,17 @@ fn one_field(
             if from_file {
                 format!("{key}.file")
             } else {
-                key.clone()
+                key.to_string()
             },
             format!(
                 "at most {} vertices (outline and holes), got {vertices}",
                 field::MAX_FIELD_VERTICES
             ),
         );
-        return;
+        return None;
     }
-    if !shape_ok(s, &outline, &okey, c) {
-        return;
+    if !shape_ok(s, outline, okey, c) {
+        return None;
     }
     for (h, hole) in holes.iter().enumerate() {
         let hkey = if from_file {
@@ -100,11 +200,11 @@ fn one_field(
         } else {
             format!("{key}.holes[{h}]")
         };
-        if shape_ok(s, hole, &hkey, c) && !hole.iter().all(|p| field::inside(*p, &outline)) {
+        if shape_ok(s, hole, &hkey, c) && !hole.iter().all(|p| field::inside(*p, outline)) {
             c.fail(hkey, "lies (partly) outside the field's outline");
         }
     }
-    let (w, h) = extent(&outline);
+    let (w, h) = extent(outline);
     if c.positive_to(
         &format!("{key}.swath_m"),
         f.swath_m,
@@ -123,52 +223,25 @@ fn one_field(
             ),
         );
     }
-    work_bound(c, &key, f, &outline, vertices);
-    settings(s, c, &key, f);
-    c.up_to(
-        &format!("{key}.headland_passes"),
-        f64::from(f.headland_passes),
-        f64::from(field::MAX_HEADLAND_PASSES),
-        "passes",
-    );
-    c.up_to(
-        &format!("{key}.turn_weight_m"),
-        f.turn_weight_m,
-        field::MAX_TURN_WEIGHT_M,
-        "m",
-    );
-    let size = w.hypot(h);
-    if c.up_to(
-        &format!("{key}.turn_radius_m"),
-        f.turn_radius_m,
-        field::MAX_TURN_RADIUS_M,
-        "m",
-    ) && f.turn_radius_m > size
-    {
-        c.fail(
-            format!("{key}.turn_radius_m"),
-            format!(
-                "a turn radius of {} m is larger than the field ({:.1} m across): every turn would leave it far behind",
-                num(f.turn_radius_m),
-                size
-            ),
-        );
-    }
+    work_bound(c, key, f, outline, vertices);
+    Some(w.hypot(h))
 }
 
 /// An outline, its holes, and the key that gave them.
 type Rings = (Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>, String);
 
-/// An outline with its holes in the local frame, and the key it was given by: the polygon,
-/// the longitude/latitude polygon through `[geo]`, or the file's rings; `None` (with the
-/// reason) when it is given twice, not at all, or cannot be had.
+/// The polygons field `i` covers, each an outline with its holes in the local frame and the
+/// key it was given by (the polygon, the longitude/latitude polygon through `[geo]`, or the
+/// file's rings), with a label naming it when its file holds several (`"polygon 2 of 3
+/// (farm 2)"`); `None` (with the reason) when the outline is given twice, not at all, or
+/// cannot be had, or `parts` picks what is not there.
 fn outline_of(
     d: &Data,
     c: &mut Checker,
     i: usize,
     f: &FieldSpec,
     frame: Option<&GeoFrame>,
-) -> Option<Rings> {
+) -> Option<Vec<(Option<String>, Rings)>> {
     let key = format!("fields[{i}]");
     let given = [
         !f.polygon.is_empty(),
@@ -182,12 +255,21 @@ fn outline_of(
         );
         return None;
     }
-    let lonlat: Option<Rings> = if given[1] {
-        Some((
+    if !given[2] && !f.parts.is_empty() {
+        c.fail(
+            format!("{key}.parts"),
+            "picks polygons of an outline file: give fields[i].file, or leave parts out",
+        );
+        return None;
+    }
+    type Lonlat = (Option<String>, Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>, String);
+    let lonlat: Option<Vec<Lonlat>> = if given[1] {
+        Some(vec![(
+            None,
             f.polygon_lonlat.clone(),
             f.holes.clone(),
             format!("{key}.polygon_lonlat"),
-        ))
+        )])
     } else if given[2] {
         let fkey = format!("{key}.file");
         if !f.holes.is_empty() {
@@ -197,23 +279,44 @@ fn outline_of(
             );
             return None;
         }
-        match d.field_outlines.get(i).and_then(Option::as_ref) {
-            Some(o) => Some((o.outer.clone(), o.holes.clone(), fkey)),
-            None => {
-                c.fail(
-                    fkey,
-                    "the outline file was not read (load the scenario from its file)",
-                );
-                return None;
-            }
+        let Some(o) = d.field_outlines.get(i).and_then(Option::as_ref) else {
+            c.fail(
+                fkey,
+                "the outline file was not read (load the scenario from its file)",
+            );
+            return None;
+        };
+        let n = o.parts.len();
+        if !parts_ok(c, &key, &f.parts, n) {
+            return None;
         }
+        Some(
+            field::chosen_parts(f, n)
+                .into_iter()
+                .map(|k| {
+                    let p = &o.parts[k];
+                    let label = (n > 1).then(|| {
+                        format!(
+                            "polygon {} of {n} ({})",
+                            k + 1,
+                            field::part_name(&f.name, k, n, p.name.as_deref())
+                        )
+                    });
+                    (label, p.outer.clone(), p.holes.clone(), fkey.clone())
+                })
+                .collect(),
+        )
     } else {
         None
     };
     match lonlat {
-        None => Some((f.polygon.clone(), f.holes.clone(), format!("{key}.polygon"))),
-        Some((outer, holes, okey)) => {
+        None => Some(vec![(
+            None,
+            (f.polygon.clone(), f.holes.clone(), format!("{key}.polygon")),
+        )]),
+        Some(polygons) => {
             let Some(fr) = frame else {
+                let okey = polygons.into_iter().next().map(|p| p.3).unwrap_or(key);
                 c.fail(okey, "longitude/latitude outlines need a [geo] table");
                 return None;
             };
@@ -225,13 +328,49 @@ fn outline_of(
                     })
                     .collect()
             };
-            Some((
-                local(&outer),
-                holes.iter().map(|h| local(h)).collect(),
-                okey,
-            ))
+            Some(
+                polygons
+                    .into_iter()
+                    .map(|(label, outer, holes, okey)| {
+                        (
+                            label,
+                            (
+                                local(&outer),
+                                holes.iter().map(|h| local(h)).collect(),
+                                okey,
+                            ),
+                        )
+                    })
+                    .collect(),
+            )
         }
     }
+}
+
+/// Whether `parts` (field `key`'s) picks polygons of a file of `count`: each numbered from
+/// 1 to `count`, none twice; the reason when not.
+fn parts_ok(c: &mut Checker, key: &str, parts: &[u32], count: usize) -> bool {
+    let pkey = format!("{key}.parts");
+    for (j, &k) in parts.iter().enumerate() {
+        if k == 0 || k as usize > count {
+            c.fail(
+                format!("{pkey}[{j}]"),
+                format!(
+                    "the file holds {count} polygon{}, numbered from 1 to {count}; got {k}",
+                    if count == 1 { "" } else { "s" }
+                ),
+            );
+            return false;
+        }
+        if parts[..j].contains(&k) {
+            c.fail(
+                format!("{pkey}[{j}]"),
+                format!("polygon {k} is picked twice"),
+            );
+            return false;
+        }
+    }
+    true
 }
 
 /// Whether `poly` (given by `key`) is a simple polygon of at least 3 finite vertices inside

@@ -357,6 +357,9 @@ fn fields_name_each_bad_key() {
     s.space.x = [0.0, 20_000.0];
     s.space.y = [0.0, 20_000.0];
     s.fields = vec![bad, low, hole, huge];
+    for (k, f) in s.fields.iter_mut().enumerate() {
+        f.name = format!("f{k}");
+    }
     assert_eq!(
         check(&s),
         [
@@ -368,6 +371,21 @@ fn fields_name_each_bad_key() {
             "fields[3].swath_m"
         ]
     );
+    // Two fields of one name: the second is named (reports and spray go by name).
+    let mut twin = good.clone();
+    twin.polygon = vec![
+        [500.0, 100.0],
+        [800.0, 100.0],
+        [800.0, 300.0],
+        [500.0, 300.0],
+    ];
+    s.fields = vec![good.clone(), twin];
+    assert_eq!(check(&s), ["fields[1].name"]);
+    s.fields[1].name = "g".into();
+    assert!(check(&s).is_empty(), "{:?}", check(&s));
+    // `parts` picks polygons of a file: refused without one.
+    s.fields[1].parts = vec![1];
+    assert_eq!(check(&s), ["fields[1].parts"]);
 }
 
 #[test]
