@@ -20,9 +20,10 @@ corpus="$here/corpus/$target"
 mkdir -p "$corpus" "$here/artifacts/$target"
 case "$target" in
   scenario_toml) cp "$here/../crates/agripath-scenario/builtins/"*.toml "$corpus/"
-    # The coverage mission with headlands and a turn radius.
-    sed 's/^swath_m = \(.*\)$/swath_m = \1\nheadland_passes = 2\nturn_radius_m = 6.0/' \
-      "$here/../crates/agripath-scenario/builtins/fields.toml" > "$corpus/fields-headland.toml" ;;
+    # The built-in coverage mission takes minutes a run under instrumentation (two fields,
+    # 216 headings each, `auto` transits): a small one with every coverage key instead.
+    rm -f "$corpus/fields.toml" "$corpus/fields-headland.toml"
+    cp "$here/seeds/coverage-small.toml" "$corpus/" ;;
   geotiff) cp "$here/seeds/geotiff-8x8.tif" "$corpus/" ;;   # a whole image within max_len
   ascii_grid) printf 'ncols 3\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 10\nNODATA_value -9999\n1 2 3\n4 -9999 6\n' > "$corpus/a.asc" ;;
   srtm) printf 'N47E008\0\001\002\003\004' > "$corpus/tile" ;;   # name, mode 0 (a whole tile), samples

@@ -162,6 +162,8 @@ fieldrow "turn weight -5 m" '0,/^swath_m = 12.0/s//swath_m = 12.0\nturn_weight_m
 fieldrow "line ends \"edge\"" '0,/^swath_m = 12.0/s//swath_m = 12.0\nline_ends = "edge"/'
 fieldrow "swath wider than the field" '0,/^swath_m = 12.0/s//swath_m = 250.0/'
 fieldrow "field speed 1e308 m/s" '0,/^speed_mps = 6.0/s//speed_mps = 1e308/'
+fieldrow "transit height 1e308 m" 's/^\[mission\]/[mission]\ntransit_agl_m = 1e308/'
+fieldrow "transit height below uav.min_agl_m" 's/^\[mission\]/[mission]\ntransit_agl_m = 1.0/'
 fieldrow "battery of 1e308 Wh" 's/^battery_wh = 2000.0/battery_wh = 1e308/'
 fieldrow "air density 1e308" 's/^battery_wh = 2000.0/battery_wh = 2000.0\nair_density = 1e308/'
 fieldrow "wind of 1e308 m/s" 's/^\[mission\]/[wind]\nspeed_mps = 1e308\nfrom_deg = 270.0\n\n[mission]/'

@@ -436,3 +436,74 @@ fn the_flights_are_made_even() {
         .fold((f64::INFINITY, 0.0f64), |(a, b), &w| (a.min(w), b.max(w)));
     assert!(hi / lo < 1.25, "{wh:?}");
 }
+
+/// The fields of a transit leg's ends (`None`: the start).
+fn ends_of(leg: &agripath::report::mission::Leg) -> [Option<&str>; 2] {
+    [&leg.from, &leg.to].map(|n| n.rsplit_once(" swath ").map(|(f, _)| f))
+}
+
+#[test]
+fn transits_keep_their_own_height_but_near_their_ends() {
+    let top = 25.0;
+    let mut s = fields_scenario();
+    s.mission.transit_agl_m = Some(top);
+    let planner = Planner::new(s).expect("valid");
+    let m = planner
+        .run(&Job::new(Algorithm::Auto, 1), &mut ())
+        .mission()
+        .expect("a coverage mission")
+        .clone();
+    assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
+    let sc = planner.scenario();
+    let terrain = &planner.problem().expect("flight model").cost.world.terrain;
+    // The ramp the test allows: half the pitch limit's slope from the nearer end.
+    let slope = 0.5 * sc.uav.max_pitch_deg.to_radians().tan();
+    let (mut transits, mut high) = (0, 0usize);
+    for leg in m.legs.iter().filter(|l| l.field.is_none()) {
+        let [a, b] = ends_of(leg);
+        if a.is_some() && a == b {
+            continue; // a way within one field keeps the field's height
+        }
+        transits += 1;
+        let path = &leg.plan.measured.path;
+        let (p0, p1) = (path[0], path[path.len() - 1]);
+        for w in path.windows(2) {
+            for t in [0.0, 0.5] {
+                let q: Vec<f64> = (0..3).map(|k| w[0][k] + t * (w[1][k] - w[0][k])).collect();
+                let d = [p0, p1]
+                    .iter()
+                    .map(|e| (q[0] - e[0]).hypot(q[1] - e[1]))
+                    .fold(f64::INFINITY, f64::min);
+                let floor = top.min(sc.uav.min_agl_m + slope * d);
+                let agl = q[2] - terrain.height(q[0], q[1]);
+                assert!(
+                    agl >= floor - 0.5,
+                    "{} -> {}: {agl:.1} m above the terrain {d:.0} m from an end (floor {floor:.1} m)",
+                    leg.from,
+                    leg.to
+                );
+                high += usize::from(agl >= top - 0.5);
+            }
+        }
+    }
+    assert!(transits >= 4 && high > 0, "{transits} transits");
+    // Without the key the same transits fly lower away from their ends: the floor is what
+    // holds them up.
+    let (_, plain) = planned();
+    let ramp = (top - sc.uav.min_agl_m) / slope;
+    let lowest = plain
+        .legs
+        .iter()
+        .filter(|l| l.field.is_none() && ends_of(l)[0] != ends_of(l)[1])
+        .flat_map(|l| {
+            let p = &l.plan.measured.path;
+            let ends = [p[0], p[p.len() - 1]];
+            p.iter().filter(move |q| {
+                ends.iter()
+                    .all(|e| (q[0] - e[0]).hypot(q[1] - e[1]) > ramp + 20.0)
+            })
+        })
+        .map(|q| q[2] - terrain.height(q[0], q[1]))
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest < top - 10.0, "{lowest}");
+}

@@ -346,6 +346,34 @@ fn numbers_past_their_ranges_are_refused_with_the_key() {
             "{key}: {err}"
         );
     }
+    // A transit height past any height, below the UAV's floor, or on a scenario with no
+    // fields: refused naming the key.
+    for (k, (scenario, to, why)) in [
+        ("fields", "transit_agl_m = 1e308", "1e308"),
+        ("fields", "transit_agl_m = -3.0", "-3"),
+        ("fields", "transit_agl_m = 1.0", "below uav.min_agl_m"),
+        ("inspection", "transit_agl_m=30", "covers no fields"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let err = if *scenario == "fields" {
+            let text =
+                fields_with(|t| t.replacen("\n[mission]\n", &format!("\n[mission]\n{to}\n"), 1));
+            assert!(text.contains(to), "{to}");
+            cmd("plan")
+                .args([&write(d, &format!("t{k}.toml"), &text), "-q"])
+                .fails()
+        } else {
+            cmd("plan")
+                .args([scenario, "--set", format!("mission.{to}").as_str(), "-q"])
+                .fails()
+        };
+        assert!(
+            err.contains("mission.transit_agl_m") && err.contains(why) && numbers_are_short(&err),
+            "{to}: {err}"
+        );
+    }
     // Wind: a speed past any gale, and 100,000 layers refused before they are checked.
     let windy = fields_with(|t| {
         t.replacen(

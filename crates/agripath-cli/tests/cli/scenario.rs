@@ -71,7 +71,10 @@ fn every_scenario_file_in_the_repository_checks_where_it_lies() {
     let files: Vec<String> = String::from_utf8_lossy(&listed.stdout)
         .lines()
         .filter(|f| {
-            !f.ends_with("Cargo.toml") && !f.ends_with("pyproject.toml") && !f.starts_with("fuzz/")
+            // The fuzz seeds are scenario files too; the fuzz workspace's manifests are not.
+            !f.ends_with("Cargo.toml")
+                && !f.ends_with("pyproject.toml")
+                && (!f.starts_with("fuzz/") || f.starts_with("fuzz/seeds/"))
         })
         .map(str::to_string)
         .collect();

@@ -138,6 +138,21 @@ impl LegPlanner {
         }
     }
 
+    /// The same leg planner with a transit's own height floor (`top_agl_m` above the
+    /// terrain away from the leg's ends; [`Problem::with_transit_floor`]); unchanged under
+    /// the `spso2021` model.
+    pub fn with_transit_floor(mut self, top_agl_m: f64) -> LegPlanner {
+        if let Model::Flight {
+            cartesian,
+            spherical,
+        } = &mut self.model
+        {
+            **cartesian = cartesian.with_transit_floor(top_agl_m);
+            **spherical = spherical.with_transit_floor(top_agl_m);
+        }
+        self
+    }
+
     /// The scenario planned for, with its files' data.
     pub fn scenario(&self) -> &Loaded {
         &self.scenario

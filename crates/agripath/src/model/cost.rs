@@ -460,17 +460,27 @@ impl CostModel {
             viol: [[0.0; BLOCK]; 5],
             min_clr: f64::INFINITY,
         };
+        // The height floor at each sample: `min_agl_m`, or a transit's own floor; a
+        // segment's is the lower of its ends'.
+        let mut floor = [min_agl; B1];
+        if self.uav.transit.is_some() {
+            for k in 0..B1 {
+                floor[k] = self.uav.floor_at(x[k], y[k]);
+            }
+        }
         for k in 0..BLOCK {
             let h2 = h2s[k];
             let dz = z[k + 1] - z[k];
             let l = (h2 + dz * dz).sqrt();
+            let f = lanes::min(floor[k], floor[k + 1]);
             t.len[k] = l;
             t.viol[4][k] = self.climb_excess(dz, h2);
             t.viol[0][k] = l * lanes::pos(-clr[k]);
-            t.viol[1][k] = l * lanes::pos(min_agl - lanes::pos(clr[k]));
+            t.viol[1][k] = l * lanes::pos(f - lanes::pos(clr[k]));
             t.viol[2][k] = l * lanes::pos(high[k] - max_agl);
             t.viol[3][k] = l * lanes::pos(lanes::max(z[k], z[k + 1]) - ceiling);
-            t.elev[k] = l * 0.5 * (lanes::pos(g[k] - min_agl) + lanes::pos(g[k + 1] - min_agl));
+            t.elev[k] =
+                l * 0.5 * (lanes::pos(g[k] - floor[k]) + lanes::pos(g[k + 1] - floor[k + 1]));
         }
         // Extremes lane by lane (the same value in any order), then across the lanes.
         let mut low = [f64::INFINITY; 4];
@@ -562,8 +572,13 @@ impl CostModel {
                     None,
                 );
             }
-            if seg.clr < min_agl {
-                let def = min_agl - seg.clr.max(0.0);
+            let floor = if self.uav.transit.is_some() {
+                lanes::min(self.uav.floor_at(a[0], a[1]), self.uav.floor_at(b[0], b[1]))
+            } else {
+                min_agl
+            };
+            if seg.clr < floor {
+                let def = floor - seg.clr.max(0.0);
                 sink.record(ViolationKind::Clearance, j, along, low, def, None);
             }
             if seg.agl_hi > max_agl {

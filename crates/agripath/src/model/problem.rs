@@ -178,6 +178,31 @@ impl Problem {
         p
     }
 
+    /// The same problem with a transit's own height floor: `top_agl_m` above the terrain
+    /// away from its ends ([`crate::model::uav::TransitFloor`]); shares the world.
+    pub fn with_transit_floor(&self, top_agl_m: f64) -> Self {
+        let c = &self.cost;
+        let mut uav = c.uav;
+        uav.transit = Some(crate::model::uav::TransitFloor::new(
+            [self.start[0], self.start[1]],
+            [self.goal[0], self.goal[1]],
+            top_agl_m,
+            uav.max_pitch_rad,
+        ));
+        let cost = CostModel::new(
+            c.world.clone(),
+            uav,
+            c.weights,
+            c.space,
+            self.start,
+            self.goal,
+        );
+        Self {
+            cost: Arc::new(cost),
+            ..self.clone()
+        }
+    }
+
     /// The same problem with control points encoded as `encoding`; shares the world.
     pub fn with_encoding(&self, encoding: Encoding) -> Self {
         let mut p = self.clone();

@@ -119,7 +119,7 @@ impl Segments for FlightSegments<'_> {
         let c = self.cost;
         let w = self.waived;
         let ground = c.world.terrain.height(q[0], q[1]);
-        (q[2] - ground >= c.uav.min_agl_m
+        (q[2] - ground >= c.uav.floor_at(q[0], q[1])
             || (w.contains(ViolationKind::Clearance)
                 && w.contains(ViolationKind::TerrainCollision)))
             && (q[2] <= c.uav.max_alt_m || w.contains(ViolationKind::Ceiling))

@@ -276,6 +276,11 @@ pub struct MissionSpec {
     /// straight line or the A* grid reference), so that no planned leg costs more than it.
     #[serde(default = "yes")]
     pub warm_start: bool,
+    /// On a coverage mission, the height above the terrain its transits (to and from the
+    /// start, and between fields) keep, metres, except where they climb out of and down to
+    /// their ends within half the pitch limit's slope; none: down to `uav.min_agl_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub transit_agl_m: Option<f64>,
 }
 
 fn yes() -> bool {
@@ -296,6 +301,7 @@ impl Default for MissionSpec {
             cruise_speed_mps: default_cruise(),
             range_empty_m: None,
             warm_start: true,
+            transit_agl_m: None,
         }
     }
 }

@@ -35,6 +35,9 @@ fn search_pair(
         let c = &p.cost;
         let mut uav = c.uav;
         uav.min_agl_m += margin;
+        if let Some(t) = &mut uav.transit {
+            t.top_agl_m += margin;
+        }
         uav.max_alt_m -= margin;
         let strict = crate::model::cost::CostModel::new(
             c.world.clone(),

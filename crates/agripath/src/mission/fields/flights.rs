@@ -83,10 +83,16 @@ impl<'c, 'a> Swaths<'c, 'a> {
                     budget: job.budget,
                     initial_paths: Vec::new(),
                 };
-                self.cov
-                    .planner
-                    .leg(a, b, self.cov.range)
-                    .plan_leg(&j, observer)
+                let leg = self.cov.planner.leg(a, b, self.cov.range);
+                // Transits to and from the start and between fields keep their own height;
+                // a way between two swaths of one field keeps the field's.
+                let field = |k: Option<usize>| k.map(|i| self.all[i].field);
+                let between = key.0.is_none() || key.1.is_none() || field(key.0) != field(key.1);
+                match self.cov.planner.scenario().mission.transit_agl_m {
+                    Some(h) if between => leg.with_transit_floor(h),
+                    _ => leg,
+                }
+                .plan_leg(&j, observer)
             })
             .clone()
     }

@@ -788,6 +788,31 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
             );
         }
     }
+    if let Some(h) = m.transit_agl_m {
+        let key = "mission.transit_agl_m";
+        if c.up_to(key, h, MAX_HEIGHT_M, "m") {
+            if s.fields.is_empty() {
+                c.fail(
+                    key,
+                    "is the height of a coverage mission's transits; this scenario covers no fields",
+                );
+            } else if h < s.uav.min_agl_m {
+                c.fail(
+                    key,
+                    format!(
+                        "{} m is below uav.min_agl_m ({} m)",
+                        num(h),
+                        num(s.uav.min_agl_m)
+                    ),
+                );
+            } else if let Some(top) = s.uav.max_agl_m.filter(|&top| h > top) {
+                c.fail(
+                    key,
+                    format!("{} m is above uav.max_agl_m ({} m)", num(h), num(top)),
+                );
+            }
+        }
+    }
     wind(s, c);
     outlines::fields(s, d, c);
     if m.exact_max > 13 {
