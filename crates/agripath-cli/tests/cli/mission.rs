@@ -876,3 +876,84 @@ fn every_polygon_of_an_outline_file_is_a_field_of_its_own() {
         assert!(err.contains(key) && err.contains(why), "{key}: {err}");
     }
 }
+
+/// The lowest height above the terrain, metres, of the exported waypoints' straight lines
+/// (every 2 m along each) over ground at least `away` metres from every field and from the
+/// start, over the flights of `plan fields` with `extra` arguments (QGC WPL, AMSL).
+fn lowest_exported_transit(extra: &[&str], away: f64) -> f64 {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("f.wpl");
+    let mut args = vec![
+        "plan",
+        "fields",
+        "-q",
+        "--export",
+        "wpl",
+        "--export-file",
+        file.to_str().expect("utf-8"),
+    ];
+    args.extend_from_slice(extra);
+    let o = agripath(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let loaded = agripath_scenario::builtin("fields").expect("built-in");
+    let frame = agripath::geo::GeoFrame::new(loaded.geo.clone().expect("geo"));
+    let start = loaded.start.position;
+    let boxes: Vec<([f64; 2], [f64; 2])> = loaded
+        .fields
+        .iter()
+        .map(|f| agripath::world::field::bounds(&f.polygon))
+        .collect();
+    let terrain = loaded.data.terrain_model(&loaded);
+    let away_from_all = |x: f64, y: f64| {
+        (x - start[0]).hypot(y - start[1]) > away
+            && boxes.iter().all(|(lo, hi)| {
+                let dx = (lo[0] - x).max(x - hi[0]).max(0.0);
+                let dy = (lo[1] - y).max(y - hi[1]).max(0.0);
+                dx.hypot(dy) > away
+            })
+    };
+    let mut lowest = f64::INFINITY;
+    let mut flights = 0;
+    for k in 1.. {
+        let Ok(text) = std::fs::read_to_string(dir.path().join(format!("f-flight-{k}.wpl"))) else {
+            break;
+        };
+        flights += 1;
+        // Waypoints (command 16) after home: latitude, longitude, altitude AMSL.
+        let pts: Vec<[f64; 3]> = text
+            .lines()
+            .skip(2)
+            .filter_map(|l| {
+                let c: Vec<&str> = l.split('\t').collect();
+                (c.len() == 12 && c[3] == "16").then(|| {
+                    let n = |i: usize| c[i].parse::<f64>().expect("number");
+                    frame.to_local([n(8), n(9), n(10)])
+                })
+            })
+            .collect();
+        for w in pts.windows(2) {
+            let d = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+            let n = (d / 2.0).ceil().max(1.0) as usize;
+            for s in 0..=n {
+                let t = s as f64 / n as f64;
+                let q: Vec<f64> = (0..3).map(|i| w[0][i] + t * (w[1][i] - w[0][i])).collect();
+                if away_from_all(q[0], q[1]) {
+                    lowest = lowest.min(q[2] - terrain.height(q[0], q[1]));
+                }
+            }
+        }
+    }
+    assert!(flights >= 2, "{flights} flights");
+    lowest
+}
+
+/// `mission.transit_agl_m`: the exported straight lines of the transits keep that height
+/// away from the fields and the start, as planned; without it they fly lower.
+#[test]
+fn exported_transits_keep_their_own_height() {
+    // 25 m with a 30 degree limit ramps over (25 - 2) / (tan 30 / 2) = 80 m.
+    let high = lowest_exported_transit(&["--set", "mission.transit_agl_m=25"], 100.0);
+    assert!(high >= 24.5, "{high}");
+    let plain = lowest_exported_transit(&[], 100.0);
+    assert!(plain < 15.0, "{plain}");
+}

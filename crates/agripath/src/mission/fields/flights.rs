@@ -4,6 +4,7 @@
 use super::order::Choice;
 use super::work::{fly_onto, sampled, Work};
 use super::{straight, Coverage, NOTHING_TO_SPRAY};
+use crate::leg::LegPlanner;
 use crate::mission::fuel::{FlightUse, Fuel};
 use crate::optim::Observer;
 use crate::path::Point;
@@ -83,18 +84,23 @@ impl<'c, 'a> Swaths<'c, 'a> {
                     budget: job.budget,
                     initial_paths: Vec::new(),
                 };
-                let leg = self.cov.planner.leg(a, b, self.cov.range);
-                // Transits to and from the start and between fields keep their own height;
-                // a way between two swaths of one field keeps the field's.
-                let field = |k: Option<usize>| k.map(|i| self.all[i].field);
-                let between = key.0.is_none() || key.1.is_none() || field(key.0) != field(key.1);
-                match self.cov.planner.scenario().mission.transit_agl_m {
-                    Some(h) if between => leg.with_transit_floor(h),
-                    _ => leg,
-                }
-                .plan_leg(&j, observer)
+                self.transit_planner(key).plan_leg(&j, observer)
             })
             .clone()
+    }
+
+    /// The planner of transit `key`: transits to and from the start and between fields
+    /// keep their own height (`mission.transit_agl_m`); a way between two swaths of one
+    /// field keeps the field's.
+    fn transit_planner(&self, key: Key) -> LegPlanner {
+        let (a, b) = (self.end_of(key.0), self.start_of(key.1));
+        let leg = self.cov.planner.leg(a, b, self.cov.range);
+        let field = |k: Option<usize>| k.map(|i| self.all[i].field);
+        let between = key.0.is_none() || key.1.is_none() || field(key.0) != field(key.1);
+        match self.cov.planner.scenario().mission.transit_agl_m {
+            Some(h) if between => leg.with_transit_floor(h),
+            _ => leg,
+        }
     }
 
     /// Whether a swath follows its field's previous swath in the same flight.
@@ -464,6 +470,21 @@ impl<'c, 'a> Swaths<'c, 'a> {
     ) -> Leg {
         let p = self.transit((from, to), &mut ());
         let energy = self.energy_leg(&p.measured.path, &[], 0.0, self.cov.fuel.as_ref(), u);
+        // A transit with its own height keeps the waypoints its own floor needs, so that an
+        // export's straight lines (checked against `uav.min_agl_m`) keep it too.
+        let keep = match self.transit_planner((from, to)).problem() {
+            Some(problem) if problem.cost.uav.transit.is_some() && p.measured.feasible => {
+                crate::model::waypoints::thin(
+                    &problem.cost,
+                    &p.measured.path,
+                    self.cov.planner.scenario().planner.sample_spacing_m,
+                    crate::model::waypoints::ThinSpec::default(),
+                )
+                .map(|t| t.indices)
+                .unwrap_or_default()
+            }
+            _ => Vec::new(),
+        };
         Leg {
             from: self.name(from),
             to: self.name(to),
@@ -474,7 +495,7 @@ impl<'c, 'a> Swaths<'c, 'a> {
             energy,
             field: None,
             spray_segments: Vec::new(),
-            keep: Vec::new(),
+            keep,
             plan: p,
         }
     }
