@@ -70,7 +70,6 @@ impl<'c, 'a> Swaths<'c, 'a> {
 
     /// The transit `key`, planned by the scenario's algorithm with a seed of its ends.
     pub(super) fn transit(&self, key: Key, observer: &mut dyn Observer) -> Plan {
-        let (a, b) = (self.end_of(key.0), self.start_of(key.1));
         self.transits
             .borrow_mut()
             .entry(key)
