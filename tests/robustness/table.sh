@@ -257,8 +257,8 @@ never a panic:
 
 `fuzz/` holds libFuzzer targets for the scenario loader (`scenario_toml`, which also plans
 what it accepts), `geotiff`, `ascii_grid`, `srtm`, `radar_scan` and the field outline
-readers `geojson_outline`, `kml_outline`, `shapefile_outline` and `isoxml_outline` (seeded
-with a BOM, a MultiPolygon and a repeated vertex; an ISO-8859-1 KML with a comment, CDATA and
+readers `geojson_outline`, `kml_outline`, `shapefile_outline` and `isoxml_outline` (each
+checks every polygon it reads; seeded with a BOM, a MultiPolygon and a repeated vertex; an ISO-8859-1 KML with a comment, CDATA and
 a hole; a one-ring shapefile, `fuzz/seeds/field.shp`; a task file with a partfield boundary
 and a hole). `bash fuzz/run.sh TARGET
 SECONDS` builds and runs one on the stable toolchain (coverage instrumentation through stable
@@ -270,7 +270,11 @@ bytes; the 3.7 MB DEM cut to 8 KB never showed the decoder a whole image), and t
 target lays its input over a whole 1201 x 1201 tile (the smallest tile, 2.9 MB, was beyond
 the length limit, so no tile was ever read).
 
-Recorded run (December 2026, this 2-core machine, 40 s a target, `bash fuzz/run.sh TARGET 40`):
+Recorded run (December 2026, this 2-core machine, 40 s a target, `bash fuzz/run.sh TARGET 40`;
+the outline readers and `scenario_toml` again after the readers came to keep every polygon
+of a file and the coverage keys grew: `scenario_toml` from the built-in scenarios and a small
+coverage mission with every coverage key, `fuzz/seeds/coverage-small.toml`, since the
+built-in `fields` mission takes minutes a run under instrumentation):
 
 | target | executions | coverage (edges) | features | corpus | crashes |
 |---|---|---|---|---|---|
@@ -278,11 +282,11 @@ Recorded run (December 2026, this 2-core machine, 40 s a target, `bash fuzz/run.
 | `geotiff` | 3,514,025 | 1,925 (592 from the seed) | 4,404 | 1,042 inputs | none |
 | `ascii_grid` | 16,774,668 | 160 | 550 | 211 inputs | none |
 | `radar_scan` | 104,115 | 1,023 | 4,437 | 488 inputs | none |
-| `scenario_toml` | 129,966 | 5,416 | 16,415 | 857 inputs | none |
-| `geojson_outline` | 5,685,771 | 1,213 | 5,125 | 1,405 inputs | none |
-| `kml_outline` | 3,069,983 | 1,175 | 5,372 | 2,194 inputs | none |
-| `shapefile_outline` (60 s) | 2,840,364 | 958 | 2,093 | 421 inputs | none |
-| `isoxml_outline` (60 s) | 1,947,900 | 1,110 | 4,954 | 1,737 inputs | none |
+| `scenario_toml` (150 s, with `fuzz/seeds/coverage-small.toml`) | 76,457 | 10,332 | 26,816 | 749 inputs | none |
+| `geojson_outline` | 6,440,354 | 1,272 | 5,142 | 1,433 inputs | none |
+| `kml_outline` | 3,259,277 | 1,300 | 5,875 | 2,374 inputs | none |
+| `shapefile_outline` | 4,083,585 | 961 | 2,059 | 431 inputs | none |
+| `isoxml_outline` | 2,918,450 | 1,145 | 5,638 | 2,032 inputs | none |
 
 ## Limits
 

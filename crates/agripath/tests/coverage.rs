@@ -362,7 +362,14 @@ fn with_a_headland_the_boom_stays_in_the_field_and_the_path_inside_its_outline()
         for (f, r) in fields.iter().zip(&report.fields) {
             let half = f.spec.swath_m / 2.0;
             assert!(r.headland_rings >= 1, "{}", f.spec.name);
-            assert_eq!(r.turns, r.headland_rings + r.swaths - 1);
+            // A connection between sprayed passes each, and a ring flown from a swath that
+            // crosses it (round the pond, the pylon) a connection in and one out.
+            let least = r.headland_rings + r.swaths - 1;
+            assert!(
+                (least..=least + r.headland_rings).contains(&r.turns),
+                "{}: {r:?}",
+                f.spec.name
+            );
             assert!(r.covered_fraction >= 0.995, "{}: {r:?}", f.spec.name);
             // Every sprayed point is sprayable and at least half a swath from every edge
             // (within the ring simplification's and the offset's few centimetres): the
@@ -416,6 +423,24 @@ fn with_a_headland_the_boom_stays_in_the_field_and_the_path_inside_its_outline()
             }
         }
         assert!(in_field >= 2);
+        // The rings round the pond and the pylon are flown where swaths cross them: no
+        // way with the sprayer off inside a field is longer than a swath's crossing of
+        // the pond or its way round the pylon (before: 287 and 338 m from those rings).
+        let mut longest: f64 = 0.0;
+        for leg in m.legs.iter().filter(|l| l.field.is_some()) {
+            let p = &leg.plan.measured.path;
+            let mut run = 0.0;
+            for i in 0..p.len().saturating_sub(1) {
+                let on = leg.spray_segments.iter().any(|r| r[0] <= i && i < r[1]);
+                run = if on {
+                    0.0
+                } else {
+                    run + (p[i + 1][0] - p[i][0]).hypot(p[i + 1][1] - p[i][1])
+                };
+                longest = longest.max(run);
+            }
+        }
+        assert!(longest < 150.0, "{longest} m (passes {passes})");
     }
 }
 

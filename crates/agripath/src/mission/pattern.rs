@@ -167,6 +167,10 @@ pub struct Swath {
     pub run: Run,
     /// Flown towards decreasing `u`.
     pub reversed: bool,
+    /// Headland rings round a hole or keep-out that this swath's line crosses between two
+    /// of its spray pieces: each flown, sprayed, from the first point where the line
+    /// crosses it, round and back to that point, before the line goes on (each open).
+    pub rings: Vec<Vec<P2>>,
 }
 
 impl Swath {
@@ -278,12 +282,65 @@ impl Pattern {
             .iter()
             .flat_map(|s| s.spray_pieces(&self.frame))
             .collect();
-        for l in &self.loops {
+        for l in self
+            .loops
+            .iter()
+            .chain(self.swaths.iter().flat_map(|s| &s.rings))
+        {
             let n = l.len();
             out.extend((0..n).map(|i| (l[i], l[(i + 1) % n])));
         }
         out
     }
+
+    /// Headland rings: those flown before (or after) the swaths and those flown from a
+    /// swath that crosses them.
+    pub fn rings(&self) -> usize {
+        self.loops.len() + self.swaths.iter().map(|s| s.rings.len()).sum::<usize>()
+    }
+}
+
+/// The gaps of a run's line between its spray pieces (in increasing `u`), as horizontal
+/// point pairs.
+fn gaps<'a>(run: &'a Run, frame: &'a Frame) -> impl Iterator<Item = (P2, P2)> + 'a {
+    run.spray
+        .windows(2)
+        .filter(|w| w[1].0 > w[0].1)
+        .map(|w| (frame.to_xy(w[0].1, run.v), frame.to_xy(w[1].0, run.v)))
+}
+
+/// Where the segment `a`-`b` first crosses an edge of `ring`: the share of the way along
+/// it and the edge's index.
+pub fn first_crossing(a: P2, b: P2, ring: &[P2]) -> Option<(f64, usize)> {
+    let n = ring.len();
+    let r = [b[0] - a[0], b[1] - a[1]];
+    let mut best: Option<(f64, usize)> = None;
+    for i in 0..n {
+        let (c, d) = (ring[i], ring[(i + 1) % n]);
+        let e = [d[0] - c[0], d[1] - c[1]];
+        let den = r[0] * e[1] - r[1] * e[0];
+        if den.abs() < 1e-12 {
+            continue;
+        }
+        let w = [c[0] - a[0], c[1] - a[1]];
+        let t = (w[0] * e[1] - w[1] * e[0]) / den;
+        let u = (w[0] * r[1] - w[1] * r[0]) / den;
+        if (0.0..=1.0).contains(&t) && (0.0..1.0).contains(&u) && best.is_none_or(|b| t < b.0) {
+            best = Some((t, i));
+        }
+    }
+    best
+}
+
+/// `ring` flown from the point `t` of the way along `a`-`b` where that segment crosses its
+/// edge `edge`: that point, the ring's corners round, and the point again.
+pub fn ring_from(a: P2, b: P2, (t, edge): (f64, usize), ring: &[P2]) -> Vec<P2> {
+    let c = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+    let n = ring.len();
+    let mut out = vec![c];
+    out.extend((1..=n).map(|k| ring[(edge + k) % n]));
+    out.push(c);
+    out
 }
 
 /// The length of a closed ring.
@@ -571,6 +628,7 @@ pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
             let s = Swath {
                 run: r,
                 reversed: rev,
+                rings: Vec::new(),
             };
             at = s.ends(frame).1;
             out.push(s);
@@ -598,7 +656,11 @@ fn cell_way(cell: &[Run], frame: &Frame, bottom_up: bool, rev: bool) -> CellWay 
     let swaths: Vec<Swath> = runs
         .into_iter()
         .map(|run| {
-            let s = Swath { run, reversed: r };
+            let s = Swath {
+                run,
+                reversed: r,
+                rings: Vec::new(),
+            };
             r = !r;
             s
         })
@@ -711,9 +773,29 @@ fn pattern_in(
     let frame = Frame::new(heading_deg);
     let area = h.map_or_else(|| Area::whole(field), Area::interior);
     let cs = cells(&runs_in(field, &frame, &area));
+    // A ring that a swath's line crosses between two spray pieces (round a hole or a
+    // keep-out the swath flies over) is flown from there: no way to it and back. The
+    // others are flown first, in their order.
+    let crossed = |ring: &[P2]| {
+        cs.iter()
+            .flatten()
+            .any(|r| gaps(r, &frame).any(|(a, b)| first_crossing(a, b, ring).is_some()))
+    };
+    let (spliced, loops): (Vec<Vec<P2>>, Vec<Vec<P2>>) =
+        loops.iter().cloned().partition(|l| crossed(l));
+    let loops = &loops[..];
     let entry = loops.last().map_or(from, |l| l[0]);
-    let swaths = order_cells_shortest(&cs, &frame, entry);
+    let mut swaths = order_cells_shortest(&cs, &frame, entry);
     let mut length: f64 = loops.iter().map(|l| perimeter(l)).sum();
+    for ring in spliced {
+        if let Some(s) = swaths
+            .iter_mut()
+            .find(|s| gaps(&s.run, &frame).any(|(a, b)| first_crossing(a, b, &ring).is_some()))
+        {
+            length += perimeter(&ring);
+            s.rings.push(ring);
+        }
+    }
     for w in loops.windows(2) {
         length += dist(w[0][0], w[1][0]);
     }
@@ -726,10 +808,12 @@ fn pattern_in(
             length += dist(swaths[i - 1].ends(&frame).1, s.ends(&frame).0);
         }
     }
+    let rings_spliced: usize = swaths.iter().map(|s| s.rings.len()).sum();
     Pattern {
         heading_deg,
         frame,
-        turns: (loops.len() + swaths.len()).saturating_sub(1),
+        // A ring flown from a swath is a connection in and one out.
+        turns: (loops.len() + swaths.len()).saturating_sub(1) + 2 * rings_spliced,
         cells: cs.len(),
         swaths,
         length_m: length,
@@ -1043,6 +1127,51 @@ mod tests {
         // A notch wider than two swaths outside the outline starts cells of their own.
         let u = field(crate::world::field::fixtures::u_outline());
         assert_eq!(pattern_at(&u, 90.0, [0.0, 0.0]).cells, 3);
+    }
+
+    #[test]
+    fn a_headland_ring_round_a_hole_is_flown_from_a_swath_that_crosses_it() {
+        let mut g = field(vec![[0.0, 0.0], [300.0, 0.0], [300.0, 120.0], [0.0, 120.0]]);
+        g.holes.push(vec![
+            [140.0, 40.0],
+            [195.0, 40.0],
+            [195.0, 80.0],
+            [140.0, 80.0],
+        ]);
+        g.spec.headland_passes = 1;
+        let p = pattern_at(&g, 90.0, [0.0, 0.0]);
+        // The outline's ring first; the hole's from the first swath that crosses it.
+        assert_eq!((p.loops.len(), p.rings()), (1, 2));
+        let (k, s) = p
+            .swaths
+            .iter()
+            .enumerate()
+            .find(|(_, s)| !s.rings.is_empty())
+            .expect("a swath flies the hole's ring");
+        assert!(
+            p.swaths[..k].iter().all(|s| s.run.spray.len() == 1),
+            "the first"
+        );
+        assert_eq!(s.run.spray.len(), 2, "it crosses the hole");
+        assert_eq!(p.turns, p.loops.len() + p.swaths.len() - 1 + 2);
+        // Flown from the line: where the gap crosses the ring, round it and back.
+        let (a, b) = gaps(&s.run, &p.frame).next().expect("a gap");
+        let at = first_crossing(a, b, &s.rings[0]).expect("crossed");
+        let round = ring_from(a, b, at, &s.rings[0]);
+        assert_eq!(round.first(), round.last());
+        let c = round[0];
+        assert!((c[1] - a[1]).abs() < 1e-6 && c[0] > a[0].min(b[0]) && c[0] < a[0].max(b[0]));
+        // The pattern's length is the rings', the swaths' and the ways between them: the
+        // hole's ring adds its perimeter, no way to it and back.
+        let mut want = perimeter(&p.loops[0]) + perimeter(&s.rings[0]);
+        want += dist(p.loops[0][0], p.swaths[0].ends(&p.frame).0);
+        for (i, w) in p.swaths.iter().enumerate() {
+            want += w.length();
+            if i > 0 {
+                want += dist(p.swaths[i - 1].ends(&p.frame).1, w.ends(&p.frame).0);
+            }
+        }
+        assert!((p.length_m - want).abs() < 1e-6, "{} {want}", p.length_m);
     }
 
     #[test]

@@ -424,7 +424,7 @@ impl<'a> Coverage<'a> {
                     requested_overlap: f.spec.overlap,
                     heading_deg: p.heading_deg,
                     swaths: p.swaths.len(),
-                    headland_rings: p.loops.len(),
+                    headland_rings: p.rings(),
                     turns: p.turns,
                     cells: p.cells,
                     spray_length_m: spray_length,

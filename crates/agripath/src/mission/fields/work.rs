@@ -139,7 +139,25 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
         let mut last = pieces[0].0;
         for (a, b) in pieces {
             if a != last {
-                // The gap, with the sprayer off: straight, or around the cut-outs on the way.
+                // The gap, with the sprayer off: straight, or around the cut-outs on the way;
+                // a headland ring the line crosses here flown, sprayed, where it first does.
+                let mut crossings: Vec<(f64, usize, &Vec<P2>)> = sw
+                    .rings
+                    .iter()
+                    .filter_map(|r| pattern::first_crossing(last, a, r).map(|(t, e)| (t, e, r)))
+                    .collect();
+                crossings.sort_by(|x, y| x.0.total_cmp(&y.0));
+                for (t, e, ring) in crossings {
+                    let round = pattern::ring_from(last, a, (t, e), ring);
+                    path.extend(along(
+                        last,
+                        &pattern::detour(last, round[0], &field.cutouts),
+                    ));
+                    let first = path.len() - 1;
+                    path.extend(along(round[0], &round[1..]));
+                    spray.push([first, path.len() - 1]);
+                    last = round[0];
+                }
                 path.extend(along(last, &pattern::detour(last, a, &field.cutouts)));
             }
             let first = path.len() - 1;
