@@ -286,3 +286,25 @@ fn coverage_pattern(bencher: Bencher, passes: u32) {
         .expect("east field");
     bencher.bench(|| agripath::mission::pattern::pattern(divan::black_box(east), [200.0, 1300.0]));
 }
+
+/// A field of `n` vertices (a 250 m ellipse with every other vertex 30 m out: the most a
+/// field may have is 5,000), its pattern's sprayed pieces rasterised for the coverage report
+/// (up to 4 million cells, each tested against the outline).
+#[divan::bench(args = [100, 1_000, 5_000], sample_count = 10)]
+fn coverage_stats(bencher: Bencher, n: usize) {
+    let mut s = agripath_scenario::builtin("fields").expect("built-in scenario");
+    s.fields.truncate(1);
+    s.fields[0].polygon = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            let r = if k % 2 == 1 { 280.0 } else { 250.0 };
+            [875.0 + r * a.cos(), 1700.0 + 0.8 * r * a.sin()]
+        })
+        .collect();
+    s.fields[0].heading_deg = agripath::world::field::Heading::Degrees(90.0);
+    let planner = Planner::new(s).expect("valid");
+    let fields = agripath::mission::fields::fields(planner.legs());
+    let pieces = agripath::mission::pattern::pattern(&fields[0], [200.0, 1300.0]).spray_pieces();
+    bencher
+        .bench(|| agripath::mission::fields::coverage_stats(divan::black_box(&fields[0]), &pieces));
+}

@@ -1060,6 +1060,36 @@ mod tests {
     }
 
     #[test]
+    fn a_row_answers_as_the_point_test() {
+        // A jagged outline (every other vertex out, some on the rows), a hole, a cut-out.
+        let n = 200;
+        let mut f = field(
+            (0..n)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    let r = if k % 2 == 1 { 60.0 } else { 50.0 };
+                    [(100.0 + r * a.cos()).round(), (100.0 + r * a.sin()).round()]
+                })
+                .collect(),
+        );
+        f.holes.push(vec![
+            [90.0, 90.0],
+            [110.0, 90.0],
+            [110.0, 110.0],
+            [90.0, 110.0],
+        ]);
+        f.cutouts.push(([70.0, 100.0], 8.0));
+        for j in 0..=80 {
+            let y = 40.0 + 1.5 * j as f64;
+            let row = f.row(y);
+            for i in 0..=160 {
+                let x = 38.0 + 0.77 * i as f64;
+                assert_eq!(f.sprayable_on(&row, x), f.sprayable([x, y]), "({x}, {y})");
+            }
+        }
+    }
+
+    #[test]
     fn a_rectangle_is_one_cell_of_evenly_spaced_swaths() {
         // 200 m along x, 95 m across: swaths heading east (90 degrees).
         let f = field(vec![[0.0, 0.0], [200.0, 0.0], [200.0, 95.0], [0.0, 95.0]]);

@@ -351,13 +351,58 @@ pub fn self_crossing(poly: &[P2]) -> Option<(usize, usize)> {
 impl Field {
     /// Whether `p` is sprayable: inside the outline, outside every hole and cut-out.
     pub fn sprayable(&self, p: P2) -> bool {
-        inside(p, &self.outer)
-            && !self.holes.iter().any(|h| inside(p, h))
-            && !self
-                .cutouts
-                .iter()
-                .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) < *r)
+        inside(p, &self.outer) && !self.holes.iter().any(|h| inside(p, h)) && !self.cut_out(p)
     }
+
+    fn cut_out(&self, p: P2) -> bool {
+        self.cutouts
+            .iter()
+            .any(|(c, r)| (p[0] - c[0]).hypot(p[1] - c[1]) < *r)
+    }
+
+    /// The crossings of the line across at `y` with the outline and the holes, for
+    /// [`Field::sprayable_on`] along it: each vertex once a row, not once a point.
+    pub fn row(&self, y: f64) -> Row {
+        Row {
+            y,
+            outer: crossings(y, &self.outer),
+            holes: self.holes.iter().map(|h| crossings(y, h)).collect(),
+        }
+    }
+
+    /// [`Field::sprayable`] at `(x, row.y)`, the same answer.
+    pub fn sprayable_on(&self, row: &Row, x: f64) -> bool {
+        odd_beyond(x, &row.outer)
+            && !row.holes.iter().any(|h| odd_beyond(x, h))
+            && !self.cut_out([x, row.y])
+    }
+}
+
+/// A line across a field at `y`: where it crosses the outline and each hole ([`Field::row`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    y: f64,
+    outer: Vec<f64>,
+    holes: Vec<Vec<f64>>,
+}
+
+/// Where the line at `y` crosses the edges of `poly`, sorted: the crossings [`inside`] counts
+/// for a point on that line, by the same arithmetic.
+fn crossings(y: f64, poly: &[P2]) -> Vec<f64> {
+    let n = poly.len();
+    let mut xs: Vec<f64> = (0..n)
+        .filter_map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            ((a[1] > y) != (b[1] > y)).then(|| a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]))
+        })
+        .collect();
+    xs.sort_by(f64::total_cmp);
+    xs
+}
+
+/// Whether an odd number of the sorted crossings `xs` lie beyond `x` ([`inside`]'s rule).
+fn odd_beyond(x: f64, xs: &[f64]) -> bool {
+    (xs.len() - xs.partition_point(|&c| c <= x)) % 2 == 1
 }
 
 /// Test fixtures shared by the geometry's unit tests.

@@ -518,12 +518,10 @@ pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
     }
     let (mut area, mut covered, mut strips) = (0usize, 0usize, 0usize);
     for j in 0..ny {
+        // The row's crossings once: a raster of a 5,000-vertex outline took seconds.
+        let row = field.row(lo[1] + (j as f64 + 0.5) * cell);
         for i in 0..nx {
-            let c = [
-                lo[0] + (i as f64 + 0.5) * cell,
-                lo[1] + (j as f64 + 0.5) * cell,
-            ];
-            if !field.sprayable(c) {
+            if !field.sprayable_on(&row, lo[0] + (i as f64 + 0.5) * cell) {
                 continue;
             }
             area += 1;
