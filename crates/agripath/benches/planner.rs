@@ -308,3 +308,29 @@ fn coverage_stats(bencher: Bencher, n: usize) {
     bencher
         .bench(|| agripath::mission::fields::coverage_stats(divan::black_box(&fields[0]), &pieces));
 }
+
+/// The pattern of a U-shaped field (a 400 x 60 m base, two 60 m arms 400 m up): the single
+/// best direction, then each cell of the decompositions tried swept its own way.
+#[divan::bench(sample_count = 10)]
+fn coverage_pattern_per_cell(bencher: Bencher) {
+    let mut s = agripath_scenario::builtin("fields").expect("built-in scenario");
+    s.fields.truncate(1);
+    s.fields[0].polygon = [
+        [0.0, 0.0],
+        [400.0, 0.0],
+        [400.0, 460.0],
+        [340.0, 460.0],
+        [340.0, 60.0],
+        [60.0, 60.0],
+        [60.0, 460.0],
+        [0.0, 460.0],
+    ]
+    .iter()
+    .map(|p| [p[0] + 700.0, p[1] + 1500.0])
+    .collect();
+    let planner = Planner::new(s).expect("valid");
+    let fields = agripath::mission::fields::fields(planner.legs());
+    bencher.bench(|| {
+        agripath::mission::pattern::pattern(divan::black_box(&fields[0]), [200.0, 1300.0])
+    });
+}

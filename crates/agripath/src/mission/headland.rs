@@ -124,6 +124,38 @@ pub fn sprayable(field: &Field) -> MultiPolygon<f64> {
     area
 }
 
+/// The polygon of an outline and its holes.
+pub fn polygon(outer: &[P2], holes: &[Vec<P2>]) -> MultiPolygon<f64> {
+    MultiPolygon(vec![Polygon::new(
+        ring_of(outer),
+        holes.iter().map(|h| ring_of(h)).collect(),
+    )])
+}
+
+/// The polygons of `regions`.
+pub fn multi(regions: &[Region]) -> MultiPolygon<f64> {
+    MultiPolygon(
+        regions
+            .iter()
+            .map(|r| {
+                Polygon::new(
+                    ring_of(&r.outer),
+                    r.holes.iter().map(|h| ring_of(h)).collect(),
+                )
+            })
+            .collect(),
+    )
+}
+
+/// The union of the polygons `parts` (each a ring) within `area`.
+pub fn clip(parts: &[Vec<P2>], area: &MultiPolygon<f64>) -> Vec<Region> {
+    let mut union = MultiPolygon::<f64>(Vec::new());
+    for p in parts {
+        union = union.union(&Polygon::new(ring_of(p), Vec::new()));
+    }
+    regions(&union.intersection(area))
+}
+
 /// The headland of `field`, or `None` without one (`headland_passes = 0`).
 pub fn headland(field: &Field) -> Option<Headland> {
     let s = &field.spec;

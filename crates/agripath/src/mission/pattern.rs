@@ -147,8 +147,10 @@ pub struct Run {
     pub v: f64,
     /// Spray intervals along, sorted.
     pub spray: Vec<(f64, f64)>,
-    /// The line's index in the field's sweep.
+    /// The line's index in its sweep.
     pub line: usize,
+    /// The frame of its sweep (`u`, `v` are in it).
+    pub frame: Frame,
 }
 
 impl Run {
@@ -175,7 +177,8 @@ pub struct Swath {
 
 impl Swath {
     /// The horizontal points where it starts and ends (local frame).
-    pub fn ends(&self, frame: &Frame) -> (P2, P2) {
+    pub fn ends(&self) -> (P2, P2) {
+        let frame = &self.run.frame;
         let (a, b) = (
             frame.to_xy(self.run.start(), self.run.v),
             frame.to_xy(self.run.end(), self.run.v),
@@ -188,7 +191,8 @@ impl Swath {
     }
 
     /// Spray intervals in flying order, as horizontal point pairs (local frame).
-    pub fn spray_pieces(&self, frame: &Frame) -> Vec<(P2, P2)> {
+    pub fn spray_pieces(&self) -> Vec<(P2, P2)> {
+        let frame = &self.run.frame;
         let mut p: Vec<(P2, P2)> = self
             .run
             .spray
@@ -226,6 +230,9 @@ pub struct Pattern {
     pub swaths: Vec<Swath>,
     /// Cells of the decomposition.
     pub cells: usize,
+    /// Each cell's sweep direction, degrees (all `heading_deg` unless the cells are swept
+    /// each in its own direction).
+    pub cell_headings: Vec<f64>,
     /// Turns: from one swath's end to the next swath's start.
     pub turns: usize,
     /// Horizontal length of swaths and turns, metres.
@@ -246,7 +253,7 @@ impl Pattern {
     pub fn start(&self) -> P2 {
         match (self.loops_first, self.loops.first(), self.swaths.first()) {
             (true, Some(l), _) | (false, Some(l), None) => l[0],
-            (_, _, Some(s)) => s.ends(&self.frame).0,
+            (_, _, Some(s)) => s.ends().0,
             (_, None, None) => [0.0, 0.0],
         }
     }
@@ -255,7 +262,7 @@ impl Pattern {
     pub fn end(&self) -> P2 {
         match (self.loops_first, self.loops.last(), self.swaths.last()) {
             (false, Some(l), _) | (true, Some(l), None) => l[0],
-            (_, _, Some(s)) => s.ends(&self.frame).1,
+            (_, _, Some(s)) => s.ends().1,
             (_, None, None) => [0.0, 0.0],
         }
     }
@@ -277,11 +284,7 @@ impl Pattern {
 
     /// The spray centre lines: swath pieces and ring edges (local frame).
     pub fn spray_pieces(&self) -> Vec<(P2, P2)> {
-        let mut out: Vec<(P2, P2)> = self
-            .swaths
-            .iter()
-            .flat_map(|s| s.spray_pieces(&self.frame))
-            .collect();
+        let mut out: Vec<(P2, P2)> = self.swaths.iter().flat_map(|s| s.spray_pieces()).collect();
         for l in self
             .loops
             .iter()
@@ -302,11 +305,12 @@ impl Pattern {
 
 /// The gaps of a run's line between its spray pieces (in increasing `u`), as horizontal
 /// point pairs.
-fn gaps<'a>(run: &'a Run, frame: &'a Frame) -> impl Iterator<Item = (P2, P2)> + 'a {
+fn gaps(run: &Run) -> impl Iterator<Item = (P2, P2)> + '_ {
+    let frame = run.frame;
     run.spray
         .windows(2)
         .filter(|w| w[1].0 > w[0].1)
-        .map(|w| (frame.to_xy(w[0].1, run.v), frame.to_xy(w[1].0, run.v)))
+        .map(move |w| (frame.to_xy(w[0].1, run.v), frame.to_xy(w[1].0, run.v)))
 }
 
 /// Where the segment `a`-`b` first crosses an edge of `ring`: the share of the way along
@@ -540,6 +544,7 @@ fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
                         v: c,
                         spray: vec![iv],
                         line: k,
+                        frame: *frame,
                     }),
                 }
             }
@@ -594,7 +599,7 @@ fn dist(a: P2, b: P2) -> f64 {
 
 /// The swaths of `cells` flown back and forth, cells nearest first from `from`: each cell
 /// entered at whichever of its four corners is nearest.
-pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
+pub fn order_cells(cells: &[Vec<Run>], from: P2) -> Vec<Swath> {
     let mut left: Vec<usize> = (0..cells.len()).collect();
     let mut at = from;
     let mut out = Vec::new();
@@ -611,7 +616,7 @@ pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
                 };
                 for rev in [false, true] {
                     let start = if rev { first.end() } else { first.start() };
-                    let d = dist(at, frame.to_xy(start, first.v));
+                    let d = dist(at, first.frame.to_xy(start, first.v));
                     if d < best.0 {
                         best = (d, k, !bottom_up, rev);
                     }
@@ -630,7 +635,7 @@ pub fn order_cells(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
                 reversed: rev,
                 rings: Vec::new(),
             };
-            at = s.ends(frame).1;
+            at = s.ends().1;
             out.push(s);
             rev = !rev;
         }
@@ -647,7 +652,7 @@ type CellWay = (Vec<Swath>, P2, P2, f64);
 
 /// A cell flown one of four ways: its swaths (first line first when `bottom_up`, the first
 /// swath reversed when `rev`), where it starts and ends, and its length inside.
-fn cell_way(cell: &[Run], frame: &Frame, bottom_up: bool, rev: bool) -> CellWay {
+fn cell_way(cell: &[Run], bottom_up: bool, rev: bool) -> CellWay {
     let mut runs = cell.to_vec();
     if !bottom_up {
         runs.reverse();
@@ -669,21 +674,21 @@ fn cell_way(cell: &[Run], frame: &Frame, bottom_up: bool, rev: bool) -> CellWay 
     for (i, s) in swaths.iter().enumerate() {
         length += s.length();
         if i > 0 {
-            length += dist(swaths[i - 1].ends(frame).1, s.ends(frame).0);
+            length += dist(swaths[i - 1].ends().1, s.ends().0);
         }
     }
-    let start = swaths[0].ends(frame).0;
-    let end = swaths[swaths.len() - 1].ends(frame).1;
+    let start = swaths[0].ends().0;
+    let end = swaths[swaths.len() - 1].ends().1;
     (swaths, start, end, length)
 }
 
 /// The swaths of `cells` in the order and entry corners that make the way from `from`
 /// through all of them shortest (straight connections): exact up to [`EXACT_CELLS`]
 /// cells, else [`order_cells`].
-pub fn order_cells_shortest(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<Swath> {
+pub fn order_cells_shortest(cells: &[Vec<Run>], from: P2) -> Vec<Swath> {
     let n = cells.len();
     if n == 0 || n > EXACT_CELLS {
-        return order_cells(cells, frame, from);
+        return order_cells(cells, from);
     }
     // Ways: cell c flown as way 2 * bottom_up + rev.
     let ways: Vec<Vec<CellWay>> = cells
@@ -691,7 +696,7 @@ pub fn order_cells_shortest(cells: &[Vec<Run>], frame: &Frame, from: P2) -> Vec<
         .map(|c| {
             [(true, false), (true, true), (false, false), (false, true)]
                 .iter()
-                .map(|&(b, r)| cell_way(c, frame, b, r))
+                .map(|&(b, r)| cell_way(c, b, r))
                 .collect()
         })
         .collect();
@@ -772,25 +777,49 @@ fn pattern_in(
 ) -> Pattern {
     let frame = Frame::new(heading_deg);
     let area = h.map_or_else(|| Area::whole(field), Area::interior);
-    let cs = cells(&runs_in(field, &frame, &area));
+    compose(
+        heading_deg,
+        cells(&runs_in(field, &frame, &area)),
+        from,
+        h,
+        loops,
+    )
+}
+
+/// The pattern of the cells `cs` (each swept in its runs' own frame; decomposed in
+/// direction `heading_deg`) with the headland `h` (its rings `loops` in flying order),
+/// entered nearest `from`.
+fn compose(
+    heading_deg: f64,
+    cs: Vec<Vec<Run>>,
+    from: P2,
+    h: Option<&Headland>,
+    loops: &[Vec<P2>],
+) -> Pattern {
+    let frame = Frame::new(heading_deg);
+    let cell_headings = cs
+        .iter()
+        .filter_map(|c| c.first())
+        .map(|r| crate::fmt::heading(r.frame.along[0].atan2(r.frame.along[1]).to_degrees()))
+        .collect();
     // A ring that a swath's line crosses between two spray pieces (round a hole or a
     // keep-out the swath flies over) is flown from there: no way to it and back. The
     // others are flown first, in their order.
     let crossed = |ring: &[P2]| {
         cs.iter()
             .flatten()
-            .any(|r| gaps(r, &frame).any(|(a, b)| first_crossing(a, b, ring).is_some()))
+            .any(|r| gaps(r).any(|(a, b)| first_crossing(a, b, ring).is_some()))
     };
     let (spliced, loops): (Vec<Vec<P2>>, Vec<Vec<P2>>) =
         loops.iter().cloned().partition(|l| crossed(l));
     let loops = &loops[..];
     let entry = loops.last().map_or(from, |l| l[0]);
-    let mut swaths = order_cells_shortest(&cs, &frame, entry);
+    let mut swaths = order_cells_shortest(&cs, entry);
     let mut length: f64 = loops.iter().map(|l| perimeter(l)).sum();
     for ring in spliced {
         if let Some(s) = swaths
             .iter_mut()
-            .find(|s| gaps(&s.run, &frame).any(|(a, b)| first_crossing(a, b, &ring).is_some()))
+            .find(|s| gaps(&s.run).any(|(a, b)| first_crossing(a, b, &ring).is_some()))
         {
             length += perimeter(&ring);
             s.rings.push(ring);
@@ -800,12 +829,12 @@ fn pattern_in(
         length += dist(w[0][0], w[1][0]);
     }
     if let (Some(l), Some(s)) = (loops.last(), swaths.first()) {
-        length += dist(l[0], s.ends(&frame).0);
+        length += dist(l[0], s.ends().0);
     }
     for (i, s) in swaths.iter().enumerate() {
         length += s.length();
         if i > 0 {
-            length += dist(swaths[i - 1].ends(&frame).1, s.ends(&frame).0);
+            length += dist(swaths[i - 1].ends().1, s.ends().0);
         }
     }
     let rings_spliced: usize = swaths.iter().map(|s| s.rings.len()).sum();
@@ -815,6 +844,7 @@ fn pattern_in(
         // A ring flown from a swath is a connection in and one out.
         turns: (loops.len() + swaths.len()).saturating_sub(1) + 2 * rings_spliced,
         cells: cs.len(),
+        cell_headings,
         swaths,
         length_m: length,
         loops: loops.to_vec(),
@@ -853,17 +883,161 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
     }
     let weight = field.spec.turn_weight_m;
     let score = |p: &Pattern| p.length_m + weight * p.turns as f64;
+    let better = |p: &Pattern, b: &Pattern| {
+        score(p) < score(b) - 1e-9 || (score(p) <= score(b) + 1e-9 && p.turns < b.turns)
+    };
     let mut best: Option<Pattern> = None;
     for deg in headings {
         let p = at(deg);
-        let better = best.as_ref().is_none_or(|b| {
-            score(&p) < score(b) - 1e-9 || (score(&p) <= score(b) + 1e-9 && p.turns < b.turns)
-        });
-        if better {
+        if best.as_ref().is_none_or(|b| better(&p, b)) {
             best = Some(p);
         }
     }
-    best.unwrap_or_else(|| at(0.0))
+    let mut best = best.unwrap_or_else(|| at(0.0));
+    // Each cell in a direction of its own, where that is better still.
+    for p in per_cell(field, from, h.as_ref(), &loops, best.heading_deg) {
+        if better(&p, &best) {
+            best = p;
+        }
+    }
+    best
+}
+
+/// Most vertices (outline and holes) of a field whose cells are searched each for a
+/// direction of its own (the work grows with the cells, the directions and the vertices).
+pub const PER_CELL_MAX_VERTICES: usize = 1_000;
+
+/// Directions a cell of its own tries over 180 degrees (besides its 8 longest edges').
+pub const CELL_HEADINGS: usize = 90;
+
+/// Patterns whose cells are each swept in a direction of its own: the field decomposed in
+/// direction `best_deg` (the best single direction), at right angles to it, and along and
+/// across its 4 longest outline edges; each cell of a decomposition into 2 to
+/// [`EXACT_CELLS`] cells (the strips of its runs within the field) swept in the direction,
+/// of every 2 degrees and its 8 longest edges', with the least length plus the turn weight
+/// per turn, its own included; the cells then ordered as any. None for a fixed heading or a
+/// field of more than [`PER_CELL_MAX_VERTICES`] vertices.
+fn per_cell(
+    field: &Field,
+    from: P2,
+    h: Option<&Headland>,
+    loops: &[Vec<P2>],
+    best_deg: f64,
+) -> Vec<Pattern> {
+    let vertices = field.outer.len() + field.holes.iter().map(Vec::len).sum::<usize>();
+    if matches!(field.spec.heading_deg, Heading::Degrees(_)) || vertices > PER_CELL_MAX_VERTICES {
+        return Vec::new();
+    }
+    let area = h.map_or_else(|| Area::whole(field), Area::interior);
+    let covered = h.map_or_else(
+        || headland::polygon(&field.outer, &field.holes),
+        |h| headland::multi(&h.inner),
+    );
+    let weight = field.spec.turn_weight_m;
+    let w = field.spec.swath_m;
+    let mut ways: Vec<f64> = vec![best_deg, best_deg + 90.0];
+    for d in longest_edges(&field.outer, 4) {
+        ways.extend([d, d + 90.0]);
+    }
+    let mut seen: Vec<f64> = Vec::new();
+    let mut out = Vec::new();
+    for d in ways {
+        let d = d.rem_euclid(180.0);
+        if seen
+            .iter()
+            .any(|&e| ((d - e).rem_euclid(180.0)).min((e - d).rem_euclid(180.0)) < 0.5)
+        {
+            continue;
+        }
+        seen.push(d);
+        let cs = cells(&runs_in(field, &Frame::new(d), &area));
+        if !(2..=EXACT_CELLS).contains(&cs.len()) {
+            continue;
+        }
+        let mut mixed: Vec<Vec<Run>> = Vec::new();
+        let mut changed = false;
+        for cell in cs {
+            // The cell's own area: its runs' strips within what the swaths cover.
+            let strips: Vec<Vec<P2>> = cell
+                .iter()
+                .map(|r| {
+                    let f = &r.frame;
+                    let (s, e) = (r.start(), r.end());
+                    let (lo, hi) = (r.v - w / 2.0, r.v + w / 2.0);
+                    vec![
+                        f.to_xy(s, lo),
+                        f.to_xy(e, lo),
+                        f.to_xy(e, hi),
+                        f.to_xy(s, hi),
+                    ]
+                })
+                .collect();
+            let own = headland::clip(&strips, &covered);
+            let Some(entry) = own.first().map(|r| r.outer[0]) else {
+                mixed.push(cell);
+                continue;
+            };
+            let sub = Area {
+                rings: headland::rings(&own),
+                holes: area.holes.clone(),
+                extent: own.iter().map(|r| r.outer.as_slice()).collect(),
+                stay: area.stay.clone(),
+            };
+            let cost = |cs: &[Vec<Run>]| {
+                let sw = order_cells_shortest(cs, entry);
+                let mut l = 0.0;
+                for (i, x) in sw.iter().enumerate() {
+                    l += x.length();
+                    if i > 0 {
+                        l += dist(sw[i - 1].ends().1, x.ends().0);
+                    }
+                }
+                l + weight * sw.len().saturating_sub(1) as f64
+            };
+            let mut pick = (cost(std::slice::from_ref(&cell)), vec![cell]);
+            let mut dirs: Vec<f64> = (0..CELL_HEADINGS)
+                .map(|k| k as f64 * 180.0 / CELL_HEADINGS as f64)
+                .collect();
+            for r in &own {
+                dirs.extend(longest_edges(&r.outer, 8));
+            }
+            for phi in dirs {
+                let sub_cells = cells(&runs_in(field, &Frame::new(phi), &sub));
+                if sub_cells.is_empty() {
+                    continue;
+                }
+                let c = cost(&sub_cells);
+                if c < pick.0 - 1e-9 {
+                    pick = (c, sub_cells);
+                    changed = true;
+                }
+            }
+            mixed.extend(pick.1);
+        }
+        if changed {
+            out.push(compose(best_deg, mixed, from, h, loops));
+        }
+    }
+    out
+}
+
+/// The directions (degrees, modulo 180) of the `k` longest edges of the ring `ring`.
+fn longest_edges(ring: &[P2], k: usize) -> Vec<f64> {
+    let n = ring.len();
+    let mut edges: Vec<usize> = (0..n).collect();
+    let edge_len = |i: usize| dist(ring[i], ring[(i + 1) % n]);
+    edges.sort_by(|&x, &y| edge_len(y).total_cmp(&edge_len(x)));
+    edges.truncate(k);
+    edges
+        .into_iter()
+        .map(|i| {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            (b[0] - a[0])
+                .atan2(b[1] - a[1])
+                .to_degrees()
+                .rem_euclid(180.0)
+        })
+        .collect()
 }
 
 /// The router of a pattern's flyable area, or `None` without a headland.
@@ -1118,7 +1292,7 @@ mod tests {
         let p = pattern_at(&f, 90.0, [0.0, 0.0]);
         // No spray interval enters the cut-out; the lines through it spray on both sides.
         for s in &p.swaths {
-            for (x, y) in s.spray_pieces(&p.frame) {
+            for (x, y) in s.spray_pieces() {
                 for t in 0..=100 {
                     let t = t as f64 / 100.0;
                     let q = [x[0] + t * (y[0] - x[0]), x[1] + t * (y[1] - x[1])];
@@ -1185,7 +1359,7 @@ mod tests {
         assert_eq!(s.run.spray.len(), 2, "it crosses the hole");
         assert_eq!(p.turns, p.loops.len() + p.swaths.len() - 1 + 2);
         // Flown from the line: where the gap crosses the ring, round it and back.
-        let (a, b) = gaps(&s.run, &p.frame).next().expect("a gap");
+        let (a, b) = gaps(&s.run).next().expect("a gap");
         let at = first_crossing(a, b, &s.rings[0]).expect("crossed");
         let round = ring_from(a, b, at, &s.rings[0]);
         assert_eq!(round.first(), round.last());
@@ -1194,14 +1368,80 @@ mod tests {
         // The pattern's length is the rings', the swaths' and the ways between them: the
         // hole's ring adds its perimeter, no way to it and back.
         let mut want = perimeter(&p.loops[0]) + perimeter(&s.rings[0]);
-        want += dist(p.loops[0][0], p.swaths[0].ends(&p.frame).0);
+        want += dist(p.loops[0][0], p.swaths[0].ends().0);
         for (i, w) in p.swaths.iter().enumerate() {
             want += w.length();
             if i > 0 {
-                want += dist(p.swaths[i - 1].ends(&p.frame).1, w.ends(&p.frame).0);
+                want += dist(p.swaths[i - 1].ends().1, w.ends().0);
             }
         }
         assert!((p.length_m - want).abs() < 1e-6, "{} {want}", p.length_m);
+    }
+
+    #[test]
+    fn the_cells_of_a_u_are_swept_each_its_own_way() {
+        // A U: a 400 x 60 m base and two 60 m wide arms 400 m up. One direction either
+        // sweeps the arms across (many short lines) or the base across; each cell its own
+        // way sweeps all three along.
+        let mut u = field(vec![
+            [0.0, 0.0],
+            [400.0, 0.0],
+            [400.0, 460.0],
+            [340.0, 460.0],
+            [340.0, 60.0],
+            [60.0, 60.0],
+            [60.0, 460.0],
+            [0.0, 460.0],
+        ]);
+        u.spec.turn_weight_m = 30.0;
+        let p = pattern(&u, [0.0, 0.0]);
+        let score = |p: &Pattern| p.length_m + 30.0 * p.turns as f64;
+        let single = (0..180)
+            .map(|d| pattern_at(&u, d as f64, [0.0, 0.0]))
+            .min_by(|a, b| score(a).total_cmp(&score(b)))
+            .expect("a direction");
+        assert!(
+            score(&p) < score(&single) - 100.0,
+            "{} against {} at {} degrees",
+            score(&p),
+            score(&single),
+            single.heading_deg
+        );
+        // The arms along their length, the base along its own.
+        let mut dirs: Vec<i64> = p
+            .cell_headings
+            .iter()
+            .map(|h| (h.rem_euclid(180.0)).round() as i64)
+            .collect();
+        dirs.sort_unstable();
+        dirs.dedup();
+        assert!(dirs.len() >= 2, "{:?}", p.cell_headings);
+        // The whole U covered, nothing sprayed outside it.
+        let (_, covered, _) = crate::mission::fields::coverage_stats(&u, &p.spray_pieces());
+        assert!(covered > 0.999, "{covered}");
+        for (a, b) in p.spray_pieces() {
+            for t in [0.0, 0.5, 1.0] {
+                let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+                assert!(
+                    inside(q, &u.outer) || edge_distance(&u.outer, q) < u.spec.swath_m,
+                    "{q:?}"
+                );
+            }
+        }
+        // A rectangle is one cell: nothing to sweep its own way.
+        let r = field(vec![[0.0, 0.0], [300.0, 0.0], [300.0, 100.0], [0.0, 100.0]]);
+        let q = pattern(&r, [0.0, 0.0]);
+        assert!(q
+            .cell_headings
+            .iter()
+            .all(|h| (h - q.heading_deg).abs() < 1e-6));
+    }
+
+    fn edge_distance(ring: &[P2], p: P2) -> f64 {
+        let n = ring.len();
+        (0..n)
+            .map(|i| crate::world::field::segment_distance(p, ring[i], ring[(i + 1) % n]))
+            .fold(f64::INFINITY, f64::min)
     }
 
     #[test]
@@ -1212,19 +1452,16 @@ mod tests {
             let frame = Frame::new(deg);
             let cs = cells(&runs(&u, &frame));
             let way = |sw: &[Swath]| -> f64 {
-                let mut l = dist(from, sw[0].ends(&frame).0);
+                let mut l = dist(from, sw[0].ends().0);
                 for (i, s) in sw.iter().enumerate() {
                     l += s.length();
                     if i > 0 {
-                        l += dist(sw[i - 1].ends(&frame).1, s.ends(&frame).0);
+                        l += dist(sw[i - 1].ends().1, s.ends().0);
                     }
                 }
                 l
             };
-            let (exact, near) = (
-                order_cells_shortest(&cs, &frame, from),
-                order_cells(&cs, &frame, from),
-            );
+            let (exact, near) = (order_cells_shortest(&cs, from), order_cells(&cs, from));
             assert_eq!(exact.len(), cs.iter().map(Vec::len).sum::<usize>());
             assert!(
                 way(&exact) <= way(&near) + 1e-9,

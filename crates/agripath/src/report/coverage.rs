@@ -38,6 +38,11 @@ pub struct FieldCoverage {
     pub turns: usize,
     /// Cells of the decomposition.
     pub cells: usize,
+    /// Each cell's sweep direction, degrees clockwise from north, where the cells are
+    /// swept each its own way (`heading_deg` the direction the best single-direction
+    /// pattern had); absent when every cell is swept along `heading_deg`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub cell_headings_deg: Vec<f64>,
     /// Length flown with the sprayer on (along the terrain), metres.
     pub spray_length_m: f64,
     /// Cargo sprayed, kg.

@@ -427,6 +427,15 @@ impl<'a> Coverage<'a> {
                     headland_rings: p.rings(),
                     turns: p.turns,
                     cells: p.cells,
+                    cell_headings_deg: if p
+                        .cell_headings
+                        .iter()
+                        .all(|h| ((h - p.heading_deg + 90.0).rem_euclid(180.0) - 90.0).abs() < 1e-6)
+                    {
+                        Vec::new()
+                    } else {
+                        p.cell_headings.clone()
+                    },
                     spray_length_m: spray_length,
                     sprayed_kg: spray_length * f.spec.kg_per_m(),
                     agl_m: f.spec.agl_m,

@@ -133,7 +133,7 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
         .collect();
     let mut swaths: Vec<Work> = Vec::new();
     for (k, sw) in p.swaths.iter().enumerate() {
-        let pieces = sw.spray_pieces(&p.frame);
+        let pieces = sw.spray_pieces();
         let mut path = vec![at(pieces[0].0)];
         let mut spray = Vec::new();
         let mut last = pieces[0].0;
@@ -177,7 +177,7 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
             }
             (Some(prev), Some(prev_swath)) => {
                 let e = prev.end();
-                let (a, b) = prev_swath.ends(&p.frame);
+                let (a, b) = prev_swath.ends();
                 let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(1e-9);
                 let heading = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
                 let from = [e[0], e[1]];
