@@ -957,3 +957,57 @@ fn exported_transits_keep_their_own_height() {
     let plain = lowest_exported_transit(&[], 100.0);
     assert!(plain < 15.0, "{plain}");
 }
+
+/// A U-shaped field through the binary: its cells swept each its own way (reported), the
+/// field covered, the plan feasible and exported.
+#[test]
+fn a_u_shaped_field_is_swept_cell_by_cell() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let o = agripath(&[
+        "scenario",
+        "show",
+        "fields",
+        "--out",
+        dir.path().to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = dir.path().join("fields.toml");
+    let text = std::fs::read_to_string(&toml).expect("written");
+    let line = "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]";
+    assert!(text.contains(line), "{text}");
+    // A 400 x 60 m base and two 60 m arms 400 m up (the east field stays as it is).
+    let u = "polygon = [[700.0, 1500.0], [1100.0, 1500.0], [1100.0, 1960.0], [1040.0, 1960.0], [1040.0, 1560.0], [760.0, 1560.0], [760.0, 1960.0], [700.0, 1960.0]]";
+    std::fs::write(&toml, text.replace(line, u)).expect("write");
+    let file = dir.path().join("u.plan");
+    let o = agripath(&[
+        "plan",
+        toml.to_str().expect("utf-8"),
+        "-q",
+        "--format",
+        "json",
+        "--export",
+        "qgc-plan",
+        "--export-file",
+        file.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let f = &v["coverage"]["fields"][0];
+    let mut dirs: Vec<i64> = f["cell_headings_deg"]
+        .as_array()
+        .expect("cell headings")
+        .iter()
+        .map(|h| h.as_f64().expect("degrees").rem_euclid(180.0).round() as i64)
+        .collect();
+    assert!(dirs.len() >= 3, "{f}");
+    dirs.sort_unstable();
+    dirs.dedup();
+    assert!(dirs.len() >= 2, "{f}");
+    assert!(
+        f["covered_fraction"].as_f64().expect("covered") > 0.999,
+        "{f}"
+    );
+    // Every flight exported.
+    assert!(dir.path().join("u-flight-1.plan").exists());
+}
