@@ -464,7 +464,11 @@ fn the_flights_are_made_even() {
 
 /// The fields of a transit leg's ends (`None`: the start).
 fn ends_of(leg: &agripath::report::mission::Leg) -> [Option<&str>; 2] {
-    [&leg.from, &leg.to].map(|n| n.rsplit_once(" swath ").map(|(f, _)| f))
+    [&leg.from, &leg.to].map(|n| {
+        n.rsplit_once(" swath ")
+            .or_else(|| n.rsplit_once(" ring "))
+            .map(|(f, _)| f)
+    })
 }
 
 #[test]

@@ -347,9 +347,8 @@ impl<'c, 'a> Swaths<'c, 'a> {
                 let w = &self.all[flights[k][0]];
                 problem_text.get_or_insert_with(|| {
                     format!(
-                        "swath {} of {} alone does not fit one flight (there and back: {:.0} m of {:.0} m range, {:.2} kg of {} kg cargo{})",
-                        w.swath + 1,
-                        cov.fields[w.field].spec.name,
+                        "{} alone does not fit one flight (there and back: {:.0} m of {:.0} m range, {:.2} kg of {} kg cargo{})",
+                        w.label(&cov.fields[w.field].spec.name),
                         l,
                         cov.range,
                         u.payload_kg,
@@ -371,11 +370,7 @@ impl<'c, 'a> Swaths<'c, 'a> {
     /// A leg's or a transit's name end: a swath of a field, or the start.
     pub(super) fn name(&self, i: Option<usize>) -> String {
         i.map_or("start".to_string(), |i| {
-            format!(
-                "{} swath {}",
-                self.cov.fields[self.all[i].field].spec.name,
-                self.all[i].swath + 1
-            )
+            self.all[i].label(&self.cov.fields[self.all[i].field].spec.name)
         })
     }
 
@@ -441,11 +436,7 @@ impl<'c, 'a> Swaths<'c, 'a> {
         );
         Leg {
             from: self.name(Some(chunk[0])),
-            to: format!(
-                "{} swath {}",
-                spec.name,
-                all[chunk[chunk.len() - 1]].swath + 1
-            ),
+            to: all[chunk[chunk.len() - 1]].label(&spec.name),
             flight: k,
             estimate_m: plan.measured.length_m,
             estimate: EstimateKind::Distance,

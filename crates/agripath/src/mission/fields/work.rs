@@ -13,8 +13,11 @@ use crate::world::field::{Field, P2};
 #[derive(Debug, Clone)]
 pub(super) struct Work {
     pub(super) field: usize,
-    /// The swath's number in its field's flying order (0-based).
+    /// Its number in its field's flying order (0-based), swaths and headland rings counted
+    /// apart.
     pub(super) swath: usize,
+    /// A headland ring (flown round, not along a line).
+    pub(super) ring: bool,
     pub(super) path: Vec<Point>,
     /// Index ranges into `path` sprayed.
     pub(super) spray: Vec<[usize; 2]>,
@@ -24,6 +27,12 @@ pub(super) struct Work {
 }
 
 impl Work {
+    /// Its name in reports, in field `field`: "east swath 3", "east ring 1".
+    pub(super) fn label(&self, field: &str) -> String {
+        let kind = if self.ring { "ring" } else { "swath" };
+        format!("{field} {kind} {}", self.swath + 1)
+    }
+
     pub(super) fn start(&self) -> Point {
         self.path[0]
     }
@@ -125,6 +134,7 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
             Work {
                 field: index,
                 swath: 0,
+                ring: true,
                 path,
                 spray: vec![[0, last]],
                 turn: Vec::new(),
@@ -191,6 +201,7 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
         swaths.push(Work {
             field: index,
             swath: 0,
+            ring: false,
             path,
             spray,
             turn,
@@ -201,8 +212,11 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
     } else {
         swaths.into_iter().chain(rings).collect()
     };
+    let mut counted = [0usize; 2];
     for k in 0..out.len() {
-        out[k].swath = k;
+        let kind = usize::from(out[k].ring);
+        out[k].swath = counted[kind];
+        counted[kind] += 1;
         if k > 0 && out[k].turn.is_empty() {
             let b = out[k].start();
             out[k].turn = connect(out[k - 1].end(), [b[0], b[1]]);
