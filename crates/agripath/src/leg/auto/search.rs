@@ -34,9 +34,12 @@ fn search_pair(
         let margin = 0.5 * spec.level_m;
         let c = &p.cost;
         let mut uav = c.uav;
-        uav.min_agl_m += margin;
-        if let Some(t) = &mut uav.transit {
-            t.top_agl_m += margin;
+        match &mut uav.transit {
+            // A transit's floor takes the margin where it keeps its own height; its ramps
+            // keep their slope from the ends' floor, or a node near a swath end would need
+            // a height between the raised ramp and the steepest way down (a few metres).
+            Some(t) => t.top_agl_m += margin,
+            None => uav.min_agl_m += margin,
         }
         uav.max_alt_m -= margin;
         let strict = crate::model::cost::CostModel::new(
