@@ -608,23 +608,8 @@ fn assert_planned_area(o: &std::process::Output) {
 #[test]
 fn a_field_outline_reads_from_a_geojson_file() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let o = agripath(&[
-        "scenario",
-        "show",
-        "fields",
-        "--out",
-        dir.path().to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let toml = dir.path().join("fields.toml");
-    let text = std::fs::read_to_string(&toml).expect("written");
-    let line = "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]";
-    assert!(text.contains(line), "{text}");
-    let frame = agripath::geo::GeoFrame::new(agripath::geo::GeoSpec {
-        home: [52.3, 10.4, 60.0],
-        datum_amsl_m: 0.0,
-        vertical_datum: "EGM96".into(),
-    });
+    let (toml, text, line) = fields_file(dir.path());
+    let frame = fields_frame();
     let mut ring: Vec<Value> = [
         [700.0, 1600.0],
         [1050.0, 1600.0],
@@ -751,23 +736,8 @@ fn a_field_outline_reads_from_a_geojson_file() {
 #[test]
 fn every_polygon_of_an_outline_file_is_a_field_of_its_own() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let o = agripath(&[
-        "scenario",
-        "show",
-        "fields",
-        "--out",
-        dir.path().to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let toml = dir.path().join("fields.toml");
-    let text = std::fs::read_to_string(&toml).expect("written");
-    let line = "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]";
-    assert!(text.contains(line), "{text}");
-    let frame = agripath::geo::GeoFrame::new(agripath::geo::GeoSpec {
-        home: [52.3, 10.4, 60.0],
-        datum_amsl_m: 0.0,
-        vertical_datum: "EGM96".into(),
-    });
+    let (toml, text, line) = fields_file(dir.path());
+    let frame = fields_frame();
     // The built-in `north` (350 x 200 m) as two halves 10 m apart: a MultiPolygon of one
     // named Feature, then a second Feature with a name of its own.
     let ring = |x0: f64, x1: f64| -> Value {
@@ -963,18 +933,7 @@ fn exported_transits_keep_their_own_height() {
 #[test]
 fn a_u_shaped_field_is_swept_cell_by_cell() {
     let dir = tempfile::tempdir().expect("temp dir");
-    let o = agripath(&[
-        "scenario",
-        "show",
-        "fields",
-        "--out",
-        dir.path().to_str().expect("utf-8"),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let toml = dir.path().join("fields.toml");
-    let text = std::fs::read_to_string(&toml).expect("written");
-    let line = "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]";
-    assert!(text.contains(line), "{text}");
+    let (toml, text, line) = fields_file(dir.path());
     // A 400 x 60 m base and two 60 m arms 400 m up (the east field stays as it is).
     let u = "polygon = [[700.0, 1500.0], [1100.0, 1500.0], [1100.0, 1960.0], [1040.0, 1960.0], [1040.0, 1560.0], [760.0, 1560.0], [760.0, 1960.0], [700.0, 1960.0]]";
     std::fs::write(&toml, text.replace(line, u)).expect("write");
@@ -1010,4 +969,34 @@ fn a_u_shaped_field_is_swept_cell_by_cell() {
     );
     // Every flight exported.
     assert!(dir.path().join("u-flight-1.plan").exists());
+}
+
+/// The local polygon of the built-in `fields` scenario's north field, as its file writes it.
+const NORTH: &str =
+    "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, 1800.0], [700.0, 1800.0]]";
+
+/// The built-in `fields` scenario written into `dir` by `scenario show --out`: the file,
+/// its text and the north field's polygon line in it.
+fn fields_file(dir: &Path) -> (std::path::PathBuf, String, &'static str) {
+    let o = agripath(&[
+        "scenario",
+        "show",
+        "fields",
+        "--out",
+        dir.to_str().expect("utf-8"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = dir.join("fields.toml");
+    let text = std::fs::read_to_string(&toml).expect("written");
+    assert!(text.contains(NORTH), "{text}");
+    (toml, text, NORTH)
+}
+
+/// A frame at the built-in `fields` scenario's `[geo]` home (its longitude and latitude).
+fn fields_frame() -> agripath::geo::GeoFrame {
+    agripath::geo::GeoFrame::new(agripath::geo::GeoSpec {
+        home: [52.3, 10.4, 60.0],
+        datum_amsl_m: 0.0,
+        vertical_datum: "EGM96".into(),
+    })
 }

@@ -224,9 +224,7 @@ impl Swath {
 pub struct Pattern {
     /// The sweep direction, degrees clockwise from north.
     pub heading_deg: f64,
-    /// The frame of that direction.
-    pub frame: Frame,
-    /// The swaths in flying order.
+    /// The swaths in flying order (each in its run's frame).
     pub swaths: Vec<Swath>,
     /// Cells of the decomposition.
     pub cells: usize,
@@ -796,7 +794,6 @@ fn compose(
     h: Option<&Headland>,
     loops: &[Vec<P2>],
 ) -> Pattern {
-    let frame = Frame::new(heading_deg);
     let cell_headings = cs
         .iter()
         .filter_map(|c| c.first())
@@ -840,7 +837,6 @@ fn compose(
     let rings_spliced: usize = swaths.iter().map(|s| s.rings.len()).sum();
     Pattern {
         heading_deg,
-        frame,
         // A ring flown from a swath is a connection in and one out.
         turns: (loops.len() + swaths.len()).saturating_sub(1) + 2 * rings_spliced,
         cells: cs.len(),
@@ -868,19 +864,7 @@ pub fn pattern(field: &Field, from: P2) -> Pattern {
         .map(|k| k as f64 * 180.0 / HEADINGS as f64)
         .collect();
     // The directions of the 36 longest outline edges.
-    let n = field.outer.len();
-    let mut edges: Vec<usize> = (0..n).collect();
-    let edge_len = |i: usize| dist(field.outer[i], field.outer[(i + 1) % n]);
-    edges.sort_by(|&x, &y| edge_len(y).total_cmp(&edge_len(x)));
-    edges.truncate(36);
-    for i in edges {
-        let (a, b) = (field.outer[i], field.outer[(i + 1) % n]);
-        let d = (b[0] - a[0])
-            .atan2(b[1] - a[1])
-            .to_degrees()
-            .rem_euclid(180.0);
-        headings.push(d);
-    }
+    headings.extend(longest_edges(&field.outer, 36));
     let weight = field.spec.turn_weight_m;
     let score = |p: &Pattern| p.length_m + weight * p.turns as f64;
     let better = |p: &Pattern, b: &Pattern| {
@@ -1423,7 +1407,8 @@ mod tests {
             for t in [0.0, 0.5, 1.0] {
                 let q = [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
                 assert!(
-                    inside(q, &u.outer) || edge_distance(&u.outer, q) < u.spec.swath_m,
+                    inside(q, &u.outer)
+                        || crate::world::field::ring_distance(q, &u.outer) < u.spec.swath_m,
                     "{q:?}"
                 );
             }
@@ -1435,13 +1420,6 @@ mod tests {
             .cell_headings
             .iter()
             .all(|h| (h - q.heading_deg).abs() < 1e-6));
-    }
-
-    fn edge_distance(ring: &[P2], p: P2) -> f64 {
-        let n = ring.len();
-        (0..n)
-            .map(|i| crate::world::field::segment_distance(p, ring[i], ring[(i + 1) % n]))
-            .fold(f64::INFINITY, f64::min)
     }
 
     #[test]
@@ -1489,9 +1467,10 @@ mod tests {
             let v = b.run.v;
             // The line y = v crosses the slanted ends at x = v and x = 200 + v.
             let (s, e) = (b.run.spray[0].0, b.run.spray[b.run.spray.len() - 1].1);
-            let (x0, x1) = (frame_x(&centre.frame, s, v), frame_x(&centre.frame, e, v));
+            let frame = Frame::new(centre.heading_deg);
+            let (x0, x1) = (frame_x(&frame, s, v), frame_x(&frame, e, v));
             let (lo, hi) = (x0.min(x1), x0.max(x1));
-            let y = frame_y(&centre.frame, s, v);
+            let y = frame_y(&frame, s, v);
             assert!(
                 (lo - y).abs() < 1e-6 && (hi - 200.0 - y).abs() < 1e-6,
                 "{lo} {hi} at {y}"

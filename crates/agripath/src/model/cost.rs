@@ -432,6 +432,23 @@ impl CostModel {
         z: &[f64; B1],
         g: &[f64; B1],
     ) -> BlockTerms {
+        if self.uav.transit.is_some() {
+            self.block_terms_in::<true>(x, y, z, g)
+        } else {
+            self.block_terms_in::<false>(x, y, z, g)
+        }
+    }
+
+    /// [`CostModel::block_terms`] with a transit's own floor (`FLOOR`), or `min_agl_m`
+    /// everywhere (every other leg's hot path, as it was before transits had a floor).
+    #[inline(always)]
+    fn block_terms_in<const FLOOR: bool>(
+        &self,
+        x: &[f64; B1],
+        y: &[f64; B1],
+        z: &[f64; B1],
+        g: &[f64; B1],
+    ) -> BlockTerms {
         let min_agl = self.uav.min_agl_m;
         let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
         let ceiling = self.uav.max_alt_m;
@@ -463,7 +480,7 @@ impl CostModel {
         // The height floor at each sample: `min_agl_m`, or a transit's own floor; a
         // segment's is the lower of its ends'.
         let mut floor = [min_agl; B1];
-        if self.uav.transit.is_some() {
+        if FLOOR {
             for k in 0..B1 {
                 floor[k] = self.uav.floor_at(x[k], y[k]);
             }
@@ -472,15 +489,18 @@ impl CostModel {
             let h2 = h2s[k];
             let dz = z[k + 1] - z[k];
             let l = (h2 + dz * dz).sqrt();
-            let f = lanes::min(floor[k], floor[k + 1]);
+            let (f, fa, fb) = if FLOOR {
+                (lanes::min(floor[k], floor[k + 1]), floor[k], floor[k + 1])
+            } else {
+                (min_agl, min_agl, min_agl)
+            };
             t.len[k] = l;
             t.viol[4][k] = self.climb_excess(dz, h2);
             t.viol[0][k] = l * lanes::pos(-clr[k]);
             t.viol[1][k] = l * lanes::pos(f - lanes::pos(clr[k]));
             t.viol[2][k] = l * lanes::pos(high[k] - max_agl);
             t.viol[3][k] = l * lanes::pos(lanes::max(z[k], z[k + 1]) - ceiling);
-            t.elev[k] =
-                l * 0.5 * (lanes::pos(g[k] - floor[k]) + lanes::pos(g[k + 1] - floor[k + 1]));
+            t.elev[k] = l * 0.5 * (lanes::pos(g[k] - fa) + lanes::pos(g[k + 1] - fb));
         }
         // Extremes lane by lane (the same value in any order), then across the lanes.
         let mut low = [f64::INFINITY; 4];

@@ -278,6 +278,14 @@ pub fn segment_distance(p: P2, a: P2, b: P2) -> f64 {
     (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
 }
 
+/// Distance from `p` to the edges of the closed ring `ring`.
+pub fn ring_distance(p: P2, ring: &[P2]) -> f64 {
+    let n = ring.len();
+    (0..n)
+        .map(|i| segment_distance(p, ring[i], ring[(i + 1) % n]))
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Whether `p` lies inside `poly` (even-odd rule).
 pub fn inside(p: P2, poly: &[P2]) -> bool {
     let mut c = false;

@@ -22,7 +22,8 @@ pub(super) struct Swaths<'c, 'a> {
     cov: &'c Coverage<'a>,
     pub(super) all: Vec<Work>,
     turn_ok: Vec<bool>,
-    transits: std::cell::RefCell<std::collections::BTreeMap<Key, Plan>>,
+    /// Each transit planned once: its plan and the waypoints an export keeps of it.
+    transits: std::cell::RefCell<std::collections::BTreeMap<Key, (Plan, Vec<usize>)>>,
 }
 
 impl<'c, 'a> Swaths<'c, 'a> {
@@ -70,6 +71,13 @@ impl<'c, 'a> Swaths<'c, 'a> {
 
     /// The transit `key`, planned by the scenario's algorithm with a seed of its ends.
     pub(super) fn transit(&self, key: Key, observer: &mut dyn Observer) -> Plan {
+        self.planned(key, observer).0
+    }
+
+    /// [`Swaths::transit`] and the indices of its path an export keeps: with its own height,
+    /// the waypoints its own floor needs, so that an export's straight lines (checked
+    /// against `uav.min_agl_m`) keep it too; none otherwise.
+    fn planned(&self, key: Key, observer: &mut dyn Observer) -> (Plan, Vec<usize>) {
         self.transits
             .borrow_mut()
             .entry(key)
@@ -83,7 +91,24 @@ impl<'c, 'a> Swaths<'c, 'a> {
                     budget: job.budget,
                     initial_paths: Vec::new(),
                 };
-                self.transit_planner(key).plan_leg(&j, observer)
+                let leg = self.transit_planner(key);
+                let plan = leg.plan_leg(&j, observer);
+                let keep = match leg.problem() {
+                    Some(problem)
+                        if problem.cost.uav.transit.is_some() && plan.measured.feasible =>
+                    {
+                        crate::model::waypoints::thin(
+                            &problem.cost,
+                            &plan.measured.path,
+                            self.cov.planner.scenario().planner.sample_spacing_m,
+                            crate::model::waypoints::ThinSpec::default(),
+                        )
+                        .map(|t| t.indices)
+                        .unwrap_or_default()
+                    }
+                    _ => Vec::new(),
+                };
+                (plan, keep)
             })
             .clone()
     }
@@ -458,23 +483,8 @@ impl<'c, 'a> Swaths<'c, 'a> {
         k: usize,
         u: &mut FlightUse,
     ) -> Leg {
-        let p = self.transit((from, to), &mut ());
+        let (p, keep) = self.planned((from, to), &mut ());
         let energy = self.energy_leg(&p.measured.path, &[], 0.0, self.cov.fuel.as_ref(), u);
-        // A transit with its own height keeps the waypoints its own floor needs, so that an
-        // export's straight lines (checked against `uav.min_agl_m`) keep it too.
-        let keep = match self.transit_planner((from, to)).problem() {
-            Some(problem) if problem.cost.uav.transit.is_some() && p.measured.feasible => {
-                crate::model::waypoints::thin(
-                    &problem.cost,
-                    &p.measured.path,
-                    self.cov.planner.scenario().planner.sample_spacing_m,
-                    crate::model::waypoints::ThinSpec::default(),
-                )
-                .map(|t| t.indices)
-                .unwrap_or_default()
-            }
-            _ => Vec::new(),
-        };
         Leg {
             from: self.name(from),
             to: self.name(to),

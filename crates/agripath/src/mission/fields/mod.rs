@@ -115,7 +115,7 @@ pub fn fields(planner: &LegPlanner) -> Vec<Field> {
                 .iter()
                 .filter(|(c, r)| {
                     crate::world::field::inside(*c, &outer)
-                        || edge_distance(*c, &outer) < r + f.margin_m
+                        || crate::world::field::ring_distance(*c, &outer) < r + f.margin_m
                 })
                 .map(|&(c, r)| (c, r + f.margin_m))
                 .collect();
@@ -130,14 +130,6 @@ pub fn fields(planner: &LegPlanner) -> Vec<Field> {
         }
     }
     out
-}
-
-/// Distance from `p` to the outline of `poly`.
-fn edge_distance(p: P2, poly: &[P2]) -> f64 {
-    let n = poly.len();
-    (0..n)
-        .map(|i| crate::world::field::segment_distance(p, poly[i], poly[(i + 1) % n]))
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Plans a coverage mission (module docs) with `problem`, the planner's flight model.
