@@ -290,12 +290,20 @@ fn finished(path: &Path, ids: &HashSet<u128>, hasher: &IdHasher) -> Result<HashS
         let complete = (n as u64) > buf.len() as u64;
         match serde_json::from_slice::<serde_json::Value>(&buf) {
             Ok(v) if complete => {
+                // A result is a whole plan of one of these jobs: its `job`, and the plan's
+                // `feasible` and `path` (a line of only `{"job": ...}` is not a result).
+                let plan = v["feasible"].is_boolean() && v["path"].is_array();
                 let id = v["job"]
                     .as_str()
                     .map(|id| hasher.of(id))
-                    .filter(|id| ids.contains(id))
+                    .filter(|id| plan && ids.contains(id))
                     .ok_or_else(|| not_results(number))?;
-                done.insert(id);
+                if !done.insert(id) {
+                    bail!(
+                        "{shown}:{number}: a second result of job `{}`; --resume appends only to a results file with one line a job, so {shown} is left as it is (remove the repeated line or choose another -o)",
+                        v["job"].as_str().unwrap_or_default()
+                    );
+                }
                 whole += n as u64;
             }
             // A killed batch's last line: the start of a result object, cut off.
@@ -325,6 +333,8 @@ fn same_file(a: &Path, b: &Path) -> bool {
 pub fn run(args: BatchArgs) -> Result<()> {
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     if let Some(out) = &args.output {
+        // A pipe would block the resume's read (and a device or folder is no results file).
+        crate::output::refuse_unplain(out).with_context(|| format!("-o {}", out.display()))?;
         if same_file(out, &args.jobs) {
             bail!(
                 "-o {}: that is the jobs file; results go to another file",

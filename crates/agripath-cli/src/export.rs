@@ -289,10 +289,15 @@ pub fn saved_planner(
                     src.location
                 )
             })?;
-            if now.digest != src.digest {
+            if agripath_scenario::digest_with(&now.digest, &src.overrides) != src.digest {
                 bail!(
-                    "{shown}: the plan's scenario {} (or a file it names) changed since the plan was made; plan again, or give the scenario it was planned with by --scenario",
-                    src.location
+                    "{shown}: the plan's scenario {} (or a file it names){} changed since the plan was made; plan again, or give the scenario it was planned with by --scenario",
+                    src.location,
+                    if src.overrides.is_empty() {
+                        ""
+                    } else {
+                        ", or the edits recorded in `source.overrides`,"
+                    }
                 );
             }
             src.location.clone()
@@ -316,6 +321,44 @@ pub fn saved_planner(
     })
 }
 
+/// A saved coverage plan's flights against its report: each field's covered share, as the
+/// flights spray it, no more than half a point below what the plan's `coverage` reports
+/// (a flight dropped from the file leaves its swaths unsprayed).
+fn check_coverage(
+    file: &Path,
+    plan: &serde_json::Value,
+    planner: &Planner,
+    flights: &[agripath::report::mission::FlightPath],
+) -> Result<()> {
+    let Some(reported) = plan["coverage"]["fields"].as_array() else {
+        return Ok(());
+    };
+    let flown = agripath::mission::fields::covered_by(planner.legs(), flights);
+    for (i, r) in reported.iter().enumerate() {
+        let (Some(name), Some(said)) = (r["name"].as_str(), r["covered_fraction"].as_f64()) else {
+            bail!(
+                "{}: key `coverage.fields[{i}]`: needs `name` and `covered_fraction`",
+                file.display()
+            );
+        };
+        let Some((_, got)) = flown.iter().find(|(n, _)| n == name) else {
+            bail!(
+                "{}: key `coverage.fields[{i}].name`: the scenario has no field `{name}`",
+                file.display()
+            );
+        };
+        if *got < said - 0.005 {
+            bail!(
+                "{}: key `mission.flights`: the flights spray {:.2} % of field `{name}`, but the plan reports {:.2} % covered; a flight was dropped or edited: plan again",
+                file.display(),
+                100.0 * got,
+                100.0 * said
+            );
+        }
+    }
+    Ok(())
+}
+
 /// `agripath export PLAN.json --to FORMAT -o FILE`.
 pub fn run(args: ExportArgs) -> Result<()> {
     let text = agripath_dem::read_text_limited(&args.plan, crate::MAX_RECORD_BYTES, "a plan")
@@ -326,6 +369,7 @@ pub fn run(args: ExportArgs) -> Result<()> {
     let flights = agripath_export::saved_flights(&plan, &args.plan.display().to_string())?;
     let planner = saved_planner(&args.plan, &plan, args.scenario.as_deref())?;
     agripath_export::check_exportable(planner.scenario())?;
+    check_coverage(&args.plan, &plan, &planner, &flights)?;
     let rendered =
         agripath_export::render_flights(&planner, &flights, feasible, &args.file.options(args.to))?;
     Flights(rendered).write(&args.output)

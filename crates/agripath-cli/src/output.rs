@@ -172,6 +172,7 @@ impl Outputs {
         let t = self.target(dir)?;
         let staged = t.staging.path().join(name);
         let target = t.dir.join(name);
+        refuse_unplain(&target)?;
         if let Some(i) = t.staged.iter().position(|(_, f)| *f == target) {
             t.staged.remove(i);
         }
@@ -225,8 +226,39 @@ impl Outputs {
     }
 }
 
-/// A file path's folder (`.` when none) and file name.
+/// An output path that exists and is not a plain file (or a link, which a rename replaces,
+/// not follows) is refused by name: a folder, a device, a pipe or a socket would be replaced
+/// by a file (or, for a folder, files written beside it).
+pub fn refuse_unplain(path: &Path) -> Result<()> {
+    let Ok(m) = fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let t = m.file_type();
+    if t.is_file() || t.is_symlink() {
+        return Ok(());
+    }
+    use std::os::unix::fs::FileTypeExt;
+    let what = if t.is_dir() {
+        "a folder"
+    } else if t.is_fifo() {
+        "a pipe (FIFO)"
+    } else if t.is_socket() {
+        "a socket"
+    } else if t.is_block_device() || t.is_char_device() {
+        "a device"
+    } else {
+        "not a plain file"
+    };
+    bail!(
+        "{}: is {what}; agripath writes only a plain file or a new path (give a file name)",
+        path.display()
+    )
+}
+
+/// A file path's folder (`.` when none) and file name (refused where the path exists and
+/// is not a plain file, [`refuse_unplain`]).
 pub fn split(path: &Path) -> Result<(PathBuf, String)> {
+    refuse_unplain(path)?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),

@@ -355,14 +355,16 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
     }
     if let Some(c) = &m.coverage {
         let _ = writeln!(s);
-        // The name column as wide as the longest name (a file's polygons carry theirs).
+        // The name column as wide as the longest name (a file's polygons carry theirs), up
+        // to NAME_COLUMN characters: a longer name is cut there, with an ellipsis (the JSON
+        // keeps it whole).
         let w = c
             .fields
             .iter()
             .map(|f| f.name.chars().count())
             .max()
             .unwrap_or(0)
-            .max(11);
+            .clamp(11, NAME_COLUMN);
         let _ = writeln!(
             s,
             "{:<pad$}area      covered  overlap (asked)  heading  swaths  turns  cells  sprayed         flights",
@@ -373,7 +375,7 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
             let _ = writeln!(
                 s,
                 "  {:<w$} {:>6.2} ha  {:>6.2} %  {:>5.1} % ({:>4.1} %)  {:>5.1}°  {:>6}  {:>5}  {:>5}  {:>5.2} km {:>5.1} kg  {}",
-                f.name,
+                cut(&f.name, NAME_COLUMN),
                 f.area_m2 / 10_000.0,
                 100.0 * f.covered_fraction,
                 100.0 * f.overlap_fraction,
@@ -902,5 +904,18 @@ fn check_spso2021(planner: &Planner) -> String {
         pl.control_points,
         pl.seed
     );
+    s
+}
+
+/// The widest a name column of a table grows, characters.
+const NAME_COLUMN: usize = 48;
+
+/// `name` cut to `most` characters, the last an ellipsis where it was longer.
+fn cut(name: &str, most: usize) -> String {
+    if name.chars().count() <= most {
+        return name.to_string();
+    }
+    let mut s: String = name.chars().take(most.saturating_sub(1)).collect();
+    s.push('…');
     s
 }

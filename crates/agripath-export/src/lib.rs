@@ -340,10 +340,19 @@ fn items_at(m: &FlightFile<'_>, o: &FileOptions) -> Result<(Vec<Item>, Vec<usize
         }),
         (End::Land, _) | (End::Auto, false) => {
             let g = m.frame.to_wgs84(last);
+            // The autopilot descends to the ground whatever the altitude says; written as
+            // the ground under the last waypoint in the item's frame, not 0 (which in the
+            // AMSL frame lies below any ground above the sea).
+            let ground = m.waypoint_ground[m.waypoints.len() - 1];
+            let alt = match o.altitude {
+                AltitudeFrame::Amsl => m.frame.amsl(ground),
+                AltitudeFrame::RelativeHome => m.frame.amsl(ground) - home_amsl,
+                AltitudeFrame::Terrain => 0.0,
+            };
             out.push(Item {
                 command: MAV_CMD_NAV_LAND,
                 frame,
-                params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], 0.0],
+                params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], alt],
             });
         }
         (End::None, _) => {}

@@ -273,6 +273,7 @@ pub fn render_flights(
     for (k, flight) in flights.iter().enumerate() {
         let last = k + 1 == flights.len();
         let r = check_flight(planner, &flight.path, last)
+            .and_then(|()| check_needs(planner, flight))
             .and_then(|()| render_one(planner, flight, feasible, &datum, o))
             .map_err(|e| {
                 if flights.len() > 1 {
@@ -384,6 +385,32 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
                 i + 1
             ));
         }
+    }
+    Ok(())
+}
+
+/// A flight's battery and tank, re-counted from its path ([`agripath::mission::flight_needs`]):
+/// refused when it needs more energy than the battery holds above its reserve, or sprays
+/// and drops more cargo than it takes off with (a saved plan's flights may have been
+/// merged, repeated or edited since planning).
+fn check_needs(planner: &Planner, flight: &FlightPath) -> Result<(), Refused> {
+    use agripath::fmt::num;
+    let n = agripath::mission::flight_needs(planner.legs(), flight).map_err(Refused::Path)?;
+    if let (Some(e), Some(b)) = (n.energy_wh, n.budget_wh) {
+        if e > b * (1.0 + 1e-6) + 1e-3 {
+            return Err(Refused::Path(format!(
+                "needs {} Wh of the battery, more than the {} Wh it may use above its reserve ([uav.energy]); plan again rather than merge or edit flights",
+                num(e.round()),
+                num(b.round())
+            )));
+        }
+    }
+    if n.payload_kg > n.cargo_kg * (1.0 + 1e-6) + 1e-6 {
+        return Err(Refused::Path(format!(
+            "sprays and drops {} kg, more than the {} kg of cargo it takes off with (uav.cargo_kg); plan again rather than merge or edit flights",
+            num((n.payload_kg * 100.0).round() / 100.0),
+            num(n.cargo_kg)
+        )));
     }
     Ok(())
 }

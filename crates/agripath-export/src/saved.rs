@@ -34,7 +34,8 @@ fn leg_part(l: &Value) -> Result<Part, serde_json::Error> {
 /// The flights of the saved plan `plan` (the JSON of `plan --format json`, read from the
 /// file `shown`): a single plan is one flight; a mission split into flights, or a coverage
 /// mission, gives each flight's legs joined with their spray ranges and kept waypoints.
-/// Every index the file gives is checked against what it holds.
+/// Every index the file gives is checked against what it holds, and every leg is flown by
+/// exactly one flight.
 pub fn saved_flights(plan: &Value, shown: &str) -> Result<Vec<FlightPath>, SavedPlanError> {
     let Ok(path) = serde_json::from_value::<Vec<Point>>(plan["path"].clone()) else {
         return fail(format!(
@@ -85,6 +86,25 @@ pub fn saved_flights(plan: &Value, shown: &str) -> Result<Vec<FlightPath>, Saved
             ));
         }
         flights.push(idx);
+    }
+    // Each leg flown once: a flight listed twice, or two merged into one that repeats a
+    // leg, would fly (and spray) it twice; a leg in no flight is not flown at all.
+    let mut flown: Vec<Option<usize>> = vec![None; legs.len()];
+    for (k, idx) in flights.iter().enumerate() {
+        for &i in idx {
+            if let Some(j) = flown[i] {
+                return fail(format!(
+                    "{shown}: key `mission.flights[{k}].legs`: leg {i} is flown in flight {} already; each leg is flown once (plan again rather than edit the flights)",
+                    j + 1
+                ));
+            }
+            flown[i] = Some(k);
+        }
+    }
+    if let Some(i) = flown.iter().position(Option::is_none) {
+        return fail(format!(
+            "{shown}: key `legs[{i}]`: in no flight of `mission.flights`; every leg is flown (plan again rather than drop flights)"
+        ));
     }
     let parts: Vec<LegPart<'_>> = legs
         .iter()

@@ -267,7 +267,11 @@ pub struct Evaluator<'a> {
     objective: &'a dyn Objective,
     evaluations: u64,
     budget: Option<u64>,
+    deadline: Option<Instant>,
 }
+
+/// Points a batch evaluates between looks at the deadline (with one set).
+const DEADLINE_CHUNK: usize = 64;
 
 impl<'a> Evaluator<'a> {
     /// Wraps an objective.
@@ -276,7 +280,20 @@ impl<'a> Evaluator<'a> {
             objective,
             evaluations: 0,
             budget: None,
+            deadline: None,
         }
+    }
+    /// The same, with the run's wall-clock deadline: once it has passed, no further point
+    /// is evaluated (each is given [`NON_FINITE_COST`], uncounted), so that a first
+    /// population too large for the time limit ends the run at the limit instead of after
+    /// it. Without a deadline, or before it, every cost is what it would be.
+    pub fn with_deadline(mut self, deadline: Option<Instant>) -> Self {
+        self.deadline = deadline;
+        self
+    }
+    /// Whether the deadline has passed.
+    pub fn past_deadline(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
     }
     /// The same, with the run's evaluation budget known to the optimizer.
     pub fn with_budget(mut self, budget: Option<u64>) -> Self {
@@ -297,6 +314,9 @@ impl<'a> Evaluator<'a> {
     }
     /// Cost of one point; a NaN or infinite cost becomes [`NON_FINITE_COST`].
     pub fn one(&mut self, x: &[f64]) -> f64 {
+        if self.evaluations > 0 && self.past_deadline() {
+            return NON_FINITE_COST;
+        }
         self.evaluations += 1;
         finite_cost(self.objective.cost(x))
     }
@@ -306,11 +326,32 @@ impl<'a> Evaluator<'a> {
         let d = self.bounds().dim();
         debug_assert_eq!(flat.len(), d * out.len());
         let obj = self.objective;
-        flat.par_chunks_exact(d)
-            .zip(out.par_iter_mut())
-            .with_min_len(4)
-            .for_each(|(x, o)| *o = finite_cost(obj.cost(x)));
-        self.evaluations += out.len() as u64;
+        if self.deadline.is_none() {
+            flat.par_chunks_exact(d)
+                .zip(out.par_iter_mut())
+                .with_min_len(4)
+                .for_each(|(x, o)| *o = finite_cost(obj.cost(x)));
+            self.evaluations += out.len() as u64;
+            return;
+        }
+        // In chunks, the deadline looked at between them: the costs are the same (each is
+        // a pure function of its point), only the points after the deadline go unscored.
+        let mut done = 0;
+        while done < out.len() {
+            // At least one chunk of a run is scored: its best is then a point it measured.
+            if (done > 0 || self.evaluations > 0) && self.past_deadline() {
+                out[done..].fill(NON_FINITE_COST);
+                break;
+            }
+            let n = DEADLINE_CHUNK.min(out.len() - done);
+            flat[done * d..(done + n) * d]
+                .par_chunks_exact(d)
+                .zip(out[done..done + n].par_iter_mut())
+                .with_min_len(4)
+                .for_each(|(x, o)| *o = finite_cost(obj.cost(x)));
+            done += n;
+            self.evaluations += n as u64;
+        }
     }
 }
 
@@ -528,7 +569,13 @@ pub fn run_warm(
 ) -> RunResult {
     let t0 = Instant::now();
     let mut rng = Rng::seed_from_u64(seed);
-    let mut eval = Evaluator::new(objective).with_budget(limits.max_evaluations);
+    let deadline = limits
+        .time_limit_s
+        .and_then(|t| std::time::Duration::try_from_secs_f64(t).ok())
+        .and_then(|t| t0.checked_add(t));
+    let mut eval = Evaluator::new(objective)
+        .with_budget(limits.max_evaluations)
+        .with_deadline(deadline);
     optimizer.init(&mut eval, &mut rng, initial);
     if objective.advance(0.0) {
         optimizer.rescore(&|c| objective.rescore(c));

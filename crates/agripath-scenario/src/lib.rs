@@ -32,7 +32,7 @@ pub use outlines::{
 pub use overrides::apply_overrides;
 pub use request::{Input, Request, RequestError, Settings};
 pub use scan::{parse_scan, MAX_DETECTIONS};
-pub use source::{inline_source, source_of};
+pub use source::{digest_with, inline_source, source_of};
 use toml_edit::{ImDocument, Item, Table, Value};
 
 /// One problem found in a scenario file.
@@ -441,7 +441,12 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
                 let stem = &name[..name.len() - 4];
                 let prj = [format!("{stem}.prj"), format!("{stem}.PRJ")]
                     .into_iter()
-                    .find(|n| files.embedded(n).is_some() || files.path(n).is_file());
+                    // Anything there by that name is read (and refused by name if it is a
+                    // device, a pipe or a folder), not taken for a missing .prj.
+                    .find(|n| {
+                        files.embedded(n).is_some()
+                            || std::fs::symlink_metadata(files.path(n)).is_ok()
+                    });
                 let prj = match prj {
                     Some(n) => Some(read(&n, "a .prj file")?),
                     None => None,

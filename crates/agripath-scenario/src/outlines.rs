@@ -387,7 +387,8 @@ pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, Strin
             || squeezed.contains("WGS84")
             || squeezed.contains("WGS1984"));
     if !wgs84 {
-        let shown: String = prj.trim().chars().take(60).collect();
+        // Only printable characters of it, and few (it may be anything).
+        let shown = super_short(prj.trim());
         return Err(format!(
             "its .prj declares another coordinate system ({shown}...); agripath reads shapefiles in WGS 84 longitude and latitude: reproject the file (EPSG:4326) first"
         ));
@@ -564,6 +565,14 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
         match e.local_name().as_ref() {
             b"XFR" => external = true,
             b"PFD" if !empty => {
+                if let Some(outer) = &partfield {
+                    // Partfields are children of the task data, never of each other: the
+                    // outer one's boundary would be lost.
+                    return Err(format!(
+                        "a partfield (PFD) starts inside partfield `{}` before that one ends; ISO 11783-10 partfields are not nested",
+                        super_short(outer)
+                    ));
+                }
                 polygons.clear();
                 partfield = Some(
                     attr(&e, b"C", d)
@@ -606,6 +615,11 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
             _ => {}
         }
     }
+    if external && !parts.is_empty() {
+        notes.push(
+            "the file also refers to external files (XFR) whose partfields are not read here; name each such file as a field of its own".to_string(),
+        );
+    }
     if parts.is_empty() {
         return Err(if external {
             "holds no partfield boundary here; its partfields are in external files (XFR): name the file that holds the PFD".to_string()
@@ -615,4 +629,18 @@ pub fn isoxml_outline(bytes: &[u8]) -> Result<Outline, String> {
         });
     }
     outline(parts, notes)
+}
+
+/// A name from a file, for a message: at most 24 printable characters.
+fn super_short(name: &str) -> String {
+    let clean: String = name
+        .chars()
+        .take(24)
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
+    if name.chars().count() > 24 {
+        format!("{clean}…")
+    } else {
+        clean
+    }
 }

@@ -162,6 +162,9 @@ impl Request {
             p.seed = seed;
         }
         if let Some(source) = &mut scenario.source {
+            // The digest of the text and files as loaded (a source with no edits yet: a
+            // named scenario's, an inline one's, a batch's shared one), then of the edits.
+            source.digest = crate::source::digest_with(&source.digest, &recorded);
             source.overrides = recorded;
         }
         Ok(scenario)

@@ -105,6 +105,23 @@ fn data_files(text: &str) -> Vec<String> {
     out
 }
 
+/// The digest a source records for a scenario of digest `digest` (its text and data files)
+/// edited by `overrides`: `digest` itself without edits, else the SHA-256 of `digest` and
+/// each edit, a line each, so that a saved plan whose recorded edits were changed no
+/// longer matches its scenario.
+pub fn digest_with(digest: &str, overrides: &[String]) -> String {
+    if overrides.is_empty() {
+        return digest.to_string();
+    }
+    let mut hasher = Sha256::new();
+    hasher.update(digest.as_bytes());
+    for o in overrides {
+        hasher.update(b"\n");
+        hasher.update(o.as_bytes());
+    }
+    hex(&hasher.finalize())
+}
+
 fn hex(bytes: &[u8]) -> String {
     bytes.iter().map(|b| format!("{b:02x}")).collect()
 }

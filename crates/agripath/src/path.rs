@@ -112,6 +112,18 @@ pub enum PathError {
         /// The sample spacing, metres.
         spacing_m: f64,
     },
+    /// More knots than [`MAX_PATH_SAMPLES`]: each is a sample of its own.
+    #[error("{} points, more than the {} samples a path may have", .knots, MAX_PATH_SAMPLES)]
+    TooManyKnots {
+        /// How many knots were given.
+        knots: usize,
+    },
+}
+
+/// How many samples the polyline `knots` gives at `spacing` at most: each knot, and a
+/// sample every `spacing` metres between them ([`check_knots`] keeps it bounded).
+pub fn samples_bound(knots: &[Point], spacing: f64) -> f64 {
+    knots.len() as f64 + length(knots) / spacing
 }
 
 /// Refuses knots that cannot be sampled at `spacing` with bounded work: a coordinate not
@@ -120,6 +132,9 @@ pub enum PathError {
 pub fn check_knots(knots: &[Point], spacing: f64) -> Result<(), PathError> {
     if let Some(k) = knots.iter().position(|p| p.iter().any(|v| !v.is_finite())) {
         return Err(PathError::NotFinite { knot: k });
+    }
+    if knots.len() as f64 > MAX_PATH_SAMPLES {
+        return Err(PathError::TooManyKnots { knots: knots.len() });
     }
     let length = length(knots);
     let longest = MAX_PATH_SAMPLES * spacing;

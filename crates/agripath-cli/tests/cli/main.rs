@@ -7,6 +7,7 @@ mod common;
 mod batch;
 mod compare;
 mod constraints;
+mod coverage_truth;
 mod evaluate;
 mod export;
 mod figures;

@@ -300,3 +300,107 @@ impl EnergyTable {
         total
     }
 }
+
+/// What one flight's path takes, re-counted from the path alone (an export re-checks a
+/// saved plan's flights with it: a plan file may have been edited): the battery energy it
+/// needs with the energy model and what it may use above the reserve, and the cargo it
+/// sprays and drops against what it takes off with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightNeeds {
+    /// Energy flown and hovered, Wh (with `[uav.energy]`).
+    pub energy_wh: Option<f64>,
+    /// Usable energy above the reserve, Wh (with `[uav.energy]`).
+    pub budget_wh: Option<f64>,
+    /// Cargo sprayed along the path and dropped at its inspection points, kg.
+    pub payload_kg: f64,
+    /// Cargo at take-off, kg.
+    pub cargo_kg: f64,
+}
+
+/// [`FlightNeeds`] of `flight` in `planner`'s scenario: each sprayed range at the rate of
+/// the field it lies in (its first segment's middle inside the field's outline; a range
+/// outside every field is an error naming where), each way into an inspection point that
+/// is sprayed on the way in at its rate, and at every visit of an inspection point its dose
+/// dropped and its loiter hovered, the mass falling as the cargo goes.
+pub fn flight_needs(
+    planner: &LegPlanner,
+    flight: &crate::report::mission::FlightPath,
+) -> Result<FlightNeeds, String> {
+    let sc = planner.scenario();
+    let path = &flight.path;
+    let fields = if sc.fields.is_empty() {
+        Vec::new()
+    } else {
+        crate::mission::fields::fields(planner)
+    };
+    let mut rate = vec![0.0; path.len().saturating_sub(1)];
+    for r in &flight.spray {
+        if r[1] <= r[0] || r[1] >= path.len() {
+            continue;
+        }
+        let (a, b) = (path[r[0]], path[r[0] + 1]);
+        let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+        let Some(f) = fields
+            .iter()
+            .find(|f| crate::world::field::inside(mid, &f.outer))
+        else {
+            return Err(format!(
+                "sprays at ({}, {}), outside every field",
+                crate::fmt::num(mid[0]),
+                crate::fmt::num(mid[1])
+            ));
+        };
+        for k in r[0]..r[1] {
+            rate[k] = f.spec.kg_per_m();
+        }
+    }
+    let places = sc.inspection_positions();
+    let point_at = |p: &Point| places.iter().position(|q| q == p);
+    // The way into a point sprayed on the way in: from the place before it.
+    let mut from = 0;
+    for i in 1..path.len() {
+        let at = point_at(&path[i]);
+        if at.is_none() && path[i] != sc.start.position && i + 1 < path.len() {
+            continue;
+        }
+        if let Some(p) = at {
+            let kg = sc.inspection_points[p].spray_kg_per_km / 1000.0;
+            if kg > 0.0 {
+                for r in &mut rate[from..i] {
+                    *r += kg;
+                }
+            }
+        }
+        from = i;
+    }
+    let fuel = Fuel::of(sc, &[]);
+    let empty = sc.uav.mass_kg;
+    let mut mass = empty + sc.uav.cargo_kg;
+    let (mut energy, mut payload) = (0.0, 0.0);
+    for i in 0..rate.len() {
+        let seg = &path[i..i + 2];
+        payload += rate[i] * crate::path::length(seg);
+        match &fuel {
+            Some(f) => {
+                let (u, after) = f.model.path(seg, mass, rate[i], empty);
+                energy += u.energy_wh;
+                mass = after;
+            }
+            None => mass = (mass - rate[i] * crate::path::length(seg)).max(empty),
+        }
+        if let Some(p) = point_at(&path[i + 1]) {
+            let ip = &sc.inspection_points[p];
+            if let Some(f) = &fuel {
+                energy += f.model.hover(ip.loiter_s, path[i + 1][2], mass).energy_wh;
+            }
+            payload += ip.payload_kg;
+            mass = (mass - ip.payload_kg).max(empty);
+        }
+    }
+    Ok(FlightNeeds {
+        energy_wh: fuel.as_ref().map(|_| energy),
+        budget_wh: fuel.as_ref().map(|f| f.usable_wh - f.reserve_wh),
+        payload_kg: payload,
+        cargo_kg: sc.uav.cargo_kg,
+    })
+}

@@ -11,4 +11,4 @@ mod join;
 pub mod pattern;
 mod tour;
 
-pub use fuel::flight_energy;
+pub use fuel::{flight_energy, flight_needs, FlightNeeds};

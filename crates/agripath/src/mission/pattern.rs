@@ -314,8 +314,13 @@ fn gaps(run: &Run) -> impl Iterator<Item = (P2, P2)> + '_ {
 /// Where the segment `a`-`b` first crosses an edge of `ring`: the share of the way along
 /// it and the edge's index.
 pub fn first_crossing(a: P2, b: P2, ring: &[P2]) -> Option<(f64, usize)> {
+    // Computed in one direction whichever way the segment is given (the lesser end first),
+    // so that a crossing at an end of the segment is found flown either way: a ring the
+    // pattern splices into a swath's gap is then flown in both of its directions.
+    let swapped = (b[0], b[1]) < (a[0], a[1]);
+    let (p, q) = if swapped { (b, a) } else { (a, b) };
     let n = ring.len();
-    let r = [b[0] - a[0], b[1] - a[1]];
+    let r = [q[0] - p[0], q[1] - p[1]];
     let mut best: Option<(f64, usize)> = None;
     for i in 0..n {
         let (c, d) = (ring[i], ring[(i + 1) % n]);
@@ -324,10 +329,15 @@ pub fn first_crossing(a: P2, b: P2, ring: &[P2]) -> Option<(f64, usize)> {
         if den.abs() < 1e-12 {
             continue;
         }
-        let w = [c[0] - a[0], c[1] - a[1]];
+        let w = [c[0] - p[0], c[1] - p[1]];
         let t = (w[0] * e[1] - w[1] * e[0]) / den;
         let u = (w[0] * r[1] - w[1] * r[0]) / den;
-        if (0.0..=1.0).contains(&t) && (0.0..1.0).contains(&u) && best.is_none_or(|b| t < b.0) {
+        if !((0.0..=1.0).contains(&t) && (0.0..1.0).contains(&u)) {
+            continue;
+        }
+        // The share of the way from `a`.
+        let t = if swapped { 1.0 - t } else { t };
+        if best.is_none_or(|b| t < b.0) {
             best = Some((t, i));
         }
     }

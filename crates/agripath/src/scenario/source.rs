@@ -13,7 +13,8 @@ pub struct ScenarioSource {
     /// given (`jobs.jsonl:3`).
     pub location: String,
     /// SHA-256 (hex) of the scenario's text followed by every data file it read (elevation
-    /// model, radar scans), in the order read.
+    /// model, radar scans, field outlines), in the order read; with `overrides`, the SHA-256
+    /// of that and each override (`agripath_scenario::digest_with`).
     pub digest: String,
     /// The `KEY=VALUE` edits applied after loading (`--set` and the flags that stand for
     /// keys), in order.

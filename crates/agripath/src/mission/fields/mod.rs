@@ -391,9 +391,10 @@ impl<'a> Coverage<'a> {
         out
     }
 
-    /// Each field's report: area, covered and overlap fractions (a raster of the sprayed
-    /// strips), swaths, turns, the sprayed length along the joined path and its ranges, the
-    /// flights that spray it.
+    /// Each field's report: area, covered and overlap fractions (a raster of the strips
+    /// under the joined path where the sprayer is on: the ranges the export switches it on
+    /// for, not the pattern it was meant to fly), swaths, turns, the sprayed length along
+    /// the joined path and its ranges, the flights that spray it.
     fn field_reports(&self, legs: &[Leg], plan: &Plan) -> Vec<FieldCoverage> {
         let (by_field, in_flights) = spray_by_field(&self.fields, legs);
         self.fields
@@ -401,7 +402,12 @@ impl<'a> Coverage<'a> {
             .enumerate()
             .map(|(fi, f)| {
                 let (p, _) = &self.patterns[fi];
-                let pieces = p.spray_pieces();
+                let path = &plan.measured.path;
+                let pieces: Vec<(P2, P2)> = by_field[fi]
+                    .iter()
+                    .flat_map(|r| r[0]..r[1])
+                    .map(|i| ([path[i][0], path[i][1]], [path[i + 1][0], path[i + 1][1]]))
+                    .collect();
                 let (area, covered, overlap) = coverage_stats(f, &pieces);
                 // Flown with the sprayer on (3D, along the terrain).
                 let spray_length: f64 = by_field[fi]
@@ -472,9 +478,42 @@ fn spray_by_field(fields: &[Field], legs: &[Leg]) -> (Vec<Vec<[usize; 2]>>, Vec<
     (by_field, in_flights)
 }
 
+/// Each field of the scenario (name, covered share) as `flights` spray it: every sprayed
+/// range counted for the field its first segment's middle lies in ([`coverage_stats`] of
+/// those segments). An export compares it with a saved plan's report.
+pub fn covered_by(
+    planner: &LegPlanner,
+    flights: &[crate::report::mission::FlightPath],
+) -> Vec<(String, f64)> {
+    let fields = fields(planner);
+    let mut pieces: Vec<Vec<(P2, P2)>> = vec![Vec::new(); fields.len()];
+    for fl in flights {
+        let p = &fl.path;
+        for r in fl.spray.iter().filter(|r| r[0] < r[1] && r[1] < p.len()) {
+            let mid = [
+                (p[r[0]][0] + p[r[0] + 1][0]) / 2.0,
+                (p[r[0]][1] + p[r[0] + 1][1]) / 2.0,
+            ];
+            if let Some(fi) = fields
+                .iter()
+                .position(|f| crate::world::field::inside(mid, &f.outer))
+            {
+                pieces[fi]
+                    .extend((r[0]..r[1]).map(|i| ([p[i][0], p[i][1]], [p[i + 1][0], p[i + 1][1]])));
+            }
+        }
+    }
+    fields
+        .iter()
+        .zip(&pieces)
+        .map(|(f, ps)| (f.spec.name.clone(), coverage_stats(f, ps).1))
+        .collect()
+}
+
 /// A field's sprayable area (m²), the share of it under the sprayed strips `pieces` (each
-/// a centre line, `swath_m` wide), and the share of the strips' area within the field that
-/// is sprayed twice: a raster of at most about 4 million cells.
+/// a centre line, `swath_m` wide, from its start up to but not including its end, so that
+/// consecutive pieces of one flown line count a cell once), and the share of the strips'
+/// area within the field that is sprayed twice: a raster of at most about 4 million cells.
 pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
     let (lo, hi) = crate::world::field::bounds(&field.outer);
     let area_box = (hi[0] - lo[0]) * (hi[1] - lo[1]);
@@ -511,7 +550,7 @@ pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
                 let r = [c[0] - a[0], c[1] - a[1]];
                 let along = r[0] * t[0] + r[1] * t[1];
                 let across = r[0] * nrm[0] + r[1] * nrm[1];
-                if (0.0..=len).contains(&along) && across.abs() <= half {
+                if (0.0..len).contains(&along) && across.abs() <= half {
                     count[j * nx + i] = count[j * nx + i].saturating_add(1);
                 }
             }

@@ -122,40 +122,42 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
             None => along(from, &[b]),
         }
     };
-    let rings: Vec<Work> = p
-        .loops
-        .iter()
-        .map(|ring| {
-            let mut closed = ring[1..].to_vec();
-            closed.push(ring[0]);
-            let mut path = vec![at(ring[0])];
-            path.extend(along(ring[0], &closed));
-            let last = path.len() - 1;
-            Work {
-                field: index,
-                swath: 0,
-                ring: true,
-                path,
-                spray: vec![[0, last]],
-                turn: Vec::new(),
-            }
-        })
-        .collect();
+    // A ring flown round from its first point, sprayed all the way.
+    let ring_work = |ring: &Vec<P2>| -> Work {
+        let mut closed = ring[1..].to_vec();
+        closed.push(ring[0]);
+        let mut path = vec![at(ring[0])];
+        path.extend(along(ring[0], &closed));
+        let last = path.len() - 1;
+        Work {
+            field: index,
+            swath: 0,
+            ring: true,
+            path,
+            spray: vec![[0, last]],
+            turn: Vec::new(),
+        }
+    };
+    let mut rings: Vec<Work> = p.loops.iter().map(ring_work).collect();
     let mut swaths: Vec<Work> = Vec::new();
     for (k, sw) in p.swaths.iter().enumerate() {
         let pieces = sw.spray_pieces();
         let mut path = vec![at(pieces[0].0)];
         let mut spray = Vec::new();
         let mut last = pieces[0].0;
+        let mut flown = vec![false; sw.rings.len()];
         for (a, b) in pieces {
             if a != last {
                 // The gap, with the sprayer off: straight, or around the cut-outs on the way;
                 // a headland ring the line crosses here flown, sprayed, where it first does.
-                let mut crossings: Vec<(f64, usize, &Vec<P2>)> = sw
-                    .rings
-                    .iter()
-                    .filter_map(|r| pattern::first_crossing(last, a, r).map(|(t, e)| (t, e, r)))
-                    .collect();
+                let mut crossings: Vec<(f64, usize, &Vec<P2>)> = Vec::new();
+                for (k, r) in sw.rings.iter().enumerate() {
+                    if let Some((t, e)) = pattern::first_crossing(last, a, r).filter(|_| !flown[k])
+                    {
+                        flown[k] = true;
+                        crossings.push((t, e, r));
+                    }
+                }
                 crossings.sort_by(|x, y| x.0.total_cmp(&y.0));
                 for (t, e, ring) in crossings {
                     let round = pattern::ring_from(last, a, (t, e), ring);
@@ -175,6 +177,15 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
             spray.push([first, path.len() - 1]);
             last = b;
         }
+        // A ring the pattern gave this swath that no gap of it crossed as flown is not left
+        // out: it is flown after the swaths, as the rings no swath crosses are.
+        rings.extend(
+            sw.rings
+                .iter()
+                .zip(&flown)
+                .filter(|(_, &f)| !f)
+                .map(|(r, _)| ring_work(r)),
+        );
         // From the previous swath's end, turning on the spot (inside the headland where
         // there is one) or on arcs of the turn radius (with a headland, only into the
         // neighbouring line: a way to another cell is routed inside the headland).

@@ -431,8 +431,10 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
             c.fail(
                 "terrain.grid_m",
                 format!(
-                    "a {} m grid over this space needs {cells:.3e} cells, more than the limit of {MAX_GRID_CELLS:.0e}",
-                    num(t.grid_m)
+                    "a {} m grid over this space needs {} cells, more than the limit of {}; make the grid coarser",
+                    num(t.grid_m),
+                    num(cells.ceil()),
+                    num(MAX_GRID_CELLS)
                 ),
             );
         }
@@ -501,6 +503,18 @@ fn terrain(s: &Scenario, d: &Data, space_ok: bool, c: &mut Checker) {
                     format!(
                         "element {j} must be a finite number from 0.1 to {}, got {}",
                         num(MAX_COORDINATE),
+                        num(*sp)
+                    ),
+                );
+            } else if t.grid_m.is_finite() && *sp < t.grid_m {
+                // The height field samples the terrain every grid_m: a narrower mountain
+                // falls between its nodes, and its error bound grows past any use.
+                c.fail(
+                    format!("{k}.spread_m"),
+                    format!(
+                        "element {j} is {} m, narrower than the height field's cell (terrain.grid_m = {} m), which cannot hold it; widen the mountain or make terrain.grid_m at most {} m",
+                        num(*sp),
+                        num(t.grid_m),
                         num(*sp)
                     ),
                 );
@@ -904,6 +918,23 @@ fn mission(s: &Scenario, d: &Data, c: &mut Checker) {
 /// height band over the terrain, clear of cylinders and scanned obstacles.
 fn endpoints(s: &Scenario, d: &Data, c: &mut Checker) {
     let terrain = d.terrain_model(s);
+    // A coverage mission's transits leave the start at their own height: under the ceiling.
+    if let (Some(h), false) = (s.mission.transit_agl_m, s.fields.is_empty()) {
+        let p = s.start.position;
+        let ground = terrain.height(p[0], p[1]);
+        if ground + h > s.uav.max_alt_m {
+            c.fail(
+                "mission.transit_agl_m",
+                format!(
+                    "{} m above the ground at the start ({} m) is {} m, above the ceiling uav.max_alt_m = {} m; lower it or raise the ceiling",
+                    num(h),
+                    num((ground * 10.0).round() / 10.0),
+                    num(((ground + h) * 10.0).round() / 10.0),
+                    num(s.uav.max_alt_m)
+                ),
+            );
+        }
+    }
     let mut points: Vec<(String, [f64; 3])> = vec![
         ("start.position".to_string(), s.start.position),
         ("goal.position".to_string(), s.goal.position),

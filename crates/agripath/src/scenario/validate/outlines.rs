@@ -5,7 +5,7 @@ use super::Checker;
 use crate::fmt::num;
 use crate::geo::GeoFrame;
 use crate::scenario::{Data, Scenario};
-use crate::world::field::{self, FieldSpec, Heading};
+use crate::world::field::{self, FieldSpec, Heading, P2};
 
 /// `[[fields]]`: outlines (simple polygons inside the space, holes inside them), swath,
 /// overlap, height band, speed, heading, rate.
@@ -80,6 +80,53 @@ pub(super) fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
             ),
         );
         return;
+    }
+    // The same outline twice would be sprayed twice, once as each field.
+    let mut outlines: Vec<(Vec<[u64; 2]>, String, &str)> = Vec::new();
+    for (i, f) in s.fields.iter().enumerate() {
+        let key = format!("fields[{i}]");
+        let mut add = |pts: &[P2], at: String, kind: &'static str| {
+            let mut v: Vec<[u64; 2]> = pts
+                .iter()
+                .map(|p| [p[0].to_bits(), p[1].to_bits()])
+                .collect();
+            v.sort_unstable();
+            v.dedup();
+            outlines.push((v, at, kind));
+        };
+        if !f.polygon.is_empty() {
+            add(&f.polygon, format!("{key}.polygon"), "local");
+        }
+        if !f.polygon_lonlat.is_empty() {
+            add(&f.polygon_lonlat, format!("{key}.polygon_lonlat"), "lonlat");
+        }
+        if let (Some(o), true) = (
+            d.field_outlines.get(i).and_then(Option::as_ref),
+            f.file.is_some(),
+        ) {
+            let n = o.parts.len();
+            for k in field::chosen_parts(f, n) {
+                add(
+                    &o.parts[k].outer,
+                    format!("{key}.file (polygon {})", k + 1),
+                    "lonlat",
+                );
+            }
+        }
+    }
+    for (j, (v, at, kind)) in outlines.iter().enumerate() {
+        if v.len() < 3 {
+            continue;
+        }
+        if let Some((_, first, _)) = outlines[..j].iter().find(|(w, _, k)| w == v && k == kind) {
+            c.fail(
+                at.clone(),
+                format!(
+                    "the same outline as {first}: it would be sprayed twice, once as each field; list each field once"
+                ),
+            );
+            return;
+        }
     }
     for (j, (name, i)) in names.iter().enumerate() {
         if let Some((_, first)) = names[..j].iter().find(|(n, _)| n == name) {
