@@ -222,7 +222,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", chain(&e));
             ExitCode::FAILURE
         }
     }
@@ -261,9 +261,25 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
     if let Some(file) = &args.path {
         let shown = file.display();
         let text = read(file, "polylines")?;
-        let polylines: Vec<Vec<[f64; 3]>> = serde_json::from_str(&text).with_context(|| {
-            format!("{shown}: not a JSON array of polylines (arrays of [x, y, z] points)")
-        })?;
+        let polylines: Vec<Vec<[f64; 3]>> = match serde_json::from_str(&text) {
+            Ok(p) => p,
+            Err(e) => {
+                // Which point is not [x, y, z], where the text is an array of arrays of numbers.
+                if let Ok(loose) = serde_json::from_str::<Vec<Vec<Vec<f64>>>>(&text) {
+                    for (i, p) in loose.iter().enumerate() {
+                        if let Some(j) = p.iter().position(|q| q.len() != 3) {
+                            bail!(
+                                "{shown}: polyline {i}, point {j}: has {} numbers; a point is [x, y, z] in the scenario's local frame, metres",
+                                p[j].len()
+                            );
+                        }
+                    }
+                }
+                return Err(e).with_context(|| {
+                    format!("{shown}: not a JSON array of polylines (arrays of [x, y, z] points)")
+                });
+            }
+        };
         drop(text);
         check_rows(&shown, polylines.len(), "polylines")?;
         // The work of all of them bounded before any is scored.
@@ -312,6 +328,24 @@ fn evaluate(args: EvaluateArgs) -> Result<()> {
 /// Largest file of polylines or vectors `evaluate` reads (a million points of text; read
 /// into memory, with what it parses to, well under a gigabyte).
 const MAX_EVALUATE_BYTES: u64 = 64 << 20;
+
+/// An error and its causes on one line, `: ` between them, each cause left out where the
+/// text before it already says it (an error that quotes its cause is not followed by it
+/// again, "(os error 2): ... (os error 2)").
+fn chain(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
 
 /// Most polylines or vectors one `evaluate` scores (each a row of its output).
 const MAX_EVALUATE_ROWS: usize = 100_000;

@@ -317,6 +317,17 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
     if path.len() < 2 {
         return bad("has fewer than two points".into());
     }
+    // A point for a message, every coordinate through the number formatter (a forged
+    // plan's 1e308 is not printed in 309 digits).
+    let at = |p: &Point| {
+        use agripath::fmt::num;
+        format!(
+            "({}, {}, {})",
+            num(round1(p[0])),
+            num(round1(p[1])),
+            num(round1(p[2]))
+        )
+    };
     let sp = sc.space;
     for (i, p) in path.iter().enumerate() {
         if p.iter().any(|v| !v.is_finite()) {
@@ -328,8 +339,8 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
         });
         if !inside {
             return bad(format!(
-                "point {i} ({:.1}, {:.1}, {:.1}) lies outside the planning space",
-                p[0], p[1], p[2]
+                "point {i} {} lies outside the planning space",
+                at(p)
             ));
         }
     }
@@ -337,8 +348,9 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
     let (start, goal) = (sc.start.position, sc.goal.position);
     if !near(path[0], start) {
         return bad(format!(
-            "starts at ({:.1}, {:.1}, {:.1}), not at the scenario's start ({:.1}, {:.1}, {:.1})",
-            path[0][0], path[0][1], path[0][2], start[0], start[1], start[2]
+            "starts at {}, not at the scenario's start {}",
+            at(&path[0]),
+            at(&start)
         ));
     }
     let end = path[path.len() - 1];
@@ -350,10 +362,8 @@ pub fn check_flight(planner: &Planner, path: &[Point], last: bool) -> Result<(),
     };
     if !ends_ok {
         return bad(format!(
-            "ends at ({:.1}, {:.1}, {:.1}), not at the {}",
-            end[0],
-            end[1],
-            end[2],
+            "ends at {}, not at the {}",
+            at(&end),
             if mission {
                 "start (or the goal)"
             } else {
@@ -680,6 +690,11 @@ fn home_check(
         .fold(f64::INFINITY, f64::min);
     let off = d.offset_m();
     let real = agl - off;
+    // To a tenth, unless that rounds onto the tolerance it is past.
+    let apart = match round1(off.abs()) {
+        r if r <= DATUM_TOLERANCE_M => agripath::fmt::num_beside(off.abs(), DATUM_TOLERANCE_M),
+        r => num(r),
+    };
     Err(Refused::Ground(format!(
         "[geo] home is at {} m AMSL, but the modelled ground {} is at {} m AMSL (local z {} + geo.datum_amsl_m {}): {} m apart, more than the {} m an export accepts; if home's altitude is right, every altitude in the file is {} m too {} (the lowest point, planned {} m above the ground, would be {} m {} it); {}; or --allow-datum-mismatch if the model is right and home's altitude is not",
         num(d.home_amsl_m),
@@ -687,9 +702,9 @@ fn home_check(
         num(round1(d.ground_amsl_m)),
         num(round1(d.ground_z_m)),
         num(d.datum_amsl_m),
-        num(round1(off.abs())),
+        apart,
         num(DATUM_TOLERANCE_M),
-        num(round1(off.abs())),
+        apart,
         if off > 0.0 { "low" } else { "high" },
         num(round1(agl)),
         num(round1(real.abs())),

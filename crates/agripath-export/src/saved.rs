@@ -61,8 +61,13 @@ pub fn saved_flights(plan: &Value, shown: &str) -> Result<Vec<FlightPath>, Saved
         ));
     };
     for (i, (p, spray, keep)) in legs.iter().enumerate() {
-        let bad = spray.iter().flatten().chain(keep).any(|&k| k >= p.len())
-            || spray.iter().any(|r| r[0] > r[1]);
+        if let Some(r) = spray.iter().find(|r| r[0] > r[1]) {
+            return fail(format!(
+                "{shown}: key `legs[{i}].spray_segments`: [{}, {}] runs backwards; a sprayed range is [first, last] with first <= last",
+                r[0], r[1]
+            ));
+        }
+        let bad = spray.iter().flatten().chain(keep).any(|&k| k >= p.len());
         if bad {
             return fail(format!(
                 "{shown}: key `legs[{i}]`: `spray_segments` or `keep` names a point past the leg's {} points",

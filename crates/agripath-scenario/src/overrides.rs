@@ -31,6 +31,9 @@ pub fn apply_overrides(scenario: &Loaded, overrides: &[String]) -> Result<Loaded
     let mut doc: toml_edit::DocumentMut = text
         .parse()
         .map_err(|e: toml_edit::TomlError| fail(0, None, e.to_string()))?;
+    // The tables the edits make anew (a key of a table the scenario lacks), for the message
+    // when such a table then misses a key of its own.
+    let mut created: Vec<String> = Vec::new();
     for (i, o) in overrides.iter().enumerate() {
         let Some((key, raw)) = o.split_once('=') else {
             return Err(fail(i, None, "expected KEY=VALUE".into()));
@@ -46,7 +49,10 @@ pub fn apply_overrides(scenario: &Loaded, overrides: &[String]) -> Result<Loaded
             return Err(fail(i, Some(key.into()), "is not a dotted key path".into()));
         }
         let mut table = doc.as_table_mut();
-        for part in &parts[..parts.len() - 1] {
+        for (k, part) in parts[..parts.len() - 1].iter().enumerate() {
+            if !table.contains_key(part) {
+                created.push(parts[..=k].join("."));
+            }
             let entry = table
                 .entry(part)
                 .or_insert(toml_edit::Item::Table(toml_edit::Table::new()));
@@ -87,10 +93,21 @@ pub fn apply_overrides(scenario: &Loaded, overrides: &[String]) -> Result<Loaded
             source_name: "--set".into(),
             diagnostics: diagnostics
                 .into_iter()
-                .map(|d| Diagnostic {
-                    line: None,
-                    column: None,
-                    ..d
+                .map(|d| match (&d.key, created.last()) {
+                    (None, Some(t)) if d.message.starts_with("missing field") => Diagnostic {
+                        line: None,
+                        column: None,
+                        key: Some(t.clone()),
+                        message: format!(
+                            "{} in the table [{t}], which the scenario lacks and --set makes anew; set that key too (another --set) or add [{t}] to the scenario file",
+                            d.message
+                        ),
+                    },
+                    _ => Diagnostic {
+                        line: None,
+                        column: None,
+                        ..d
+                    },
                 })
                 .collect(),
         },

@@ -37,6 +37,21 @@ pub fn num(v: f64) -> String {
     }
 }
 
+/// `v` for a message that sets it beside `bound`: as [`num`], with as many digits as it
+/// takes to tell them apart where [`num`] would print both alike ("at most 1e12, got
+/// 1.0000001e12", not "got 1e12").
+pub fn num_beside(v: f64, bound: f64) -> String {
+    let short = num(v);
+    if v == bound || short != num(bound) || !v.is_finite() {
+        return short;
+    }
+    let digits = format!("{v:e}");
+    match digits.split_once('e') {
+        Some((m, "0")) => m.to_string(),
+        _ => digits,
+    }
+}
+
 /// An angle in degrees reduced to `[0, 360)`, for messages and reports.
 pub fn heading(deg: f64) -> f64 {
     let r = deg.rem_euclid(360.0);

@@ -240,6 +240,12 @@ impl Cli {
         self
     }
 
+    /// Killed after `d` (a hang fails the test instead of stalling it).
+    pub fn timeout(mut self, d: std::time::Duration) -> Self {
+        self.command.timeout(d);
+        self
+    }
+
     /// Runs it, whatever the outcome.
     pub fn output(mut self) -> Output {
         self.command.output().expect("runs")

@@ -17,3 +17,4 @@ mod mission;
 mod pins;
 mod plan;
 mod scenario;
+mod third_round;

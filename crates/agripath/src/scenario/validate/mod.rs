@@ -95,18 +95,12 @@ impl Checker {
         } else {
             num(lo)
         };
+        // The value told apart from the bound it broke.
+        let got = crate::fmt::num_beside(v, if v > hi { hi } else { lo });
         let text = if open_lo {
-            format!(
-                "must be {lo_text} and at most {}{unit}, got {}",
-                num(hi),
-                num(v)
-            )
+            format!("must be {lo_text} and at most {}{unit}, got {got}", num(hi))
         } else {
-            format!(
-                "must be between {lo_text} and {}{unit}, got {}",
-                num(hi),
-                num(v)
-            )
+            format!("must be between {lo_text} and {}{unit}, got {got}", num(hi))
         };
         self.fail(key, text);
         false

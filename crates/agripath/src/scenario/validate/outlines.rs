@@ -155,7 +155,7 @@ fn one_field(
     if f.name.trim().is_empty() {
         c.fail(format!("{key}.name"), "must not be empty");
     }
-    let Some(polygons) = outline_of(d, c, i, f, frame) else {
+    let Some(polygons) = outline_of(s, d, c, i, f, frame) else {
         return;
     };
     // A polygon of a file of several is checked on its own: its problems say which.
@@ -283,6 +283,7 @@ type Rings = (Vec<[f64; 2]>, Vec<Vec<[f64; 2]>>, String);
 /// (farm 2)"`); `None` (with the reason) when the outline is given twice, not at all, or
 /// cannot be had, or `parts` picks what is not there.
 fn outline_of(
+    s: &Scenario,
     d: &Data,
     c: &mut Checker,
     i: usize,
@@ -375,6 +376,24 @@ fn outline_of(
                     })
                     .collect()
             };
+            // Longitude and latitude swapped land far away; say so where the other order
+            // lands inside the space.
+            let inside = |pts: &[[f64; 2]]| {
+                pts.iter().all(|p| {
+                    (s.space.x[0]..=s.space.x[1]).contains(&p[0])
+                        && (s.space.y[0]..=s.space.y[1]).contains(&p[1])
+                })
+            };
+            for (_, outer, _, okey) in &polygons {
+                let swapped: Vec<[f64; 2]> = outer.iter().map(|p| [p[1], p[0]]).collect();
+                if !inside(&local(outer)) && inside(&local(&swapped)) {
+                    c.fail(
+                        okey.clone(),
+                        "lies outside the planning space, but inside it with longitude and latitude swapped: give each point as [longitude, latitude] (GeoJSON's order), not [latitude, longitude]",
+                    );
+                    return None;
+                }
+            }
             Some(
                 polygons
                     .into_iter()
