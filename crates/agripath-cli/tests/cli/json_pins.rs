@@ -52,11 +52,11 @@ fn normalising_blanks_only_times_and_locations() {
 fn plan_json_is_pinned() {
     let spraying = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/spraying.toml");
     let cases: &[(&str, &str)] = &[
-        ("paper", "0529560308a66542"),
-        ("inspection", "bf89f1a9bedd30a6"),
-        ("spso-christmas", "9781d5997ea83276"),
-        ("fields", "c3bb73da7cb50a7b"),
-        (spraying, "a2489dbf9e478713"),
+        ("paper", "92f144068acea81a"),
+        ("inspection", "ecab41c0dc79bbe0"),
+        ("spso-christmas", "892ae0a8c9e30e11"),
+        ("fields", "0b9ed69874ecb36d"),
+        (spraying, "c75d80ea6dce2459"),
     ];
     let mut got = Vec::new();
     for (name, want) in cases {
