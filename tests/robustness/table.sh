@@ -233,6 +233,77 @@ for alt in amsl relative terrain; do
   left=no; ls d*.plan >/dev/null 2>&1 && left=yes
   printf '| %s | %s | %s | %s |\n' "export --altitude $alt with [geo] home 20 m above the modelled ground" "$st" "${msg:0:160}" "$left"
 done
+# The third round: saved plans edited after planning, outputs that are not files, bounds.
+"$bin" plan fields -q --format json > fp.json 2>/dev/null
+python3 - <<'PY'
+import copy, json
+p = json.load(open('fp.json'))
+fl = p['mission']['flights']
+m = copy.deepcopy(p)
+m['mission']['flights'][0]['legs'] += m['mission']['flights'][1]['legs']
+del m['mission']['flights'][1]
+json.dump(m, open('merged.json', 'w'))
+t = copy.deepcopy(p)
+t['mission']['flights'].append(copy.deepcopy(fl[0]))
+json.dump(t, open('twice.json', 'w'))
+d = copy.deepcopy(p)
+last = d['mission']['flights'].pop()['legs']
+d['legs'] = [l for i, l in enumerate(d['legs']) if i not in last]
+json.dump(d, open('dropped.json', 'w'))
+o = copy.deepcopy(p)
+o['source']['overrides'] = ['terrain.base_m=0.0']
+for q in o['path']:
+    q[2] -= 40
+json.dump(o, open('overridden.json', 'w'))
+PY
+exportrow() { # description, plan file, then more arguments
+  local what=$1 file=$2; shift 2
+  rm -f e*.wpl
+  local msg status
+  msg=$("$bin" export "$file" --to wpl -o e.wpl "$@" 2>&1 >/dev/null | head -1 | sed 's/|/\\|/g')
+  "$bin" export "$file" --to wpl -o e.wpl "$@" >/dev/null 2>&1; status=$?
+  local left=no; ls e*.wpl >/dev/null 2>&1 && left=yes
+  printf '| %s | %s | %s | %s |\n' "$what" "$status" "${msg:0:160}" "$left"
+}
+exportrow "export of two flights merged into one (over its battery)" merged.json
+exportrow "export of a plan flying one flight twice" twice.json
+exportrow "export of a plan whose last flight and its legs were dropped" dropped.json
+exportrow "export of a plan whose overrides were edited (terrain.base_m = 0, every z 40 m lower)" overridden.json
+mkdir -p adir
+plain "export -o an existing folder (a five-flight plan)" export fp.json --to wpl -o adir
+plain "export -o /dev/null (a device)" export fp.json --to wpl -o /dev/null
+plain "view -o /dev/null (a device)" view fp.json -o /dev/null
+mkfifo results.fifo
+plain "batch -o a FIFO" batch ok.jsonl -o results.fifo
+plain "batch -o a FIFO --resume" batch ok.jsonl -o results.fifo --resume
+printf '{"job": "j0"}\n' > partial.jsonl
+printf '{"id": "j0", "scenario": "paper", "set": ["planner.particles=4", "planner.iterations=2"]}\n' > j0.jsonl
+plain "batch --resume over a line {\"job\": \"j0\"}" batch j0.jsonl -o partial.jsonl --resume
+python3 -c "print('[[[6000,15000,200]' + ',[6000,15000,200]' * 600000 + ',[20000,5000,200]]]')" > many-points.json
+plain "evaluate --path, one polyline of 600,002 points" evaluate paper --path many-points.json
+python3 -c "print('[' + ','.join(['[[6000,15000,200],[20000,5000,200]]'] * 1000000) + ']')" > many-lines.json
+plain "evaluate --path, 10^6 two-point polylines" evaluate paper --path many-lines.json
+printf '[[[6000, 15000, 200, 1], [20000, 5000, 200]]]' > four.json
+plain "evaluate --path with a point of 4 numbers" evaluate paper --path four.json
+printf '[[[200, 1300, 70], [200, 1300, 70]]]' > home.json
+plain "evaluate --path under a coverage mission" evaluate fields --path home.json
+start=$(date +%s.%N)
+plain "plan --algo pso --particles 100000 --control-points 64 --sample-spacing 5 --time-limit 1" plan paper -q --algo pso --particles 100000 --control-points 64 --sample-spacing 5 --time-limit 1
+bad "mountain spread 0.1 m (under the 20 m grid)" 's/^spread_m = \[1100.0, 900.0\]/spread_m = [0.1, 900.0]/'
+long=$(python3 -c "print('n' * 65600)")
+edited fields.toml "field name of 65,600 characters (planned)" "s/^name = \"north\"/name = \"$long\"/"
+fieldrow "transit height 361 m over the ground at 39 m, ceiling 400 m" 's/^\[mission\]/[mission]\ntransit_agl_m = 361.0/; s/^max_agl_m = 120.0/max_agl_m = 400.0/'
+fieldrow "the same polygon as two fields" "s/^polygon = \[\[1200.0, 500.0\].*/$north/; s/^holes = .*//"
+fieldrow "longitude and latitude swapped" "s/^$north/polygon_lonlat = [[52.31, 10.41], [52.312, 10.41], [52.312, 10.412], [52.31, 10.412]]/"
+row "--set on a table the scenario lacks" plan -q --set geo.datum_amsl_m=3
+row "a number just past its bound" plan -q --set planner.convergence_tol=1.0000001e12
+printf '<?xml version="1.0"?><ISO11783_TaskData VersionMajor="4"><PFD A="PFD1" C="outer"><PLN A="1"><LSG A="1"><PFD A="PFD2" C="inner"><PLN A="1"/></PFD></LSG></PLN></PFD></ISO11783_TaskData>' > nested.xml
+fieldrow "ISOXML partfield nested in another's line string" "s/^$north/file = \"nested.xml\"/"
+cp "$root/fuzz/seeds/field.shp" garbage.shp
+printf 'GEO\0\033[2J\nCS garbage %.0s' {1..8} > garbage.prj
+fieldrow "Shapefile with a .prj of control characters" "s/^$north/file = \"garbage.shp\"/"
+cp "$root/fuzz/seeds/field.shp" zero.shp; ln -sf /dev/zero zero.prj
+fieldrow "Shapefile whose .prj links to /dev/zero" "s/^$north/file = \"zero.shp\"/"
 cat <<'TEXT'
 
 No input above makes the program panic: the library crates deny `unwrap`, `expect` and
@@ -301,8 +372,9 @@ and a file is refused once it passes its kind's limit, while it is read:
 | GeoTIFF | 4 GiB file, 4 x 10^8 samples, 1.6 GB decoded (the decoded size is asked for before decoding: without the memory, an error, not an abort) |
 | ESRI ASCII grid | 2 GiB, 4 x 10^8 cells, no more cells than its text can hold |
 | SRTM tile | exactly a 1 or 3 arc-second tile |
-| plan, comparison, vectors | 256 MiB |
-| decision vectors (`evaluate`, `Problem.cost`) | a path of at most 500,000 samples at the scenario's spacing, judged by the control points before anything is allocated (`path::check_knots`) |
+| plan, comparison | 256 MiB |
+| `evaluate` input (vectors, polylines) | 64 MiB, 100,000 rows, and with `--path` 2,000,000 samples in all at the scenario's spacing (each knot a sample), judged before any is scored |
+| decision vectors and polylines (`evaluate`, `Problem.cost`) | a path of at most 500,000 samples at the scenario's spacing (each knot one, the length over the spacing the rest), judged by the knots before anything is allocated (`path::check_knots`) |
 | field outline file (GeoJSON, KML) | 16 MiB, 1,000,000 positions while read, then the field's cap of 5,000 vertices (outline and holes, as inline) |
 | wind layers, radar scan files | 64 each |
 | a Python dict scenario | 1,000,000 values (numbers, strings, keys, list entries), counted before it is converted |
@@ -327,7 +399,11 @@ following a link): a second run into the same folder is refused, not mixed. On a
 SIGINT or SIGTERM the staging folders and the lock are removed (exit status 130 for a
 signal; a commit already renaming finishes first); the staging folder of a killed run
 (SIGKILL) is removed by the next run into the folder. `batch -o` refuses the jobs file, and
-`--resume` refuses any file that is not a results file of the jobs file.
+`--resume` refuses any file that is not a results file of the jobs file (a line counts only
+as a whole plan of one of its jobs, and each job's once). An output path that exists and is
+not a plain file (a folder, a device, a pipe, a socket) is refused by name before anything
+is planned or staged: a rename would replace a device node, a folder would get a several-
+flight export's files beside it, and a pipe would block.
 
 Tests through the binary: `a_planted_link_is_replaced_never_followed`,
 `a_folder_in_use_by_another_run_is_refused`, `a_failed_run_leaves_nothing_behind`,

@@ -318,8 +318,8 @@ pub struct FlightNeeds {
 }
 
 /// [`FlightNeeds`] of `flight` in `planner`'s scenario: each sprayed range at the rate of
-/// the field it lies in (its first segment's middle inside the field's outline; a range
-/// outside every field is an error naming where), each way into an inspection point that
+/// the field it lies in ([`crate::mission::fields::field_of`]; a range outside every
+/// field is an error naming where), each way into an inspection point that
 /// is sprayed on the way in at its rate, and at every visit of an inspection point its dose
 /// dropped and its loiter hovered, the mass falling as the cargo goes.
 pub fn flight_needs(
@@ -338,12 +338,9 @@ pub fn flight_needs(
         if r[1] <= r[0] || r[1] >= path.len() {
             continue;
         }
-        let (a, b) = (path[r[0]], path[r[0] + 1]);
-        let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
-        let Some(f) = fields
-            .iter()
-            .find(|f| crate::world::field::inside(mid, &f.outer))
-        else {
+        let Some(fi) = crate::mission::fields::field_of(&fields, path, *r) else {
+            let (a, b) = (path[r[0]], path[r[0] + 1]);
+            let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
             return Err(format!(
                 "sprays at ({}, {}), outside every field",
                 crate::fmt::num(mid[0]),
@@ -351,7 +348,7 @@ pub fn flight_needs(
             ));
         };
         for k in r[0]..r[1] {
-            rate[k] = f.spec.kg_per_m();
+            rate[k] = fields[fi].spec.kg_per_m();
         }
     }
     let places = sc.inspection_positions();

@@ -478,9 +478,38 @@ fn spray_by_field(fields: &[Field], legs: &[Leg]) -> (Vec<Vec<[usize; 2]>>, Vec<
     (by_field, in_flights)
 }
 
+/// The field that the sprayed range `r` of `path` sprays: the one whose outline holds the
+/// middle of its middle segment, else the one whose edge is nearest that point within a
+/// swath (a swath's spray may reach past the edge with `line_ends = "cover"`); none when
+/// the range lies away from every field.
+pub fn field_of(fields: &[Field], path: &[Point], r: [usize; 2]) -> Option<usize> {
+    let k = (r[0] + r[1]) / 2;
+    let (a, b) = (path[k], path[(k + 1).min(path.len() - 1)]);
+    let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+    if let Some(i) = fields
+        .iter()
+        .position(|f| crate::world::field::inside(mid, &f.outer))
+    {
+        return Some(i);
+    }
+    fields
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            (
+                i,
+                crate::world::field::ring_distance(mid, &f.outer),
+                f.spec.swath_m,
+            )
+        })
+        .filter(|&(_, d, w)| d <= w)
+        .min_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(i, _, _)| i)
+}
+
 /// Each field of the scenario (name, covered share) as `flights` spray it: every sprayed
-/// range counted for the field its first segment's middle lies in ([`coverage_stats`] of
-/// those segments). An export compares it with a saved plan's report.
+/// range counted for the field [`field_of`] finds ([`coverage_stats`] of its segments). An
+/// export compares it with a saved plan's report.
 pub fn covered_by(
     planner: &LegPlanner,
     flights: &[crate::report::mission::FlightPath],
@@ -490,14 +519,7 @@ pub fn covered_by(
     for fl in flights {
         let p = &fl.path;
         for r in fl.spray.iter().filter(|r| r[0] < r[1] && r[1] < p.len()) {
-            let mid = [
-                (p[r[0]][0] + p[r[0] + 1][0]) / 2.0,
-                (p[r[0]][1] + p[r[0] + 1][1]) / 2.0,
-            ];
-            if let Some(fi) = fields
-                .iter()
-                .position(|f| crate::world::field::inside(mid, &f.outer))
-            {
+            if let Some(fi) = field_of(&fields, p, *r) {
                 pieces[fi]
                     .extend((r[0]..r[1]).map(|i| ([p[i][0], p[i][1]], [p[i + 1][0], p[i + 1][1]])));
             }

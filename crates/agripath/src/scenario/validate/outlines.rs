@@ -85,14 +85,20 @@ pub(super) fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
     let mut outlines: Vec<(Vec<[u64; 2]>, String, &str)> = Vec::new();
     for (i, f) in s.fields.iter().enumerate() {
         let key = format!("fields[{i}]");
+        // The ring as a sequence from its least vertex, in the direction whose second
+        // vertex is the lesser: the same ring whatever its first vertex and orientation.
         let mut add = |pts: &[P2], at: String, kind: &'static str| {
-            let mut v: Vec<[u64; 2]> = pts
+            let v: Vec<[u64; 2]> = pts
                 .iter()
                 .map(|p| [p[0].to_bits(), p[1].to_bits()])
                 .collect();
-            v.sort_unstable();
-            v.dedup();
-            outlines.push((v, at, kind));
+            let n = v.len();
+            let Some(k) = (0..n).min_by_key(|&k| v[k]) else {
+                return;
+            };
+            let fwd: Vec<[u64; 2]> = (0..n).map(|j| v[(k + j) % n]).collect();
+            let back: Vec<[u64; 2]> = (0..n).map(|j| v[(k + n - j) % n]).collect();
+            outlines.push((fwd.min(back), at, kind));
         };
         if !f.polygon.is_empty() {
             add(&f.polygon, format!("{key}.polygon"), "local");
@@ -114,8 +120,9 @@ pub(super) fn fields(s: &Scenario, d: &Data, c: &mut Checker) {
             }
         }
     }
+    // Only among fields otherwise valid (a broken one is reported for what breaks it).
     for (j, (v, at, kind)) in outlines.iter().enumerate() {
-        if v.len() < 3 {
+        if v.len() < 3 || !c.errors.is_empty() {
             continue;
         }
         if let Some((_, first, _)) = outlines[..j].iter().find(|(w, _, k)| w == v && k == kind) {
