@@ -347,9 +347,7 @@ pub fn flight_needs(
                 crate::fmt::num(mid[1])
             ));
         };
-        for k in r[0]..r[1] {
-            rate[k] = fields[fi].spec.kg_per_m();
-        }
+        rate[r[0]..r[1]].fill(fields[fi].spec.kg_per_m());
     }
     let places = sc.inspection_positions();
     let point_at = |p: &Point| places.iter().position(|q| q == p);
