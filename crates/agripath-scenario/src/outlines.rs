@@ -390,7 +390,7 @@ pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, Strin
         // Only printable characters of it, and few (it may be anything).
         let shown = super_short(prj.trim());
         return Err(format!(
-            "its .prj declares another coordinate system ({shown}...); agripath reads shapefiles in WGS 84 longitude and latitude: reproject the file (EPSG:4326) first"
+            "its .prj declares another coordinate system ({shown}); agripath reads shapefiles in WGS 84 longitude and latitude: reproject the file (EPSG:4326) first"
         ));
     }
     let mut reader = shapefile::ShapeReader::new(std::io::Cursor::new(shp))
