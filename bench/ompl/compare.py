@@ -6,8 +6,9 @@ For `paper` and the hard field: writes the peer's world (world.py), checks the p
 compiled constraints against agripath (random polylines: none the peer calls valid may be
 infeasible under agripath's model), then for each seed plans with `agripath plan --algo
 auto` and gives OMPL's RRT-Connect (first solution, then the simplifier), Informed RRT* and
-BIT* the same wall time; every OMPL path is scored by `agripath evaluate --path`. Prints
-the table (also written to --out).
+BIT* the same wall time; every OMPL path is scored by `agripath evaluate --path`. Then the
+anytime table: at each of --budgets (ms), `auto --time-limit` against BIT* and Informed
+RRT* given the same time. Prints the tables (also written to --out).
 """
 
 import argparse
@@ -47,8 +48,11 @@ def main():
     ap.add_argument("--peer", required=True)
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--checks", type=int, default=2000)
+    ap.add_argument("--budgets", default="5,10,20,50,100,200",
+                    help="time budgets in ms for the anytime table ('' for none)")
     ap.add_argument("--out")
     a = ap.parse_args()
+    budgets = [float(b) / 1000 for b in a.budgets.split(",") if b.strip()]
     lines = []
     work = tempfile.mkdtemp()
     for name, scenario in SCENARIOS:
@@ -141,6 +145,8 @@ def main():
                          f"{1000 * median(r['first']):.2f} ms | {1000 * median(r['time']):.1f} ms | "
                          f"{mean(r['length']) / 1000:.2f} | {mean(r['cost']):.4f} |")
         lines.append("")
+        if budgets:
+            lines.extend(anytime(a, scenario, world, budgets))
     text = "\n".join(lines)
     print(text)
     if a.out:
@@ -151,6 +157,44 @@ def main():
                     "Written by bench/ompl/compare.py.\n\n")
             f.write(text + "\n")
         os.replace(tmp, a.out)
+
+
+def anytime(a, scenario, world, budgets):
+    """The anytime table of one scenario: at each budget, `auto --time-limit` against BIT*
+    and Informed RRT* given the same seconds, median agripath cost over the seeds (a run
+    without a feasible path counts as infinitely dear), and how far past its limit `auto`
+    came back (its own `time_s`, which starts after the world is built)."""
+    out = [f"Anytime, {a.seeds} seeds per budget (median agripath cost; inf: fewer than half "
+           "of the runs feasible):\n",
+           "| budget | auto --time-limit | auto: most over the limit | BIT* | Informed RRT* "
+           "| auto no dearer than the better |",
+           "|---|---|---|---|---|---|"]
+    for b in budgets:
+        costs, over = [], []
+        for seed in range(1, a.seeds + 1):
+            p = json.loads(run(a.agripath, "plan", scenario, "--algo", "auto", "--seed", str(seed),
+                               "--threads", "2", "--time-limit", repr(b), "--format", "json",
+                               "--quiet"))
+            costs.append(p["cost"]["total"] if p["feasible"] else float("inf"))
+            over.append(p["time_s"] - b)
+        peers = {}
+        for planner in ["bitstar", "informedrrtstar"]:
+            found, paths = [], []
+            for seed in range(1, a.seeds + 1):
+                o = json.loads(run(a.peer, world, planner, repr(b), str(seed)))
+                if o["solved"]:
+                    paths.append(o["path"])
+            scored = score(a.agripath, scenario, paths) if paths else []
+            found = [s["cost"]["total"] if s["feasible"] else float("inf") for s in scored]
+            found += [float("inf")] * (a.seeds - len(found))
+            peers[planner] = median(found)
+        auto = median(costs)
+        better = min(peers.values())
+        out.append(f"| {1000 * b:g} ms | {auto:.4f} | {1000 * max(over):+.2f} ms | "
+                   f"{peers['bitstar']:.4f} | {peers['informedrrtstar']:.4f} | "
+                   f"{'yes' if auto <= better else 'no'} |")
+    out.append("")
+    return out
 
 
 if __name__ == "__main__":

@@ -177,10 +177,11 @@ fn auto_stages(s: &mut String, a: &agripath::report::auto::AutoReport) {
         };
         let _ = writeln!(
             s,
-            "  {:<8} {best}, {} evaluations, {:.3} s: {}",
+            "  {:<8} {best}, {} evaluations, {:.3} s (ends at {:.3} s): {}",
             name(st.stage),
             st.evaluations,
             st.time_s,
+            st.end_time_s,
             st.detail
         );
     }

@@ -271,7 +271,7 @@ pub struct Evaluator<'a> {
 }
 
 /// Points a batch evaluates between looks at the deadline (with one set).
-const DEADLINE_CHUNK: usize = 64;
+const DEADLINE_CHUNK: usize = 16;
 
 impl<'a> Evaluator<'a> {
     /// Wraps an objective.
@@ -338,12 +338,18 @@ impl<'a> Evaluator<'a> {
         // a pure function of its point), only the points after the deadline go unscored.
         let mut done = 0;
         while done < out.len() {
-            // At least one chunk of a run is scored: its best is then a point it measured.
-            if (done > 0 || self.evaluations > 0) && self.past_deadline() {
+            // At least one point of a run is scored (its first, a warm start's when it has
+            // one): its best is then a point it measured.
+            let late = self.past_deadline();
+            if late && (done > 0 || self.evaluations > 0) {
                 out[done..].fill(NON_FINITE_COST);
                 break;
             }
-            let n = DEADLINE_CHUNK.min(out.len() - done);
+            let n = if late {
+                1
+            } else {
+                DEADLINE_CHUNK.min(out.len() - done)
+            };
             flat[done * d..(done + n) * d]
                 .par_chunks_exact(d)
                 .zip(out[done..done + n].par_iter_mut())

@@ -228,3 +228,41 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn within_a_time_limit_the_sampled_path_is_polished_before_the_lattice() {
+    // The anytime order: sample, the sampled path's fit and polish, then the lattice. What
+    // the stages hold does not depend on the clock; only how far each gets does.
+    let mut s = hard_field();
+    s.planner.time_limit_s = Some(0.5);
+    let plan = auto_plan(s, 1);
+    let a = plan.auto.as_ref().expect("an auto report");
+    let kinds: Vec<StageKind> = a.stages.iter().map(|s| s.stage).collect();
+    // Sample, fit, the compass search (and a CMA-ES when it stopped early), the lattice.
+    let lattice = kinds
+        .iter()
+        .position(|&k| k == StageKind::Lattice)
+        .expect("a lattice stage");
+    assert_eq!(
+        &kinds[..2],
+        &[StageKind::Sample, StageKind::Fit],
+        "{kinds:?}"
+    );
+    assert!(lattice >= 3, "{kinds:?}");
+    assert!(
+        kinds[2..lattice].iter().all(|&k| k == StageKind::Polish),
+        "{kinds:?}"
+    );
+    assert!(a.stages[0].feasible, "{}", a.stages[0].detail);
+    // The quick polish holds a path no dearer than the sampled one, and the stages' ends
+    // are in order, each after its own time.
+    assert!(a.stages[2].best_cost <= a.stages[0].best_cost);
+    for w in a.stages.windows(2) {
+        assert!(w[1].end_time_s >= w[0].end_time_s, "{:?}", a.stages);
+    }
+    assert!(a.stages.iter().all(|s| s.end_time_s >= s.time_s));
+    // Without a limit there is no quick stage: the lattice follows the sampling.
+    let plain = auto_plan(hard_field(), 1);
+    let a = plain.auto.as_ref().expect("an auto report");
+    assert_eq!(a.stages[1].stage, StageKind::Lattice);
+}

@@ -498,3 +498,32 @@ fn a_wind_stronger_than_the_uav_can_fly_against_is_refused() {
         .iter()
         .any(|v| v.kind == ViolationKind::Energy && v.unit == "m/s"));
 }
+
+#[test]
+fn a_point_just_within_reach_is_flown_within_the_range() {
+    // One point beyond the ridge of the inspection world: the legs the cost balances best
+    // (length against height) come to 45,885 m there and back, over the 45,644 m range;
+    // planned again with their path limits cut to the range, they fit. No other split
+    // exists (one point), so the flight must be held to the range by its legs.
+    let mut s = scenario();
+    let mut p = s.inspection_points[0].clone();
+    p.name = Some("far east".into());
+    p.position = vec![19078.1, 10401.4];
+    p.agl_m = Some(120.0);
+    p.loiter_s = 0.0;
+    s.inspection_points = vec![p];
+    s.planner.algorithm = Algorithm::Auto;
+    let planner = Planner::new(s).expect("valid");
+    let m = inspection::plan(
+        planner.legs(),
+        &agripath::Job::new(Algorithm::Auto, 1),
+        &mut (),
+    );
+    let range = m.mission.range_m;
+    assert_eq!(m.mission.flights.len(), 1);
+    let f = &m.mission.flights[0];
+    assert!(f.within_range, "{} m of {range} m", f.range_used_m);
+    assert!(f.range_used_m <= range);
+    assert!(m.mission.problem.is_none(), "{:?}", m.mission.problem);
+    assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
+}

@@ -64,7 +64,7 @@ fn plans_are_pinned() {
                 "--set",
                 "mission.warm_start=false",
             ],
-            ["b8af6f043f0db6a4", "dba68f221a2f015e", "7eaa1d2b665c2db5"],
+            ["419072e627c7ac9c", "dba68f221a2f015e", "78ecda98eef36a51"],
         ),
         (
             "spso-christmas",

@@ -19,6 +19,10 @@ use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::Instant;
 
+/// Expansions between looks at the deadline (an expansion takes some microseconds, so that
+/// a search ends within a fraction of a millisecond of its deadline).
+const DEADLINE_EXPANSIONS: usize = 16;
+
 use serde::Serialize;
 
 use crate::report::Breakdown;
@@ -355,7 +359,8 @@ pub(crate) fn search_within(
         }
         expanded += 1;
         if open.len() > MAX_OPEN
-            || (expanded % 256 == 0 && deadline.is_some_and(|d| Instant::now() >= d))
+            || (expanded % DEADLINE_EXPANSIONS == 0
+                && deadline.is_some_and(|d| Instant::now() >= d))
         {
             timed_out = true;
             break;

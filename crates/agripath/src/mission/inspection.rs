@@ -352,9 +352,11 @@ impl<'a> Tour<'a> {
         if n > self.sc.mission.exact_max {
             self.plan_side_by_side(&flights, planned);
         }
-        let mut problem = None;
+        let mut problems: Vec<String> = Vec::new();
         loop {
             let mut moved = false;
+            // The points that cannot be flown alone, as the last pass finds them.
+            problems.clear();
             for f in 0..flights.len() {
                 let legs = flight_places(&flights[f], f + 1 == flights.len(), n);
                 let len: f64 = legs
@@ -380,14 +382,74 @@ impl<'a> Tour<'a> {
                         moved = true;
                         break;
                     }
-                    problem = Some(format!("{} alone {why}", self.names[flights[f][0] + 1]));
+                    // One point, no other split: its legs again, held to the range.
+                    let last = f + 1 == flights.len();
+                    if self.tighten(planned, &flights[f], last, len, observer) {
+                        moved = true;
+                        break;
+                    }
+                    problems.push(format!("{} alone {why}", self.names[flights[f][0] + 1]));
                 }
             }
             if !moved {
                 break;
             }
         }
+        let problem = (!problems.is_empty()).then(|| problems.join("; "));
         (flights, problem)
+    }
+
+    /// A flight over its range by its planned legs (of `length` in all): each leg planned
+    /// again with its path limit cut by the flight's share over the range, so that the
+    /// length rule, not the cost's balance of length and height, shapes it; kept when every
+    /// new leg is feasible and the flight then fits (by [`Tour::over`]). Whether it does.
+    /// Only the range is held this way: a flight over its battery or tank is not.
+    fn tighten(
+        &self,
+        planned: &mut Planned,
+        pts: &[usize],
+        last: bool,
+        length: f64,
+        observer: &mut dyn Observer,
+    ) -> bool {
+        let loiter = self.used(length, pts) - length;
+        let allowed = self.range - loiter;
+        if allowed <= 0.0 || length <= 0.0 || length <= allowed {
+            return false;
+        }
+        let scale = allowed / length;
+        let seq = flight_places(pts, last, self.n);
+        let mut again: Vec<((usize, usize), Plan)> = Vec::new();
+        for w in seq.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let Some(old) = planned.get(&(a, b)) else {
+                return false;
+            };
+            let limit = old.measured.length_m * scale;
+            let plan = self
+                .planner
+                .leg(self.places[a], self.places[b], limit)
+                .plan_leg(&self.leg_job(a, b), observer);
+            if !plan.measured.feasible {
+                return false;
+            }
+            again.push(((a, b), plan));
+        }
+        // In place, the old legs put back when the flight still does not fit.
+        let total: f64 = again.iter().map(|(_, p)| p.measured.length_m).sum();
+        let old: Vec<((usize, usize), Option<Plan>)> = again
+            .into_iter()
+            .map(|(key, plan)| (key, planned.insert(key, plan)))
+            .collect();
+        if self.over(planned, pts, last, total).is_none() {
+            return true;
+        }
+        for (key, plan) in old {
+            if let Some(p) = plan {
+                planned.insert(key, p);
+            }
+        }
+        false
     }
 
     /// A large mission plans the legs of its first split side by side (each leg's plan is

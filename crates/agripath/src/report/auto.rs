@@ -53,6 +53,9 @@ pub struct Stage {
     pub evaluations: u64,
     /// Seconds the stage took.
     pub time_s: f64,
+    /// Seconds from the plan's start to the stage's end: with `best_cost`, the plan's
+    /// cost over time (the best so far is the plan a time limit then would have returned).
+    pub end_time_s: f64,
     /// What the stage did, for a person.
     pub detail: String,
 }

@@ -12,7 +12,7 @@
 //!    to the finest lattice of at most [`MAX_LATTICE_NODES`] nodes.
 //!    Bounded: the node arrays take at most 14 bytes a node (29 MB at the finest), the open
 //!    list at most [`lattice::MAX_OPEN`] entries (24 bytes each), and the stage stops at
-//!    [`LATTICE_SECONDS`] or 40 % of `--time-limit`. Each lattice is searched with a
+//!    [`LATTICE_SECONDS`] or [`LATTICE_SHARE`] of `--time-limit`. Each lattice is searched with a
 //!    vertical safety margin (the path the fit follows) and without (a candidate of its
 //!    own), side by side. Lattice edges are not path evaluations and do not count against
 //!    the evaluation budget; their number is reported.
@@ -33,6 +33,12 @@
 //!    [`POLISH_SIGMA`], restarts at the best point with the same population) from the
 //!    compass search's best, stopped by the same floor over [`POLISH_CMA_WINDOW`] steps'
 //!    evaluations. What the floors leave of the budget is not spent.
+//!
+//! Within a `--time-limit` the order is anytime: after the sampling stage, its path is
+//! fitted (stage 2) and polished (stage 4, compass search) until [`QUICK_SHARE`] of the
+//! limit, so that the best plan so far is a polished one from the first milliseconds; then
+//! the lattice, then the fit and polish of its path, or, when no lattice held one in time,
+//! more polish of the quick one. Without a time limit there is no quick stage.
 //!
 //! Every stage ranks candidates by feasibility rules ([`rank`]): any feasible path beats any
 //! infeasible one, feasible ones by their cost, infeasible ones by how far they break the
@@ -113,6 +119,14 @@ pub const POLISH_CMA_WINDOW: u64 = 40;
 /// Standard deviation of the perturbed copies of the warm start in the global stage, as a
 /// fraction of each variable's range.
 pub const SPREAD: f64 = 0.02;
+/// Share of `--time-limit` up to which the sampled path is polished before the lattice
+/// (the anytime order; without a time limit there is none).
+pub const QUICK_SHARE: f64 = 0.4;
+/// Share of `--time-limit` by which the lattice stage ends (counted from the plan's
+/// start).
+pub const LATTICE_SHARE: f64 = 0.75;
+/// Share of `--time-limit` by which the searches that explain an infeasible lattice end.
+const EXPLAIN_SHARE: f64 = 0.85;
 /// Most candidates the fit stage evaluates.
 const MAX_FIT_CANDIDATES: usize = 48;
 
@@ -249,21 +263,31 @@ fn run(
 ) -> Concluded {
     let mut ctx = Ctx::new(spec, job);
     ctx.sample_stage(&base);
-    let lattice = ctx.lattice_stage(&base);
-    let fit = ctx.fit_stage(&base, lattice.seed_waypoints.as_deref());
-    let Fitted {
-        subject,
-        mut warm,
-        evaluations: fit_evals,
-        feasible: fit_feasible,
-    } = fit;
-    // 3. Global, then 4. polish, on what is left of the budget.
-    let objective = Handled::new(&subject, Constraints::Feasibility);
+    // Within a time limit, the anytime order: the sampled path fitted and polished at once
+    // (until QUICK_SHARE of the limit), so that the plan is a polished one from the first
+    // milliseconds, then the lattice, then the polish of the best.
     let mut run = Progress {
-        evaluations: fit_evals,
         termination: Termination::MaxEvaluations,
         ..Progress::default()
     };
+    let quick = ctx.quick_stage(&base, &mut run, observer);
+    let lattice = ctx.lattice_stage(&base);
+    let fit = if lattice.found || quick.is_none() {
+        Some(ctx.fit_stage(&base, lattice.seed_waypoints.as_deref()))
+    } else {
+        None
+    };
+    let (subject, mut warm, fit_feasible, start) = match (fit, quick) {
+        (Some(f), _) => {
+            run.evaluations += f.evaluations;
+            (f.subject, f.warm, f.feasible, None)
+        }
+        // The lattice found nothing in its time: the polish goes on from the quick one's.
+        (None, Some((f, x))) => (f.subject, f.warm, f.feasible, Some(x)),
+        (None, None) => unreachable!("a fit is made whenever no quick polish ran"),
+    };
+    // 3. Global, then 4. polish, on what is left of the budget.
+    let objective = Handled::new(&subject, Constraints::Feasibility);
     let global = ctx.global_stage(
         &subject,
         &objective,
@@ -272,14 +296,16 @@ fn run(
         &mut run,
         observer,
     );
-    let start = global.or_else(|| warm.first().cloned());
-    ctx.polish_stages(&subject, &objective, start, &mut run, observer);
+    let start = global.or(start).or_else(|| warm.first().cloned());
+    ctx.polish_stages(&subject, &objective, start, None, &mut run, observer);
     ctx.conclude(&subject, &warm, run, lattice)
 }
 
 /// What the lattice stage leaves the later ones: every lattice searched, the waypoints the
 /// fit follows, and why no path is feasible when none is.
 struct LatticeOutcome {
+    /// Whether a lattice held a path (feasible or not, the one the fit follows).
+    found: bool,
     lattices: Vec<LatticeTry>,
     seed_waypoints: Option<Vec<Point>>,
     no_path: Option<NoFeasiblePath>,
@@ -306,16 +332,17 @@ struct Ctx<'p> {
     best: Option<Best>,
     /// Seconds from the start to the end of the first stage that held a feasible path.
     first_feasible_time_s: Option<f64>,
+    /// The sampling stage's shortcut path, when it found one.
+    sampled: Option<Vec<Point>>,
 }
 
 impl<'p> Ctx<'p> {
     fn new(spec: &'p crate::scenario::PlannerSpec, job: &'p Job) -> Self {
         let t0 = Instant::now();
         let lattice_deadline = t0
-            + std::time::Duration::from_secs_f64(
-                spec.time_limit_s
-                    .map_or(LATTICE_SECONDS, |l| (0.4 * l).min(LATTICE_SECONDS)),
-            );
+            + std::time::Duration::from_secs_f64(spec.time_limit_s.map_or(LATTICE_SECONDS, |l| {
+                (LATTICE_SHARE * l).min(LATTICE_SECONDS)
+            }));
         Ctx {
             job,
             spec,
@@ -325,14 +352,49 @@ impl<'p> Ctx<'p> {
             stages: Vec::new(),
             best: None,
             first_feasible_time_s: None,
+            sampled: None,
         }
     }
 
     /// Seconds left of the time limit, if there is one.
     fn remaining(&self) -> Option<f64> {
+        self.remaining_until(None)
+    }
+
+    /// Seconds left until `share` of the time limit (the whole of it with `None`), if there
+    /// is one.
+    fn remaining_until(&self, share: Option<f64>) -> Option<f64> {
         self.spec
             .time_limit_s
-            .map(|l| (l - self.t0.elapsed().as_secs_f64()).max(0.0))
+            .map(|l| (l * share.unwrap_or(1.0) - self.t0.elapsed().as_secs_f64()).max(0.0))
+    }
+
+    /// Within a time limit only: the sampled path fitted (as the fit stage fits a lattice
+    /// path) and polished by the compass search until [`QUICK_SHARE`] of the limit, its
+    /// best a candidate. The fit and the polished point, when it ran.
+    fn quick_stage<'a>(
+        &mut self,
+        base: &Subject<'a>,
+        run: &mut Progress,
+        observer: &mut dyn Observer,
+    ) -> Option<(Fitted<'a>, Vec<f64>)> {
+        self.spec.time_limit_s?;
+        let sampled = self.sampled.clone()?;
+        let fit = self.fit_stage(base, Some(&sampled));
+        run.evaluations += fit.evaluations;
+        let objective = Handled::new(&fit.subject, Constraints::Feasibility);
+        let start = fit.warm.first().cloned();
+        let x = self.polish_stages(
+            &fit.subject,
+            &objective,
+            start,
+            Some(QUICK_SHARE),
+            run,
+            observer,
+        )?;
+        // The later stages have the rest of the limit.
+        run.termination = Termination::MaxEvaluations;
+        Some((fit, x))
     }
 
     /// An optimizer stage's best point offered as a candidate, and the stage reported.
@@ -364,7 +426,7 @@ impl<'p> Ctx<'p> {
             &self.best,
             stage,
             evaluations,
-            time_s,
+            [time_s, self.t0.elapsed().as_secs_f64()],
             detail,
         );
     }
@@ -403,6 +465,7 @@ impl<'p> Ctx<'p> {
                 offer(self, &mut seg, raw);
                 let (short, tests) = sample::shortcut(&mut seg, raw);
                 offer(self, &mut seg, &short);
+                self.sampled = Some(short.clone());
                 format!(
                     "RRT-Connect: feasible path of {} corners ({} nodes, {} segments tested), {} after shortcuts ({} segments)",
                     raw.len() - 2,
@@ -453,9 +516,9 @@ impl<'p> Ctx<'p> {
         if found.is_none() {
             if let (Some(grid), false) = (lattices.last().map(|l| l.grid), out_of_time) {
                 // The waived searches get until the lattice stage's bound or 5 s more,
-                // whichever is later; within a time limit, until 70 % of it.
+                // whichever is later; within a time limit, until EXPLAIN_SHARE of it.
                 let deadline = match self.spec.time_limit_s {
-                    Some(l) => self.t0 + std::time::Duration::from_secs_f64(0.7 * l),
+                    Some(l) => self.t0 + std::time::Duration::from_secs_f64(EXPLAIN_SHARE * l),
                     None => self.lattice_deadline.max(Instant::now() + EXPLAIN_SECONDS),
                 };
                 let (why, route) = explain(base, start, goal, grid, deadline);
@@ -474,6 +537,7 @@ impl<'p> Ctx<'p> {
             }
         }
         LatticeOutcome {
+            found: found.is_some(),
             lattices,
             seed_waypoints,
             no_path,
@@ -489,7 +553,8 @@ impl<'p> Ctx<'p> {
         let mut fit_evals = 0u64;
         let mut scored: Vec<(f64, usize)> = Vec::new();
         for (i, (s, x)) in candidates.iter().enumerate() {
-            if fit_evals >= self.budget / 4 {
+            // Within the budget's quarter and the time limit (one candidate at least).
+            if fit_evals >= self.budget / 4 || (fit_evals > 0 && self.remaining() == Some(0.0)) {
                 break;
             }
             let (c, v) = s.graded(x);
@@ -574,7 +639,7 @@ impl<'p> Ctx<'p> {
         };
         let global_iters =
             optim::iterations_for_budget(optim::Method::Pso, &settings, global_budget);
-        if global_iters == 0 {
+        if global_iters == 0 || self.remaining() == Some(0.0) {
             return None;
         }
         if !warm.is_empty() {
@@ -614,9 +679,10 @@ impl<'p> Ctx<'p> {
         subject: &Subject<'_>,
         objective: &Handled<'_>,
         mut start: Option<Vec<f64>>,
+        until: Option<f64>,
         run: &mut Progress,
         observer: &mut dyn Observer,
-    ) {
+    ) -> Option<Vec<f64>> {
         for use_cma in [false, true] {
             let t = Instant::now();
             let polish_budget = self.budget.saturating_sub(run.evaluations);
@@ -653,7 +719,7 @@ impl<'p> Ctx<'p> {
                 iterations: iterations as usize,
                 max_evaluations: Some(polish_budget),
                 convergence_tol: self.spec.convergence_tol,
-                time_limit_s: self.remaining(),
+                time_limit_s: self.remaining_until(until),
             };
             let initial: Vec<Vec<f64>> = start.take().into_iter().collect();
             let r = stage(
@@ -674,6 +740,7 @@ impl<'p> Ctx<'p> {
             self.record(StageKind::Polish, subject, &r, t, detail);
             start = Some(r.best_x);
         }
+        start
     }
 
     /// The plan: the best candidate of any stage by the feasibility rule (with no
@@ -873,7 +940,7 @@ fn push_stage(
     best: &Option<Best>,
     stage: StageKind,
     evaluations: u64,
-    time_s: f64,
+    [time_s, end_time_s]: [f64; 2],
     detail: String,
 ) {
     stages.push(Stage {
@@ -882,6 +949,7 @@ fn push_stage(
         best_cost: best.as_ref().map_or(f64::NAN, |b| b.measured.cost.total),
         evaluations,
         time_s,
+        end_time_s,
         detail,
     });
 }
