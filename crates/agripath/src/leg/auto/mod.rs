@@ -370,8 +370,8 @@ impl<'p> Ctx<'p> {
     }
 
     /// Within a time limit only: the sampled path fitted (as the fit stage fits a lattice
-    /// path) and polished by the compass search until [`QUICK_SHARE`] of the limit, its
-    /// best a candidate. The fit and the polished point, when it ran.
+    /// path) and polished by the compass search (no CMA-ES) until [`QUICK_SHARE`] of the
+    /// limit or its gain floor, its best a candidate. The fit and the polished point, when it ran.
     fn quick_stage<'a>(
         &mut self,
         base: &Subject<'a>,
@@ -683,7 +683,14 @@ impl<'p> Ctx<'p> {
         run: &mut Progress,
         observer: &mut dyn Observer,
     ) -> Option<Vec<f64>> {
-        for use_cma in [false, true] {
+        // The quick polish (with `until`) is the compass search alone: the CMA-ES after it
+        // gains little for its time, which the lattice then lacks.
+        let stages: &[bool] = if until.is_some() {
+            &[false]
+        } else {
+            &[false, true]
+        };
+        for &use_cma in stages {
             let t = Instant::now();
             let polish_budget = self.budget.saturating_sub(run.evaluations);
             let dim = subject.bounds().dim() as u64;
