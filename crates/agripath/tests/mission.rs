@@ -527,3 +527,64 @@ fn a_point_just_within_reach_is_flown_within_the_range() {
     assert!(m.mission.problem.is_none(), "{:?}", m.mission.problem);
     assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
 }
+
+#[test]
+fn no_flight_ends_over_its_range_where_another_split_exists() {
+    // Random points over the whole inspection world (its terrain, cylinder and scan), as
+    // bench/missions.sh places them: uniform at least 500 m inside the space, 120 m above
+    // the ground, 200 m clear of the cylinder's edge, 150 m below the ceiling. Every
+    // flight is within its range, or is a single point (no other split exists) that the
+    // mission names.
+    use rand::{Rng as _, SeedableRng};
+    // Seed 6 holds a point behind the ridge that no split brings within range.
+    for seed in [1u64, 6] {
+        let mut s = scenario();
+        let probe = Planner::new(s.clone()).expect("valid");
+        let terrain = &probe.problem().expect("flight model").cost.world.terrain;
+        let mut rng = agripath::optim::Rng::seed_from_u64(seed);
+        let template = s.inspection_points[0].clone();
+        let mut points = Vec::new();
+        while points.len() < 24 {
+            let (x, y) = (rng.gen_range(500.0..19500.0), rng.gen_range(500.0..19500.0));
+            let near_cylinder = s.threats.cylinders.iter().any(|c| {
+                ((x - c.center[0]).powi(2) + (y - c.center[1]).powi(2)).sqrt() < c.radius_m + 200.0
+            });
+            if near_cylinder || terrain.height(x, y) + 120.0 > s.uav.max_alt_m - 150.0 {
+                continue;
+            }
+            let mut p = template.clone();
+            p.name = Some(format!("p{}", points.len()));
+            p.position = vec![x, y];
+            p.agl_m = Some(120.0);
+            p.loiter_s = 0.0;
+            p.order = None;
+            points.push(p);
+        }
+        s.inspection_points = points;
+        s.planner.algorithm = Algorithm::Auto;
+        let planner = Planner::new(s).expect("valid");
+        let m = inspection::plan(
+            planner.legs(),
+            &agripath::Job::new(Algorithm::Auto, seed),
+            &mut (),
+        );
+        for (i, f) in m.mission.flights.iter().enumerate() {
+            if f.within_range {
+                continue;
+            }
+            assert_eq!(
+                f.points.len(),
+                1,
+                "seed {seed}: flight {} over its range",
+                i + 1
+            );
+            // A flight's points are indices of the scenario's points, named p0, p1, ...
+            let name = format!("p{}", f.points[0]);
+            let problem = m.mission.problem.as_deref().unwrap_or("");
+            assert!(
+                problem.contains(&format!("{name} alone")),
+                "seed {seed}: {problem}"
+            );
+        }
+    }
+}
