@@ -394,12 +394,15 @@ fn resume_takes_only_whole_results_once_each() {
     );
     let results = d.join("r.jsonl");
     std::fs::write(&results, "{\"job\": \"j0\"}\n").expect("write");
-    let err = cmd("batch")
-        .arg(&jobs)
-        .arg("-o")
-        .arg(&results)
-        .arg("--resume")
-        .fails();
+    let resume = || {
+        cmd("batch")
+            .arg(&jobs)
+            .arg("-o")
+            .arg(&results)
+            .arg("--resume")
+            .fails()
+    };
+    let err = resume();
     assert!(
         err.contains("r.jsonl:1") && err.contains("not a result line"),
         "{err}"
@@ -410,12 +413,7 @@ fn resume_takes_only_whole_results_once_each() {
     let text = std::fs::read_to_string(&results).expect("results");
     let first = text.lines().next().expect("a line").to_string();
     std::fs::write(&results, format!("{text}{first}\n")).expect("write");
-    let err = cmd("batch")
-        .arg(&jobs)
-        .arg("-o")
-        .arg(&results)
-        .arg("--resume")
-        .fails();
+    let err = resume();
     assert!(
         err.contains("r.jsonl:3") && err.contains("a second result"),
         "{err}"

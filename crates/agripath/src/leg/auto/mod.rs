@@ -272,19 +272,14 @@ fn run(
     };
     let quick = ctx.quick_stage(&base, &mut run, observer);
     let lattice = ctx.lattice_stage(&base);
-    let fit = if lattice.found || quick.is_none() {
-        Some(ctx.fit_stage(&base, lattice.seed_waypoints.as_deref()))
-    } else {
-        None
-    };
-    let (subject, mut warm, fit_feasible, start) = match (fit, quick) {
-        (Some(f), _) => {
+    let (subject, mut warm, fit_feasible, start) = match quick {
+        // The lattice found nothing in its time: the polish goes on from the quick one's.
+        Some((f, x)) if !lattice.found => (f.subject, f.warm, f.feasible, Some(x)),
+        _ => {
+            let f = ctx.fit_stage(&base, lattice.seed_waypoints.as_deref());
             run.evaluations += f.evaluations;
             (f.subject, f.warm, f.feasible, None)
         }
-        // The lattice found nothing in its time: the polish goes on from the quick one's.
-        (None, Some((f, x))) => (f.subject, f.warm, f.feasible, Some(x)),
-        (None, None) => unreachable!("a fit is made whenever no quick polish ran"),
     };
     // 3. Global, then 4. polish, on what is left of the budget.
     let objective = Handled::new(&subject, Constraints::Feasibility);
@@ -379,7 +374,7 @@ impl<'p> Ctx<'p> {
         observer: &mut dyn Observer,
     ) -> Option<(Fitted<'a>, Vec<f64>)> {
         self.spec.time_limit_s?;
-        let sampled = self.sampled.clone()?;
+        let sampled = self.sampled.take()?;
         let fit = self.fit_stage(base, Some(&sampled));
         run.evaluations += fit.evaluations;
         let objective = Handled::new(&fit.subject, Constraints::Feasibility);
