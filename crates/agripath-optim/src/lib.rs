@@ -424,6 +424,15 @@ pub struct RunLimits {
     pub time_limit_s: Option<f64>,
 }
 
+impl RunLimits {
+    /// The instant `time_limit_s` after `t0`, if there is a limit (and it can be told).
+    pub fn deadline_from(&self, t0: Instant) -> Option<Instant> {
+        self.time_limit_s
+            .and_then(|t| std::time::Duration::try_from_secs_f64(t).ok())
+            .and_then(|t| t0.checked_add(t))
+    }
+}
+
 /// The outcome of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunResult {
@@ -478,13 +487,9 @@ pub fn run_warm(
 ) -> RunResult {
     let t0 = Instant::now();
     let mut rng = Rng::seed_from_u64(seed);
-    let deadline = limits
-        .time_limit_s
-        .and_then(|t| std::time::Duration::try_from_secs_f64(t).ok())
-        .and_then(|t| t0.checked_add(t));
     let mut eval = Evaluator::new(objective)
         .with_budget(limits.max_evaluations)
-        .with_deadline(deadline);
+        .with_deadline(limits.deadline_from(t0));
     optimizer.init(&mut eval, &mut rng, initial);
     if objective.advance(0.0) {
         optimizer.rescore(&|c| objective.rescore(c));

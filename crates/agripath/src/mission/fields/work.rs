@@ -151,10 +151,10 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
                 // The gap, with the sprayer off: straight, or around the cut-outs on the way;
                 // a headland ring the line crosses here flown, sprayed, where it first does.
                 let mut crossings: Vec<(f64, usize, &Vec<P2>)> = Vec::new();
-                for (k, r) in sw.rings.iter().enumerate() {
-                    if let Some((t, e)) = pattern::first_crossing(last, a, r).filter(|_| !flown[k])
+                for (j, r) in sw.rings.iter().enumerate() {
+                    if let Some((t, e)) = pattern::first_crossing(last, a, r).filter(|_| !flown[j])
                     {
-                        flown[k] = true;
+                        flown[j] = true;
                         crossings.push((t, e, r));
                     }
                 }
