@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde_json::Value;
 
-use crate::common::{agripath, stderr};
+use crate::common::plan_json;
 
 type P2 = [f64; 2];
 
@@ -215,19 +215,14 @@ fn check(dir: &Path, what: &str, outer: &[P2], holes: &[Vec<P2>], keys: &str) ->
     let toml = dir.join(format!("{what}.toml"));
     std::fs::write(&toml, scenario(&field)).expect("write");
     let wpl = dir.join(format!("{what}.wpl"));
-    let o = agripath(&[
-        "plan",
+    let v = plan_json(&[
         toml.to_str().expect("utf-8"),
         "-q",
-        "--format",
-        "json",
         "--export",
         "wpl",
         "--export-file",
         wpl.to_str().expect("utf-8"),
     ]);
-    assert!(o.status.success(), "{what}: {}", stderr(&o));
-    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
     assert_eq!(v["feasible"], true, "{what}: {}", v["violations"]);
     let frame = agripath::geo::GeoFrame::new(agripath::geo::GeoSpec {
         home: [52.3, 10.4, 40.0],
