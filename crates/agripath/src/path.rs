@@ -81,6 +81,8 @@ pub struct Sampler {
     d: Vec<Point>,
     samples: Samples,
     points: Vec<Point>,
+    /// One past the last sample of each piece (its end knot), in the last sampling.
+    ends: Vec<usize>,
 }
 
 /// Most samples of one spline piece: past this a piece stops growing (its samples may then
@@ -185,6 +187,7 @@ impl Sampler {
         // The arrays keep their length from call to call (stale values past `len` are never
         // read): growing them fills zeros, so they only grow, and are cut to `len` at the end.
         let mut len = 1;
+        self.ends.clear();
         for (v, c) in [
             &mut self.samples.x,
             &mut self.samples.y,
@@ -311,6 +314,7 @@ impl Sampler {
                 );
                 if longest <= spacing * spacing || n > MAX_PIECE_SAMPLES {
                     len = start + n;
+                    self.ends.push(len);
                     break;
                 }
                 // Grow by the overshoot of the longest gap, and at least by one.
@@ -381,6 +385,8 @@ impl Sampler {
         out
     }
 }
+
+mod pullback;
 
 /// Lengthens `v` to at least `n` elements (zeros), never shortens it.
 #[inline(always)]

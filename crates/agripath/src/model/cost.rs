@@ -7,6 +7,9 @@
 
 use serde::Serialize;
 
+mod gradient;
+pub use gradient::SampleGradient;
+
 use crate::lanes;
 use crate::model::uav::Uav;
 use crate::model::violations::ViolationSink;

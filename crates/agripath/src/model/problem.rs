@@ -45,6 +45,9 @@ pub fn same_world(a: &Loaded, b: &Loaded) -> bool {
         && grids
 }
 
+mod gradient;
+pub use gradient::Gradient;
+
 /// How a decision vector describes the control points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Encoding {

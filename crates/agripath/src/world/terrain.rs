@@ -418,6 +418,18 @@ impl HeightField {
         let iy = fy as usize;
         let tx = fx - ix as f64;
         let ty = fy - iy as f64;
+        let Some((z00, z10, z01, z11, offset)) = self.corners(ix, iy) else {
+            return 0.0;
+        };
+        let a = z00 + (z10 - z00) * tx;
+        let b = z01 + (z11 - z01) * tx;
+        offset + (a + (b - a) * ty)
+    }
+
+    /// The corners `(z00, z10, z01, z11)` of the cell `(ix, iy)` and the base elevation
+    /// to add, or `None` past the grid's end.
+    #[inline(always)]
+    fn corners(&self, ix: usize, iy: usize) -> Option<(f64, f64, f64, f64, f64)> {
         let (z00, z10, z01, z11, offset) = match &self.nodes {
             Nodes::Tiled { tiles_x, data } => {
                 let (cx, cy) = (ix % TILE, iy % TILE);
@@ -427,7 +439,7 @@ impl HeightField {
                     data.get(i..i + 2),
                     data.get(i + TILE_NODES..i + TILE_NODES + 2),
                 ) else {
-                    return 0.0;
+                    return None;
                 };
                 (row0[0], row0[1], row1[0], row1[1], 0.0)
             }
@@ -437,15 +449,34 @@ impl HeightField {
                     grid.heights.get(i..i + 2),
                     grid.heights.get(i + self.nx..i + self.nx + 2),
                 ) else {
-                    return 0.0;
+                    return None;
                 };
                 (row0[0], row0[1], row1[0], row1[1], *base)
             }
         };
-        let (z00, z10, z01, z11) = (z00 as f64, z10 as f64, z01 as f64, z11 as f64);
-        let a = z00 + (z10 - z00) * tx;
-        let b = z01 + (z11 - z01) * tx;
-        offset + (a + (b - a) * ty)
+        Some((z00 as f64, z10 as f64, z01 as f64, z11 as f64, offset))
+    }
+
+    /// The gradient `[d/dx, d/dy]` of [`HeightField::height`] at (x, y): the bilinear
+    /// cell's slopes; 0 along an axis where the point lies outside the grid (the height is
+    /// clamped there).
+    pub fn gradient(&self, x: f64, y: f64) -> [f64; 2] {
+        let ux = (x - self.x0) * self.inv_dx;
+        let uy = (y - self.y0) * self.inv_dy;
+        let fx = ux.max(0.0).min(self.max_fx);
+        let fy = uy.max(0.0).min(self.max_fy);
+        let (ix, iy) = (fx as usize, fy as usize);
+        let (tx, ty) = (fx - ix as f64, fy - iy as f64);
+        let Some((z00, z10, z01, z11, _)) = self.corners(ix, iy) else {
+            return [0.0, 0.0];
+        };
+        let inside = |u: f64, hi: f64| u > 0.0 && u < hi;
+        let dx = ((z10 - z00) * (1.0 - ty) + (z11 - z01) * ty) * self.inv_dx;
+        let dy = ((z01 - z00) * (1.0 - tx) + (z11 - z10) * tx) * self.inv_dy;
+        [
+            if inside(ux, self.max_fx) { dx } else { 0.0 },
+            if inside(uy, self.max_fy) { dy } else { 0.0 },
+        ]
     }
 
     /// `out[i] = z[i] - height(x[i], y[i])` for every sample: the heights above the field,

@@ -62,6 +62,26 @@ impl Radar {
             0.0
         }
     }
+
+    /// [`Radar::exposure_branchless`] and its gradient with respect to the point (0 where
+    /// the exposure is 0).
+    pub fn exposure_gradient(&self, x: f64, y: f64, z: f64) -> (f64, [f64; 3]) {
+        let e = self.exposure_branchless(x, y, z);
+        if e == 0.0 {
+            return (0.0, [0.0; 3]);
+        }
+        let peak = self.peak();
+        let (dx, dy) = (x - self.center[0], y - self.center[1]);
+        // e = (k_h (r^2 - dx^2 - dy^2) - z) / peak.
+        (
+            e,
+            [
+                -2.0 * self.k_h * dx / peak,
+                -2.0 * self.k_h * dy / peak,
+                -1.0 / peak,
+            ],
+        )
+    }
 }
 
 /// A vertical keep-out cylinder from the ground up to `top_m` (unbounded if `None`).
@@ -151,6 +171,66 @@ impl Cylinder {
         } else {
             d
         }
+    }
+
+    /// [`Cylinder::segment_penetration`] and its gradient with respect to `a` and `b`
+    /// (0 where the depth is 0): minus the unit vector from the axis to the nearest point,
+    /// carried to the ends, and through the top's crossing where that bounds the part below
+    /// it.
+    pub fn segment_penetration_gradient(&self, a: [f64; 3], b: [f64; 3]) -> (f64, [[f64; 3]; 2]) {
+        let d = self.segment_penetration(a, b);
+        let zero = (d, [[0.0; 3]; 2]);
+        if d <= 0.0 {
+            return zero;
+        }
+        let (cx, cy) = (self.center[0], self.center[1]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let (fx, fy) = (cx - a[0], cy - a[1]);
+        let len2 = ex * ex + ey * ey;
+        let dz = b[2] - a[2];
+        // The part at or below the top, as `segment_penetration` finds it.
+        let (mut t0, mut t1, mut t0_top, mut t1_top) = (0.0, 1.0, false, false);
+        if let Some(top) = self.top_m {
+            if dz.abs() >= 1e-12 {
+                let t_top = (top - a[2]) / dz;
+                if dz > 0.0 && t_top < 1.0 {
+                    (t1, t1_top) = (t_top, true);
+                } else if dz < 0.0 && t_top > 0.0 {
+                    (t0, t0_top) = (t_top, true);
+                }
+            }
+        }
+        let proj = if len2 > 0.0 {
+            (fx * ex + fy * ey) / len2
+        } else {
+            t0
+        };
+        // Which bound holds the nearest point, if one does: its parameter moves with the
+        // ends' heights, t = (top - a_z) / dz.
+        let (t, on_top) = if proj < t0 {
+            (t0, t0_top)
+        } else if proj > t1 {
+            (t1, t1_top)
+        } else if len2 > 0.0 {
+            (proj, false)
+        } else {
+            (t0, t0_top)
+        };
+        let (px, py) = (a[0] + t * ex - cx, a[1] + t * ey - cy);
+        let dist = (px * px + py * py).sqrt();
+        if dist <= 0.0 {
+            return zero;
+        }
+        let (nx, ny) = (px / dist, py / dist);
+        // d = r - |p|, p = a + t (b - a): the nearest point on the line needs no dt term.
+        let mut ga = [-(1.0 - t) * nx, -(1.0 - t) * ny, 0.0];
+        let mut gb = [-t * nx, -t * ny, 0.0];
+        if on_top {
+            let dd_dt = -(nx * ex + ny * ey);
+            ga[2] += dd_dt * (t - 1.0) / dz;
+            gb[2] += dd_dt * (-t / dz);
+        }
+        (d, [ga, gb])
     }
 }
 

@@ -1,0 +1,342 @@
+//! The gradient of every cost term with respect to every sample of a path, by hand: the
+//! same segment quantities as the cost pass ([`CostModel::evaluate_samples`]), each term's
+//! derivative where it is smooth (every term is smooth but on a set of measure zero: the
+//! kinks of `max(0, v)` and of the lower or higher of two ends). The fixed cost of an
+//! infeasible path (`weights.infeasible`) is a step and has no gradient.
+
+use super::{outside_distance, CostModel, REF_DEPTH_M};
+use crate::lanes;
+use crate::path::{Point, Samples};
+
+/// The gradient of each weighted term of a [`Breakdown`](crate::report::Breakdown) with
+/// respect to each sample, metres⁻¹ (one entry per sample).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SampleGradient {
+    /// Of `length`.
+    pub length: Vec<Point>,
+    /// Of `collision` (terrain, cylinders, scanned obstacles).
+    pub collision: Vec<Point>,
+    /// Of `threat`.
+    pub threat: Vec<Point>,
+    /// Of `elevation`.
+    pub elevation: Vec<Point>,
+    /// Of `penalty`, without its fixed cost for an infeasible path.
+    pub penalty: Vec<Point>,
+}
+
+impl SampleGradient {
+    fn zeros(n: usize) -> Self {
+        let z = vec![[0.0; 3]; n];
+        Self {
+            length: z.clone(),
+            collision: z.clone(),
+            threat: z.clone(),
+            elevation: z.clone(),
+            penalty: z,
+        }
+    }
+
+    /// The terms in the order of a breakdown: length, collision, threat, elevation,
+    /// penalty.
+    pub fn terms(&self) -> [&[Point]; 5] {
+        [
+            &self.length,
+            &self.collision,
+            &self.threat,
+            &self.elevation,
+            &self.penalty,
+        ]
+    }
+
+    /// The sum of the terms: the gradient of the total cost (less its step).
+    pub fn total(&self) -> Vec<Point> {
+        (0..self.length.len())
+            .map(|i| {
+                let mut g = [0.0; 3];
+                for t in self.terms() {
+                    for k in 0..3 {
+                        g[k] += t[i][k];
+                    }
+                }
+                g
+            })
+            .collect()
+    }
+}
+
+/// The gradient of a quantity of one segment with respect to its two ends.
+type Ends = [Point; 2];
+
+/// `g[j] += s ga`, `g[j + 1] += s gb`.
+fn add(g: &mut [Point], j: usize, d: &Ends, s: f64) {
+    if s == 0.0 {
+        return;
+    }
+    for k in 0..3 {
+        g[j][k] += s * d[0][k];
+        g[j + 1][k] += s * d[1][k];
+    }
+}
+
+/// `s a + t b`, end by end.
+fn comb(s: f64, a: &Ends, t: f64, b: &Ends) -> Ends {
+    let mut out = [[0.0; 3]; 2];
+    for e in 0..2 {
+        for k in 0..3 {
+            out[e][k] = s * a[e][k] + t * b[e][k];
+        }
+    }
+    out
+}
+
+const NONE: Ends = [[0.0; 3]; 2];
+
+/// A value of one end only, as the gradient of a segment quantity.
+fn at_end(end: usize, g: Point) -> Ends {
+    let mut out = NONE;
+    out[end] = g;
+    out
+}
+
+impl CostModel {
+    /// The gradient of each weighted term of the cost of the polyline `path` (its samples)
+    /// with respect to each sample. Matches [`CostModel::evaluate_samples`] term by term:
+    /// wherever every term is smooth, a small move of the samples changes each term of the
+    /// breakdown by the gradient's inner product with the move (to first order).
+    pub fn sample_gradient(&self, path: &Samples) -> SampleGradient {
+        let n = path.len();
+        let mut out = SampleGradient::zeros(n);
+        if n < 2 {
+            return out;
+        }
+        let field = &self.world.field;
+        let sp = &self.space;
+        let w = &self.weights;
+        let l0 = self.straight_m;
+        let depth_norm = l0 * REF_DEPTH_M;
+        let z_extent = (sp.z[1] - sp.z[0]).max(1.0);
+        let (s_len, s_col, s_thr, s_elev) = (
+            w.length / l0,
+            w.collision / depth_norm,
+            w.threat / l0,
+            w.elevation / (l0 * z_extent),
+        );
+        let s_viol = w.penalty / depth_norm;
+        let min_agl = self.uav.min_agl_m;
+        let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
+        let ceiling = self.uav.max_alt_m;
+        let err = field.error_bound();
+
+        // Per sample: height above the field, its gradient, the radar exposure and its
+        // gradient, the height floor and its gradient.
+        let mut agl = vec![0.0; n];
+        let mut d_agl = vec![[0.0; 3]; n];
+        let mut exp = vec![0.0; n];
+        let mut d_exp = vec![[0.0; 3]; n];
+        let mut floor = vec![min_agl; n];
+        let mut d_floor = vec![[0.0; 3]; n];
+        for i in 0..n {
+            let p = path.point(i);
+            agl[i] = p[2] - field.height(p[0], p[1]);
+            let gh = field.gradient(p[0], p[1]);
+            d_agl[i] = [-gh[0], -gh[1], 1.0];
+            for r in &self.world.radars {
+                let (e, g) = r.exposure_gradient(p[0], p[1], p[2]);
+                exp[i] += e;
+                for k in 0..3 {
+                    d_exp[i][k] += g[k];
+                }
+            }
+            if let Some(t) = &self.uav.transit {
+                floor[i] = self.uav.floor_at(p[0], p[1]);
+                let d2 = |e: [f64; 2]| (p[0] - e[0]).powi(2) + (p[1] - e[1]).powi(2);
+                let near = if d2(t.ends[1]) < d2(t.ends[0]) {
+                    t.ends[1]
+                } else {
+                    t.ends[0]
+                };
+                let d = d2(near).sqrt();
+                if min_agl + t.slope * d < t.top_agl_m && d > 0.0 {
+                    d_floor[i] = [
+                        t.slope * (p[0] - near[0]) / d,
+                        t.slope * (p[1] - near[1]) / d,
+                        0.0,
+                    ];
+                }
+            }
+        }
+
+        let mut length = 0.0;
+        let mut d_length = vec![[0.0; 3]; n];
+        for j in 0..n - 1 {
+            let (a, b) = (path.point(j), path.point(j + 1));
+            let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+            let h2 = dx * dx + dy * dy;
+            let l = (h2 + dz * dz).sqrt();
+            if l == 0.0 {
+                continue;
+            }
+            length += l;
+            let u = [dx / l, dy / l, dz / l];
+            let dl: Ends = [[-u[0], -u[1], -u[2]], u];
+            add(&mut d_length, j, &dl, 1.0);
+            add(&mut out.length, j, &dl, s_len);
+
+            // Guaranteed clearance and highest height above the terrain along the segment.
+            let ends_agl: Ends = [d_agl[j], d_agl[j + 1]];
+            let (clr, d_clr, high, d_high) = match field.range_under(a, b) {
+                Some((lo, hi)) => {
+                    let low_end = if b[2] < a[2] { 1 } else { 0 };
+                    let high_end = if b[2] > a[2] { 1 } else { 0 };
+                    (
+                        lanes::min(a[2], b[2]) - hi - err,
+                        at_end(low_end, [0.0, 0.0, 1.0]),
+                        lanes::max(a[2], b[2]) - lo + err,
+                        at_end(high_end, [0.0, 0.0, 1.0]),
+                    )
+                }
+                None => {
+                    let bend = self.curvature * h2 / 8.0 + err;
+                    let c = self.curvature / 4.0;
+                    let d_bend: Ends = [[-c * dx, -c * dy, 0.0], [c * dx, c * dy, 0.0]];
+                    let (ga, gb) = (agl[j], agl[j + 1]);
+                    let low_end = if gb < ga { 1 } else { 0 };
+                    let high_end = if gb > ga { 1 } else { 0 };
+                    (
+                        lanes::min(ga, gb) - bend,
+                        comb(1.0, &at_end(low_end, ends_agl[low_end]), -1.0, &d_bend),
+                        lanes::max(ga, gb) + bend,
+                        comb(1.0, &at_end(high_end, ends_agl[high_end]), 1.0, &d_bend),
+                    )
+                }
+            };
+            // Terrain collision: l max(0, -clr).
+            if clr < 0.0 {
+                add(&mut out.collision, j, &comb(-clr, &dl, -l, &d_clr), s_col);
+            }
+            // Clearance deficit: l max(0, f - max(0, clr)).
+            let (f, d_f) = if self.uav.transit.is_some() {
+                let e = if floor[j + 1] < floor[j] { 1 } else { 0 };
+                (floor[j + e], at_end(e, d_floor[j + e]))
+            } else {
+                (min_agl, NONE)
+            };
+            let def = f - lanes::pos(clr);
+            if def > 0.0 {
+                let d_def = if clr > 0.0 {
+                    comb(1.0, &d_f, -1.0, &d_clr)
+                } else {
+                    d_f
+                };
+                add(&mut out.penalty, j, &comb(def, &dl, l, &d_def), s_viol);
+            }
+            // Height excess: l max(0, high - max_agl).
+            if high - max_agl > 0.0 {
+                add(
+                    &mut out.penalty,
+                    j,
+                    &comb(high - max_agl, &dl, l, &d_high),
+                    s_viol,
+                );
+            }
+            // Ceiling: l max(0, max(z_a, z_b) - ceiling).
+            let top = lanes::max(a[2], b[2]);
+            if top - ceiling > 0.0 {
+                let e = if b[2] > a[2] { 1 } else { 0 };
+                let d_top = at_end(e, [0.0, 0.0, 1.0]);
+                add(
+                    &mut out.penalty,
+                    j,
+                    &comb(top - ceiling, &dl, l, &d_top),
+                    s_viol,
+                );
+            }
+            // Pitch: |dz| - tan(b) sqrt(h2) where the limit is broken (not times l).
+            if self.climb_excess(dz, h2) > 0.0 {
+                let s = dz.signum();
+                let h = h2.sqrt();
+                let (cx, cy) = if h > 0.0 {
+                    (self.tan_pitch * dx / h, self.tan_pitch * dy / h)
+                } else {
+                    (0.0, 0.0)
+                };
+                let d: Ends = [[cx, cy, -s], [-cx, -cy, s]];
+                add(&mut out.penalty, j, &d, w.penalty / REF_DEPTH_M);
+            }
+            // Elevation: l (max(0, agl_a - f_a) + max(0, agl_b - f_b)) / 2.
+            let mut v = 0.0;
+            let mut d_v = NONE;
+            for e in 0..2 {
+                let above = agl[j + e] - floor[j + e];
+                if above > 0.0 {
+                    v += 0.5 * above;
+                    for k in 0..3 {
+                        d_v[e][k] += 0.5 * (d_agl[j + e][k] - d_floor[j + e][k]);
+                    }
+                }
+            }
+            add(&mut out.elevation, j, &comb(v, &dl, l, &d_v), s_elev);
+            // Threat: l (e_a + e_b) / 2.
+            let v = 0.5 * (exp[j] + exp[j + 1]);
+            let d_v: Ends = [d_exp[j], d_exp[j + 1]].map(|g| g.map(|c| 0.5 * c));
+            add(&mut out.threat, j, &comb(v, &dl, l, &d_v), s_thr);
+            // Cylinders: l depth.
+            for c in &self.world.cylinders {
+                let (d, d_d) = c.segment_penetration_gradient(a, b);
+                if d > 0.0 {
+                    add(&mut out.collision, j, &comb(d, &dl, l, &d_d), s_col);
+                }
+            }
+            // Scanned obstacles: their depth integral itself.
+            if let Some(g) = &self.world.obstacles {
+                let (pen, d_pen) = g.segment_penetration_gradient(a, b);
+                if pen > 0.0 {
+                    add(&mut out.collision, j, &d_pen, s_col);
+                }
+            }
+            // Outside the space: l max(out_a, out_b).
+            let (oa, ob) = (
+                outside_distance(sp, a[0], a[1], a[2]),
+                outside_distance(sp, b[0], b[1], b[2]),
+            );
+            let o = lanes::max(oa, ob);
+            if o > 0.0 {
+                let e = if ob > oa { 1 } else { 0 };
+                let d_o = at_end(e, outside_gradient(sp, [a, b][e]));
+                add(&mut out.penalty, j, &comb(o, &dl, l, &d_o), s_viol);
+            }
+        }
+        // Longer than the longest path: (length - d_max) / d_max.
+        if length > self.uav.max_path_m {
+            let s = w.penalty / self.uav.max_path_m;
+            for (g, d) in out.penalty.iter_mut().zip(&d_length) {
+                for k in 0..3 {
+                    g[k] += s * d[k];
+                }
+            }
+        }
+        out
+    }
+}
+
+/// The gradient of [`outside_distance`] at `p`: the axis it is farthest out along.
+fn outside_gradient(sp: &crate::scenario::Space, p: Point) -> Point {
+    let mut best = (0.0, [0.0; 3]);
+    for (k, (lo, hi)) in [(sp.x[0], sp.x[1]), (sp.y[0], sp.y[1]), (sp.z[0], sp.z[1])]
+        .into_iter()
+        .enumerate()
+    {
+        let (below, above) = (lo - p[k], p[k] - hi);
+        let (v, s) = if above > below {
+            (above, 1.0)
+        } else {
+            (below, -1.0)
+        };
+        if v > best.0 {
+            let mut g = [0.0; 3];
+            g[k] = s;
+            best = (v, g);
+        }
+    }
+    best.1
+}
