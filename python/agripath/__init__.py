@@ -257,8 +257,9 @@ class Problem:
     of each control point), within `bounds`.
 
     `cost(X)` scores the rows of `X` (shape (n, dim)) in parallel with the GIL released and
-    returns shape (n,): exactly `agripath evaluate`'s totals. `evaluate(x)` gives every cost
-    term, the violations and the path of one vector.
+    returns shape (n,): exactly `agripath evaluate`'s totals. `gradient(X)` gives the cost's
+    gradient at each row, shape (n, dim). `evaluate(x)` gives every cost term, the
+    violations and the path of one vector.
     """
 
     def __init__(self, scenario: Scenario = "paper", *, set: Optional[Mapping[str, Any]] = None, **settings: Any):
@@ -282,6 +283,20 @@ class Problem:
 
     def __call__(self, X: Any) -> np.ndarray:
         return self.cost(X)
+
+    def gradient(self, X: Any, threads: Optional[int] = None) -> np.ndarray:
+        """The gradient of the total cost (less the fixed cost of an infeasible path, a
+        step) at each row of `X`, shape (n, dim); a single vector gives shape (1, dim).
+        Analytic, through the spline and its samples (`agripath evaluate --gradient`)."""
+        threads = _whole("threads", threads, 1, 256)
+        np = _np()
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim > 2 or X.ndim == 0:
+            raise ValueError(
+                f"X: needs shape (n, {self.dim}) or ({self.dim},), got shape {X.shape}"
+            )
+        X = np.ascontiguousarray(np.atleast_2d(X))
+        return self._inner.gradient(X, threads)
 
     def evaluate(self, x: Any) -> Dict[str, Any]:
         """Every cost term, the violations and the path of one decision vector (the shape of

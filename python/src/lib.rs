@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use agripath::optim::{IterationState, Objective, Observer};
 use agripath::{Algorithm, Job, Planner};
 use agripath_scenario::{Input, Request};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -408,6 +408,44 @@ impl PyProblem {
             })
         })?;
         Ok(out.into_pyarray_bound(py))
+    }
+
+    /// The gradient of the total cost (less the fixed cost of an infeasible path) at each
+    /// row of `x` (n x dim), shape (n, dim), in parallel with the GIL released.
+    #[pyo3(signature = (x, threads=None))]
+    fn gradient<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let view = x.as_array();
+        let dim = self.dim();
+        if view.ncols() != dim {
+            return Err(PyValueError::new_err(format!(
+                "x: needs {dim} columns (3 x planner.control_points), got {}",
+                view.ncols()
+            )));
+        }
+        let rows: Vec<Vec<f64>> = view.outer_iter().map(|r| r.to_vec()).collect();
+        for (i, r) in rows.iter().enumerate() {
+            self.problem()
+                .check_vector(r)
+                .map_err(|why| PyValueError::new_err(format!("x: row {i}: {why}")))?;
+        }
+        let problem = self.problem();
+        let out = guarded(|| {
+            on_threads(py, threads, || {
+                rows.par_iter()
+                    .map(|r| problem.gradient(r).total)
+                    .collect::<Vec<Vec<f64>>>()
+            })
+        })?;
+        let flat: Vec<f64> = out.into_iter().flatten().collect();
+        let n = rows.len();
+        numpy::ndarray::Array2::from_shape_vec((n, dim), flat)
+            .map(|a| a.into_pyarray_bound(py))
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot shape the gradient: {e}")))
     }
 
     /// Every cost term, the violations and the path of one decision vector, as JSON text.

@@ -87,6 +87,32 @@ def test_problem_cost_equals_agripath_evaluate():
     assert e["path"].shape[1] == 3
 
 
+def test_problem_gradient_equals_agripath_evaluate_and_differences():
+    problem = agripath.Problem("paper")
+    lo, hi = problem.bounds
+    X = np.random.default_rng(8).uniform(lo, hi, size=(5, problem.dim))
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump(X.tolist(), f)
+    try:
+        ref = cli("evaluate", "paper", "--vectors", f.name, "--gradient")
+    finally:
+        os.unlink(f.name)
+    G = problem.gradient(X)
+    assert G.shape == (5, problem.dim)
+    assert [list(map(float, g)) for g in G] == [r["gradient"] for r in ref]
+    # Along a direction, the gradient predicts the change of the cost (both moved vectors
+    # as feasible as the first, so the fixed cost of an infeasible path cancels).
+    d = np.random.default_rng(9).uniform(-1.0, 1.0, problem.dim) * (hi - lo)
+    h = 1e-8
+    for x, g in zip(X, G):
+        a, b = problem.cost(np.stack([x + h * d, x - h * d]))
+        fd = (a - b) / (2 * h)
+        assert abs(fd - float(g @ d)) <= 1e-3 * max(abs(fd), 1e-3), (fd, float(g @ d))
+    assert problem.gradient(X[0]).shape == (1, problem.dim)
+    with pytest.raises(ValueError, match="columns"):
+        problem.gradient(np.zeros((2, 4)))
+
+
 def test_a_polyline_scores_like_the_same_path_planned():
     plan = cli("plan", "paper", "--algo", "auto", "--format", "json", "--quiet")
     problem = agripath.Problem("paper")

@@ -22,6 +22,11 @@ pub(crate) struct EvaluateArgs {
     /// scenario's spacing.
     #[arg(long)]
     pub(crate) path: Option<PathBuf>,
+    /// With `--vectors`: add each vector's gradient (`gradient`: the total's, less the fixed
+    /// cost of an infeasible path, one number per element of the vector) and each term's
+    /// (`gradient_terms`), under the flight model.
+    #[arg(long, requires = "vectors")]
+    pub(crate) gradient: bool,
 }
 
 /// `agripath evaluate`: the full evaluation of each given decision vector, as JSON, under
@@ -115,7 +120,23 @@ pub(crate) fn evaluate(args: EvaluateArgs) -> Result<()> {
                 bail!("{shown}: vector {i}: {why}");
             }
         }
-        out.extend(vectors.iter().map(|x| row(&planner.measure(encoding, x))));
+        for (i, x) in vectors.iter().enumerate() {
+            let mut r = row(&planner.measure(encoding, x));
+            if args.gradient {
+                let g = planner
+                    .gradient(x)
+                    .map_err(|why| anyhow::anyhow!("{shown}: vector {i}: --gradient: {why}"))?;
+                r["gradient"] = serde_json::json!(g.total);
+                r["gradient_terms"] = serde_json::json!({
+                    "length": g.terms[0],
+                    "collision": g.terms[1],
+                    "threat": g.terms[2],
+                    "elevation": g.terms[3],
+                    "penalty": g.terms[4],
+                });
+            }
+            out.push(r);
+        }
     }
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())

@@ -23,6 +23,7 @@ mod de;
 mod evaluator;
 mod gain;
 mod jade;
+mod lbfgs;
 mod lshade;
 mod pattern;
 mod pso;
@@ -46,6 +47,7 @@ pub use constraint::{
 pub use de::{De, DeParams, DE_CR, DE_F};
 pub use gain::GainFloor;
 pub use jade::{Jade, JadeParams};
+pub use lbfgs::{lbfgs, LbfgsParams, LbfgsResult, LbfgsStop};
 pub use lshade::{LShade, LShadeParams};
 pub use pattern::{PatternParams, PatternSearch};
 pub use pso::{Pso, PsoParams};

@@ -100,6 +100,16 @@ impl Planner {
         }
     }
 
+    /// The cost of decision vector `x` (Cartesian encoding) and its gradient, term by term
+    /// ([`Problem::gradient`]); refused, with the reason, under the `spso2021` model,
+    /// which has none (check a vector from outside with [`Planner::check_vector`] first).
+    pub fn gradient(&self, x: &[f64]) -> Result<crate::model::problem::Gradient, String> {
+        match self.problem() {
+            Some(p) => Ok(p.gradient(x)),
+            None => Err("the spso2021 model has no gradient (only the flight model has)".into()),
+        }
+    }
+
     /// The flown path of decision vector `x` of `algorithm`.
     pub fn path_of(&self, algorithm: Algorithm, x: &[f64]) -> Vec<Point> {
         self.legs.path_of(algorithm, x)

@@ -65,7 +65,7 @@ fn check(p: &Problem, x: &[f64], rng: &mut impl Rng, what: &str) -> [usize; 5] {
                 // Below 1e-3 (per unit of the direction), rounding of the cost dominates.
                 let scale = analytic.abs().max(fd.abs()).max(1e-3);
                 seen.push(fd);
-                if (fd - analytic).abs() <= 2e-4 * scale {
+                if (fd - analytic).abs() <= 5e-5 * scale {
                     ok = true;
                     break;
                 }
@@ -200,5 +200,51 @@ fn the_gradient_of_the_total_is_the_sum_of_the_terms() {
             assert!((sum - g.total[i]).abs() <= 1e-9 * sum.abs().max(1.0));
         }
         assert_eq!(g.breakdown.total.to_bits(), p.cost(&x).to_bits());
+        // The gradient's pass counts each term as the cost model does.
+        let b = g.breakdown;
+        let infeasible = p.evaluate_full(&x).raw.infeasible;
+        let step = if infeasible {
+            p.cost.weights.infeasible
+        } else {
+            0.0
+        };
+        let want = [
+            b.length,
+            b.collision,
+            b.threat,
+            b.elevation,
+            b.penalty - step,
+        ];
+        for (v, w) in g.values.iter().zip(want) {
+            assert!(
+                (v - w).abs() <= 1e-9 * w.abs().max(1.0),
+                "{:?} vs {want:?}",
+                g.values
+            );
+        }
+    }
+}
+
+/// The gradient polish's cost (the model with margins, its penalties squared): its value
+/// and gradient against central differences of the value.
+#[test]
+fn the_squared_penalty_with_margins() {
+    use agripath::model::cost::Penalty;
+    let p = scenario("paper").with_margin(2.0);
+    let pen = Penalty::Squared { scale_m: 2.0 };
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let (lo, hi) = (p.bounds().lo().to_vec(), p.bounds().hi().to_vec());
+    for x in vectors(&p, &mut rng, 8) {
+        let (_, g) = p.cost_gradient(&x, pen);
+        let v: Vec<f64> = (0..x.len())
+            .map(|i| rng.gen_range(-1.0..1.0) * (hi[i] - lo[i]))
+            .collect();
+        let analytic: f64 = g.iter().zip(&v).map(|(a, b)| a * b).sum();
+        let ok = [1e-7, 1e-8, 1e-9].iter().any(|&h| {
+            let at = |s: f64| -> Vec<f64> { x.iter().zip(&v).map(|(a, b)| a + s * b).collect() };
+            let fd = (p.cost_gradient(&at(h), pen).0 - p.cost_gradient(&at(-h), pen).0) / (2.0 * h);
+            (fd - analytic).abs() <= 5e-5 * analytic.abs().max(fd.abs()).max(1e-3)
+        });
+        assert!(ok, "the squared penalty's derivative {analytic}");
     }
 }

@@ -141,3 +141,75 @@ fn evaluate_scores_a_given_polyline_like_the_same_path_planned() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("scores node vectors"), "{}", stderr(&o));
 }
+
+#[test]
+fn evaluate_gives_the_gradient_on_request() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // paper: 3 control points; a vector off the straight line, and the same vector moved
+    // a little along a direction, scored through the binary. (Off the height field's
+    // nodes: a control point is a sample, and the field's slope jumps across a node's line.)
+    let x: Vec<f64> = vec![
+        9013.7, 12021.3, 600.0, 13007.9, 10493.1, 700.0, 16011.3, 9004.9, 650.0,
+    ];
+    let dir_v: Vec<f64> = vec![1.0, -2.0, 0.5, -1.0, 1.5, 2.0, 0.5, 1.0, -1.0];
+    let h = 1e-3;
+    let moved = |s: f64| -> Vec<f64> { x.iter().zip(&dir_v).map(|(a, b)| a + s * b).collect() };
+    let file = write(
+        dir.path(),
+        "x.json",
+        &serde_json::json!([x, moved(h), moved(-h)]).to_string(),
+    );
+    let o = agripath(&["evaluate", "--vectors", &file, "--gradient"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: Value = serde_json::from_slice(&o.stdout).expect("JSON");
+    let g: Vec<f64> = serde_json::from_value(v[0]["gradient"].clone()).expect("a gradient");
+    assert_eq!(g.len(), 9);
+    // Each term's gradient is there and they add up to the total's.
+    let terms = &v[0]["gradient_terms"];
+    for i in 0..9 {
+        let sum: f64 = ["length", "collision", "threat", "elevation", "penalty"]
+            .iter()
+            .map(|k| terms[k][i].as_f64().expect("a number"))
+            .sum();
+        assert!(
+            (sum - g[i]).abs() <= 1e-9 * g[i].abs().max(1.0),
+            "{sum} vs {}",
+            g[i]
+        );
+    }
+    // The gradient predicts the change of the cost (its smooth part: both moved vectors are
+    // as feasible as the first) along the direction.
+    let cost = |k: usize| {
+        let c = &v[k]["cost"];
+        c["total"].as_f64().expect("total")
+    };
+    assert_eq!(v[1]["feasible"], v[0]["feasible"]);
+    assert_eq!(v[2]["feasible"], v[0]["feasible"]);
+    let fd = (cost(1) - cost(2)) / (2.0 * h);
+    let along: f64 = g.iter().zip(&dir_v).map(|(a, b)| a * b).sum();
+    assert!(
+        (fd - along).abs() <= 1e-4 * fd.abs().max(1e-3),
+        "{fd} vs {along}"
+    );
+    // Not with --path, and not under the spso2021 model.
+    let o = agripath(&["evaluate", "--path", &file, "--gradient"]);
+    assert!(!o.status.success());
+    let spso = write(
+        dir.path(),
+        "s.json",
+        &serde_json::json!([vec![150.0; 30]]).to_string(),
+    );
+    let o = agripath(&[
+        "evaluate",
+        "spso-christmas",
+        "--vectors",
+        &spso,
+        "--gradient",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("s.json: vector 0: --gradient: the spso2021 model has no gradient"),
+        "{}",
+        stderr(&o)
+    );
+}

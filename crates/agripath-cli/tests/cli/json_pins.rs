@@ -55,8 +55,8 @@ fn plan_json_is_pinned() {
         ("paper", "92f144068acea81a"),
         ("inspection", "ecab41c0dc79bbe0"),
         ("spso-christmas", "892ae0a8c9e30e11"),
-        ("fields", "cd7ae840bc67f287"),
-        (spraying, "f6d05a552d98bc99"),
+        ("fields", "87f67d00625ccab3"),
+        (spraying, "abd9cc399a2ef509"),
     ];
     let mut got = Vec::new();
     for (name, want) in cases {

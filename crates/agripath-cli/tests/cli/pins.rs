@@ -79,7 +79,7 @@ fn plans_are_pinned() {
         (
             "paper",
             &["--particles", "20", "--iterations", "20", "--algo", "auto"],
-            ["2dd12fdf0faf5108", "2dd12fdf0faf5108", "2dd12fdf0faf5108"],
+            ["dd0112de01369a70", "dd0112de01369a70", "dd0112de01369a70"],
         ),
         (
             "spso-christmas",
@@ -99,7 +99,7 @@ fn plans_are_pinned() {
                 "--set",
                 "uav.max_alt_m=450",
             ],
-            ["52250a521493699c", "52250a521493699c", "52250a521493699c"],
+            ["9879ae7505362c03", "9879ae7505362c03", "9879ae7505362c03"],
         ),
     ];
     let mut got = Vec::new();

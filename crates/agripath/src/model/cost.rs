@@ -8,7 +8,7 @@
 use serde::Serialize;
 
 mod gradient;
-pub use gradient::SampleGradient;
+pub use gradient::{Penalty, SampleGradient};
 
 use crate::lanes;
 use crate::model::uav::Uav;

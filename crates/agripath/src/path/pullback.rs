@@ -10,15 +10,20 @@
 use super::{dist2, Point, Sampler, ARC_CHORDS, MIN_CHORD};
 
 impl Sampler {
-    /// The gradient with respect to `knots` of a function of the samples of `knots` at
-    /// `spacing`, given its gradient `grad` with respect to each sample (as many as
-    /// [`Sampler::sample_arrays`] gives; the samples are taken again here).
+    /// The gradient with respect to `knots` of a function of the samples of `knots`, given
+    /// its gradient `grad` with respect to each sample. The sampler's last sampling
+    /// ([`Sampler::sample_arrays`]) must be of `knots`.
     ///
     /// # Panics
-    /// If `grad` has not one entry per sample, or there are fewer than 2 knots.
-    pub fn pullback(&mut self, knots: &[Point], spacing: f64, grad: &[Point]) -> Vec<Point> {
-        self.sample_arrays(knots, spacing);
+    /// If `grad` has not one entry per sample of the last sampling, or that sampling was of
+    /// another number of knots.
+    pub fn pullback(&self, knots: &[Point], grad: &[Point]) -> Vec<Point> {
         assert_eq!(grad.len(), self.samples.len(), "one gradient per sample");
+        assert_eq!(
+            self.ends.len() + 1,
+            knots.len(),
+            "the last sampling's knots"
+        );
         let nk = knots.len();
         let mut g_k = vec![[0.0; 3]; nk];
         let mut g_m = vec![[0.0; 3]; nk];
@@ -202,12 +207,7 @@ fn piece_pullback(poly: &[[f64; 4]; 3], first: Point, n: usize, grad: &[Point]) 
             (k - 1) as f64 / ARC_CHORDS as f64,
         );
         // d(q_k - q_{k-1}) / d poly[c][p] = b1^p - b0^p (0 for the constant term).
-        let w = [
-            0.0,
-            b1 - b0,
-            b1 * b1 - b0 * b0,
-            b1 * b1 * b1 - b0 * b0 * b0,
-        ];
+        let w = [0.0, b1 - b0, b1 * b1 - b0 * b0, b1 * b1 * b1 - b0 * b0 * b0];
         for c in 0..3 {
             for p in 0..4 {
                 g[c][p] += a_len[k] * units[k][c] * w[p];
@@ -215,4 +215,67 @@ fn piece_pullback(poly: &[[f64; 4]; 3], first: Point, n: usize, grad: &[Point]) 
         }
     }
     g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// A linear function of the samples, `sum_j w_j . S_j` with random weights: its
+    /// gradient with respect to the knots against central differences, every knot
+    /// coordinate, where no piece's sample count changes.
+    #[test]
+    fn matches_central_differences() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        for _ in 0..20 {
+            let n = rng.gen_range(2..8);
+            let knots: Vec<Point> = (0..n)
+                .map(|i| {
+                    [
+                        i as f64 * 1000.0 + rng.gen_range(-300.0..300.0),
+                        rng.gen_range(-800.0..800.0),
+                        rng.gen_range(0.0..400.0),
+                    ]
+                })
+                .collect();
+            let spacing = rng.gen_range(20.0..120.0);
+            let mut s = Sampler::new();
+            let count = s.sample_arrays(&knots, spacing).len();
+            let w: Vec<Point> = (0..count)
+                .map(|_| [0, 1, 2].map(|_| rng.gen_range(-1.0..1.0)))
+                .collect();
+            let f = |s: &mut Sampler, k: &[Point]| -> Option<f64> {
+                let out = s.sample_arrays(k, spacing);
+                (out.len() == count).then(|| {
+                    (0..count)
+                        .map(|j| {
+                            let p = out.point(j);
+                            (0..3).map(|c| w[j][c] * p[c]).sum::<f64>()
+                        })
+                        .sum()
+                })
+            };
+            s.sample_arrays(&knots, spacing);
+            let g = s.pullback(&knots, &w);
+            for i in 0..n {
+                for c in 0..3 {
+                    let h = 1e-4;
+                    let mut up = knots.clone();
+                    up[i][c] += h;
+                    let mut down = knots.clone();
+                    down[i][c] -= h;
+                    let (Some(a), Some(b)) = (f(&mut s, &up), f(&mut s, &down)) else {
+                        continue;
+                    };
+                    let fd = (a - b) / (2.0 * h);
+                    assert!(
+                        (fd - g[i][c]).abs() <= 1e-6 * fd.abs().max(1.0),
+                        "knot {i} coordinate {c}: {} against {fd}",
+                        g[i][c]
+                    );
+                }
+            }
+        }
+    }
 }

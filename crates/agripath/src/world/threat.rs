@@ -178,12 +178,19 @@ impl Cylinder {
     /// carried to the ends, and through the top's crossing where that bounds the part below
     /// it.
     pub fn segment_penetration_gradient(&self, a: [f64; 3], b: [f64; 3]) -> (f64, [[f64; 3]; 2]) {
+        let (cx, cy, r) = (self.center[0], self.center[1], self.radius_m);
+        if a[0].min(b[0]) > cx + r
+            || a[0].max(b[0]) < cx - r
+            || a[1].min(b[1]) > cy + r
+            || a[1].max(b[1]) < cy - r
+        {
+            return (0.0, [[0.0; 3]; 2]);
+        }
         let d = self.segment_penetration(a, b);
         let zero = (d, [[0.0; 3]; 2]);
         if d <= 0.0 {
             return zero;
         }
-        let (cx, cy) = (self.center[0], self.center[1]);
         let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
         let (fx, fy) = (cx - a[0], cy - a[1]);
         let len2 = ex * ex + ey * ey;

@@ -70,6 +70,7 @@ use search::{explain, refine, spacing};
 
 use crate::leg::lattice;
 use crate::leg::LegPlanner;
+use crate::model::cost::Penalty;
 use crate::model::problem::Problem;
 use crate::model::segments::{FlightSegments, Segments, Waived};
 use crate::model::spso2021::{Spso2021Model, SpsoSegments};
@@ -127,6 +128,9 @@ pub const QUICK_SHARE: f64 = 0.4;
 pub const LATTICE_SHARE: f64 = 0.75;
 /// Share of `--time-limit` by which the searches that explain an infeasible lattice end.
 const EXPLAIN_SHARE: f64 = 0.85;
+/// The band along each rule's edge in which the gradient polish's penalties grow, metres
+/// ([`Problem::with_margin`]).
+pub const GRADIENT_MARGIN_M: f64 = 2.0;
 /// Most candidates the fit stage evaluates.
 const MAX_FIT_CANDIDATES: usize = 48;
 
@@ -666,9 +670,9 @@ impl<'p> Ctx<'p> {
         Some(r.best_x)
     }
 
-    /// Stage 4, the polish: the compass search until its steps all reach their floor, then a
-    /// local CMA-ES from its best on whatever budget is left (measured in
-    /// docs/algorithms.md).
+    /// Stage 4, the polish: the compass search until its steps all reach their floor, then
+    /// (flight model) L-BFGS on the cost's gradient until it stalls, then a local CMA-ES
+    /// from the best on whatever budget is left (measured in docs/algorithms.md).
     fn polish_stages(
         &mut self,
         subject: &Subject<'_>,
@@ -678,8 +682,8 @@ impl<'p> Ctx<'p> {
         run: &mut Progress,
         observer: &mut dyn Observer,
     ) -> Option<Vec<f64>> {
-        // The quick polish (with `until`) is the compass search alone: the CMA-ES after it
-        // gains little for its time, which the lattice then lacks.
+        // The quick polish (with `until`) is the compass search and the gradient alone: the
+        // CMA-ES after them gains little for its time, which the lattice then lacks.
         let stages: &[bool] = if until.is_some() {
             &[false]
         } else {
@@ -741,8 +745,95 @@ impl<'p> Ctx<'p> {
             );
             self.record(StageKind::Polish, subject, &r, t, detail);
             start = Some(r.best_x);
+            // The flight model's gradient after the compass search, from its best when
+            // feasible (see `gradient_stage`): measured on paper, from the lattice's fit it
+            // gained less than the compass search; after it, it gains more than the CMA-ES.
+            if !use_cma {
+                if let (Subject::Flight(p), Some(x0)) = (subject, start.as_ref()) {
+                    if let Some(x) = self.gradient_stage(p, subject, x0, until, run) {
+                        start = Some(x);
+                    }
+                }
+            }
         }
         start
+    }
+
+    /// The gradient polish (flight model only): L-BFGS on the cost from the feasible point
+    /// `x0`, every trial point scored by the exact segment tests and refused where it
+    /// breaks a rule ([`optim::lbfgs`]), until it stalls at a rule's edge, gains less than
+    /// its floor, or the budget or `until` share of the time limit runs out. Its best point
+    /// is a candidate; `None` when `x0` is not feasible or nothing is left to spend.
+    fn gradient_stage(
+        &mut self,
+        p: &Problem,
+        subject: &Subject<'_>,
+        x0: &[f64],
+        until: Option<f64>,
+        run: &mut Progress,
+    ) -> Option<Vec<f64>> {
+        let budget = self.budget.saturating_sub(run.evaluations);
+        if run.termination == Termination::TimeLimit || budget < 4 {
+            return None;
+        }
+        let t = Instant::now();
+        let (c0, v0) = p.graded(x0);
+        if v0 > 0.0 || !c0.is_finite() {
+            return None;
+        }
+        let deadline = self
+            .remaining_until(until)
+            .map(|s| t + std::time::Duration::from_secs_f64(s));
+        // L-BFGS descends the cost of the model with margins (GRADIENT_MARGIN_M): its
+        // penalties grow inside the band along each rule's edge, so the steps slide along
+        // the edge instead of running into it; the exact model judges each trial point.
+        let soft = p.with_margin(GRADIENT_MARGIN_M);
+        let pen = Penalty::Squared {
+            scale_m: GRADIENT_MARGIN_M,
+        };
+        let r = optim::lbfgs(
+            p.bounds(),
+            x0,
+            soft.cost_gradient(x0, pen),
+            optim::LbfgsParams::default(),
+            // Each trial point at most one evaluation and one gradient, after the start's.
+            (budget - 2) / 2,
+            |x| {
+                let (c, v) = p.graded(x);
+                (v == 0.0 && c.is_finite()).then(|| soft.cost_gradient(x, pen))
+            },
+            || deadline.is_some_and(|d| Instant::now() >= d),
+        );
+        // The start's evaluation and gradient, then each trial point's evaluation and (where
+        // it keeps the rules) gradient, one evaluation each; a gradient takes some 8
+        // evaluations' time (docs/performance.md).
+        let spent = 2 + r.evaluations + r.gradients;
+        run.evaluations += spent;
+        if r.stop == optim::LbfgsStop::TimeLimit {
+            run.termination = Termination::TimeLimit;
+        }
+        let cost = p.graded(&r.x).0;
+        Best::offer_x(
+            &mut self.best,
+            subject,
+            &r.x,
+            rank(cost, 0.0),
+            StageKind::Polish,
+        );
+        let detail = format!(
+            "L-BFGS, {} steps, {} trial points, {} gradients, {}",
+            r.iterations,
+            r.evaluations,
+            r.gradients,
+            match r.stop {
+                optim::LbfgsStop::Stalled => "stalled at a rule's edge",
+                optim::LbfgsStop::Converged => "converged",
+                optim::LbfgsStop::Budget => "budget spent",
+                optim::LbfgsStop::TimeLimit => "time limit",
+            }
+        );
+        self.push_stage(StageKind::Polish, spent, t.elapsed().as_secs_f64(), detail);
+        Some(r.x)
     }
 
     /// The plan: the best candidate of any stage by the feasibility rule (with no

@@ -22,6 +22,62 @@ pub struct SampleGradient {
     pub elevation: Vec<Point>,
     /// Of `penalty`, without its fixed cost for an infeasible path.
     pub penalty: Vec<Point>,
+    /// The value of each term, in the order of [`SampleGradient::terms`] (under
+    /// [`Penalty::Exact`], the breakdown's, the penalty less its fixed cost).
+    pub values: [f64; 5],
+}
+
+/// How a rule's violation enters the cost whose gradient is taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Penalty {
+    /// As the cost model counts it: linear in the violation (what the plan reports).
+    Exact,
+    /// Squared, `v^2 / scale_m` in place of `v`: smooth at the rule's edge, equal to the
+    /// exact penalty at a violation of `scale_m` metres. For descent methods, which stall
+    /// at the kink of a linear penalty.
+    Squared {
+        /// The violation at which the two forms agree, metres.
+        scale_m: f64,
+    },
+}
+
+/// One term's value and gradient, as the segments add to them.
+struct Acc<'a> {
+    value: &'a mut f64,
+    grad: &'a mut [Point],
+    pen: Penalty,
+}
+
+impl Acc<'_> {
+    /// `s l v` for segment `j` of length `l` (gradient `dl`) and a quantity `v` (gradient
+    /// `dv`).
+    #[inline(always)]
+    fn along(&mut self, j: usize, s: f64, l: f64, dl: &Ends, v: f64, dv: &Ends) {
+        *self.value += s * l * v;
+        add(self.grad, j, &comb(v, dl, l, dv), s);
+    }
+
+    /// `s l v` of a violation `v > 0`, or its squared form.
+    #[inline(always)]
+    fn rule(&mut self, j: usize, s: f64, l: f64, dl: &Ends, v: f64, dv: &Ends) {
+        match self.pen {
+            Penalty::Exact => self.along(j, s, l, dl, v, dv),
+            Penalty::Squared { scale_m: k } => {
+                *self.value += s * l * v * v / k;
+                add(self.grad, j, &comb(v * v / k, dl, 2.0 * l * v / k, dv), s);
+            }
+        }
+    }
+
+    /// `s v` of a violation `v > 0` not weighted by length, or its squared form.
+    fn plain(&mut self, j: usize, s: f64, v: f64, dv: &Ends) {
+        let (value, slope) = match self.pen {
+            Penalty::Exact => (v, 1.0),
+            Penalty::Squared { scale_m: k } => (v * v / k, 2.0 * v / k),
+        };
+        *self.value += s * value;
+        add(self.grad, j, dv, s * slope);
+    }
 }
 
 impl SampleGradient {
@@ -33,6 +89,7 @@ impl SampleGradient {
             threat: z.clone(),
             elevation: z.clone(),
             penalty: z,
+            values: [0.0; 5],
         }
     }
 
@@ -46,6 +103,11 @@ impl SampleGradient {
             &self.elevation,
             &self.penalty,
         ]
+    }
+
+    /// The sum of the values.
+    pub fn value(&self) -> f64 {
+        self.values.iter().sum()
     }
 
     /// The sum of the terms: the gradient of the total cost (less its step).
@@ -68,6 +130,7 @@ impl SampleGradient {
 type Ends = [Point; 2];
 
 /// `g[j] += s ga`, `g[j + 1] += s gb`.
+#[inline(always)]
 fn add(g: &mut [Point], j: usize, d: &Ends, s: f64) {
     if s == 0.0 {
         return;
@@ -79,6 +142,7 @@ fn add(g: &mut [Point], j: usize, d: &Ends, s: f64) {
 }
 
 /// `s a + t b`, end by end.
+#[inline(always)]
 fn comb(s: f64, a: &Ends, t: f64, b: &Ends) -> Ends {
     let mut out = [[0.0; 3]; 2];
     for e in 0..2 {
@@ -92,6 +156,7 @@ fn comb(s: f64, a: &Ends, t: f64, b: &Ends) -> Ends {
 const NONE: Ends = [[0.0; 3]; 2];
 
 /// A value of one end only, as the gradient of a segment quantity.
+#[inline(always)]
 fn at_end(end: usize, g: Point) -> Ends {
     let mut out = NONE;
     out[end] = g;
@@ -104,6 +169,12 @@ impl CostModel {
     /// wherever every term is smooth, a small move of the samples changes each term of the
     /// breakdown by the gradient's inner product with the move (to first order).
     pub fn sample_gradient(&self, path: &Samples) -> SampleGradient {
+        self.sample_gradient_with(path, Penalty::Exact)
+    }
+
+    /// [`CostModel::sample_gradient`] with the rules' violations counted as `pen` says:
+    /// the values and gradients of a cost that differs from the model's in its penalties.
+    pub fn sample_gradient_with(&self, path: &Samples, pen: Penalty) -> SampleGradient {
         let n = path.len();
         let mut out = SampleGradient::zeros(n);
         if n < 2 {
@@ -168,6 +239,39 @@ impl CostModel {
 
         let mut length = 0.0;
         let mut d_length = vec![[0.0; 3]; n];
+        let SampleGradient {
+            length: g_len,
+            collision: g_col,
+            threat: g_thr,
+            elevation: g_elev,
+            penalty: g_pen,
+            values: [v_len, v_col, v_thr, v_elev, v_pen],
+        } = &mut out;
+        let mut len_t = Acc {
+            value: v_len,
+            grad: g_len,
+            pen,
+        };
+        let mut col_t = Acc {
+            value: v_col,
+            grad: g_col,
+            pen,
+        };
+        let mut thr_t = Acc {
+            value: v_thr,
+            grad: g_thr,
+            pen,
+        };
+        let mut elev_t = Acc {
+            value: v_elev,
+            grad: g_elev,
+            pen,
+        };
+        let mut pen_t = Acc {
+            value: v_pen,
+            grad: g_pen,
+            pen,
+        };
         for j in 0..n - 1 {
             let (a, b) = (path.point(j), path.point(j + 1));
             let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
@@ -180,14 +284,14 @@ impl CostModel {
             let u = [dx / l, dy / l, dz / l];
             let dl: Ends = [[-u[0], -u[1], -u[2]], u];
             add(&mut d_length, j, &dl, 1.0);
-            add(&mut out.length, j, &dl, s_len);
+            len_t.along(j, s_len, l, &dl, 1.0, &NONE);
 
             // Guaranteed clearance and highest height above the terrain along the segment.
             let ends_agl: Ends = [d_agl[j], d_agl[j + 1]];
             let (clr, d_clr, high, d_high) = match field.range_under(a, b) {
                 Some((lo, hi)) => {
-                    let low_end = if b[2] < a[2] { 1 } else { 0 };
-                    let high_end = if b[2] > a[2] { 1 } else { 0 };
+                    let low_end = usize::from(b[2] < a[2]);
+                    let high_end = usize::from(b[2] > a[2]);
                     (
                         lanes::min(a[2], b[2]) - hi - err,
                         at_end(low_end, [0.0, 0.0, 1.0]),
@@ -200,8 +304,8 @@ impl CostModel {
                     let c = self.curvature / 4.0;
                     let d_bend: Ends = [[-c * dx, -c * dy, 0.0], [c * dx, c * dy, 0.0]];
                     let (ga, gb) = (agl[j], agl[j + 1]);
-                    let low_end = if gb < ga { 1 } else { 0 };
-                    let high_end = if gb > ga { 1 } else { 0 };
+                    let low_end = usize::from(gb < ga);
+                    let high_end = usize::from(gb > ga);
                     (
                         lanes::min(ga, gb) - bend,
                         comb(1.0, &at_end(low_end, ends_agl[low_end]), -1.0, &d_bend),
@@ -212,11 +316,11 @@ impl CostModel {
             };
             // Terrain collision: l max(0, -clr).
             if clr < 0.0 {
-                add(&mut out.collision, j, &comb(-clr, &dl, -l, &d_clr), s_col);
+                col_t.rule(j, s_col, l, &dl, -clr, &comb(-1.0, &d_clr, 0.0, &NONE));
             }
             // Clearance deficit: l max(0, f - max(0, clr)).
             let (f, d_f) = if self.uav.transit.is_some() {
-                let e = if floor[j + 1] < floor[j] { 1 } else { 0 };
+                let e = usize::from(floor[j + 1] < floor[j]);
                 (floor[j + e], at_end(e, d_floor[j + e]))
             } else {
                 (min_agl, NONE)
@@ -228,31 +332,21 @@ impl CostModel {
                 } else {
                     d_f
                 };
-                add(&mut out.penalty, j, &comb(def, &dl, l, &d_def), s_viol);
+                pen_t.rule(j, s_viol, l, &dl, def, &d_def);
             }
             // Height excess: l max(0, high - max_agl).
             if high - max_agl > 0.0 {
-                add(
-                    &mut out.penalty,
-                    j,
-                    &comb(high - max_agl, &dl, l, &d_high),
-                    s_viol,
-                );
+                pen_t.rule(j, s_viol, l, &dl, high - max_agl, &d_high);
             }
             // Ceiling: l max(0, max(z_a, z_b) - ceiling).
             let top = lanes::max(a[2], b[2]);
             if top - ceiling > 0.0 {
-                let e = if b[2] > a[2] { 1 } else { 0 };
-                let d_top = at_end(e, [0.0, 0.0, 1.0]);
-                add(
-                    &mut out.penalty,
-                    j,
-                    &comb(top - ceiling, &dl, l, &d_top),
-                    s_viol,
-                );
+                let d_top = at_end(usize::from(b[2] > a[2]), [0.0, 0.0, 1.0]);
+                pen_t.rule(j, s_viol, l, &dl, top - ceiling, &d_top);
             }
             // Pitch: |dz| - tan(b) sqrt(h2) where the limit is broken (not times l).
-            if self.climb_excess(dz, h2) > 0.0 {
+            let climb = self.climb_excess(dz, h2);
+            if climb > 0.0 {
                 let s = dz.signum();
                 let h = h2.sqrt();
                 let (cx, cy) = if h > 0.0 {
@@ -261,7 +355,7 @@ impl CostModel {
                     (0.0, 0.0)
                 };
                 let d: Ends = [[cx, cy, -s], [-cx, -cy, s]];
-                add(&mut out.penalty, j, &d, w.penalty / REF_DEPTH_M);
+                pen_t.plain(j, w.penalty / REF_DEPTH_M, climb, &d);
             }
             // Elevation: l (max(0, agl_a - f_a) + max(0, agl_b - f_b)) / 2.
             let mut v = 0.0;
@@ -275,23 +369,28 @@ impl CostModel {
                     }
                 }
             }
-            add(&mut out.elevation, j, &comb(v, &dl, l, &d_v), s_elev);
+            // (Where no end is above its floor, the term and its gradient are 0.)
+            if v > 0.0 {
+                elev_t.along(j, s_elev, l, &dl, v, &d_v);
+            }
             // Threat: l (e_a + e_b) / 2.
             let v = 0.5 * (exp[j] + exp[j + 1]);
-            let d_v: Ends = [d_exp[j], d_exp[j + 1]].map(|g| g.map(|c| 0.5 * c));
-            add(&mut out.threat, j, &comb(v, &dl, l, &d_v), s_thr);
+            if v > 0.0 {
+                let d_v: Ends = [d_exp[j], d_exp[j + 1]].map(|g| g.map(|c| 0.5 * c));
+                thr_t.along(j, s_thr, l, &dl, v, &d_v);
+            }
             // Cylinders: l depth.
             for c in &self.world.cylinders {
                 let (d, d_d) = c.segment_penetration_gradient(a, b);
                 if d > 0.0 {
-                    add(&mut out.collision, j, &comb(d, &dl, l, &d_d), s_col);
+                    col_t.rule(j, s_col, l, &dl, d, &d_d);
                 }
             }
             // Scanned obstacles: their depth integral itself.
             if let Some(g) = &self.world.obstacles {
-                let (pen, d_pen) = g.segment_penetration_gradient(a, b);
-                if pen > 0.0 {
-                    add(&mut out.collision, j, &d_pen, s_col);
+                let (v, d_v) = g.segment_penetration_gradient(a, b);
+                if v > 0.0 {
+                    col_t.plain(j, s_col, v, &d_v);
                 }
             }
             // Outside the space: l max(out_a, out_b).
@@ -301,15 +400,16 @@ impl CostModel {
             );
             let o = lanes::max(oa, ob);
             if o > 0.0 {
-                let e = if ob > oa { 1 } else { 0 };
+                let e = usize::from(ob > oa);
                 let d_o = at_end(e, outside_gradient(sp, [a, b][e]));
-                add(&mut out.penalty, j, &comb(o, &dl, l, &d_o), s_viol);
+                pen_t.rule(j, s_viol, l, &dl, o, &d_o);
             }
         }
         // Longer than the longest path: (length - d_max) / d_max.
         if length > self.uav.max_path_m {
             let s = w.penalty / self.uav.max_path_m;
-            for (g, d) in out.penalty.iter_mut().zip(&d_length) {
+            *pen_t.value += s * (length - self.uav.max_path_m);
+            for (g, d) in pen_t.grad.iter_mut().zip(&d_length) {
                 for k in 0..3 {
                     g[k] += s * d[k];
                 }

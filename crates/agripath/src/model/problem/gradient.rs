@@ -4,7 +4,8 @@
 //!
 //! [`CostModel::sample_gradient`]: crate::model::cost::CostModel::sample_gradient
 
-use super::{Encoding, Problem, Sampler};
+use super::{CostModel, Encoding, Problem, Sampler};
+use crate::model::cost::Penalty;
 use crate::path::Point;
 
 /// The cost of a decision vector and its gradient, term by term.
@@ -12,6 +13,9 @@ use crate::path::Point;
 pub struct Gradient {
     /// The weighted terms at the vector.
     pub breakdown: crate::report::Breakdown,
+    /// The terms as the gradient's pass counts them (the breakdown's, the penalty less its
+    /// fixed cost for an infeasible path).
+    pub values: [f64; 5],
     /// The gradient of the total (less the fixed cost of an infeasible path, a step).
     pub total: Vec<f64>,
     /// The gradient of each term, in the order length, collision, threat, elevation,
@@ -33,16 +37,59 @@ impl Problem {
             &mut (),
         );
         let g = self.cost.sample_gradient(&samples);
-        let mut pull = |per_sample: &[Point]| {
-            let g_k = sampler.pullback(&knots, self.spacing, per_sample);
+        let pull = |per_sample: &[Point]| {
+            let g_k = sampler.pullback(&knots, per_sample);
             self.decode_pullback(x, &knots, &g_k)
         };
-        let terms = g.terms().map(&mut pull);
+        let terms = g.terms().map(pull);
         let total = pull(&g.total());
         Gradient {
             breakdown,
+            values: g.values,
             total,
             terms,
+        }
+    }
+
+    /// The value at `x` of the cost with the rules' violations counted as `pen` says
+    /// (less the fixed cost of an infeasible path), and its gradient, with one pass
+    /// through the sampler.
+    pub fn cost_gradient(&self, x: &[f64], pen: Penalty) -> (f64, Vec<f64>) {
+        let knots = self.knots(x);
+        let mut sampler = Sampler::new();
+        let samples = sampler.sample_arrays(&knots, self.spacing).clone();
+        let g = self.cost.sample_gradient_with(&samples, pen);
+        let g_k = sampler.pullback(&knots, &g.total());
+        (g.value(), self.decode_pullback(x, &knots, &g_k))
+    }
+
+    /// The same problem with every limit of the UAV drawn in by `margin_m` metres (the
+    /// height floor raised, the ceiling and height limit lowered, the longest path
+    /// shortened) and the pitch limit by `margin_m` thousandths of a radian: the smooth
+    /// penalty whose gradient holds the gradient polish back from the rules' edges. Shares
+    /// the world.
+    pub fn with_margin(&self, margin_m: f64) -> Self {
+        let c = &self.cost;
+        let mut uav = c.uav;
+        uav.min_agl_m += margin_m;
+        uav.max_alt_m -= margin_m;
+        uav.max_agl_m = uav.max_agl_m.map(|h| h - margin_m);
+        uav.max_path_m -= margin_m;
+        uav.max_pitch_rad = (uav.max_pitch_rad - 1e-3 * margin_m).max(1e-3);
+        if let Some(t) = uav.transit.as_mut() {
+            t.top_agl_m += margin_m;
+        }
+        let cost = CostModel::new(
+            c.world.clone(),
+            uav,
+            c.weights,
+            c.space,
+            self.start,
+            self.goal,
+        );
+        Self {
+            cost: std::sync::Arc::new(cost),
+            ..self.clone()
         }
     }
 
