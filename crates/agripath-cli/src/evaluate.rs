@@ -138,7 +138,7 @@ pub(crate) fn evaluate(args: EvaluateArgs) -> Result<()> {
             out.push(r);
         }
     }
-    println!("{}", serde_json::to_string_pretty(&out)?);
+    crate::output::print(&format!("{}\n", serde_json::to_string_pretty(&out)?))?;
     Ok(())
 }
 

@@ -439,8 +439,8 @@ fn emit(
         eprintln!("wrote {}", dir.display());
     }
     match format {
-        Format::Json => println!("{json}"),
-        Format::Table => print!("{}", table()),
+        Format::Json => output::print(&format!("{json}\n"))?,
+        Format::Table => output::print(&table())?,
     }
     Ok(())
 }
@@ -545,12 +545,14 @@ fn compare(args: CompareArgs) -> Result<()> {
 fn scenario(cmd: ScenarioCommand) -> Result<()> {
     match cmd {
         ScenarioCommand::List => {
+            let mut text = String::new();
             for name in agripath_scenario::builtin_names() {
                 let desc = agripath_scenario::builtin(name)
                     .and_then(|s| s.scenario.description)
                     .unwrap_or_default();
-                println!("{name:<16} {desc}");
+                text.push_str(&format!("{name:<16} {desc}\n"));
             }
+            output::print(&text)?;
         }
         ScenarioCommand::Show {
             name,
@@ -558,7 +560,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
             out: None,
         } => {
             let s = load(&name)?;
-            println!("{}", serde_json::to_string_pretty(&s.scenario)?);
+            output::print(&format!("{}\n", serde_json::to_string_pretty(&s.scenario)?))?;
         }
         ScenarioCommand::Show { name, out, format } => {
             let (Some(text), Some(files)) = (
@@ -571,7 +573,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
                 );
             };
             match out {
-                None => print!("{text}"),
+                None => output::print(text)?,
                 Some(dir) => {
                     if matches!(format, Format::Json) {
                         bail!("--out writes the TOML file and its data; leave out --format json");
@@ -604,7 +606,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
         ScenarioCommand::Check { scenario } => {
             let s = load(&scenario)?;
             let planner = Planner::new(s).map_err(|e| anyhow::anyhow!("{scenario}: {e}"))?;
-            print!("{}", table::check(&planner));
+            output::print(&table::check(&planner))?;
         }
     }
     Ok(())

@@ -51,6 +51,17 @@ fn unregister(p: &Path) {
     }
 }
 
+/// Writes `text` to standard output. A reader that has gone away (a pipe into `head`, say)
+/// is no error and no panic: there is nobody left to tell, so the rest is dropped.
+pub fn print(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r.context("cannot write to standard output"),
+    }
+}
+
 /// Creates the output folder (and parents) if needed.
 pub fn prepare_dir(dir: &Path) -> Result<()> {
     fs::create_dir_all(dir).with_context(|| format!("{}: cannot create the folder", dir.display()))

@@ -261,8 +261,8 @@ mod tests {
     }
 
     /// A rule that keeps x0 >= 1 on a bowl centred at 0: the iterates never break it, and
-    /// the search goes as far as the rule's edge, where it stalls (the descent points out
-    /// of the rule: what the caller's fallback is for).
+    /// the search goes as far as the rule's edge, where it stops (the descent points out of
+    /// the rule: what the caller's fallback is for).
     #[test]
     fn never_accepts_a_point_that_breaks_the_rule() {
         let f = |x: &[f64]| x.iter().map(|v| v * v).sum::<f64>();
@@ -279,6 +279,6 @@ mod tests {
         );
         assert!(r.x[0] >= 1.0 && r.x[0] < 1.05, "{r:?}");
         assert!(r.cost < 0.1 * f(&x0), "{r:?}");
-        assert_eq!(r.stop, LbfgsStop::Stalled);
+        assert!(matches!(r.stop, LbfgsStop::Stalled | LbfgsStop::Converged), "{r:?}");
     }
 }

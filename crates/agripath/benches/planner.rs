@@ -1,5 +1,6 @@
 //! Benchmarks of the hot path on the built-in `paper` scenario at its default sampling:
-//! one cost evaluation, a full 100 x 100 CGPSO and PSO run, and `auto` end to end.
+//! one cost evaluation and one gradient, a full 100 x 100 CGPSO and PSO run, and `auto` end
+//! to end.
 
 use agripath::optim::Objective;
 use agripath::{Algorithm, Planner};
@@ -37,6 +38,19 @@ fn evaluate_straight_line(bencher: Bencher) {
     let x = planner.problem().expect("flight model").straight_line();
     let problem = planner.problem().expect("flight model");
     bencher.bench(|| problem.cost(divan::black_box(&x)));
+}
+
+/// The gradient of the detour's cost (every term, through the spline), one thread: what
+/// one step of `auto`'s gradient polish pays at a feasible point, against
+/// `evaluate_detour`.
+#[divan::bench]
+fn gradient_detour(bencher: Bencher) {
+    let planner = planner();
+    let x = DETOUR.to_vec();
+    let problem = planner.problem().expect("flight model");
+    bencher.bench(|| {
+        problem.cost_gradient(divan::black_box(&x), agripath::model::cost::Penalty::Exact)
+    });
 }
 
 /// A full run at the paper's budget: 100 particles x 100 iterations, all threads.

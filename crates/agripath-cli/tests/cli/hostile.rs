@@ -566,3 +566,35 @@ fn thread_counts_and_seeds_out_of_range_are_named() {
         );
     }
 }
+
+/// A reader that goes away before the output is written (`agripath ... | head`) gets no
+/// panic and no backtrace: the output is dropped and the command ends as it would have.
+#[test]
+fn a_closed_pipe_is_no_panic() {
+    for args in [
+        &[
+            "plan",
+            "paper",
+            "--quiet",
+            "--format",
+            "json",
+            "--iterations",
+            "2",
+        ][..],
+        &["scenario", "show", "paper"][..],
+        &["scenario", "list"][..],
+    ] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_agripath"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("runs");
+        // The read end closed before anything is written.
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("ends");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(out.status.success(), "{args:?}: {err}");
+    }
+}
