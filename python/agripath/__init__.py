@@ -271,15 +271,7 @@ class Problem:
 
     def cost(self, X: Any, threads: Optional[int] = None) -> np.ndarray:
         """Total cost of each row of `X`; a single vector gives an array of one."""
-        threads = _whole("threads", threads, 1, 256)
-        np = _np()
-        X = np.asarray(X, dtype=np.float64)
-        if X.ndim > 2 or X.ndim == 0:
-            raise ValueError(
-                f"X: needs shape (n, {self.dim}) or ({self.dim},), got shape {X.shape}"
-            )
-        X = np.ascontiguousarray(np.atleast_2d(X))
-        return self._inner.cost(X, threads)
+        return self._inner.cost(self._rows(X), _whole("threads", threads, 1, 256))
 
     def __call__(self, X: Any) -> np.ndarray:
         return self.cost(X)
@@ -288,15 +280,17 @@ class Problem:
         """The gradient of the total cost (less the fixed cost of an infeasible path, a
         step) at each row of `X`, shape (n, dim); a single vector gives shape (1, dim).
         Analytic, through the spline and its samples (`agripath evaluate --gradient`)."""
-        threads = _whole("threads", threads, 1, 256)
+        return self._inner.gradient(self._rows(X), _whole("threads", threads, 1, 256))
+
+    def _rows(self, X: Any) -> np.ndarray:
+        """`X` as a C-contiguous (n, dim) array of floats; a single vector as one row."""
         np = _np()
         X = np.asarray(X, dtype=np.float64)
         if X.ndim > 2 or X.ndim == 0:
             raise ValueError(
                 f"X: needs shape (n, {self.dim}) or ({self.dim},), got shape {X.shape}"
             )
-        X = np.ascontiguousarray(np.atleast_2d(X))
-        return self._inner.gradient(X, threads)
+        return np.ascontiguousarray(np.atleast_2d(X))
 
     def evaluate(self, x: Any) -> Dict[str, Any]:
         """Every cost term, the violations and the path of one decision vector (the shape of

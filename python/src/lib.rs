@@ -385,20 +385,7 @@ impl PyProblem {
         x: PyReadonlyArray2<'py, f64>,
         threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let view = x.as_array();
-        let dim = self.dim();
-        if view.ncols() != dim {
-            return Err(PyValueError::new_err(format!(
-                "x: needs {dim} columns (3 x planner.control_points), got {}",
-                view.ncols()
-            )));
-        }
-        let rows: Vec<Vec<f64>> = view.outer_iter().map(|r| r.to_vec()).collect();
-        for (i, r) in rows.iter().enumerate() {
-            self.problem()
-                .check_vector(r)
-                .map_err(|why| PyValueError::new_err(format!("x: row {i}: {why}")))?;
-        }
+        let rows = self.rows(&x)?;
         let problem = self.problem();
         let out = guarded(|| {
             on_threads(py, threads, || {
@@ -419,20 +406,7 @@ impl PyProblem {
         x: PyReadonlyArray2<'py, f64>,
         threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let view = x.as_array();
-        let dim = self.dim();
-        if view.ncols() != dim {
-            return Err(PyValueError::new_err(format!(
-                "x: needs {dim} columns (3 x planner.control_points), got {}",
-                view.ncols()
-            )));
-        }
-        let rows: Vec<Vec<f64>> = view.outer_iter().map(|r| r.to_vec()).collect();
-        for (i, r) in rows.iter().enumerate() {
-            self.problem()
-                .check_vector(r)
-                .map_err(|why| PyValueError::new_err(format!("x: row {i}: {why}")))?;
-        }
+        let rows = self.rows(&x)?;
         let problem = self.problem();
         let out = guarded(|| {
             on_threads(py, threads, || {
@@ -442,8 +416,7 @@ impl PyProblem {
             })
         })?;
         let flat: Vec<f64> = out.into_iter().flatten().collect();
-        let n = rows.len();
-        numpy::ndarray::Array2::from_shape_vec((n, dim), flat)
+        numpy::ndarray::Array2::from_shape_vec((rows.len(), self.dim()), flat)
             .map(|a| a.into_pyarray_bound(py))
             .map_err(|e| PyRuntimeError::new_err(format!("cannot shape the gradient: {e}")))
     }
@@ -477,6 +450,25 @@ impl PyProblem {
 }
 
 impl PyProblem {
+    /// The rows of `x` (n x dim), each a decision vector checked as `evaluate` checks one.
+    fn rows(&self, x: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<Vec<f64>>> {
+        let view = x.as_array();
+        let dim = self.dim();
+        if view.ncols() != dim {
+            return Err(PyValueError::new_err(format!(
+                "x: needs {dim} columns (3 x planner.control_points), got {}",
+                view.ncols()
+            )));
+        }
+        let rows: Vec<Vec<f64>> = view.outer_iter().map(|r| r.to_vec()).collect();
+        for (i, r) in rows.iter().enumerate() {
+            self.problem()
+                .check_vector(r)
+                .map_err(|why| PyValueError::new_err(format!("x: row {i}: {why}")))?;
+        }
+        Ok(rows)
+    }
+
     fn problem(&self) -> &agripath::model::problem::Problem {
         // Checked in `new`.
         self.planner.problem().expect("a flight-model scenario")

@@ -279,6 +279,9 @@ mod tests {
         );
         assert!(r.x[0] >= 1.0 && r.x[0] < 1.05, "{r:?}");
         assert!(r.cost < 0.1 * f(&x0), "{r:?}");
-        assert!(matches!(r.stop, LbfgsStop::Stalled | LbfgsStop::Converged), "{r:?}");
+        assert!(
+            matches!(r.stop, LbfgsStop::Stalled | LbfgsStop::Converged),
+            "{r:?}"
+        );
     }
 }

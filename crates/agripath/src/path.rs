@@ -251,19 +251,7 @@ impl Sampler {
                 );
                 let mut j = 1;
                 for seg in 1..=ARC_CHORDS {
-                    let mut end = j;
-                    if seg == ARC_CHORDS {
-                        end = n.max(j);
-                    } else {
-                        let mut e = end as f64;
-                        // "Not short of", not "at least": a NaN length stays on its chord,
-                        // as the sample-by-sample walk kept it.
-                        #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                        while end < n && !(cum[seg] < step * e) {
-                            end += 1;
-                            e += 1.0;
-                        }
-                    }
+                    let end = chord_end(&cum, seg, step, j, n);
                     let b0 = (seg - 1) as f64 / ARC_CHORDS as f64;
                     let (c0, sl) = (cum[seg - 1], slope[seg]);
                     let first = j as f64;
@@ -387,6 +375,26 @@ impl Sampler {
 }
 
 mod pullback;
+
+/// One past the last of samples `j..` of a piece of `n` that fall on chord `seg` (1-8) of
+/// its arc, whose cumulative lengths are `cum`, at even steps of `step`: the first sample
+/// whose target length lies past the chord's end; the last chord takes the rest.
+#[inline(always)]
+fn chord_end(cum: &[f64; ARC_CHORDS + 1], seg: usize, step: f64, j: usize, n: usize) -> usize {
+    let mut end = j;
+    if seg == ARC_CHORDS {
+        return n.max(j);
+    }
+    let mut e = end as f64;
+    // "Not short of", not "at least": a NaN length stays on its chord, as the
+    // sample-by-sample walk kept it.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    while end < n && !(cum[seg] < step * e) {
+        end += 1;
+        e += 1.0;
+    }
+    end
+}
 
 /// Lengthens `v` to at least `n` elements (zeros), never shortens it.
 #[inline(always)]

@@ -192,6 +192,12 @@ impl Problem {
             top_agl_m,
             uav.max_pitch_rad,
         ));
+        self.with_uav(uav)
+    }
+
+    /// The same problem with the limits `uav`; shares the world.
+    pub(crate) fn with_uav(&self, uav: crate::model::uav::Uav) -> Self {
+        let c = &self.cost;
         let cost = CostModel::new(
             c.world.clone(),
             uav,

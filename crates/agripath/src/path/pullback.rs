@@ -7,7 +7,7 @@
 //! piece and the chord each sample falls on are held fixed (they are whole numbers: the
 //! derivative is that of the branch the samples are on); every other dependence is followed.
 
-use super::{dist2, Point, Sampler, ARC_CHORDS, MIN_CHORD};
+use super::{chord_end, dist2, Point, Sampler, ARC_CHORDS, MIN_CHORD};
 
 impl Sampler {
     /// The gradient with respect to `knots` of a function of the samples of `knots`, given
@@ -155,17 +155,7 @@ fn piece_pullback(poly: &[[f64; 4]; 3], first: Point, n: usize, grad: &[Point]) 
         (0.0, [0.0f64; ARC_CHORDS + 1], [0.0f64; ARC_CHORDS + 1]);
     let mut j = 1;
     for seg in 1..=ARC_CHORDS {
-        let mut end = j;
-        if seg == ARC_CHORDS {
-            end = n.max(j);
-        } else {
-            let mut e = end as f64;
-            #[allow(clippy::neg_cmp_op_on_partial_ord)]
-            while end < n && !(cum[seg] < step * e) {
-                end += 1;
-                e += 1.0;
-            }
-        }
+        let end = chord_end(&cum, seg, step, j, n);
         let b0 = (seg - 1) as f64 / ARC_CHORDS as f64;
         let (c0, sl) = (cum[seg - 1], slope[seg]);
         for jj in j..end {

@@ -247,31 +247,10 @@ impl CostModel {
             penalty: g_pen,
             values: [v_len, v_col, v_thr, v_elev, v_pen],
         } = &mut out;
-        let mut len_t = Acc {
-            value: v_len,
-            grad: g_len,
-            pen,
-        };
-        let mut col_t = Acc {
-            value: v_col,
-            grad: g_col,
-            pen,
-        };
-        let mut thr_t = Acc {
-            value: v_thr,
-            grad: g_thr,
-            pen,
-        };
-        let mut elev_t = Acc {
-            value: v_elev,
-            grad: g_elev,
-            pen,
-        };
-        let mut pen_t = Acc {
-            value: v_pen,
-            grad: g_pen,
-            pen,
-        };
+        let acc = |value, grad| Acc { value, grad, pen };
+        let (mut len_t, mut col_t) = (acc(v_len, g_len), acc(v_col, g_col));
+        let (mut thr_t, mut elev_t) = (acc(v_thr, g_thr), acc(v_elev, g_elev));
+        let mut pen_t = acc(v_pen, g_pen);
         for j in 0..n - 1 {
             let (a, b) = (path.point(j), path.point(j + 1));
             let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);

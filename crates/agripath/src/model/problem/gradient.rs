@@ -4,7 +4,7 @@
 //!
 //! [`CostModel::sample_gradient`]: crate::model::cost::CostModel::sample_gradient
 
-use super::{CostModel, Encoding, Problem, Sampler};
+use super::{Encoding, Problem, Sampler};
 use crate::model::cost::Penalty;
 use crate::path::Point;
 
@@ -69,8 +69,7 @@ impl Problem {
     /// penalty whose gradient holds the gradient polish back from the rules' edges. Shares
     /// the world.
     pub fn with_margin(&self, margin_m: f64) -> Self {
-        let c = &self.cost;
-        let mut uav = c.uav;
+        let mut uav = self.cost.uav;
         uav.min_agl_m += margin_m;
         uav.max_alt_m -= margin_m;
         uav.max_agl_m = uav.max_agl_m.map(|h| h - margin_m);
@@ -79,18 +78,7 @@ impl Problem {
         if let Some(t) = uav.transit.as_mut() {
             t.top_agl_m += margin_m;
         }
-        let cost = CostModel::new(
-            c.world.clone(),
-            uav,
-            c.weights,
-            c.space,
-            self.start,
-            self.goal,
-        );
-        Self {
-            cost: std::sync::Arc::new(cost),
-            ..self.clone()
-        }
+        self.with_uav(uav)
     }
 
     /// The gradient with respect to `x` of a function of its knots `knots`, given the
