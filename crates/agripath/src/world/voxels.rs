@@ -364,7 +364,7 @@ impl VoxelGrid {
         (integral, worst)
     }
 
-    /// The integral of [`OccupancyGrid::segment_penetration`] and its gradient with respect
+    /// The integral of [`VoxelGrid::segment_penetration`] and its gradient with respect
     /// to `a` and `b`: each blocked stretch's length moves with the planes it enters and
     /// leaves by (the depth is constant inside a voxel); a stretch too short to measure
     /// (the 1e-9 floor) has none.
