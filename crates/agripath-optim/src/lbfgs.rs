@@ -67,7 +67,8 @@ pub struct LbfgsResult {
 
 /// Minimises from `x0` (a point that keeps the rule, of cost and gradient `start`) within
 /// `bounds`. `trial(x)` gives the cost of `x` and its gradient, or `None` where `x` breaks
-/// the rule. At most `max_evaluations` trials; `out_of_time()` is asked before each step.
+/// the rule. At most `max_evaluations` trials; `out_of_time()` is asked before each step and
+/// each trial point after the first.
 pub fn lbfgs(
     bounds: &Bounds,
     x0: &[f64],
@@ -132,6 +133,11 @@ pub fn lbfgs(
                     out.stop = LbfgsStop::Budget;
                     break;
                 }
+                // The clock between trial points too: a cut step may take many.
+                if out.evaluations > 0 && out_of_time() {
+                    out.stop = LbfgsStop::TimeLimit;
+                    break;
+                }
                 let y: Vec<f64> = (0..n)
                     .map(|i| bounds.clamp(i, x[i] + alpha * d[i]))
                     .collect();
@@ -156,12 +162,12 @@ pub fn lbfgs(
                     taken
                 };
             }
-            if accepted.is_some() || out.stop == LbfgsStop::Budget {
+            if accepted.is_some() || matches!(out.stop, LbfgsStop::Budget | LbfgsStop::TimeLimit) {
                 break;
             }
         }
         let Some((y, fy, gy)) = accepted else {
-            if out.stop != LbfgsStop::Budget {
+            if !matches!(out.stop, LbfgsStop::Budget | LbfgsStop::TimeLimit) {
                 out.stop = LbfgsStop::Stalled;
             }
             break;
