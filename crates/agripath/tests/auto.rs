@@ -266,3 +266,43 @@ fn within_a_time_limit_the_sampled_path_is_polished_before_the_lattice() {
     let a = plain.auto.as_ref().expect("an auto report");
     assert_eq!(a.stages[1].stage, StageKind::Lattice);
 }
+
+/// The plan's history (the best cost after each iteration of its optimizer stages, the
+/// gradient polish one entry) never rises, and where a polish stage produced the plan, it
+/// ends at the plan's cost: the gradient's point is in it, also where the budget ends in
+/// the gradient polish (5,600 evaluations on `paper`: the compass search takes some 5,250)
+/// and no CMA-ES comes after it.
+#[test]
+fn the_history_ends_at_the_polished_plan() {
+    for (s, budget) in [
+        (agripath_scenario::builtin("paper").expect("built-in"), None),
+        (
+            agripath_scenario::builtin("paper").expect("built-in"),
+            Some(5_600),
+        ),
+        (hard_field(), None),
+    ] {
+        for seed in [1, 2] {
+            let mut job = Job::new(Algorithm::Auto, seed);
+            job.budget = budget;
+            let plan = Planner::new(s.clone())
+                .expect("valid")
+                .run(&job, &mut ())
+                .into_plan();
+            let h = &plan.run.history;
+            assert!(h.windows(2).all(|w| w[1] <= w[0]), "{h:?}");
+            let a = plan.auto.as_ref().expect("report");
+            assert!(
+                a.stages.iter().any(|s| s.detail.starts_with("L-BFGS")),
+                "the gradient polish ran"
+            );
+            if a.produced_by == StageKind::Polish {
+                assert_eq!(
+                    h.last().copied(),
+                    Some(plan.measured.cost.total),
+                    "{budget:?}"
+                );
+            }
+        }
+    }
+}

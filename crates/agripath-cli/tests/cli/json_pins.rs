@@ -55,8 +55,8 @@ fn plan_json_is_pinned() {
         ("paper", "92f144068acea81a"),
         ("inspection", "ecab41c0dc79bbe0"),
         ("spso-christmas", "892ae0a8c9e30e11"),
-        ("fields", "87f67d00625ccab3"),
-        (spraying, "abd9cc399a2ef509"),
+        ("fields", "9497fa19bd8b00e9"),
+        (spraying, "952c945d2544ac12"),
     ];
     let mut got = Vec::new();
     for (name, want) in cases {

@@ -750,7 +750,7 @@ impl<'p> Ctx<'p> {
             // gained less than the compass search; after it, it gains more than the CMA-ES.
             if !use_cma {
                 if let (Subject::Flight(p), Some(x0)) = (subject, start.as_ref()) {
-                    if let Some(x) = self.gradient_stage(p, subject, x0, until, run) {
+                    if let Some(x) = self.gradient_stage(p, subject, objective, x0, until, run) {
                         start = Some(x);
                     }
                 }
@@ -768,6 +768,7 @@ impl<'p> Ctx<'p> {
         &mut self,
         p: &Problem,
         subject: &Subject<'_>,
+        objective: &Handled<'_>,
         x0: &[f64],
         until: Option<f64>,
         run: &mut Progress,
@@ -812,7 +813,13 @@ impl<'p> Ctx<'p> {
         if r.stop == optim::LbfgsStop::TimeLimit {
             run.termination = Termination::TimeLimit;
         }
-        let cost = p.graded(&r.x).0;
+        // Scored through the stages' objective, which keeps the best point the plan's
+        // history shows (the later stages' entries start from it); one entry for the stage.
+        let cost = objective.cost(&r.x);
+        run.iterations += 1;
+        run.history.push(objective.best_cost());
+        run.evaluations_at.push(run.evaluations);
+        run.elapsed_at.push(self.t0.elapsed().as_secs_f64());
         Best::offer_x(
             &mut self.best,
             subject,
