@@ -411,7 +411,11 @@ impl PyProblem {
         let out = guarded(|| {
             on_threads(py, threads, || {
                 rows.par_iter()
-                    .map(|r| problem.gradient(r).total)
+                    .map(|r| {
+                        problem
+                            .cost_gradient(r, agripath::model::cost::Penalty::Exact)
+                            .1
+                    })
                     .collect::<Vec<Vec<f64>>>()
             })
         })?;

@@ -79,20 +79,25 @@ pub fn lbfgs(
     mut out_of_time: impl FnMut() -> bool,
 ) -> LbfgsResult {
     let n = x0.len();
-    let mut x = x0.to_vec();
-    let (mut f, mut g) = start;
+    let (cost, mut g) = start;
+    // `out.x` and `out.cost` are the current point: every accepted step gains.
     let mut out = LbfgsResult {
-        x: x.clone(),
-        cost: f,
+        x: x0.to_vec(),
+        cost,
         iterations: 0,
         evaluations: 0,
         gradients: 0,
         stop: LbfgsStop::Stalled,
     };
     let mean_range = (0..n).map(|i| bounds.range(i)).sum::<f64>() / n.max(1) as f64;
-    let mut radius = params.first_step * mean_range;
-    let mut pairs: std::collections::VecDeque<(Vec<f64>, Vec<f64>, f64)> =
-        std::collections::VecDeque::new();
+    let mut search = Search {
+        bounds,
+        params,
+        max_evaluations,
+        mean_range,
+        radius: params.first_step * mean_range,
+    };
+    let mut pairs: Pairs = std::collections::VecDeque::new();
     loop {
         if out_of_time() {
             out.stop = LbfgsStop::TimeLimit;
@@ -117,51 +122,14 @@ pub fn lbfgs(
             if slope >= 0.0 {
                 continue;
             }
-            // The step moves no variable farther than the trust radius: at once the full
-            // quasi-Newton step where that is shorter, a radius-long one without curvature
-            // pairs (the direction has no scale then).
-            let longest = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            let mut alpha = if pairs.is_empty() {
-                radius / longest
-            } else {
-                (radius / longest).min(1.0)
-            };
-            let first_alpha = alpha;
-            let mut halvings = 0;
-            for _ in 0..params.backtracks {
-                if out.evaluations >= max_evaluations {
-                    out.stop = LbfgsStop::Budget;
-                    break;
-                }
-                // The clock between trial points too: a cut step may take many.
-                if out.evaluations > 0 && out_of_time() {
-                    out.stop = LbfgsStop::TimeLimit;
-                    break;
-                }
-                let y: Vec<f64> = (0..n)
-                    .map(|i| bounds.clamp(i, x[i] + alpha * d[i]))
-                    .collect();
-                out.evaluations += 1;
-                let moved: f64 = (0..n).map(|i| (y[i] - x[i]) * g[i]).sum();
-                if let Some((fy, gy)) = trial(&y) {
-                    out.gradients += 1;
-                    if moved < 0.0 && fy <= f + params.armijo * moved {
-                        accepted = Some((y, fy, gy));
-                        break;
-                    }
-                }
-                alpha *= 0.5;
-                halvings += 1;
-            }
-            if accepted.is_some() {
-                // A step taken whole widens the radius; a cut one sets it to what was taken.
-                let taken = alpha * longest;
-                radius = if halvings == 0 && alpha >= first_alpha {
-                    (2.0 * taken).min(mean_range)
-                } else {
-                    taken
-                };
-            }
+            accepted = search.along(
+                &d,
+                &g,
+                pairs.is_empty(),
+                &mut out,
+                &mut trial,
+                &mut out_of_time,
+            );
             if accepted.is_some() || matches!(out.stop, LbfgsStop::Budget | LbfgsStop::TimeLimit) {
                 break;
             }
@@ -173,7 +141,7 @@ pub fn lbfgs(
             break;
         };
         out.iterations += 1;
-        let s: Vec<f64> = (0..n).map(|i| y[i] - x[i]).collect();
+        let s: Vec<f64> = (0..n).map(|i| y[i] - out.x[i]).collect();
         let yk: Vec<f64> = (0..n).map(|i| gy[i] - g[i]).collect();
         let sy: f64 = s.iter().zip(&yk).map(|(a, b)| a * b).sum();
         if sy > 1e-12 * s.iter().map(|v| v * v).sum::<f64>().sqrt() {
@@ -182,11 +150,9 @@ pub fn lbfgs(
             }
             pairs.push_back((s, yk, 1.0 / sy));
         }
-        let gain = f - fy;
-        (x, f, g) = (y, fy, gy);
-        out.x.clone_from(&x);
-        out.cost = f;
-        if gain <= params.gain * f.abs() {
+        let gain = out.cost - fy;
+        (out.x, out.cost, g) = (y, fy, gy);
+        if gain <= params.gain * out.cost.abs() {
             out.stop = LbfgsStop::Converged;
             break;
         }
@@ -194,9 +160,81 @@ pub fn lbfgs(
     out
 }
 
+/// Curvature pairs `s`, `y` and `1 / s.y`, the oldest first.
+type Pairs = std::collections::VecDeque<(Vec<f64>, Vec<f64>, f64)>;
+
+/// The line search's settings and its trust radius, carried from step to step.
+struct Search<'a> {
+    bounds: &'a Bounds,
+    params: LbfgsParams,
+    max_evaluations: u64,
+    mean_range: f64,
+    radius: f64,
+}
+
+impl Search<'_> {
+    /// Backtracking along `d` from the current point `out.x` (gradient `g`): the first
+    /// trial point that keeps the rule and gains enough (Armijo, on the projected move),
+    /// with its cost and gradient; `None` when none does within the halvings, the budget
+    /// (`out.stop` says) or the clock. `unscaled`: `d` has no curvature behind it.
+    fn along(
+        &mut self,
+        d: &[f64],
+        g: &[f64],
+        unscaled: bool,
+        out: &mut LbfgsResult,
+        trial: &mut impl FnMut(&[f64]) -> Option<(f64, Vec<f64>)>,
+        out_of_time: &mut impl FnMut() -> bool,
+    ) -> Option<(Vec<f64>, f64, Vec<f64>)> {
+        let n = d.len();
+        // The step moves no variable farther than the trust radius: at once the full
+        // quasi-Newton step where that is shorter, a radius-long one without curvature
+        // pairs (the direction has no scale then).
+        let longest = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut alpha = if unscaled {
+            self.radius / longest
+        } else {
+            (self.radius / longest).min(1.0)
+        };
+        for halvings in 0..self.params.backtracks {
+            if out.evaluations >= self.max_evaluations {
+                out.stop = LbfgsStop::Budget;
+                return None;
+            }
+            // The clock between trial points too: a cut step may take many.
+            if out.evaluations > 0 && out_of_time() {
+                out.stop = LbfgsStop::TimeLimit;
+                return None;
+            }
+            let x = &out.x;
+            let y: Vec<f64> = (0..n)
+                .map(|i| self.bounds.clamp(i, x[i] + alpha * d[i]))
+                .collect();
+            out.evaluations += 1;
+            let moved: f64 = (0..n).map(|i| (y[i] - x[i]) * g[i]).sum();
+            if let Some((fy, gy)) = trial(&y) {
+                out.gradients += 1;
+                if moved < 0.0 && fy <= out.cost + self.params.armijo * moved {
+                    // A step taken whole widens the radius; a cut one sets it to what was
+                    // taken.
+                    let taken = alpha * longest;
+                    self.radius = if halvings == 0 {
+                        (2.0 * taken).min(self.mean_range)
+                    } else {
+                        taken
+                    };
+                    return Some((y, fy, gy));
+                }
+            }
+            alpha *= 0.5;
+        }
+        None
+    }
+}
+
 /// The two-loop recursion: `-H g` for the inverse Hessian estimate of `pairs` (`s`, `y`,
 /// `1 / s.y`), scaled by `s.y / y.y` of the newest pair.
-fn direction(g: &[f64], pairs: &std::collections::VecDeque<(Vec<f64>, Vec<f64>, f64)>) -> Vec<f64> {
+fn direction(g: &[f64], pairs: &Pairs) -> Vec<f64> {
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
     let mut q: Vec<f64> = g.to_vec();
     let mut alphas = Vec::with_capacity(pairs.len());

@@ -75,4 +75,25 @@ impl Uav {
             }
         }
     }
+
+    /// The gradient `[d/dx, d/dy]` of [`Uav::floor_at`]: along the ramp, `slope` away from
+    /// the nearer end; 0 on the flat top, at an end, and without a transit.
+    pub fn floor_gradient_at(&self, x: f64, y: f64) -> [f64; 2] {
+        let Some(t) = &self.transit else {
+            return [0.0, 0.0];
+        };
+        let d2 = |e: [f64; 2]| (x - e[0]) * (x - e[0]) + (y - e[1]) * (y - e[1]);
+        // The nearer end as `floor_at` picks it.
+        let near = if d2(t.ends[1]) < d2(t.ends[0]) {
+            t.ends[1]
+        } else {
+            t.ends[0]
+        };
+        let d = d2(near).sqrt();
+        if d > 0.0 && self.min_agl_m + t.slope * d < t.top_agl_m {
+            [t.slope * (x - near[0]) / d, t.slope * (y - near[1]) / d]
+        } else {
+            [0.0, 0.0]
+        }
+    }
 }

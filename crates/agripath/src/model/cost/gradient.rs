@@ -180,63 +180,18 @@ impl CostModel {
         if n < 2 {
             return out;
         }
-        let field = &self.world.field;
-        let sp = &self.space;
         let w = &self.weights;
         let l0 = self.straight_m;
         let depth_norm = l0 * REF_DEPTH_M;
-        let z_extent = (sp.z[1] - sp.z[0]).max(1.0);
-        let (s_len, s_col, s_thr, s_elev) = (
-            w.length / l0,
-            w.collision / depth_norm,
-            w.threat / l0,
-            w.elevation / (l0 * z_extent),
-        );
-        let s_viol = w.penalty / depth_norm;
-        let min_agl = self.uav.min_agl_m;
-        let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
-        let ceiling = self.uav.max_alt_m;
-        let err = field.error_bound();
-
-        // Per sample: height above the field, its gradient, the radar exposure and its
-        // gradient, the height floor and its gradient.
-        let mut agl = vec![0.0; n];
-        let mut d_agl = vec![[0.0; 3]; n];
-        let mut exp = vec![0.0; n];
-        let mut d_exp = vec![[0.0; 3]; n];
-        let mut floor = vec![min_agl; n];
-        let mut d_floor = vec![[0.0; 3]; n];
-        for i in 0..n {
-            let p = path.point(i);
-            agl[i] = p[2] - field.height(p[0], p[1]);
-            let gh = field.gradient(p[0], p[1]);
-            d_agl[i] = [-gh[0], -gh[1], 1.0];
-            for r in &self.world.radars {
-                let (e, g) = r.exposure_gradient(p[0], p[1], p[2]);
-                exp[i] += e;
-                for k in 0..3 {
-                    d_exp[i][k] += g[k];
-                }
-            }
-            if let Some(t) = &self.uav.transit {
-                floor[i] = self.uav.floor_at(p[0], p[1]);
-                let d2 = |e: [f64; 2]| (p[0] - e[0]).powi(2) + (p[1] - e[1]).powi(2);
-                let near = if d2(t.ends[1]) < d2(t.ends[0]) {
-                    t.ends[1]
-                } else {
-                    t.ends[0]
-                };
-                let d = d2(near).sqrt();
-                if min_agl + t.slope * d < t.top_agl_m && d > 0.0 {
-                    d_floor[i] = [
-                        t.slope * (p[0] - near[0]) / d,
-                        t.slope * (p[1] - near[1]) / d,
-                        0.0,
-                    ];
-                }
-            }
-        }
-
+        let z_extent = (self.space.z[1] - self.space.z[0]).max(1.0);
+        let scale = Scales {
+            length: w.length / l0,
+            collision: w.collision / depth_norm,
+            threat: w.threat / l0,
+            elevation: w.elevation / (l0 * z_extent),
+            violation: w.penalty / depth_norm,
+        };
+        let at = self.at_samples(path);
         let mut length = 0.0;
         let mut d_length = vec![[0.0; 3]; n];
         let SampleGradient {
@@ -248,9 +203,13 @@ impl CostModel {
             values: [v_len, v_col, v_thr, v_elev, v_pen],
         } = &mut out;
         let acc = |value, grad| Acc { value, grad, pen };
-        let (mut len_t, mut col_t) = (acc(v_len, g_len), acc(v_col, g_col));
-        let (mut thr_t, mut elev_t) = (acc(v_thr, g_thr), acc(v_elev, g_elev));
-        let mut pen_t = acc(v_pen, g_pen);
+        let mut t = Terms {
+            length: acc(v_len, g_len),
+            collision: acc(v_col, g_col),
+            threat: acc(v_thr, g_thr),
+            elevation: acc(v_elev, g_elev),
+            penalty: acc(v_pen, g_pen),
+        };
         for j in 0..n - 1 {
             let (a, b) = (path.point(j), path.point(j + 1));
             let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
@@ -263,132 +222,17 @@ impl CostModel {
             let u = [dx / l, dy / l, dz / l];
             let dl: Ends = [[-u[0], -u[1], -u[2]], u];
             add(&mut d_length, j, &dl, 1.0);
-            len_t.along(j, s_len, l, &dl, 1.0, &NONE);
-
-            // Guaranteed clearance and highest height above the terrain along the segment.
-            let ends_agl: Ends = [d_agl[j], d_agl[j + 1]];
-            let (clr, d_clr, high, d_high) = match field.range_under(a, b) {
-                Some((lo, hi)) => {
-                    let low_end = usize::from(b[2] < a[2]);
-                    let high_end = usize::from(b[2] > a[2]);
-                    (
-                        lanes::min(a[2], b[2]) - hi - err,
-                        at_end(low_end, [0.0, 0.0, 1.0]),
-                        lanes::max(a[2], b[2]) - lo + err,
-                        at_end(high_end, [0.0, 0.0, 1.0]),
-                    )
-                }
-                None => {
-                    let bend = self.curvature * h2 / 8.0 + err;
-                    let c = self.curvature / 4.0;
-                    let d_bend: Ends = [[-c * dx, -c * dy, 0.0], [c * dx, c * dy, 0.0]];
-                    let (ga, gb) = (agl[j], agl[j + 1]);
-                    let low_end = usize::from(gb < ga);
-                    let high_end = usize::from(gb > ga);
-                    (
-                        lanes::min(ga, gb) - bend,
-                        comb(1.0, &at_end(low_end, ends_agl[low_end]), -1.0, &d_bend),
-                        lanes::max(ga, gb) + bend,
-                        comb(1.0, &at_end(high_end, ends_agl[high_end]), 1.0, &d_bend),
-                    )
-                }
-            };
-            // Terrain collision: l max(0, -clr).
-            if clr < 0.0 {
-                col_t.rule(j, s_col, l, &dl, -clr, &comb(-1.0, &d_clr, 0.0, &NONE));
-            }
-            // Clearance deficit: l max(0, f - max(0, clr)).
-            let (f, d_f) = if self.uav.transit.is_some() {
-                let e = usize::from(floor[j + 1] < floor[j]);
-                (floor[j + e], at_end(e, d_floor[j + e]))
-            } else {
-                (min_agl, NONE)
-            };
-            let def = f - lanes::pos(clr);
-            if def > 0.0 {
-                let d_def = if clr > 0.0 {
-                    comb(1.0, &d_f, -1.0, &d_clr)
-                } else {
-                    d_f
-                };
-                pen_t.rule(j, s_viol, l, &dl, def, &d_def);
-            }
-            // Height excess: l max(0, high - max_agl).
-            if high - max_agl > 0.0 {
-                pen_t.rule(j, s_viol, l, &dl, high - max_agl, &d_high);
-            }
-            // Ceiling: l max(0, max(z_a, z_b) - ceiling).
-            let top = lanes::max(a[2], b[2]);
-            if top - ceiling > 0.0 {
-                let d_top = at_end(usize::from(b[2] > a[2]), [0.0, 0.0, 1.0]);
-                pen_t.rule(j, s_viol, l, &dl, top - ceiling, &d_top);
-            }
-            // Pitch: |dz| - tan(b) sqrt(h2) where the limit is broken (not times l).
-            let climb = self.climb_excess(dz, h2);
-            if climb > 0.0 {
-                let s = dz.signum();
-                let h = h2.sqrt();
-                let (cx, cy) = if h > 0.0 {
-                    (self.tan_pitch * dx / h, self.tan_pitch * dy / h)
-                } else {
-                    (0.0, 0.0)
-                };
-                let d: Ends = [[cx, cy, -s], [-cx, -cy, s]];
-                pen_t.plain(j, w.penalty / REF_DEPTH_M, climb, &d);
-            }
-            // Elevation: l (max(0, agl_a - f_a) + max(0, agl_b - f_b)) / 2.
-            let mut v = 0.0;
-            let mut d_v = NONE;
-            for e in 0..2 {
-                let above = agl[j + e] - floor[j + e];
-                if above > 0.0 {
-                    v += 0.5 * above;
-                    for k in 0..3 {
-                        d_v[e][k] += 0.5 * (d_agl[j + e][k] - d_floor[j + e][k]);
-                    }
-                }
-            }
-            // (Where no end is above its floor, the term and its gradient are 0.)
-            if v > 0.0 {
-                elev_t.along(j, s_elev, l, &dl, v, &d_v);
-            }
-            // Threat: l (e_a + e_b) / 2.
-            let v = 0.5 * (exp[j] + exp[j + 1]);
-            if v > 0.0 {
-                let d_v: Ends = [d_exp[j], d_exp[j + 1]].map(|g| g.map(|c| 0.5 * c));
-                thr_t.along(j, s_thr, l, &dl, v, &d_v);
-            }
-            // Cylinders: l depth.
-            for c in &self.world.cylinders {
-                let (d, d_d) = c.segment_penetration_gradient(a, b);
-                if d > 0.0 {
-                    col_t.rule(j, s_col, l, &dl, d, &d_d);
-                }
-            }
-            // Scanned obstacles: their depth integral itself.
-            if let Some(g) = &self.world.obstacles {
-                let (v, d_v) = g.segment_penetration_gradient(a, b);
-                if v > 0.0 {
-                    col_t.plain(j, s_col, v, &d_v);
-                }
-            }
-            // Outside the space: l max(out_a, out_b).
-            let (oa, ob) = (
-                outside_distance(sp, a[0], a[1], a[2]),
-                outside_distance(sp, b[0], b[1], b[2]),
-            );
-            let o = lanes::max(oa, ob);
-            if o > 0.0 {
-                let e = usize::from(ob > oa);
-                let d_o = at_end(e, outside_gradient(sp, [a, b][e]));
-                pen_t.rule(j, s_viol, l, &dl, o, &d_o);
-            }
+            t.length.along(j, scale.length, l, &dl, 1.0, &NONE);
+            let seg = Seg { j, a, b, l, dl };
+            self.terrain_terms(&seg, &at, &scale, &mut t);
+            self.flight_terms(&seg, &at, &scale, &mut t);
+            self.object_terms(&seg, &scale, &mut t);
         }
         // Longer than the longest path: (length - d_max) / d_max.
         if length > self.uav.max_path_m {
             let s = w.penalty / self.uav.max_path_m;
-            *pen_t.value += s * (length - self.uav.max_path_m);
-            for (g, d) in pen_t.grad.iter_mut().zip(&d_length) {
+            *t.penalty.value += s * (length - self.uav.max_path_m);
+            for (g, d) in t.penalty.grad.iter_mut().zip(&d_length) {
                 for k in 0..3 {
                     g[k] += s * d[k];
                 }
@@ -396,6 +240,225 @@ impl CostModel {
         }
         out
     }
+
+    /// Per sample: the height above the field, the radar exposure and the height floor,
+    /// each with its gradient.
+    fn at_samples(&self, path: &Samples) -> AtSamples {
+        let n = path.len();
+        let field = &self.world.field;
+        let mut at = AtSamples {
+            agl: vec![0.0; n],
+            d_agl: vec![[0.0; 3]; n],
+            exposure: vec![0.0; n],
+            d_exposure: vec![[0.0; 3]; n],
+            floor: vec![self.uav.min_agl_m; n],
+            d_floor: vec![[0.0; 3]; n],
+        };
+        for i in 0..n {
+            let p = path.point(i);
+            at.agl[i] = p[2] - field.height(p[0], p[1]);
+            let gh = field.gradient(p[0], p[1]);
+            at.d_agl[i] = [-gh[0], -gh[1], 1.0];
+            for r in &self.world.radars {
+                let (e, g) = r.exposure_gradient(p[0], p[1], p[2]);
+                at.exposure[i] += e;
+                for (d, gk) in at.d_exposure[i].iter_mut().zip(g) {
+                    *d += gk;
+                }
+            }
+            if self.uav.transit.is_some() {
+                at.floor[i] = self.uav.floor_at(p[0], p[1]);
+                let [fx, fy] = self.uav.floor_gradient_at(p[0], p[1]);
+                at.d_floor[i] = [fx, fy, 0.0];
+            }
+        }
+        at
+    }
+
+    /// The terms that read the terrain under a segment: collision, clearance deficit,
+    /// height excess and elevation.
+    fn terrain_terms(&self, seg: &Seg, at: &AtSamples, scale: &Scales, t: &mut Terms<'_>) {
+        let Seg { j, a, b, l, dl } = *seg;
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let h2 = dx * dx + dy * dy;
+        let err = self.world.field.error_bound();
+        // Guaranteed clearance and highest height above the terrain along the segment.
+        let ends_agl: Ends = [at.d_agl[j], at.d_agl[j + 1]];
+        let (clr, d_clr, high, d_high) = match self.world.field.range_under(a, b) {
+            Some((lo, hi)) => {
+                let low_end = usize::from(b[2] < a[2]);
+                let high_end = usize::from(b[2] > a[2]);
+                (
+                    lanes::min(a[2], b[2]) - hi - err,
+                    at_end(low_end, [0.0, 0.0, 1.0]),
+                    lanes::max(a[2], b[2]) - lo + err,
+                    at_end(high_end, [0.0, 0.0, 1.0]),
+                )
+            }
+            None => {
+                let bend = self.curvature * h2 / 8.0 + err;
+                let c = self.curvature / 4.0;
+                let d_bend: Ends = [[-c * dx, -c * dy, 0.0], [c * dx, c * dy, 0.0]];
+                let (ga, gb) = (at.agl[j], at.agl[j + 1]);
+                let low_end = usize::from(gb < ga);
+                let high_end = usize::from(gb > ga);
+                (
+                    lanes::min(ga, gb) - bend,
+                    comb(1.0, &at_end(low_end, ends_agl[low_end]), -1.0, &d_bend),
+                    lanes::max(ga, gb) + bend,
+                    comb(1.0, &at_end(high_end, ends_agl[high_end]), 1.0, &d_bend),
+                )
+            }
+        };
+        // Terrain collision: l max(0, -clr).
+        if clr < 0.0 {
+            let d = comb(-1.0, &d_clr, 0.0, &NONE);
+            t.collision.rule(j, scale.collision, l, &dl, -clr, &d);
+        }
+        // Clearance deficit: l max(0, f - max(0, clr)).
+        let (f, d_f) = if self.uav.transit.is_some() {
+            let e = usize::from(at.floor[j + 1] < at.floor[j]);
+            (at.floor[j + e], at_end(e, at.d_floor[j + e]))
+        } else {
+            (self.uav.min_agl_m, NONE)
+        };
+        let def = f - lanes::pos(clr);
+        if def > 0.0 {
+            let d_def = if clr > 0.0 {
+                comb(1.0, &d_f, -1.0, &d_clr)
+            } else {
+                d_f
+            };
+            t.penalty.rule(j, scale.violation, l, &dl, def, &d_def);
+        }
+        // Height excess: l max(0, high - max_agl).
+        let max_agl = self.uav.max_agl_m.unwrap_or(f64::INFINITY);
+        if high - max_agl > 0.0 {
+            t.penalty
+                .rule(j, scale.violation, l, &dl, high - max_agl, &d_high);
+        }
+        // Elevation: l (max(0, agl_a - f_a) + max(0, agl_b - f_b)) / 2.
+        let mut v = 0.0;
+        let mut d_v = NONE;
+        for (e, dv) in d_v.iter_mut().enumerate() {
+            let above = at.agl[j + e] - at.floor[j + e];
+            if above > 0.0 {
+                v += 0.5 * above;
+                for (k, c) in dv.iter_mut().enumerate() {
+                    *c += 0.5 * (at.d_agl[j + e][k] - at.d_floor[j + e][k]);
+                }
+            }
+        }
+        // (Where no end is above its floor, the term and its gradient are 0.)
+        if v > 0.0 {
+            t.elevation.along(j, scale.elevation, l, &dl, v, &d_v);
+        }
+    }
+
+    /// The terms of the flight itself: the ceiling, the climb excess and the radar threat.
+    fn flight_terms(&self, seg: &Seg, at: &AtSamples, scale: &Scales, t: &mut Terms<'_>) {
+        let Seg { j, a, b, l, dl } = *seg;
+        let (dx, dy, dz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+        let h2 = dx * dx + dy * dy;
+        // Ceiling: l max(0, max(z_a, z_b) - ceiling).
+        let top = lanes::max(a[2], b[2]);
+        let ceiling = self.uav.max_alt_m;
+        if top - ceiling > 0.0 {
+            let d_top = at_end(usize::from(b[2] > a[2]), [0.0, 0.0, 1.0]);
+            t.penalty
+                .rule(j, scale.violation, l, &dl, top - ceiling, &d_top);
+        }
+        // Pitch: |dz| - tan(b) sqrt(h2) where the limit is broken (not times l).
+        let climb = self.climb_excess(dz, h2);
+        if climb > 0.0 {
+            let s = dz.signum();
+            let h = h2.sqrt();
+            let (cx, cy) = if h > 0.0 {
+                (self.tan_pitch * dx / h, self.tan_pitch * dy / h)
+            } else {
+                (0.0, 0.0)
+            };
+            let d: Ends = [[cx, cy, -s], [-cx, -cy, s]];
+            t.penalty
+                .plain(j, self.weights.penalty / REF_DEPTH_M, climb, &d);
+        }
+        // Threat: l (e_a + e_b) / 2.
+        let v = 0.5 * (at.exposure[j] + at.exposure[j + 1]);
+        if v > 0.0 {
+            let d_v: Ends = [at.d_exposure[j], at.d_exposure[j + 1]].map(|g| g.map(|c| 0.5 * c));
+            t.threat.along(j, scale.threat, l, &dl, v, &d_v);
+        }
+    }
+
+    /// The terms of what the segment may enter: keep-out cylinders, scanned obstacles and
+    /// the space's outside.
+    fn object_terms(&self, seg: &Seg, scale: &Scales, t: &mut Terms<'_>) {
+        let Seg { j, a, b, l, dl } = *seg;
+        // Cylinders: l depth.
+        for c in &self.world.cylinders {
+            let (d, d_d) = c.segment_penetration_gradient(a, b);
+            if d > 0.0 {
+                t.collision.rule(j, scale.collision, l, &dl, d, &d_d);
+            }
+        }
+        // Scanned obstacles: their depth integral itself.
+        if let Some(g) = &self.world.obstacles {
+            let (v, d_v) = g.segment_penetration_gradient(a, b);
+            if v > 0.0 {
+                t.collision.plain(j, scale.collision, v, &d_v);
+            }
+        }
+        // Outside the space: l max(out_a, out_b).
+        let sp = &self.space;
+        let (oa, ob) = (
+            outside_distance(sp, a[0], a[1], a[2]),
+            outside_distance(sp, b[0], b[1], b[2]),
+        );
+        let o = lanes::max(oa, ob);
+        if o > 0.0 {
+            let e = usize::from(ob > oa);
+            let d_o = at_end(e, outside_gradient(sp, [a, b][e]));
+            t.penalty.rule(j, scale.violation, l, &dl, o, &d_o);
+        }
+    }
+}
+
+/// What [`CostModel::at_samples`] finds at each sample.
+struct AtSamples {
+    agl: Vec<f64>,
+    d_agl: Vec<Point>,
+    exposure: Vec<f64>,
+    d_exposure: Vec<Point>,
+    floor: Vec<f64>,
+    d_floor: Vec<Point>,
+}
+
+/// One segment `j` from `a` to `b`, its length `l` and the length's gradient `dl`.
+#[derive(Clone, Copy)]
+struct Seg {
+    j: usize,
+    a: Point,
+    b: Point,
+    l: f64,
+    dl: Ends,
+}
+
+/// Each term's weight over its normaliser (per metre of path).
+struct Scales {
+    length: f64,
+    collision: f64,
+    threat: f64,
+    elevation: f64,
+    violation: f64,
+}
+
+/// The five terms' accumulators.
+struct Terms<'a> {
+    length: Acc<'a>,
+    collision: Acc<'a>,
+    threat: Acc<'a>,
+    elevation: Acc<'a>,
+    penalty: Acc<'a>,
 }
 
 /// The gradient of [`outside_distance`] at `p`: the axis it is farthest out along.

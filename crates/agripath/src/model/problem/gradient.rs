@@ -30,13 +30,14 @@ impl Problem {
     pub fn gradient(&self, x: &[f64]) -> Gradient {
         let knots = self.knots(x);
         let mut sampler = Sampler::new();
-        let samples = sampler.sample_arrays(&knots, self.spacing).clone();
+        sampler.sample_arrays(&knots, self.spacing);
+        let samples = sampler.samples();
         let (breakdown, _, _) = self.cost.evaluate_samples(
-            &samples,
+            samples,
             &mut crate::model::cost::Scratch::default(),
             &mut (),
         );
-        let g = self.cost.sample_gradient(&samples);
+        let g = self.cost.sample_gradient(samples);
         let pull = |per_sample: &[Point]| {
             let g_k = sampler.pullback(&knots, per_sample);
             self.decode_pullback(x, &knots, &g_k)
@@ -57,8 +58,8 @@ impl Problem {
     pub fn cost_gradient(&self, x: &[f64], pen: Penalty) -> (f64, Vec<f64>) {
         let knots = self.knots(x);
         let mut sampler = Sampler::new();
-        let samples = sampler.sample_arrays(&knots, self.spacing).clone();
-        let g = self.cost.sample_gradient_with(&samples, pen);
+        sampler.sample_arrays(&knots, self.spacing);
+        let g = self.cost.sample_gradient_with(sampler.samples(), pen);
         let g_k = sampler.pullback(&knots, &g.total());
         (g.value(), self.decode_pullback(x, &knots, &g_k))
     }
