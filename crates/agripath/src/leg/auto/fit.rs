@@ -1,10 +1,14 @@
 //! The fit stage of `auto`: a lattice path in the optimizer's encoding, as control points at
 //! even fractions of its length or at its corners with points between, for counts grown from
-//! the scenario's.
+//! the scenario's; the stage that scores them and chooses the later stages' subject.
 
-use super::{Subject, MAX_FIT_CANDIDATES};
+use std::time::Instant;
+
+use super::{rank, Best, Fitted, Subject, MAX_FIT_CANDIDATES, RANK_BASE};
 use crate::model::spso2021::Spso2021Model;
+use crate::optim;
 use crate::path::Point;
+use crate::report::auto::StageKind;
 
 /// Candidate fits of the lattice path `waypoints` (start first, goal last), fewest control
 /// points first: control points at even fractions of its length, the scenario's count and
@@ -154,4 +158,105 @@ pub(super) fn lerp(a: Point, b: Point, t: f64) -> Point {
 
 pub(super) fn dist(a: Point, b: Point) -> f64 {
     ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
+}
+
+/// Stage 2 itself, on the stages' context.
+impl super::Ctx<'_> {
+    /// Stage 2, the fit: the lattice path in the optimizer's encoding, the count of control
+    /// points grown from the scenario's until the spline through them is feasible; each
+    /// candidate costs one evaluation.
+    pub(super) fn fit_stage<'a>(
+        &mut self,
+        base: &Subject<'a>,
+        waypoints: Option<&[Point]>,
+    ) -> Fitted<'a> {
+        let t_fit = Instant::now();
+        let candidates = waypoints.map_or_else(Vec::new, |w| fit_candidates(base, w));
+        let mut fit_evals = 0u64;
+        let mut scored: Vec<(f64, usize)> = Vec::new();
+        for (i, (s, x)) in candidates.iter().enumerate() {
+            // Within the budget's quarter and the time limit (one candidate at least).
+            if fit_evals >= self.budget / 4 || (fit_evals > 0 && self.remaining() == Some(0.0)) {
+                break;
+            }
+            let (c, v) = s.graded(x);
+            fit_evals += 1;
+            scored.push((rank(optim::finite_cost(c), v), i));
+        }
+        let chosen = choose_fit(&candidates, &scored);
+        let (subject, mut warm) = match chosen {
+            Some(i) => {
+                let n = candidates[i].0.control_points();
+                // Other feasible fits of the same count join the warm start.
+                let mut warm = vec![candidates[i].1.clone()];
+                for &(r, j) in &scored {
+                    let (t, y) = &candidates[j];
+                    if j != i && r < RANK_BASE && t.control_points() == n && warm.len() < 8 {
+                        warm.push(y.clone());
+                    }
+                }
+                (candidates[i].0.clone(), warm)
+            }
+            None => (base.clone(), Vec::new()),
+        };
+        if let Some(i) = chosen {
+            let r = scored
+                .iter()
+                .find(|s| s.1 == i)
+                .map_or(f64::INFINITY, |s| s.0);
+            Best::offer_x(
+                &mut self.best,
+                &subject,
+                &candidates[i].1,
+                r,
+                StageKind::Fit,
+            );
+        }
+        // A mission leg's own warm start (paths of the flight model).
+        if let Subject::Flight(p) = &subject {
+            warm.extend(
+                self.job
+                    .initial_paths
+                    .iter()
+                    .map(|path| p.encode_polyline(path)),
+            );
+        }
+        self.push_stage(
+            StageKind::Fit,
+            fit_evals,
+            t_fit.elapsed().as_secs_f64(),
+            format!(
+                "{} candidate fits, {} control points chosen",
+                scored.len(),
+                subject.control_points()
+            ),
+        );
+        Fitted {
+            subject,
+            warm,
+            evaluations: fit_evals,
+            feasible: scored.iter().any(|&(r, _)| r < RANK_BASE),
+        }
+    }
+}
+
+/// The subject of the later stages: the fewest control points whose fit is feasible (the
+/// cheapest of those with up to two more), else the least-violating fit, else none (the
+/// scenario's own).
+fn choose_fit(candidates: &[(Subject<'_>, Vec<f64>)], scored: &[(f64, usize)]) -> Option<usize> {
+    let feasible_fit = scored.iter().filter(|(r, _)| *r < RANK_BASE);
+    let fewest = feasible_fit
+        .clone()
+        .map(|&(_, i)| candidates[i].0.control_points())
+        .min();
+    match fewest {
+        Some(n) => feasible_fit
+            .filter(|&&(_, i)| candidates[i].0.control_points() <= n + 2)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|&(_, i)| i),
+        None => scored
+            .iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|&(_, i)| i),
+    }
 }

@@ -32,10 +32,12 @@
 //!    on whatever is left, a local CMA-ES ([`crate::optim::CmaEs`], first step
 //!    [`POLISH_SIGMA`], restarts at the best point with the same population) from the
 //!    compass search's best, stopped by the same floor over [`POLISH_CMA_WINDOW`] steps'
-//!    evaluations. What the floors leave of the budget is not spent.
+//!    evaluations. Between the two, on the flight model, L-BFGS on the cost's gradient
+//!    ([`crate::optim::lbfgs`], limits drawn in by [`GRADIENT_MARGIN_M`]), every trial point
+//!    judged by the exact model. What the floors leave of the budget is not spent.
 //!
 //! Within a `--time-limit` the order is anytime: after the sampling stage, its path is
-//! fitted (stage 2) and polished (stage 4, compass search) until [`QUICK_SHARE`] of the
+//! fitted (stage 2) and polished (stage 4, compass search and gradient) until [`QUICK_SHARE`] of the
 //! limit, so that the best plan so far is a polished one from the first milliseconds; then
 //! the lattice, then the fit and polish of its path, or, when no lattice held one in time,
 //! more polish of the quick one. Without a time limit there is no quick stage.
@@ -57,16 +59,19 @@
 //! reported cost stays the reference's.
 
 mod fit;
+mod improve;
 mod model;
 mod sample;
 mod search;
+mod subject;
 
 pub use model::{plan_model, ModelPlan, PathModel};
 
 use std::time::Instant;
 
-use fit::fit_candidates;
+pub(crate) use improve::stage;
 use search::{explain, refine, spacing};
+pub(crate) use subject::Subject;
 
 use crate::leg::lattice;
 use crate::leg::LegPlanner;
@@ -133,56 +138,6 @@ const EXPLAIN_SHARE: f64 = 0.85;
 pub const GRADIENT_MARGIN_M: f64 = 2.0;
 /// Most candidates the fit stage evaluates.
 const MAX_FIT_CANDIDATES: usize = 48;
-
-/// The model a stage works on: the flight model with some number of control points, or the
-/// `spso2021` model.
-#[derive(Clone)]
-pub(crate) enum Subject<'a> {
-    Flight(Problem),
-    Spso(&'a Spso2021Model),
-    /// A model of one's own ([`plan_model`]).
-    Model(&'a dyn PathModel),
-}
-
-impl Subject<'_> {
-    fn bounds(&self) -> &Bounds {
-        match self {
-            Subject::Flight(p) => p.bounds(),
-            Subject::Spso(m) => m.bounds(),
-            Subject::Model(m) => m.bounds(),
-        }
-    }
-    fn graded(&self, x: &[f64]) -> (f64, f64) {
-        match self {
-            Subject::Flight(p) => p.graded(x),
-            Subject::Spso(m) => m.graded(x),
-            Subject::Model(m) => m.graded(x),
-        }
-    }
-    fn measure(&self, x: &[f64]) -> Measured {
-        match self {
-            Subject::Flight(p) => p.measure(x),
-            Subject::Spso(m) => m.measure(x),
-            Subject::Model(m) => model::measured_of(*m, x),
-        }
-    }
-    fn control_points(&self) -> usize {
-        match self {
-            Subject::Flight(p) => p.control_points(),
-            Subject::Spso(m) => m.node_count(),
-            Subject::Model(m) => m.control_points(),
-        }
-    }
-}
-
-impl optim::Constrained for Subject<'_> {
-    fn bounds(&self) -> &Bounds {
-        Subject::bounds(self)
-    }
-    fn graded(&self, x: &[f64]) -> (f64, f64) {
-        Subject::graded(self, x)
-    }
-}
 
 /// The best candidate so far, by the feasibility rule.
 struct Best {
@@ -543,306 +498,6 @@ impl<'p> Ctx<'p> {
         }
     }
 
-    /// Stage 2, the fit: the lattice path in the optimizer's encoding, the count of control
-    /// points grown from the scenario's until the spline through them is feasible; each
-    /// candidate costs one evaluation.
-    fn fit_stage<'a>(&mut self, base: &Subject<'a>, waypoints: Option<&[Point]>) -> Fitted<'a> {
-        let t_fit = Instant::now();
-        let candidates = waypoints.map_or_else(Vec::new, |w| fit_candidates(base, w));
-        let mut fit_evals = 0u64;
-        let mut scored: Vec<(f64, usize)> = Vec::new();
-        for (i, (s, x)) in candidates.iter().enumerate() {
-            // Within the budget's quarter and the time limit (one candidate at least).
-            if fit_evals >= self.budget / 4 || (fit_evals > 0 && self.remaining() == Some(0.0)) {
-                break;
-            }
-            let (c, v) = s.graded(x);
-            fit_evals += 1;
-            scored.push((rank(optim::finite_cost(c), v), i));
-        }
-        let chosen = choose_fit(&candidates, &scored);
-        let (subject, mut warm) = match chosen {
-            Some(i) => {
-                let n = candidates[i].0.control_points();
-                // Other feasible fits of the same count join the warm start.
-                let mut warm = vec![candidates[i].1.clone()];
-                for &(r, j) in &scored {
-                    let (t, y) = &candidates[j];
-                    if j != i && r < RANK_BASE && t.control_points() == n && warm.len() < 8 {
-                        warm.push(y.clone());
-                    }
-                }
-                (candidates[i].0.clone(), warm)
-            }
-            None => (base.clone(), Vec::new()),
-        };
-        if let Some(i) = chosen {
-            let r = scored
-                .iter()
-                .find(|s| s.1 == i)
-                .map_or(f64::INFINITY, |s| s.0);
-            Best::offer_x(
-                &mut self.best,
-                &subject,
-                &candidates[i].1,
-                r,
-                StageKind::Fit,
-            );
-        }
-        // A mission leg's own warm start (paths of the flight model).
-        if let Subject::Flight(p) = &subject {
-            warm.extend(
-                self.job
-                    .initial_paths
-                    .iter()
-                    .map(|path| p.encode_polyline(path)),
-            );
-        }
-        self.push_stage(
-            StageKind::Fit,
-            fit_evals,
-            t_fit.elapsed().as_secs_f64(),
-            format!(
-                "{} candidate fits, {} control points chosen",
-                scored.len(),
-                subject.control_points()
-            ),
-        );
-        Fitted {
-            subject,
-            warm,
-            evaluations: fit_evals,
-            feasible: scored.iter().any(|&(r, _)| r < RANK_BASE),
-        }
-    }
-
-    /// Stage 3, the global stage, only while no fit is feasible: measured on paper, the hard
-    /// field, spso-christmas and spso-christmas-metres (docs/results.md), a warm-started
-    /// PSO or DE on 20 or 50 % of the budget never beat the compass search given all of
-    /// it. Its best point, when it ran.
-    fn global_stage(
-        &mut self,
-        subject: &Subject<'_>,
-        objective: &Handled<'_>,
-        warm: &mut Vec<Vec<f64>>,
-        fit_feasible: bool,
-        run: &mut Progress,
-        observer: &mut dyn Observer,
-    ) -> Option<Vec<f64>> {
-        let spec = self.spec;
-        let settings = spec.optimizer_settings();
-        let global_budget = if fit_feasible {
-            0
-        } else {
-            (self.budget.saturating_sub(run.evaluations) as f64 * GLOBAL_SHARE) as u64
-        };
-        let global_iters =
-            optim::iterations_for_budget(optim::Method::Pso, &settings, global_budget);
-        if global_iters == 0 || self.remaining() == Some(0.0) {
-            return None;
-        }
-        if !warm.is_empty() {
-            spread_warm(warm, subject.bounds(), spec.particles / 2, self.job.seed);
-        }
-        let t = Instant::now();
-        let mut opt = optim::build(optim::Method::Pso, &settings);
-        let limits = RunLimits {
-            iterations: global_iters,
-            max_evaluations: Some(global_budget),
-            convergence_tol: spec.convergence_tol,
-            time_limit_s: self.remaining(),
-        };
-        let r = stage(
-            run,
-            opt.as_mut(),
-            objective,
-            limits,
-            self.job.seed,
-            warm,
-            observer,
-            self.t0,
-        );
-        let detail = format!(
-            "PSO, {} particles, {} iterations",
-            spec.particles, r.iterations
-        );
-        self.record(StageKind::Global, subject, &r, t, detail);
-        Some(r.best_x)
-    }
-
-    /// Stage 4, the polish: the compass search until its steps all reach their floor, then
-    /// (flight model) L-BFGS on the cost's gradient until it stalls, then a local CMA-ES
-    /// from the best on whatever budget is left (measured in docs/algorithms.md).
-    fn polish_stages(
-        &mut self,
-        subject: &Subject<'_>,
-        objective: &Handled<'_>,
-        mut start: Option<Vec<f64>>,
-        until: Option<f64>,
-        run: &mut Progress,
-        observer: &mut dyn Observer,
-    ) -> Option<Vec<f64>> {
-        // The quick polish (with `until`) is the compass search and the gradient alone: the
-        // CMA-ES after them gains little for its time, which the lattice then lacks.
-        let stages: &[bool] = if until.is_some() {
-            &[false]
-        } else {
-            &[false, true]
-        };
-        for &use_cma in stages {
-            let t = Instant::now();
-            let polish_budget = self.budget.saturating_sub(run.evaluations);
-            let dim = subject.bounds().dim() as u64;
-            if run.termination == Termination::TimeLimit || polish_budget <= 2 * dim + 1 {
-                break;
-            }
-            // Both stop once they gain less than POLISH_GAIN over a window of evaluations
-            // (POLISH_WINDOW compass steps, POLISH_CMA_WINDOW for the CMA-ES, which needs
-            // time to adapt its steps), and hand what is left on.
-            let steps = if use_cma {
-                POLISH_CMA_WINDOW
-            } else {
-                POLISH_WINDOW
-            };
-            let window = steps * (2 * dim + 1);
-            let below = 0.5 * RANK_BASE;
-            let (mut opt, iterations): (Box<dyn optim::Optimizer>, u64) = if use_cma {
-                let params = optim::CmaesParams {
-                    dim: dim as usize,
-                    sigma0: POLISH_SIGMA,
-                    growth: 1.0,
-                    restart_at_best: true,
-                };
-                let opt = optim::CmaEs::new(params);
-                let opt = optim::GainFloor::new(opt, window, POLISH_GAIN, below);
-                (Box::new(opt), polish_budget)
-            } else {
-                let opt = PatternSearch::new(PatternParams::default());
-                let opt = optim::GainFloor::new(opt, window, POLISH_GAIN, below);
-                (Box::new(opt), polish_budget / (2 * dim + 1))
-            };
-            let limits = RunLimits {
-                iterations: iterations as usize,
-                max_evaluations: Some(polish_budget),
-                convergence_tol: self.spec.convergence_tol,
-                time_limit_s: self.remaining_until(until),
-            };
-            let initial: Vec<Vec<f64>> = start.take().into_iter().collect();
-            let r = stage(
-                run,
-                opt.as_mut(),
-                objective,
-                limits,
-                self.job.seed,
-                &initial,
-                observer,
-                self.t0,
-            );
-            let detail = format!(
-                "{}, {} iterations",
-                if use_cma { "CMA-ES" } else { "compass search" },
-                r.iterations
-            );
-            self.record(StageKind::Polish, subject, &r, t, detail);
-            start = Some(r.best_x);
-            // The flight model's gradient after the compass search, from its best when
-            // feasible (see `gradient_stage`): measured on paper, from the lattice's fit it
-            // gained less than the compass search; after it, it gains more than the CMA-ES.
-            if !use_cma {
-                if let (Subject::Flight(p), Some(x0)) = (subject, start.as_ref()) {
-                    if let Some(x) = self.gradient_stage(p, subject, objective, x0, until, run) {
-                        start = Some(x);
-                    }
-                }
-            }
-        }
-        start
-    }
-
-    /// The gradient polish (flight model only): L-BFGS on the cost from the feasible point
-    /// `x0`, every trial point scored by the exact segment tests and refused where it
-    /// breaks a rule ([`optim::lbfgs`]), until it stalls at a rule's edge, gains less than
-    /// its floor, or the budget or `until` share of the time limit runs out. Its best point
-    /// is a candidate; `None` when `x0` is not feasible or nothing is left to spend.
-    fn gradient_stage(
-        &mut self,
-        p: &Problem,
-        subject: &Subject<'_>,
-        objective: &Handled<'_>,
-        x0: &[f64],
-        until: Option<f64>,
-        run: &mut Progress,
-    ) -> Option<Vec<f64>> {
-        let budget = self.budget.saturating_sub(run.evaluations);
-        if run.termination == Termination::TimeLimit || budget < 4 {
-            return None;
-        }
-        let t = Instant::now();
-        let (c0, v0) = p.graded(x0);
-        if v0 > 0.0 || !c0.is_finite() {
-            return None;
-        }
-        let deadline = self
-            .remaining_until(until)
-            .map(|s| t + std::time::Duration::from_secs_f64(s));
-        // L-BFGS descends the cost of the model with margins (GRADIENT_MARGIN_M): its
-        // penalties grow inside the band along each rule's edge, so the steps slide along
-        // the edge instead of running into it; the exact model judges each trial point.
-        let soft = p.with_margin(GRADIENT_MARGIN_M);
-        let pen = Penalty::Squared {
-            scale_m: GRADIENT_MARGIN_M,
-        };
-        let r = optim::lbfgs(
-            p.bounds(),
-            x0,
-            soft.cost_gradient(x0, pen),
-            optim::LbfgsParams::default(),
-            // Each trial point at most one evaluation and one gradient, after the start's.
-            (budget - 2) / 2,
-            |x| {
-                let (c, v) = p.graded(x);
-                (v == 0.0 && c.is_finite()).then(|| soft.cost_gradient(x, pen))
-            },
-            || deadline.is_some_and(|d| Instant::now() >= d),
-        );
-        // The start's evaluation and gradient, then each trial point's evaluation and (where
-        // it keeps the rules) gradient, one evaluation each; a gradient takes some 8
-        // evaluations' time (docs/performance.md).
-        let spent = 2 + r.evaluations + r.gradients;
-        run.evaluations += spent;
-        if r.stop == optim::LbfgsStop::TimeLimit {
-            run.termination = Termination::TimeLimit;
-        }
-        // Scored through the stages' objective, which keeps the best point the plan's
-        // history shows (the later stages' entries start from it); one entry for the stage.
-        let cost = objective.cost(&r.x);
-        run.iterations += 1;
-        run.history.push(objective.best_cost());
-        run.evaluations_at.push(run.evaluations);
-        run.elapsed_at.push(self.t0.elapsed().as_secs_f64());
-        Best::offer_x(
-            &mut self.best,
-            subject,
-            &r.x,
-            rank(cost, 0.0),
-            StageKind::Polish,
-        );
-        let detail = format!(
-            "L-BFGS, {} steps, {} trial points, {} gradients, {}",
-            r.iterations,
-            r.evaluations,
-            r.gradients,
-            match r.stop {
-                optim::LbfgsStop::Stalled => "stalled at a rule's edge",
-                optim::LbfgsStop::Converged => "converged",
-                optim::LbfgsStop::Budget => "budget spent",
-                optim::LbfgsStop::TimeLimit => "time limit",
-            }
-        );
-        self.push_stage(StageKind::Polish, spent, t.elapsed().as_secs_f64(), detail);
-        Some(r.x)
-    }
-
     /// The plan: the best candidate of any stage by the feasibility rule (with no
     /// candidate at all, the fitted or straight start), and why no path is feasible when
     /// the best is not.
@@ -932,90 +587,6 @@ fn lattice_detail(found: Option<&lattice::Found>, last: Option<&LatticeTry>) -> 
     }
 }
 
-/// The subject of the later stages: the fewest control points whose fit is feasible (the
-/// cheapest of those with up to two more), else the least-violating fit, else none (the
-/// scenario's own).
-fn choose_fit(candidates: &[(Subject<'_>, Vec<f64>)], scored: &[(f64, usize)]) -> Option<usize> {
-    let feasible_fit = scored.iter().filter(|(r, _)| *r < RANK_BASE);
-    let fewest = feasible_fit
-        .clone()
-        .map(|&(_, i)| candidates[i].0.control_points())
-        .min();
-    match fewest {
-        Some(n) => feasible_fit
-            .filter(|&&(_, i)| candidates[i].0.control_points() <= n + 2)
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|&(_, i)| i),
-        None => scored
-            .iter()
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-            .map(|&(_, i)| i),
-    }
-}
-
-/// An observer that sees the global and polish stages as one run: iterations and
-/// evaluations counted from the start of the plan, and the best cost in the model's units
-/// (recorded as the plan's history).
-struct Shifted<'a, 'o> {
-    inner: &'a mut dyn Observer,
-    iterations: usize,
-    evaluations: u64,
-    objective: &'o Handled<'o>,
-    history: Vec<f64>,
-}
-
-impl Observer for Shifted<'_, '_> {
-    fn observe(&mut self, s: &optim::IterationState) {
-        let best = self.objective.best_cost();
-        self.history.push(best);
-        self.inner.observe(&optim::IterationState {
-            iteration: s.iteration + self.iterations,
-            max_iterations: s.max_iterations + self.iterations,
-            evaluations: s.evaluations + self.evaluations,
-            best_cost: best,
-            ..*s
-        });
-    }
-
-    fn interrupted(&mut self) -> bool {
-        self.inner.interrupted()
-    }
-}
-
-/// Runs one optimizer stage on `objective` and appends it to the plan's run (`run`): its
-/// iterations, evaluations and times counted from the plan's start (`t0`), its history in
-/// the model's units.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn stage(
-    run: &mut Progress,
-    opt: &mut dyn optim::Optimizer,
-    objective: &Handled<'_>,
-    limits: RunLimits,
-    seed: u64,
-    initial: &[Vec<f64>],
-    observer: &mut dyn Observer,
-    t0: Instant,
-) -> optim::RunResult {
-    let offset = t0.elapsed().as_secs_f64();
-    let mut shifted = Shifted {
-        inner: observer,
-        iterations: run.iterations,
-        evaluations: run.evaluations,
-        objective,
-        history: Vec::new(),
-    };
-    let r = optim::run_warm(opt, objective, limits, seed, initial, &mut shifted);
-    run.history.append(&mut shifted.history);
-    let spent = run.evaluations;
-    run.evaluations_at
-        .extend(r.evaluations_at.iter().map(|e| e + spent));
-    run.elapsed_at
-        .extend(r.elapsed_at.iter().map(|e| e + offset));
-    run.iterations += r.iterations;
-    run.evaluations += r.evaluations;
-    run.termination = r.termination;
-    r
-}
 fn finish(
     t0: Instant,
     measured: Measured,
@@ -1054,51 +625,8 @@ fn push_stage(
     });
 }
 
-/// Fills the warm start up to `size` members with copies of its members perturbed by
-/// Gaussian noise of [`SPREAD`] of each range (drawn from `seed`), so that the global stage
-/// starts around the fitted path rather than from one point among random ones.
-fn spread_warm(warm: &mut Vec<Vec<f64>>, b: &Bounds, size: usize, seed: u64) {
-    use rand::{Rng as _, SeedableRng};
-    let mut rng = optim::Rng::seed_from_u64(seed ^ 0x5eed_a070);
-    let k = warm.len();
-    while warm.len() < size {
-        let base = warm[warm.len() % k].clone();
-        let x = base
-            .iter()
-            .enumerate()
-            .map(|(i, &v)| {
-                let g: f64 = rng.sample(rand_distr::StandardNormal);
-                b.clamp(i, v + SPREAD * b.range(i) * g)
-            })
-            .collect();
-        warm.push(x);
-    }
-}
-
 fn centre(b: &Bounds) -> Vec<f64> {
     (0..b.dim())
         .map(|i| 0.5 * (b.lo()[i] + b.hi()[i]))
         .collect()
-}
-
-impl Subject<'_> {
-    fn endpoints(&self) -> (Point, Point) {
-        match self {
-            Subject::Flight(p) => p.endpoints(),
-            Subject::Spso(m) => m.endpoints(),
-            Subject::Model(m) => m.endpoints(),
-        }
-    }
-
-    /// The lattice's view of the model, breaking none of the rules but `waived` (the
-    /// `spso2021` model waives nothing).
-    fn segments(&self, waived: Waived) -> Box<dyn Segments + '_> {
-        match self {
-            Subject::Flight(p) => {
-                Box::new(FlightSegments::new(&p.cost, p.sample_spacing(), waived))
-            }
-            Subject::Spso(m) => Box::new(SpsoSegments(m)),
-            Subject::Model(m) => m.segments(),
-        }
-    }
 }
