@@ -7,6 +7,28 @@ use std::time::Instant;
 use super::*;
 
 impl Ctx<'_> {
+    /// [`stage`] from the job's seed, its times counted from the plan's start.
+    fn optimize(
+        &self,
+        run: &mut Progress,
+        opt: &mut dyn optim::Optimizer,
+        objective: &Handled<'_>,
+        limits: RunLimits,
+        initial: &[Vec<f64>],
+        observer: &mut dyn Observer,
+    ) -> optim::RunResult {
+        stage(
+            run,
+            opt,
+            objective,
+            limits,
+            self.job.seed,
+            initial,
+            observer,
+            self.t0,
+        )
+    }
+
     /// Stage 3, the global stage, only while no fit is feasible: measured on paper, the hard
     /// field, spso-christmas and spso-christmas-metres (docs/results.md), a warm-started
     /// PSO or DE on 20 or 50 % of the budget never beat the compass search given all of
@@ -43,16 +65,7 @@ impl Ctx<'_> {
             convergence_tol: spec.convergence_tol,
             time_limit_s: self.remaining(),
         };
-        let r = stage(
-            run,
-            opt.as_mut(),
-            objective,
-            limits,
-            self.job.seed,
-            warm,
-            observer,
-            self.t0,
-        );
+        let r = self.optimize(run, opt.as_mut(), objective, limits, warm, observer);
         let detail = format!(
             "PSO, {} particles, {} iterations",
             spec.particles, r.iterations
@@ -119,16 +132,7 @@ impl Ctx<'_> {
                 time_limit_s: self.remaining_until(until),
             };
             let initial: Vec<Vec<f64>> = start.take().into_iter().collect();
-            let r = stage(
-                run,
-                opt.as_mut(),
-                objective,
-                limits,
-                self.job.seed,
-                &initial,
-                observer,
-                self.t0,
-            );
+            let r = self.optimize(run, opt.as_mut(), objective, limits, &initial, observer);
             let detail = format!(
                 "{}, {} iterations",
                 if use_cma { "CMA-ES" } else { "compass search" },
