@@ -64,7 +64,7 @@ def measure(scenario, plan):
     outline = field["polygon"]
     holes = field.get("holes", [])
     swath = field["swath_m"]
-    margin = field.get("margin_m", 0.0)
+    margin = field.get("margin_m", 5.0)  # the planner's default margin
     cylinders = scenario.get("threats", {}).get("cylinders", [])
     path = plan["path"]
     runs = plan["coverage"]["fields"][0]["spray_segments"]
@@ -81,7 +81,10 @@ def measure(scenario, plan):
         cx, cy = c["center"]
         in_field &= np.hypot(xs - cx, ys - cy) > c["radius_m"] + margin
     sprayed = np.zeros(xs.shape, dtype=bool)
+    # How many spray runs (stretches between the sprayer's on and off) reach each cell.
+    times = np.zeros(xs.shape, dtype=np.int32)
     for i, j in runs:
+        this = np.zeros(xs.shape, dtype=bool)
         for k in range(i, j):
             a, b = path[k], path[k + 1]
             lo_x = int(max(0, math.floor(min(a[0], b[0]) - half - x0)))
@@ -93,10 +96,13 @@ def measure(scenario, plan):
             l2 = dx * dx + dy * dy
             t = np.zeros(wx.shape) if l2 == 0 else np.clip(((wx - a[0]) * dx + (wy - a[1]) * dy) / l2, 0, 1)
             d = np.hypot(a[0] + t * dx - wx, a[1] + t * dy - wy)
-            sprayed[lo_y:hi_y, lo_x:hi_x] |= d <= half
+            this[lo_y:hi_y, lo_x:hi_x] |= d <= half
+        sprayed |= this
+        times += this
     field_cells = int(in_field.sum())
     covered = float((sprayed & in_field).sum()) / field_cells
     overspray = float((sprayed & ~in_field).sum()) / field_cells
+    twice = float(((times >= 2) & in_field).sum()) / field_cells
     # The in-field path: first swath's start to last swath's end.
     leg = path[runs[0][0]: runs[-1][1] + 1]
     length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(leg, leg[1:]))
@@ -133,6 +139,7 @@ def measure(scenario, plan):
         "covered_pct": round(100 * covered, 2),
         "overspray_pct": round(100 * overspray, 2),
         "outside_m": round(outside, 1),
+        "twice_pct": round(100 * twice, 2),
         "field_cells": field_cells,
     }
 
@@ -152,12 +159,39 @@ FIELDS2COVER = {
 }
 
 
+# Fields beyond the comparison seven (bench/coverage/extra/), measured so that nothing is
+# tuned to those: no Fields2Cover figures for them.
+EXTRA = ["l-pond", "u", "comb", "star", "ponds", "pylon", "trapezoid"]
+
+
+def extra_table(folder):
+    """The Markdown table of every extra field's plan in `folder` (NAME.json beside the
+    scenario bench/coverage/extra/NAME.toml)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    rows = [
+        "| field | turns | in-field m | covered % | overspray % | outside m | twice % | plan s |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for name in EXTRA:
+        with open(os.path.join(here, "extra", f"{name}.toml"), "rb") as f:
+            scenario = tomllib.load(f)
+        with open(os.path.join(folder, f"{name}.json")) as f:
+            plan = json.load(f)
+        m = measure(scenario, plan)
+        rows.append(
+            f"| {name} | {m['turns']} | {m['in_field_m']:,.0f} | {m['covered_pct']:.2f} | "
+            f"{m['overspray_pct']:.2f} | {m['outside_m']:,.0f} | {m['twice_pct']:.1f} | "
+            f"{plan['time_s']:.2f} |"
+        )
+    return "\n".join(rows)
+
+
 def table(folder):
     """The Markdown table of every field's plan in `folder` (NAME.json beside the field
     scenario bench/coverage/fields/NAME.toml) against Fields2Cover's figures."""
     here = os.path.dirname(os.path.abspath(__file__))
     rows = [
-        "| field | agripath turns / in-field m / covered % / overspray % / outside m "
+        "| field | agripath turns / in-field m / covered % / overspray % / outside m / twice % "
         "| plan s | Fields2Cover (fewest swaths) | Fields2Cover shortest m |",
         "|---|---|---|---|---|",
     ]
@@ -169,7 +203,7 @@ def table(folder):
         m = measure(scenario, plan)
         rows.append(
             f"| {name} | {m['turns']} / {m['in_field_m']:,.0f} / {m['covered_pct']:.2f} / "
-            f"{m['overspray_pct']:.2f} / {m['outside_m']:,.0f} | {plan['time_s']:.2f} | "
+            f"{m['overspray_pct']:.2f} / {m['outside_m']:,.0f} / {m['twice_pct']:.1f} | {plan['time_s']:.2f} | "
             f"{f2c[0]} / {f2c[1]:,} / {f2c[2]:.2f} / {f2c[3]:.2f} / {f2c[4]:,} | {f2c[5]:,} |"
         )
     return "\n".join(rows)
@@ -187,7 +221,10 @@ def main():
         parts = []
         for spec in args[1:]:
             label, folder = spec.rsplit("=", 1)
-            parts.append(f"## {label}\n\n" + table(folder) + "\n")
+            if label.startswith("extra:"):
+                parts.append(f"## {label[6:]}\n\n" + extra_table(folder) + "\n")
+            else:
+                parts.append(f"## {label}\n\n" + table(folder) + "\n")
         text = "\n".join(parts)
         print(text)
         if out:

@@ -12,22 +12,38 @@ if [[ ! -x "$venv/bin/python" ]]; then
 fi
 cargo build --release -q -p agripath-cli
 out=target/bench/coverage
-mkdir -p "$out/none" "$out/headland" "$out/headland-r6" "$out/centre"
+variants="defaults defaults-r5 none old headland-cover"
+for v in $variants; do mkdir -p "$out/$v"; done
 for f in north east ee_field_130 nl_gaos nl_parcel us_field1 us_field2; do
   scenario="bench/coverage/fields/$f.toml"
-  target/release/agripath plan "$scenario" --quiet --format json > "$out/none/$f.json"
-  # One headland pass; then a 6 m turn radius with the two passes its turns need.
-  sed 's/^swath_m = \(.*\)$/swath_m = \1\nheadland_passes = 1/' "$scenario" > "$out/headland/$f.toml"
-  target/release/agripath plan "$out/headland/$f.toml" --quiet --format json > "$out/headland/$f.json"
-  sed 's/^swath_m = \(.*\)$/swath_m = \1\nheadland_passes = 2\nturn_radius_m = 6.0/' "$scenario" > "$out/headland-r6/$f.toml"
-  target/release/agripath plan "$out/headland-r6/$f.toml" --quiet --format json > "$out/headland-r6/$f.json"
-  # No headland, the spray (and the line) ending where the line crosses the edge.
-  sed 's/^swath_m = \(.*\)$/swath_m = \1\nline_ends = "centre"/' "$scenario" > "$out/centre/$f.toml"
-  target/release/agripath plan "$out/centre/$f.toml" --quiet --format json > "$out/centre/$f.json"
+  add() { sed "s/^swath_m = \(.*\)$/swath_m = \1\n$1/" "$scenario"; }
+  # The defaults: the scenario names only the outline, swath, height, speed (and radius).
+  cp "$scenario" "$out/defaults/$f.toml"
+  add 'turn_radius_m = 5.0' > "$out/defaults-r5/$f.toml"
+  # No headland (the spray still kept inside); the old defaults; the old headland.
+  add 'headland_passes = 0' > "$out/none/$f.toml"
+  add 'headland_passes = 0\nline_ends = "cover"' > "$out/old/$f.toml"
+  add 'line_ends = "cover"' > "$out/headland-cover/$f.toml"
+  for v in $variants; do
+    target/release/agripath plan "$out/$v/$f.toml" --quiet --format json > "$out/$v/$f.json"
+  done
+done
+# Fields beyond the seven (bench/coverage/extra/): the defaults and the old defaults.
+mkdir -p "$out/extra" "$out/extra-old"
+for f in l-pond u comb star ponds pylon trapezoid; do
+  scenario="bench/coverage/extra/$f.toml"
+  cp "$scenario" "$out/extra/$f.toml"
+  sed 's/^swath_m = \(.*\)$/swath_m = \1\nheadland_passes = 0\nline_ends = "cover"/' "$scenario" > "$out/extra-old/$f.toml"
+  for v in extra extra-old; do
+    target/release/agripath plan "$out/$v/$f.toml" --quiet --format json > "$out/$v/$f.json"
+  done
 done
 "$venv/bin/python" bench/coverage/measure.py --table \
-  "Without a headland (stop-and-turn)=$out/none" \
-  "Without a headland, line ends at the edge (line_ends = \"centre\")=$out/centre" \
-  "One headland pass (headland_passes = 1, stop-and-turn)=$out/headland" \
-  "Two headland passes, 6 m turn radius (headland_passes = 2, turn_radius_m = 6)=$out/headland-r6" \
+  "The defaults (one headland pass, line_ends = \"inside\", stop-and-turn)=$out/defaults" \
+  "The defaults with a 5 m turn radius (turn_radius_m = 5)=$out/defaults-r5" \
+  "No headland (headland_passes = 0; the spray kept inside)=$out/none" \
+  "The old defaults (headland_passes = 0, line_ends = \"cover\")=$out/old" \
+  "One headland pass, the old swath ends (line_ends = \"cover\")=$out/headland-cover" \
+  "extra:Fields beyond the seven, the defaults (bench/coverage/extra/)=$out/extra" \
+  "extra:Fields beyond the seven, the old defaults=$out/extra-old" \
   --out bench/coverage/results.md

@@ -368,19 +368,21 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
             .clamp(11, NAME_COLUMN);
         let _ = writeln!(
             s,
-            "{:<pad$}area      covered  overlap (asked)  heading  swaths  turns  cells  sprayed         flights",
+            "{:<pad$}area      covered  overlap (asked)  twice    outside  heading  swaths  turns  cells  sprayed         flights",
             "field",
             pad = w + 3
         );
         for f in &c.fields {
             let _ = writeln!(
                 s,
-                "  {:<w$} {:>6.2} ha  {:>6.2} %  {:>5.1} % ({:>4.1} %)  {:>5.1}°  {:>6}  {:>5}  {:>5}  {:>5.2} km {:>5.1} kg  {}",
+                "  {:<w$} {:>6.2} ha  {:>6.2} %  {:>5.1} % ({:>4.1} %)  {:>5.1} %  {:>5.0} m²  {:>5.1}°  {:>6}  {:>5}  {:>5}  {:>5.2} km {:>5.1} kg  {}",
                 cut(&f.name, NAME_COLUMN),
                 f.area_m2 / 10_000.0,
                 100.0 * f.covered_fraction,
                 100.0 * f.overlap_fraction,
                 100.0 * f.requested_overlap,
+                100.0 * f.sprayed_twice_fraction,
+                f.sprayed_outside_m2,
                 f.heading_deg,
                 f.swaths,
                 f.turns,
@@ -393,6 +395,11 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
                     .collect::<Vec<_>>()
                     .join(", ")
             );
+        }
+        for f in &c.fields {
+            for n in &f.notes {
+                let _ = writeln!(s, "  {}: {n}", f.name);
+            }
         }
         let _ = writeln!(
             s,

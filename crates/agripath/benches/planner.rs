@@ -318,7 +318,12 @@ fn coverage_stats(bencher: Bencher, n: usize) {
     s.fields[0].heading_deg = agripath::world::field::Heading::Degrees(90.0);
     let planner = Planner::new(s).expect("valid");
     let fields = agripath::mission::fields::fields(planner.legs());
-    let pieces = agripath::mission::pattern::pattern(&fields[0], [200.0, 1300.0]).spray_pieces();
+    let pieces: Vec<Vec<[f64; 2]>> =
+        agripath::mission::pattern::pattern(&fields[0], [200.0, 1300.0])
+            .spray_pieces()
+            .iter()
+            .map(|&(a, b)| vec![a, b])
+            .collect();
     bencher
         .bench(|| agripath::mission::fields::coverage_stats(divan::black_box(&fields[0]), &pieces));
 }

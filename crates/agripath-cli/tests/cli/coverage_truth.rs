@@ -119,9 +119,10 @@ fn inside(p: P2, poly: &[P2]) -> bool {
     c
 }
 
-/// The sprayer-on stretches of an exported WPL file, in the local frame.
-fn sprayed(text: &str, frame: &agripath::geo::GeoFrame) -> Vec<(P2, P2)> {
-    let mut out = Vec::new();
+/// The sprayer-on stretches of an exported WPL file (each from the sprayer's switching on
+/// to its switching off, a polyline), in the local frame.
+fn sprayed(text: &str, frame: &agripath::geo::GeoFrame) -> Vec<Vec<P2>> {
+    let mut out: Vec<Vec<P2>> = Vec::new();
     let (mut on, mut prev): (bool, Option<P2>) = (false, None);
     for l in text.lines().skip(2) {
         let c: Vec<&str> = l.split('\t').collect();
@@ -131,27 +132,38 @@ fn sprayed(text: &str, frame: &agripath::geo::GeoFrame) -> Vec<(P2, P2)> {
             "16" | "22" => {
                 let q = frame.to_local([n(8), n(9), n(10)]);
                 let q = [q[0], q[1]];
-                if let (true, Some(p)) = (on, prev) {
-                    out.push((p, q));
+                if on {
+                    if let Some(run) = out.last_mut() {
+                        run.push(q);
+                    }
                 }
                 prev = Some(q);
             }
-            "216" => on = n(4) == 1.0,
+            "216" => {
+                on = n(4) == 1.0;
+                if on {
+                    out.push(prev.into_iter().collect());
+                }
+            }
             _ => {}
         }
     }
+    out.retain(|r| !r.is_empty());
     out
 }
 
-/// The share of the field (outline less holes) under the strips of `segs`, `swath` wide,
-/// and the share of the strips' area in the field sprayed more than once: a 0.5 m raster.
-fn raster(outer: &[P2], holes: &[Vec<P2>], segs: &[(P2, P2)], swath: f64) -> (f64, f64) {
+/// What the sprayed stretches `runs` do to the field (outline less holes), the footprint a
+/// disc `swath` across swept along each: the share covered, the share of the footprints'
+/// area in the field sprayed again, the share two or more stretches reach, and the area
+/// sprayed outside (m²): a 0.5 m raster over the outline and half a swath round it.
+fn raster(outer: &[P2], holes: &[Vec<P2>], runs: &[Vec<P2>], swath: f64) -> [f64; 4] {
     let cell = 0.5;
+    let half = swath / 2.0;
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in outer {
         for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+            lo[k] = lo[k].min(p[k] - half);
+            hi[k] = hi[k].max(p[k] + half);
         }
     }
     let (nx, ny) = (
@@ -159,48 +171,64 @@ fn raster(outer: &[P2], holes: &[Vec<P2>], segs: &[(P2, P2)], swath: f64) -> (f6
         ((hi[1] - lo[1]) / cell).ceil() as usize,
     );
     let mut count = vec![0u32; nx * ny];
-    let half = swath / 2.0;
-    for (a, b) in segs {
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let len = d[0].hypot(d[1]);
-        if len == 0.0 {
-            continue;
-        }
-        let (t, n) = ([d[0] / len, d[1] / len], [-d[1] / len, d[0] / len]);
-        let ix = |v: f64| (((v - lo[0]) / cell).floor().max(0.0) as usize).min(nx);
-        let iy = |v: f64| (((v - lo[1]) / cell).floor().max(0.0) as usize).min(ny);
-        for j in iy(a[1].min(b[1]) - half)..(iy(a[1].max(b[1]) + half) + 1).min(ny) {
-            for i in ix(a[0].min(b[0]) - half)..(ix(a[0].max(b[0]) + half) + 1).min(nx) {
-                let c = [
-                    lo[0] + (i as f64 + 0.5) * cell - a[0],
-                    lo[1] + (j as f64 + 0.5) * cell - a[1],
-                ];
-                let along = c[0] * t[0] + c[1] * t[1];
-                if (0.0..len).contains(&along) && (c[0] * n[0] + c[1] * n[1]).abs() <= half {
-                    count[j * nx + i] += 1;
+    let ix = |v: f64| (((v - lo[0]) / cell).floor().max(0.0) as usize).min(nx);
+    let iy = |v: f64| (((v - lo[1]) / cell).floor().max(0.0) as usize).min(ny);
+    for run in runs {
+        let mut hit = vec![false; nx * ny];
+        let segs: Vec<(P2, P2)> = if run.len() == 1 {
+            vec![(run[0], run[0])]
+        } else {
+            run.windows(2).map(|w| (w[0], w[1])).collect()
+        };
+        for (a, b) in segs {
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let l2 = d[0] * d[0] + d[1] * d[1];
+            for j in iy(a[1].min(b[1]) - half)..(iy(a[1].max(b[1]) + half) + 1).min(ny) {
+                for i in ix(a[0].min(b[0]) - half)..(ix(a[0].max(b[0]) + half) + 1).min(nx) {
+                    let c = [
+                        lo[0] + (i as f64 + 0.5) * cell - a[0],
+                        lo[1] + (j as f64 + 0.5) * cell - a[1],
+                    ];
+                    let t = if l2 > 0.0 {
+                        ((c[0] * d[0] + c[1] * d[1]) / l2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    if (c[0] - t * d[0]).hypot(c[1] - t * d[1]) <= half {
+                        hit[j * nx + i] = true;
+                    }
                 }
             }
         }
+        for (n, h) in count.iter_mut().zip(hit) {
+            *n += u32::from(h);
+        }
     }
-    let (mut area, mut covered, mut strips) = (0u64, 0u64, 0u64);
+    let (mut area, mut covered, mut strips, mut twice, mut outside) =
+        (0u64, 0u64, 0u64, 0u64, 0u64);
     for j in 0..ny {
         for i in 0..nx {
             let p = [
                 lo[0] + (i as f64 + 0.5) * cell,
                 lo[1] + (j as f64 + 0.5) * cell,
             ];
+            let k = u64::from(count[j * nx + i]);
             if inside(p, outer) && !holes.iter().any(|h| inside(p, h)) {
                 area += 1;
-                let k = u64::from(count[j * nx + i]);
                 covered += u64::from(k > 0);
+                twice += u64::from(k > 1);
                 strips += k;
+            } else {
+                outside += u64::from(k > 0);
             }
         }
     }
-    (
+    [
         covered as f64 / area as f64,
         1.0 - covered as f64 / strips.max(1) as f64,
-    )
+        twice as f64 / area as f64,
+        outside as f64 * cell * cell,
+    ]
 }
 
 /// Plans `field` through the binary, exports it to WPL and compares the report with the
@@ -241,22 +269,32 @@ fn check(dir: &Path, what: &str, outer: &[P2], holes: &[Vec<P2>], keys: &str) ->
         segs.extend(sprayed(&text, &frame));
     }
     let f = v["coverage"]["fields"][0].clone();
-    let (covered, twice) = raster(outer, holes, &segs, 10.0);
+    let [covered, again, twice, outside] = raster(outer, holes, &segs, 10.0);
     let said = |k: &str| f[k].as_f64().expect("a share");
     eprintln!(
-        "{what}: report {:.4} covered, {:.4} twice; exported spray {covered:.4}, {twice:.4}",
+        "{what}: report {:.4} covered, {:.4} again, {:.4} twice, {:.0} m² outside; \
+         exported spray {covered:.4}, {again:.4}, {twice:.4}, {outside:.0} m²",
         said("covered_fraction"),
-        said("overlap_fraction")
+        said("overlap_fraction"),
+        said("sprayed_twice_fraction"),
+        said("sprayed_outside_m2"),
     );
+    for (key, theirs) in [
+        ("covered_fraction", covered),
+        ("overlap_fraction", again),
+        ("sprayed_twice_fraction", twice),
+    ] {
+        assert!(
+            (said(key) - theirs).abs() <= 0.005,
+            "{what}: the report says {key} {}, the exported spray {theirs}",
+            said(key)
+        );
+    }
+    // Outside: within a few cells of the two rasters' edges per metre of outline.
     assert!(
-        (said("covered_fraction") - covered).abs() <= 0.005,
-        "{what}: the report says {} covered, the exported spray covers {covered}",
-        said("covered_fraction")
-    );
-    assert!(
-        (said("overlap_fraction") - twice).abs() <= 0.005,
-        "{what}: the report says {} sprayed twice, the exported spray {twice}",
-        said("overlap_fraction")
+        (said("sprayed_outside_m2") - outside).abs() <= 5.0 + 0.01 * outside,
+        "{what}: the report says {} m² sprayed outside, the exported spray {outside}",
+        said("sprayed_outside_m2")
     );
     f
 }
@@ -277,7 +315,19 @@ fn the_coverage_report_is_what_the_exported_sprayer_does_on_every_shape() {
     );
     assert!(f["covered_fraction"].as_f64().expect("share") > 0.99, "{f}");
     check(d, "comb-auto", &comb(false), &[], ring);
-    check(d, "comb-plain", &comb(false), &[], "");
+    check(d, "comb-plain", &comb(false), &[], "headland_passes = 0\n");
+    // The former defaults spray past the teeth's ends: the report counts it as the file.
+    let old = check(
+        d,
+        "comb-old",
+        &comb(false),
+        &[],
+        "headland_passes = 0\nline_ends = \"cover\"\n",
+    );
+    assert!(
+        old["sprayed_outside_m2"].as_f64().expect("m²") > 100.0,
+        "{old}"
+    );
     check(d, "round-comb", &comb(true), &[], ring);
     check(d, "star", &star(), &[], ring);
     let ponds = vec![square(520.0, 1220.0, 40.0), square(640.0, 1330.0, 30.0)];

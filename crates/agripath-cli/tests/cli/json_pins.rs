@@ -55,7 +55,7 @@ fn plan_json_is_pinned() {
         ("paper", "92f144068acea81a"),
         ("inspection", "ecab41c0dc79bbe0"),
         ("spso-christmas", "892ae0a8c9e30e11"),
-        ("fields", "9497fa19bd8b00e9"),
+        ("fields", "ccd60ed5aacdb222"),
         (spraying, "952c945d2544ac12"),
     ];
     let mut got = Vec::new();

@@ -1000,3 +1000,41 @@ fn fields_frame() -> agripath::geo::GeoFrame {
         vertical_datum: "EGM96".into(),
     })
 }
+
+/// A field too narrow for a headland ring is planned without one and says so, in the JSON
+/// and the table; a 20 m strip is covered by its ring alone; neither sprays outside.
+#[test]
+fn a_field_too_narrow_for_a_headland_is_planned_without_one_and_says_so() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (toml, text, line) = fields_file(dir.path());
+    for (wide, note, swaths) in [(12.0, true, 0), (20.0, false, 0)] {
+        let strip = format!(
+            "polygon = [[700.0, 1600.0], [1050.0, 1600.0], [1050.0, {}], [700.0, {}]]",
+            1600.0 + wide,
+            1600.0 + wide
+        );
+        std::fs::write(&toml, text.replace(line, &strip)).expect("write");
+        let v = plan_json(&[toml.to_str().expect("utf-8"), "-q"]);
+        let f = &v["coverage"]["fields"][0];
+        assert_eq!(f["name"], "north", "{f}");
+        let notes = f["notes"].as_array().cloned().unwrap_or_default();
+        assert_eq!(!notes.is_empty(), note, "{wide} m: {f}");
+        if note {
+            let n = notes[0].as_str().expect("a note");
+            assert!(n.contains("too narrow for a headland"), "{n}");
+            // The table says it too.
+            let o = agripath(&["plan", toml.to_str().expect("utf-8")]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            let table = String::from_utf8_lossy(&o.stdout);
+            assert!(
+                table.contains("north: too narrow for a headland"),
+                "{table}"
+            );
+        } else {
+            assert!(f["headland_rings"].as_u64().expect("rings") >= 1, "{f}");
+            assert!(f["covered_fraction"].as_f64().expect("share") > 0.99, "{f}");
+        }
+        assert_eq!(f["swaths"].as_u64(), Some(swaths), "{f}");
+        assert!(f["sprayed_outside_m2"].as_f64().expect("m²") < 1.0, "{f}");
+    }
+}

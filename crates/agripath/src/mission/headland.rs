@@ -49,6 +49,10 @@ pub struct Headland {
     pub passes: Vec<Vec<Vec<P2>>>,
     /// What the interior swaths cover.
     pub inner: Vec<Region>,
+    /// What the rings leave unsprayed: the sprayable area more than `(p - 1) s + swath_m`
+    /// inside (the last pass's spray reaches that far). Swaths with `line_ends =
+    /// "inside"` end where their footprints have reached it.
+    pub unsprayed: Vec<Region>,
     /// Where the vehicle flies: the first pass's area.
     pub flyable: Vec<Region>,
 }
@@ -156,7 +160,8 @@ pub fn clip(parts: &[Vec<P2>], area: &MultiPolygon<f64>) -> Vec<Region> {
     regions(&union.intersection(area))
 }
 
-/// The headland of `field`, or `None` without one (`headland_passes = 0`).
+/// The headland of `field`, or `None` without one: `headland_passes = 0`, or a field too
+/// narrow for a ring (no part of it more than half a swath wide inside: [`too_narrow`]).
 pub fn headland(field: &Field) -> Option<Headland> {
     let s = &field.spec;
     if s.headland_passes == 0 {
@@ -164,6 +169,10 @@ pub fn headland(field: &Field) -> Option<Headland> {
     }
     let area = sprayable(field);
     let (w, sp) = (s.swath_m, s.spacing_m());
+    let flyable = regions(&area.buffer(-w / 2.0));
+    if flyable.is_empty() {
+        return None;
+    }
     let passes: Vec<Vec<Vec<P2>>> = (0..s.headland_passes)
         .map(|k| {
             regions(&area.buffer(-(w / 2.0 + k as f64 * sp)))
@@ -172,13 +181,30 @@ pub fn headland(field: &Field) -> Option<Headland> {
                 .collect()
         })
         .collect();
-    let flyable = regions(&area.buffer(-w / 2.0));
     let inner = regions(&area.buffer(-(s.headland_passes as f64 * sp)));
+    let unsprayed = regions(&area.buffer(-((s.headland_passes - 1) as f64 * sp + w)));
     Some(Headland {
         passes,
         inner,
+        unsprayed,
         flyable,
     })
+}
+
+/// Whether `field` asks for a headland but is too narrow for one: nowhere more than a
+/// swath wide, so that no ring fits inside it (it is then planned without one).
+pub fn too_narrow(field: &Field) -> bool {
+    field.spec.headland_passes > 0
+        && regions(&sprayable(field).buffer(-field.spec.swath_m / 2.0)).is_empty()
+}
+
+/// Where a sprayer without a headland may be with the sprayer on and spray nothing outside
+/// the field (`line_ends = "inside"`): the sprayable area and that area half a swath
+/// inside.
+pub fn inside_limits(field: &Field) -> (Vec<Region>, Vec<Region>) {
+    let area = sprayable(field);
+    let fly = regions(&area.buffer(-field.spec.swath_m / 2.0));
+    (regions(&area), fly)
 }
 
 /// Whether the open segment `a`-`b` crosses an edge of `ring` (touching does not count).

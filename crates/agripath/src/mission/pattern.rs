@@ -397,6 +397,27 @@ struct Area<'a> {
     holes: Vec<&'a [P2]>,
     extent: Vec<&'a [P2]>,
     stay: Option<Vec<&'a [P2]>>,
+    /// With `line_ends = "inside"`: what is left to spray and where the sprayer may be on.
+    demand: Option<Demand<'a>>,
+}
+
+/// What the swaths must reach with `line_ends = "inside"` ([`inside_ends`]).
+#[derive(Clone)]
+struct Demand<'a> {
+    /// The rings of what is left to spray.
+    cover: Vec<&'a [P2]>,
+    /// The rings of where the vehicle may be with the sprayer on.
+    fly: Vec<&'a [P2]>,
+}
+
+/// Without a headland and with `line_ends = "inside"`, the sprayable area and where the
+/// sprayer may be on ([`headland::inside_limits`]), computed once per field.
+type Limits = Option<(Vec<Region>, Vec<Region>)>;
+
+/// The limits of `field` without the headland `h` (none with one, or other line ends).
+fn limits(field: &Field, h: Option<&Headland>) -> Limits {
+    (h.is_none() && field.spec.line_ends == LineEnds::Inside)
+        .then(|| headland::inside_limits(field))
 }
 
 /// With a headland and a turn radius, each run's ends pulled back along its line so that a
@@ -420,8 +441,8 @@ fn leave_room(out: &mut Vec<Run>, stay: &[(f64, f64)], reach: f64) {
 }
 
 impl<'a> Area<'a> {
-    /// The whole field: its outline and holes.
-    fn whole(field: &'a Field) -> Self {
+    /// The whole field: its outline and holes (with `line_ends = "inside"`, its `limits`).
+    fn whole(field: &'a Field, limits: &'a Limits) -> Self {
         let holes: Vec<&[P2]> = field.holes.iter().map(Vec::as_slice).collect();
         let mut rings = vec![field.outer.as_slice()];
         rings.extend(holes.iter().copied());
@@ -430,12 +451,30 @@ impl<'a> Area<'a> {
             holes,
             extent: vec![field.outer.as_slice()],
             stay: None,
+            demand: limits.as_ref().map(|(cover, fly)| Demand {
+                cover: headland::rings(cover),
+                fly: headland::rings(fly),
+            }),
         }
     }
 
-    /// The interior a headland leaves, the vehicle inside the headland's first pass.
-    fn interior(h: &'a Headland) -> Self {
+    /// The area of `field` the swaths cover: the interior the headland `h` leaves, or
+    /// without one the whole field.
+    fn of(field: &'a Field, h: Option<&'a Headland>, limits: &'a Limits) -> Self {
+        match h {
+            Some(h) => Area::interior(h, field.spec.line_ends == LineEnds::Inside),
+            None => Area::whole(field, limits),
+        }
+    }
+
+    /// The interior a headland leaves, the vehicle inside the headland's first pass (with
+    /// `inside`, the swaths ending where the rings' spray is reached).
+    fn interior(h: &'a Headland, inside: bool) -> Self {
         Area {
+            demand: inside.then(|| Demand {
+                cover: headland::rings(&h.unsprayed),
+                fly: headland::rings(&h.flyable),
+            }),
             rings: headland::rings(&h.inner),
             holes: h
                 .inner
@@ -464,7 +503,8 @@ fn intersect(a: &[(f64, f64)], keep: &[(f64, f64)]) -> Vec<(f64, f64)> {
 
 /// The runs of every sweep line of `field` in `frame` (module docs).
 pub fn runs(field: &Field, frame: &Frame) -> Vec<Vec<Run>> {
-    runs_in(field, frame, &Area::whole(field))
+    let lim = limits(field, None);
+    runs_in(field, frame, &Area::whole(field, &lim))
 }
 
 /// The runs of every sweep line over `area` of `field` in `frame`.
@@ -489,6 +529,14 @@ fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
     } else {
         ((height - w) / spacing).ceil() as usize + 1
     };
+    // With `line_ends = "inside"` the lines are spread evenly, the outermost strips
+    // reaching the extent's edges (no thin last swath, nothing past the edge); else
+    // `spacing` apart, the span centred.
+    let spacing = if s.line_ends == LineEnds::Inside && n > 1 {
+        (height - w) / (n - 1) as f64
+    } else {
+        spacing
+    };
     let span = (n - 1) as f64 * spacing + w;
     let first = vmin + (height - span) / 2.0 + w / 2.0;
     let (polys, holes) = (&area.rings, &area.holes);
@@ -506,14 +554,23 @@ fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
                 )
             };
             let across = [-0.999, -0.75, -0.5, -0.25, 0.0, 0.25, 0.5, 0.75, 0.999];
-            let strip = match s.line_ends {
-                LineEnds::Cover => union(across.iter().flat_map(|&t| sub(t)).collect()),
-                LineEnds::Centre => sub(0.0),
+            let strip = match (s.line_ends, &area.demand) {
+                (LineEnds::Centre, _) => sub(0.0),
+                (LineEnds::Inside, Some(d)) => {
+                    inside_ends(polys, &d.cover, &d.fly, frame, c, w, spacing)
+                }
+                _ => union(across.iter().flat_map(|&t| sub(t)).collect()),
             };
-            // Not over the holes or cut-outs the line itself crosses.
-            let mut off = line_inside(holes, frame, c);
-            off.extend(line_cutouts(field, frame, c));
-            let mut spray = subtract(&strip, &union(off));
+            // Not over the holes or cut-outs the line itself crosses (with `"inside"` the
+            // footprint's own limit already keeps half a swath from them; the interior's
+            // holes, wider than that, would cut a line that passes a pond's ring).
+            let mut spray = if area.demand.is_some() {
+                strip
+            } else {
+                let mut off = line_inside(holes, frame, c);
+                off.extend(line_cutouts(field, frame, c));
+                subtract(&strip, &union(off))
+            };
             // With a headland, the vehicle stays inside its first pass; with a turn radius
             // too, a band a spacing wide about the line.
             let stay = area.stay.as_ref().map(|r| {
@@ -562,6 +619,46 @@ fn runs_in(field: &Field, frame: &Frame, area: &Area) -> Vec<Vec<Run>> {
             out
         })
         .collect()
+}
+
+/// The spray intervals of the line `v = c` (in `frame`) with `line_ends = "inside"`: the
+/// sprayer's footprint (a disc `w` across, swept along the line) reaches every point of
+/// `cover` (within `polys`) in the line's band (half a `spacing` either side), and the line
+/// is sprayed only inside `fly`. A point `y` across the line and `x` beyond a spray end is
+/// under the footprint while `x² + y² <= (w/2)²`, so that an end stops short of the edge
+/// of `cover` by `sqrt((w/2)² - y²)` at the band's probe `y`, and the ends of neighbouring
+/// lines close the gap between them.
+fn inside_ends(
+    polys: &[&[P2]],
+    cover: &[&[P2]],
+    fly: &[&[P2]],
+    frame: &Frame,
+    c: f64,
+    w: f64,
+    spacing: f64,
+) -> Vec<(f64, f64)> {
+    const PROBES: usize = 9;
+    // Half the shortest stretch sprayed, metres.
+    const MIN_SPRAY_M: f64 = 0.5;
+    let r = w / 2.0;
+    let mut need = Vec::new();
+    for k in 0..PROBES {
+        let y = spacing * (k as f64 / (PROBES - 1) as f64 - 0.5);
+        let reach = (r * r - y * y).max(0.0).sqrt();
+        let there = intersect(
+            &line_inside(cover, frame, c + y),
+            &line_inside(polys, frame, c + y),
+        );
+        for (a, b) in there {
+            // A piece shorter than the footprint is reached from its middle.
+            let m = 0.5 * (a + b);
+            need.push((
+                (a + reach).min(m - MIN_SPRAY_M),
+                (b - reach).max(m + MIN_SPRAY_M),
+            ));
+        }
+    }
+    intersect(&union(need), &line_inside(fly, frame, c))
 }
 
 /// The cells of the boustrophedon decomposition: runs of consecutive lines that overlap one
@@ -784,7 +881,8 @@ fn pattern_in(
     loops: &[Vec<P2>],
 ) -> Pattern {
     let frame = Frame::new(heading_deg);
-    let area = h.map_or_else(|| Area::whole(field), Area::interior);
+    let lim = limits(field, h);
+    let area = Area::of(field, h, &lim);
     compose(
         heading_deg,
         cells(&runs_in(field, &frame, &area)),
@@ -922,7 +1020,8 @@ fn per_cell(
     if matches!(field.spec.heading_deg, Heading::Degrees(_)) || vertices > PER_CELL_MAX_VERTICES {
         return Vec::new();
     }
-    let area = h.map_or_else(|| Area::whole(field), Area::interior);
+    let lim = limits(field, h);
+    let area = Area::of(field, h, &lim);
     let covered = h.map_or_else(
         || headland::polygon(&field.outer, &field.holes),
         |h| headland::multi(&h.inner),
@@ -951,12 +1050,18 @@ fn per_cell(
         let mut mixed: Vec<Vec<Run>> = Vec::new();
         let mut changed = false;
         for cell in cs {
-            // The cell's own area: its runs' strips within what the swaths cover.
+            // The cell's own area: its runs' strips within what the swaths cover (with
+            // `line_ends = "inside"` as far as their footprints reach, half a swath on).
+            let reach = if field.spec.line_ends == LineEnds::Inside {
+                w / 2.0
+            } else {
+                0.0
+            };
             let strips: Vec<Vec<P2>> = cell
                 .iter()
                 .map(|r| {
                     let f = &r.frame;
-                    let (s, e) = (r.start(), r.end());
+                    let (s, e) = (r.start() - reach, r.end() + reach);
                     let (lo, hi) = (r.v - w / 2.0, r.v + w / 2.0);
                     vec![
                         f.to_xy(s, lo),
@@ -976,6 +1081,7 @@ fn per_cell(
                 holes: area.holes.clone(),
                 extent: own.iter().map(|r| r.outer.as_slice()).collect(),
                 stay: area.stay.clone(),
+                demand: area.demand.clone(),
             };
             let cost = |cs: &[Vec<Run>]| {
                 let sw = order_cells_shortest(cs, entry);
@@ -1411,7 +1517,8 @@ mod tests {
         dirs.dedup();
         assert!(dirs.len() >= 2, "{:?}", p.cell_headings);
         // The whole U covered, nothing sprayed outside it.
-        let (_, covered, _) = crate::mission::fields::coverage_stats(&u, &p.spray_pieces());
+        let pieces: Vec<Vec<P2>> = p.spray_pieces().iter().map(|&(a, b)| vec![a, b]).collect();
+        let covered = crate::mission::fields::coverage_stats(&u, &pieces).covered;
         assert!(covered > 0.999, "{covered}");
         for (a, b) in p.spray_pieces() {
             for t in [0.0, 0.5, 1.0] {

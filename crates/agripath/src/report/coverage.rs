@@ -22,8 +22,14 @@ pub struct FieldCoverage {
     pub area_m2: f64,
     /// Share of the sprayable area under a sprayed strip.
     pub covered_fraction: f64,
-    /// Share of the sprayed strips' area (within the field) sprayed a second time.
+    /// Share of the sprayed footprints' area (within the field) that another sprayed
+    /// stretch sprays again.
     pub overlap_fraction: f64,
+    /// Share of the sprayable area that two or more sprayed stretches reach.
+    pub sprayed_twice_fraction: f64,
+    /// Area sprayed outside the sprayable area (beyond the outline, over holes and
+    /// cut-outs), m².
+    pub sprayed_outside_m2: f64,
     /// The overlap asked for.
     pub requested_overlap: f64,
     /// Sweep direction, degrees clockwise from north.
@@ -55,4 +61,8 @@ pub struct FieldCoverage {
     pub spray_segments: Vec<[usize; 2]>,
     /// The flights (0-based) that cover it.
     pub flights: Vec<usize>,
+    /// What a person should know of how it was planned (a headland that does not fit);
+    /// absent when nothing.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }

@@ -106,9 +106,9 @@ pub struct FieldSpec {
     pub margin_m: f64,
     /// Headland passes: rings flown and sprayed round the field's edge (and round its holes
     /// and keep-outs) before the interior swaths, which then end inside them and connect
-    /// inside the field (0, the default: none; at most
-    /// [`MAX_HEADLAND_PASSES`]).
-    #[serde(default, skip_serializing_if = "is_zero_u32")]
+    /// inside the field (default 1; 0: none; at most [`MAX_HEADLAND_PASSES`]). A field too
+    /// narrow for a ring is planned without one, and its report says so.
+    #[serde(default = "default_passes", skip_serializing_if = "is_one_u32")]
     pub headland_passes: u32,
     /// What a turn is worth in metres when `heading_deg = "auto"` weighs directions: the
     /// pattern with the least length plus this per turn is flown (default 30 m: a
@@ -117,9 +117,9 @@ pub struct FieldSpec {
     /// [`MAX_TURN_WEIGHT_M`]).
     #[serde(default = "default_turn_weight")]
     pub turn_weight_m: f64,
-    /// Where the spray (and the line) ends at the field's edge: `"cover"` (the default),
-    /// or `"centre"` ([`LineEnds`]).
-    #[serde(default, skip_serializing_if = "is_cover")]
+    /// Where the spray (and the line) ends at the field's edge: `"inside"` (the default:
+    /// nothing sprayed outside the sprayable area), `"cover"` or `"centre"` ([`LineEnds`]).
+    #[serde(default, skip_serializing_if = "is_inside")]
     pub line_ends: LineEnds,
     /// Which polygons of `file` to cover, numbered from 1 in the file's order (the numbers
     /// the fields' names carry); empty (the default): every polygon, each as a field of
@@ -128,18 +128,23 @@ pub struct FieldSpec {
     pub parts: Vec<u32>,
 }
 
-fn is_cover(v: &LineEnds) -> bool {
-    *v == LineEnds::Cover
+fn is_inside(v: &LineEnds) -> bool {
+    *v == LineEnds::Inside
 }
 
-/// Where a sweep line's spray ends at the field's edge (a boom is one nozzle line: on or
-/// off along the whole of it).
+/// Where a sweep line's spray ends at the field's edge. The sprayer's footprint is a disc
+/// `swath_m` across under the vehicle, swept along the sprayed stretches (docs/coverage.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LineEnds {
+    /// Where the footprint would leave the sprayable area (the outline less holes and
+    /// cut-outs), or with a headland where it has reached what the rings spray: nothing
+    /// sprayed outside the field, the lines spaced evenly across it, and each end placed
+    /// where the footprints of neighbouring lines close the gap between them.
+    #[default]
+    Inside,
     /// Until the boom's strip leaves the field: every part of the field under the strip is
     /// sprayed, and at an edge oblique to the swaths the boom's outer end sprays past it.
-    #[default]
     Cover,
     /// Where the line itself crosses the edge: of the triangle an oblique edge cuts from
     /// the strip's end, half is sprayed past the edge and half left unsprayed.
@@ -150,8 +155,12 @@ fn default_turn_weight() -> f64 {
     30.0
 }
 
-fn is_zero_u32(v: &u32) -> bool {
-    *v == 0
+fn is_one_u32(v: &u32) -> bool {
+    *v == 1
+}
+
+fn default_passes() -> u32 {
+    1
 }
 
 fn default_overlap() -> f64 {

@@ -49,8 +49,10 @@ use crate::scenario::{Job, Loaded};
 /// Up to this many fields the order is found by trying every order and direction.
 pub const EXACT_FIELDS: usize = 6;
 
-/// Why a coverage mission whose every field is wholly cut out has nothing to fly.
-const NOTHING_TO_SPRAY: &str = "no field has anything to spray (every swath is cut out)";
+/// Why a coverage mission whose every field is wholly cut out (or too narrow to spray
+/// inside) has nothing to fly.
+const NOTHING_TO_SPRAY: &str =
+    "no field has anything to spray (every swath is cut out, or kept inside a field too narrow for it: see coverage.fields[i].notes)";
 
 /// The scenario's fields in the local frame with their cut-outs (module docs, step 1): one
 /// for each polygon of an entry's outline file.
@@ -403,22 +405,26 @@ impl<'a> Coverage<'a> {
             .map(|(fi, f)| {
                 let (p, _) = &self.patterns[fi];
                 let path = &plan.measured.path;
-                let pieces: Vec<(P2, P2)> = by_field[fi]
+                let runs: Vec<Vec<P2>> = by_field[fi]
                     .iter()
-                    .flat_map(|r| r[0]..r[1])
-                    .map(|i| ([path[i][0], path[i][1]], [path[i + 1][0], path[i + 1][1]]))
+                    .map(|r| path[r[0]..=r[1]].iter().map(|p| [p[0], p[1]]).collect())
                     .collect();
-                let (area, covered, overlap) = coverage_stats(f, &pieces);
+                let sprayed = coverage_stats(f, &runs);
                 // Flown with the sprayer on (3D, along the terrain).
+                // (`+ 0.0`: an empty sum is -0.0, which prints as "-0.00".)
                 let spray_length: f64 = by_field[fi]
                     .iter()
                     .map(|r| crate::path::length(&plan.measured.path[r[0]..=r[1]]))
-                    .sum();
+                    .sum::<f64>()
+                    + 0.0;
                 FieldCoverage {
                     name: f.spec.name.clone(),
-                    area_m2: area,
-                    covered_fraction: covered,
-                    overlap_fraction: overlap,
+                    area_m2: sprayed.area_m2,
+                    covered_fraction: sprayed.covered,
+                    overlap_fraction: sprayed.overlap,
+                    sprayed_twice_fraction: sprayed.twice,
+                    sprayed_outside_m2: sprayed.outside_m2,
+                    notes: notes(f),
                     requested_overlap: f.spec.overlap,
                     heading_deg: p.heading_deg,
                     swaths: p.swaths.len(),
@@ -444,6 +450,24 @@ impl<'a> Coverage<'a> {
             })
             .collect()
     }
+}
+
+/// What a person should know of how `field` was planned: a headland asked for that does
+/// not fit.
+fn notes(field: &Field) -> Vec<String> {
+    let mut out = Vec::new();
+    if crate::mission::headland::too_narrow(field) {
+        let inside = if field.spec.line_ends == crate::world::field::LineEnds::Inside {
+            "; the spray is kept half a swath inside its edges (line_ends = \"cover\" sprays up to them and past)"
+        } else {
+            ""
+        };
+        out.push(format!(
+            "too narrow for a headland pass ({} m swaths): planned without one{inside}",
+            field.spec.swath_m
+        ));
+    }
+    out
 }
 
 /// Spray ranges in the joined path, by field, and the flights that spray each field.
@@ -515,29 +539,48 @@ pub fn covered_by(
     flights: &[crate::report::mission::FlightPath],
 ) -> Vec<(String, f64)> {
     let fields = fields(planner);
-    let mut pieces: Vec<Vec<(P2, P2)>> = vec![Vec::new(); fields.len()];
+    let mut runs: Vec<Vec<Vec<P2>>> = vec![Vec::new(); fields.len()];
     for fl in flights {
         let p = &fl.path;
         for r in fl.spray.iter().filter(|r| r[0] < r[1] && r[1] < p.len()) {
             if let Some(fi) = field_of(&fields, p, *r) {
-                pieces[fi]
-                    .extend((r[0]..r[1]).map(|i| ([p[i][0], p[i][1]], [p[i + 1][0], p[i + 1][1]])));
+                runs[fi].push(p[r[0]..=r[1]].iter().map(|q| [q[0], q[1]]).collect());
             }
         }
     }
     fields
         .iter()
-        .zip(&pieces)
-        .map(|(f, ps)| (f.spec.name.clone(), coverage_stats(f, ps).1))
+        .zip(&runs)
+        .map(|(f, rs)| (f.spec.name.clone(), coverage_stats(f, rs).covered))
         .collect()
 }
 
-/// A field's sprayable area (m²), the share of it under the sprayed strips `pieces` (each
-/// a centre line, `swath_m` wide, from its start up to but not including its end, so that
-/// consecutive pieces of one flown line count a cell once), and the share of the strips'
-/// area within the field that is sprayed twice: a raster of at most about 4 million cells.
-pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
+/// What the sprayer does to a field ([`coverage_stats`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sprayed {
+    /// The sprayable area: the outline less holes and cut-outs, m².
+    pub area_m2: f64,
+    /// The share of it under the footprint of some sprayed stretch.
+    pub covered: f64,
+    /// The share of the footprints' area within the field that another stretch sprays
+    /// again (`1 - covered / sum of each stretch's own`).
+    pub overlap: f64,
+    /// The share of the field's sprayable area that two or more stretches reach.
+    pub twice: f64,
+    /// Area sprayed outside the sprayable area (beyond the outline, in holes and
+    /// cut-outs), m².
+    pub outside_m2: f64,
+}
+
+/// What the sprayed stretches `runs` (each a polyline flown with the sprayer on) do to
+/// `field`: the sprayer's footprint is a disc `swath_m` across under the vehicle, so that a
+/// stretch sprays every point within half a swath of it (each stretch counted once where it
+/// reaches a point, however often it passes). A raster of at most about 4 million cells over
+/// the outline's bounds and half a swath around them.
+pub fn coverage_stats(field: &Field, runs: &[Vec<P2>]) -> Sprayed {
+    let half = field.spec.swath_m / 2.0;
     let (lo, hi) = crate::world::field::bounds(&field.outer);
+    let (lo, hi) = ([lo[0] - half, lo[1] - half], [hi[0] + half, hi[1] + half]);
     let area_box = (hi[0] - lo[0]) * (hi[1] - lo[1]);
     let cell = (area_box / 4.0e6).sqrt().max(0.25);
     let (nx, ny) = (
@@ -545,65 +588,70 @@ pub fn coverage_stats(field: &Field, pieces: &[(P2, P2)]) -> (f64, f64, f64) {
         ((hi[1] - lo[1]) / cell).ceil() as usize,
     );
     let mut count = vec![0u16; nx * ny];
-    let half = field.spec.swath_m / 2.0;
-    for &(a, b) in pieces {
-        let d = [b[0] - a[0], b[1] - a[1]];
-        let len = d[0].hypot(d[1]);
-        if len <= 0.0 {
-            continue;
-        }
-        let (t, nrm) = ([d[0] / len, d[1] / len], [-d[1] / len, d[0] / len]);
-        let bx = [
-            a[0].min(b[0]) - half,
-            a[0].max(b[0]) + half,
-            a[1].min(b[1]) - half,
-            a[1].max(b[1]) + half,
-        ];
-        let i0 = (((bx[0] - lo[0]) / cell).floor().max(0.0)) as usize;
-        let i1 = (((bx[1] - lo[0]) / cell).ceil() as usize).min(nx);
-        let j0 = (((bx[2] - lo[1]) / cell).floor().max(0.0)) as usize;
-        let j1 = (((bx[3] - lo[1]) / cell).ceil() as usize).min(ny);
-        for j in j0..j1 {
-            for i in i0..i1 {
-                let c = [
-                    lo[0] + (i as f64 + 0.5) * cell,
-                    lo[1] + (j as f64 + 0.5) * cell,
-                ];
-                let r = [c[0] - a[0], c[1] - a[1]];
-                let along = r[0] * t[0] + r[1] * t[1];
-                let across = r[0] * nrm[0] + r[1] * nrm[1];
-                if (0.0..len).contains(&along) && across.abs() <= half {
-                    count[j * nx + i] = count[j * nx + i].saturating_add(1);
+    // The last stretch that reached each cell, so that a stretch counts a cell once.
+    let mut last = vec![u32::MAX; nx * ny];
+    for (k, run) in runs.iter().enumerate() {
+        let segments: Vec<(P2, P2)> = match run.as_slice() {
+            [p] => vec![(*p, *p)],
+            _ => run.windows(2).map(|w| (w[0], w[1])).collect(),
+        };
+        for (a, b) in segments {
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let l2 = d[0] * d[0] + d[1] * d[1];
+            let i0 = (((a[0].min(b[0]) - half - lo[0]) / cell).floor().max(0.0)) as usize;
+            let i1 = (((a[0].max(b[0]) + half - lo[0]) / cell).ceil().max(0.0) as usize).min(nx);
+            let j0 = (((a[1].min(b[1]) - half - lo[1]) / cell).floor().max(0.0)) as usize;
+            let j1 = (((a[1].max(b[1]) + half - lo[1]) / cell).ceil().max(0.0) as usize).min(ny);
+            for j in j0..j1 {
+                for i in i0..i1 {
+                    let c = [
+                        lo[0] + (i as f64 + 0.5) * cell,
+                        lo[1] + (j as f64 + 0.5) * cell,
+                    ];
+                    let r = [c[0] - a[0], c[1] - a[1]];
+                    let t = if l2 > 0.0 {
+                        ((r[0] * d[0] + r[1] * d[1]) / l2).clamp(0.0, 1.0)
+                    } else {
+                        0.0
+                    };
+                    let q = [r[0] - t * d[0], r[1] - t * d[1]];
+                    let at = j * nx + i;
+                    if q[0] * q[0] + q[1] * q[1] <= half * half && last[at] != k as u32 {
+                        last[at] = k as u32;
+                        count[at] = count[at].saturating_add(1);
+                    }
                 }
             }
         }
     }
-    let (mut area, mut covered, mut strips) = (0usize, 0usize, 0usize);
+    let (mut area, mut covered, mut twice, mut strips, mut outside) = (0usize, 0, 0, 0, 0);
     for j in 0..ny {
         // The row's crossings once: a raster of a 5,000-vertex outline took seconds.
         let row = field.row(lo[1] + (j as f64 + 0.5) * cell);
         for i in 0..nx {
+            let k = count[j * nx + i] as usize;
             if !field.sprayable_on(&row, lo[0] + (i as f64 + 0.5) * cell) {
+                outside += usize::from(k > 0);
                 continue;
             }
             area += 1;
-            let k = count[j * nx + i] as usize;
             if k > 0 {
                 covered += 1;
                 strips += k;
+                twice += usize::from(k > 1);
             }
         }
     }
-    let a = area as f64 * cell * cell;
-    let covered_fraction = if area > 0 {
-        covered as f64 / area as f64
-    } else {
-        0.0
-    };
-    let overlap = if strips > 0 {
-        1.0 - covered as f64 / strips as f64
-    } else {
-        0.0
-    };
-    (a, covered_fraction, overlap)
+    let share = |n: usize, of: usize| if of > 0 { n as f64 / of as f64 } else { 0.0 };
+    Sprayed {
+        area_m2: area as f64 * cell * cell,
+        covered: share(covered, area),
+        overlap: if strips > 0 {
+            1.0 - covered as f64 / strips as f64
+        } else {
+            0.0
+        },
+        twice: share(twice, area),
+        outside_m2: outside as f64 * cell * cell,
+    }
 }
