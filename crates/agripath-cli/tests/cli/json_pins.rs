@@ -74,3 +74,53 @@ fn plan_json_is_pinned() {
     let text = got.join("\n");
     assert!(!text.contains("differs"), "{text}");
 }
+
+/// Pins the coverage plans of the comparison fields and the fields beyond them
+/// (bench/coverage/), with the defaults, a 5 m turn radius and the former defaults: the
+/// pattern, the flying of it and the report, each to the byte.
+#[test]
+fn coverage_plans_are_pinned() {
+    let bench = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/coverage");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let cases: &[(&str, &str, &str)] = &[
+        ("fields/east", "", "cc26e701b3fcfcfc"),
+        ("fields/ee_field_130", "", "843e0bdd0ac2c666"),
+        ("fields/us_field2", "", "a9f78f45c7a07eb3"),
+        (
+            "fields/nl_parcel",
+            "turn_radius_m = 5.0",
+            "013c1765bd15e024",
+        ),
+        (
+            "fields/east",
+            "headland_passes = 2\nturn_radius_m = 6.0",
+            "b22c2fc5b1c5381b",
+        ),
+        (
+            "fields/us_field1",
+            "headland_passes = 0\nline_ends = \"cover\"",
+            "611df397f39954ec",
+        ),
+        ("extra/star", "", "f8518c0de593f4e4"),
+        ("extra/ponds", "", "0773ba54e6776033"),
+        ("extra/pylon", "headland_passes = 0", "b1f33ba904cb5a5e"),
+        ("extra/u", "", "b0bf904052c890a8"),
+    ];
+    let mut got = Vec::new();
+    for (k, (name, keys, want)) in cases.iter().enumerate() {
+        let text = std::fs::read_to_string(format!("{bench}/{name}.toml")).expect("bench field");
+        let text = text.replace("swath_m = 12.0", &format!("swath_m = 12.0\n{keys}"));
+        let file = dir.path().join(format!("case{k}.toml"));
+        std::fs::write(&file, text).expect("write");
+        let o = cmd("plan")
+            .args([file.to_str().expect("utf-8"), "--quiet", "--format", "json"])
+            .ok();
+        let d = fnv(&normalised(&String::from_utf8(o.stdout).expect("UTF-8")));
+        got.push(format!("{name} [{}]: {d}", keys.replace('\n', ", ")));
+        if d != *want {
+            got.push("  ^ differs".into());
+        }
+    }
+    let text = got.join("\n");
+    assert!(!text.contains("differs"), "{text}");
+}
