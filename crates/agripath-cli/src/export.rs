@@ -333,7 +333,7 @@ fn check_coverage(
     let Some(reported) = plan["coverage"]["fields"].as_array() else {
         return Ok(());
     };
-    let flown = agripath::mission::fields::covered_by(planner.legs(), flights);
+    let flown = agripath::mission::coverage::covered_by(planner.legs(), flights);
     for (i, r) in reported.iter().enumerate() {
         let (Some(name), Some(said)) = (r["name"].as_str(), r["covered_fraction"].as_f64()) else {
             bail!(

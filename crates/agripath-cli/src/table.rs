@@ -605,11 +605,11 @@ pub fn check(planner: &Planner) -> String {
         }
     }
     for f in planner.field_outlines() {
-        let (lo, hi) = agripath::world::field::bounds(&f.outer);
-        let area = agripath::world::field::signed_area(&f.outer).abs()
+        let (lo, hi) = agripath::plane::bounds(&f.outer);
+        let area = agripath::plane::signed_area(&f.outer).abs()
             - f.holes
                 .iter()
-                .map(|h| agripath::world::field::signed_area(h).abs())
+                .map(|h| agripath::plane::signed_area(h).abs())
                 .sum::<f64>();
         let _ = writeln!(
             s,

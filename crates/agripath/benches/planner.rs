@@ -293,12 +293,14 @@ fn coverage_pattern(bencher: Bencher, passes: u32) {
         f.headland_passes = passes;
     }
     let planner = Planner::new(s).expect("valid");
-    let fields = agripath::mission::fields::fields(planner.legs());
+    let fields = agripath::mission::coverage::fields(planner.legs());
     let east = fields
         .iter()
         .find(|f| f.spec.name == "east")
         .expect("east field");
-    bencher.bench(|| agripath::mission::pattern::pattern(divan::black_box(east), [200.0, 1300.0]));
+    bencher.bench(|| {
+        agripath::mission::coverage::pattern::pattern(divan::black_box(east), [200.0, 1300.0])
+    });
 }
 
 /// A field of `n` vertices (a 250 m ellipse with every other vertex 30 m out: the most a
@@ -317,15 +319,16 @@ fn coverage_stats(bencher: Bencher, n: usize) {
         .collect();
     s.fields[0].heading_deg = agripath::world::field::Heading::Degrees(90.0);
     let planner = Planner::new(s).expect("valid");
-    let fields = agripath::mission::fields::fields(planner.legs());
+    let fields = agripath::mission::coverage::fields(planner.legs());
     let pieces: Vec<Vec<[f64; 2]>> =
-        agripath::mission::pattern::pattern(&fields[0], [200.0, 1300.0])
+        agripath::mission::coverage::pattern::pattern(&fields[0], [200.0, 1300.0])
             .spray_pieces()
             .iter()
             .map(|&(a, b)| vec![a, b])
             .collect();
-    bencher
-        .bench(|| agripath::mission::fields::coverage_stats(divan::black_box(&fields[0]), &pieces));
+    bencher.bench(|| {
+        agripath::mission::coverage::coverage_stats(divan::black_box(&fields[0]), &pieces)
+    });
 }
 
 /// The pattern of a U-shaped field (a 400 x 60 m base, two 60 m arms 400 m up): the single
@@ -348,8 +351,8 @@ fn coverage_pattern_per_cell(bencher: Bencher) {
     .map(|p| [p[0] + 700.0, p[1] + 1500.0])
     .collect();
     let planner = Planner::new(s).expect("valid");
-    let fields = agripath::mission::fields::fields(planner.legs());
+    let fields = agripath::mission::coverage::fields(planner.legs());
     bencher.bench(|| {
-        agripath::mission::pattern::pattern(divan::black_box(&fields[0]), [200.0, 1300.0])
+        agripath::mission::coverage::pattern::pattern(divan::black_box(&fields[0]), [200.0, 1300.0])
     });
 }

@@ -82,6 +82,7 @@ pub mod geo;
 mod lanes;
 pub use agripath_optim as optim;
 pub mod path;
+pub mod plane;
 // The physical world: terrain, threats, obstacles, fields, air and flight energy.
 pub mod world;
 // The scenario document, its data, where it came from, and jobs on it.

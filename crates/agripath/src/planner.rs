@@ -1,7 +1,7 @@
 //! The front door of the core: a [`Planner`] holds one scenario under its cost model and
 //! [`Planner::run`] turns a [`Job`] into an [`Outcome`]: one [`Plan`](crate::report::Plan) from start to goal, an
 //! inspection mission over points ([`crate::mission::inspection`]) or a coverage mission
-//! over fields ([`crate::mission::fields`]). `plan`, `compare`, `batch`, `evaluate` and
+//! over fields ([`crate::mission::coverage`]). `plan`, `compare`, `batch`, `evaluate` and
 //! `export` all go through it; it sits above everything it dispatches to.
 
 use crate::error::InvalidScenario;
@@ -124,9 +124,9 @@ impl Planner {
     }
 
     /// The scenario's fields in the local frame, with their cut-outs (what a coverage
-    /// mission covers; [`crate::mission::fields::fields`]); none on other scenarios.
+    /// mission covers; [`crate::mission::coverage::fields`]); none on other scenarios.
     pub fn field_outlines(&self) -> Vec<crate::world::field::Field> {
-        crate::mission::fields::fields(&self.legs)
+        crate::mission::coverage::fields(&self.legs)
     }
 
     /// Whether planning the scenario plans a mission (inspection points or fields).
@@ -135,7 +135,7 @@ impl Planner {
             && !(self.scenario().inspection_points.is_empty() && self.scenario().fields.is_empty())
     }
 
-    /// Whether the scenario covers fields (a coverage mission, [`crate::mission::fields`]).
+    /// Whether the scenario covers fields (a coverage mission, [`crate::mission::coverage`]).
     pub fn is_coverage(&self) -> bool {
         self.problem().is_some() && !self.scenario().fields.is_empty()
     }
@@ -144,7 +144,7 @@ impl Planner {
     /// plan from start to goal. `observer` sees every iteration (of every leg in turn).
     pub fn run(&self, job: &Job, observer: &mut dyn Observer) -> Outcome {
         if let (true, Some(problem)) = (self.is_coverage(), self.problem()) {
-            Outcome::Mission(Box::new(crate::mission::fields::plan(
+            Outcome::Mission(Box::new(crate::mission::coverage::plan(
                 &self.legs, problem, job, observer,
             )))
         } else if self.is_mission() {

@@ -4,9 +4,10 @@
 //! every segment, flights within battery and tank, and the pattern against a plain
 //! single-direction lawnmower.
 
-use agripath::mission::pattern;
+use agripath::mission::coverage::pattern;
 
-use agripath::world::field::{Field, P2};
+use agripath::plane::P2;
+use agripath::world::field::Field;
 use agripath::{Algorithm, Job, Planner};
 
 fn fields_scenario() -> agripath::Loaded {
@@ -50,7 +51,7 @@ fn every_field_is_covered_followed_and_kept_out_of_the_keep_outs() {
     let (planner, m) = planned();
     assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
     let sc = planner.scenario();
-    let fields = agripath::mission::fields::fields(planner.legs());
+    let fields = agripath::mission::coverage::fields(planner.legs());
     let report = m.coverage.as_ref().expect("coverage report");
     let path = &m.plan.measured.path;
     let terrain = &planner.problem().expect("flight model").cost.world.terrain;
@@ -83,7 +84,7 @@ fn every_field_is_covered_followed_and_kept_out_of_the_keep_outs() {
                 for j in y0..y1 {
                     for i in x0..x1 {
                         let c = [lo[0] + i as f64 + 0.5, lo[1] + j as f64 + 0.5];
-                        if agripath::world::field::segment_distance(c, a, b) <= half {
+                        if agripath::plane::segment_distance(c, a, b) <= half {
                             hit[j * nx + i] = true;
                         }
                     }
@@ -210,7 +211,7 @@ fn a_mission_that_needs_a_refill_splits_into_flights_within_battery_and_tank() {
 /// sweep line flown from the outline's first crossing to its last, holes and notches
 /// crossed: its turns and horizontal length (swaths plus turns).
 fn lawnmower(f: &Field) -> (usize, f64) {
-    let frame = pattern::Frame::new(0.0);
+    let frame = agripath::plane::Frame::new(0.0);
     let w = f.spec.swath_m;
     let s = f.spec.spacing_m();
     let us: Vec<P2> = f.outer.iter().map(|p| frame.to_uv(*p)).collect();
@@ -254,13 +255,13 @@ fn lawnmower(f: &Field) -> (usize, f64) {
 #[test]
 fn the_concave_field_takes_fewer_turns_and_no_more_length_than_a_lawnmower() {
     let planner = Planner::new(fields_scenario()).expect("valid");
-    let fields = agripath::mission::fields::fields(planner.legs());
+    let fields = agripath::mission::coverage::fields(planner.legs());
     let east = fields
         .iter()
         .find(|f| f.spec.name == "east")
         .expect("the concave field");
     assert!(
-        agripath::world::field::signed_area(&east.outer).abs() < 500.0 * 450.0,
+        agripath::plane::signed_area(&east.outer).abs() < 500.0 * 450.0,
         "concave: less than its box"
     );
     let p = pattern::pattern(east, [200.0, 1300.0]);
@@ -287,7 +288,7 @@ fn an_outline_in_longitude_and_latitude_is_the_same_field() {
         .collect();
     s.fields[0].polygon.clear();
     let planner = Planner::new(s).expect("valid");
-    let outer = &agripath::mission::fields::fields(planner.legs())[0].outer;
+    let outer = &agripath::mission::coverage::fields(planner.legs())[0].outer;
     for (a, b) in outer.iter().zip(&local) {
         assert!(
             (a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6,
@@ -331,7 +332,7 @@ fn a_field_wholly_cut_out_is_reported_and_the_others_still_flown() {
 
 /// Distance from `p` to the nearest edge of `f`'s outline, holes and cut-outs.
 fn edge_distance(f: &Field, p: P2) -> f64 {
-    let seg = |a: P2, b: P2| agripath::world::field::segment_distance(p, a, b);
+    let seg = |a: P2, b: P2| agripath::plane::segment_distance(p, a, b);
     let ring = |r: &[P2]| {
         (0..r.len())
             .map(|i| seg(r[i], r[(i + 1) % r.len()]))
@@ -361,7 +362,7 @@ fn with_a_headland_the_boom_stays_in_the_field_and_the_path_inside_its_outline()
         let out = planner.run(&Job::new(Algorithm::Auto, 1), &mut ());
         let m = out.mission().expect("a coverage mission");
         assert!(m.plan.measured.feasible, "{:?}", m.plan.measured.violations);
-        let fields = agripath::mission::fields::fields(planner.legs());
+        let fields = agripath::mission::coverage::fields(planner.legs());
         let report = m.coverage.as_ref().expect("coverage report");
         let path = &m.plan.measured.path;
         for (f, r) in fields.iter().zip(&report.fields) {

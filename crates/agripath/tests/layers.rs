@@ -2,7 +2,7 @@
 //!
 //! | layer | modules | what it holds |
 //! |---|---|---|
-//! | 0 | `error`, `fmt`, `algorithm`, `geo`, `lanes`, `path`, `optim` | errors, numbers in messages, the algorithm choice, geodesy, curves, the optimizer crate |
+//! | 0 | `error`, `fmt`, `algorithm`, `geo`, `lanes`, `path`, `plane`, `optim` | errors, numbers in messages, the algorithm choice, geodesy, curves, geometry in the plane, the optimizer crate |
 //! | 1 | `world` | terrain, threats, obstacles, field outlines, air and flight energy |
 //! | 2 | `scenario` | the document, its data, its source, jobs on it |
 //! | 3 | `report` | plans, missions and their reports as plain data |
@@ -21,6 +21,7 @@ const LAYERS: &[(&str, usize)] = &[
     ("geo", 0),
     ("lanes", 0),
     ("path", 0),
+    ("plane", 0),
     ("optim", 0),
     ("world", 1),
     ("scenario", 2),

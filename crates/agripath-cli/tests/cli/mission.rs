@@ -871,7 +871,7 @@ fn lowest_exported_transit(extra: &[&str], away: f64) -> f64 {
     let boxes: Vec<([f64; 2], [f64; 2])> = loaded
         .fields
         .iter()
-        .map(|f| agripath::world::field::bounds(&f.polygon))
+        .map(|f| agripath::plane::bounds(&f.polygon))
         .collect();
     let terrain = loaded.data.terrain_model(&loaded);
     let away_from_all = |x: f64, y: f64| {

@@ -318,7 +318,7 @@ pub struct FlightNeeds {
 }
 
 /// [`FlightNeeds`] of `flight` in `planner`'s scenario: each sprayed range at the rate of
-/// the field it lies in ([`crate::mission::fields::field_of`]; a range outside every
+/// the field it lies in ([`crate::mission::coverage::field_of`]; a range outside every
 /// field is an error naming where), each way into an inspection point that
 /// is sprayed on the way in at its rate, and at every visit of an inspection point its dose
 /// dropped and its loiter hovered, the mass falling as the cargo goes.
@@ -331,14 +331,14 @@ pub fn flight_needs(
     let fields = if sc.fields.is_empty() {
         Vec::new()
     } else {
-        crate::mission::fields::fields(planner)
+        crate::mission::coverage::fields(planner)
     };
     let mut rate = vec![0.0; path.len().saturating_sub(1)];
     for r in &flight.spray {
         if r[1] <= r[0] || r[1] >= path.len() {
             continue;
         }
-        let Some(fi) = crate::mission::fields::field_of(&fields, path, *r) else {
+        let Some(fi) = crate::mission::coverage::field_of(&fields, path, *r) else {
             let (a, b) = (path[r[0]], path[r[0] + 1]);
             let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
             return Err(format!(

@@ -1,12 +1,11 @@
-//! Field outlines as 2D geometry: the `[[fields]]` document ([`FieldSpec`]), an outline
-//! read from a file ([`Outline`]), a field in the local frame ([`Field`]), the even-odd
-//! inside test, areas and the simple-polygon check, and the bounds that keep a field's work
-//! finite.
+//! Field outlines: the `[[fields]]` document ([`FieldSpec`]), an outline read from a file
+//! ([`Outline`]), a field in the local frame ([`Field`]) with its sprayable rows, and the
+//! bounds that keep a field's work finite. Their geometry in the plane is
+//! [`crate::plane`]'s.
 
 use serde::{Deserialize, Serialize};
 
-/// A 2D point, metres.
-pub type P2 = [f64; 2];
+use crate::plane::{inside, P2};
 
 /// Most fields a scenario may hold.
 pub const MAX_FIELDS: usize = 50;
@@ -262,109 +261,6 @@ pub struct Field {
     pub cutouts: Vec<(P2, f64)>,
 }
 
-/// The corners of the box around `poly`: lowest x and y, highest x and y.
-pub fn bounds(poly: &[P2]) -> (P2, P2) {
-    poly.iter().fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1])],
-                [hi[0].max(p[0]), hi[1].max(p[1])],
-            )
-        },
-    )
-}
-
-/// Distance from `p` to the segment `a`-`b`.
-pub fn segment_distance(p: P2, a: P2, b: P2) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1]];
-    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
-}
-
-/// Distance from `p` to the edges of the closed ring `ring`.
-pub fn ring_distance(p: P2, ring: &[P2]) -> f64 {
-    let n = ring.len();
-    (0..n)
-        .map(|i| segment_distance(p, ring[i], ring[(i + 1) % n]))
-        .fold(f64::INFINITY, f64::min)
-}
-
-/// Whether `p` lies inside `poly` (even-odd rule).
-pub fn inside(p: P2, poly: &[P2]) -> bool {
-    let mut c = false;
-    let n = poly.len();
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[(i + 1) % n]);
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
-            if p[0] < x {
-                c = !c;
-            }
-        }
-    }
-    c
-}
-
-/// Signed area of `poly` (shoelace), m².
-pub fn signed_area(poly: &[P2]) -> f64 {
-    let n = poly.len();
-    (0..n)
-        .map(|i| {
-            let (a, b) = (poly[i], poly[(i + 1) % n]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum::<f64>()
-        / 2.0
-}
-
-/// The z component of `(a - o) x (b - o)`: positive when `o`, `a`, `b` turn left.
-pub(crate) fn cross(o: P2, a: P2, b: P2) -> f64 {
-    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-}
-
-/// Whether segments `a`-`b` and `c`-`d` cross or touch.
-pub fn segments_meet(a: P2, b: P2, c: P2, d: P2) -> bool {
-    let (d1, d2) = (cross(c, d, a), cross(c, d, b));
-    let (d3, d4) = (cross(a, b, c), cross(a, b, d));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
-        return true;
-    }
-    let on = |p: P2, q: P2, r: P2| {
-        cross(p, q, r).abs() <= 1e-12
-            && r[0] >= p[0].min(q[0])
-            && r[0] <= p[0].max(q[0])
-            && r[1] >= p[1].min(q[1])
-            && r[1] <= p[1].max(q[1])
-    };
-    on(c, d, a) || on(c, d, b) || on(a, b, c) || on(a, b, d)
-}
-
-/// The first two edges of `poly` that cross (not neighbours), if any.
-pub fn self_crossing(poly: &[P2]) -> Option<(usize, usize)> {
-    let n = poly.len();
-    for i in 0..n {
-        for j in i + 1..n {
-            if j == i + 1 || (i == 0 && j == n - 1) {
-                continue;
-            }
-            let (a, b) = (poly[i], poly[(i + 1) % n]);
-            let (c, d) = (poly[j], poly[(j + 1) % n]);
-            if segments_meet(a, b, c, d) {
-                return Some((i, j));
-            }
-        }
-    }
-    None
-}
-
 impl Field {
     /// Whether `p` is sprayable: inside the outline, outside every hole and cut-out.
     pub fn sprayable(&self, p: P2) -> bool {
@@ -422,8 +318,8 @@ fn odd_beyond(x: f64, xs: &[f64]) -> bool {
     (xs.len() - xs.partition_point(|&c| c <= x)) % 2 == 1
 }
 
-/// Test fixtures shared by the geometry's unit tests.
 #[cfg(test)]
+/// Test fixtures shared by the geometry's unit tests.
 pub(crate) mod fixtures {
     use super::{FieldSpec, Heading, LineEnds, P2};
 

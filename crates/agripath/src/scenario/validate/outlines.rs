@@ -4,8 +4,9 @@
 use super::Checker;
 use crate::fmt::num;
 use crate::geo::GeoFrame;
+use crate::plane::{self, P2};
 use crate::scenario::{Data, Scenario};
-use crate::world::field::{self, FieldSpec, Heading, P2};
+use crate::world::field::{self, FieldSpec, Heading};
 
 /// `[[fields]]`: outlines (simple polygons inside the space, holes inside them), swath,
 /// overlap, height band, speed, heading, rate.
@@ -254,7 +255,7 @@ fn geometry(
         } else {
             format!("{key}.holes[{h}]")
         };
-        if shape_ok(s, hole, &hkey, c) && !hole.iter().all(|p| field::inside(*p, outline)) {
+        if shape_ok(s, hole, &hkey, c) && !hole.iter().all(|p| plane::inside(*p, outline)) {
             c.fail(hkey, "lies (partly) outside the field's outline");
         }
     }
@@ -487,14 +488,14 @@ fn shape_ok(s: &Scenario, poly: &[[f64; 2]], key: &str, c: &mut Checker) -> bool
         );
         return false;
     }
-    if let Some((a, b)) = field::self_crossing(poly) {
+    if let Some((a, b)) = plane::self_crossing(poly) {
         c.fail(
             key,
             format!("edges {a} and {b} cross: not a simple polygon"),
         );
         return false;
     }
-    if field::signed_area(poly).abs() < 1.0 {
+    if plane::signed_area(poly).abs() < 1.0 {
         c.fail(key, "encloses no area");
         return false;
     }
@@ -503,7 +504,7 @@ fn shape_ok(s: &Scenario, poly: &[[f64; 2]], key: &str, c: &mut Checker) -> bool
 
 /// Width and height of the box around `poly`, metres.
 fn extent(poly: &[[f64; 2]]) -> (f64, f64) {
-    let (lo, hi) = field::bounds(poly);
+    let (lo, hi) = plane::bounds(poly);
     (hi[0] - lo[0], hi[1] - lo[1])
 }
 
@@ -513,7 +514,7 @@ fn work_bound(c: &mut Checker, key: &str, f: &FieldSpec, outline: &[[f64; 2]], v
     if !(spacing.is_finite() && spacing > 0.0) {
         return;
     }
-    let area = field::signed_area(outline).abs();
+    let area = plane::signed_area(outline).abs();
     let extent = {
         let (w, h) = extent(outline);
         w.hypot(h)

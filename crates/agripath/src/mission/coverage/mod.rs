@@ -1,7 +1,15 @@
-//! Coverage missions: the fields of a scenario covered by their patterns
-//! ([`crate::mission::pattern`]) at their height above the terrain, joined by transits that the
-//! scenario's algorithm (`auto` by default) plans in 3D, split into flights by battery, tank
-//! and range (docs/coverage.md).
+//! Coverage missions, the coverage wing: the fields of a scenario covered by their patterns
+//! at their height above the terrain, joined by transits that the scenario's algorithm
+//! (`auto` by default) plans in 3D, split into flights by battery, tank and range
+//! (docs/coverage.md). Three layers, each using only those below it:
+//!
+//! - [`pattern`]: the pattern in the plane, no heights (sweep lines and their runs, cells
+//!   and their order, headland rings, turns, the heading search), over [`crate::plane`]'s
+//!   geometry;
+//! - [`flying`]: flying a pattern (terrain following, detours round cut-outs, ways inside
+//!   the headland) and `work`, each swath as flown with its turn and sprayed ranges;
+//! - this module with `order` and `flights`: the fields' order, the flights, the transits
+//!   and the report.
 //!
 //! 1. **Fields** in the local frame (outlines given in longitude/latitude converted through
 //!    `[geo]`); keep-out cylinders and scanned obstacles within `margin_m` of a field become
@@ -24,20 +32,21 @@
 //!    of `path` where the sprayer is on.
 
 mod flights;
+pub mod flying;
 mod order;
+pub mod pattern;
 mod work;
 
 use flights::Swaths;
 use order::{order_fields, Choice};
 use work::{fly_sprayed, works, Work};
 
-use crate::mission::pattern;
-
-use crate::world::field::{Field, P2};
+use crate::plane::P2;
+use crate::world::field::Field;
 
 use crate::leg::LegPlanner;
+use crate::mission::coverage::pattern::Pattern;
 use crate::mission::fuel::Fuel;
-use crate::mission::pattern::Pattern;
 use crate::model::problem::Problem;
 use crate::optim::Observer;
 use crate::path::Point;
@@ -116,8 +125,8 @@ pub fn fields(planner: &LegPlanner) -> Vec<Field> {
             let cutouts = obstacles
                 .iter()
                 .filter(|(c, r)| {
-                    crate::world::field::inside(*c, &outer)
-                        || crate::world::field::ring_distance(*c, &outer) < r + f.margin_m
+                    crate::plane::inside(*c, &outer)
+                        || crate::plane::ring_distance(*c, &outer) < r + f.margin_m
                 })
                 .map(|&(c, r)| (c, r + f.margin_m))
                 .collect();
@@ -456,7 +465,7 @@ impl<'a> Coverage<'a> {
 /// not fit.
 fn notes(field: &Field) -> Vec<String> {
     let mut out = Vec::new();
-    if crate::mission::headland::too_narrow(field) {
+    if pattern::rings::too_narrow(field) {
         let inside = if field.spec.line_ends == crate::world::field::LineEnds::Inside {
             "; the spray is kept half a swath inside its edges (line_ends = \"cover\" sprays up to them and past)"
         } else {
@@ -512,7 +521,7 @@ pub fn field_of(fields: &[Field], path: &[Point], r: [usize; 2]) -> Option<usize
     let mid = [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
     if let Some(i) = fields
         .iter()
-        .position(|f| crate::world::field::inside(mid, &f.outer))
+        .position(|f| crate::plane::inside(mid, &f.outer))
     {
         return Some(i);
     }
@@ -522,7 +531,7 @@ pub fn field_of(fields: &[Field], path: &[Point], r: [usize; 2]) -> Option<usize
         .map(|(i, f)| {
             (
                 i,
-                crate::world::field::ring_distance(mid, &f.outer),
+                crate::plane::ring_distance(mid, &f.outer),
                 f.spec.swath_m,
             )
         })
@@ -579,7 +588,7 @@ pub struct Sprayed {
 /// the outline's bounds and half a swath around them.
 pub fn coverage_stats(field: &Field, runs: &[Vec<P2>]) -> Sprayed {
     let half = field.spec.swath_m / 2.0;
-    let (lo, hi) = crate::world::field::bounds(&field.outer);
+    let (lo, hi) = crate::plane::bounds(&field.outer);
     let (lo, hi) = ([lo[0] - half, lo[1] - half], [hi[0] + half, hi[1] + half]);
     let area_box = (hi[0] - lo[0]) * (hi[1] - lo[1]);
     let cell = (area_box / 4.0e6).sqrt().max(0.25);

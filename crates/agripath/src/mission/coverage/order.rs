@@ -2,9 +2,9 @@
 //! up to [`super::EXACT_FIELDS`] fields, nearest first beyond.
 
 use super::EXACT_FIELDS;
-use crate::mission::pattern::Pattern;
+use crate::mission::coverage::pattern::Pattern;
+use crate::plane::P2;
 use crate::report::mission::Ordering;
-use crate::world::field::P2;
 
 /// A field and whether it is flown from its pattern's end.
 pub(super) type Choice = (usize, bool);

@@ -1,211 +1,115 @@
-//! Headlands: the rings flown and sprayed around a field's edge (its outline, its holes and
-//! the cut-outs round keep-outs) before its interior swaths, the interior left to the
-//! swaths, and the way between two points that stays inside the field (docs/coverage.md).
-//!
-//! With `headland_passes = p` and swath spacing `s` (`swath_m x (1 - overlap)`), the
-//! sprayable area (the outline less its holes and cut-outs) is offset inwards: pass `k`
-//! flies the rings at `swath_m / 2 + k s` from the edge, so the first pass's boom reaches the
-//! edge and no further; the interior swaths cover what lies more than `p s` inside (the last
-//! pass's strip overlaps it as neighbouring swaths overlap). The area of the first pass's
-//! rings is where the vehicle may fly: interior swaths end inside it and connections are
-//! routed inside it ([`Router`]). Offsets are `geo`'s polygon buffer (round joins).
+//! Flying a pattern: terrain following along every piece, detours round cut-outs, and
+//! the shortest ways inside a headland's first pass ([`Router`]).
 
-use geo::{Area, BooleanOps, Buffer, Coord, LineString, MultiPolygon, Polygon, Simplify};
+use geo::Simplify;
 
-use crate::world::field::{cross, inside, segment_distance, Field, P2};
+use crate::mission::coverage::pattern::Pattern;
+use crate::path::Point;
+use crate::plane::{cross, dist, inside, open, ring_of, segment_distance, Region, P2};
 
+/// Dense sampling step of terrain following, metres.
+pub const FOLLOW_STEP_M: f64 = 1.0;
+
+/// The router of a pattern's flyable area, or `None` without a headland.
+pub fn router(p: &Pattern) -> Option<Router> {
+    (!p.flyable.is_empty()).then(|| Router::new(&p.flyable))
+}
+
+/// The horizontal way from `a` to `b` (its points after `a`, `b` last) around every disc
+/// `(centre, radius)` the straight segment would enter: an arc at the radius, on the side of
+/// the disc the segment passes (chords of 10 degrees: within 0.4 % of the radius inside it).
+pub fn detour(a: P2, b: P2, discs: &[(P2, f64)]) -> Vec<P2> {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len = d[0].hypot(d[1]);
+    if len <= 0.0 {
+        return vec![b];
+    }
+    let t = [d[0] / len, d[1] / len];
+    let n = [-t[1], t[0]];
+    // Discs the segment enters, by where along it.
+    let mut hit: Vec<(f64, P2, f64)> = discs
+        .iter()
+        .filter_map(|&(c, r)| {
+            let rel = [c[0] - a[0], c[1] - a[1]];
+            let along = rel[0] * t[0] + rel[1] * t[1];
+            let off = rel[0] * n[0] + rel[1] * n[1];
+            (off.abs() < r && along > -r && along < len + r).then_some((along, c, r))
+        })
+        .collect();
+    hit.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out = Vec::new();
+    for (along, c, rr) in hit {
+        let off = (c[0] - a[0]) * n[0] + (c[1] - a[1]) * n[1];
+        let h = (rr * rr - off * off).sqrt();
+        // A segment that starts or ends on the circle (a swath piece ends there) enters it
+        // at its end.
+        let (u_in, u_out) = ((along - h).max(0.0), (along + h).min(len));
+        // Angles of the entry and exit points around the centre, in the (t, n) frame.
+        let ang = |u: f64| -> f64 {
+            let rel = [u - along, -off];
+            rel[1].atan2(rel[0])
+        };
+        let (th0, th1) = (ang(u_in), ang(u_out));
+        // Around the side the line passes (the line lies at -off from the centre).
+        let side = if off > 0.0 { -1.0 } else { 1.0 };
+        let mut sweep = th1 - th0;
+        if side > 0.0 && sweep < 0.0 {
+            sweep += std::f64::consts::TAU;
+        }
+        if side < 0.0 && sweep > 0.0 {
+            sweep -= std::f64::consts::TAU;
+        }
+        let steps = ((sweep.abs() / 10f64.to_radians()).ceil() as usize).max(1);
+        for k in 0..=steps {
+            let th = th0 + sweep * k as f64 / steps as f64;
+            let (cu, cn) = (along + rr * th.cos(), off + rr * th.sin());
+            out.push([a[0] + cu * t[0] + cn * n[0], a[1] + cu * t[1] + cn * n[1]]);
+        }
+    }
+    out.push(b);
+    out
+}
+
+/// `agl_m` above `height` along the horizontal segment `a`-`b`, within `tol` at every
+/// dense sample (module docs): the points after `a` (the caller has `a` already).
+pub fn follow(a: P2, b: P2, agl: f64, tol: f64, height: &dyn Fn(f64, f64) -> f64) -> Vec<Point> {
+    let len = dist(a, b);
+    let n = ((len / FOLLOW_STEP_M).ceil() as usize).max(1);
+    let dense: Vec<Point> = (0..=n)
+        .map(|i| {
+            let t = i as f64 / n as f64;
+            let (x, y) = (a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
+            [x, y, height(x, y) + agl]
+        })
+        .collect();
+    let mut out = Vec::new();
+    let mut anchor = 0;
+    while anchor < n {
+        // The farthest end whose chord keeps every dense sample in between within tol: the
+        // chord's slope (per sample) must lie in every sample's allowed interval, kept as
+        // their intersection as the end moves on (linear in the samples).
+        let za = dense[anchor][2];
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut end = anchor + 1;
+        while end < n {
+            let k = (end - anchor) as f64;
+            lo = lo.max((dense[end][2] - tol - za) / k);
+            hi = hi.min((dense[end][2] + tol - za) / k);
+            let next = end + 1;
+            let slope = (dense[next][2] - za) / (next - anchor) as f64;
+            if slope < lo || slope > hi {
+                break;
+            }
+            end = next;
+        }
+        out.push(dense[end]);
+        anchor = end;
+    }
+    out
+}
 /// Tolerance of the router's simplified rings, metres (within it of the first pass's rings,
 /// so at least `swath_m / 2 - ROUTE_TOLERANCE_M` inside the field).
 pub const ROUTE_TOLERANCE_M: f64 = 0.25;
-
-/// Pieces of an offset smaller than this are dropped, m².
-const MIN_AREA_M2: f64 = 1.0;
-
-/// A polygon with holes, local metres (rings open: the first point not repeated).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Region {
-    /// The outline.
-    pub outer: Vec<P2>,
-    /// Holes.
-    pub holes: Vec<Vec<P2>>,
-}
-
-impl Region {
-    /// Every ring, the outline first.
-    pub fn rings(&self) -> impl Iterator<Item = &[P2]> {
-        std::iter::once(self.outer.as_slice()).chain(self.holes.iter().map(Vec::as_slice))
-    }
-}
-
-/// Every ring of `regions`, for the even-odd rule.
-pub fn rings(regions: &[Region]) -> Vec<&[P2]> {
-    regions.iter().flat_map(Region::rings).collect()
-}
-
-/// A field's headland (module docs).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Headland {
-    /// The rings of each pass, outermost pass first; each ring open.
-    pub passes: Vec<Vec<Vec<P2>>>,
-    /// What the interior swaths cover.
-    pub inner: Vec<Region>,
-    /// What the rings leave unsprayed: the sprayable area more than `(p - 1) s + swath_m`
-    /// inside (the last pass's spray reaches that far). Swaths with `line_ends =
-    /// "inside"` end where their footprints have reached it.
-    pub unsprayed: Vec<Region>,
-    /// Where the vehicle flies: the first pass's area.
-    pub flyable: Vec<Region>,
-}
-
-/// How far along the swaths beyond the later of two neighbouring swath ends, `spacing`
-/// apart, a turn of radius `r` between them reaches (0 without a radius).
-pub fn turn_reach(r: f64, spacing: f64) -> f64 {
-    if r <= 0.0 {
-        return 0.0;
-    }
-    [spacing, -spacing]
-        .iter()
-        .flat_map(|&d| crate::mission::pattern::turn([0.0, 0.0], [1.0, 0.0], [0.0, d], r))
-        .map(|q| q[0])
-        .fold(0.0, f64::max)
-}
-
-fn ring_of(pts: &[P2]) -> LineString<f64> {
-    LineString::from(
-        pts.iter()
-            .map(|p| Coord { x: p[0], y: p[1] })
-            .collect::<Vec<_>>(),
-    )
-}
-
-fn open(ls: &LineString<f64>) -> Vec<P2> {
-    let mut v: Vec<P2> = ls.0.iter().map(|c| [c.x, c.y]).collect();
-    if v.len() > 1 && v.first() == v.last() {
-        v.pop();
-    }
-    v
-}
-
-fn regions(mp: &MultiPolygon<f64>) -> Vec<Region> {
-    mp.0.iter()
-        .filter(|p| p.unsigned_area() >= MIN_AREA_M2)
-        .map(|p| Region {
-            outer: open(p.exterior()),
-            holes: p
-                .interiors()
-                .iter()
-                .map(open)
-                .filter(|h| h.len() >= 3)
-                .collect(),
-        })
-        .filter(|r| r.outer.len() >= 3)
-        .collect()
-}
-
-/// A polygon around the disc `(centre, radius)`: its 36 edges touch the circle from outside.
-fn disc(c: P2, r: f64) -> Polygon<f64> {
-    let n = 36;
-    let reach = r / (std::f64::consts::PI / n as f64).cos();
-    let pts: Vec<P2> = (0..n)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / n as f64;
-            [c[0] + reach * a.cos(), c[1] + reach * a.sin()]
-        })
-        .collect();
-    Polygon::new(ring_of(&pts), Vec::new())
-}
-
-/// The sprayable area of `field`: its outline less its holes and cut-outs.
-pub fn sprayable(field: &Field) -> MultiPolygon<f64> {
-    let outline = Polygon::new(
-        ring_of(&field.outer),
-        field.holes.iter().map(|h| ring_of(h)).collect(),
-    );
-    let mut area = MultiPolygon(vec![outline]);
-    for &(c, r) in &field.cutouts {
-        area = area.difference(&disc(c, r));
-    }
-    area
-}
-
-/// The polygon of an outline and its holes.
-pub fn polygon(outer: &[P2], holes: &[Vec<P2>]) -> MultiPolygon<f64> {
-    MultiPolygon(vec![Polygon::new(
-        ring_of(outer),
-        holes.iter().map(|h| ring_of(h)).collect(),
-    )])
-}
-
-/// The polygons of `regions`.
-pub fn multi(regions: &[Region]) -> MultiPolygon<f64> {
-    MultiPolygon(
-        regions
-            .iter()
-            .map(|r| {
-                Polygon::new(
-                    ring_of(&r.outer),
-                    r.holes.iter().map(|h| ring_of(h)).collect(),
-                )
-            })
-            .collect(),
-    )
-}
-
-/// The union of the polygons `parts` (each a ring) within `area`.
-pub fn clip(parts: &[Vec<P2>], area: &MultiPolygon<f64>) -> Vec<Region> {
-    let mut union = MultiPolygon::<f64>(Vec::new());
-    for p in parts {
-        union = union.union(&Polygon::new(ring_of(p), Vec::new()));
-    }
-    regions(&union.intersection(area))
-}
-
-/// The headland of `field`, or `None` without one: `headland_passes = 0`, or a field too
-/// narrow for a ring (no part of it more than half a swath wide inside: [`too_narrow`]).
-pub fn headland(field: &Field) -> Option<Headland> {
-    let s = &field.spec;
-    if s.headland_passes == 0 {
-        return None;
-    }
-    let area = sprayable(field);
-    let (w, sp) = (s.swath_m, s.spacing_m());
-    let flyable = regions(&area.buffer(-w / 2.0));
-    if flyable.is_empty() {
-        return None;
-    }
-    let passes: Vec<Vec<Vec<P2>>> = (0..s.headland_passes)
-        .map(|k| {
-            regions(&area.buffer(-(w / 2.0 + k as f64 * sp)))
-                .iter()
-                .flat_map(|r| r.rings().map(<[P2]>::to_vec).collect::<Vec<_>>())
-                .collect()
-        })
-        .collect();
-    let inner = regions(&area.buffer(-(s.headland_passes as f64 * sp)));
-    let unsprayed = regions(&area.buffer(-((s.headland_passes - 1) as f64 * sp + w)));
-    Some(Headland {
-        passes,
-        inner,
-        unsprayed,
-        flyable,
-    })
-}
-
-/// Whether `field` asks for a headland but is too narrow for one: nowhere more than a
-/// swath wide, so that no ring fits inside it (it is then planned without one).
-pub fn too_narrow(field: &Field) -> bool {
-    field.spec.headland_passes > 0
-        && regions(&sprayable(field).buffer(-field.spec.swath_m / 2.0)).is_empty()
-}
-
-/// Where a sprayer without a headland may be with the sprayer on and spray nothing outside
-/// the field (`line_ends = "inside"`): the sprayable area and that area half a swath
-/// inside.
-pub fn inside_limits(field: &Field) -> (Vec<Region>, Vec<Region>) {
-    let area = sprayable(field);
-    let fly = regions(&area.buffer(-field.spec.swath_m / 2.0));
-    (regions(&area), fly)
-}
 
 /// Whether the open segment `a`-`b` crosses an edge of `ring` (touching does not count).
 fn crosses(a: P2, b: P2, ring: &[P2]) -> bool {
@@ -244,7 +148,7 @@ impl Router {
                 if simple.len() < 3 {
                     continue;
                 }
-                let area = crate::world::field::signed_area(&simple);
+                let area = crate::plane::signed_area(&simple);
                 let n = simple.len();
                 for i in 0..n {
                     let turn = cross(simple[(i + n - 1) % n], simple[i], simple[(i + 1) % n]);
@@ -373,6 +277,8 @@ impl Router {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mission::coverage::pattern::rings::headland;
+    use crate::world::field::Field;
 
     fn field(outer: Vec<P2>, passes: u32) -> Field {
         let mut spec = crate::world::field::fixtures::spec();
@@ -403,7 +309,7 @@ mod tests {
         }
         // The interior is 18 m inside.
         assert_eq!(h.inner.len(), 1);
-        let a = crate::world::field::signed_area(&h.inner[0].outer).abs();
+        let a = crate::plane::signed_area(&h.inner[0].outer).abs();
         assert!((a - 164.0 * 64.0).abs() < 1.0, "{a}");
         assert!(headland(&field(f.outer.clone(), 0)).is_none());
     }

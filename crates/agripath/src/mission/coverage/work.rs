@@ -2,12 +2,14 @@
 //! ranges, the turn into it, and the energy of flying them with the mass the sprayer
 //! leaves.
 
+use crate::mission::coverage::flying;
+use crate::mission::coverage::pattern::{self, Pattern};
 use crate::mission::fuel::{FlightUse, Fuel, Step};
-use crate::mission::pattern::{self, Pattern};
 use crate::model::problem::Problem;
 use crate::path::Point;
+use crate::plane::P2;
 use crate::world::energy::Use;
-use crate::world::field::{Field, P2};
+use crate::world::field::Field;
 
 /// One swath ready to fly: its 3D path (start first) and where the sprayer is on.
 #[derive(Debug, Clone)]
@@ -108,12 +110,12 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
         let mut out = Vec::new();
         let mut a = from;
         for &q in pts {
-            out.extend(pattern::follow(a, q, agl, tol, &height));
+            out.extend(flying::follow(a, q, agl, tol, &height));
             a = q;
         }
         out
     };
-    let router = pattern::router(p);
+    let router = flying::router(p);
     // The way from `e` to `b`: inside the headland's first pass where there is one.
     let connect = |e: Point, b: P2| -> Vec<Point> {
         let from = [e[0], e[1]];
@@ -161,19 +163,16 @@ pub(super) fn works(problem: &Problem, field: &Field, index: usize, p: &Pattern)
                 crossings.sort_by(|x, y| x.0.total_cmp(&y.0));
                 for (t, e, ring) in crossings {
                     let round = pattern::ring_from(last, a, (t, e), ring);
-                    path.extend(along(
-                        last,
-                        &pattern::detour(last, round[0], &field.cutouts),
-                    ));
+                    path.extend(along(last, &flying::detour(last, round[0], &field.cutouts)));
                     let first = path.len() - 1;
                     path.extend(along(round[0], &round[1..]));
                     spray.push([first, path.len() - 1]);
                     last = round[0];
                 }
-                path.extend(along(last, &pattern::detour(last, a, &field.cutouts)));
+                path.extend(along(last, &flying::detour(last, a, &field.cutouts)));
             }
             let first = path.len() - 1;
-            path.extend(pattern::follow(a, b, agl, tol, &height));
+            path.extend(flying::follow(a, b, agl, tol, &height));
             spray.push([first, path.len() - 1]);
             last = b;
         }
