@@ -3,8 +3,9 @@
 Usage: check_exports.py WPL PLAN KML GEOJSON WAYPOINTS
 
 - the WPL file loads in pymavlink's MAVWPLoader (what MAVProxy and many tools use) with home,
-  a takeoff, WAYPOINTS NAV_WAYPOINT items with the yaw unset (NaN, not 0 = north) and a
-  landing at the goal, every positioned item in one MAVLink frame;
+  a takeoff, the planned ground speed (DO_CHANGE_SPEED, speed type 1), WAYPOINTS
+  NAV_WAYPOINT items with the yaw unset (NaN, not 0 = north) and a landing at the goal,
+  every positioned item in one MAVLink frame;
 - the .plan file carries every key QGroundControl's plan loader requires;
 - the KML parses as XML in the KML 2.2 namespace with an absolute-altitude LineString;
 - the GeoJSON is an RFC 7946 FeatureCollection with [longitude, latitude] positions.
@@ -27,8 +28,13 @@ count = int(count)
 loader = mavwp.MAVWPLoader()
 n = loader.load(wpl)
 L = mavutil.mavlink
-check(n == count + 3, f"pymavlink loaded {n} items, expected {count + 3} (home, takeoff, waypoints, land)")
 items = [loader.wp(i) for i in range(1, loader.count())]
+speeds = [w for w in items if w.command == L.MAV_CMD_DO_CHANGE_SPEED]
+check(n == count + 3 + len(speeds), f"pymavlink loaded {n} items, expected {count + 3 + len(speeds)} (home, takeoff, speeds, waypoints, land)")
+# One leg flown at one speed: a single ground-speed item, before the first waypoint.
+check(len(speeds) == 1 and items[1].command == L.MAV_CMD_DO_CHANGE_SPEED, f"speed items {[(w.seq, w.param2) for w in speeds]}")
+check(all(w.param1 == 1 and w.param2 > 0 and w.param3 == -1 for w in speeds), f"ground speeds {[(w.param1, w.param2, w.param3) for w in speeds]}")
+items = [w for w in items if w.command != L.MAV_CMD_DO_CHANGE_SPEED]
 frames = {w.frame for w in items}
 check(len(frames) == 1, f"one altitude frame expected, got {frames}")
 check(items[0].command == L.MAV_CMD_NAV_TAKEOFF, f"first item {items[0].command}, want a takeoff")
@@ -46,6 +52,8 @@ m = p["mission"]
 for key in ["version", "firmwareType", "vehicleType", "cruiseSpeed", "hoverSpeed", "plannedHomePosition", "items"]:
     check(key in m, f"mission lacks {key}")
 check(m.get("version") == 2, "mission version 2")
+# The file's speeds are the plan's (the scenario's cruise speed), not a tool's default.
+check(m.get("cruiseSpeed") == m.get("hoverSpeed") == speeds[0].param2 if speeds else False, f"cruise {m.get('cruiseSpeed')}, hover {m.get('hoverSpeed')}")
 for item in m["items"]:
     for key in ["type", "command", "frame", "params", "autoContinue", "doJumpId"]:
         check(key in item, f"item lacks {key}")

@@ -119,6 +119,11 @@ def check_file(path):
                 continue
             check(abs(g.x / 1e7 - p[4]) <= 1.1e-7 and abs(g.y / 1e7 - p[5]) <= 1.1e-7, f"{where}: position {g.x}, {g.y}")
             check(same(g.z, p[6]), f"{where}: altitude {g.z}, want {p[6]}")
+        # The planned ground speeds reach the vehicle: a spraying mission changes speed
+        # between its transits and its swaths.
+        speeds = [g.param2 for g in got if g.command == L.MAV_CMD_DO_CHANGE_SPEED]
+        check(speeds == [w["params"][1] for w in want if w["command"] == L.MAV_CMD_DO_CHANGE_SPEED], f"{path}: speed items {speeds}")
+        check(len(speeds) >= 1, f"{path}: no speed items")
         sprays = [g.param1 for g in got if g.command == L.MAV_CMD_DO_SPRAYER]
         check(sprays == [w["params"][0] for w in want if w["command"] == L.MAV_CMD_DO_SPRAYER], f"{path}: sprayer items {sprays}")
     finally:

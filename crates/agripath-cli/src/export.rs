@@ -87,12 +87,14 @@ pub struct FileArgs {
     /// Airframe.
     #[arg(long, value_enum, default_value = "multirotor")]
     vehicle: Airframe,
-    /// Cruise speed, m/s.
-    #[arg(long, default_value_t = 10.0)]
-    cruise_speed: f64,
-    /// Hover speed, m/s.
-    #[arg(long, default_value_t = 5.0)]
-    hover_speed: f64,
+    /// The `.plan`'s cruise speed, m/s (default: the scenario's `mission.cruise_speed_mps`).
+    /// The items themselves set the planned ground speed of every part (DO_CHANGE_SPEED:
+    /// a field's `speed_mps` along its swaths, the cruise speed elsewhere).
+    #[arg(long)]
+    cruise_speed: Option<f64>,
+    /// The `.plan`'s hover speed, m/s (default: the scenario's `mission.cruise_speed_mps`).
+    #[arg(long)]
+    hover_speed: Option<f64>,
     /// Leave out the takeoff item that starts every flight file.
     #[arg(long)]
     no_takeoff: bool,
@@ -163,8 +165,9 @@ impl Format {
 }
 
 impl FileArgs {
-    /// The export options these arguments ask for, in `format`.
-    pub fn options(&self, format: Format) -> ExportOptions {
+    /// The export options these arguments ask for, in `format`, the speeds not given the
+    /// scenario's cruise speed `cruise_mps`.
+    pub fn options(&self, format: Format, cruise_mps: f64) -> ExportOptions {
         ExportOptions {
             format: format.core(),
             file: FileOptions {
@@ -181,8 +184,8 @@ impl FileArgs {
                     Altitude::Relative => AltitudeFrame::RelativeHome,
                     Altitude::Terrain => AltitudeFrame::Terrain,
                 },
-                cruise_speed: self.cruise_speed,
-                hover_speed: self.hover_speed,
+                cruise_speed: self.cruise_speed.unwrap_or(cruise_mps),
+                hover_speed: self.hover_speed.unwrap_or(cruise_mps),
                 takeoff: !self.no_takeoff,
                 end: match self.end {
                     EndArg::Auto => End::Auto,
@@ -225,7 +228,7 @@ impl Flights {
         Ok(Self(agripath_export::render(
             planner,
             outcome,
-            &o.options(format),
+            &o.options(format, planner.scenario().mission.cruise_speed_mps),
         )?))
     }
 
@@ -370,7 +373,13 @@ pub fn run(args: ExportArgs) -> Result<()> {
     let planner = saved_planner(&args.plan, &plan, args.scenario.as_deref())?;
     agripath_export::check_exportable(planner.scenario())?;
     check_coverage(&args.plan, &plan, &planner, &flights)?;
-    let rendered =
-        agripath_export::render_flights(&planner, &flights, feasible, &args.file.options(args.to))?;
+    let rendered = agripath_export::render_flights(
+        &planner,
+        &flights,
+        feasible,
+        &args
+            .file
+            .options(args.to, planner.scenario().mission.cruise_speed_mps),
+    )?;
     Flights(rendered).write(&args.output)
 }

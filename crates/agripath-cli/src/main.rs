@@ -349,7 +349,8 @@ fn plan(args: PlanArgs) -> Result<()> {
     if let Some(format) = args.export {
         // Refuse before planning (and before any folder is made) what cannot be exported.
         agripath_export::check_exportable(sc).context("--export")?;
-        agripath_export::check_options(&args.file.options(format)).context("--export")?;
+        agripath_export::check_options(&args.file.options(format, sc.mission.cruise_speed_mps))
+            .context("--export")?;
     }
     // Lock the folders written before planning: a folder in use is refused at once.
     let mut out = output::Outputs::new();

@@ -397,6 +397,13 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
             );
         }
         for f in &c.fields {
+            if f.flow_l_per_min > 0.0 {
+                let _ = writeln!(
+                    s,
+                    "  {}: sprayed at {:.1} m/s ground speed (the exports command it): a flow of {:.2} l/min gives the planned rate",
+                    f.name, f.speed_mps, f.flow_l_per_min
+                );
+            }
             for n in &f.notes {
                 let _ = writeln!(s, "  {}: {n}", f.name);
             }

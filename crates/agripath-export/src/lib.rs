@@ -55,6 +55,10 @@ pub struct FlightFile<'a> {
     pub cylinders: &'a [Cylinder],
     /// The sprayer at each waypoint, one per waypoint; empty: the mission sprays nothing.
     pub spray: &'a [Spray],
+    /// The ground speed planned from each waypoint to the next, m/s (a field's spraying
+    /// speed along its swaths, the cruise speed elsewhere), one per waypoint; empty: no
+    /// speed items (the autopilot's own speed).
+    pub speed_mps: &'a [f64],
 }
 
 /// The sprayer at a waypoint.
@@ -204,6 +208,7 @@ const MAV_CMD_NAV_LOITER_TIME: u16 = 19;
 const MAV_CMD_NAV_RETURN_TO_LAUNCH: u16 = 20;
 const MAV_CMD_NAV_LAND: u16 = 21;
 const MAV_CMD_NAV_TAKEOFF: u16 = 22;
+const MAV_CMD_DO_CHANGE_SPEED: u16 = 178;
 const MAV_CMD_DO_SET_SERVO: u16 = 183;
 const MAV_CMD_DO_SPRAYER: u16 = 216;
 /// MAV_FRAME_MISSION: an item without a position.
@@ -307,6 +312,22 @@ fn items_at(m: &FlightFile<'_>, o: &FileOptions) -> Result<(Vec<Item>, Vec<usize
             },
         }
     };
+    // The ground speed of the way from waypoint `i` on, where it changes: DO_CHANGE_SPEED,
+    // speed type 1 (ground speed, as ArduPilot and PX4 read it for a multirotor), throttle
+    // -1 (unchanged). A command after a navigation item runs once that item is reached.
+    let mut speed = f64::NAN;
+    let mut set_speed = |i: usize, out: &mut Vec<Item>| {
+        if let Some(&v) = m.speed_mps.get(i) {
+            if v != speed {
+                speed = v;
+                out.push(Item {
+                    command: MAV_CMD_DO_CHANGE_SPEED,
+                    frame: FRAME_MISSION,
+                    params: [1.0, v, -1.0, 0.0, 0.0, 0.0, 0.0],
+                });
+            }
+        }
+    };
     // The sprayer is off at take-off. A hold whose sprayer differs from the way in is
     // flown as a waypoint without hold, the switch, then the hold at the same place (a
     // command between two navigation items runs once the first is done).
@@ -320,8 +341,16 @@ fn items_at(m: &FlightFile<'_>, o: &FileOptions) -> Result<(Vec<Item>, Vec<usize
             out.extend(switch(sp.during_hold));
             on = sp.during_hold;
         }
+        if i == 0 {
+            // The way to the first waypoint (from the takeoff) at its own speed.
+            set_speed(0, &mut out);
+        }
         out.push(nav(i, hold));
         at.push(out.len());
+        // The speed of the way on first, then the sprayer: a sprayed way starts at its speed.
+        if i + 1 < m.waypoints.len() {
+            set_speed(i, &mut out);
+        }
         if sp.after != on {
             out.extend(switch(sp.after));
             on = sp.after;
@@ -612,6 +641,7 @@ mod tests {
             sample_ground: ground,
             cylinders: cyl,
             spray: &[],
+            speed_mps: &[],
         }
     }
 
@@ -800,6 +830,7 @@ mod tests {
         let m = FlightFile {
             hold_s: &hold,
             spray: &spray,
+            speed_mps: &[],
             ..mission(&f, &wps, &ground, &[])
         };
         let o = FileOptions::default();
@@ -867,5 +898,62 @@ mod tests {
             }
         )
         .is_ok());
+    }
+
+    #[test]
+    fn the_planned_speeds_are_set_where_they_change() {
+        let f = frame();
+        let wps = [
+            [0.0, 0.0, 20.0],
+            [100.0, 0.0, 20.0],
+            [200.0, 0.0, 20.0],
+            [300.0, 0.0, 20.0],
+            [0.0, 0.0, 20.0],
+        ];
+        let ground = [0.0; 5];
+        // Cruise to A, 6 m/s from A to C, cruise home.
+        let speed = [8.0, 6.0, 6.0, 8.0, 8.0];
+        let m = FlightFile {
+            speed_mps: &speed,
+            ..mission(&f, &wps, &ground, &[])
+        };
+        let v: Value =
+            serde_json::from_str(&qgc_plan(&m, &FileOptions::default()).unwrap()).unwrap();
+        let got: Vec<(u64, f64)> = v["mission"]["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|it| {
+                (
+                    it["command"].as_u64().unwrap(),
+                    it["params"][1].as_f64().unwrap_or(f64::NAN),
+                )
+            })
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                (22, 0.0),
+                (178, 8.0),
+                (16, 0.0),
+                // At A (the second waypoint) the swath starts: 6 m/s on to C.
+                (16, 0.0),
+                (178, 6.0),
+                (16, 0.0),
+                (16, 0.0),
+                // At C, the cruise speed home.
+                (178, 8.0),
+                (16, 0.0),
+                (20, 0.0),
+            ]
+        );
+        // Ground speed (speed type 1), throttle unchanged (-1).
+        let it = &v["mission"]["items"][1]["params"];
+        assert_eq!((it[0].as_f64(), it[2].as_f64()), (Some(1.0), Some(-1.0)));
+        // The waypoints' item numbers skip the speed items.
+        assert_eq!(
+            waypoint_items(&m, &FileOptions::default()).unwrap(),
+            vec![3, 4, 6, 7, 9]
+        );
     }
 }

@@ -253,8 +253,13 @@ fn relative_altitudes_away_from_home_altitude_are_pointed_out() {
         s[0]
     );
     assert!((g[0][10] - 82.4).abs() < 1e-9);
-    // The positioned items (not the landing, whose altitude is not used).
-    for (a, b) in s[1..].iter().zip(&g[1..]).filter(|(a, _)| a[3] != 21.0) {
+    // The positioned items (not the landing, whose altitude is not used, nor the speed
+    // items, which have no position).
+    for (a, b) in s[1..]
+        .iter()
+        .zip(&g[1..])
+        .filter(|(a, _)| a[3] != 21.0 && a[3] != 178.0)
+    {
         // The same waypoints, 134.5 m lower relative to the higher home (3 decimals each).
         assert!(
             (b[10] - a[10] - (s[0][10] - 82.4)).abs() < 2e-3,

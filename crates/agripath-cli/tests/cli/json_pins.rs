@@ -55,7 +55,7 @@ fn plan_json_is_pinned() {
         ("paper", "92f144068acea81a"),
         ("inspection", "ecab41c0dc79bbe0"),
         ("spso-christmas", "892ae0a8c9e30e11"),
-        ("fields", "ccd60ed5aacdb222"),
+        ("fields", "3096a37f73d248e4"),
         (spraying, "952c945d2544ac12"),
     ];
     let mut got = Vec::new();
@@ -83,28 +83,28 @@ fn coverage_plans_are_pinned() {
     let bench = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/coverage");
     let dir = tempfile::tempdir().expect("temp dir");
     let cases: &[(&str, &str, &str)] = &[
-        ("fields/east", "", "cc26e701b3fcfcfc"),
-        ("fields/ee_field_130", "", "843e0bdd0ac2c666"),
-        ("fields/us_field2", "", "a9f78f45c7a07eb3"),
+        ("fields/east", "", "20b473df59cec82a"),
+        ("fields/ee_field_130", "", "987428d4258d37cc"),
+        ("fields/us_field2", "", "c785596ee4d5dd4d"),
         (
             "fields/nl_parcel",
             "turn_radius_m = 5.0",
-            "013c1765bd15e024",
+            "4c84f7f867d8c4f8",
         ),
         (
             "fields/east",
             "headland_passes = 2\nturn_radius_m = 6.0",
-            "b22c2fc5b1c5381b",
+            "669edb4bc58f4af7",
         ),
         (
             "fields/us_field1",
             "headland_passes = 0\nline_ends = \"cover\"",
-            "611df397f39954ec",
+            "1604ba0067e09d76",
         ),
-        ("extra/star", "", "f8518c0de593f4e4"),
-        ("extra/ponds", "", "0773ba54e6776033"),
-        ("extra/pylon", "headland_passes = 0", "b1f33ba904cb5a5e"),
-        ("extra/u", "", "b0bf904052c890a8"),
+        ("extra/star", "", "a0b1f3ac40332780"),
+        ("extra/ponds", "", "6b1839d834e67aa5"),
+        ("extra/pylon", "headland_passes = 0", "029422cb2c109d80"),
+        ("extra/u", "", "fc18218d3957cbb0"),
     ];
     let mut got = Vec::new();
     for (k, (name, keys, want)) in cases.iter().enumerate() {

@@ -222,6 +222,7 @@ fn a_mission_export_holds_at_each_inspection_point_for_its_loiter_time() {
         let items = v["mission"]["items"].as_array().expect("items");
         let held: Vec<(u64, f64)> = items
             .iter()
+            .filter(|it| it["command"] != 178)
             .map(|it| {
                 (
                     it["command"].as_u64().unwrap_or(0),
@@ -558,6 +559,34 @@ fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
             "flight {k}: {states:?}"
         );
         on += states.len() / 2;
+        // Speeds as planned: the cruise speed (8 m/s) out and home, the fields' 6 m/s from
+        // before the sprayer first goes on to after it last goes off; the .plan's speeds
+        // the scenario's, not a tool's default.
+        assert_eq!(p["mission"]["cruiseSpeed"], 8.0);
+        assert_eq!(p["mission"]["hoverSpeed"], 8.0);
+        let mut speed = f64::NAN;
+        for it in items {
+            match it["command"].as_u64() {
+                Some(178) => {
+                    assert_eq!(it["params"][0], 1.0, "ground speed: {it}");
+                    speed = it["params"][1].as_f64().expect("m/s");
+                }
+                Some(216) if it["params"][0] == 1.0 => {
+                    assert_eq!(speed, 6.0, "flight {k}: sprayed at {speed} m/s");
+                }
+                _ => {}
+            }
+        }
+        assert_eq!(speed, 8.0, "flight {k}: home at {speed} m/s");
+    }
+    // The report names the speed and the flow that lays the rate there.
+    for f in fields {
+        assert_eq!(f["speed_mps"], 6.0, "{f}");
+        let flow = 3.0 * 12.0 * 6.0 * 60.0 / 10_000.0;
+        assert!(
+            (f["flow_l_per_min"].as_f64().expect("l/min") - flow).abs() < 1e-9,
+            "{f}"
+        );
     }
     // The sprayer goes on once per sprayed stretch (joined stretches excepted).
     assert!(on >= 1 && on <= stretches, "{on} of {stretches}");

@@ -360,7 +360,10 @@ fn plans_and_exports_over_an_srtm_tile() {
         .as_array()
         .expect("home");
     assert_eq!(home[0], 47.5);
-    for it in &items[1..items.len() - 1] {
+    for it in items[1..items.len() - 1]
+        .iter()
+        .filter(|it| it["command"] != 178)
+    {
         let lat = it["params"][4].as_f64().expect("lat");
         let lon = it["params"][5].as_f64().expect("lon");
         assert!(

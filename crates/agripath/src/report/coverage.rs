@@ -53,6 +53,12 @@ pub struct FieldCoverage {
     pub spray_length_m: f64,
     /// Cargo sprayed, kg.
     pub sprayed_kg: f64,
+    /// Ground speed while spraying, m/s: what the exports command along the swaths
+    /// (DO_CHANGE_SPEED).
+    pub speed_mps: f64,
+    /// The sprayer's flow that lays `rate_l_per_ha` over the swath at `speed_mps`, litres
+    /// per minute (`rate x swath x speed`); 0 for a survey.
+    pub flow_l_per_min: f64,
     /// Height above the terrain while covering, and its tolerance, metres.
     pub agl_m: f64,
     /// See `agl_m`.

@@ -407,6 +407,7 @@ impl<'a> Coverage<'a> {
     /// for, not the pattern it was meant to fly), swaths, turns, the sprayed length along
     /// the joined path and its ranges, the flights that spray it.
     fn field_reports(&self, legs: &[Leg], plan: &Plan) -> Vec<FieldCoverage> {
+        let cruise = self.planner.scenario().mission.cruise_speed_mps;
         let (by_field, in_flights) = spray_by_field(&self.fields, legs);
         self.fields
             .iter()
@@ -451,6 +452,12 @@ impl<'a> Coverage<'a> {
                     },
                     spray_length_m: spray_length,
                     sprayed_kg: spray_length * f.spec.kg_per_m(),
+                    speed_mps: f.spec.speed_mps.unwrap_or(cruise),
+                    flow_l_per_min: f.spec.rate_l_per_ha
+                        * f.spec.swath_m
+                        * f.spec.speed_mps.unwrap_or(cruise)
+                        * 60.0
+                        / 10_000.0,
                     agl_m: f.spec.agl_m,
                     tolerance_m: f.spec.tolerance_m,
                     spray_segments: by_field[fi].clone(),
