@@ -191,6 +191,88 @@ fn auto_stages(s: &mut String, a: &agripath::report::auto::AutoReport) {
 }
 
 /// The report of an inspection mission: order, flights, every leg, totals, violations.
+/// A coverage mission's legs in a farmer's words: where each goes, how far, whether it may
+/// be flown, its lowest clearance, and with an energy model the battery it leaves (the
+/// optimiser's costs and starts stay in the JSON).
+fn coverage_legs(s: &mut String, m: &agripath::report::mission::MissionPlan) {
+    let energy = m.mission.energy.is_some();
+    let _ = writeln!(
+        s,
+        "leg  flight  from -> to                               length  sprayed  flyable  min clearance{}",
+        if energy { "  battery after" } else { "" }
+    );
+    for (i, l) in m.legs.iter().enumerate() {
+        let sprayed: f64 = l
+            .spray_segments
+            .iter()
+            .map(|r| agripath::path::length(&l.plan.measured.path[r[0]..=r[1]]))
+            .sum::<f64>()
+            + 0.0;
+        let _ = write!(
+            s,
+            "{:>3}  {:>6}  {:<38} {:>6.2} km {:>5.2} km  {:<7}  {:>8.1} m",
+            i + 1,
+            l.flight + 1,
+            format!("{} -> {}", l.from, l.to),
+            l.plan.measured.length_m / 1000.0,
+            sprayed / 1000.0,
+            if l.plan.measured.feasible {
+                "yes"
+            } else {
+                "NO"
+            },
+            l.plan.measured.min_clearance_bound_m
+        );
+        if let Some(e) = &l.energy {
+            let _ = write!(s, "  {:>11.1} %", e.battery_left_pct);
+        }
+        let _ = writeln!(s);
+    }
+}
+
+/// Why a mission is flown in several flights: each limit that flying it all at once would
+/// break (the tank, the battery, the range), with its numbers.
+fn split_reason(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) -> String {
+    let r = &m.mission;
+    let mut why = Vec::new();
+    let cargo: f64 = match &m.coverage {
+        Some(c) => c.fields.iter().map(|f| f.sprayed_kg).sum(),
+        None => r
+            .flights
+            .iter()
+            .filter_map(|f| f.energy.as_ref())
+            .map(|e| e.payload_used_kg)
+            .sum(),
+    };
+    if cargo > scenario.uav.cargo_kg + 1e-9 {
+        why.push(format!(
+            "the tank ({cargo:.1} kg to carry, {} kg a fill)",
+            scenario.uav.cargo_kg
+        ));
+    }
+    if let Some(e) = &r.energy {
+        if e.energy_wh > e.usable_wh {
+            why.push(format!(
+                "the battery ({:.0} Wh in all, {:.0} Wh usable a flight)",
+                e.energy_wh, e.usable_wh
+            ));
+        }
+    }
+    // The mission as one flight: the order's estimated tour.
+    if r.estimated_tour_m > r.range_m {
+        why.push(format!(
+            "the range ({:.1} km as one flight, {:.1} km a flight)",
+            r.estimated_tour_m / 1000.0,
+            r.range_m / 1000.0
+        ));
+    }
+    if why.is_empty() {
+        "the flights' limits together".into()
+    } else {
+        why.join(" and ")
+    }
+}
+
 pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) -> String {
     let mut s = String::new();
     let p = &m.plan;
@@ -271,9 +353,12 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
         scenario.uav.cargo_kg,
         r.flights.len(),
         if r.split {
-            "s (one battery cannot do it: split, back to the start in between)"
+            format!(
+                "s (split by {}; back to the start in between)",
+                split_reason(m, scenario)
+            )
         } else {
-            ""
+            String::new()
         }
     );
     for (i, f) in r.flights.iter().enumerate() {
@@ -403,6 +488,15 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
                     "  {}: sprayed at {:.1} m/s ground speed (the exports command it): a flow of {:.2} l/min gives the planned rate",
                     f.name, f.speed_mps, f.flow_l_per_min
                 );
+                let _ = writeln!(
+                    s,
+                    "  {}: {:.1} l needed ({:.2} ha at the rate), {:.1} l sprayed: {:.1} % of the field is sprayed twice (the overlap asked and the headland's junctions)",
+                    f.name,
+                    f.needed_l,
+                    f.area_m2 / 10_000.0,
+                    f.sprayed_l,
+                    100.0 * f.sprayed_twice_fraction
+                );
             }
             for n in &f.notes {
                 let _ = writeln!(s, "  {}: {n}", f.name);
@@ -416,62 +510,75 @@ pub fn mission(m: &agripath::report::mission::MissionPlan, scenario: &Scenario) 
         );
     }
     let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "leg  flight  from -> to                               length   estimate (of)       cost  feasible  min clearance  swarm started{}",
-        if r.energy.is_some() { "       energy  mass at start  battery after" } else { "" }
-    );
-    for (i, l) in m.legs.iter().enumerate() {
-        use agripath::report::mission::EstimateKind;
-        let kind = match l.estimate {
-            EstimateKind::Zero => "same",
-            EstimateKind::StraightLine => "line",
-            EstimateKind::GridReference => "A*",
-            EstimateKind::Unreachable => "none",
-            EstimateKind::Distance => "distance",
-        };
-        let started = if l.warm_start {
-            "with the estimate"
-        } else {
-            "at random"
-        };
+    if m.coverage.is_some() {
+        coverage_legs(&mut s, m);
+    } else {
         let _ = writeln!(
             s,
-            "{:>3}  {:>6}  {:<38} {:>6.2} km {:>7.2} km {:<6} {:>9.4}  {:<8}  {:>6.1} m       {started}",
-            i + 1,
-            l.flight + 1,
-            format!("{} -> {}", l.from, l.to),
-            l.plan.measured.length_m / 1000.0,
-            l.estimate_m / 1000.0,
-            format!("({kind})"),
-            l.plan.measured.cost.total,
-            if l.plan.measured.feasible { "yes" } else { "NO" },
-            l.plan.measured.min_clearance_bound_m
+            "leg  flight  from -> to                               length   estimate (of)       cost  feasible  min clearance  swarm started{}",
+            if r.energy.is_some() { "       energy  mass at start  battery after" } else { "" }
         );
-        if let Some(e) = &l.energy {
-            s.pop();
+        for (i, l) in m.legs.iter().enumerate() {
+            use agripath::report::mission::EstimateKind;
+            let kind = match l.estimate {
+                EstimateKind::Zero => "same",
+                EstimateKind::StraightLine => "line",
+                EstimateKind::GridReference => "A*",
+                EstimateKind::Unreachable => "none",
+                EstimateKind::Distance => "distance",
+            };
+            let started = if l.warm_start {
+                "with the estimate"
+            } else {
+                "at random"
+            };
             let _ = writeln!(
                 s,
-                "{:>13.0} Wh {:>11.1} kg {:>12.1} %",
-                e.energy_wh + e.hover_wh,
-                e.mass_kg,
-                e.battery_left_pct
+                "{:>3}  {:>6}  {:<38} {:>6.2} km {:>7.2} km {:<6} {:>9.4}  {:<8}  {:>6.1} m       {started}",
+                i + 1,
+                l.flight + 1,
+                format!("{} -> {}", l.from, l.to),
+                l.plan.measured.length_m / 1000.0,
+                l.estimate_m / 1000.0,
+                format!("({kind})"),
+                l.plan.measured.cost.total,
+                if l.plan.measured.feasible { "yes" } else { "NO" },
+                l.plan.measured.min_clearance_bound_m
             );
+            if let Some(e) = &l.energy {
+                s.pop();
+                let _ = writeln!(
+                    s,
+                    "{:>13.0} Wh {:>11.1} kg {:>12.1} %",
+                    e.energy_wh + e.hover_wh,
+                    e.mass_kg,
+                    e.battery_left_pct
+                );
+            }
         }
     }
     let _ = writeln!(s);
-    let _ = writeln!(
-        s,
-        "total         {:.2} km over {} legs, cost {:.4} (sum of the legs: length {:.4}, collision {:.4}, threat {:.4}, elevation {:.4}, penalty {:.4})",
-        p.measured.length_m / 1000.0,
-        m.legs.len(),
-        p.measured.cost.total,
-        p.measured.cost.length,
-        p.measured.cost.collision,
-        p.measured.cost.threat,
-        p.measured.cost.elevation,
-        p.measured.cost.penalty
-    );
+    if m.coverage.is_some() {
+        let _ = writeln!(
+            s,
+            "total         {:.2} km over {} legs (the cost model's terms: --format json)",
+            p.measured.length_m / 1000.0,
+            m.legs.len()
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "total         {:.2} km over {} legs, cost {:.4} (sum of the legs: length {:.4}, collision {:.4}, threat {:.4}, elevation {:.4}, penalty {:.4})",
+            p.measured.length_m / 1000.0,
+            m.legs.len(),
+            p.measured.cost.total,
+            p.measured.cost.length,
+            p.measured.cost.collision,
+            p.measured.cost.threat,
+            p.measured.cost.elevation,
+            p.measured.cost.penalty
+        );
+    }
     let _ = writeln!(
         s,
         "clearance     at least {:.1} m along every segment (limit {:.0} m); pitch max {:.2} deg",

@@ -55,7 +55,7 @@ fn plan_json_is_pinned() {
         ("paper", "92f144068acea81a"),
         ("inspection", "ecab41c0dc79bbe0"),
         ("spso-christmas", "892ae0a8c9e30e11"),
-        ("fields", "3096a37f73d248e4"),
+        ("fields", "60c739c846fac79f"),
         (spraying, "952c945d2544ac12"),
     ];
     let mut got = Vec::new();
@@ -83,28 +83,28 @@ fn coverage_plans_are_pinned() {
     let bench = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/coverage");
     let dir = tempfile::tempdir().expect("temp dir");
     let cases: &[(&str, &str, &str)] = &[
-        ("fields/east", "", "20b473df59cec82a"),
-        ("fields/ee_field_130", "", "987428d4258d37cc"),
-        ("fields/us_field2", "", "c785596ee4d5dd4d"),
+        ("fields/east", "", "a392833a0a853618"),
+        ("fields/ee_field_130", "", "30c133aeda3a5b1f"),
+        ("fields/us_field2", "", "1eab021e41d67687"),
         (
             "fields/nl_parcel",
             "turn_radius_m = 5.0",
-            "4c84f7f867d8c4f8",
+            "8128f07748b9f45b",
         ),
         (
             "fields/east",
             "headland_passes = 2\nturn_radius_m = 6.0",
-            "669edb4bc58f4af7",
+            "3b240fd12f4f34e5",
         ),
         (
             "fields/us_field1",
             "headland_passes = 0\nline_ends = \"cover\"",
-            "1604ba0067e09d76",
+            "cbb5cac4119df00f",
         ),
-        ("extra/star", "", "a0b1f3ac40332780"),
-        ("extra/ponds", "", "6b1839d834e67aa5"),
-        ("extra/pylon", "headland_passes = 0", "029422cb2c109d80"),
-        ("extra/u", "", "fc18218d3957cbb0"),
+        ("extra/star", "", "486e9450d9aed901"),
+        ("extra/ponds", "", "26418ad4b862da49"),
+        ("extra/pylon", "headland_passes = 0", "73f08dd0c3f58383"),
+        ("extra/u", "", "68018b85df54b732"),
     ];
     let mut got = Vec::new();
     for (k, (name, keys, want)) in cases.iter().enumerate() {

@@ -1067,3 +1067,54 @@ fn a_field_too_narrow_for_a_headland_is_planned_without_one_and_says_so() {
         assert!(f["sprayed_outside_m2"].as_f64().expect("m²") < 1.0, "{f}");
     }
 }
+
+/// The coverage table speaks a farmer's words: why the mission is split (the tank and the
+/// battery, with their numbers), litres needed beside litres sprayed with the share sprayed
+/// twice, the speed and flow, and legs without the optimiser's costs or starts.
+#[test]
+fn the_coverage_table_says_why_it_splits_and_what_it_sprays() {
+    let o = agripath(&["plan", "fields", "--particles", "20", "--iterations", "20"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        t.contains("split by the tank (") && t.contains("kg to carry, 30 kg a fill)"),
+        "{t}"
+    );
+    assert!(t.contains("and the battery ("), "{t}");
+    assert!(
+        t.contains("north: 21.0 l needed (7.00 ha at the rate)"),
+        "{t}"
+    );
+    assert!(t.contains("% of the field is sprayed twice"), "{t}");
+    assert!(
+        t.contains("a flow of 1.30 l/min gives the planned rate"),
+        "{t}"
+    );
+    for word in [
+        "swarm started",
+        "estimate (of)",
+        "legs, cost",
+        "cost  feasible",
+    ] {
+        assert!(!t.contains(word), "{word:?} in the coverage table:\n{t}");
+    }
+    let v = plan_json(&["fields", "-q", "--particles", "20", "--iterations", "20"]);
+    for f in v["coverage"]["fields"].as_array().expect("fields") {
+        let (needed, sprayed) = (
+            f["needed_l"].as_f64().expect("l"),
+            f["sprayed_l"].as_f64().expect("l"),
+        );
+        // 3 l/ha over the sprayable area; more sprayed, by the share sprayed twice at most.
+        assert!((needed - f["area_m2"].as_f64().expect("m²") / 10_000.0 * 3.0).abs() < 1e-9);
+        let twice = f["sprayed_twice_fraction"].as_f64().expect("share");
+        assert!(
+            sprayed > needed && sprayed < needed * (1.0 + twice + 0.02),
+            "{f}"
+        );
+        // The fields' density is 1 kg/l: litres are the kilograms.
+        assert!(
+            (sprayed - f["sprayed_kg"].as_f64().expect("kg")).abs() < 1e-6,
+            "{f}"
+        );
+    }
+}

@@ -53,6 +53,11 @@ pub struct FieldCoverage {
     pub spray_length_m: f64,
     /// Cargo sprayed, kg.
     pub sprayed_kg: f64,
+    /// Liquid the field needs: its sprayable area at `rate_l_per_ha`, litres.
+    pub needed_l: f64,
+    /// Liquid sprayed: the sprayed length over the swath at the rate, litres (more than
+    /// `needed_l` by what is sprayed twice: the overlap asked and the headland's junctions).
+    pub sprayed_l: f64,
     /// Ground speed while spraying, m/s: what the exports command along the swaths
     /// (DO_CHANGE_SPEED).
     pub speed_mps: f64,

@@ -452,6 +452,8 @@ impl<'a> Coverage<'a> {
                     },
                     spray_length_m: spray_length,
                     sprayed_kg: spray_length * f.spec.kg_per_m(),
+                    needed_l: sprayed.area_m2 / 10_000.0 * f.spec.rate_l_per_ha,
+                    sprayed_l: spray_length * f.spec.swath_m / 10_000.0 * f.spec.rate_l_per_ha,
                     speed_mps: f.spec.speed_mps.unwrap_or(cruise),
                     flow_l_per_min: f.spec.rate_l_per_ha
                         * f.spec.swath_m
