@@ -5,13 +5,13 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 
-use crate::{planner_from, Run, ScenarioArgs};
+use crate::{model_planner, ModelArgs, Run};
 
 /// `agripath evaluate`'s arguments.
 #[derive(clap::Args)]
 pub(crate) struct EvaluateArgs {
     #[command(flatten)]
-    pub(crate) common: ScenarioArgs,
+    pub(crate) common: ModelArgs,
     /// JSON file holding an array of decision vectors: each `3 x control_points` numbers,
     /// the control points' x, y, z one after another.
     #[arg(long, required_unless_present = "path", conflicts_with = "path")]
@@ -33,7 +33,7 @@ pub(crate) struct EvaluateArgs {
 /// the scenario's cost model (agripath's, or `spso2021`: then each vector holds the free
 /// nodes as `[column, row, height above ground]`).
 pub(crate) fn evaluate(args: EvaluateArgs) -> Result<()> {
-    let planner = planner_from(&args.common, Run::default())?;
+    let planner = model_planner(&args.common, None, None, None, Run::default())?;
     if planner.is_mission() {
         // A path from the start to the goal is not the mission's job (its fields or
         // points, its flights): scored as one, it would look like a plan that does nothing.

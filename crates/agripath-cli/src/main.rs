@@ -62,9 +62,10 @@ enum ScenarioCommand {
         /// Built-in scenario name (or, with `--format json`, a scenario file).
         #[arg(default_value = "paper")]
         name: String,
-        /// `table` prints the built-in's TOML text; `json` the resolved scenario.
-        #[arg(long, value_enum, default_value = "table")]
-        format: Format,
+        /// `toml` prints the built-in's TOML text (`table` is read as `toml`); `json` the
+        /// resolved scenario.
+        #[arg(long, value_enum, default_value = "toml")]
+        format: ShowFormat,
         /// Write the built-in's TOML (`NAME.toml`) and the files it names (elevation model,
         /// radar scans) into this folder instead, ready to edit and plan.
         #[arg(long, value_name = "DIR")]
@@ -83,32 +84,31 @@ enum Format {
     Json,
 }
 
+/// What `scenario show` prints.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ShowFormat {
+    /// The built-in's TOML text.
+    #[value(alias = "table")]
+    Toml,
+    /// The resolved scenario, every default filled in.
+    Json,
+}
+
 /// Which scenario, and the overrides shared by `plan` and `compare`.
 #[derive(clap::Args)]
 struct ScenarioArgs {
-    /// Scenario file or built-in name; the built-in `paper` scenario if omitted.
-    scenario: Option<String>,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Swarm (or population) size.
     #[arg(long)]
     particles: Option<usize>,
     /// Iterations.
     #[arg(long)]
     iterations: Option<usize>,
-    /// Free control points between start and goal.
-    #[arg(long)]
-    control_points: Option<usize>,
-    /// Largest spacing of path samples, metres.
-    #[arg(long)]
-    sample_spacing: Option<f64>,
     /// Wall-clock limit of each run, seconds: no iteration starts after it and the best
     /// plan found so far is returned, with termination `time_limit`.
     #[arg(long, value_name = "SECONDS")]
     time_limit: Option<f64>,
-    /// Set any scenario key, e.g. `--set planner.c1=2.0 --set uav.min_agl_m=60`
-    /// (repeatable; values are TOML). The Table 1 parameters are `planner.w_max`, `w_min`,
-    /// `w0`, `velocity_limit`, `c1`, `c2`, `alpha`.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
     /// Worker threads, 1 to 256 (default: all cores). Results do not depend on it.
     #[arg(long, value_parser = parse_threads)]
     threads: Option<usize>,
@@ -118,6 +118,25 @@ struct ScenarioArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+}
+
+/// Which scenario and the model's own settings: what `evaluate` scores under (no run of
+/// an optimizer, so none of its settings).
+#[derive(clap::Args)]
+struct ModelArgs {
+    /// Scenario file or built-in name; the built-in `paper` scenario if omitted.
+    scenario: Option<String>,
+    /// Free control points between start and goal.
+    #[arg(long)]
+    control_points: Option<usize>,
+    /// Largest spacing of path samples, metres.
+    #[arg(long)]
+    sample_spacing: Option<f64>,
+    /// Set any scenario key, e.g. `--set planner.c1=2.0 --set uav.min_agl_m=60`
+    /// (repeatable; values are TOML). The Table 1 parameters are `planner.w_max`, `w_min`,
+    /// `w0`, `velocity_limit`, `c1`, `c2`, `alpha`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 /// `--algo`'s help, from the algorithm list.
@@ -145,7 +164,8 @@ struct PlanArgs {
     /// Seed of all randomness, 0 to 2^64 - 1 (default: the scenario's).
     #[arg(long, value_parser = parse_seed, allow_negative_numbers = true)]
     seed: Option<u64>,
-    /// Also write plan.json, path.csv and history.csv into this folder.
+    /// Also write plan.json, path.csv and history.csv, the figures (docs/figures.md) and
+    /// view.html (the 3D viewer) into this folder.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Also export the plan: qgc-plan, wpl, kml, geojson or csv (needs a `[geo]` table).
@@ -248,17 +268,34 @@ fn parse_algorithm(flag: &str, name: &str) -> Result<Algorithm> {
 /// then the flags that stand for keys, then `edit`); it records where the scenario came
 /// from and those overrides, so that a saved plan can be exported alone.
 fn planner_from(args: &ScenarioArgs, run: Run) -> Result<Planner> {
+    model_planner(
+        &args.model,
+        args.particles,
+        args.iterations,
+        args.time_limit,
+        run,
+    )
+}
+
+/// The planner of `model`'s scenario with the run's settings (none for `evaluate`).
+fn model_planner(
+    model: &ModelArgs,
+    particles: Option<usize>,
+    iterations: Option<usize>,
+    time_limit_s: Option<f64>,
+    run: Run,
+) -> Result<Planner> {
     let request = agripath_scenario::Request {
         input: agripath_scenario::Input::Named(
-            args.scenario.as_deref().unwrap_or("paper").to_string(),
+            model.scenario.as_deref().unwrap_or("paper").to_string(),
         ),
-        set: args.set.clone(),
+        set: model.set.clone(),
         settings: agripath_scenario::Settings {
-            particles: args.particles,
-            iterations: args.iterations,
-            control_points: args.control_points,
-            sample_spacing_m: args.sample_spacing,
-            time_limit_s: args.time_limit,
+            particles,
+            iterations,
+            control_points: model.control_points,
+            sample_spacing_m: model.sample_spacing,
+            time_limit_s,
         },
         algorithm: run.algorithm,
         seed: run.seed,
@@ -557,7 +594,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
         }
         ScenarioCommand::Show {
             name,
-            format: Format::Json,
+            format: ShowFormat::Json,
             out: None,
         } => {
             let s = load(&name)?;
@@ -576,7 +613,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
             match out {
                 None => output::print(text)?,
                 Some(dir) => {
-                    if matches!(format, Format::Json) {
+                    if matches!(format, ShowFormat::Json) {
                         bail!("--out writes the TOML file and its data; leave out --format json");
                     }
                     // Every named file goes beside the TOML, which names it by its file name.

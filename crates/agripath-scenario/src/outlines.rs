@@ -424,12 +424,21 @@ pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, Strin
             }
         };
         records += 1;
-        // Parts: each outer ring with the inner rings that follow it.
+        // Parts: each outer ring with the inner rings that follow it. A record whose first
+        // ring runs counter-clockwise was written the other way round (outer rings
+        // counter-clockwise, as GeoJSON's): its rings are read with their roles swapped,
+        // and the validation then checks that every hole lies inside its outline.
         let first = parts.len();
+        let swapped = matches!(rings.first(), Some(shapefile::PolygonRing::Inner(_)));
+        if swapped {
+            notes.push(format!(
+                "record {k}: its rings run the other way (the outline counter-clockwise): read with outlines and holes swapped"
+            ));
+        }
         for (r, ring) in rings.into_iter().enumerate() {
             let (outer, pts) = match ring {
-                shapefile::PolygonRing::Outer(p) => (true, p),
-                shapefile::PolygonRing::Inner(p) => (false, p),
+                shapefile::PolygonRing::Outer(p) => (!swapped, p),
+                shapefile::PolygonRing::Inner(p) => (swapped, p),
             };
             budget = take(budget, pts.len())?;
             for (j, c) in pts.iter().enumerate() {
@@ -444,7 +453,7 @@ pub fn shapefile_outline(shp: &[u8], prj: Option<&str>) -> Result<Outline, Strin
                 part.1.push(ring);
             } else {
                 return Err(format!(
-                    "record {k}: ring {r} is a hole (counter-clockwise) before any outer ring"
+                    "record {k}: ring {r} is a hole before any outer ring (a shapefile's outer rings run clockwise, its holes counter-clockwise)"
                 ));
             }
         }

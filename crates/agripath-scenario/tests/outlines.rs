@@ -329,3 +329,35 @@ fn isoxml_task_files_read_the_partfield_boundary() {
         "{e}"
     );
 }
+
+/// A shapefile whose rings run the other way (the outline counter-clockwise, its hole
+/// clockwise, as a tool following GeoJSON's convention writes them) reads as the same
+/// field, with a note; before, it was refused ("ring 0 is a hole").
+#[test]
+fn a_shapefile_with_its_rings_the_other_way_reads_as_the_same_field() {
+    use agripath_scenario::shapefile_outline;
+    // Counter-clockwise outline, clockwise hole: written as the crate reads them back.
+    let outer = [
+        [10.40, 52.30],
+        [10.41, 52.30],
+        [10.41, 52.31],
+        [10.40, 52.31],
+    ];
+    let hole = [[10.402, 52.302], [10.402, 52.304], [10.404, 52.304]];
+    let field = shapefile::Polygon::with_rings(vec![
+        shapefile::PolygonRing::Inner(ring(&outer)),
+        shapefile::PolygonRing::Outer(ring(&hole)),
+    ]);
+    let o = shapefile_outline(&shp(&[field]), Some(WGS84_PRJ)).expect("read the other way");
+    assert_eq!(o.parts.len(), 1, "{:?}", o.parts);
+    let part = &o.parts[0];
+    assert_eq!((part.outer.len(), part.holes.len()), (4, 1), "{part:?}");
+    for p in &outer {
+        assert!(part.outer.contains(p), "{p:?} in {:?}", part.outer);
+    }
+    assert!(
+        o.notes.iter().any(|n| n.contains("the other way")),
+        "{:?}",
+        o.notes
+    );
+}

@@ -213,3 +213,48 @@ fn evaluate_gives_the_gradient_on_request() {
         stderr(&o)
     );
 }
+
+/// `evaluate` offers only what it uses: no optimizer's settings, no table, no progress bar
+/// (before, its help listed `--particles`, `--iterations`, `--time-limit`, `--format` and
+/// `--quiet`, and `--format table` printed JSON).
+#[test]
+fn evaluate_offers_only_the_options_it_uses() {
+    let o = agripath(&["evaluate", "--help"]);
+    assert!(o.status.success());
+    let help = String::from_utf8_lossy(&o.stdout);
+    for gone in [
+        "--particles",
+        "--iterations",
+        "--time-limit",
+        "--format",
+        "--quiet",
+    ] {
+        assert!(!help.contains(gone), "{gone} in:\n{help}");
+    }
+    for kept in [
+        "--vectors",
+        "--path",
+        "--gradient",
+        "--set",
+        "--control-points",
+        "--sample-spacing",
+    ] {
+        assert!(help.contains(kept), "{kept} missing from:\n{help}");
+    }
+    let o = agripath(&["evaluate", "--particles", "5", "--vectors", "x.json"]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--particles"));
+}
+
+/// `scenario show` prints TOML by that name (`table`, its old name, still works).
+#[test]
+fn scenario_show_names_its_format_toml() {
+    for f in ["toml", "table"] {
+        let o = agripath(&["scenario", "show", "paper", "--format", f]);
+        assert!(o.status.success(), "{f}");
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(text.contains("[planner]"), "{f}: {text}");
+    }
+    let o = agripath(&["scenario", "show", "--help"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("toml"));
+}
