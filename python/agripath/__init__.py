@@ -268,6 +268,10 @@ class Problem:
         self.dim: int = self._inner.dim
         lo, hi = self._inner.bounds
         self.bounds: Tuple[np.ndarray, np.ndarray] = (lo, hi)
+        # The start and goal positions, [x, y, z] in local metres: the ends of the path
+        # that `evaluate_path` scores.
+        self.start: np.ndarray = self._inner.start
+        self.goal: np.ndarray = self._inner.goal
 
     def cost(self, X: Any, threads: Optional[int] = None) -> np.ndarray:
         """Total cost of each row of `X`; a single vector gives an array of one."""

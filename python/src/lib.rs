@@ -364,6 +364,29 @@ impl PyProblem {
         self.problem().bounds().lo().len()
     }
 
+    /// The start position `[x, y, z]`, local metres (a path from it to the goal is what
+    /// `evaluate_path` scores).
+    #[getter]
+    fn start<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.planner
+            .scenario()
+            .start
+            .position
+            .to_vec()
+            .into_pyarray_bound(py)
+    }
+
+    /// The goal position `[x, y, z]`, local metres.
+    #[getter]
+    fn goal<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.planner
+            .scenario()
+            .goal
+            .position
+            .to_vec()
+            .into_pyarray_bound(py)
+    }
+
     /// Lower and upper bounds of each coordinate.
     #[getter]
     fn bounds<'py>(
