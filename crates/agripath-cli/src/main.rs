@@ -7,6 +7,7 @@ mod batch;
 mod evaluate;
 mod export;
 mod figures;
+mod new;
 mod output;
 mod table;
 mod view;
@@ -71,6 +72,24 @@ enum ScenarioCommand {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
+    /// Write a complete, commented scenario for a field file: `new coverage --field
+    /// FIELD.geojson` (GeoJSON, KML, Shapefile or ISOXML), home and space from the
+    /// field's extent, heights from `--ground-m`, a spraying multirotor's values to check.
+    New {
+        /// The kind of mission: `coverage`.
+        #[arg(value_enum)]
+        kind: NewKind,
+        /// The field's outline file (longitude and latitude).
+        #[arg(long)]
+        field: PathBuf,
+        /// The field's ground altitude, metres AMSL (-500 to 9000; the scenario's flat
+        /// ground and home altitude: give the true one, or a DEM, before exporting AMSL).
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        ground_m: f64,
+        /// Write the scenario to this file (refused if it exists) instead of printing it.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Validate a scenario file (or built-in name) and summarise it.
     Check {
         /// Scenario file or built-in name.
@@ -82,6 +101,13 @@ enum ScenarioCommand {
 enum Format {
     Table,
     Json,
+}
+
+/// The missions `scenario new` writes.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum NewKind {
+    /// Coverage of a field (`--field`).
+    Coverage,
 }
 
 /// What `scenario show` prints.
@@ -638,6 +664,25 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
                         written.len(),
                         if written.len() == 1 { "" } else { "s" }
                     );
+                }
+            }
+        }
+        ScenarioCommand::New {
+            kind: NewKind::Coverage,
+            field,
+            ground_m,
+            out,
+        } => {
+            let text = new::coverage(&field, ground_m, out.as_deref())?;
+            match out {
+                None => output::print(&text)?,
+                Some(file) => {
+                    if file.exists() {
+                        bail!("{}: exists already; give another --out", file.display());
+                    }
+                    let (dir, name) = output::split(&file)?;
+                    output::write_all_bytes(&dir, &[(name.as_str(), text.as_bytes())])?;
+                    eprintln!("wrote {}", file.display());
                 }
             }
         }

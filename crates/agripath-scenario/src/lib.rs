@@ -26,7 +26,7 @@ mod request;
 mod scan;
 mod source;
 pub use outlines::{
-    geojson_outline, isoxml_outline, kml_outline, shapefile_outline, MAX_OUTLINE_BYTES,
+    geojson_outline, isoxml_outline, kml_outline, outline_of, shapefile_outline, MAX_OUTLINE_BYTES,
     MAX_OUTLINE_POSITIONS,
 };
 pub use overrides::apply_overrides;
@@ -317,6 +317,16 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
             message,
         }])
     };
+    // A coverage mission returns to its start: its `[goal]` may be left out.
+    if scenario.goal.is_unset() {
+        if scenario.fields.is_empty() {
+            return Err(at(
+                "goal",
+                "missing: give `[goal] position = [x, y, z]` (only a coverage mission, which returns to its start, may leave it out)".into(),
+            ));
+        }
+        scenario.goal = scenario.start;
+    }
     let mut data = Data::default();
     if let Some(dem) = &mut scenario.terrain.dem {
         // The same keys as before an edit: the same grid, not read again.
@@ -432,11 +442,7 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
                 }
             };
             let bytes = read(name, what)?;
-            let outline = if ext == "kml" {
-                kml_outline(&bytes)
-            } else if ext == "xml" {
-                isoxml_outline(&bytes)
-            } else if ext == "shp" {
+            let prj = if ext == "shp" {
                 // The .prj beside it, by the same stem (either case of the extension).
                 let stem = &name[..name.len() - 4];
                 let prj = [format!("{stem}.prj"), format!("{stem}.PRJ")]
@@ -451,21 +457,13 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
                     Some(n) => Some(read(&n, "a .prj file")?),
                     None => None,
                 };
-                let prj = prj
-                    .as_deref()
-                    .map(|b| String::from_utf8_lossy(b).into_owned());
-                shapefile_outline(&bytes, prj.as_deref())
+                prj.as_deref()
+                    .map(|b| String::from_utf8_lossy(b).into_owned())
             } else {
-                std::str::from_utf8(&bytes)
-                    .map_err(|e| {
-                        format!(
-                            "not UTF-8 text (byte {}); GeoJSON is UTF-8 (RFC 8259)",
-                            e.valid_up_to()
-                        )
-                    })
-                    .and_then(geojson_outline)
-            }
-            .map_err(|why| at(&key, format!("{}: {why}", file.display())))?;
+                None
+            };
+            let outline = outline_of(&ext, &bytes, prj.as_deref())
+                .map_err(|why| at(&key, format!("{}: {why}", file.display())))?;
             data.field_outlines.push(Some(outline));
         }
     }

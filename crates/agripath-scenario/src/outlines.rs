@@ -17,6 +17,25 @@ pub const MAX_OUTLINE_BYTES: u64 = 16 * 1024 * 1024;
 /// read: the field's own vertex cap is applied after, with the key named.
 pub const MAX_OUTLINE_POSITIONS: usize = 1_000_000;
 
+/// The outline in `bytes` of a file with the extension `ext` (lower case: `geojson` or
+/// `json`, `kml`, `shp` with its `.prj` text `prj`, `xml`), read as the loader reads a
+/// field's `file`.
+pub fn outline_of(ext: &str, bytes: &[u8], prj: Option<&str>) -> Result<Outline, String> {
+    match ext {
+        "kml" => kml_outline(bytes),
+        "xml" => isoxml_outline(bytes),
+        "shp" => shapefile_outline(bytes, prj),
+        _ => std::str::from_utf8(bytes)
+            .map_err(|e| {
+                format!(
+                    "not UTF-8 text (byte {}); GeoJSON is UTF-8 (RFC 8259)",
+                    e.valid_up_to()
+                )
+            })
+            .and_then(geojson_outline),
+    }
+}
+
 /// The polygons of a GeoJSON text (RFC 7946): every Polygon and MultiPolygon geometry of
 /// the document (a geometry, a Feature, a FeatureCollection or a GeometryCollection of
 /// them), in document order, each named by its Feature's `name` property where it has one;

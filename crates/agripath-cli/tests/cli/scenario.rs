@@ -157,3 +157,59 @@ fn set_edits_the_document_and_reads_a_dem_it_names_anew() {
         "{err}"
     );
 }
+
+/// `scenario new coverage --field FILE` writes a scenario that passes `scenario check` and
+/// plans: home at the field's middle, the space round it, no `[goal]` (a coverage mission
+/// returns to its start), the field file named beside it; refused where it would overwrite.
+#[test]
+fn a_new_coverage_scenario_for_a_field_file_checks_and_plans() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let field = dir.path().join("l-pond.geojson");
+    std::fs::write(
+        &field,
+        r#"{"type": "Polygon", "coordinates": [
+  [[10.400, 52.300], [10.404, 52.300], [10.404, 52.3015], [10.402, 52.3015], [10.402, 52.303], [10.400, 52.303], [10.400, 52.300]],
+  [[10.4005, 52.3005], [10.4010, 52.3005], [10.4010, 52.3009], [10.4005, 52.3009], [10.4005, 52.3005]]]}"#,
+    )
+    .expect("write");
+    let toml = dir.path().join("l-pond.toml");
+    let args = [
+        "scenario",
+        "new",
+        "coverage",
+        "--field",
+        field.to_str().expect("utf-8"),
+        "--ground-m",
+        "80",
+        "--out",
+        toml.to_str().expect("utf-8"),
+    ];
+    let o = agripath(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&toml).expect("written");
+    assert!(!text.lines().any(|l| l.trim() == "[goal]"), "{text}");
+    assert!(text.contains("file = \"l-pond.geojson\""), "{text}");
+    assert!(text.contains("home = [52.30"), "{text}");
+    let o = agripath(&["scenario", "check", toml.to_str().expect("utf-8")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = plan_json(&[toml.to_str().expect("utf-8"), "-q"]);
+    assert_eq!(v["feasible"], true, "{}", v["violations"]);
+    let f = &v["coverage"]["fields"][0];
+    assert!(f["covered_fraction"].as_f64().expect("share") > 0.99, "{f}");
+    assert!(f["sprayed_outside_m2"].as_f64().expect("m²") < 1.0, "{f}");
+    // Not over an existing file; a bad ground altitude named.
+    let o = agripath(&args);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("exists already"), "{}", stderr(&o));
+    let o = agripath(&[
+        "scenario",
+        "new",
+        "coverage",
+        "--field",
+        field.to_str().expect("utf-8"),
+        "--ground-m",
+        "1e9",
+    ]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--ground-m"), "{}", stderr(&o));
+}

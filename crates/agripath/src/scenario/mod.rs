@@ -40,7 +40,9 @@ pub struct Scenario {
     pub space: Space,
     /// Where the flight starts.
     pub start: Endpoint,
-    /// Where the flight ends.
+    /// Where the flight ends. A coverage mission, which returns to its start, may leave it
+    /// out: the loader then sets it to the start ([`Endpoint::unset`] until then).
+    #[serde(default = "Endpoint::unset")]
     pub goal: Endpoint,
     /// The vehicle and its limits.
     pub uav: UavSpec,
@@ -345,6 +347,20 @@ pub struct Space {
 pub struct Endpoint {
     /// `[x, y, z]`, z is absolute altitude.
     pub position: [f64; 3],
+}
+
+impl Endpoint {
+    /// An end not given (every coordinate NaN), which the loader replaces or refuses.
+    pub fn unset() -> Self {
+        Self {
+            position: [f64::NAN; 3],
+        }
+    }
+
+    /// Whether this is [`Endpoint::unset`].
+    pub fn is_unset(&self) -> bool {
+        self.position.iter().all(|v| v.is_nan())
+    }
 }
 
 /// The UAV's mass, cargo and flight limits (paper section 3.1, eq. 1-6).
