@@ -645,6 +645,21 @@ mod tests {
         }
     }
 
+    /// Each item of a `.plan`'s mission: its command and its parameter `k` (NaN for null).
+    fn commands(v: &Value, k: usize) -> Vec<(u64, f64)> {
+        v["mission"]["items"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|it| {
+                (
+                    it["command"].as_u64().unwrap(),
+                    it["params"][k].as_f64().unwrap_or(f64::NAN),
+                )
+            })
+            .collect()
+    }
+
     fn frame() -> GeoFrame {
         GeoFrame::new(GeoSpec {
             home: [45.0, 7.0, 300.0],
@@ -835,17 +850,7 @@ mod tests {
         };
         let o = FileOptions::default();
         let v: Value = serde_json::from_str(&qgc_plan(&m, &o).unwrap()).unwrap();
-        let got: Vec<(u64, f64)> = v["mission"]["items"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|it| {
-                (
-                    it["command"].as_u64().unwrap(),
-                    it["params"][0].as_f64().unwrap_or(f64::NAN),
-                )
-            })
-            .collect();
+        let got = commands(&v, 0);
         assert_eq!(
             got,
             vec![
@@ -919,17 +924,7 @@ mod tests {
         };
         let v: Value =
             serde_json::from_str(&qgc_plan(&m, &FileOptions::default()).unwrap()).unwrap();
-        let got: Vec<(u64, f64)> = v["mission"]["items"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|it| {
-                (
-                    it["command"].as_u64().unwrap(),
-                    it["params"][1].as_f64().unwrap_or(f64::NAN),
-                )
-            })
-            .collect();
+        let got = commands(&v, 1);
         assert_eq!(
             got,
             vec![
