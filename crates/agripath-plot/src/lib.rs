@@ -281,10 +281,19 @@ pub fn top_view(
             .draw_series(std::iter::once(
                 EmptyElement::at((km(start[0]), km(start[1])))
                     + TriangleMarker::new((0, 0), 12, GREEN.filled())
-                    + Text::new("start", (12, -12), ("sans-serif", 20)),
+                    + Text::new(
+                        if goal == start {
+                            "start and goal"
+                        } else {
+                            "start"
+                        },
+                        (12, -12),
+                        ("sans-serif", 20),
+                    ),
             ))
             .map_err(e)?;
-        if points.is_empty() || (goal != start) {
+        // A start that is the goal (a coverage mission's, a round trip's) is one mark.
+        if goal != start {
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at((km(goal[0]), km(goal[1])))
@@ -361,12 +370,18 @@ pub fn convergence(
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(80)
-            .build_cartesian_2d(1.0..max_it, (lo * 0.95..hi * 1.05).log_scale())
+            .build_cartesian_2d(
+                1.0..max_it,
+                (lo * 0.95..hi * 1.05)
+                    .log_scale()
+                    .with_key_points(log_ticks(lo * 0.95, hi * 1.05)),
+            )
             .map_err(e)?;
         chart
             .configure_mesh()
             .x_desc("iteration")
             .y_desc("best cost (log scale)")
+            .y_label_formatter(&|v| three_digits(*v))
             .label_style(("sans-serif", 18))
             .draw()
             .map_err(e)?;
@@ -818,4 +833,63 @@ pub fn boxplots(
         }
         Ok(())
     })
+}
+
+/// Tick values for a log axis over `lo..hi`: the 1, 2 and 5 of each decade inside it, or,
+/// where fewer than three fall inside (a narrow range, which plotters' log axis would leave
+/// without labels), five values spaced evenly on the log scale.
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    if lo > 0.0 && hi > lo {
+        let (d0, d1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        for d in d0..=d1 {
+            for m in [1.0, 2.0, 5.0] {
+                let v = m * 10f64.powi(d);
+                if (lo..=hi).contains(&v) {
+                    out.push(v);
+                }
+            }
+        }
+        if out.len() < 3 {
+            let (a, b) = (lo.ln(), hi.ln());
+            out = (0..5)
+                .map(|k| (a + (b - a) * (k as f64 + 0.5) / 5.0).exp())
+                .collect();
+        }
+    }
+    out
+}
+
+/// `v` to three significant digits, for an axis label.
+fn three_digits(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
+    if v.abs() >= 1e6 || v.abs() < 1e-3 {
+        format!("{v:.2e}")
+    } else {
+        format!("{v:.digits$}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_narrow_log_axis_still_gets_labelled_ticks() {
+        // paper's costs, 1.35 to 2.2: no 1, 2 or 5 of a decade but 2 inside: five ticks.
+        let t = log_ticks(1.35, 2.2);
+        assert_eq!(t.len(), 5, "{t:?}");
+        assert!(t.iter().all(|v| (1.35..=2.2).contains(v)), "{t:?}");
+        // Several decades: the 1, 2 and 5 of each.
+        assert_eq!(
+            log_ticks(0.9, 110.0),
+            vec![1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0]
+        );
+        assert_eq!(three_digits(1.3473846), "1.35");
+        assert_eq!(three_digits(4670.72), "4671");
+        assert_eq!(three_digits(1e15), "1.00e15");
+    }
 }
