@@ -67,11 +67,14 @@ if [ -n "$chromium" ]; then
   "$bin" compare -q --algos pso,cgpso,spso --runs 2 --particles 20 --iterations 10 --no-reference --out "$dir/cmp" > /dev/null
   "$bin" view "$dir/plan/plan.json" --scenario "$scenario" -o "$dir/again.html"
   "$bin" plan inspection -q --particles 20 --iterations 10 --out "$dir/mission" > /dev/null
+  "$bin" plan fields -q --particles 20 --iterations 10 --out "$dir/fields" > /dev/null
   pass=0; fail=0
   # plan: terrain, 6 cylinders, the path, start and goal = 9; compare on paper: terrain,
   # 2 radars, 3 cylinders, 3 paths, start and goal = 10; the inspection mission: terrain,
-  # 1 cylinder, the scanned obstacles' voxels, the inspection points, the path, start = 6.
-  for page in "$dir/plan/view.html:9" "$dir/again.html:9" "$dir/cmp/view.html:10" "$dir/mission/view.html:6"; do
+  # 1 cylinder, the scanned obstacles' voxels, the inspection points, the path, start = 6;
+  # the coverage mission: terrain, the pylon, the path, the two fields' outlines, the
+  # sprayed stretches, start = 7.
+  for page in "$dir/plan/view.html:9" "$dir/again.html:9" "$dir/cmp/view.html:10" "$dir/mission/view.html:6" "$dir/fields/view.html:7"; do
     file=${page%:*}; want=${page##*:}
     title=$(timeout 120 "$chromium" --headless --no-sandbox --disable-gpu --use-angle=swiftshader \
       --enable-unsafe-swiftshader --disable-background-networking --disable-component-update \

@@ -451,6 +451,16 @@ fn plan(args: PlanArgs) -> Result<()> {
             name: plan.algorithm.to_string(),
             summary: view::summary(plan),
             path: plan.measured.path.clone(),
+            sprayed: outcome
+                .mission()
+                .and_then(|m| m.coverage.as_ref())
+                .map(|c| {
+                    c.fields
+                        .iter()
+                        .flat_map(|f| f.spray_segments.clone())
+                        .collect()
+                })
+                .unwrap_or_default(),
         }];
         view::write(&mut out, &dir.join("view.html"), &planner, &shown)?;
     }
@@ -584,6 +594,7 @@ fn compare(args: CompareArgs) -> Result<()> {
                     result.runs
                 ),
                 path,
+                sprayed: Vec::new(),
             })
             .collect();
         view::write(&mut out, &dir.join("view.html"), p, &shown)?;

@@ -34,6 +34,9 @@ pub struct Shown {
     pub summary: String,
     /// The flown path.
     pub path: Vec<Point>,
+    /// Index ranges `[first, last]` of `path` flown with the sprayer on (a coverage
+    /// mission's); empty where nothing is sprayed.
+    pub sprayed: Vec<[usize; 2]>,
 }
 
 /// The hover line of a plan: its cost terms, length and feasibility.
@@ -201,12 +204,66 @@ pub fn page(planner: &Planner, shown: &[Shown]) -> Result<String> {
             "hovertemplate": format!("x %{{x:.0f}} m<br>y %{{y:.0f}} m<br>altitude %{{z:.0f}} m<br>AGL %{{customdata:.0f}} m<extra>{}</extra>", s.summary),
         }));
     }
+    // Each field's outline and holes (a trace a field), on the ground, and each shown path's
+    // sprayed stretches apart from the rest of it.
+    for f in agripath::mission::coverage::fields(planner.legs()) {
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for ring in std::iter::once(&f.outer).chain(&f.holes) {
+            for p in ring.iter().chain(ring.first()) {
+                x.push(json!(p[0]));
+                y.push(json!(p[1]));
+                z.push(json!(world.terrain.height(p[0], p[1]) + 0.5));
+            }
+            // A gap between rings.
+            x.push(Value::Null);
+            y.push(Value::Null);
+            z.push(Value::Null);
+        }
+        traces.push(json!({
+            "type": "scatter3d", "mode": "lines", "name": format!("field {}", f.spec.name),
+            "x": x, "y": y, "z": z,
+            "line": {"color": "rgb(110,70,20)", "width": 4},
+            "hoverinfo": "name",
+        }));
+    }
+    for s in shown.iter().filter(|s| !s.sprayed.is_empty()) {
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for r in s
+            .sprayed
+            .iter()
+            .filter(|r| r[0] <= r[1] && r[1] < s.path.len())
+        {
+            for p in &s.path[r[0]..=r[1]] {
+                x.push(json!(p[0]));
+                y.push(json!(p[1]));
+                z.push(json!(p[2]));
+            }
+            x.push(Value::Null);
+            y.push(Value::Null);
+            z.push(Value::Null);
+        }
+        traces.push(json!({
+            "type": "scatter3d", "mode": "lines", "name": format!("{}: sprayer on", s.name),
+            "x": x, "y": y, "z": z,
+            "line": {"color": "rgb(0,170,60)", "width": 10},
+            "hoverinfo": "name",
+        }));
+    }
     let (st, go) = (sc.start.position, sc.goal.position);
-    traces.push(json!({
-        "type": "scatter3d", "mode": "markers+text", "name": "start and goal",
-        "x": [st[0], go[0]], "y": [st[1], go[1]], "z": [st[2], go[2]],
-        "text": ["start", "goal"], "marker": {"size": 6, "color": ["green", "black"]},
-    }));
+    // A start that is the goal (a coverage mission's) is one mark with one label.
+    traces.push(if st == go {
+        json!({
+            "type": "scatter3d", "mode": "markers+text", "name": "start and goal",
+            "x": [st[0]], "y": [st[1]], "z": [st[2]],
+            "text": ["start and goal"], "marker": {"size": 6, "color": ["green"]},
+        })
+    } else {
+        json!({
+            "type": "scatter3d", "mode": "markers+text", "name": "start and goal",
+            "x": [st[0], go[0]], "y": [st[1], go[1]], "z": [st[2], go[2]],
+            "text": ["start", "goal"], "marker": {"size": 6, "color": ["green", "black"]},
+        })
+    });
     let span = ((sp.x[1] - sp.x[0]).max(sp.y[1] - sp.y[0])).max(1.0);
     let layout = json!({
         "title": {"text": format!("agripath: {}", sc.name)},
@@ -295,6 +352,7 @@ pub fn run(args: ViewArgs) -> Result<()> {
                     &b["path"],
                     &format!("{}: best-paths.json `{name}.path`", input.display()),
                 )?,
+                sprayed: Vec::new(),
                 name,
             });
         }
@@ -326,6 +384,13 @@ pub fn run(args: ViewArgs) -> Result<()> {
                 if plan["feasible"] == true { "feasible" } else { "NOT feasible" }
             ),
             path: points(&plan["path"], &format!("{}: key `path`", input.display()))?,
+            sprayed: plan["coverage"]["fields"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .flat_map(|f| f["spray_segments"].as_array().cloned().unwrap_or_default())
+                .filter_map(|r| Some([r[0].as_u64()? as usize, r[1].as_u64()? as usize]))
+                .collect(),
             name: algo,
         }];
         (plan, input.clone(), shown, input.with_extension("html"))

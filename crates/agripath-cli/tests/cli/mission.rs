@@ -593,6 +593,16 @@ fn the_fields_mission_reports_coverage_and_exports_sprayer_items_per_flight() {
     for name in ["plan.json", "top-view.png", "battery.svg", "view.html"] {
         assert!(out.join(name).exists(), "{name}");
     }
+    // The viewer shows the fields and where the sprayer is on, one start-and-goal mark.
+    let page = std::fs::read_to_string(out.join("view.html")).expect("view.html");
+    for trace in [
+        "\"field north\"",
+        "\"field east\"",
+        ": sprayer on\"",
+        "\"start and goal\"]",
+    ] {
+        assert!(page.contains(trace), "{trace} not in view.html");
+    }
     // The saved plan exports to the same files.
     let again = dir.path().join("again");
     let o = agripath(&[
