@@ -96,6 +96,21 @@ pub fn plan(
         .collect();
     let mut top_tracks = track.to_vec();
     top_tracks.extend(outlines.iter().map(|(n, p)| Track { name: n, path: p }));
+    // The environment shows the fields too, on the ground.
+    let grounded: Vec<(String, Vec<agripath::path::Point>)> = outlines
+        .iter()
+        .map(|(n, r)| {
+            let on = r
+                .iter()
+                .map(|p| [p[0], p[1], world.terrain.height(p[0], p[1]) + 0.5])
+                .collect();
+            (n.clone(), on)
+        })
+        .collect();
+    let field_tracks: Vec<Track<'_>> = grounded
+        .iter()
+        .map(|(n, p)| Track { name: n, path: p })
+        .collect();
     let conv = [Convergence {
         name: plan.algorithm,
         points: plan
@@ -125,7 +140,7 @@ pub fn plan(
                 &sc.space,
                 start,
                 goal,
-                &[],
+                &field_tracks,
             )?,
             "path-3d" => {
                 agripath_plot::view_3d(stem, &title, world, &sc.space, start, goal, &track)?
