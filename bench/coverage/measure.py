@@ -164,20 +164,26 @@ FIELDS2COVER = {
 EXTRA = ["l-pond", "u", "comb", "star", "ponds", "pylon", "trapezoid"]
 
 
+def measured(kind, folder, name):
+    """The measurement of plan `folder/NAME.json` of the scenario bench/coverage/KIND/NAME.toml,
+    and the plan."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    with open(os.path.join(here, kind, f"{name}.toml"), "rb") as f:
+        scenario = tomllib.load(f)
+    with open(os.path.join(folder, f"{name}.json")) as f:
+        plan = json.load(f)
+    return measure(scenario, plan), plan
+
+
 def extra_table(folder):
     """The Markdown table of every extra field's plan in `folder` (NAME.json beside the
     scenario bench/coverage/extra/NAME.toml)."""
-    here = os.path.dirname(os.path.abspath(__file__))
     rows = [
         "| field | turns | in-field m | covered % | overspray % | outside m | twice % | plan s |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for name in EXTRA:
-        with open(os.path.join(here, "extra", f"{name}.toml"), "rb") as f:
-            scenario = tomllib.load(f)
-        with open(os.path.join(folder, f"{name}.json")) as f:
-            plan = json.load(f)
-        m = measure(scenario, plan)
+        m, plan = measured("extra", folder, name)
         rows.append(
             f"| {name} | {m['turns']} | {m['in_field_m']:,.0f} | {m['covered_pct']:.2f} | "
             f"{m['overspray_pct']:.2f} | {m['outside_m']:,.0f} | {m['twice_pct']:.1f} | "
@@ -189,18 +195,13 @@ def extra_table(folder):
 def table(folder):
     """The Markdown table of every field's plan in `folder` (NAME.json beside the field
     scenario bench/coverage/fields/NAME.toml) against Fields2Cover's figures."""
-    here = os.path.dirname(os.path.abspath(__file__))
     rows = [
         "| field | agripath turns / in-field m / covered % / overspray % / outside m / twice % "
         "| plan s | Fields2Cover (fewest swaths) | Fields2Cover shortest m |",
         "|---|---|---|---|---|",
     ]
     for name, f2c in FIELDS2COVER.items():
-        with open(os.path.join(here, "fields", f"{name}.toml"), "rb") as f:
-            scenario = tomllib.load(f)
-        with open(os.path.join(folder, f"{name}.json")) as f:
-            plan = json.load(f)
-        m = measure(scenario, plan)
+        m, plan = measured("fields", folder, name)
         rows.append(
             f"| {name} | {m['turns']} / {m['in_field_m']:,.0f} / {m['covered_pct']:.2f} / "
             f"{m['overspray_pct']:.2f} / {m['outside_m']:,.0f} / {m['twice_pct']:.1f} | {plan['time_s']:.2f} | "

@@ -27,6 +27,43 @@ fn publish(
     Ok(())
 }
 
+/// A named ring of a field (its outline or a hole), closed.
+type Ring = (String, Vec<agripath::path::Point>);
+
+/// Every field's outline and holes, closed: at height 0 (for the top view) and on the
+/// ground, half a metre up (for the environment).
+fn field_rings(planner: &Planner, world: &agripath::world::World) -> (Vec<Ring>, Vec<Ring>) {
+    let flat: Vec<Ring> = planner
+        .field_outlines()
+        .iter()
+        .flat_map(|f| {
+            let ring = |poly: &[[f64; 2]]| -> Vec<agripath::path::Point> {
+                let mut r: Vec<_> = poly.iter().map(|p| [p[0], p[1], 0.0]).collect();
+                r.extend(r.first().copied());
+                r
+            };
+            let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
+            v.extend(
+                f.holes
+                    .iter()
+                    .map(|h| (format!("{} hole", f.spec.name), ring(h))),
+            );
+            v
+        })
+        .collect();
+    let grounded = flat
+        .iter()
+        .map(|(n, r)| {
+            let on = r
+                .iter()
+                .map(|p| [p[0], p[1], world.terrain.height(p[0], p[1]) + 0.5])
+                .collect();
+            (n.clone(), on)
+        })
+        .collect();
+    (flat, grounded)
+}
+
 /// Figures of one plan: environment, 3D path, top view, profile, convergence.
 pub fn plan(
     out: &mut Outputs,
@@ -75,38 +112,11 @@ pub fn plan(
         name: plan.algorithm,
         path: &plan.measured.path,
     }];
-    // On a coverage mission the top view also outlines every field and its holes.
-    let outlines: Vec<(String, Vec<agripath::path::Point>)> = planner
-        .field_outlines()
-        .iter()
-        .flat_map(|f| {
-            let ring = |poly: &[[f64; 2]]| -> Vec<agripath::path::Point> {
-                let mut r: Vec<_> = poly.iter().map(|p| [p[0], p[1], 0.0]).collect();
-                r.extend(r.first().copied());
-                r
-            };
-            let mut v = vec![(format!("field {}", f.spec.name), ring(&f.outer))];
-            v.extend(
-                f.holes
-                    .iter()
-                    .map(|h| (format!("{} hole", f.spec.name), ring(h))),
-            );
-            v
-        })
-        .collect();
+    // On a coverage mission the top view outlines every field and its holes, and the
+    // environment shows them on the ground.
+    let (outlines, grounded) = field_rings(planner, world);
     let mut top_tracks = track.to_vec();
     top_tracks.extend(outlines.iter().map(|(n, p)| Track { name: n, path: p }));
-    // The environment shows the fields too, on the ground.
-    let grounded: Vec<(String, Vec<agripath::path::Point>)> = outlines
-        .iter()
-        .map(|(n, r)| {
-            let on = r
-                .iter()
-                .map(|p| [p[0], p[1], world.terrain.height(p[0], p[1]) + 0.5])
-                .collect();
-            (n.clone(), on)
-        })
-        .collect();
     let field_tracks: Vec<Track<'_>> = grounded
         .iter()
         .map(|(n, p)| Track { name: n, path: p })

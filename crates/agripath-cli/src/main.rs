@@ -684,18 +684,7 @@ fn scenario(cmd: ScenarioCommand) -> Result<()> {
             ground_m,
             out,
         } => {
-            let text = new::coverage(&field, ground_m, out.as_deref())?;
-            match out {
-                None => output::print(&text)?,
-                Some(file) => {
-                    if file.exists() {
-                        bail!("{}: exists already; give another --out", file.display());
-                    }
-                    let (dir, name) = output::split(&file)?;
-                    output::write_all_bytes(&dir, &[(name.as_str(), text.as_bytes())])?;
-                    eprintln!("wrote {}", file.display());
-                }
-            }
+            new::write_coverage(&field, ground_m, out.as_deref())?;
         }
         ScenarioCommand::Check { scenario } => {
             let s = load(&scenario)?;

@@ -12,16 +12,25 @@ use agripath::geo::{GeoFrame, GeoSpec};
 /// Metres of planning space round the field's extent.
 const MARGIN_M: f64 = 300.0;
 
-/// The scenario for the outline file `field` with its ground at `ground_m` metres AMSL,
-/// its `file` key naming the outline as seen from `out`'s folder (the current one when
-/// printed).
-pub fn coverage(field: &Path, ground_m: f64, out: Option<&Path>) -> Result<String> {
-    if !(ground_m.is_finite() && (-500.0..=9_000.0).contains(&ground_m)) {
-        bail!(
-            "--ground-m: the field's ground altitude must be between -500 and 9000 m AMSL, got {}",
-            agripath::fmt::num(ground_m)
-        );
+/// Writes the scenario of [`coverage`] to `out` (refused if it exists; whole or not at all),
+/// or prints it.
+pub fn write_coverage(field: &Path, ground_m: f64, out: Option<&Path>) -> Result<()> {
+    let text = coverage(field, ground_m, out)?;
+    let Some(file) = out else {
+        return crate::output::print(&text);
+    };
+    if file.exists() {
+        bail!("{}: exists already; give another --out", file.display());
     }
+    let (dir, name) = crate::output::split(file)?;
+    crate::output::write_all_bytes(&dir, &[(name.as_str(), text.as_bytes())])?;
+    eprintln!("wrote {}", file.display());
+    Ok(())
+}
+
+/// The longitude/latitude vertices of every outline in the file `field` (its `.prj` beside
+/// a shapefile), each file read within its size limit.
+fn field_vertices(field: &Path) -> Result<Vec<[f64; 2]>> {
     let shown = field.display().to_string();
     let ext = field
         .extension()
@@ -34,11 +43,12 @@ pub fn coverage(field: &Path, ground_m: f64, out: Option<&Path>) -> Result<Strin
     let limit = agripath_scenario::MAX_OUTLINE_BYTES;
     let bytes = agripath_dem::read_limited(field, limit, "an outline file")
         .with_context(|| format!("{shown}: cannot read the outline"))?;
-    let prj = if ext == "shp" {
-        let p = field.with_extension("prj");
-        std::fs::read_to_string(&p).ok()
-    } else {
-        None
+    let prj = match field.with_extension("prj") {
+        p if ext == "shp" && p.exists() => Some(
+            agripath_dem::read_text_limited(&p, limit, "a .prj file")
+                .with_context(|| format!("{}: cannot read the .prj", p.display()))?,
+        ),
+        _ => None,
     };
     let outline = agripath_scenario::outline_of(&ext, &bytes, prj.as_deref())
         .map_err(|why| anyhow::anyhow!("{shown}: {why}"))?;
@@ -47,6 +57,21 @@ pub fn coverage(field: &Path, ground_m: f64, out: Option<&Path>) -> Result<Strin
     if pts.is_empty() {
         bail!("{shown}: no outline in it");
     }
+    Ok(pts)
+}
+
+/// The scenario for the outline file `field` with its ground at `ground_m` metres AMSL,
+/// its `file` key naming the outline as seen from `out`'s folder (the current one when
+/// printed).
+pub fn coverage(field: &Path, ground_m: f64, out: Option<&Path>) -> Result<String> {
+    if !(ground_m.is_finite() && (-500.0..=9_000.0).contains(&ground_m)) {
+        bail!(
+            "--ground-m: the field's ground altitude must be between -500 and 9000 m AMSL, got {}",
+            agripath::fmt::num(ground_m)
+        );
+    }
+    let shown = field.display().to_string();
+    let pts = field_vertices(field)?;
     let n = pts.len() as f64;
     let (lon, lat) = (
         pts.iter().map(|p| p[0]).sum::<f64>() / n,

@@ -57,6 +57,60 @@ pub fn summary(p: &agripath::Plan) -> String {
     )
 }
 
+/// A coverage mission's traces: each field's outline and holes (a trace a field) on the
+/// ground, and each shown path's sprayed stretches apart from the rest of it.
+fn coverage_traces(planner: &Planner, shown: &[Shown]) -> Vec<Value> {
+    let Some(problem) = planner.problem() else {
+        return Vec::new();
+    };
+    let world = &problem.cost.world;
+    let mut out = Vec::new();
+    for f in agripath::mission::coverage::fields(planner.legs()) {
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for ring in std::iter::once(&f.outer).chain(&f.holes) {
+            for p in ring.iter().chain(ring.first()) {
+                x.push(json!(p[0]));
+                y.push(json!(p[1]));
+                z.push(json!(world.terrain.height(p[0], p[1]) + 0.5));
+            }
+            // A gap between rings.
+            x.push(Value::Null);
+            y.push(Value::Null);
+            z.push(Value::Null);
+        }
+        out.push(json!({
+            "type": "scatter3d", "mode": "lines", "name": format!("field {}", f.spec.name),
+            "x": x, "y": y, "z": z,
+            "line": {"color": "rgb(110,70,20)", "width": 4},
+            "hoverinfo": "name",
+        }));
+    }
+    for s in shown.iter().filter(|s| !s.sprayed.is_empty()) {
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for r in s
+            .sprayed
+            .iter()
+            .filter(|r| r[0] <= r[1] && r[1] < s.path.len())
+        {
+            for p in &s.path[r[0]..=r[1]] {
+                x.push(json!(p[0]));
+                y.push(json!(p[1]));
+                z.push(json!(p[2]));
+            }
+            x.push(Value::Null);
+            y.push(Value::Null);
+            z.push(Value::Null);
+        }
+        out.push(json!({
+            "type": "scatter3d", "mode": "lines", "name": format!("{}: sprayer on", s.name),
+            "x": x, "y": y, "z": z,
+            "line": {"color": "rgb(0,170,60)", "width": 10},
+            "hoverinfo": "name",
+        }));
+    }
+    out
+}
+
 /// The HTML page of a scenario and its paths.
 pub fn page(planner: &Planner, shown: &[Shown]) -> Result<String> {
     let sc = planner.scenario();
@@ -204,51 +258,7 @@ pub fn page(planner: &Planner, shown: &[Shown]) -> Result<String> {
             "hovertemplate": format!("x %{{x:.0f}} m<br>y %{{y:.0f}} m<br>altitude %{{z:.0f}} m<br>AGL %{{customdata:.0f}} m<extra>{}</extra>", s.summary),
         }));
     }
-    // Each field's outline and holes (a trace a field), on the ground, and each shown path's
-    // sprayed stretches apart from the rest of it.
-    for f in agripath::mission::coverage::fields(planner.legs()) {
-        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
-        for ring in std::iter::once(&f.outer).chain(&f.holes) {
-            for p in ring.iter().chain(ring.first()) {
-                x.push(json!(p[0]));
-                y.push(json!(p[1]));
-                z.push(json!(world.terrain.height(p[0], p[1]) + 0.5));
-            }
-            // A gap between rings.
-            x.push(Value::Null);
-            y.push(Value::Null);
-            z.push(Value::Null);
-        }
-        traces.push(json!({
-            "type": "scatter3d", "mode": "lines", "name": format!("field {}", f.spec.name),
-            "x": x, "y": y, "z": z,
-            "line": {"color": "rgb(110,70,20)", "width": 4},
-            "hoverinfo": "name",
-        }));
-    }
-    for s in shown.iter().filter(|s| !s.sprayed.is_empty()) {
-        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
-        for r in s
-            .sprayed
-            .iter()
-            .filter(|r| r[0] <= r[1] && r[1] < s.path.len())
-        {
-            for p in &s.path[r[0]..=r[1]] {
-                x.push(json!(p[0]));
-                y.push(json!(p[1]));
-                z.push(json!(p[2]));
-            }
-            x.push(Value::Null);
-            y.push(Value::Null);
-            z.push(Value::Null);
-        }
-        traces.push(json!({
-            "type": "scatter3d", "mode": "lines", "name": format!("{}: sprayer on", s.name),
-            "x": x, "y": y, "z": z,
-            "line": {"color": "rgb(0,170,60)", "width": 10},
-            "hoverinfo": "name",
-        }));
-    }
+    traces.extend(coverage_traces(planner, shown));
     let (st, go) = (sc.start.position, sc.goal.position);
     // A start that is the goal (a coverage mission's) is one mark with one label.
     traces.push(if st == go {

@@ -214,6 +214,15 @@ const MAV_CMD_DO_SPRAYER: u16 = 216;
 /// MAV_FRAME_MISSION: an item without a position.
 const FRAME_MISSION: u8 = 2;
 
+/// DO_CHANGE_SPEED to `v` m/s: speed type 1 (ground speed), throttle -1 (unchanged).
+fn speed_item(v: f64) -> Item {
+    Item {
+        command: MAV_CMD_DO_CHANGE_SPEED,
+        frame: FRAME_MISSION,
+        params: [1.0, v, -1.0, 0.0, 0.0, 0.0, 0.0],
+    }
+}
+
 /// One mission item: command, frame, the seven parameters (NaN written as null in .plan).
 struct Item {
     command: u16,
@@ -317,15 +326,9 @@ fn items_at(m: &FlightFile<'_>, o: &FileOptions) -> Result<(Vec<Item>, Vec<usize
     // -1 (unchanged). A command after a navigation item runs once that item is reached.
     let mut speed = f64::NAN;
     let mut set_speed = |i: usize, out: &mut Vec<Item>| {
-        if let Some(&v) = m.speed_mps.get(i) {
-            if v != speed {
-                speed = v;
-                out.push(Item {
-                    command: MAV_CMD_DO_CHANGE_SPEED,
-                    frame: FRAME_MISSION,
-                    params: [1.0, v, -1.0, 0.0, 0.0, 0.0, 0.0],
-                });
-            }
+        if let Some(&v) = m.speed_mps.get(i).filter(|&&v| v != speed) {
+            speed = v;
+            out.push(speed_item(v));
         }
     };
     // The sprayer is off at take-off. A hold whose sprayer differs from the way in is
@@ -359,10 +362,18 @@ fn items_at(m: &FlightFile<'_>, o: &FileOptions) -> Result<(Vec<Item>, Vec<usize
     if on {
         out.extend(switch(false));
     }
+    out.extend(end_item(m, o, frame));
+    Ok((out, at))
+}
+
+/// What follows the last waypoint (`o.end`): return-to-launch, a landing on the ground under
+/// it in the items' altitude frame `frame`, or nothing.
+fn end_item(m: &FlightFile<'_>, o: &FileOptions, frame: u8) -> Option<Item> {
+    let home_amsl = m.home[2];
     let (first, last) = (m.waypoints[0], m.waypoints[m.waypoints.len() - 1]);
     let back = (first[0] - last[0]).hypot(first[1] - last[1]) <= 1.0;
     match (o.end, back) {
-        (End::Rtl, _) | (End::Auto, true) => out.push(Item {
+        (End::Rtl, _) | (End::Auto, true) => Some(Item {
             command: MAV_CMD_NAV_RETURN_TO_LAUNCH,
             frame: FRAME_MISSION,
             params: [0.0; 7],
@@ -378,15 +389,14 @@ fn items_at(m: &FlightFile<'_>, o: &FileOptions) -> Result<(Vec<Item>, Vec<usize
                 AltitudeFrame::RelativeHome => m.frame.amsl(ground) - home_amsl,
                 AltitudeFrame::Terrain => 0.0,
             };
-            out.push(Item {
+            Some(Item {
                 command: MAV_CMD_NAV_LAND,
                 frame,
                 params: [0.0, 0.0, 0.0, f64::NAN, g[0], g[1], alt],
-            });
+            })
         }
-        (End::None, _) => {}
+        (End::None, _) => None,
     }
-    Ok((out, at))
 }
 
 fn num(v: f64) -> Value {

@@ -478,6 +478,41 @@ pub fn check_options(o: &ExportOptions) -> Result<(), Refused> {
     Ok(())
 }
 
+/// The ground speed from each kept waypoint (`kept`: indices into the flight's path) to the
+/// next: a field's spraying speed (`speed_mps`, else the cruise speed) along its sprayed
+/// ranges and the turns and connections between two of them (its in-field leg, flown at
+/// that speed as the energy model flies it), the cruise speed on the transits.
+fn planned_speeds(planner: &Planner, flight: &FlightPath, kept: &[usize]) -> Vec<f64> {
+    let path = flight.path.as_slice();
+    let cruise = planner.scenario().mission.cruise_speed_mps;
+    let fields = agripath::mission::coverage::fields(planner.legs());
+    let mut ranges: Vec<([usize; 2], Option<usize>)> = flight
+        .spray
+        .iter()
+        .filter(|r| r[0] < r[1] && r[1] < path.len())
+        .map(|&r| (r, agripath::mission::coverage::field_of(&fields, path, r)))
+        .collect();
+    ranges.sort_by_key(|(r, _)| r[0]);
+    let field_speed = |f: Option<usize>| f.map_or(cruise, |f| fields[f].spec.speed_or(cruise));
+    let speed_at = |a: usize, b: usize| -> f64 {
+        if let Some((_, f)) = ranges.iter().find(|(r, _)| r[0] <= a && b <= r[1]) {
+            return field_speed(*f);
+        }
+        // Between two sprayed ranges of one field: a turn or a way inside it.
+        ranges
+            .windows(2)
+            .find(|w| w[0].0[1] <= a && b <= w[1].0[0])
+            .filter(|w| w[0].1.is_some() && w[0].1 == w[1].1)
+            .map_or(cruise, |w| field_speed(w[0].1))
+    };
+    (0..kept.len())
+        .map(|i| match kept.get(i + 1) {
+            Some(&b) => speed_at(kept[i], b),
+            None => cruise,
+        })
+        .collect()
+}
+
 fn render_one(
     planner: &Planner,
     flight: &FlightPath,
@@ -581,37 +616,7 @@ fn render_one(
     } else {
         Vec::new()
     };
-    // The ground speed from each waypoint on: a field's spraying speed (`speed_mps`, else
-    // the cruise speed) along its sprayed ranges and the turns and connections between two
-    // of them (its in-field leg, flown at that speed as the energy model flies it), the
-    // cruise speed on the transits.
-    let cruise = sc.mission.cruise_speed_mps;
-    let fields = agripath::mission::coverage::fields(planner.legs());
-    let mut ranges: Vec<([usize; 2], Option<usize>)> = flight
-        .spray
-        .iter()
-        .filter(|r| r[0] < r[1] && r[1] < path.len())
-        .map(|&r| (r, agripath::mission::coverage::field_of(&fields, path, r)))
-        .collect();
-    ranges.sort_by_key(|(r, _)| r[0]);
-    let field_speed = |f: Option<usize>| f.and_then(|f| fields[f].spec.speed_mps).unwrap_or(cruise);
-    let speed_at = |a: usize, b: usize| -> f64 {
-        if let Some((_, f)) = ranges.iter().find(|(r, _)| r[0] <= a && b <= r[1]) {
-            return field_speed(*f);
-        }
-        // Between two sprayed ranges of one field: a turn or a way inside it.
-        ranges
-            .windows(2)
-            .find(|w| w[0].0[1] <= a && b <= w[1].0[0])
-            .filter(|w| w[0].1.is_some() && w[0].1 == w[1].1)
-            .map_or(cruise, |w| field_speed(w[0].1))
-    };
-    let speed_mps: Vec<f64> = (0..thinned.points.len())
-        .map(|i| match thinned.indices.get(i + 1) {
-            Some(&b) => speed_at(thinned.indices[i], b),
-            None => cruise,
-        })
-        .collect();
+    let speed_mps = planned_speeds(planner, flight, &thinned.indices);
     let start = sc.start.position;
     let home = match o.home {
         Home::Geo => frame.spec().home,

@@ -266,6 +266,18 @@ impl Files<'_> {
 }
 
 /// Parses and validates, attaching the files the scenario names.
+/// A coverage mission returns to its start: its `[goal]` may be left out and is then the
+/// start; any other scenario must give it.
+fn fill_goal(scenario: &mut Scenario) -> Result<(), String> {
+    if scenario.goal.is_unset() {
+        if scenario.fields.is_empty() {
+            return Err("missing: give `[goal] position = [x, y, z]` (only a coverage mission, which returns to its start, may leave it out)".into());
+        }
+        scenario.goal = scenario.start;
+    }
+    Ok(())
+}
+
 fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Loaded, LoadError> {
     let invalid = |diagnostics| LoadError::Invalid {
         source_name: source_name.to_string(),
@@ -317,16 +329,7 @@ fn parse_source(text: &str, source_name: &str, files: &Files<'_>) -> Result<Load
             message,
         }])
     };
-    // A coverage mission returns to its start: its `[goal]` may be left out.
-    if scenario.goal.is_unset() {
-        if scenario.fields.is_empty() {
-            return Err(at(
-                "goal",
-                "missing: give `[goal] position = [x, y, z]` (only a coverage mission, which returns to its start, may leave it out)".into(),
-            ));
-        }
-        scenario.goal = scenario.start;
-    }
+    fill_goal(&mut scenario).map_err(|why| at("goal", why))?;
     let mut data = Data::default();
     if let Some(dem) = &mut scenario.terrain.dem {
         // The same keys as before an edit: the same grid, not read again.

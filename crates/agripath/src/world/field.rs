@@ -184,6 +184,17 @@ impl FieldSpec {
         self.rate_l_per_ha * self.density_kg_per_l * self.swath_m / 10_000.0
     }
 
+    /// Ground speed while covering, m/s: `speed_mps`, else the mission's `cruise_mps`.
+    pub fn speed_or(&self, cruise_mps: f64) -> f64 {
+        self.speed_mps.unwrap_or(cruise_mps)
+    }
+
+    /// The sprayer's flow that lays `rate_l_per_ha` over the swath at `speed_mps` m/s,
+    /// litres per minute.
+    pub fn flow_l_per_min(&self, speed_mps: f64) -> f64 {
+        self.rate_l_per_ha * self.swath_m * speed_mps * 60.0 / 10_000.0
+    }
+
     /// Distance between neighbouring swaths, metres.
     pub fn spacing_m(&self) -> f64 {
         self.swath_m * (1.0 - self.overlap)

@@ -233,8 +233,7 @@ impl<'a> Coverage<'a> {
             .iter()
             .map(|f| {
                 Fuel::of(sc, &[]).map(|mut fu| {
-                    fu.model.ground_speed_mps =
-                        f.spec.speed_mps.unwrap_or(sc.mission.cruise_speed_mps);
+                    fu.model.ground_speed_mps = f.spec.speed_or(sc.mission.cruise_speed_mps);
                     fu
                 })
             })
@@ -454,12 +453,8 @@ impl<'a> Coverage<'a> {
                     sprayed_kg: spray_length * f.spec.kg_per_m(),
                     needed_l: sprayed.area_m2 / 10_000.0 * f.spec.rate_l_per_ha,
                     sprayed_l: spray_length * f.spec.swath_m / 10_000.0 * f.spec.rate_l_per_ha,
-                    speed_mps: f.spec.speed_mps.unwrap_or(cruise),
-                    flow_l_per_min: f.spec.rate_l_per_ha
-                        * f.spec.swath_m
-                        * f.spec.speed_mps.unwrap_or(cruise)
-                        * 60.0
-                        / 10_000.0,
+                    speed_mps: f.spec.speed_or(cruise),
+                    flow_l_per_min: f.spec.flow_l_per_min(f.spec.speed_or(cruise)),
                     agl_m: f.spec.agl_m,
                     tolerance_m: f.spec.tolerance_m,
                     spray_segments: by_field[fi].clone(),
